@@ -1,0 +1,41 @@
+"""invpose: pose and invariants under rotation groups, without point correspondences.
+
+Public API (stable names, see ``docs/``):
+
+* :func:`geometric_moments`, :func:`spherical_moments`
+* :func:`pose` -> :class:`Pose`, :func:`invariants`, :func:`invariant_distance`
+* :func:`align` -> :class:`Alignment`
+* subpackages :mod:`invpose.camera`, :mod:`invpose.eye`, :mod:`invpose.ga`, :mod:`invpose.imaging`,
+  and modules :mod:`invpose.rotations`, :mod:`invpose.io`, :mod:`invpose.datasets`
+"""
+
+from __future__ import annotations
+
+__version__ = "0.1.0"
+
+from .errors import DegenerateError, InputError  # noqa: E402
+from .density import Mesh, PointSet, Volume, as_density  # noqa: E402
+
+__all__ = [
+    "__version__",
+    "InputError",
+    "DegenerateError",
+    "Volume",
+    "Mesh",
+    "PointSet",
+    "as_density",
+]
+
+try:  # the 3-D object API (moments, pose, invariants, align)
+    from .moments.geometric import geometric_moments, central_moments  # noqa: E402,F401
+    from .moments.spherical import spherical_moments  # noqa: E402,F401
+
+    __all__ += ["geometric_moments", "central_moments", "spherical_moments"]
+    from .objects3d.pose import Pose, pose  # noqa: E402,F401
+    from .objects3d.invariants import invariants, invariant_distance  # noqa: E402,F401
+    from .objects3d.align import Alignment, align  # noqa: E402,F401
+
+    __all__ += ["Pose", "pose", "invariants", "invariant_distance", "Alignment", "align"]
+except ImportError as _exc:  # pragma: no cover - only while the package is being built up
+    if "invpose" not in str(getattr(_exc, "name", "")):
+        raise

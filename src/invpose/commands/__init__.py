@@ -1,0 +1,1 @@
+"""Subcommands of the ``invpose`` CLI, one module per topic (see :mod:`invpose.cli`)."""

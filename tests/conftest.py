@@ -1,0 +1,30 @@
+"""Shared fixtures: fixed seeds and the path to the shared test data."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+#: ``../shared/data`` beside the checkout (CI lays it there); override with INVPOSE_DATA.
+DATA_DIR = Path(os.environ.get("INVPOSE_DATA", Path(__file__).resolve().parents[2] / "shared" / "data"))
+MESH_DIR = DATA_DIR / "meshes"
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    return np.random.default_rng(20261214)
+
+
+@pytest.fixture(scope="session")
+def data_dir() -> Path:
+    if not DATA_DIR.is_dir():
+        pytest.skip(f"shared test data not found at {DATA_DIR}")
+    return DATA_DIR
+
+
+@pytest.fixture(scope="session")
+def mesh_dir(data_dir: Path) -> Path:
+    return data_dir / "meshes"
