@@ -1,0 +1,131 @@
+"""The pinhole camera: intrinsics ``K``, projection matrices and the camera-rotation homography.
+
+Conventions (``docs/conventions.md``, ``docs/camera.md``): image x to the right, y down, pixel centres
+at integer coordinates, principal point by default at ``((W-1)/2, (H-1)/2)``. ``P = K [R | t]`` maps a
+world point ``X`` (camera-1 frame for two views: ``X2 = R X1 + t``) to homogeneous pixels.
+
+Camera rotation (001_5f55b09f299bd8cb.txt Thm 1, eq. 2.2): when the camera turns by ``R`` (its axes
+in the old camera frame are the columns of ``R``), a scene ray seen as ``v = (x, y, f)`` in
+camera-centred coordinates is seen afterwards as proportional to ``R^T v``. In pixels this is the
+homography ``H = K R^T K^-1`` (:func:`rotation_homography`): ``p' ~ H p`` for ``p = (u, v, 1)``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InputError
+
+__all__ = [
+    "intrinsics",
+    "projection_matrix",
+    "project",
+    "rotation_homography",
+    "default_principal_point",
+    "pixels_to_rays",
+    "rays_to_pixels",
+]
+
+
+def intrinsics(
+    f: float, cx: float, cy: float, skew: float = 0.0, aspect: float = 1.0
+) -> np.ndarray:
+    """Calibration matrix ``K`` (3, 3).
+
+    Parameters
+    ----------
+    f : float
+        Focal length in pixels (along x).
+    cx, cy : float
+        Principal point in pixels (pixel centres at integer coordinates).
+    skew : float
+        ``K[0, 1]``; zero for rectangular pixels.
+    aspect : float
+        Ratio ``f_y / f_x``; ``K[1, 1] = aspect * f``.
+
+    Returns
+    -------
+    ndarray of shape (3, 3)
+        ``[[f, skew, cx], [0, aspect f, cy], [0, 0, 1]]``.
+    """
+    f = float(f)
+    aspect = float(aspect)
+    if not np.isfinite(f) or f <= 0:
+        raise InputError(f"focal length must be a positive finite number, got {f}")
+    if not np.isfinite(aspect) or aspect <= 0:
+        raise InputError(f"aspect ratio must be positive and finite, got {aspect}")
+    vals = [float(cx), float(cy), float(skew)]
+    if not all(np.isfinite(vals)):
+        raise InputError("principal point and skew must be finite")
+    return np.array([[f, skew, cx], [0.0, aspect * f, cy], [0.0, 0.0, 1.0]], dtype=float)
+
+
+def default_principal_point(shape: tuple[int, ...]) -> tuple[float, float]:
+    """Image centre ``((W-1)/2, (H-1)/2)`` for an image of shape (H, W, ...)."""
+    h, w = int(shape[0]), int(shape[1])
+    return (w - 1) / 2.0, (h - 1) / 2.0
+
+
+def projection_matrix(K: np.ndarray, R: np.ndarray | None = None, t: np.ndarray | None = None) -> np.ndarray:
+    """``P = K [R | t]`` of shape (3, 4); ``R`` defaults to ``I``, ``t`` to zero."""
+    K = np.asarray(K, dtype=float)
+    if K.shape != (3, 3):
+        raise InputError(f"K must have shape (3, 3), got {K.shape}")
+    R = np.eye(3) if R is None else np.asarray(R, dtype=float)
+    t = np.zeros(3) if t is None else np.asarray(t, dtype=float).reshape(-1)
+    if R.shape != (3, 3) or t.shape != (3,):
+        raise InputError(f"R must be (3, 3) and t (3,), got {R.shape} and {t.shape}")
+    return K @ np.hstack([R, t[:, None]])
+
+
+def project(P: np.ndarray, X: np.ndarray) -> np.ndarray:
+    """Project points ``X`` of shape (..., 3) (or homogeneous (..., 4)) with ``P`` (3, 4).
+
+    Returns
+    -------
+    ndarray of shape (..., 2)
+        Pixel coordinates ``(x, y)``; points on the camera plane (depth 0) give inf/nan.
+    """
+    P = np.asarray(P, dtype=float)
+    X = np.asarray(X, dtype=float)
+    if P.shape != (3, 4):
+        raise InputError(f"P must have shape (3, 4), got {P.shape}")
+    if X.shape[-1] == 3:
+        X = np.concatenate([X, np.ones(X.shape[:-1] + (1,))], axis=-1)
+    elif X.shape[-1] != 4:
+        raise InputError(f"points must have shape (..., 3) or (..., 4), got {X.shape}")
+    x = X @ P.T
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return x[..., :2] / x[..., 2:3]
+
+
+def rotation_homography(K: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """Pixel homography of a camera rotation, ``H = K R^T K^-1`` (3, 3).
+
+    001_5f55b09f299bd8cb.txt Thm 1 (eq. 2.2): the camera turns by ``R``; a ray ``v`` becomes ``R^T v``.
+    A pixel ``p = (x, y, 1)`` of the first view is seen at ``H p`` (up to scale) in the second.
+    """
+    K = np.asarray(K, dtype=float)
+    R = np.asarray(R, dtype=float)
+    if K.shape != (3, 3) or R.shape != (3, 3):
+        raise InputError("K and R must have shape (3, 3)")
+    return K @ R.T @ np.linalg.inv(K)
+
+
+def pixels_to_rays(xy: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """Rays ``K^-1 (x, y, 1)`` (..., 3) scaled so that their third component is ``f = K[0, 0]``.
+
+    For ``K = intrinsics(f, cx, cy)`` this is Kanatani's ``v = (x - cx, y - cy, f)``.
+    """
+    xy = np.asarray(xy, dtype=float)
+    K = np.asarray(K, dtype=float)
+    p = np.concatenate([xy, np.ones(xy.shape[:-1] + (1,))], axis=-1)
+    return (p @ np.linalg.inv(K).T) * K[0, 0]
+
+
+def rays_to_pixels(v: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """Pixels (..., 2) of rays ``v`` (..., 3): ``K v`` dehomogenised."""
+    v = np.asarray(v, dtype=float)
+    p = v @ np.asarray(K, dtype=float).T
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return p[..., :2] / p[..., 2:3]
