@@ -1,0 +1,17 @@
+"""Geometric algebra for invpose (003 ch. 2), a thin typed layer over kingdon.
+
+* :mod:`invpose.ga.projective` -- projective plane geometry on plain numpy homogeneous 3-vectors
+  (real or complex): bracket, join, meet, cross-ratio, homography, conics, Pascal.
+* :mod:`invpose.ga.g3` -- G(3,0,0): rotors, the sandwich product, quaternions (2.41)-(2.43), and
+  the incidence algebra of P^2 (join, meet, bracket as blades).
+* :mod:`invpose.ga.pga` -- the motor algebra G(3,0,1)+: points, lines, planes, translators, rotors
+  about lines, screw motors (2.64)-(2.94).
+
+``g3`` and ``pga`` import kingdon when first used; ``projective`` needs only numpy.
+"""
+
+from __future__ import annotations
+
+from . import projective
+
+__all__ = ["projective"]

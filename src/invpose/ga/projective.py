@@ -1,0 +1,542 @@
+"""Projective plane geometry on homogeneous 3-vectors (003 Sec. 2.6), real or complex.
+
+Every function takes plain numpy arrays: points and lines are homogeneous 3-vectors of shape
+(..., 3), batched over leading axes, real **or complex** (the absolute conic's points in
+003_2abb75e2e728e145.txt eq. (4.58) are complex). Nothing conjugates: the bracket, the incidence
+``l . p = 0`` and the conic ``x^T C x = 0`` are bilinear, as in the seed.
+
+A point ``p`` and ``lambda p`` are the same point; results are defined up to such a factor. A line
+``u`` is the set of points with ``u . p = 0`` (003 Sec. 2.6.1, "Projektive Gerade"); by duality the
+same formulas serve for lines and points (join = meet = cross product in P^2).
+
+The geometric-algebra spelling of the same operations (join as outer product, meet by de Morgan
+(2.145), bracket as the pseudoscalar part) is in :mod:`invpose.ga.g3`; the tests check that both
+agree.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError
+
+__all__ = [
+    "as_points",
+    "bracket",
+    "join",
+    "meet",
+    "meet_of_joins",
+    "incident",
+    "collinear",
+    "concurrent",
+    "dehomogenize",
+    "cross_ratio",
+    "cross_ratio_pencil",
+    "point_from_cross_ratio",
+    "Homography",
+    "homography_from_four_points",
+    "apply_homography",
+    "conic_six_point_condition",
+    "conic_through_five_points",
+    "conic_through_five_points_lstsq",
+    "on_conic",
+    "pascal_points",
+    "pascal_line",
+    "pascal_bracket",
+    "pascal_collinear",
+]
+
+
+def as_points(p: np.ndarray, n: int = 3, name: str = "points") -> np.ndarray:
+    """Check and return homogeneous vectors of shape (..., n) as a float or complex array.
+
+    Raises
+    ------
+    InputError
+        If the last axis is not ``n`` long or an entry is not finite.
+    """
+    a = np.asarray(p)
+    if not (np.issubdtype(a.dtype, np.number) or a.dtype == bool):
+        raise InputError(f"{name} must be numeric, got dtype {a.dtype}")
+    a = a.astype(complex if np.iscomplexobj(a) else float, copy=False)
+    if a.ndim == 0 or a.shape[-1] != n:
+        raise InputError(f"{name} must have shape (..., {n}), got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise InputError(f"{name} must be finite")
+    return a
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    """``v / |v|`` along the last axis (complex-safe); zero vectors stay zero."""
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
+
+
+def bracket(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """The bracket ``[abc]`` = ``det [a b c]`` (003_2abb75e2e728e145.txt Lemma 2.7, eq. (2.136)).
+
+    Parameters
+    ----------
+    a, b, c : ndarray of shape (..., 3), real or complex
+        Homogeneous points (or lines); broadcast against each other.
+
+    Returns
+    -------
+    ndarray of shape (...)
+        The triple product ``a . (b x c)``, equal to the determinant of the matrix with columns
+        ``a, b, c``; zero iff the three points are collinear (the three lines concurrent).
+    """
+    a, b, c = (as_points(x, name=n) for x, n in ((a, "a"), (b, "b"), (c, "c")))
+    return np.einsum("...i,...i->...", a, np.cross(b, c))
+
+
+def join(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """The line through two points, ``p x q`` (003 Sec. 2.6.1; ``p ^ q`` dualised, eq. (2.145)).
+
+    Parameters
+    ----------
+    p, q : ndarray of shape (..., 3), real or complex
+
+    Returns
+    -------
+    ndarray of shape (..., 3)
+        Line coordinates ``u`` with ``u . p = u . q = 0``; zero when ``p ~ q``.
+    """
+    return np.cross(as_points(p, name="p"), as_points(q, name="q"))
+
+
+def meet(l: np.ndarray, m: np.ndarray) -> np.ndarray:
+    """The point where two lines meet, ``l x m`` (the dual of :func:`join`, eq. (2.145)).
+
+    Parameters
+    ----------
+    l, m : ndarray of shape (..., 3), real or complex
+
+    Returns
+    -------
+    ndarray of shape (..., 3)
+        Homogeneous point on both lines (third coordinate 0 for parallel lines); zero when ``l ~ m``.
+    """
+    return np.cross(as_points(l, name="l"), as_points(m, name="m"))
+
+
+def meet_of_joins(a: np.ndarray, a2: np.ndarray, b: np.ndarray, b2: np.ndarray) -> np.ndarray:
+    """``(a ^ a') v (b ^ b') = [a a' b] b' - [a a' b'] b`` (003_2abb75e2e728e145.txt eq. (2.147)).
+
+    The intersection of the line through ``a, a'`` with the line through ``b, b'``, written with
+    brackets only; equal to ``-meet(join(a, a'), join(b, b'))``.
+
+    Parameters
+    ----------
+    a, a2, b, b2 : ndarray of shape (..., 3), real or complex
+
+    Returns
+    -------
+    ndarray of shape (..., 3)
+    """
+    a, a2, b, b2 = np.broadcast_arrays(*(as_points(x) for x in (a, a2, b, b2)))
+    return bracket(a, a2, b)[..., None] * b2 - bracket(a, a2, b2)[..., None] * b
+
+
+def incident(p: np.ndarray, l: np.ndarray, tol: float = 1e-10) -> np.ndarray:
+    """Whether point ``p`` lies on line ``l``: ``|l . p| <= tol |l| |p|`` (003 Sec. 2.6.1).
+
+    Returns
+    -------
+    ndarray of bool, shape (...)
+    """
+    p, l = as_points(p, name="p"), as_points(l, name="l")
+    return np.abs(np.einsum("...i,...i->...", _unit(l), _unit(p))) <= tol
+
+
+def collinear(a: np.ndarray, b: np.ndarray, c: np.ndarray, tol: float = 1e-10) -> np.ndarray:
+    """Whether three points are collinear: ``|[abc]| <= tol |a| |b| |c|`` (Lemma 2.7).
+
+    Returns
+    -------
+    ndarray of bool, shape (...)
+    """
+    return np.abs(bracket(_unit(as_points(a)), _unit(as_points(b)), _unit(as_points(c)))) <= tol
+
+
+def concurrent(l: np.ndarray, m: np.ndarray, n: np.ndarray, tol: float = 1e-10) -> np.ndarray:
+    """Whether three lines pass through one point (003 Sec. 2.6.2, item 4: ``<ABC> = 0`` in P^2)."""
+    return collinear(l, m, n, tol)
+
+
+def dehomogenize(p: np.ndarray) -> np.ndarray:
+    """Cartesian coordinates ``(x1/x3, x2/x3)`` of homogeneous points (..., 3) (003 Sec. 2.6.1).
+
+    Points at infinity (``x3 == 0``) give ``inf`` or ``nan`` entries.
+    """
+    p = as_points(p)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return p[..., :2] / p[..., 2:3]
+
+
+def _line_brackets(p: tuple[np.ndarray, ...]) -> tuple[np.ndarray, ...]:
+    """2x2 determinants D(ij) of points on one projective line, for (i, j) in 31, 42, 32, 41.
+
+    (..., 2) inputs are points of P^1 (003 eq. (2.106)-(2.108)); for (..., 3) inputs in P^2 the
+    determinant is taken as ``[o p_i p_j]`` with a fixed point ``o`` off the line (the basis vector
+    ``e_k`` with the largest ``|u_k|`` of the line ``u``); every D then carries the same factor,
+    which cancels in the cross-ratio.
+    """
+    n = p[0].shape[-1]
+    p = np.broadcast_arrays(*p)
+    if n == 2:
+        def d(i, j):
+            return p[i][..., 0] * p[j][..., 1] - p[i][..., 1] * p[j][..., 0]
+    else:
+        # the line through the four points: the pair with the largest join
+        cands = [np.cross(p[i], p[j]) for i, j in ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))]
+        norms = np.stack([np.linalg.norm(c, axis=-1) for c in cands], axis=-1)
+        u = np.take_along_axis(np.stack(cands, axis=-2), norms.argmax(-1)[..., None, None], -2)[..., 0, :]
+        o = np.zeros(u.shape, dtype=float)
+        np.put_along_axis(o, np.abs(u).argmax(-1)[..., None], 1.0, axis=-1)
+
+        def d(i, j):
+            return bracket(o, p[i], p[j])
+    return d(2, 0), d(3, 1), d(2, 1), d(3, 0)
+
+
+def cross_ratio(p1: np.ndarray, p2: np.ndarray, p3: np.ndarray, p4: np.ndarray) -> np.ndarray:
+    """Cross-ratio of four collinear points (003_2abb75e2e728e145.txt eq. (2.117)-(2.119)).
+
+    ``Cr(P1, P2, P3, P4) = (X3 - X1)(X4 - X2) / ((X3 - X2)(X4 - X1)) = D(31) D(42) / (D(32) D(41))``,
+    invariant under projective maps (Lemma 2.5) and independent of the scale of each point.
+
+    Parameters
+    ----------
+    p1, p2, p3, p4 : ndarray of shape (..., 2) or (..., 3), real or complex
+        Homogeneous points of a projective line (..., 2), or collinear points of the projective
+        plane (..., 3). Collinearity is not checked (see :func:`collinear`).
+
+    Returns
+    -------
+    ndarray of shape (...)
+        Real or complex; ``inf`` where ``P3 = P2`` or ``P4 = P1``.
+    """
+    n = np.shape(p1)[-1] if np.ndim(p1) else 0
+    if n not in (2, 3):
+        raise InputError(f"points must have shape (..., 2) or (..., 3), got {np.shape(p1)}")
+    pts = tuple(as_points(x, n=n) for x in (p1, p2, p3, p4))
+    d31, d42, d32, d41 = _line_brackets(pts)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return (d31 * d42) / (d32 * d41)
+
+
+def cross_ratio_pencil(l1: np.ndarray, l2: np.ndarray, l3: np.ndarray, l4: np.ndarray) -> np.ndarray:
+    """Cross-ratio of four concurrent lines, a pencil (003 Sec. 2.6.1, after Lemma 2.5).
+
+    The dual of :func:`cross_ratio`: the same bracket formula on line coordinates. For real lines it
+    equals ``sin(a13) sin(a24) / (sin(a23) sin(a14))`` with ``a_ij`` the angle from line i to line j,
+    and it equals the cross-ratio of the four points where any other line cuts the pencil.
+
+    Parameters
+    ----------
+    l1, l2, l3, l4 : ndarray of shape (..., 3), real or complex
+        Lines through one point (not checked; see :func:`concurrent`).
+
+    Returns
+    -------
+    ndarray of shape (...)
+    """
+    return cross_ratio(*(as_points(x, name="lines") for x in (l1, l2, l3, l4)))
+
+
+def point_from_cross_ratio(x1: np.ndarray, x2: np.ndarray, x3: np.ndarray, tau: np.ndarray) -> np.ndarray:
+    """The position ``x`` on a line with ``Cr(x1, x2, x3, x) = tau`` (003 Lemma 2.6, eq. (2.124)).
+
+    ``x = (x2 (x3 - x1) - tau x1 (x3 - x2)) / ((x3 - x1) - tau (x3 - x2))``.
+
+    Parameters
+    ----------
+    x1, x2, x3, tau : array_like of shape (...)
+        Cartesian positions of three points on a line and the wanted cross-ratio.
+
+    Returns
+    -------
+    ndarray of shape (...)
+    """
+    x1, x2, x3, tau = (np.asarray(v) for v in (x1, x2, x3, tau))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return (x2 * (x3 - x1) - tau * x1 * (x3 - x2)) / ((x3 - x1) - tau * (x3 - x2))
+
+
+@dataclass(frozen=True)
+class Homography:
+    """A plane projective map ``x ~ T X`` (003 eq. (2.99)).
+
+    Attributes
+    ----------
+    matrix : ndarray of shape (..., 3, 3)
+        ``T`` scaled to ``t33 = 1`` where ``|t33|`` is not tiny, else to unit Frobenius norm; NaN
+        where degenerate.
+    degenerate : ndarray of bool, shape (...)
+        True where three of the four source or target points are collinear (T undetermined).
+    reason : str
+        Empty, or why some entry is degenerate.
+    """
+
+    matrix: np.ndarray
+    degenerate: np.ndarray
+    reason: str = ""
+
+
+def _basis_map(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Matrix H (..., 3, 3) with H e_i ~ p_i (i < 3) and H (1,1,1) ~ p_3; and its degeneracy flags."""
+    m = np.swapaxes(p[..., :3, :], -1, -2)  # columns p0, p1, p2
+    u = _unit(p)
+    flags = np.zeros(p.shape[:-2], dtype=bool)
+    for i, j, k in ((0, 1, 2), (0, 1, 3), (0, 2, 3), (1, 2, 3)):
+        flags |= np.abs(np.einsum("...i,...i->...", u[..., i, :], np.cross(u[..., j, :], u[..., k, :]))) < 1e-12
+    safe = np.where(flags[..., None, None], np.eye(3), m)
+    lam = np.linalg.solve(safe, p[..., 3, :][..., None])[..., 0]
+    return safe * lam[..., None, :], flags
+
+
+def homography_from_four_points(src: np.ndarray, dst: np.ndarray) -> Homography:
+    """The projective map T with ``dst_i ~ T src_i`` for four correspondences (003 eq. (2.102)).
+
+    Parameters
+    ----------
+    src, dst : ndarray of shape (..., 4, 2) or (..., 4, 3)
+        Cartesian points ``(X_i, Y_i)`` -> ``(x_i, y_i)``, solved as the 8x8 system (2.102) with
+        ``t33 = 1``; or homogeneous points (real or complex, points at infinity allowed), solved in
+        closed form through the map that sends the standard frame ``e1, e2, e3, (1,1,1)`` to the
+        points.
+
+    Returns
+    -------
+    Homography
+    """
+    src, dst = np.asarray(src), np.asarray(dst)
+    if src.shape[-2:] != dst.shape[-2:] or src.ndim < 2 or src.shape[-2] != 4 or src.shape[-1] not in (2, 3):
+        raise InputError(f"src and dst must have shape (..., 4, 2) or (..., 4, 3), got {src.shape}, {dst.shape}")
+    n = src.shape[-1]
+    src, dst = as_points(src, n, "src"), as_points(dst, n, "dst")
+    src, dst = np.broadcast_arrays(src, dst)
+    if n == 2:
+        hs = np.concatenate([src, np.ones(src.shape[:-1] + (1,))], axis=-1)
+        hd = np.concatenate([dst, np.ones(dst.shape[:-1] + (1,))], axis=-1)
+        _, f1 = _basis_map(hs)
+        _, f2 = _basis_map(hd)
+        flags = f1 | f2
+        X, Y = src[..., 0], src[..., 1]
+        x, y = dst[..., 0], dst[..., 1]
+        z, o = np.zeros_like(X), np.ones_like(X)
+        rows_x = np.stack([X, Y, o, z, z, z, -x * X, -x * Y], axis=-1)
+        rows_y = np.stack([z, z, z, X, Y, o, -y * X, -y * Y], axis=-1)
+        a = np.stack([rows_x, rows_y], axis=-2).reshape(src.shape[:-2] + (8, 8))
+        rhs = np.stack([x, y], axis=-1).reshape(src.shape[:-2] + (8,))
+        a = np.where(flags[..., None, None], np.eye(8), a)
+        t = np.linalg.solve(a, rhs[..., None])[..., 0]
+        mat = np.concatenate([t, np.ones(t.shape[:-1] + (1,))], axis=-1).reshape(src.shape[:-2] + (3, 3))
+    else:
+        h1, f1 = _basis_map(src)
+        h2, f2 = _basis_map(dst)
+        flags = f1 | f2
+        mat = h2 @ np.linalg.inv(h1)
+        t33 = mat[..., 2, 2]
+        big = np.abs(t33) > 1e-12 * np.linalg.norm(mat, axis=(-2, -1))
+        scale = np.where(big, t33, np.linalg.norm(mat, axis=(-2, -1)))
+        mat = mat / scale[..., None, None]
+    mat = np.where(flags[..., None, None], np.nan, mat)
+    reason = "three of the four points are collinear" if np.any(flags) else ""
+    return Homography(mat, np.asarray(flags), reason)
+
+
+def apply_homography(t: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """``T p`` for homogeneous points p (..., 3), or Cartesian (..., 2) mapped as (2.100)/(2.101)."""
+    t = np.asarray(t)
+    p = np.asarray(p)
+    if p.shape[-1] == 2:
+        hp = np.concatenate([p, np.ones(p.shape[:-1] + (1,))], axis=-1)
+        return dehomogenize(np.einsum("...ij,...j->...i", t, hp))
+    return np.einsum("...ij,...j->...i", t, as_points(p))
+
+
+def _five(points: np.ndarray) -> np.ndarray:
+    pts = np.asarray(points)
+    if pts.ndim < 2 or pts.shape[-2:] != (5, 3):
+        raise InputError(f"five points must have shape (..., 5, 3), got {pts.shape}")
+    return as_points(pts)
+
+
+def conic_six_point_condition(a, b, a2, b2, c2, c) -> np.ndarray:
+    """The six-point bracket condition of a conic (003 eq. (2.168) = (4.56)).
+
+    ``[abc][ab'c'][a'bc'][a'b'c] - [a'b'c'][ab'c][a'bc][abc']``: zero iff ``c`` lies on the conic
+    through ``a, b, a', b', c'``. Dividing by ``[ab'c'][a'bc']`` gives the form (4.57),
+    ``[abc][a'b'c] - Inv [ab'c][a'bc]`` with ``Inv = [a'b'c'][abc'] / ([ab'c'][a'bc'])`` (4.67).
+
+    Parameters
+    ----------
+    a, b, a2, b2, c2, c : ndarray of shape (..., 3), real or complex
+        ``a2, b2, c2`` stand for the seed's primed points ``a', b', c'``.
+
+    Returns
+    -------
+    ndarray of shape (...)
+        A quadratic form in ``c`` (and in each other point); its matrix is
+        :func:`conic_through_five_points` up to a factor.
+    """
+    br = bracket
+    return br(a, b, c) * br(a, b2, c2) * br(a2, b, c2) * br(a2, b2, c) - br(a2, b2, c2) * br(
+        a, b2, c
+    ) * br(a2, b, c) * br(a, b, c2)
+
+
+def conic_through_five_points(points: np.ndarray) -> np.ndarray:
+    """The symmetric 3x3 matrix C of the conic through five points (003 eq. (2.166)-(2.168), (2.125)).
+
+    With ``points = (a, b, a', b', c')`` the quadratic form ``x -> (2.168)(x)`` is
+    ``k1 [xab][xa'b'] - k2 [xab'][xa'b]`` with ``k1 = [c'ab'][c'a'b]``, ``k2 = [c'ab][c'a'b']``;
+    since ``[xuv] = x . (u x v)`` its matrix is
+    ``C = k1 sym((a x b)(a' x b')^T) - k2 sym((a x b')(a' x b)^T)``. Closed form, batched, exact for
+    complex points (no conjugation: ``x^T C x = 0``, not ``x^H C x``).
+
+    Parameters
+    ----------
+    points : ndarray of shape (..., 5, 3), real or complex
+
+    Returns
+    -------
+    ndarray of shape (..., 3, 3)
+        Symmetric, scaled to unit Frobenius norm; zero where the conic is undetermined (four of the
+        five points collinear, or two equal).
+    """
+    p = _five(points)
+    a, b, a2, b2, c2 = (p[..., i, :] for i in range(5))
+    k1 = bracket(c2, a, b2) * bracket(c2, a2, b)
+    k2 = bracket(c2, a, b) * bracket(c2, a2, b2)
+    u1, u2, u3, u4 = np.cross(a, b), np.cross(a2, b2), np.cross(a, b2), np.cross(a2, b)
+    m = k1[..., None, None] * u1[..., :, None] * u2[..., None, :] - k2[..., None, None] * u3[..., :, None] * u4[..., None, :]
+    m = 0.5 * (m + np.swapaxes(m, -1, -2))
+    n = np.linalg.norm(m, axis=(-2, -1))
+    scale = np.max(np.linalg.norm(p, axis=-1), axis=-1) ** 6
+    ok = n > 1e-13 * scale
+    return np.where(ok[..., None, None], m / np.where(ok, n, 1.0)[..., None, None], 0.0 * m)
+
+
+def conic_through_five_points_lstsq(points: np.ndarray) -> np.ndarray:
+    """The same conic as :func:`conic_through_five_points`, as the null vector of the 5x6 system
+    ``a x^2 + b xy + c y^2 + d xz + e yz + f z^2 = 0`` (003 eq. (2.125)); a plain linear-algebra
+    reference, scaled to unit Frobenius norm."""
+    p = _five(points)
+    x, y, z = p[..., 0], p[..., 1], p[..., 2]
+    a = np.stack([x * x, x * y, y * y, x * z, y * z, z * z], axis=-1)
+    _, _, vh = np.linalg.svd(a)
+    v = np.conj(vh[..., -1, :])
+    ca, cb, cc, cd, ce, cf = (v[..., i] for i in range(6))
+    m = np.stack(
+        [np.stack([ca, cb / 2, cd / 2], -1), np.stack([cb / 2, cc, ce / 2], -1), np.stack([cd / 2, ce / 2, cf], -1)],
+        axis=-2,
+    )
+    return m / np.linalg.norm(m, axis=(-2, -1))[..., None, None]
+
+
+def on_conic(conic: np.ndarray, x: np.ndarray, tol: float = 1e-10) -> np.ndarray:
+    """Whether ``x^T C x = 0`` (003 eq. (2.125)), relative to ``|C| |x|^2``.
+
+    Parameters
+    ----------
+    conic : ndarray of shape (..., 3, 3)
+    x : ndarray of shape (..., 3), real or complex
+
+    Returns
+    -------
+    ndarray of bool, shape (...)
+    """
+    c = np.asarray(conic)
+    x = as_points(x, name="x")
+    val = np.einsum("...i,...ij,...j->...", x, c, x)
+    ref = np.linalg.norm(c, axis=(-2, -1)) * np.sum(np.abs(x) ** 2, axis=-1)
+    return np.abs(val) <= tol * ref
+
+
+def _six(points: np.ndarray) -> np.ndarray:
+    pts = np.asarray(points)
+    if pts.ndim < 2 or pts.shape[-2:] != (6, 3):
+        raise InputError(f"six points must have shape (..., 6, 3), got {pts.shape}")
+    return as_points(pts)
+
+
+def pascal_points(points: np.ndarray) -> np.ndarray:
+    """The three meets of opposite sides of the hexagon ``p0 p1 p2 p3 p4 p5`` (Pascal, 003 (2.169)).
+
+    ``alpha_k = (p_k ^ p_{k+1}) v (p_{k+3} ^ p_{k+4})`` for ``k = 0, 1, 2`` (indices mod 6), each
+    scaled to unit length. The seed's (2.169)/(4.106), written for ``a, b, a', b', c', c``, is this
+    hexagon in the order ``(a, c', c, b', b, a')``: its ``alpha_1, alpha_2, alpha_3`` are this
+    function's ``alpha_1, alpha_2, alpha_0`` (up to sign).
+
+    Parameters
+    ----------
+    points : ndarray of shape (..., 6, 3), real or complex
+
+    Returns
+    -------
+    ndarray of shape (..., 3, 3)
+        ``[..., k, :]`` is ``alpha_k``.
+    """
+    p = _six(points)
+    out = []
+    for k in range(3):
+        l1 = np.cross(p[..., k, :], p[..., (k + 1) % 6, :])
+        l2 = np.cross(p[..., (k + 3) % 6, :], p[..., (k + 4) % 6, :])
+        out.append(_unit(np.cross(l1, l2)))
+    return np.stack(out, axis=-2)
+
+
+def pascal_bracket(points: np.ndarray) -> np.ndarray:
+    """``[alpha_0 alpha_1 alpha_2]`` for the hexagon (003 eq. (2.169)/(4.106)), unnormalised.
+
+    A polynomial in the six points, quadratic in each: zero iff the six points lie on one conic
+    (Pascal's theorem and its converse, for hexagons without three collinear vertices). Unlike
+    :func:`pascal_points` the meets are not scaled, so the value is a smooth function of the points
+    (for equations); use :func:`pascal_collinear` as the scale-free predicate.
+
+    Parameters
+    ----------
+    points : ndarray of shape (..., 6, 3), real or complex
+        Hexagon vertices in order.
+
+    Returns
+    -------
+    ndarray of shape (...)
+    """
+    p = _six(points)
+    al = [
+        np.cross(np.cross(p[..., k, :], p[..., (k + 1) % 6, :]), np.cross(p[..., (k + 3) % 6, :], p[..., (k + 4) % 6, :]))
+        for k in range(3)
+    ]
+    return bracket(*al)
+
+
+def pascal_line(points: np.ndarray) -> np.ndarray:
+    """The Pascal line of a hexagon inscribed in a conic: the join of its three points
+    (:func:`pascal_points`), fitted as the least-singular direction, unit length, shape (..., 3)."""
+    al = pascal_points(points)
+    _, _, vh = np.linalg.svd(al)
+    return np.conj(vh[..., -1, :])
+
+
+def pascal_collinear(points: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+    """Pascal's theorem as a predicate (003 eq. (4.106)): whether the three meets of opposite sides
+    are collinear, ``|[alpha_0 alpha_1 alpha_2]| <= tol`` for unit ``alpha_k``.
+
+    Parameters
+    ----------
+    points : ndarray of shape (..., 6, 3), real or complex
+        Hexagon vertices in order; normalise them (e.g. to unit length) for a meaningful ``tol``.
+
+    Returns
+    -------
+    ndarray of bool, shape (...)
+        True iff the six points lie on a conic (for hexagons without three collinear vertices).
+    """
+    al = pascal_points(_unit(_six(points)))
+    return np.abs(bracket(al[..., 0, :], al[..., 1, :], al[..., 2, :])) <= tol
