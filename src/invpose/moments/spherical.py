@@ -1,0 +1,245 @@
+"""Spherical moments, their zeta-coding, and the action of O(3) on them (Canterakis, seed 000).
+
+Notation of ``000_9b22defe6574d790.txt``: for ``n >= l``, ``n - l`` even, the (unnormalized) spherical
+moment is ``hat F_nl^m = integral f(x) |x|^(n-l) hat e_l^m(x)^* dx`` (eq. 5), ``m = l, l-1, ..., -l``,
+with the unnormalized solid harmonics ``hat e_l^m`` of eq. (3). Vectors are always ordered
+``m = l, ..., -l`` (eq. 10/21): index ``k`` holds ``m = l - k``.
+
+The zeta-coding (eq. 14-16) ``hat e_l(x; zeta) = sum_m hat e_l^m(x) zeta^m = (p_1(zeta)^T S x)^l``
+builds every ``hat e_l^m`` as a polynomial by repeated multiplication of the first-order harmonics
+``hat e_1(x) = S x`` (eq. 17); eq. (6) then writes ``hat F_nl^m`` as a linear combination of geometric
+moments of order ``n``. The O(3) action is eq. (23): for ``R = E P(a, b)``, ``E = diag(1, 1, eps)``,
+the moments of the moved object ``f(R^-1 x)`` are
+``(hat F_R)_nl(zeta) = [(a* eps zeta - b)(b* eps zeta + a) / zeta]^l hat F_nl((a* eps zeta - b)/(b* eps zeta + a))``.
+All of this is checked numerically in ``tests/test_spherical_moments.py`` (rotated and reflected
+copies to 1e-12 relative).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from math import comb, factorial, sqrt
+from typing import Any
+
+import numpy as np
+from numpy.polynomial import polynomial as npoly
+
+from ..errors import InputError
+from ..rotations import cayley_klein_from_matrix
+
+__all__ = [
+    "normalization",
+    "harmonic_polynomials",
+    "spherical_moments",
+    "spherical_moments_from_geometric",
+    "spherical_moment_set",
+    "moment_indices",
+    "mobius_transform",
+    "action_matrix",
+    "transform_moment_set",
+    "decompose_rotoreflection",
+]
+
+
+def normalization(l: int, m: int) -> float:
+    """``c_l^m = sqrt((2l+1)(l+m)!(l-m)!) / l!`` of 000 eq. (8); ``F = c_l^m hat F`` (eq. 9)."""
+    if abs(m) > l:
+        raise ValueError(f"|m| = {abs(m)} > l = {l}")
+    return sqrt((2 * l + 1) * factorial(l + m) * factorial(l - m)) / factorial(l)
+
+
+def _poly_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Product of two polynomials in (x, y, z) given as dense coefficient arrays ``c[p, q, r]``."""
+    out = np.zeros(tuple(sa + sb - 1 for sa, sb in zip(a.shape, b.shape)), dtype=complex)
+    for idx in zip(*np.nonzero(a)):
+        p, q, r = idx
+        out[p : p + b.shape[0], q : q + b.shape[1], r : r + b.shape[2]] += a[idx] * b
+    return out
+
+
+def _pad(c: np.ndarray, n: int) -> np.ndarray:
+    out = np.zeros((n + 1,) * 3, dtype=complex)
+    out[: c.shape[0], : c.shape[1], : c.shape[2]] = c
+    return out
+
+
+@lru_cache(maxsize=None)
+def harmonic_polynomials(l: int) -> np.ndarray:
+    """Coefficients of the unnormalized solid harmonics ``hat e_l^m(x)`` (000 eq. 3, via eq. 15-17).
+
+    Returns
+    -------
+    complex ndarray of shape (2l+1, l+1, l+1, l+1)
+        ``out[k, p, q, r]`` is the coefficient of ``x^p y^q z^r`` in ``hat e_l^m``, ``m = l - k``.
+        Built as the coefficient of ``zeta^m`` in ``(hat e_1^1 zeta + hat e_1^0 + hat e_1^-1 / zeta)^l``
+        with ``hat e_1 = S x``, ``S = [[j/2, -1/2, 0], [0, 0, 1], [j/2, 1/2, 0]]`` (eq. 15, 17).
+    """
+    if l < 0:
+        raise ValueError("l must be >= 0")
+    e1 = np.zeros((3, 2, 2, 2), dtype=complex)
+    e1[0, 1, 0, 0], e1[0, 0, 1, 0] = 0.5j, -0.5  # m = +1: (j/2)(x + j y)
+    e1[1, 0, 0, 1] = 1.0  # m = 0: z
+    e1[2, 1, 0, 0], e1[2, 0, 1, 0] = 0.5j, 0.5  # m = -1: (j/2)(x - j y)
+    cur = np.zeros((1, 1, 1, 1), dtype=complex)
+    cur[0, 0, 0, 0] = 1.0
+    for lev in range(1, l + 1):
+        nxt = np.zeros((2 * lev + 1, lev + 1, lev + 1, lev + 1), dtype=complex)
+        for k1 in range(cur.shape[0]):  # m1 = (lev-1) - k1
+            for k2 in range(3):  # m2 = 1 - k2; m = m1 + m2 -> k = k1 + k2
+                nxt[k1 + k2] += _poly_mul(cur[k1], e1[k2])
+        cur = nxt
+    cur.setflags(write=False)
+    return cur
+
+
+@lru_cache(maxsize=None)
+def _moment_weights(n: int, l: int) -> np.ndarray:
+    """Weights ``w[k, p, q, r]`` with ``hat F_nl^m = sum w * M[p, q, r]`` (000 eq. 6). (2l+1, n+1, n+1, n+1)."""
+    if l > n or (n - l) % 2:
+        raise ValueError(f"spherical moments need n >= l and n - l even, got n={n}, l={l}")
+    r2 = np.zeros((3, 3, 3), dtype=complex)
+    r2[2, 0, 0] = r2[0, 2, 0] = r2[0, 0, 2] = 1.0
+    radial = np.ones((1, 1, 1), dtype=complex)
+    for _ in range((n - l) // 2):
+        radial = _poly_mul(radial, r2)
+    h = harmonic_polynomials(l)
+    w = np.stack([_pad(_poly_mul(radial, np.conj(h[k])), n) for k in range(2 * l + 1)])
+    w.setflags(write=False)
+    return w
+
+
+def moment_indices(order: int) -> list[tuple[int, int]]:
+    """All ``(n, l)`` with ``1 <= n <= order``, ``l = n, n-2, ... >= 0`` (the subspaces M_nl of 000 Sec. 3.1)."""
+    return [(n, l) for n in range(1, order + 1) for l in range(n, -1, -2)]
+
+
+def _as_geometric(M: np.ndarray, n: int) -> np.ndarray:
+    M = np.asarray(M)
+    if M.ndim != 3 or len(set(M.shape)) != 1 or M.shape[0] < n + 1:
+        raise InputError(f"need geometric moments of shape (N+1,)*3 with N >= {n}, got {M.shape}")
+    return M
+
+
+def spherical_moments_from_geometric(M: np.ndarray, n: int, l: int, normalized: bool = False) -> np.ndarray:
+    """``hat F_nl`` (or ``F_nl`` when ``normalized``) from geometric moments (000 eq. 6 / eq. 9).
+
+    Parameters
+    ----------
+    M : ndarray of shape (N+1, N+1, N+1), N >= n
+        Geometric moments ``M[p, q, r]``.
+    n, l : int
+        Order and degree, ``n >= l``, ``n - l`` even.
+
+    Returns
+    -------
+    complex ndarray of shape (2l+1,)
+        ``m = l, ..., -l``.
+    """
+    M = _as_geometric(M, n)
+    w = _moment_weights(n, l)
+    F = np.tensordot(w, M[: n + 1, : n + 1, : n + 1].astype(float), axes=3)
+    if normalized:
+        F = F * np.array([normalization(l, l - k) for k in range(2 * l + 1)])
+    return F
+
+
+def _looks_like_moments(obj: Any, n: int) -> bool:
+    if not isinstance(obj, np.ndarray) or obj.ndim != 3 or len(set(obj.shape)) != 1:
+        return False
+    N = obj.shape[0] - 1
+    if N < max(n, 1):
+        return False
+    p, q, r = np.indices(obj.shape)
+    return bool(np.all(obj[p + q + r > N] == 0)) and N < 32
+
+
+def spherical_moments(data_or_moments: Any, n: int, l: int, *, normalized: bool = False, **opts: Any) -> np.ndarray:
+    """Spherical moments ``hat F_nl^m``, ``m = l..-l``, of an object or of its geometric moments.
+
+    A cubic float array of shape (N+1,)*3 whose entries with ``p + q + r > N`` are all zero is taken
+    as geometric moments (what :func:`invpose.geometric_moments` returns); anything else is an object
+    and is passed with ``opts`` to :func:`invpose.geometric_moments`. Use
+    :func:`spherical_moments_from_geometric` to be explicit. Moments are about the world origin
+    (pass central moments for translation invariance). See 000 eq. (5), (6).
+    """
+    if _looks_like_moments(data_or_moments, n):
+        M = data_or_moments
+    else:
+        from .geometric import geometric_moments
+
+        M = geometric_moments(data_or_moments, order=n, **opts)
+    return spherical_moments_from_geometric(M, n, l, normalized=normalized)
+
+
+def spherical_moment_set(M: np.ndarray, order: int) -> dict[tuple[int, int], np.ndarray]:
+    """``{(n, l): hat F_nl}`` for all subspaces with ``1 <= n <= order`` (:func:`moment_indices`)."""
+    return {(n, l): spherical_moments_from_geometric(M, n, l) for n, l in moment_indices(order)}
+
+
+def mobius_transform(
+    F: np.ndarray, alpha: complex, beta: complex, gamma: complex, delta: complex, kappa: complex = 1.0
+) -> np.ndarray:
+    """zeta-coded substitution ``G(zeta) = [(alpha zeta + beta)(gamma zeta + delta) / (kappa zeta)]^l F(w)``,
+    ``w = (alpha zeta + beta) / (gamma zeta + delta)``.
+
+    The form shared by eq. (23), (24), (26) and (28) of 000: with ``F(zeta) = sum_m F^m zeta^m`` it is
+    ``kappa^-l zeta^-l sum_m F^m (alpha zeta + beta)^(l+m) (gamma zeta + delta)^(l-m)``, again a
+    Laurent polynomial from ``zeta^-l`` to ``zeta^l``.
+
+    Parameters
+    ----------
+    F : complex ndarray of shape (2l+1,) (``m = l..-l``) or (2l+1, K) for K vectors at once.
+
+    Returns
+    -------
+    complex ndarray of the same shape, ``m = l..-l``.
+    """
+    F = np.asarray(F, dtype=complex)
+    l = (F.shape[0] - 1) // 2
+    num = npoly.polypow(np.array([beta, alpha], dtype=complex), 2 * l) if l else np.ones(1, complex)
+    acc = np.zeros((2 * l + 1,) + F.shape[1:], dtype=complex)
+    for k in range(2 * l + 1):
+        m = l - k
+        c = npoly.polymul(
+            npoly.polypow(np.array([beta, alpha], dtype=complex), l + m),
+            npoly.polypow(np.array([delta, gamma], dtype=complex), l - m),
+        )
+        c = np.pad(c, (0, 2 * l + 1 - len(c)))  # ascending powers zeta^0..zeta^2l -> m' = j - l
+        acc += np.multiply.outer(c[::-1], F[k])  # reversed: index k' holds m' = l - k'
+    del num
+    return acc * complex(kappa) ** (-l)
+
+
+def action_matrix(l: int, a: complex, b: complex, eps: int = 1) -> np.ndarray:
+    """Matrix ``D`` with ``hat F_R,nl = D hat F_nl`` for ``R = diag(1, 1, eps) P(a, b)`` (000 eq. 23).
+
+    ``f_R(x) = f(R^-1 x)`` is the object moved (actively) by ``R``. Shape (2l+1, 2l+1).
+    """
+    eye = np.eye(2 * l + 1, dtype=complex)
+    ac, bc = np.conj(a), np.conj(b)
+    return mobius_transform(eye, ac * eps, -b, bc * eps, a)
+
+
+def decompose_rotoreflection(R: np.ndarray) -> tuple[complex, complex, int]:
+    """``(a, b, eps)`` with ``R = diag(1, 1, eps) P(a, b)`` for an orthogonal 3x3 ``R`` (000 Sec. 4.2)."""
+    R = np.asarray(R, dtype=float)
+    if R.shape != (3, 3):
+        raise InputError(f"expected a 3x3 matrix, got {R.shape}")
+    eps = 1 if np.linalg.det(R) > 0 else -1
+    P = np.diag([1.0, 1.0, float(eps)]) @ R
+    a, b = cayley_klein_from_matrix(P)
+    return complex(a), complex(b), eps
+
+
+def transform_moment_set(
+    Fs: dict[tuple[int, int], np.ndarray], R: np.ndarray
+) -> dict[tuple[int, int], np.ndarray]:
+    """Spherical moments of the object moved by the orthogonal ``R`` (000 eq. 23), for every (n, l)."""
+    a, b, eps = decompose_rotoreflection(R)
+    cache: dict[int, np.ndarray] = {}
+    out = {}
+    for (n, l), F in Fs.items():
+        if l not in cache:
+            cache[l] = action_matrix(l, a, b, eps)
+        out[(n, l)] = cache[l] @ F
+    return out

@@ -1,0 +1,140 @@
+"""Complete O(3) (or SO(3)) invariants: the spherical moments of the normal form (000 Sec. 6).
+
+Once the pose ``R`` of an object is known (Canterakis' third-order normalization), the spherical
+moments of its normal form ``R^-1 . f`` are invariant, and together they determine the object's
+moments up to the group action: a complete system (000 Sec. 6; they are computed here through the
+action (23) with ``R^-1``, which is the same as the coefficient comparison with (24)).
+
+Layout of the invariant vector: the mass ``F_00`` first, then for ``n = 2..order``,
+``l = n, n-2, ..``: the real parts of ``hat F_nl^m`` for ``m = l..0``, then the imaginary parts for
+``m = l..1`` (``m < 0`` follow from eq. 7, and ``hat F_nl^0`` is real). ``labels`` names each entry.
+
+* ``reflection_invariant=False`` (default): the SO(3) normal form (``eps = +1``); the imaginary parts
+  then tell an object from its mirror image ("diskriminant", 000 end of Sec. 5.2);
+* ``reflection_invariant=True``: the O(3) normal form (``eps = sgn Im I_33^2``): equal for mirrored copies;
+* ``scale_invariant=True``: each order divided by ``m0 r^n`` (``r`` the rms radius), mass -> 1.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..errors import DegenerateError
+from ..moments.spherical import transform_moment_set
+from .moments_of import ObjectMoments, object_moments
+from .pose import pose_from_moments
+
+
+@dataclass(frozen=True)
+class Invariants:
+    """Complete invariants of one object.
+
+    Attributes
+    ----------
+    values : ndarray of shape (K,)
+        The invariant vector (NaN when ``degenerate``).
+    labels : tuple of str
+        Names, e.g. ``"F_3,3^2 im"``.
+    norms : ndarray of shape (B,)
+        ``|hat F_nl|`` per subspace: classical (incomplete) rotation invariants, always defined.
+    degenerate : bool
+    reason : str
+    order : int
+    """
+
+    values: np.ndarray
+    labels: tuple[str, ...]
+    norms: np.ndarray
+    degenerate: bool
+    reason: str
+    order: int
+
+
+def _layout(order: int) -> list[tuple[int, int]]:
+    return [(n, l) for n in range(2, order + 1) for l in range(n, -1, -2)]
+
+
+def invariants_from_moments(
+    moms: ObjectMoments, order: int | None = None, *, reflection_invariant: bool = False, scale_invariant: bool = False
+) -> Invariants:
+    """:class:`Invariants` from precomputed :class:`ObjectMoments` (order >= 3)."""
+    order = moms.order if order is None else order
+    keys = _layout(order)
+    labels = ["F_0,0^0 re"]
+    for n, l in keys:
+        labels += [f"F_{n},{l}^{m} re" for m in range(l, -1, -1)]
+        labels += [f"F_{n},{l}^{m} im" for m in range(l, 0, -1)]
+    sc = {n: (moms.scale(n) if scale_invariant else 1.0) for n in range(order + 1)}
+    norms = np.array([np.linalg.norm(moms.spherical[k]) / sc[k[0]] for k in keys])
+    p = pose_from_moments(moms, method="canterakis", proper_only=not reflection_invariant)
+    if p.degenerate:
+        vals = np.full(len(labels), np.nan)
+        return Invariants(vals, tuple(labels), norms, True, p.reason, order)
+    normal = transform_moment_set({k: moms.spherical[k] for k in keys}, p.rotation.T)
+    parts = [np.array([moms.mass / sc[0]])]
+    for n, l in keys:
+        F = normal[(n, l)][: l + 1] / sc[n]  # m = l..0
+        parts += [F.real, F.imag[:-1]]
+    return Invariants(np.concatenate(parts), tuple(labels), norms, False, "", order)
+
+
+def compute_invariants(
+    obj: Any, order: int = 4, *, reflection_invariant: bool = False, scale_invariant: bool = False, **opts: Any
+) -> Invariants:
+    """Complete invariants of an object up to ``order`` (>= 3) with their degeneracy report."""
+    moms = object_moments(obj, order=max(order, 3), **opts)
+    return invariants_from_moments(moms, order, reflection_invariant=reflection_invariant, scale_invariant=scale_invariant)
+
+
+def invariants(
+    obj: Any, order: int = 4, *, reflection_invariant: bool = False, scale_invariant: bool = False, **opts: Any
+) -> np.ndarray:
+    """Complete invariants of an object: the spherical moments of its normal form (000 Sec. 6).
+
+    Parameters
+    ----------
+    obj : volume, points, mesh or density (see :func:`invpose.as_density`)
+    order : int
+        Highest moment order ``n`` (>= 3).
+    reflection_invariant : bool
+        Invariant under O(3) (mirror images equal) instead of SO(3).
+    scale_invariant : bool
+        Divide order ``n`` by ``m0 r^n``.
+
+    Returns
+    -------
+    ndarray of shape (K,)
+        See the module docstring for the layout; :func:`compute_invariants` gives the labels.
+
+    Raises
+    ------
+    DegenerateError
+        When the object's symmetry leaves the normal form undetermined (use
+        :func:`compute_invariants` to get the classical norms instead).
+    """
+    inv = compute_invariants(obj, order, reflection_invariant=reflection_invariant, scale_invariant=scale_invariant, **opts)
+    if inv.degenerate:
+        raise DegenerateError(inv.reason)
+    return inv.values
+
+
+def distance_between(a: Invariants, b: Invariants) -> float:
+    """Euclidean distance of two invariant vectors (use scale-invariant ones to compare shapes)."""
+    if a.labels != b.labels:
+        raise ValueError("invariants of different orders cannot be compared")
+    if a.degenerate or b.degenerate:
+        return float(np.linalg.norm(a.norms - b.norms))
+    return float(np.linalg.norm(a.values - b.values))
+
+
+def invariant_distance(a: Any, b: Any, order: int = 4, *, reflection_invariant: bool = True, **opts: Any) -> float:
+    """Distance between the scale-invariant complete invariants of two objects (0 for congruent copies).
+
+    Falls back to the classical norms ``|hat F_nl|`` when either object is degenerate.
+    """
+    ia = compute_invariants(a, order, reflection_invariant=reflection_invariant, scale_invariant=True, **opts)
+    ib = compute_invariants(b, order, reflection_invariant=reflection_invariant, scale_invariant=True, **opts)
+    return distance_between(ia, ib)

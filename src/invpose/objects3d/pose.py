@@ -1,0 +1,143 @@
+"""Pose: the rotoreflection and translation that carry an object's normal form onto it.
+
+``pose(obj)`` returns ``Pose(rotation, translation, ...)`` with ``x_world = rotation @ x_normal +
+translation``; the translation is the centroid. Two closed forms are combined by their conditioning
+(issue 2, item 5):
+
+* ``"principal"``: principal axes (order 2) with third-order signs and parity
+  (:mod:`~invpose.objects3d.principal`), chosen where the second-moment eigenvalues are well separated
+  (relative gap > ``gap_tol``): the more robust choice on resampled real data;
+* ``"canterakis"``: the third-order normalization of 000 Sec. 5-6
+  (:mod:`~invpose.objects3d.canterakis`), exact on exact data and the only closed form where the
+  inertia ellipsoid is (nearly) a sphere.
+
+``method="auto"`` picks the first that applies and falls back to the other when the first is
+degenerate. :func:`invpose.align` refines the composed rotation by least squares afterwards.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+from .canterakis import canterakis_from_moments
+from .moments_of import ObjectMoments, object_moments
+from .principal import eigen_gap, principal_axes_from_moments
+
+Method = Literal["auto", "principal", "canterakis"]
+#: Relative eigenvalue gap above which principal axes are used (method="auto").
+GAP_TOL = 0.05
+#: Normalized third-order size above which principal-axis signs are trusted (method="auto").
+SIGN_TOL = 0.05
+#: Below this (but above the degenerate threshold) a warning says the answer is fragile.
+WEAK_TOL = 1e-3
+
+
+@dataclass(frozen=True)
+class Pose:
+    """An object's pose relative to its normal form.
+
+    Attributes
+    ----------
+    rotation : ndarray of shape (3, 3)
+        Orthogonal; ``det = -1`` when the object is a mirrored normal form (``reflection``).
+    translation : ndarray of shape (3,)
+        The centroid, world coordinates.
+    reflection : bool
+    conditioning : float
+        Scale-free size of the smallest quantity the chosen method divides by (0 = undetermined).
+    degenerate : bool
+    reason : str
+        Why the pose is undetermined (empty when it is not).
+    method : str
+        ``"principal"`` or ``"canterakis"``: the path taken.
+    details : dict
+        Per-method conditioning numbers and intermediate values.
+    warnings : tuple of str
+    """
+
+    rotation: np.ndarray
+    translation: np.ndarray
+    reflection: bool
+    conditioning: float
+    degenerate: bool
+    reason: str = ""
+    method: str = ""
+    details: dict[str, Any] = field(default_factory=dict)
+    warnings: tuple[str, ...] = ()
+
+
+def choose_method(moms: list[ObjectMoments], gap_tol: float = GAP_TOL) -> str:
+    """``"principal"`` when every object's second-moment eigenvalue gap exceeds ``gap_tol`` and its
+    principal-axis signs are well determined, else ``"canterakis"``."""
+    for m in moms:
+        pr = principal_axes_from_moments(m.central)
+        if not (eigen_gap(pr.eigenvalues) > gap_tol and pr.conditioning["sign"] > SIGN_TOL):
+            return "canterakis"
+    return "principal"
+
+
+def pose_from_moments(moms: ObjectMoments, *, method: Method = "auto", proper_only: bool = False) -> Pose:
+    """:func:`pose` from precomputed :class:`ObjectMoments`."""
+    chosen = choose_method([moms]) if method == "auto" else method
+    order = [chosen] + ([m for m in ("principal", "canterakis") if m != chosen] if method == "auto" else [])
+    first = None
+    for name in order:
+        p = _pose_by(moms, name, proper_only)
+        if not p.degenerate:
+            if first is not None:
+                p = _with_warning(p, f"{first.method} was degenerate ({first.reason}); used {name}")
+            return p
+        first = first or p
+    return first  # type: ignore[return-value]
+
+
+def pose(obj: Any, *, method: Method = "auto", proper_only: bool = False, order: int = 4, **opts: Any) -> Pose:
+    """The rotoreflection and translation carrying the object's normal form onto it.
+
+    Parameters
+    ----------
+    obj : ndarray (I, J, K) volume, ndarray (N, 3) points, trimesh mesh, or an invpose density
+    method : {"auto", "principal", "canterakis"}
+        The path (see the module docstring); ``"auto"`` decides by conditioning.
+    proper_only : bool
+        Forbid reflections (``det(rotation) = +1`` always).
+    order : int
+        Moment order computed (>= 3).
+    **opts
+        Passed to :func:`invpose.as_density` / :func:`invpose.geometric_moments` (``mode``, ``weights``,
+        ``spacing``, ``affine``, ``exact``, ``signed``, ``force``).
+
+    Returns
+    -------
+    Pose
+        ``x_world = rotation @ x_normal + translation``; ``degenerate`` with a ``reason`` when the
+        object's symmetry leaves the pose undetermined.
+    """
+    return pose_from_moments(object_moments(obj, order=order, **opts), method=method, proper_only=proper_only)
+
+
+def _pose_by(moms: ObjectMoments, name: str, proper_only: bool) -> Pose:
+    if name == "canterakis":
+        res = canterakis_from_moments(moms.central, proper_only=proper_only)
+        cond = float(min(res.conditioning.values()))
+        details: dict[str, Any] = {"canterakis": dict(res.conditioning), "pre_rotated": res.pre_rotated, "lambda": res.lam}
+        R = res.rotation
+    elif name == "principal":
+        res = principal_axes_from_moments(moms.central, proper_only=proper_only)  # type: ignore[assignment]
+        cond = float(min(res.conditioning.values()))
+        details = {"principal": dict(res.conditioning), "eigenvalues": res.eigenvalues.tolist()}  # type: ignore[attr-defined]
+        R = res.rotation
+    else:
+        raise ValueError(f"unknown method {name!r}: use auto, principal or canterakis")
+    warnings: tuple[str, ...] = ()
+    if not res.degenerate and cond < WEAK_TOL:
+        warnings = (f"weakly determined pose ({name} conditioning {cond:.2e}): sensitive to noise",)
+    refl = bool(not res.degenerate and np.linalg.det(R) < 0)
+    return Pose(R, moms.centroid.copy(), refl, cond, bool(res.degenerate), res.reason, name, details, warnings)
+
+
+def _with_warning(p: Pose, w: str) -> Pose:
+    return Pose(p.rotation, p.translation, p.reflection, p.conditioning, p.degenerate, p.reason, p.method, p.details, p.warnings + (w,))

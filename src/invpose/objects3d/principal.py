@@ -1,0 +1,93 @@
+"""Principal axes (order 2) with signs and parity from third-order moments.
+
+The classical normalization: the eigenvectors of the central second-moment (covariance) matrix give
+the axes, up to sign; third-order moments fix the signs. It is undefined where eigenvalues coincide
+(an inertia ellipsoid of revolution, or a sphere), which is exactly where Canterakis' third-order
+method (:mod:`invpose.objects3d.canterakis`) is needed; on resampled real data it is usually the
+more robust of the two where the eigenvalues are well separated (issue 2, item 5).
+
+Sign rule for axis ``e_i`` (eigenvalues descending): the sign of the skewness ``T_iii`` when it is
+not small, else the sign of the dipole component ``sum_j T_ijj`` (both flip with ``e_i`` only).
+With ``proper_only`` the third axis is ``e_1 x e_2``; otherwise its sign is fixed the same way and
+``det = -1`` reports a reflection.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+DEGENERATE_TOL = 1e-7
+
+
+@dataclass(frozen=True)
+class PrincipalResult:
+    """Principal-axes frame: ``rotation`` (3, 3) has the axes as columns (object = R . normal form)."""
+
+    rotation: np.ndarray
+    eigenvalues: np.ndarray
+    conditioning: dict[str, float]
+    degenerate: bool
+    reason: str = ""
+
+
+def covariance_from_moments(M: np.ndarray) -> np.ndarray:
+    """Second central moments divided by the mass, (3, 3), from central moments ``M``."""
+    m0 = M[0, 0, 0]
+    S = np.array(
+        [
+            [M[2, 0, 0], M[1, 1, 0], M[1, 0, 1]],
+            [M[1, 1, 0], M[0, 2, 0], M[0, 1, 1]],
+            [M[1, 0, 1], M[0, 1, 1], M[0, 0, 2]],
+        ]
+    )
+    return S / m0
+
+
+def third_order_tensor(M: np.ndarray) -> np.ndarray:
+    """Symmetric tensor ``T[i, j, k] = integral f x_i x_j x_k`` (3, 3, 3) from moments ``M``."""
+    T = np.empty((3, 3, 3))
+    for i in range(3):
+        for j in range(3):
+            for k in range(3):
+                e = np.bincount([i, j, k], minlength=3)
+                T[i, j, k] = M[e[0], e[1], e[2]]
+    return T
+
+
+def eigen_gap(eigenvalues: np.ndarray) -> float:
+    """Smallest relative gap ``min(l1 - l2, l2 - l3) / l1`` of descending eigenvalues."""
+    l1, l2, l3 = eigenvalues
+    return float(min(l1 - l2, l2 - l3) / l1) if l1 > 0 else 0.0
+
+
+def principal_axes_from_moments(M: np.ndarray, *, proper_only: bool = False, tol: float = DEGENERATE_TOL) -> PrincipalResult:
+    """Principal axes frame with third-order sign fixing, from central moments ``M`` (order >= 3)."""
+    cov = covariance_from_moments(M)
+    w, V = np.linalg.eigh(cov)
+    w, V = w[::-1], V[:, ::-1]
+    gap = eigen_gap(w)
+    T = third_order_tensor(M)
+    m0 = M[0, 0, 0]
+    sig = np.sqrt(np.maximum(w, 0)) + 1e-300
+    Tn = np.einsum("ijk,ia,jb,kc->abc", T, V, V, V) / m0  # third-order tensor in the eigenframe
+    signs = np.ones(3)
+    sizes = np.zeros(3)
+    n_axes = 2 if proper_only else 3
+    for i in range(n_axes):
+        skew = Tn[i, i, i] / sig[i] ** 3
+        dip = np.einsum("jj->", Tn[i]) / (sig[i] * np.sum(w))
+        val = skew if abs(skew) > 0.05 else (dip if abs(dip) > abs(skew) else skew)
+        sizes[i] = abs(val)
+        signs[i] = 1.0 if val >= 0 else -1.0
+    R = V * signs
+    if proper_only:
+        R[:, 2] = np.cross(R[:, 0], R[:, 1])
+        sizes[2] = np.inf
+    cond = {"gap": gap, "sign": float(sizes.min())}
+    if not gap > tol:
+        return PrincipalResult(R, w, cond, True, "principal axes undefined: two second-moment eigenvalues coincide")
+    if not cond["sign"] > tol:
+        return PrincipalResult(R, w, cond, True, "an axis sign is undetermined: its third-order moments vanish")
+    return PrincipalResult(R, w, cond, False)
