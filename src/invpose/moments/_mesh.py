@@ -1,0 +1,195 @@
+"""Exact monomial moments of triangle meshes (solid and surface density) and of point sets.
+
+Private helper of :mod:`invpose.moments.geometric`; everything here works in *local* coordinates
+(vertices or points relative to a reference point chosen for conditioning) and returns moments about
+that point; :func:`invpose.moments.geometric.translate_moments` shifts them exactly.
+
+The simplex formula used for both mesh modes: for a d-simplex T with vertices v_0 .. v_d,
+
+    int_T x^a dx = a! d! vol(T) / (|a| + d)!  *  sum_{k_0 + ... + k_d = a}  prod_j (|k_j|! / k_j!) v_j^{k_j}
+
+(the multi-index sum runs over all ways of splitting the multi-index a into d + 1 multi-indices). It is
+the coefficient of xi^a in  int_T (xi . x)^n / n! dx = d! vol(T) / (n + d)! h_n(xi . v_0, ..., xi . v_d)
+(h_n the complete homogeneous symmetric polynomial), i.e. the moments of the standard simplex
+int u^b du = b! / (|b| + d)! pushed through the simplex's affine map. The inner sum is the coefficient of
+xi^a in prod_j 1 / (1 - xi . v_j), computed vertex by vertex with the recurrence
+G_j = G_{j-1} + (xi . v_j) G_j, in place and degree by degree, vectorized over faces.
+The seed texts do not contain this formula (000_9b22defe6574d790.txt Sec. 3.1 only defines moments as
+inner products with polynomials); it is verified numerically in tests/test_geometric_moments.py.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from math import factorial
+
+import numpy as np
+
+#: faces per chunk: the recurrence array (number of monomials x chunk) should stay in cache
+_FACE_CHUNK = 8192
+
+
+@lru_cache(maxsize=None)
+def monomials(order: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """All exponents (p, q, r) with p + q + r <= order, sorted by degree.
+
+    Returns
+    -------
+    exps : ndarray of shape (L, 3), int
+        The exponents; degree-n ones occupy ``exps[starts[n]:starts[n + 1]]``.
+    starts : ndarray of shape (order + 2,), int
+        Start of each degree in ``exps``.
+    parents : ndarray of shape (3, L), int
+        ``parents[i, l]`` is the row of ``exps[l] - e_i``, or ``L`` (a row of zeros) where
+        ``exps[l, i] == 0``.
+    """
+    exps = [
+        (p, q, n - p - q) for n in range(order + 1) for p in range(n, -1, -1) for q in range(n - p, -1, -1)
+    ]
+    arr = np.array(exps, dtype=np.int64).reshape(-1, 3)
+    pos = {e: i for i, e in enumerate(exps)}
+    L = len(exps)
+    parents = np.full((3, L), L, dtype=np.int64)
+    for l, e in enumerate(exps):
+        for i in range(3):
+            if e[i] > 0:
+                f = list(e)
+                f[i] -= 1
+                parents[i, l] = pos[tuple(f)]
+    starts = np.zeros(order + 2, dtype=np.int64)
+    for n in range(order + 1):
+        starts[n + 1] = starts[n] + (n + 1) * (n + 2) // 2
+    for a in (arr, starts, parents):
+        a.setflags(write=False)
+    return arr, starts, parents
+
+
+def to_tensor(flat: np.ndarray, order: int) -> np.ndarray:
+    """Scatter moments listed as in :func:`monomials` into an (order + 1)^3 tensor (zeros elsewhere)."""
+    exps, _, _ = monomials(order)
+    out = np.zeros((order + 1,) * 3)
+    out[exps[:, 0], exps[:, 1], exps[:, 2]] = flat
+    return out
+
+
+@lru_cache(maxsize=None)
+def _simplex_factors(order: int, d: int) -> np.ndarray:
+    """a! / (|a| + d)! for every exponent of :func:`monomials` (order)."""
+    exps, _, _ = monomials(order)
+    f = [
+        factorial(p) * factorial(q) * factorial(r) / factorial(p + q + r + d) for p, q, r in exps.tolist()
+    ]
+    return np.array(f)
+
+
+def simplex_moment_sums(corners: np.ndarray, weights: np.ndarray, order: int, d: int) -> np.ndarray:
+    """Sum over simplices of ``weight * int_T x^a / (d! vol T)``-normalized moments, i.e.
+
+    ``sum_f weights[f] * a! / (|a| + d)! * S_a(corners[f])`` with S_a the split sum of the module notes.
+
+    Parameters
+    ----------
+    corners : ndarray of shape (F, 3, 3)
+        Three corners per simplex (the fourth corner of a solid tetrahedron is the origin and
+        contributes nothing to S_a), ``corners[f, j, xyz]``.
+    weights : ndarray of shape (F,)
+        ``d! vol(T)`` per simplex (signed for solids: ``det[v_1, v_2, v_3]``; twice the area for
+        triangles).
+    order : int
+    d : int
+        Dimension of the simplices (3 solid, 2 surface).
+
+    Returns
+    -------
+    ndarray of shape (L,)
+        Moments in the order of :func:`monomials` (order).
+    """
+    _, starts, parents = monomials(order)
+    L = int(starts[-1])
+    total = np.zeros(L)
+    for c0 in range(0, len(corners), _FACE_CHUNK):
+        c = corners[c0 : c0 + _FACE_CHUNK]
+        n_f = len(c)
+        G = np.zeros((L + 1, n_f))  # row L stays zero (the missing parent)
+        G[0] = 1.0
+        buf = np.empty((L, n_f))
+        for j in range(3):
+            vx, vy, vz = c[:, j, 0], c[:, j, 1], c[:, j, 2]
+            for n in range(1, order + 1):
+                s = slice(starts[n], starts[n + 1])
+                k = s.stop - s.start
+                b = buf[:k]
+                np.multiply(G[parents[0, s]], vx, out=b)
+                G[s] += b
+                np.multiply(G[parents[1, s]], vy, out=b)
+                G[s] += b
+                np.multiply(G[parents[2, s]], vz, out=b)
+                G[s] += b
+        total += G[:L] @ weights[c0 : c0 + _FACE_CHUNK]
+    return total * _simplex_factors(order, d)
+
+
+def mesh_local_moments(
+    vertices: np.ndarray, faces: np.ndarray, mode: str, order: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Exact moments of a mesh about its vertex mean.
+
+    Parameters
+    ----------
+    vertices : ndarray of shape (V, 3)
+    faces : ndarray of shape (F, 3), int
+    mode : {"solid", "surface"}
+        ``"solid"``: unit density inside (signed tetrahedra from the vertex mean; a mesh whose
+        signed volume is negative, i.e. wound inside out, is taken with the opposite orientation).
+        ``"surface"``: unit area density on the triangles.
+    order : int
+
+    Returns
+    -------
+    moments : ndarray of shape (order + 1,) * 3
+        Moments about ``origin``.
+    origin : ndarray of shape (3,)
+        The vertex mean.
+    """
+    origin = vertices.mean(axis=0)
+    corners = (vertices - origin)[faces]
+    if mode == "solid":
+        w = np.einsum("fi,fi->f", corners[:, 0], np.cross(corners[:, 1], corners[:, 2]))
+        flat = simplex_moment_sums(corners, w, order, 3)
+        if flat[0] < 0:
+            flat = -flat
+    else:
+        w = np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1)
+        flat = simplex_moment_sums(corners, w, order, 2)
+    return to_tensor(flat, order), origin
+
+
+def points_local_moments(
+    points: np.ndarray, weights: np.ndarray | None, order: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Moments ``sum_i w_i x^p y^q z^r`` of a point set about its (unweighted) mean.
+
+    Parameters
+    ----------
+    points : ndarray of shape (N, 3)
+    weights : ndarray of shape (N,) or None (unit weights)
+    order : int
+
+    Returns
+    -------
+    moments : ndarray of shape (order + 1,) * 3
+    origin : ndarray of shape (3,)
+    """
+    origin = points.mean(axis=0)
+    n1 = order + 1
+    out = np.zeros((n1 * n1, n1))
+    for c0 in range(0, len(points), 65536):
+        x = points[c0 : c0 + 65536] - origin
+        pw = x[:, :, None] ** np.arange(n1)  # (n, 3, n1)
+        px = pw[:, 0] if weights is None else pw[:, 0] * weights[c0 : c0 + 65536, None]
+        pxy = (px[:, :, None] * pw[:, 1, None, :]).reshape(len(x), n1 * n1)
+        out += pxy.T @ pw[:, 2]
+    m = out.reshape(n1, n1, n1)
+    p, q, r = np.indices(m.shape)
+    m[p + q + r > order] = 0.0
+    return m, origin

@@ -1,0 +1,287 @@
+"""Geometric moments of 3-D objects (volumes, meshes, point sets) and of 2-D images.
+
+``M[p, q, r] = integral f(x) x^p y^q z^r dx`` in world coordinates, float64, shape
+``(order + 1,) * 3``, zero where ``p + q + r > order``: the moments from which the spherical moments of
+000_9b22defe6574d790.txt eq. (6) are formed (Sec. 3.1 defines them as inner products with polynomials).
+Conventions and the reasons for the choices: ``docs/moments.md``.
+
+Every object is first measured about a reference point of its own (the volume's centre, the mesh's
+vertex mean, the points' mean) for numerical conditioning, then shifted exactly by
+:func:`translate_moments`; :func:`central_moments` shifts to the centroid directly from there, so it
+never goes through the (possibly far-away) world origin.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from math import comb
+from typing import Any
+
+import numpy as np
+
+from ..density import Mesh, PointSet, Volume, as_density
+from ..errors import InputError
+from ._mesh import mesh_local_moments, monomials, points_local_moments
+from ._volume import volume_index_moments
+
+__all__ = [
+    "geometric_moments",
+    "central_moments",
+    "centroid",
+    "translate_moments",
+    "linear_transform_moments",
+    "image_moments",
+]
+
+
+def _check_order(order: Any) -> int:
+    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or not 0 <= order <= 64:
+        raise InputError(f"the moment order must be an integer from 0 to 64, got {order!r}")
+    return int(order)
+
+
+def _check_moments(M: Any) -> np.ndarray:
+    M = np.asarray(M, dtype=float)
+    if M.ndim != 3 or not (M.shape[0] == M.shape[1] == M.shape[2]) or M.shape[0] == 0:
+        raise InputError(f"moments must have shape (N+1, N+1, N+1), got {M.shape}")
+    return M
+
+
+def _truncate(M: np.ndarray) -> np.ndarray:
+    p, q, r = np.indices(M.shape)
+    M[p + q + r > M.shape[0] - 1] = 0.0
+    return M
+
+
+def translate_moments(M: Any, t: Any) -> np.ndarray:
+    """Moments of the object shifted by ``t`` (every point ``x -> x + t``).
+
+    Exact binomial expansion, one axis at a time:
+    ``M'[a, b, c] = sum C(a, p) C(b, q) C(c, r) t_x^(a-p) t_y^(b-q) t_z^(c-r) M[p, q, r]``.
+
+    Parameters
+    ----------
+    M : array_like of shape (N + 1, N + 1, N + 1)
+        Moments (entries with p + q + r > N are not used).
+    t : array_like of shape (3,)
+
+    Returns
+    -------
+    ndarray of shape (N + 1, N + 1, N + 1), float64, zero where p + q + r > N
+    """
+    M = _check_moments(M)
+    t = np.asarray(t, dtype=float).reshape(3)
+    n1 = M.shape[0]
+    B = np.zeros((3, n1, n1))
+    for a in range(n1):
+        for p in range(a + 1):
+            B[:, a, p] = comb(a, p) * t ** (a - p)
+    out = np.einsum("ap,bq,cr,pqr->abc", B[0], B[1], B[2], _truncate(M.copy()), optimize=True)
+    return _truncate(out)
+
+
+@lru_cache(maxsize=None)
+def _shift_maps(order: int) -> tuple[tuple[np.ndarray, ...], ...]:
+    """Per degree n >= 1: (parent row in degree n-1, axis removed, up_j for j = 0..2).
+
+    Rows index the degree's monomials in the order of :func:`._mesh.monomials`. ``up_j[k]`` is the row
+    in degree n of (degree n-1 monomial k) + e_j.
+    """
+    exps, starts, parents = monomials(order)
+    maps = []
+    for n in range(1, order + 1):
+        s0, s1 = starts[n], starts[n + 1]
+        e = exps[s0:s1]
+        axis = np.argmax(e > 0, axis=1)  # the first non-zero exponent
+        parent = parents[axis, np.arange(s0, s1)] - starts[n - 1]
+        pos = {tuple(x): i for i, x in enumerate(e.tolist())}
+        lower = exps[starts[n - 1] : starts[n]].tolist()
+        ups = []
+        for j in range(3):
+            up = []
+            for x in lower:
+                x = list(x)
+                x[j] += 1
+                up.append(pos[tuple(x)])
+            ups.append(np.array(up))
+        maps.append((parent, axis, *ups))
+    return tuple(maps)
+
+
+def linear_transform_moments(M: Any, A: Any) -> np.ndarray:
+    """Moments of the object pushed forward by ``x -> A x`` (mass conserved).
+
+    The image of a density ``f`` is ``f(A^-1 x) / |det A|``, so ``M'[0, 0, 0] = M[0, 0, 0]`` and
+    ``M'_a = integral f(x) (A x)^a dx``: for each degree n the moments mix by the matrix of the
+    polynomial map ``prod_i (A_i . x)^(a_i)``, built one linear factor at a time (exact up to
+    rounding; any invertible or singular ``A``, any sign of ``det A``). For a rotation or a reflection
+    (``|det A| = 1``) this is simply the moments of the rotated copy; a *unit-density* solid mapped by
+    a general ``A`` has ``|det A|`` times these moments.
+
+    Parameters
+    ----------
+    M : array_like of shape (N + 1, N + 1, N + 1)
+    A : array_like of shape (3, 3)
+
+    Returns
+    -------
+    ndarray of shape (N + 1, N + 1, N + 1), float64, zero where p + q + r > N
+    """
+    M = _check_moments(M)
+    A = np.asarray(A, dtype=float)
+    if A.shape != (3, 3) or not np.all(np.isfinite(A)):
+        raise InputError(f"A must be a finite 3x3 matrix, got shape {A.shape}")
+    order = M.shape[0] - 1
+    exps, starts, _ = monomials(order)
+    flat = M[exps[:, 0], exps[:, 1], exps[:, 2]]
+    out = np.zeros_like(flat)
+    out[0] = flat[0]
+    C = np.ones((1, 1))  # degree-0 polynomial map
+    for n, (parent, axis, *ups) in enumerate(_shift_maps(order), start=1):
+        prev = C[parent]  # coefficient rows of the parents, (D_n, D_{n-1})
+        C = np.zeros((len(parent), len(parent)))
+        for j in range(3):
+            C[:, ups[j]] += A[axis, j][:, None] * prev
+        out[starts[n] : starts[n + 1]] = C @ flat[starts[n] : starts[n + 1]]
+    res = np.zeros_like(M)
+    res[exps[:, 0], exps[:, 1], exps[:, 2]] = out
+    return res
+
+
+def _local_moments(obj: Any, order: int, exact: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Moments about a reference point of the object's own, and that point (world coordinates)."""
+    if isinstance(obj, Volume):
+        shape = np.array(obj.shape)
+        m = volume_index_moments(obj.data, order, exact)
+        A, b = obj.affine[:3, :3], obj.affine[:3, 3]
+        centre = (shape - 1) / 2.0
+        local = abs(np.linalg.det(A)) * linear_transform_moments(_truncate(m), A)
+        return local, A @ centre + b
+    if isinstance(obj, Mesh):
+        return mesh_local_moments(obj.vertices, obj.faces, obj.mode, order)
+    if isinstance(obj, PointSet):
+        return points_local_moments(obj.points, obj.weights, order)
+    raise InputError(f"cannot take moments of {type(obj).__name__}")  # pragma: no cover
+
+
+def geometric_moments(
+    data: Any,
+    order: int = 3,
+    *,
+    spacing: Any = None,
+    affine: Any = None,
+    mode: str = "auto",
+    exact: bool = False,
+    weights: Any = None,
+    force: bool = False,
+    signed: bool = False,
+) -> np.ndarray:
+    """Geometric moments ``M[p, q, r] = integral f(x) x^p y^q z^r dx`` in world coordinates.
+
+    Parameters
+    ----------
+    data : ndarray (I, J, K) volume, ndarray (N, 3) points, trimesh.Trimesh, Volume, Mesh or PointSet
+        Anything :func:`invpose.density.as_density` accepts.
+    order : int
+        Highest total order N (0..64).
+    spacing : array_like of shape (3,), optional
+        Voxel spacing for an ndarray volume (world = index * spacing).
+    affine : array_like of shape (4, 4), optional
+        Voxel index -> world map for an ndarray volume (any sign of determinant).
+    mode : {"auto", "solid", "surface", "points"}
+        Mesh density (see :func:`~invpose.density.as_density`).
+    exact : bool
+        Volumes only: integrate each voxel as a cube of constant density (mapped by the affine)
+        instead of putting its mass at its centre. Meshes are always exact; points are points.
+    weights : array_like of shape (N,), optional
+        Point weights.
+    force : bool
+        Allow ``mode="solid"`` on an open mesh (its moments then depend on the origin).
+    signed : bool
+        Allow negative densities or weights.
+
+    Returns
+    -------
+    ndarray of shape (order + 1, order + 1, order + 1), float64
+        Zero where ``p + q + r > order``. Volumes: voxel (i, j, k) contributes
+        ``data[i, j, k] * |det A|`` (``A = affine[:3, :3]``, the voxel volume) at its centre
+        ``affine @ (i, j, k, 1)``; meshes: unit volume (solid) or area (surface) density; points:
+        ``sum w_i x_i^p y_i^q z_i^r``.
+
+    Raises
+    ------
+    InputError
+        Bad order, or anything :func:`~invpose.density.as_density` rejects.
+    """
+    order = _check_order(order)
+    obj = as_density(
+        data, mode=mode, weights=weights, spacing=spacing, affine=affine, signed=signed, force=force
+    )
+    local, origin = _local_moments(obj, order, exact)
+    return translate_moments(local, origin)
+
+
+def centroid(moments: Any) -> np.ndarray:
+    """Centre of mass ``(M100, M010, M001) / M000``.
+
+    Parameters
+    ----------
+    moments : array_like of shape (N + 1, N + 1, N + 1), N >= 1
+
+    Returns
+    -------
+    ndarray of shape (3,)
+
+    Raises
+    ------
+    InputError
+        If ``N < 1`` or the mass ``M000`` is zero (possible only for signed densities).
+    """
+    M = _check_moments(moments)
+    if M.shape[0] < 2:
+        raise InputError("the centroid needs moments of order >= 1")
+    if M[0, 0, 0] == 0 or not np.isfinite(M[0, 0, 0]):
+        raise InputError("the total mass is zero: the centroid is undefined")
+    return np.array([M[1, 0, 0], M[0, 1, 0], M[0, 0, 1]]) / M[0, 0, 0]
+
+
+def central_moments(data: Any, order: int = 3, **kwargs: Any) -> np.ndarray:
+    """Moments about the centroid, ``integral f(x) (x - c)^a dx``; same arguments as
+    :func:`geometric_moments`.
+
+    Returns
+    -------
+    ndarray of shape (order + 1, order + 1, order + 1), float64
+        ``[0, 0, 0]`` is the mass; the first-order entries are zero up to rounding.
+    """
+    order = _check_order(order)
+    exact = bool(kwargs.pop("exact", False))
+    obj = as_density(data, **kwargs)
+    local, _ = _local_moments(obj, max(order, 1), exact)
+    out = translate_moments(local, -centroid(local))
+    return out[: order + 1, : order + 1, : order + 1].copy()
+
+
+def image_moments(image: Any, order: int = 3, *, exact: bool = False, signed: bool = False) -> np.ndarray:
+    """Moments ``M[p, q] = sum f x^p y^q`` of a 2-D image, x = column, y = row, pixel centres at
+    integer coordinates (``docs/conventions.md``).
+
+    Parameters
+    ----------
+    image : array_like of shape (H, W)
+    order : int
+    exact : bool
+        Integrate each pixel as a unit square instead of sampling its centre.
+    signed : bool
+        Allow negative values.
+
+    Returns
+    -------
+    ndarray of shape (order + 1, order + 1), float64, zero where p + q > order
+    """
+    img = np.asarray(image)
+    if img.ndim != 2:
+        raise InputError(f"an image must be a 2-D array, got shape {img.shape}")
+    swap = np.array([[0.0, 1, 0, 0], [1, 0, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])  # (row, col) -> (x, y)
+    M = geometric_moments(img[:, :, None], order, affine=swap, exact=exact, signed=signed)
+    return M[:, :, 0].copy()
