@@ -1,13 +1,21 @@
 """Rotations in every representation used by invpose.
 
-Conventions (see ``docs/conventions.md``): rotations are **active** and act on column vectors,
-``x' = R @ x``. Quaternions are **scalar first** ``(w, x, y, z)``; conversion to and from
-:class:`scipy.spatial.transform.Rotation` always passes ``scalar_first=True``. All functions are
-batched over leading axes: a quaternion array has shape (..., 4), a matrix array (..., 3, 3).
+Conventions (see ``docs/conventions.md`` and ``docs/rotations.md``):
+
+* rotations are **active** and act on **column vectors**, ``x' = R @ x``; "q after p" is
+  ``R(q) @ R(p)``, the quaternion product ``q p``;
+* quaternions are **scalar first** ``(w, x, y, z)``; conversion to and from
+  :class:`scipy.spatial.transform.Rotation` always passes ``scalar_first=True``;
+* Euler sequences follow scipy's case rule: ``"zxz"`` extrinsic, ``"ZXZ"`` intrinsic; the default
+  ``"zxz"`` is the factorisation of 002 (``Rz(psi) Rx(theta) Rz(phi)``, angles ``(phi, theta, psi)``);
+* rotation vectors are ``theta n`` (radians); Gibbs vectors are ``tan(theta/2) n``;
+* names are ``X_from_Y`` (pytransform3d style); everything is batched over leading axes: a
+  quaternion array has shape (..., 4), a matrix array (..., 3, 3), a vector array (..., 3).
 
 Cayley-Klein parameters (000 Sec. 4.2): a pair of complex numbers ``(a, b)`` with
 ``|a|^2 + |b|^2 = 1``; ``(a, b)`` and ``(-a, -b)`` give the same matrix ``P(a, b)``. Checked numerically
 against scipy: ``a = w + j z`` and ``b = x + j y`` for the unit quaternion ``(w, x, y, z)``.
+The SU(2) matrix ``[[a, b], [-b*, a*]]`` composes like the quaternion (``U(q) U(p) = U(q p)``).
 """
 
 from __future__ import annotations
@@ -15,11 +23,72 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from ._rot_gibbs import (
+    compose_gibbs,
+    gibbs_from_matrix,
+    gibbs_from_quaternion,
+    matrix_from_gibbs,
+    quaternion_from_gibbs,
+    rotor_between,
+)
+from ._rot_quaternion import (
+    as_quaternion,
+    as_rotation_matrix,
+    axis_angle_from_quaternion,
+    euler_from_matrix,
+    matrix_from_euler,
+    matrix_from_quaternion,
+    matrix_from_rotvec,
+    quaternion_apply,
+    quaternion_canonical,
+    quaternion_conjugate,
+    quaternion_from_axis_angle,
+    quaternion_from_matrix,
+    quaternion_from_rotvec,
+    quaternion_inverse,
+    quaternion_product,
+    rotvec_from_matrix,
+    rotvec_from_quaternion,
+)
 from .errors import InputError
+
+__all__ = [
+    "as_quaternion",
+    "as_rotation_matrix",
+    "quaternion_product",
+    "quaternion_conjugate",
+    "quaternion_inverse",
+    "quaternion_apply",
+    "quaternion_canonical",
+    "matrix_from_quaternion",
+    "quaternion_from_matrix",
+    "quaternion_from_axis_angle",
+    "axis_angle_from_quaternion",
+    "matrix_from_rotvec",
+    "rotvec_from_matrix",
+    "quaternion_from_rotvec",
+    "rotvec_from_quaternion",
+    "matrix_from_euler",
+    "euler_from_matrix",
+    "gibbs_from_quaternion",
+    "quaternion_from_gibbs",
+    "matrix_from_gibbs",
+    "gibbs_from_matrix",
+    "compose_gibbs",
+    "rotor_between",
+    "matrix_from_cayley_klein",
+    "cayley_klein_from_quaternion",
+    "quaternion_from_cayley_klein",
+    "cayley_klein_from_matrix",
+    "su2_from_cayley_klein",
+    "compose_cayley_klein",
+    "random_rotoreflection",
+    "angle_between",
+]
 
 
 def matrix_from_cayley_klein(a: np.ndarray | complex, b: np.ndarray | complex) -> np.ndarray:
-    """Rotation matrix ``P(a, b)`` of 000 Sec. 4.2.
+    """Rotation matrix ``P(a, b)`` of 000_9b22defe6574d790.txt Sec. 4.2 (the matrix before eq. (18)).
 
     Parameters
     ----------
@@ -47,10 +116,16 @@ def matrix_from_cayley_klein(a: np.ndarray | complex, b: np.ndarray | complex) -
 
 
 def cayley_klein_from_quaternion(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Cayley-Klein ``(a, b) = (w + j z, x + j y)`` from unit quaternions (..., 4), scalar first."""
-    q = np.asarray(q, dtype=float)
-    if q.shape[-1] != 4:
-        raise InputError(f"quaternions must have shape (..., 4), got {q.shape}")
+    """Cayley-Klein ``(a, b) = (w + j z, x + j y)`` from quaternions (..., 4), scalar first.
+
+    The correspondence with 000 Sec. 4.2's ``P(a, b)`` is checked numerically against scipy (the seed
+    gives ``P`` only). Quaternions are scaled to unit length.
+
+    Returns
+    -------
+    a, b : complex ndarray of shape (...)
+    """
+    q = as_quaternion(q)
     return q[..., 0] + 1j * q[..., 3], q[..., 1] + 1j * q[..., 2]
 
 
@@ -58,6 +133,7 @@ def quaternion_from_cayley_klein(a: np.ndarray | complex, b: np.ndarray | comple
     """Unit quaternion (..., 4), scalar first, from Cayley-Klein ``(a, b)``; inverse of the above."""
     a = np.asarray(a, dtype=complex)
     b = np.asarray(b, dtype=complex)
+    a, b = np.broadcast_arrays(a, b)
     return np.stack([a.real, b.real, b.imag, a.imag], axis=-1)
 
 
@@ -66,11 +142,33 @@ def cayley_klein_from_matrix(matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray
 
     The sign is fixed so that the quaternion has ``w >= 0`` (scipy's canonical form).
     """
-    m = np.asarray(matrix, dtype=float)
-    if m.shape[-2:] != (3, 3):
-        raise InputError(f"rotation matrices must have shape (..., 3, 3), got {m.shape}")
-    q = Rotation.from_matrix(m.reshape(-1, 3, 3)).as_quat(canonical=True, scalar_first=True)
-    return cayley_klein_from_quaternion(q.reshape(m.shape[:-2] + (4,)))
+    return cayley_klein_from_quaternion(quaternion_from_matrix(matrix))
+
+
+def su2_from_cayley_klein(a: np.ndarray | complex, b: np.ndarray | complex) -> np.ndarray:
+    """The SU(2) matrix ``U(a, b) = [[a, b], [-b*, a*]]`` (..., 2, 2) (000 Sec. 4.2, "Homomorphismus
+    von SO(3) zu SU(2)"); ``U(q) U(p) = U(q p)`` with ``(a, b)`` from :func:`cayley_klein_from_quaternion`,
+    and ``U`` and ``-U`` give the same rotation."""
+    a = np.asarray(a, dtype=complex)
+    b = np.asarray(b, dtype=complex)
+    a, b = np.broadcast_arrays(a, b)
+    return np.stack([np.stack([a, b], -1), np.stack([-np.conj(b), np.conj(a)], -1)], -2)
+
+
+def compose_cayley_klein(a1, b1, a2, b2) -> tuple[np.ndarray, np.ndarray]:
+    """``(a, b)`` of "1 after 2", ``P(a, b) = P(a1, b1) @ P(a2, b2)``: the SU(2) product
+    ``a = a1 a2 - b1 b2*``, ``b = a1 b2 + b1 a2*`` (first row of ``U(a1, b1) U(a2, b2)``).
+
+    Parameters
+    ----------
+    a1, b1, a2, b2 : complex ndarray of shape (...)
+
+    Returns
+    -------
+    a, b : complex ndarray of shape (...)
+    """
+    a1, b1, a2, b2 = (np.asarray(x, dtype=complex) for x in (a1, b1, a2, b2))
+    return a1 * a2 - b1 * np.conj(b2), a1 * b2 + b1 * np.conj(a2)
 
 
 def random_rotoreflection(rng: np.random.Generator, reflection: bool | None = None) -> np.ndarray:
@@ -86,6 +184,8 @@ def random_rotoreflection(rng: np.random.Generator, reflection: bool | None = No
 def angle_between(r1: np.ndarray, r2: np.ndarray) -> float:
     """Angle in degrees of the rotation ``r1^T r2`` (both proper, or both improper)."""
     d = np.asarray(r1).T @ np.asarray(r2)
+    if not np.all(np.isfinite(d)):
+        return float("nan")
     if np.linalg.det(d) < 0:
         return 180.0
     c = np.clip((np.trace(d) - 1.0) / 2.0, -1.0, 1.0)

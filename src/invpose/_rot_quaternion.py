@@ -1,0 +1,243 @@
+"""Unit quaternions (scalar first), matrices, rotation vectors and Euler angles; see
+:mod:`invpose.rotations` for the conventions. Public names are re-exported there."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from .errors import InputError
+
+
+def _as_array(x: np.ndarray, tail: tuple[int, ...], name: str) -> np.ndarray:
+    """Float array with trailing shape ``tail``; InputError on a wrong shape or a non-finite entry."""
+    a = np.asarray(x, dtype=float)
+    if a.shape[a.ndim - len(tail):] != tail or a.ndim < len(tail):
+        want = "(..., " + ", ".join(map(str, tail)) + ")"
+        raise InputError(f"{name} must have shape {want}, got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise InputError(f"{name} must be finite")
+    return a
+
+
+def as_quaternion(q: np.ndarray, *, normalize: bool = True) -> np.ndarray:
+    """Check quaternions (..., 4), scalar first, and scale them to unit length.
+
+    Raises
+    ------
+    InputError
+        On a wrong shape, a non-finite entry or a zero quaternion.
+    """
+    q = _as_array(q, (4,), "quaternions")
+    if not normalize:
+        return q
+    n = np.linalg.norm(q, axis=-1, keepdims=True)
+    if np.any(n == 0):
+        raise InputError("quaternions must be non-zero")
+    return q / n
+
+
+def as_rotation_matrix(m: np.ndarray) -> np.ndarray:
+    """Check rotation matrices (..., 3, 3): finite, proper (``det > 0``)."""
+    m = _as_array(m, (3, 3), "rotation matrices")
+    if np.any(np.linalg.det(m) <= 0):
+        raise InputError("rotation matrices must have det > 0 (use a reflection separately)")
+    return m
+
+
+def _rotation(q: np.ndarray) -> Rotation:
+    return Rotation.from_quat(q, scalar_first=True)
+
+
+def quaternion_product(q: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Hamilton product ``q p`` ("q after p" as rotations), scalar first.
+
+    003_2abb75e2e728e145.txt eq. (2.26)/(2.30):
+    ``q p = (q0 p0 - q.p) + (q0 p + p0 q + q x p) I``.
+
+    Parameters
+    ----------
+    q, p : ndarray of shape (..., 4)
+        Quaternions (not necessarily unit); broadcast against each other.
+
+    Returns
+    -------
+    ndarray of shape (..., 4)
+    """
+    q = as_quaternion(q, normalize=False)
+    p = as_quaternion(p, normalize=False)
+    q0, qv = q[..., :1], q[..., 1:]
+    p0, pv = p[..., :1], p[..., 1:]
+    w = q0 * p0 - np.sum(qv * pv, axis=-1, keepdims=True)
+    v = q0 * pv + p0 * qv + np.cross(qv, pv)
+    return np.concatenate([np.broadcast_to(w, v.shape[:-1] + (1,)), v], axis=-1)
+
+
+def quaternion_conjugate(q: np.ndarray) -> np.ndarray:
+    """``q* = (q0, -q)``, shape (..., 4); the inverse rotation for unit quaternions."""
+    q = as_quaternion(q, normalize=False)
+    return q * np.array([1.0, -1.0, -1.0, -1.0])
+
+
+def quaternion_inverse(q: np.ndarray) -> np.ndarray:
+    """``q^-1 = q* / |q|^2``, shape (..., 4) (003 eq. (2.16) uses it in ``q x q^-1``)."""
+    q = as_quaternion(q, normalize=False)
+    n2 = np.sum(q * q, axis=-1, keepdims=True)
+    if np.any(n2 == 0):
+        raise InputError("quaternions must be non-zero")
+    return quaternion_conjugate(q) / n2
+
+
+def quaternion_apply(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Rotate vectors: the vector part of ``q (v . I) q^-1`` (003 eq. (2.16)-(2.20)).
+
+    Parameters
+    ----------
+    q : ndarray of shape (..., 4)
+        Quaternions, scalar first (scaled to unit length here).
+    v : ndarray of shape (..., 3)
+        Vectors; broadcast against ``q``.
+
+    Returns
+    -------
+    ndarray of shape (..., 3)
+        ``R(q) @ v``, computed as ``v + 2 w (u x v) + 2 u x (u x v)`` with ``q = (w, u)``.
+    """
+    q = as_quaternion(q)
+    v = _as_array(v, (3,), "vectors")
+    w, u = q[..., :1], q[..., 1:]
+    t = 2.0 * np.cross(u, v)
+    return v + w * t + np.cross(u, t)
+
+
+def quaternion_canonical(q: np.ndarray) -> np.ndarray:
+    """The representative of ``+-q`` with ``w > 0`` (or the first non-zero entry positive), unit."""
+    q = as_quaternion(q)
+    nz = np.abs(q) > 1e-15
+    first = np.take_along_axis(q, np.argmax(nz, axis=-1)[..., None], axis=-1)
+    return np.where(first < 0, -q, q)
+
+
+def matrix_from_quaternion(q: np.ndarray) -> np.ndarray:
+    """Rotation matrices (..., 3, 3) of quaternions (..., 4), scalar first (scipy, 003 (2.16)-(2.25))."""
+    return _rotation(as_quaternion(q)).as_matrix()
+
+
+def quaternion_from_matrix(m: np.ndarray) -> np.ndarray:
+    """Unit quaternions (..., 4), scalar first, canonical ``w >= 0``, of rotation matrices (..., 3, 3)."""
+    return Rotation.from_matrix(as_rotation_matrix(m)).as_quat(canonical=True, scalar_first=True)
+
+
+def quaternion_from_axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """``q = (cos(theta/2), sin(theta/2) n)`` (003 eq. (2.10)).
+
+    Parameters
+    ----------
+    axis : ndarray of shape (..., 3)
+        Rotation axes (scaled to unit length here).
+    angle : ndarray of shape (...)
+        Angles in radians, right-handed about the axis.
+
+    Returns
+    -------
+    ndarray of shape (..., 4)
+    """
+    axis = _as_array(axis, (3,), "axes")
+    n = np.linalg.norm(axis, axis=-1, keepdims=True)
+    if np.any(n == 0):
+        raise InputError("axes must be non-zero")
+    half = 0.5 * np.asarray(angle, dtype=float)[..., None]
+    v = np.sin(half) * axis / n
+    return np.concatenate([np.broadcast_to(np.cos(half), v.shape[:-1] + (1,)), v], axis=-1)
+
+
+def axis_angle_from_quaternion(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Inverse of :func:`quaternion_from_axis_angle`: unit axes (..., 3), angles (...) in [0, pi].
+
+    The identity gives the axis (1, 0, 0) and angle 0.
+    """
+    rv = rotvec_from_quaternion(q)
+    ang = np.linalg.norm(rv, axis=-1)
+    axis = np.where(ang[..., None] > 0, rv / np.where(ang > 0, ang, 1.0)[..., None], [1.0, 0.0, 0.0])
+    return axis, ang
+
+
+def matrix_from_rotvec(r: np.ndarray) -> np.ndarray:
+    """Rotation matrices (..., 3, 3) of rotation vectors ``theta n`` (..., 3), radians (scipy)."""
+    return Rotation.from_rotvec(_as_array(r, (3,), "rotation vectors")).as_matrix()
+
+
+def rotvec_from_matrix(m: np.ndarray) -> np.ndarray:
+    """Rotation vectors ``theta n`` (..., 3), ``theta`` in [0, pi], of rotation matrices (scipy)."""
+    return Rotation.from_matrix(as_rotation_matrix(m)).as_rotvec()
+
+
+def quaternion_from_rotvec(r: np.ndarray) -> np.ndarray:
+    """Unit quaternions (..., 4), scalar first, ``w >= 0``, of rotation vectors (..., 3)."""
+    return Rotation.from_rotvec(_as_array(r, (3,), "rotation vectors")).as_quat(canonical=True, scalar_first=True)
+
+
+def rotvec_from_quaternion(q: np.ndarray) -> np.ndarray:
+    """Rotation vectors (..., 3), ``theta`` in [0, pi], of quaternions (..., 4), scalar first."""
+    return _rotation(as_quaternion(q)).as_rotvec()
+
+
+def _check_seq(seq: str) -> str:
+    if not isinstance(seq, str) or len(seq) != 3 or not (set(seq) <= set("xyz") or set(seq) <= set("XYZ")):
+        raise InputError(f"Euler sequence must be 3 letters of xyz (extrinsic) or XYZ (intrinsic), got {seq!r}")
+    if seq[0].lower() == seq[1].lower() or seq[1].lower() == seq[2].lower():
+        raise InputError(f"Euler sequence must not repeat an axis twice in a row, got {seq!r}")
+    return seq
+
+
+def matrix_from_euler(angles: np.ndarray, seq: str = "zxz", *, degrees: bool = False) -> np.ndarray:
+    """Rotation matrices from Euler angles, scipy's case rule.
+
+    Lower case ``seq`` is **extrinsic** (axes fixed in space; the first angle is applied first, so
+    ``"zxz"``, ``(phi, theta, psi)`` gives ``Rz(psi) Rx(theta) Rz(phi)``); upper case is
+    **intrinsic** (axes move with the body; ``"ZXZ"``, ``(a, b, c)`` gives ``Rz(a) Rx(b) Rz(c)``).
+
+    The default is the z-x-z factorisation of 002_b1031b989e1267fc.txt ("Faktorisierung der
+    Drehmatrix"): ``A = Rz(psi) Rx(theta) Rz(phi)`` with the angles in the order of application
+    (phi: Reine Drehung, theta: Nutation, psi: Praezession), i.e. ``matrix_from_euler((phi, theta,
+    psi), "zxz")``. The single-axis matrices are 003 eq. (2.2)-(2.4).
+
+    Parameters
+    ----------
+    angles : ndarray of shape (..., 3)
+    seq : str
+        Three of ``xyz`` (extrinsic) or of ``XYZ`` (intrinsic), e.g. ``"zxz"``, ``"ZYX"``, ``"xyz"``.
+    degrees : bool, keyword-only
+
+    Returns
+    -------
+    ndarray of shape (..., 3, 3)
+    """
+    angles = _as_array(angles, (3,), "Euler angles")
+    return Rotation.from_euler(_check_seq(seq), angles, degrees=degrees).as_matrix()
+
+
+def euler_from_matrix(m: np.ndarray, seq: str = "zxz", *, degrees: bool = False) -> np.ndarray:
+    """Euler angles (..., 3) of rotation matrices, the inverse of :func:`matrix_from_euler`.
+
+    Ranges as scipy's: first and third angle in (-pi, pi], the middle one in [0, pi] for symmetric
+    sequences (``zxz``) and in [-pi/2, pi/2] for the others. At a gimbal lock (middle angle 0 or pi,
+    resp. +-pi/2) only the sum or difference of the outer angles is determined: the third angle is
+    set to 0 (scipy's choice, its warning silenced) and the matrix is still reproduced exactly.
+
+    Parameters
+    ----------
+    m : ndarray of shape (..., 3, 3)
+    seq : str
+    degrees : bool, keyword-only
+
+    Returns
+    -------
+    ndarray of shape (..., 3)
+    """
+    r = Rotation.from_matrix(as_rotation_matrix(m))
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="Gimbal lock detected", category=UserWarning)
+        return r.as_euler(_check_seq(seq), degrees=degrees)
