@@ -9,7 +9,7 @@ import numpy as np
 
 from ..density import Density, as_density
 from ..errors import InputError
-from ..moments.geometric import centroid, geometric_moments, translate_moments
+from ..moments.geometric import _local_moments, centroid, translate_moments
 from ..moments.spherical import spherical_moment_set
 
 
@@ -53,24 +53,40 @@ def object_moments(obj: Any, order: int = 4, **opts: Any) -> ObjectMoments:
     if order < 3:
         raise InputError("pose and invariants need moments of order >= 3")
     dens: Density = as_density(obj, **{k: v for k, v in opts.items() if k in _DENSITY_OPTS})
-    gm_opts = {k: v for k, v in opts.items() if k == "exact"}
-    M = geometric_moments(dens, order=order, **gm_opts)
-    return object_moments_from_geometric(M)
+    Mc, c = moments_about_centroid(dens, order, exact=bool(opts.get("exact", False)))
+    return _from_central(Mc, c)
 
 
 _DENSITY_OPTS = ("mode", "weights", "spacing", "affine", "signed", "force")
 
 
+def moments_about_centroid(dens: Density, order: int, exact: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Central moments (N+1,)*3 and the centroid (3,), shifted from the object's own reference point
+    (no cancellation from a far-away world origin)."""
+    local, origin = _local_moments(dens, order, exact)
+    c_local = centroid(local)
+    return translate_moments(local, -c_local), origin + c_local
+
+
 def object_moments_from_geometric(M: np.ndarray) -> ObjectMoments:
-    """:class:`ObjectMoments` from raw geometric moments ``M`` (about the world origin)."""
-    m0 = float(M[0, 0, 0])
-    if not np.isfinite(m0) or m0 <= 0:
+    """:class:`ObjectMoments` from raw geometric moments ``M`` (about the world origin).
+
+    Centring far from the origin loses digits at high order (cancellation); objects passed to
+    :func:`object_moments` are centred from moments about a point of their own instead.
+    """
+    if not float(M[0, 0, 0]) > 0:
         raise InputError("the object has no positive mass")
     c = centroid(M)
-    Mc = translate_moments(M, -c)
+    return _from_central(translate_moments(M, -c), c)
+
+
+def _from_central(Mc: np.ndarray, c: np.ndarray) -> ObjectMoments:
+    m0 = float(Mc[0, 0, 0])
+    if not np.isfinite(m0) or m0 <= 0:
+        raise InputError("the object has no positive mass")
     r2 = (Mc[2, 0, 0] + Mc[0, 2, 0] + Mc[0, 0, 2]) / m0
     if not r2 > 0:
         raise InputError("the object has no extent (all mass at one point)")
-    order = M.shape[0] - 1
+    order = Mc.shape[0] - 1
     Fs = {k: v for k, v in spherical_moment_set(Mc, order).items() if k[0] >= 2}
     return ObjectMoments(Mc, c, m0, float(np.sqrt(r2)), Fs)
