@@ -1,0 +1,317 @@
+"""Epipolar geometry: the fundamental matrix, epipoles, the essential matrix and its decomposition.
+
+Convention (``ARCHITECTURE.md``): two views with relative pose ``X2 = R X1 + t`` (camera-1 coordinates
+to camera-2 coordinates), ``P1 = K1 [I | 0]``, ``P2 = K2 [R | t]``, pixels ``x = (u, v, 1)`` with u right
+and v down. The fundamental matrix satisfies ``x2^T F x1 = 0`` (003_2abb75e2e728e145.txt eq. 4.11, with
+the roles of the images named explicitly here), so ``F x1`` is the epipolar line in image 2, ``F e1 = 0``
+and ``F^T e2 = 0``. For a known motion ``F = K2^-T [t]_x R K1^-1`` (eq. 4.161 / 5.2; the thesis writes
+the transposed pair ``m'^T F m`` with ``F = K^-T E K'^-1``).
+
+Estimation: Hartley's normalised 8-point algorithm with rank-2 enforcement, refinement by minimising
+the symmetric epipolar distance (eq. 5.3) over a rank-2 (orthonormal) parametrisation, and RANSAC for
+outliers through OpenCV's USAC (``cv2.USAC_MAGSAC``) when OpenCV is installed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import least_squares
+from scipy.spatial.transform import Rotation
+
+from ..errors import InputError
+
+__all__ = [
+    "skew",
+    "normalization_matrix",
+    "eight_point",
+    "enforce_rank2",
+    "epipolar_distances",
+    "symmetric_epipolar_distance",
+    "sampson_residuals",
+    "refine_fundamental",
+    "estimate_fundamental",
+    "FundamentalEstimate",
+    "epipoles",
+    "fundamental_from_motion",
+    "essential_from_fundamental",
+    "decompose_essential",
+    "triangulate",
+]
+
+
+def skew(v: np.ndarray) -> np.ndarray:
+    """Cross-product matrix ``[v]_x`` (3, 3): ``[v]_x w = v x w``."""
+    v = np.asarray(v)
+    return np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]], dtype=v.dtype)
+
+
+def _check_points(x1: np.ndarray, x2: np.ndarray, minimum: int) -> tuple[np.ndarray, np.ndarray]:
+    x1 = np.asarray(x1, dtype=float)
+    x2 = np.asarray(x2, dtype=float)
+    if x1.ndim != 2 or x1.shape[1] != 2 or x1.shape != x2.shape:
+        raise InputError(f"point arrays must both have shape (N, 2), got {x1.shape} and {x2.shape}")
+    if not (np.all(np.isfinite(x1)) and np.all(np.isfinite(x2))):
+        raise InputError("point coordinates must be finite")
+    if len(x1) < minimum:
+        raise InputError(f"need at least {minimum} correspondences, got {len(x1)}")
+    return x1, x2
+
+
+def _h(x: np.ndarray) -> np.ndarray:
+    return np.concatenate([x, np.ones((len(x), 1))], axis=1)
+
+
+def normalization_matrix(x: np.ndarray) -> np.ndarray:
+    """Hartley's normalisation ``T`` (3, 3): centroid to the origin, mean distance ``sqrt(2)``."""
+    x = np.asarray(x, dtype=float)
+    c = x.mean(axis=0)
+    d = np.sqrt(((x - c) ** 2).sum(axis=1)).mean()
+    s = np.sqrt(2.0) / d if d > 0 else 1.0
+    return np.array([[s, 0, -s * c[0]], [0, s, -s * c[1]], [0, 0, 1.0]])
+
+
+def enforce_rank2(F: np.ndarray) -> np.ndarray:
+    """Closest rank-2 matrix in the Frobenius norm (smallest singular value set to zero), unit norm."""
+    U, S, Vt = np.linalg.svd(F)
+    F2 = U @ np.diag([S[0], S[1], 0.0]) @ Vt
+    return F2 / np.linalg.norm(F2)
+
+
+def eight_point(x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
+    """Normalised 8-point algorithm with rank-2 enforcement (Hartley 1995, ref. [14] of 003).
+
+    Parameters
+    ----------
+    x1, x2 : ndarray of shape (N, 2), N >= 8
+        Corresponding pixels in image 1 and image 2.
+
+    Returns
+    -------
+    ndarray of shape (3, 3)
+        ``F`` with ``x2^T F x1 = 0``, rank 2, unit Frobenius norm.
+    """
+    x1, x2 = _check_points(x1, x2, 8)
+    T1, T2 = normalization_matrix(x1), normalization_matrix(x2)
+    p1 = _h(x1) @ T1.T
+    p2 = _h(x2) @ T2.T
+    A = (p2[:, :, None] * p1[:, None, :]).reshape(len(p1), 9)
+    _, S, Vt = np.linalg.svd(A)
+    if len(S) >= 8 and S[7] <= 1e-12 * S[0]:
+        raise InputError("correspondences are degenerate for the 8-point algorithm (rank < 8)")
+    Fn = enforce_rank2(Vt[-1].reshape(3, 3))
+    F = T2.T @ Fn @ T1
+    return F / np.linalg.norm(F)
+
+
+def epipolar_distances(F: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Signed point-line distances (pixels): of ``x2`` to ``F x1`` and of ``x1`` to ``F^T x2``, each (N,)."""
+    p1, p2 = _h(np.asarray(x1, float)), _h(np.asarray(x2, float))
+    l2 = p1 @ F.T  # F x1, lines in image 2
+    l1 = p2 @ F  # F^T x2, lines in image 1
+    alg = (p2 * l2).sum(axis=1)
+    return alg / np.hypot(l2[:, 0], l2[:, 1]), alg / np.hypot(l1[:, 0], l1[:, 1])
+
+
+def symmetric_epipolar_distance(F: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
+    """``d(x2, F x1)^2 + d(x1, F^T x2)^2`` per correspondence (N,), 003_2abb75e2e728e145.txt eq. (5.3)."""
+    d2, d1 = epipolar_distances(F, x1, x2)
+    return d2**2 + d1**2
+
+
+def sampson_residuals(F: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
+    """Signed Sampson residuals (pixels), (N,): the first-order geometric error of ``x2^T F x1 = 0``.
+
+    ``r = x2^T F x1 / sqrt((F x1)_1^2 + (F x1)_2^2 + (F^T x2)_1^2 + (F^T x2)_2^2)``; ``sum r^2`` is the
+    negative log-likelihood (up to constants) for isotropic Gaussian pixel noise, to first order.
+    """
+    p1, p2 = _h(np.asarray(x1, float)), _h(np.asarray(x2, float))
+    l2 = p1 @ F.T
+    l1 = p2 @ F
+    alg = (p2 * l2).sum(axis=1)
+    return alg / np.sqrt(l2[:, 0] ** 2 + l2[:, 1] ** 2 + l1[:, 0] ** 2 + l1[:, 1] ** 2)
+
+
+def _proper(U: np.ndarray) -> np.ndarray:
+    return U if np.linalg.det(U) > 0 else -U
+
+
+def refine_fundamental(F0: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
+    """Minimise the symmetric epipolar distance (eq. 5.3) over rank-2 matrices, starting from ``F0``.
+
+    Orthonormal parametrisation (Bartoli & Sturm): ``F = U diag(1, s, 0) V^T`` with ``U, V`` in SO(3)
+    updated by rotation vectors; 7 parameters, rank 2 at every step. Levenberg-Marquardt (scipy).
+
+    Returns
+    -------
+    ndarray of shape (3, 3)
+        Refined ``F`` (unit norm).
+    """
+    x1, x2 = _check_points(x1, x2, 8)
+    T1, T2 = normalization_matrix(x1), normalization_matrix(x2)
+    Fn = np.linalg.inv(T2).T @ F0 @ np.linalg.inv(T1)
+    U, S, Vt = np.linalg.svd(Fn)
+    U0, V0 = _proper(U), _proper(Vt.T)
+    s0 = S[1] / S[0]
+
+    def build(p: np.ndarray) -> np.ndarray:
+        Uu = U0 @ Rotation.from_rotvec(p[:3]).as_matrix()
+        Vv = V0 @ Rotation.from_rotvec(p[3:6]).as_matrix()
+        return T2.T @ (Uu @ np.diag([1.0, p[6], 0.0]) @ Vv.T) @ T1
+
+    def fun(p: np.ndarray) -> np.ndarray:
+        d2, d1 = epipolar_distances(build(p), x1, x2)
+        return np.concatenate([d2, d1])
+
+    p0 = np.concatenate([np.zeros(6), [s0]])
+    res = least_squares(fun, p0, method="lm", x_scale="jac", max_nfev=200)
+    F = build(res.x)
+    return F / np.linalg.norm(F)
+
+
+@dataclass(frozen=True)
+class FundamentalEstimate:
+    """A fundamental matrix estimated from correspondences.
+
+    Attributes
+    ----------
+    F : ndarray of shape (3, 3)
+        ``x2^T F x1 = 0``, rank 2, unit norm.
+    inliers : ndarray of shape (N,), bool
+        Correspondences kept (all True without RANSAC).
+    rms : float
+        RMS symmetric epipolar distance per image (pixels) over the inliers.
+    """
+
+    F: np.ndarray
+    inliers: np.ndarray
+    rms: float
+
+
+def estimate_fundamental(
+    x1: np.ndarray,
+    x2: np.ndarray,
+    *,
+    ransac: bool = True,
+    threshold: float = 1.0,
+    confidence: float = 0.999,
+    refine: bool = True,
+) -> FundamentalEstimate:
+    """Robust ``F``: RANSAC (OpenCV USAC-MAGSAC++), normalised 8-point on the inliers, refinement (5.3).
+
+    Parameters
+    ----------
+    x1, x2 : ndarray of shape (N, 2), N >= 8
+        Corresponding pixels.
+    ransac : bool
+        Reject outliers first (needs OpenCV and N >= 15; otherwise all points are used).
+    threshold : float
+        RANSAC inlier threshold (pixels).
+    confidence : float
+        RANSAC confidence.
+    refine : bool
+        Minimise the symmetric epipolar distance after the linear estimate.
+    """
+    x1, x2 = _check_points(x1, x2, 8)
+    inl = np.ones(len(x1), dtype=bool)
+    if ransac and len(x1) >= 15:
+        try:
+            import cv2
+        except ImportError:  # pragma: no cover - the [cv] extra is optional
+            cv2 = None
+        if cv2 is not None:
+            _, mask = cv2.findFundamentalMat(
+                x1.astype(np.float64), x2.astype(np.float64), cv2.USAC_MAGSAC, threshold, confidence, 10000
+            )
+            if mask is not None and int(mask.sum()) >= 8:
+                inl = mask.ravel().astype(bool)
+    F = eight_point(x1[inl], x2[inl])
+    if refine:
+        F = refine_fundamental(F, x1[inl], x2[inl])
+    rms = float(np.sqrt(np.mean(symmetric_epipolar_distance(F, x1[inl], x2[inl])) / 2.0))
+    return FundamentalEstimate(F=F, inliers=inl, rms=rms)
+
+
+def epipoles(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Epipoles ``(e1, e2)`` (3,) each: ``F e1 = 0``, ``F^T e2 = 0``.
+
+    003_2abb75e2e728e145.txt eq. (5.4): ``min ||F p||`` over ``||p|| = 1`` (the last right singular
+    vector), likewise for ``F^T``. Unit norm, signed so that the third component is >= 0.
+    """
+    U, _, Vt = np.linalg.svd(np.asarray(F, dtype=float))
+    e1, e2 = Vt[-1], U[:, -1]
+    e1 = -e1 if e1[2] < 0 else e1
+    e2 = -e2 if e2[2] < 0 else e2
+    return e1, e2
+
+
+def fundamental_from_motion(K1: np.ndarray, K2: np.ndarray, R: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """``F = K2^-T [t]_x R K1^-1`` (3, 3), unit norm; 003_2abb75e2e728e145.txt eq. (4.161), (5.2).
+
+    ``X2 = R X1 + t``; the essential matrix is ``E = [t]_x R`` (section 4.2).
+    """
+    E = skew(np.asarray(t, dtype=float)) @ np.asarray(R, dtype=float)
+    F = np.linalg.inv(K2).T @ E @ np.linalg.inv(K1)
+    return F / np.linalg.norm(F)
+
+
+def essential_from_fundamental(F: np.ndarray, K1: np.ndarray, K2: np.ndarray) -> np.ndarray:
+    """``E = K2^T F K1`` (3, 3), projected onto essential matrices (singular values (1, 1, 0)/sqrt 2).
+
+    003_2abb75e2e728e145.txt eq. (5.1).
+    """
+    E = np.asarray(K2).T @ F @ np.asarray(K1)
+    U, _, Vt = np.linalg.svd(E)
+    return U @ np.diag([1.0, 1.0, 0.0]) @ Vt / np.sqrt(2.0)
+
+
+def triangulate(P1: np.ndarray, P2: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
+    """Linear (DLT) triangulation, (N, 3) points from pixels (N, 2) in two views with P1, P2 (3, 4)."""
+    x1, x2 = np.asarray(x1, float), np.asarray(x2, float)
+    A = np.stack(
+        [
+            x1[:, 0:1] * P1[2] - P1[0],
+            x1[:, 1:2] * P1[2] - P1[1],
+            x2[:, 0:1] * P2[2] - P2[0],
+            x2[:, 1:2] * P2[2] - P2[1],
+        ],
+        axis=1,
+    )
+    _, _, Vt = np.linalg.svd(A)
+    X = Vt[:, -1, :]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return X[:, :3] / X[:, 3:4]
+
+
+def decompose_essential(
+    E: np.ndarray, x1: np.ndarray, x2: np.ndarray, K1: np.ndarray, K2: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """Relative pose from ``E = [t]_x R`` with the cheirality check.
+
+    The four candidates ``(U W V^T or U W^T V^T, +-u3)`` are tested by triangulating the
+    correspondences; the one with the most points in front of both cameras wins.
+
+    Returns
+    -------
+    R : ndarray of shape (3, 3)
+    t : ndarray of shape (3,)
+        Unit translation, ``X2 = R X1 + t`` up to the scale of ``t``.
+    n_front : int
+        Number of correspondences in front of both cameras for the chosen candidate.
+    """
+    U, _, Vt = np.linalg.svd(np.asarray(E, dtype=float))
+    U, Vt = _proper(U), _proper(Vt.T).T
+    Wm = np.array([[0, -1, 0], [1, 0, 0], [0, 0, 1.0]])
+    P1 = np.asarray(K1, float) @ np.hstack([np.eye(3), np.zeros((3, 1))])
+    best = (-1, None, None)
+    for R in (U @ Wm @ Vt, U @ Wm.T @ Vt):
+        for t in (U[:, 2], -U[:, 2]):
+            P2 = np.asarray(K2, float) @ np.hstack([R, t[:, None]])
+            X = triangulate(P1, P2, x1, x2)
+            z1 = X[:, 2]
+            z2 = (X @ R.T + t)[:, 2]
+            n = int(np.sum((z1 > 0) & (z2 > 0)))
+            if n > best[0]:
+                best = (n, R, t)
+    return best[1], best[2], best[0]

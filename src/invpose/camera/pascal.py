@@ -1,0 +1,194 @@
+"""Self-calibration with Pascal's theorem on the image of the absolute conic (Rosenhahn's method).
+
+003_2abb75e2e728e145.txt section 4.5 / 4.5.1, eqs. (4.106)-(4.167). Five points of the absolute conic
+(eq. 4.58, dropping the zero fourth coordinate) are imaged by ``K`` (the rotation drops out, Lemma 4.2);
+a sixth point ``c = K K^T l_c`` is the point of contact of a line ``l_c = p x (1, tau, 0)`` through the
+epipole ``p`` (eq. 4.70); Pascal's theorem (4.106) says the three intersections of opposite sides of the
+hexagon ``a', b, b', c, c', a`` are collinear, which fixes ``tau`` (a quadratic: the two complex tangents
+from the epipole to the conic). The intersection points, pulled back by ``K`` (eq. 4.112),
+
+    alpha_1 = [A'BC'] (K^T l_c) - [A'B (K^T l_c)] C',    alpha_2 = [B'(K^T l_c)A'] A - [B'(K^T l_c)A] A'
+
+(eq. 4.117, 4.125, 4.128) do not depend on ``K`` any more: they are fixed by the motion (eq. 4.140-4.143
+for the epipole ``s`` of the known motion, 4.163-4.166 in terms of ``E``). Comparing the values from
+the measured epipole and a candidate ``K`` with those of the known motion gives the equations in
+``k11, k13, k22, k23`` (section 4.5, steps 1-3).
+
+What the equations say (checked numerically in ``tests/test_calib_pascal.py``): ``K^T l_c`` is a line
+through the normalised epipole ``K^-1 p`` tangent to the absolute conic ``x.x = 0``, so the alpha's of
+a candidate ``K`` equal the motion's exactly when ``K^-1 p ~ s``: the epipole must be the image of the
+known direction to the other camera's centre. Per epipole that is two real equations; with the same
+``K`` in both views a displacement gives four (both epipoles), with different ``K, K'`` two for the first
+camera (section 4.5.1, which calibrates the first camera only). Epipoles at infinity (``p3 = 0``,
+translation parallel to the image plane) make the polynomial trivial (section 4.4.2).
+
+Numerics (section 5.3 of the thesis needed MAPLE and a 4-D grid): here the residual compares the
+homogeneous complex points by the normalised cross product ``|a x b| / (|a| |b|)`` (scale-free, no
+division by a coordinate that may vanish), image coordinates are normalised by the image size, and
+the two tangent branches are matched to the motion's by the better of the two pairings.
+
+The projective-geometry helpers here (brackets, meet) are small numpy functions: ``invpose.ga.projective``
+had not landed when this was written.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "PASCAL_POINTS",
+    "bracket",
+    "meet",
+    "conic_invariant",
+    "tangent_lines",
+    "pascal_points",
+    "motion_invariants",
+    "epipole_invariants",
+    "pascal_residuals",
+    "thesis_invariants_4_140",
+]
+
+#: A, B, A', B', C' of eq. (4.58) (their fourth, zero, coordinate dropped): five points of x.x = 0.
+PASCAL_POINTS = {
+    "A": np.array([1, 1j, 0]),
+    "B": np.array([1j, 1, 0]),
+    "A'": np.array([1j, 0, 1]),
+    "B'": np.array([1, 0, 1j]),
+    "C'": np.array([0, 1j, 1]),
+}
+_A, _B, _A2, _B2, _C2 = (PASCAL_POINTS[k] for k in ("A", "B", "A'", "B'", "C'"))
+
+
+def bracket(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """``[x y z] = det(x, y, z)`` for (complex) homogeneous 3-vectors, batched over leading axes."""
+    return np.einsum("...i,...i->...", x, np.cross(y, z))
+
+
+def meet(x: np.ndarray, y: np.ndarray, z: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """Intersection of the lines ``x y`` and ``z w``: ``(x ^ y) v (z ^ w) = [x y z] w - [x y w] z``.
+
+    003_2abb75e2e728e145.txt, as used in section 4.5 (``alpha'_2 = [b'ca']a - [b'ca]a'``).
+    """
+    return bracket(x, y, z)[..., None] * w - bracket(x, y, w)[..., None] * z
+
+
+def conic_invariant() -> complex:
+    """``Inv = [A'B'C'][ABC'] / ([AB'C'][A'BC'])`` of eq. (4.67) for the points (4.58) (the thesis: 2)."""
+    return complex(
+        bracket(_A2, _B2, _C2) * bracket(_A, _B, _C2) / (bracket(_A, _B2, _C2) * bracket(_A2, _B, _C2))
+    )
+
+
+def tangent_lines(p: np.ndarray, W: np.ndarray) -> np.ndarray:
+    """The two (complex) lines through the point ``p`` tangent to the conic whose dual is ``W``.
+
+    003_2abb75e2e728e145.txt eqs. (4.19)-(4.31), (4.70): ``l = p x (1, tau, 0)`` with
+    ``l^T W l = k0 + k1 tau + k2 tau^2 = 0``. The root with ``Im(tau) >= 0`` comes first.
+
+    Parameters
+    ----------
+    p : ndarray of shape (3,)
+        Real homogeneous point (the epipole).
+    W : ndarray of shape (3, 3)
+        Dual conic (``K K^T`` for the image of the absolute conic; the identity for the absolute
+        conic itself in normalised coordinates).
+
+    Returns
+    -------
+    ndarray of shape (2, 3), complex
+    """
+    p = np.asarray(p, dtype=float)
+    d0 = np.cross(p, [1.0, 0.0, 0.0])
+    d1 = np.cross(p, [0.0, 1.0, 0.0])
+    k0, k1, k2 = d0 @ W @ d0, 2 * d0 @ W @ d1, d1 @ W @ d1
+    disc = np.sqrt(complex(k1 * k1 - 4 * k2 * k0))
+    if abs(k2) > 1e-14 * (abs(k0) + abs(k1) + abs(k2)):
+        taus = [(-k1 + disc) / (2 * k2), (-k1 - disc) / (2 * k2)]
+        lines = [d0 + tau * d1 for tau in taus]
+        if taus[0].imag < taus[1].imag:
+            lines = lines[::-1]
+    else:  # a root at tau = infinity: that line is p x (0, 1, 0)
+        lines = [d1.astype(complex), d0 - (k0 / k1) * d1 if k1 != 0 else d0.astype(complex)]
+    return np.array(lines)
+
+
+def pascal_points(m: np.ndarray) -> np.ndarray:
+    """``alpha_1, alpha_2`` (eq. 4.117, 4.125, 4.128) for normalised tangent lines ``m = K^T l_c``.
+
+    Parameters
+    ----------
+    m : ndarray of shape (..., 3), complex
+
+    Returns
+    -------
+    ndarray of shape (..., 2, 3), complex
+        The two K-free Pascal points (homogeneous). The third, ``alpha_3 = (A ^ C') v (B' ^ B)``, is
+        fixed by (4.58) alone.
+    """
+    m = np.asarray(m)
+    a1 = bracket(_A2, _B, _C2) * m - bracket(_A2, _B, m)[..., None] * _C2
+    a2 = bracket(_B2, m, _A2)[..., None] * _A - bracket(_B2, m, _A)[..., None] * _A2
+    return np.stack([a1, a2], axis=-2)
+
+
+def motion_invariants(direction: np.ndarray) -> np.ndarray:
+    """Pascal invariants of a known motion: the alpha's for the normalised epipole ``direction``.
+
+    Image 1's epipole is ``K (-R^T t)`` and image 2's is ``K' t`` for ``X2 = R X1 + t``; pass
+    ``-R^T t`` or ``t``. 003_2abb75e2e728e145.txt eqs. (4.140)-(4.143) (there ``s``, ``r``) and
+    (4.163)-(4.166) (the same in terms of ``E``, whose null vector is ``direction``).
+
+    Returns
+    -------
+    ndarray of shape (2, 2, 3), complex
+        ``[branch, point, xyz]``; branch 0 is the tangent with ``Im(tau) >= 0``.
+    """
+    s = np.asarray(direction, dtype=float)
+    s = -s if s[2] < 0 else s
+    return pascal_points(tangent_lines(s, np.eye(3)))
+
+
+def epipole_invariants(p: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """The alpha's from a measured epipole ``p`` (3,) and a candidate ``K``: shape (2, 2, 3) complex.
+
+    Tangents from ``p`` to the image of the absolute conic (``W = K K^T``), ``m = K^T l_c``, then
+    :func:`pascal_points` (section 4.5, step 2).
+    """
+    p = np.asarray(p, dtype=float)
+    p = -p if p[2] < 0 else p
+    lines = tangent_lines(p, K @ K.T)
+    return pascal_points(lines @ K)  # rows: (K^T l)^T = l^T K
+
+
+def _cross_sine(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    c = np.cross(a, b)
+    return c / (np.linalg.norm(a, axis=-1) * np.linalg.norm(b, axis=-1))[..., None]
+
+
+def pascal_residuals(p: np.ndarray, K: np.ndarray, invariants: np.ndarray) -> np.ndarray:
+    """Well-scaled residual of the Pascal equations for one epipole, (12,) real.
+
+    For each branch and Pascal point the normalised cross product of the measured and the motion's
+    homogeneous complex point (zero iff they are the same projective point); real and imaginary
+    parts. The branch pairing with the smaller norm is used.
+    """
+    meas = epipole_invariants(p, K)
+    r_same = _cross_sine(meas, invariants)
+    r_swap = _cross_sine(meas, invariants[::-1])
+    r = r_same if np.linalg.norm(r_same) <= np.linalg.norm(r_swap) else r_swap
+    r = r.reshape(-1)
+    return np.concatenate([r.real, r.imag])
+
+
+def thesis_invariants_4_140(s: np.ndarray) -> tuple[complex, complex]:
+    """``alpha'_11, alpha'_21`` exactly as printed in eqs. (4.140)-(4.141) for the epipole ``s``.
+
+    Kept to check the printed formula: they are the inhomogeneous coordinates of ``alpha_2`` on the
+    branch with ``Im(tau) < 0`` (``tests/test_calib_pascal.py``).
+    """
+    s1, s2, s3 = (float(v) for v in s)
+    q = np.sqrt(complex(s3**2 * (s1**2 + s2**2 + s3**2)))
+    den = -1j * s3 * s1 * s2 - s3 * q - s3**3 - s3 * s1**2 + 1j * s1 * q + s2 * s3**2
+    a11 = -(-s3 * s1 * s2 + 1j * s3 * q - 1j * s3**3 - 1j * s3 * s1**2 + s1 * q - 1j * s2 * s3**2) / den
+    a21 = -2 * s3 * (s3**2 + s1**2) / den
+    return complex(a11), complex(a21)

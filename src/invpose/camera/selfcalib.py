@@ -1,0 +1,414 @@
+"""Camera self-calibration: the entry point :func:`calibrate` (Kruppa or Pascal, then ML refinement).
+
+003_2abb75e2e728e145.txt chapters 4-5. ``K = [[k11, k12, k13], [0, k22, k23], [0, 0, 1]]`` (pixels);
+each pair holds corresponding pixels ``x1, x2`` and, for the Pascal method, the known relative motion
+``X2 = R X1 + t``. Steps:
+
+1. ``F`` per pair (:func:`invpose.camera.epipolar.estimate_fundamental`: RANSAC, 8-point, eq. 5.3).
+2. The method: ``pascal`` (:mod:`invpose.camera.pascal`, needs the motions) or ``kruppa``
+   (:mod:`invpose.camera.kruppa`, Hartley's form, >= 3 pairs, no motion). Both are nonlinear least
+   squares in normalised units, solved by Levenberg-Marquardt from the few best of a coarse set of
+   starts (a focal-length sweep with the principal point at the image centre, plus for Pascal the
+   closed-form solution of its equivalent linear equations), not by a grid search.
+3. Maximum-likelihood refinement (:mod:`invpose.camera._mlcalib`): the Sampson error of all inlier
+   correspondences over ``K`` (motion known, or refined jointly for Kruppa).
+4. Identifiability from the ML Hessian: parameters with a standard deviation above
+   ``max_rel_std * k11`` are named undetermined and the result is ``degenerate``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Iterable, Sequence
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from ..errors import InputError
+from ._mlcalib import KModel, ml_refine
+from .epipolar import epipoles, estimate_fundamental, sampson_residuals, skew
+from .kruppa import bougnoux_focal, kruppa_hartley_residuals
+from .pascal import motion_invariants, pascal_residuals
+
+__all__ = ["ImagePair", "Calibration", "calibrate", "weak_parameters"]
+
+METHODS = ("pascal", "kruppa")
+
+
+@dataclass(frozen=True)
+class ImagePair:
+    """Correspondences between two images and, optionally, their relative motion.
+
+    Attributes
+    ----------
+    x1, x2 : ndarray of shape (N, 2)
+        Pixels (x right, y down) of the same scene points in image 1 and image 2.
+    R : ndarray of shape (3, 3) or None
+        Rotation with ``X2 = R X1 + t``.
+    t : ndarray of shape (3,) or None
+        Translation (any scale).
+    """
+
+    x1: np.ndarray
+    x2: np.ndarray
+    R: np.ndarray | None = None
+    t: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class _Prepared:
+    x1: np.ndarray
+    x2: np.ndarray
+    F: np.ndarray
+    R: np.ndarray | None
+    t: np.ndarray | None
+    n_matches: int
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """Result of :func:`calibrate`.
+
+    Attributes
+    ----------
+    K : ndarray of shape (3, 3)
+        Calibration (of every image, or of the first image of each pair with different intrinsics).
+    residual : float
+        RMS Sampson residual (pixels) of the inlier correspondences under ``K`` (and the motions).
+    degenerate : bool
+        True when the data do not determine ``K`` (critical motion, too little data): do not trust it.
+    reason : str
+        Why it is degenerate ("" otherwise).
+    method : str
+        ``"pascal"`` or ``"kruppa"``.
+    undetermined : tuple of str
+        Names of the entries of ``K`` that are not determined.
+    std : dict
+        Standard deviation (pixels) of each free entry of ``K``, from the ML Hessian.
+    conditioning : float
+        Condition number of the ML Hessian block of ``K`` (normalised units).
+    K_method : ndarray (3, 3)
+        The method's own estimate before the ML refinement.
+    method_residual : float
+        RMS of the method's residuals (dimensionless) at ``K_method``.
+    method_undetermined : tuple of str
+        Entries the method's own equations leave undetermined (null space of their Jacobian).
+    K2 : list of ndarray (3, 3)
+        Second camera of each pair (equal to ``K`` with ``same_intrinsics``).
+    n_pairs, n_matches : int
+        Pairs used and inlier correspondences in total.
+    """
+
+    K: np.ndarray
+    residual: float
+    degenerate: bool
+    reason: str
+    method: str
+    undetermined: tuple = ()
+    std: dict = field(default_factory=dict)
+    conditioning: float = float("inf")
+    K_method: np.ndarray | None = None
+    method_residual: float = float("nan")
+    method_undetermined: tuple = ()
+    K2: list = field(default_factory=list)
+    n_pairs: int = 0
+    n_matches: int = 0
+
+    def as_dict(self) -> dict[str, Any]:
+        """Plain-Python summary (the CLI's JSON payload)."""
+        return {
+            "K": np.asarray(self.K).tolist(),
+            "residual": self.residual,
+            "degenerate": self.degenerate,
+            "reason": self.reason,
+            "method": self.method,
+            "undetermined": list(self.undetermined),
+            "std": dict(self.std),
+            "conditioning": self.conditioning,
+            "K_method": None if self.K_method is None else np.asarray(self.K_method).tolist(),
+            "method_residual": self.method_residual,
+            "method_undetermined": list(self.method_undetermined),
+            "n_pairs": self.n_pairs,
+            "n_matches": self.n_matches,
+        }
+
+
+def _as_pair(p: Any) -> ImagePair:
+    if isinstance(p, ImagePair):
+        return p
+    if isinstance(p, dict):
+        return ImagePair(p["x1"], p["x2"], p.get("R"), p.get("t"))
+    p = tuple(p)
+    if len(p) in (2, 4):
+        return ImagePair(*p)
+    raise InputError("a pair is (x1, x2) or (x1, x2, R, t)")
+
+
+def _prepare(pair: ImagePair, need_motion: bool, ransac: bool, threshold: float) -> _Prepared:
+    x1 = np.asarray(pair.x1, dtype=float)
+    x2 = np.asarray(pair.x2, dtype=float)
+    if x1.ndim != 2 or x1.shape[1:] != (2,) or x1.shape != x2.shape:
+        raise InputError(f"correspondences must be two (N, 2) arrays, got {x1.shape} and {x2.shape}")
+    if not (np.all(np.isfinite(x1)) and np.all(np.isfinite(x2))):
+        raise InputError("correspondences must be finite")
+    if len(x1) < 8:
+        raise InputError(f"a pair needs at least 8 correspondences, got {len(x1)}")
+    R = t = None
+    if pair.R is not None or pair.t is not None:
+        if pair.R is None or pair.t is None:
+            raise InputError("a motion needs both R and t")
+        R = np.asarray(pair.R, dtype=float)
+        t = np.asarray(pair.t, dtype=float).reshape(-1)
+        if R.shape != (3, 3) or t.shape != (3,) or not (np.all(np.isfinite(R)) and np.all(np.isfinite(t))):
+            raise InputError("R must be a finite (3, 3) matrix and t a finite 3-vector")
+        if np.abs(R.T @ R - np.eye(3)).max() > 1e-6 or np.linalg.det(R) < 0:
+            raise InputError("R must be a rotation matrix (orthonormal, det +1)")
+        if np.linalg.norm(t) == 0:
+            raise InputError("t must be non-zero: a pure rotation has no epipolar geometry")
+    elif need_motion:
+        raise InputError("the Pascal method needs the relative motion (R, t) of every pair")
+    est = estimate_fundamental(x1, x2, ransac=ransac, threshold=threshold)
+    inl = est.inliers
+    if inl.sum() < 8:
+        raise InputError("fewer than 8 inlier correspondences")
+    return _Prepared(x1[inl], x2[inl], est.F, R, t, int(inl.sum()))
+
+
+def weak_parameters(jac: np.ndarray, names: Sequence[str], rtol: float = 1e-7) -> tuple[str, ...]:
+    """Parameters in the (numerical) null space of a Jacobian (M, P): component > 0.3 in an eigenvector
+    of ``J^T J`` whose eigenvalue is below ``rtol`` times the largest."""
+    H = jac.T @ jac
+    ev, V = np.linalg.eigh(H)
+    weak = V[:, ev <= rtol * max(ev[-1], 1e-300)]
+    if weak.shape[1] == 0:
+        return ()
+    w = np.sqrt((weak**2).sum(axis=1))
+    return tuple(n for n, c in zip(names, w) if c > 0.3)
+
+
+def _lm_from_starts(fun, starts: list[np.ndarray], n_best: int = 3):
+    costs = []
+    for p in starts:
+        try:
+            r = fun(p)
+            costs.append(float(r @ r) if np.all(np.isfinite(r)) else np.inf)
+        except (np.linalg.LinAlgError, ValueError, ZeroDivisionError):
+            costs.append(np.inf)
+    order = np.argsort(costs)[:n_best]
+    best = None
+    for i in order:
+        if not np.isfinite(costs[i]):
+            continue
+        try:
+            res = least_squares(fun, starts[i], method="lm", x_scale="jac", max_nfev=400)
+        except (np.linalg.LinAlgError, ValueError):
+            continue
+        if np.all(np.isfinite(res.fun)) and (best is None or res.cost < best.cost):
+            best = res
+    return best
+
+
+def _focal_starts(model: KModel, extra: Iterable[np.ndarray] = ()) -> list[np.ndarray]:
+    starts = [model.from_K(model.default_K(f * model.s)) for f in np.geomspace(0.3, 5.0, 9)]
+    return list(extra) + starts
+
+
+def _pascal_linear(prep: Sequence[_Prepared], model: KModel, both: bool, N: np.ndarray) -> np.ndarray | None:
+    """Solve the linear equations equivalent to Pascal's (``N p ~ (N K) s`` per epipole)."""
+    rows, rhs = [], []
+    idx = {n: i for i, n in enumerate(model.names)}
+    for pr in prep:
+        e1, e2 = epipoles(pr.F)
+        pairs = [(N @ e1, -pr.R.T @ pr.t)]
+        if both:
+            pairs.append((N @ e2, pr.t))
+        for p, s in pairs:
+            if abs(p[2]) < 1e-9 * np.linalg.norm(p) or abs(s[2]) < 1e-9 * np.linalg.norm(s):
+                continue
+            u, v = s[0] / s[2], s[1] / s[2]
+            rx = np.zeros(model.n)
+            rx[idx["k11"]] = u
+            if "k12" in idx:
+                rx[idx["k12"]] = v
+            rx[idx["k13"]] = 1.0
+            ry = np.zeros(model.n)
+            if "k22" in idx:
+                ry[idx["k22"]] = v
+            else:
+                rx_a = model.aspect  # k22 = aspect * k11
+                ry[idx["k11"]] = v * rx_a
+            ry[idx["k23"]] = 1.0
+            rows += [rx, ry]
+            rhs += [p[0] / p[2], p[1] / p[2]]
+    if len(rows) < model.n:
+        return None
+    A = np.array(rows)
+    if np.linalg.matrix_rank(A, tol=1e-9 * np.abs(A).max()) < model.n:
+        return None
+    sol = np.linalg.lstsq(A, np.array(rhs), rcond=None)[0]
+    # the unknowns are the entries of N K, which are the model's normalised parameters
+    return sol if sol[idx["k11"]] > 0 else None
+
+
+def calibrate(
+    pairs: Sequence[Any],
+    method: str = "pascal",
+    image_size: tuple[int, int] | None = None,
+    *,
+    zero_skew: bool = True,
+    aspect: float | None = None,
+    same_intrinsics: bool = True,
+    refine: bool = True,
+    ransac: bool = True,
+    threshold: float = 1.0,
+    max_rel_std: float = 0.1,
+    noise_floor: float = 0.5,
+) -> Calibration:
+    """Self-calibrate ``K`` from image pairs.
+
+    Parameters
+    ----------
+    pairs : sequence of ImagePair, (x1, x2) or (x1, x2, R, t)
+        Correspondences (N >= 8 each; N >= 15 for RANSAC) and, for ``"pascal"``, the motions.
+    method : {"pascal", "kruppa"}
+        Pascal-theorem method (known motion, one pair can suffice) or Kruppa's equations (no motion,
+        >= 3 pairs).
+    image_size : (W, H)
+        Image size in pixels (normalisation and the default principal point ``((W-1)/2, (H-1)/2)``).
+    zero_skew : bool
+        Fix ``k12 = 0`` (default; the thesis' eq. 4.158).
+    aspect : float or None
+        Known ``k22 / k11``.
+    same_intrinsics : bool
+        One ``K`` for all images (default). Otherwise every pair's first image shares ``K`` and each
+        second image has its own ``K'`` (section 4.5.1: the first camera is calibrated).
+    refine : bool
+        Run the maximum-likelihood refinement (default; without it ``K = K_method``).
+    ransac, threshold : bool, float
+        Outlier rejection for ``F`` (OpenCV USAC-MAGSAC++, threshold in pixels).
+    max_rel_std : float
+        Entries with a standard deviation above ``max_rel_std * k11`` are undetermined.
+    noise_floor : float
+        Smallest pixel noise assumed in the standard deviations.
+
+    Returns
+    -------
+    Calibration
+
+    Raises
+    ------
+    InputError
+        Unknown method, missing motions, too few pairs or correspondences, malformed arrays.
+    """
+    if method not in METHODS:
+        raise InputError(f"method must be one of {METHODS}, got {method!r}")
+    if image_size is None or len(image_size) != 2 or min(image_size) <= 0:
+        raise InputError("image_size must be (W, H) with positive entries")
+    pairs = [_as_pair(p) for p in pairs]
+    if not pairs:
+        raise InputError("no image pairs given")
+    if method == "kruppa" and len(pairs) < 3:
+        raise InputError(f"Kruppa's equations need at least 3 pairs (displacements), got {len(pairs)}")
+    if aspect is not None and not (np.isfinite(aspect) and aspect > 0):
+        raise InputError("aspect must be positive")
+    prep = [_prepare(p, method == "pascal", ransac, threshold) for p in pairs]
+    model = KModel(image_size, zero_skew=zero_skew, aspect=aspect)
+    N = np.array([[1 / model.s, 0, -model.c[0] / model.s], [0, 1 / model.s, -model.c[1] / model.s], [0, 0, 1.0]])
+    Ni = np.linalg.inv(N)
+
+    def Kn(p: np.ndarray) -> np.ndarray:
+        return N @ model.to_K(p)
+
+    if method == "pascal":
+        both = same_intrinsics
+        inv = [(motion_invariants(-pr.R.T @ pr.t), motion_invariants(pr.t)) for pr in prep]
+        eps = [tuple(N @ e for e in epipoles(pr.F)) for pr in prep]
+
+        def fun(p: np.ndarray) -> np.ndarray:
+            K = Kn(p)
+            out = []
+            for (e1, e2), (i1, i2) in zip(eps, inv):
+                out.append(pascal_residuals(e1, K, i1))
+                if both:
+                    out.append(pascal_residuals(e2, K, i2))
+            return np.concatenate(out)
+
+        lin = _pascal_linear(prep, model, both, N)
+        starts = _focal_starts(model, [lin] if lin is not None else [])
+    else:
+        Fn = [Ni.T @ pr.F @ Ni for pr in prep]
+
+        def fun(p: np.ndarray) -> np.ndarray:
+            K = Kn(p)
+            W = K @ K.T
+            return np.concatenate([kruppa_hartley_residuals(F, W) for F in Fn])
+
+        fb = [bougnoux_focal(pr.F, model.c, model.c) for pr in prep]
+        fb = [f for f in fb if np.isfinite(f) and 0.05 * model.s < f < 50 * model.s]
+        extra = [model.from_K(model.default_K(float(np.median(fb))))] if fb else []
+        starts = _focal_starts(model, extra)
+
+    res = _lm_from_starts(fun, starts)
+    if res is None:
+        K_method = model.default_K()
+        m_res, m_und = float("nan"), model.names
+    else:
+        K_method = model.to_K(res.x)
+        m_res = float(np.sqrt(np.mean(res.fun**2)))
+        m_und = weak_parameters(res.jac, model.names)
+    n_matches = sum(pr.n_matches for pr in prep)
+    if not refine:
+        und = tuple(m_und)
+        return Calibration(
+            K=K_method, residual=float("nan"), degenerate=bool(und), reason=_reason(und, method),
+            method=method, undetermined=und, K_method=K_method, method_residual=m_res,
+            method_undetermined=tuple(m_und), K2=[K_method] * len(prep), n_pairs=len(prep), n_matches=n_matches,
+        )
+    known = method == "pascal"
+    cands = [K_method]
+    if m_und or res is None:
+        cands.append(_best_default(prep, model, known, same_intrinsics))
+    best = None
+    for K0 in cands:
+        try:
+            r = ml_refine(prep, K0, model, same_intrinsics=same_intrinsics, known_motion=known,
+                          noise_floor=noise_floor, max_rel_std=max_rel_std)
+        except (np.linalg.LinAlgError, ValueError):
+            continue
+        if best is None or r.rms < best.rms:
+            best = r
+    if best is None:
+        und = model.names
+        return Calibration(K=K_method, residual=float("nan"), degenerate=True, reason=_reason(und, method),
+                           method=method, undetermined=und, K_method=K_method, method_residual=m_res,
+                           method_undetermined=tuple(m_und), n_pairs=len(prep), n_matches=n_matches)
+    und = best.undetermined
+    return Calibration(
+        K=best.K, residual=best.rms, degenerate=bool(und), reason=_reason(und, method), method=method,
+        undetermined=und, std=best.std, conditioning=best.conditioning, K_method=K_method,
+        method_residual=m_res, method_undetermined=tuple(m_und), K2=best.K2, n_pairs=len(prep),
+        n_matches=n_matches,
+    )
+
+
+def _best_default(prep, model: KModel, known: bool, same: bool) -> np.ndarray:
+    """The focal length (principal point at the centre) with the smallest ML cost, for a start."""
+    best, bestK = np.inf, model.default_K()
+    if not known:
+        return bestK
+    for f in np.geomspace(0.3, 5.0, 9) * model.s:
+        K = model.default_K(f)
+        Ki = np.linalg.inv(K)
+        c = sum(float(np.sum(sampson_residuals(Ki.T @ skew(pr.t) @ pr.R @ Ki, pr.x1, pr.x2) ** 2)) for pr in prep)
+        if c < best:
+            best, bestK = c, K
+    return bestK
+
+
+def _reason(und: Sequence[str], method: str) -> str:
+    if not und:
+        return ""
+    return (
+        f"the motion(s) do not determine {', '.join(und)} (near-singular maximum-likelihood Hessian: "
+        f"critical motion or too few/too noisy correspondences for the {method} method)"
+    )
