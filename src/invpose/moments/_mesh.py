@@ -82,51 +82,74 @@ def _simplex_factors(order: int, d: int) -> np.ndarray:
     return np.array(f)
 
 
-def simplex_moment_sums(corners: np.ndarray, weights: np.ndarray, order: int, d: int) -> np.ndarray:
-    """Sum over simplices of ``weight * int_T x^a / (d! vol T)``-normalized moments, i.e.
+@lru_cache(maxsize=None)
+def _update_plan(order: int) -> tuple[tuple[int, int, int, int, int], ...]:
+    """Contiguous row ranges for ``G[alpha] += v_i G[alpha - e_i]``, degree by degree.
 
-    ``sum_f weights[f] * a! / (|a| + d)! * S_a(corners[f])`` with S_a the split sum of the module notes.
+    With the order of :func:`monomials` (p descending, then q descending), in degree n the rows with
+    p >= 1 are e_x + (all of degree n - 1) in order; and for each p < n, the degree-(n-1) block of
+    that p feeds the first n - p rows of the degree-n block (via e_y) and the last n - p rows (via
+    e_z). Returns tuples (axis, dst, src, length, n) of absolute row starts, in the order to apply.
+    """
+    _, starts, _ = monomials(order)
+    plan = []
+    for n in range(1, order + 1):
+        plan.append((0, int(starts[n]), int(starts[n - 1]), n * (n + 1) // 2, n))
+        for p in range(n):
+            dst = int(starts[n]) + (n - p) * (n - p + 1) // 2
+            src = int(starts[n - 1]) + (n - 1 - p) * (n - p) // 2
+            plan.append((1, dst, src, n - p, n))
+            plan.append((2, dst + 1, src, n - p, n))
+    return tuple(plan)
+
+
+def mesh_moment_sums(vertices: np.ndarray, faces: np.ndarray, mode: str, order: int) -> np.ndarray:
+    """Sum over the mesh's simplices of ``int_T x^a`` (the formula of the module notes).
 
     Parameters
     ----------
-    corners : ndarray of shape (F, 3, 3)
-        Three corners per simplex (the fourth corner of a solid tetrahedron is the origin and
-        contributes nothing to S_a), ``corners[f, j, xyz]``.
-    weights : ndarray of shape (F,)
-        ``d! vol(T)`` per simplex (signed for solids: ``det[v_1, v_2, v_3]``; twice the area for
-        triangles).
+    vertices : ndarray of shape (V, 3)
+        Local coordinates (the apex of the solid tetrahedra is the origin).
+    faces : ndarray of shape (F, 3), int
+    mode : {"solid", "surface"}
+        Solid: tetrahedra (0, v_0, v_1, v_2), weight ``det[v_0, v_1, v_2]`` (= 3! vol, signed), d = 3.
+        Surface: triangles, weight twice the area, d = 2.
     order : int
-    d : int
-        Dimension of the simplices (3 solid, 2 surface).
 
     Returns
     -------
     ndarray of shape (L,)
         Moments in the order of :func:`monomials` (order).
     """
-    _, starts, parents = monomials(order)
+    _, starts, _ = monomials(order)
     L = int(starts[-1])
+    plan = _update_plan(order)
+    vt = np.ascontiguousarray(vertices.T)
     total = np.zeros(L)
-    for c0 in range(0, len(corners), _FACE_CHUNK):
-        c = corners[c0 : c0 + _FACE_CHUNK]
-        n_f = len(c)
-        G = np.zeros((L + 1, n_f))  # row L stays zero (the missing parent)
+    for c0 in range(0, len(faces), _FACE_CHUNK):
+        f = faces[c0 : c0 + _FACE_CHUNK]
+        c = [[vt[i].take(f[:, j]) for i in range(3)] for j in range(3)]  # c[corner][axis], (n_f,)
+        if mode == "solid":
+            (ax, ay, az), (bx, by, bz), (cx, cy, cz) = c
+            w = ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx)
+        else:
+            e1 = [c[1][i] - c[0][i] for i in range(3)]
+            e2 = [c[2][i] - c[0][i] for i in range(3)]
+            w = np.sqrt(
+                (e1[1] * e2[2] - e1[2] * e2[1]) ** 2
+                + (e1[2] * e2[0] - e1[0] * e2[2]) ** 2
+                + (e1[0] * e2[1] - e1[1] * e2[0]) ** 2
+            )
+        G = np.zeros((L, len(f)))
         G[0] = 1.0
-        buf = np.empty((L, n_f))
-        for j in range(3):
-            vx, vy, vz = c[:, j, 0], c[:, j, 1], c[:, j, 2]
-            for n in range(1, order + 1):
-                s = slice(starts[n], starts[n + 1])
-                k = s.stop - s.start
+        buf = np.empty((max(1, order * (order + 1) // 2), len(f)))
+        for corner in c:
+            for axis, dst, src, k, _ in plan:
                 b = buf[:k]
-                np.multiply(G[parents[0, s]], vx, out=b)
-                G[s] += b
-                np.multiply(G[parents[1, s]], vy, out=b)
-                G[s] += b
-                np.multiply(G[parents[2, s]], vz, out=b)
-                G[s] += b
-        total += G[:L] @ weights[c0 : c0 + _FACE_CHUNK]
-    return total * _simplex_factors(order, d)
+                np.multiply(G[src : src + k], corner[axis], out=b)
+                G[dst : dst + k] += b
+        total += G @ w
+    return total * _simplex_factors(order, 3 if mode == "solid" else 2)
 
 
 def mesh_local_moments(
@@ -152,15 +175,9 @@ def mesh_local_moments(
         The vertex mean.
     """
     origin = vertices.mean(axis=0)
-    corners = (vertices - origin)[faces]
-    if mode == "solid":
-        w = np.einsum("fi,fi->f", corners[:, 0], np.cross(corners[:, 1], corners[:, 2]))
-        flat = simplex_moment_sums(corners, w, order, 3)
-        if flat[0] < 0:
-            flat = -flat
-    else:
-        w = np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1)
-        flat = simplex_moment_sums(corners, w, order, 2)
+    flat = mesh_moment_sums(vertices - origin, faces, mode, order)
+    if mode == "solid" and flat[0] < 0:  # wound inside out
+        flat = -flat
     return to_tensor(flat, order), origin
 
 
