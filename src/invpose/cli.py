@@ -4,7 +4,8 @@ Each topic registers its subcommands in a module of :mod:`invpose.commands` (``o
 ``camera``, ``eye``, ``calib``, ``batch``); this file only builds the parser, runs the chosen handler
 and turns its :class:`~invpose.commands.common.CommandResult` into output and an exit code:
 
-* 0 success; 2 bad input or usage (one line on stderr, nothing on stdout); 3 undetermined answer
+* 0 success; 1 internal error (a bug: one line, ``INVPOSE_DEBUG=1`` shows the traceback);
+  2 bad input or usage (one line on stderr, nothing on stdout); 3 undetermined answer
   (degenerate): the JSON object is still printed, with ``"degenerate": true`` and a ``"reason"``.
 * ``--json``: exactly one JSON object on stdout; otherwise readable text.
 """
@@ -14,6 +15,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import os
 import sys
 from typing import Sequence
 
@@ -62,6 +64,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (OSError, MemoryError) as exc:
         sys.stderr.write(f"invpose {args.command}: error: {_one_line(str(exc))}\n")
         return 2
+    except Exception as exc:  # a bug, not the user's fault: one line, exit 1 (INVPOSE_DEBUG=1 re-raises)
+        if os.environ.get("INVPOSE_DEBUG"):
+            raise
+        sys.stderr.write(f"invpose {args.command}: internal error: {type(exc).__name__}: {_one_line(str(exc))}\n")
+        return 1
     if getattr(args, "json", False):
         sys.stdout.write(json.dumps(result.payload, allow_nan=False) + "\n")
     else:

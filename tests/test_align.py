@@ -1,0 +1,94 @@
+"""align(a, b): x_b = R x_a + t without correspondences, on exact and on resampled data."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+
+import invpose
+from invpose import datasets
+from invpose.rotations import angle_between, random_rotoreflection
+
+MESHES = ["bunny.ply", "rabbit.obj", "chair_model.obj", "20mm-xyz-cube.stl", "soup.stl"]
+
+
+def _moved(mesh: trimesh.Trimesh, R: np.ndarray, t: np.ndarray) -> trimesh.Trimesh:
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R, t
+    out = mesh.copy()
+    out.apply_transform(T)
+    return out
+
+
+@pytest.mark.parametrize("name", MESHES)
+def test_shared_meshes_exact(mesh_dir, rng, name):
+    """Exact mesh moments: relative rotation to 1e-6 degrees; solid mode only for watertight meshes."""
+    mesh = trimesh.load(mesh_dir / name, force="mesh")
+    modes = ["surface"] + (["solid"] if mesh.is_watertight else [])
+    for mode in modes:
+        R = random_rotoreflection(rng)
+        t = rng.uniform(-2, 2, 3)
+        res = invpose.align(mesh, _moved(mesh, R, t), mode=mode)
+        assert not res.degenerate, res.reason
+        assert angle_between(R, res.rotation) < 1e-6
+        assert np.allclose(res.translation, t, atol=1e-9 * (1 + np.abs(t).max()))
+        assert res.reflection == (np.linalg.det(R) < 0)
+        assert res.invariant_distance < 1e-8
+
+
+def test_open_mesh_in_solid_mode_is_refused(mesh_dir):
+    mesh = trimesh.load(mesh_dir / "bunny.ply")
+    with pytest.raises(invpose.InputError, match="watertight"):
+        invpose.align(mesh, mesh, mode="solid")
+
+
+@pytest.mark.parametrize("kind", ["asymmetric", "isotropic"])
+def test_resampled_volumes(rng, kind):
+    """A smooth asymmetric 96^3 object resampled (trilinear) after a random rotoreflection: <= 0.5 deg."""
+    shape = (96, 96, 96)
+    va = datasets.sample_volume(kind, shape)
+    c = datasets.volume_center(shape)
+    for _ in range(2):
+        R = random_rotoreflection(rng)
+        vb = datasets.rotoreflected_volume(va, R, c - R @ c, order=1)
+        res = invpose.align(va, vb)
+        assert not res.degenerate
+        assert angle_between(R, res.rotation) < 0.5
+        assert np.linalg.norm(res.translation - (c - R @ c)) < 0.5  # voxels
+
+
+def test_isotropic_volume_with_spacing_and_exact_voxels(rng):
+    """Anisotropic voxels (world = index * spacing) and the exact cube integration path."""
+    shape = (48, 64, 40)
+    spacing = (1.5, 1.0, 1.8)
+    blobs = datasets.sample_blobs("isotropic", shape, spacing)
+    aff = np.diag([*spacing, 1.0])
+    va = blobs.sample(shape, aff)
+    c = datasets.volume_center(shape, aff)
+    R = random_rotoreflection(rng)
+    vb = datasets.rotoreflected_volume(blobs, R, c - R @ c, shape, affine=aff)  # analytic resampling
+    res = invpose.align(va, vb, exact=True)
+    assert angle_between(R, res.rotation) < 0.2
+
+
+def test_proper_only_on_mirror_copy_gives_no_reflection(rng):
+    mesh = datasets.sample_mesh()
+    R = random_rotoreflection(rng, True)
+    res = invpose.align(mesh, _moved(mesh, R, np.zeros(3)), proper_only=True)
+    assert np.linalg.det(res.rotation) > 0
+    full = invpose.align(mesh, _moved(mesh, R, np.zeros(3)))
+    assert full.reflection and angle_between(R, full.rotation) < 1e-6
+
+
+def test_degenerate_alignment_reports_reason(mesh_dir):
+    sphere = trimesh.load(mesh_dir / "unit_sphere.STL")
+    res = invpose.align(sphere, sphere)
+    assert res.degenerate and res.reason
+    assert np.all(np.isnan(res.rotation))
+
+
+def test_different_objects_have_large_invariant_distance():
+    res = invpose.align(datasets.sample_mesh("asymmetric"), datasets.sample_mesh("isotropic"))
+    assert res.invariant_distance > 1e-2
+    assert any("congruent" in w for w in res.warnings)
