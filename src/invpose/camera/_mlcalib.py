@@ -121,6 +121,7 @@ def identifiability(
     *,
     noise_floor: float = 0.5,
     max_rel_std: float = 0.1,
+    null_rtol: float = 1e-10,
 ) -> tuple[dict, float, tuple]:
     """Standard deviations, conditioning and undetermined parameters from a least-squares Jacobian.
 
@@ -142,6 +143,9 @@ def identifiability(
         Smallest pixel noise assumed (exact synthetic data would otherwise look infinitely certain).
     max_rel_std : float
         A parameter whose standard deviation exceeds ``max_rel_std * focal`` is undetermined.
+    null_rtol : float
+        Eigenvalues of ``J^T J`` below ``null_rtol`` times the largest span the exact null space;
+        parameters with a component > 0.3 in it are undetermined (standard deviation inf).
 
     Returns
     -------
@@ -154,16 +158,24 @@ def identifiability(
     H = jac.T @ jac
     ev, V = np.linalg.eigh(H)
     top = max(ev[-1], 1e-300)
-    ev_safe = np.maximum(ev, top * 1e-15)
-    cov = (V / ev_safe) @ V.T * sigma2
+    null = ev <= null_rtol * top
     k_index = list(k_index)
+    # exact (structural) null directions: the parameters they move are undetermined
+    w = np.sqrt((V[np.ix_(k_index, np.flatnonzero(null))] ** 2).sum(axis=1))
+    und_null = {n for n, c in zip(names, w) if c > 0.3}
+    cov = (V[:, ~null] / ev[~null]) @ V[:, ~null].T * sigma2
     std_n = np.sqrt(np.maximum(np.diag(cov)[k_index], 0.0))
-    std = {n: float(s * scale) for n, s in zip(names, std_n)}
+    std = {n: (float("inf") if n in und_null else float(sd * scale)) for n, sd in zip(names, std_n)}
     # conditioning of the K block after eliminating the nuisance parameters (Schur complement)
-    Hk = np.linalg.inv(cov[np.ix_(k_index, k_index)] / sigma2)
+    Hk = H[np.ix_(k_index, k_index)]
+    other = [i for i in range(p) if i not in k_index]
+    if other:
+        Ho = H[np.ix_(other, other)]
+        Hko = H[np.ix_(k_index, other)]
+        Hk = Hk - Hko @ np.linalg.pinv(Ho, rcond=1e-12) @ Hko.T
     evk = np.linalg.eigvalsh(0.5 * (Hk + Hk.T))
     cond = float(evk[-1] / evk[0]) if evk[0] > 0 else float("inf")
-    undetermined = tuple(n for n in names if not np.isfinite(std[n]) or std[n] > max_rel_std * focal)
+    undetermined = tuple(n for n in names if n in und_null or std[n] > max_rel_std * focal)
     return std, cond, undetermined
 
 
@@ -248,9 +260,14 @@ def ml_refine(
     nres = sum(len(pr.x1) for pr in pairs)
     method = "lm" if nres >= len(p0) else "trf"
     res = least_squares(fun, p0, method=method, x_scale="jac", max_nfev=100 * (len(p0) + 1))
-    K, K2, mot = unpack(res.x)
+    focal_ref = abs(float(K0[0, 0]))
     std, cond, und = identifiability(
-        res.jac, res.fun, range(nk), model.names, model.s, K[0, 0], noise_floor=noise_floor, max_rel_std=max_rel_std
+        res.jac, res.fun, range(nk), model.names, model.s, focal_ref, noise_floor=noise_floor, max_rel_std=max_rel_std
     )
+    x = res.x.copy()
+    for i, n in enumerate(model.names):
+        if not np.isfinite(std[n]):  # exactly free: it drifted along the null space; report the start
+            x[i] = p0[i]
+    K, K2, mot = unpack(x)
     rms = float(np.sqrt(np.mean(res.fun**2)))
     return MLResult(K=K, K2=list(K2), motions=mot, rms=rms, std=std, conditioning=cond, undetermined=und)

@@ -186,6 +186,16 @@ def weak_parameters(jac: np.ndarray, names: Sequence[str], rtol: float = 1e-7) -
     return tuple(n for n, c in zip(names, w) if c > 0.3)
 
 
+def _num_jac(fun, x: np.ndarray, h: float = 1e-6) -> np.ndarray:
+    """Central-difference Jacobian of ``fun`` at ``x``."""
+    cols = []
+    for i in range(len(x)):
+        d = np.zeros_like(x)
+        d[i] = h
+        cols.append((fun(x + d) - fun(x - d)) / (2 * h))
+    return np.stack(cols, axis=1)
+
+
 def _lm_from_starts(fun, starts: list[np.ndarray], n_best: int = 3):
     costs = []
     for p in starts:
@@ -349,13 +359,23 @@ def calibrate(
         starts = _focal_starts(model, extra)
 
     res = _lm_from_starts(fun, starts)
+    known = method == "pascal"
     if res is None:
-        K_method = model.default_K()
+        K_method = _best_default(prep, model, known)
         m_res, m_und = float("nan"), model.names
     else:
-        K_method = model.to_K(res.x)
         m_res = float(np.sqrt(np.mean(res.fun**2)))
         m_und = weak_parameters(res.jac, model.names)
+        x = res.x
+        if m_und:
+            # undetermined entries drift anywhere: put them back to a neutral value and re-check there
+            x = x.copy()
+            x0 = model.from_K(_best_default(prep, model, known))
+            for i, n in enumerate(model.names):
+                if n in m_und:
+                    x[i] = x0[i]
+            m_und = weak_parameters(_num_jac(fun, x), model.names)
+        K_method = model.to_K(x)
     n_matches = sum(pr.n_matches for pr in prep)
     if not refine:
         und = tuple(m_und)
@@ -364,10 +384,9 @@ def calibrate(
             method=method, undetermined=und, K_method=K_method, method_residual=m_res,
             method_undetermined=tuple(m_und), K2=[K_method] * len(prep), n_pairs=len(prep), n_matches=n_matches,
         )
-    known = method == "pascal"
     cands = [K_method]
     if m_und or res is None:
-        cands.append(_best_default(prep, model, known, same_intrinsics))
+        cands.append(_best_default(prep, model, known))
     best = None
     for K0 in cands:
         try:
@@ -391,7 +410,7 @@ def calibrate(
     )
 
 
-def _best_default(prep, model: KModel, known: bool, same: bool) -> np.ndarray:
+def _best_default(prep, model: KModel, known: bool) -> np.ndarray:
     """The focal length (principal point at the centre) with the smallest ML cost, for a start."""
     best, bestK = np.inf, model.default_K()
     if not known:

@@ -1,0 +1,137 @@
+"""Pascal-theorem self-calibration (003 section 4.5, eqs. 4.56-4.167)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from invpose.camera.calibsim import synthetic_pair
+from invpose.camera.epipolar import epipoles, fundamental_from_motion
+from invpose.camera.pascal import (
+    PASCAL_POINTS,
+    bracket,
+    conic_invariant,
+    epipole_invariants,
+    meet,
+    motion_invariants,
+    pascal_residuals,
+    tangent_lines,
+    thesis_invariants_4_140,
+)
+from invpose.camera.selfcalib import calibrate
+
+K = np.array([[500.0, 0, 256], [0, 500, 256], [0, 0, 1]])
+
+
+def _random_K(rng):
+    return np.array([[rng.uniform(300, 900), 0, rng.uniform(150, 350)],
+                     [0, rng.uniform(300, 900), rng.uniform(150, 350)], [0, 0, 1]])
+
+
+def _motion(rng):
+    R = Rotation.from_rotvec(rng.normal(0, 0.2, 3)).as_matrix()
+    t = rng.normal(0, 1, 3)
+    return R, t / np.linalg.norm(t)
+
+
+def test_points_4_58_lie_on_the_absolute_conic_and_inv_is_2():
+    for X in PASCAL_POINTS.values():
+        assert abs(X @ X) == 0
+    assert conic_invariant() == pytest.approx(2.0)  # the thesis' Inv = 2 after (4.67)
+
+
+def test_pascal_theorem_holds_for_the_tangent_point(rng):
+    """c = W l_c for a tangent l_c lies on omega and the three Pascal points are collinear (4.106)."""
+    Kr = _random_K(rng)
+    W = Kr @ Kr.T
+    p = rng.normal(size=3)
+    a, b, a2, b2, c2 = (Kr @ PASCAL_POINTS[k] for k in ("A", "B", "A'", "B'", "C'"))
+    for l in tangent_lines(p, W):
+        c = W @ l
+        assert abs(l @ p) < 1e-9 * np.linalg.norm(l)
+        assert abs(c @ np.linalg.inv(W) @ c) < 1e-9 * np.linalg.norm(c) ** 2 / np.linalg.norm(W)
+        al = [meet(a2, b, c2, c), meet(b2, c, a2, a), meet(a, c2, b2, b)]
+        assert abs(bracket(*al)) < 1e-9 * np.prod([np.linalg.norm(x) for x in al])
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_alphas_are_invariant_to_K_and_fixed_by_the_motion(seed):
+    """(4.112)-(4.143): the alphas from the measured epipole and the true K equal the motion's."""
+    rng = np.random.default_rng(seed)
+    Kr = _random_K(rng)
+    R, t = _motion(rng)
+    e1, e2 = epipoles(fundamental_from_motion(Kr, Kr, R, t))
+    assert np.abs(pascal_residuals(e1, Kr, motion_invariants(-R.T @ t))).max() < 1e-10
+    assert np.abs(pascal_residuals(e2, Kr, motion_invariants(t))).max() < 1e-10
+    assert np.abs(pascal_residuals(e1, _random_K(rng), motion_invariants(-R.T @ t))).max() > 1e-4
+
+
+def test_alpha_equations_hold_iff_the_epipole_is_K_times_the_motion_direction(rng):
+    """Any K' with K'^-1 e ~ s satisfies them exactly (two real equations per epipole)."""
+    R, t = _motion(rng)
+    s = -R.T @ t
+    e = K @ s
+    # change k11 and k22 and compensate with the principal point: K' s ~ K s
+    k11, k22 = 650.0, 420.0
+    k13 = e[0] / e[2] - k11 * s[0] / s[2]
+    k23 = e[1] / e[2] - k22 * s[1] / s[2]
+    Kp = np.array([[k11, 0, k13], [0, k22, k23], [0, 0, 1]])
+    assert np.abs(pascal_residuals(e, Kp, motion_invariants(s))).max() < 1e-10
+
+
+def test_printed_invariants_4_140_4_141(rng):
+    """The printed (4.140)-(4.141) are alpha_2's inhomogeneous coordinates on the Im(tau) < 0 branch."""
+    for _ in range(3):
+        s = rng.normal(size=3)
+        s = s if s[2] > 0 else -s
+        a = motion_invariants(s)[1, 1]
+        a11, a21 = thesis_invariants_4_140(s)
+        assert a11 == pytest.approx(a[0] / a[2], rel=1e-10)
+        assert a21 == pytest.approx(a[1] / a[2], rel=1e-10)
+
+
+def test_epipole_invariants_do_not_depend_on_the_scale_of_p(rng):
+    R, t = _motion(rng)
+    e = K @ (-R.T @ t)
+    a = epipole_invariants(e, K)
+    b = epipole_invariants(-3.0 * e, K)
+    for x, y in zip(a.reshape(-1, 3), b.reshape(-1, 3)):
+        assert np.linalg.norm(np.cross(x, y)) < 1e-10 * np.linalg.norm(x) * np.linalg.norm(y)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_pascal_calibrates_from_one_exact_pair(seed):
+    rng = np.random.default_rng(seed)
+    Kr = np.array([[rng.uniform(400, 700), 0, rng.uniform(220, 290)], [0, rng.uniform(400, 700), rng.uniform(220, 290)], [0, 0, 1]])
+    R, t = _motion(rng)
+    pair = synthetic_pair(Kr, R, t, 20, rng=rng)
+    c = calibrate([pair], "pascal", (512, 512), refine=False)
+    assert not c.degenerate
+    assert np.abs(c.K_method - Kr).max() < 1e-6
+    c = calibrate([pair], "pascal", (512, 512))
+    assert not c.degenerate and np.abs(c.K - Kr).max() < 1e-6
+
+
+def test_pascal_different_intrinsics_calibrates_the_first_camera(rng):
+    """Section 4.5.1: one K for the first image of each pair, another K' for every second image."""
+    pairs = []
+    for _ in range(3):
+        R, t = _motion(rng)
+        K2 = _random_K(rng)
+        pairs.append(synthetic_pair(K, R, t, 25, rng=rng, K2=K2))
+    c = calibrate(pairs, "pascal", (512, 512), same_intrinsics=False)
+    assert np.abs(c.K_method - K).max() < 1e-5
+    assert np.abs(c.K - K).max() < 1e-5
+
+
+def test_pascal_with_noise_is_close_and_refinement_helps(rng):
+    errs_m, errs_ml = [], []
+    for _ in range(5):
+        R, t = _motion(rng)
+        pair = synthetic_pair(K, R, t, 200, noise=1.0, rng=rng)
+        c = calibrate([pair], "pascal", (512, 512))
+        errs_m.append(abs(c.K_method[0, 0] - 500) / 500)
+        errs_ml.append(abs(c.K[0, 0] - 500) / 500)
+    assert np.median(errs_ml) < 0.02
+    assert np.median(errs_ml) <= np.median(errs_m) + 1e-9
