@@ -1,0 +1,135 @@
+"""Benchmark of invpose.align (issue 2, item 10): speed against reading the volumes, accuracy against
+principal axes with third-order sign fixing and SimpleITK's CenteredVersorTransformInitializer.
+
+Run: ``python benchmarks/bench_align.py [--size 256] [--trials 6]``. Prints one table per part;
+every ratio is measured in this one run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+import nibabel as nib
+import numpy as np
+import trimesh
+
+import invpose
+from invpose import datasets
+from invpose.io import load
+from invpose.rotations import angle_between, random_rotoreflection
+
+
+def _best(fn, repeat: int = 3) -> float:
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def speed(size: int) -> None:
+    shape = (size,) * 3
+    rng = np.random.default_rng(0)
+    va = datasets.sample_volume("asymmetric", shape, dtype=np.float32)
+    c = datasets.volume_center(shape)
+    R = random_rotoreflection(rng, False)
+    vb = datasets.rotoreflected_volume(datasets.sample_blobs("asymmetric", shape), R, c - R @ c, shape, dtype=np.float32)
+    with tempfile.TemporaryDirectory() as d:
+        paths = [Path(d) / "a.nii", Path(d) / "b.nii"]
+        for p, v in zip(paths, (va, vb)):
+            nib.save(nib.Nifti1Image(np.asarray(v.data), v.affine), p)
+
+        def read_both() -> None:
+            for p in paths:
+                np.asarray(nib.load(p).dataobj).sum()  # touch every voxel once
+
+        t_read = _best(read_both)
+        a, b = load(paths[0]), load(paths[1])
+        t_align = _best(lambda: invpose.align(a, b))
+        t_load_align = _best(lambda: invpose.align(load(paths[0]), load(paths[1])))
+        err = angle_between(R, invpose.align(a, b).rotation)
+    print(f"\n## align of two {size}^3 float32 NIfTI volumes (target: align <= 3x reading both)")
+    print(f"read both once (nibabel, uncompressed .nii, every voxel touched): {t_read:.3f} s")
+    print(f"invpose.align on the loaded volumes:                              {t_align:.3f} s  ratio {t_align / t_read:.2f}x")
+    print(f"load + align:                                                     {t_load_align:.3f} s  ratio {t_load_align / t_read:.2f}x")
+    print(f"rotation error {err:.4f} deg")
+
+
+def _sitk_rotation(va, vb) -> np.ndarray:
+    import SimpleITK as sitk
+
+    def img(v):
+        im = sitk.GetImageFromArray(np.ascontiguousarray(np.asarray(v.data, dtype=np.float32).transpose(2, 1, 0)))
+        im.SetSpacing([float(s) for s in np.diag(v.affine)[:3]])
+        im.SetOrigin([float(o) for o in v.affine[:3, 3]])
+        return im
+
+    tx = sitk.CenteredVersorTransformInitializer(img(va), img(vb), sitk.VersorRigid3DTransform(), True)
+    tx = sitk.VersorRigid3DTransform(tx)
+    return np.array(tx.GetMatrix()).reshape(3, 3)  # maps fixed (a) points to moving (b) points
+
+
+def accuracy(trials: int, size: int) -> None:
+    try:
+        import SimpleITK  # noqa: F401
+
+        have_sitk = True
+    except ImportError:
+        have_sitk = False
+    rng = np.random.default_rng(1)
+    rows = []
+    shape = (size,) * 3
+    for kind in ("asymmetric", "isotropic"):
+        va = datasets.sample_volume(kind, shape)
+        c = datasets.volume_center(shape)
+        for order, label in ((1, "trilinear"), (3, "cubic")):
+            errs = {"invpose": [], "principal+signs": [], "canterakis only": [], "sitk": []}
+            for _ in range(trials):
+                R = random_rotoreflection(rng, False)  # proper: SimpleITK cannot reflect
+                vb = datasets.rotoreflected_volume(va, R, c - R @ c, order=order)
+                errs["invpose"].append(angle_between(R, invpose.align(va, vb).rotation))
+                pa = invpose.align(va, vb, method="principal", refine=False)
+                errs["principal+signs"].append(angle_between(R, pa.rotation) if not pa.degenerate else np.nan)
+                errs["canterakis only"].append(angle_between(R, invpose.align(va, vb, method="canterakis", refine=False).rotation))
+                if have_sitk:
+                    errs["sitk"].append(angle_between(R, _sitk_rotation(va, vb)))
+            rows.append((f"{kind} {size}^3 {label}", errs))
+    mesh = datasets.sample_mesh("isotropic")
+    errs = {"invpose": [], "principal+signs": [], "canterakis only": [], "sitk": []}
+    for _ in range(trials):
+        R = random_rotoreflection(rng, False)
+        T = np.eye(4)
+        T[:3, :3] = R
+        mb = mesh.copy()
+        mb.apply_transform(T)
+        errs["invpose"].append(angle_between(R, invpose.align(mesh, mb).rotation))
+        pa = invpose.align(mesh, mb, method="principal", refine=False)
+        errs["principal+signs"].append(angle_between(R, pa.rotation) if not pa.degenerate else np.nan)
+        errs["canterakis only"].append(angle_between(R, invpose.align(mesh, mb, method="canterakis", refine=False).rotation))
+    rows.append(("isotropic mesh (exact)", errs))
+    print(f"\n## accuracy: median (max) rotation error in degrees over {trials} random rotations; nan = degenerate")
+    print(f"{'data':32s} " + " ".join(f"{k:>22s}" for k in errs))
+    for name, e in rows:
+        cells = []
+        for k in errs:
+            v = np.array(e[k], dtype=float)
+            cells.append(f"{'-':>22s}" if v.size == 0 else f"{np.median(v):>12.2e} ({np.nanmax(v) if np.isfinite(v).any() else np.nan:.1e})")
+        print(f"{name:32s} " + " ".join(cells))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--size", type=int, default=256)
+    ap.add_argument("--acc-size", type=int, default=64)
+    ap.add_argument("--trials", type=int, default=6)
+    args = ap.parse_args()
+    speed(args.size)
+    accuracy(args.trials, args.acc_size)
+
+
+if __name__ == "__main__":
+    main()
