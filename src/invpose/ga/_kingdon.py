@@ -1,0 +1,56 @@
+"""Shared glue between numpy arrays (..., k) and kingdon multivectors (private)."""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+from kingdon import Algebra
+from kingdon.multivector import MultiVector
+
+from ..errors import InputError
+
+
+@lru_cache(maxsize=None)
+def algebra(p: int, q: int, r: int) -> Algebra:
+    """The kingdon algebra R_{p,q,r}, built once (kingdon names the null vector e0)."""
+    return Algebra(p, q, r)
+
+
+def vec(x: np.ndarray, n: int = 3, name: str = "vectors") -> np.ndarray:
+    """Check a real or complex array of shape (..., n)."""
+    a = np.asarray(x)
+    if not np.issubdtype(a.dtype, np.number):
+        raise InputError(f"{name} must be numeric, got dtype {a.dtype}")
+    a = a.astype(complex if np.iscomplexobj(a) else float, copy=False)
+    if a.ndim == 0 or a.shape[-1] != n:
+        raise InputError(f"{name} must have shape (..., {n}), got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise InputError(f"{name} must be finite")
+    return a
+
+
+def mv(alg: Algebra, parts: dict[str, np.ndarray | float]) -> MultiVector:
+    """Multivector with the given blade coefficients, all broadcast to one batch shape (...)."""
+    arrays = np.broadcast_arrays(*(np.asarray(v) for v in parts.values()))
+    dtype = np.result_type(*arrays, float)
+    coeffs = {k: np.asarray(a, dtype=dtype) for k, a in zip(parts, arrays)}
+    if all(a.ndim == 0 for a in coeffs.values()):
+        coeffs = {k: a.item() for k, a in coeffs.items()}
+    return alg.multivector(**coeffs)
+
+
+def coeff(m: MultiVector, blade: str) -> np.ndarray:
+    """The coefficient of a basis blade (0 where the multivector has no such key), as an array."""
+    try:
+        v = getattr(m, blade)
+    except AttributeError:  # pragma: no cover - kingdon returns 0 for absent blades
+        v = 0.0
+    return np.asarray(v)
+
+
+def stack(m: MultiVector, blades: tuple[str, ...], signs: tuple[float, ...] | None = None) -> np.ndarray:
+    """Coefficients of ``blades`` stacked on a last axis, (..., len(blades)), times ``signs``."""
+    signs = signs or (1.0,) * len(blades)
+    vals = np.broadcast_arrays(*(s * coeff(m, b) for b, s in zip(blades, signs)))
+    return np.stack(vals, axis=-1)

@@ -1,0 +1,183 @@
+"""G(3,0,0): rotors, the sandwich product, quaternions, and the incidence algebra of P^2 (003 ch. 2).
+
+A thin layer over kingdon's ``Algebra(3, 0, 0)``: functions take and return numpy arrays
+(batched over leading axes, real or complex where it makes sense) or kingdon multivectors.
+
+Basis and sign conventions (checked in ``tests/test_ga_g3.py``)
+---------------------------------------------------------------
+* The seed's ``sigma_1, sigma_2, sigma_3`` are kingdon's ``e1, e2, e3``; ``I = sigma_1 sigma_2 sigma_3``
+  = ``e123``, ``I^2 = -1``. The seed's bivector basis ``sigma_2 sigma_3, sigma_3 sigma_1, sigma_1 sigma_2``
+  is kingdon's ``e23, -e13, e12``; the bivector of a vector ``v`` is its dual ``I v``
+  (:func:`bivector_from_vector`).
+* Quaternion units (003_2abb75e2e728e145.txt eq. (2.41)-(2.43)): ``i = -sigma_2 sigma_3``,
+  ``j = -sigma_3 sigma_1``, ``k = -sigma_1 sigma_2``. This is an algebra isomorphism of the even
+  subalgebra onto the quaternions, and the rotor ``R = w - I u`` of the unit quaternion ``(w, u)``
+  turns vectors exactly as the quaternion does: ``R x R~ = q x q^-1`` (scalar-first ``(w, u)``,
+  active, as in :mod:`invpose.rotations`). So the seed's (2.74) ``R = cos(theta/2) +
+  sin(theta/2) n`` (``n`` a unit bivector) turns by ``theta`` about the axis ``-I^-1 n``, i.e. by
+  ``-theta`` about the vector whose dual is ``n``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from kingdon.multivector import MultiVector
+
+from .. import rotations as _rot
+from ._kingdon import algebra as _algebra
+from ._kingdon import coeff, mv, stack, vec
+
+__all__ = [
+    "algebra",
+    "vector",
+    "vector_coordinates",
+    "bivector_from_vector",
+    "vector_from_bivector",
+    "rotor_from_quaternion",
+    "quaternion_from_rotor",
+    "sandwich",
+    "rotate",
+    "rotor_between",
+    "dual",
+    "join",
+    "meet",
+    "bracket",
+]
+
+_BIV = ("e23", "e13", "e12")
+_BIV_SIGN = (1.0, -1.0, 1.0)  # sigma2 sigma3 = e23, sigma3 sigma1 = -e13, sigma1 sigma2 = e12
+
+
+def algebra():
+    """kingdon's ``Algebra(3, 0, 0)`` (cached)."""
+    return _algebra(3, 0, 0)
+
+
+def vector(v: np.ndarray) -> MultiVector:
+    """The vector ``v1 sigma_1 + v2 sigma_2 + v3 sigma_3`` for v of shape (..., 3), real or complex."""
+    v = vec(v)
+    return mv(algebra(), {"e1": v[..., 0], "e2": v[..., 1], "e3": v[..., 2]})
+
+
+def vector_coordinates(x: MultiVector) -> np.ndarray:
+    """The grade-1 coefficients ``(x1, x2, x3)`` of a multivector, shape (..., 3)."""
+    return stack(x, ("e1", "e2", "e3"))
+
+
+def bivector_from_vector(v: np.ndarray) -> MultiVector:
+    """``I v = v1 sigma_2 sigma_3 + v2 sigma_3 sigma_1 + v3 sigma_1 sigma_2`` (003 eq. (2.39)-(2.43))."""
+    v = vec(v)
+    return mv(algebra(), {b: s * v[..., k] for k, (b, s) in enumerate(zip(_BIV, _BIV_SIGN))})
+
+
+def vector_from_bivector(b: MultiVector) -> np.ndarray:
+    """Inverse of :func:`bivector_from_vector`: the coefficients on ``sigma_2 sigma_3, sigma_3 sigma_1,
+    sigma_1 sigma_2``, shape (..., 3)."""
+    return stack(b, _BIV, _BIV_SIGN)
+
+
+def rotor_from_quaternion(q: np.ndarray) -> MultiVector:
+    """The rotor ``R = w - x sigma_2 sigma_3 - y sigma_3 sigma_1 - z sigma_1 sigma_2`` of q = (w, x, y, z).
+
+    003_2abb75e2e728e145.txt eq. (2.41)-(2.43) (``i = -sigma_2 sigma_3`` etc.), so that
+    ``R v R~`` is ``R(q) @ v``.
+
+    Parameters
+    ----------
+    q : ndarray of shape (..., 4)
+        Quaternions, scalar first (scaled to unit length here).
+
+    Returns
+    -------
+    kingdon MultiVector
+        Even: scalar and bivector parts, batched over (...).
+    """
+    q = _rot.as_quaternion(q)
+    parts = {"e": q[..., 0]}
+    parts.update({b: -s * q[..., k + 1] for k, (b, s) in enumerate(zip(_BIV, _BIV_SIGN))})
+    return mv(algebra(), parts)
+
+
+def quaternion_from_rotor(r: MultiVector) -> np.ndarray:
+    """Inverse of :func:`rotor_from_quaternion`: (..., 4), scalar first (not re-normalised)."""
+    w = coeff(r, "e")
+    u = -vector_from_bivector(r)
+    w = np.broadcast_to(w, u.shape[:-1])[..., None]
+    return np.concatenate([w, u], axis=-1)
+
+
+def sandwich(r: MultiVector, x: MultiVector) -> MultiVector:
+    """The sandwich product ``R x R~`` (003 eq. (2.55), (2.75)); kingdon's ``R >> x``."""
+    return r >> x
+
+
+def rotate(r: MultiVector, v: np.ndarray) -> np.ndarray:
+    """Vectors (..., 3) turned by the rotor: the coordinates of ``R v R~``."""
+    return vector_coordinates(sandwich(r, vector(v)))
+
+
+def rotor_between(u: np.ndarray, v: np.ndarray) -> MultiVector:
+    """The rotor ``R = (1 + v u) / |1 + v u|`` with ``R u R~ = v`` for unit u, v (003 eq. (2.44), (2.56)).
+
+    The seed writes ``(1 + b c) / |1 + b c|`` for the rotation from ``c`` to ``b``; here ``c = u`` and
+    ``b = v``. ``|1 + v u|^2 = (1 + v.u)^2 + |v ^ u|^2``. The antiparallel case (``1 + v u = 0``) has
+    no unique rotor and takes the half-turn of :func:`invpose.rotations.rotor_between`.
+
+    Parameters
+    ----------
+    u, v : ndarray of shape (..., 3)
+        Directions (scaled to unit length here).
+
+    Returns
+    -------
+    kingdon MultiVector
+        Even (scalar + bivector), batched over (...).
+    """
+    u = _rot.as_quaternion(np.concatenate([np.zeros(np.shape(u)[:-1] + (1,)), vec(u, name="u")], -1))[..., 1:]
+    v = _rot.as_quaternion(np.concatenate([np.zeros(np.shape(v)[:-1] + (1,)), vec(v, name="v")], -1))[..., 1:]
+    u, v = np.broadcast_arrays(u, v)
+    s = 1.0 + vector(v) * vector(u)  # (2.44): 1 + b c
+    q = quaternion_from_rotor(s)
+    n = np.linalg.norm(q, axis=-1, keepdims=True)
+    anti = n < 1e-14
+    q = np.where(anti, _rot.rotor_between(u, v), q / np.where(anti, 1.0, n))
+    return rotor_from_quaternion(q)
+
+
+def dual(a: MultiVector) -> MultiVector:
+    """The dual ``A~ = A I^-1`` (003 eq. (2.133)); for a bivector ``a ^ b`` it is the vector ``a x b``."""
+    i_inv = algebra().blades["e123"].inv()
+    return a * i_inv
+
+
+def join(a: np.ndarray, b: np.ndarray) -> MultiVector:
+    """The join of two points of P^2, the bivector ``a ^ b`` (003 Sec. 2.6.2, "Algebra der Inzidenz").
+
+    Parameters
+    ----------
+    a, b : ndarray of shape (..., 3), real or complex
+        Homogeneous points (rays of R^3).
+
+    Returns
+    -------
+    kingdon MultiVector
+        The line as a 2-blade; ``dual(join(a, b))`` is :func:`invpose.ga.projective.join`.
+    """
+    return vector(a) ^ vector(b)
+
+
+def meet(a: MultiVector, b: MultiVector) -> np.ndarray:
+    """The meet of two lines (2-blades) of P^2, ``A v B = A~ . B`` (003 eq. (2.145)-(2.147)).
+
+    Returns
+    -------
+    ndarray of shape (..., 3)
+        The intersection point; for ``A = a ^ a'``, ``B = b ^ b'`` it is
+        ``[a a' b] b' - [a a' b'] b`` (2.147).
+    """
+    return vector_coordinates(dual(a).lc(b))
+
+
+def bracket(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """The bracket ``[abc] = (a ^ b ^ c) I^-1`` (003 eq. (2.136), Lemma 2.7), shape (...)."""
+    return coeff(dual(vector(a) ^ vector(b) ^ vector(c)), "e")

@@ -1,0 +1,308 @@
+"""The motor algebra G(3,0,1)+ (003_2abb75e2e728e145.txt Sec. 2.5, eq. (2.60)-(2.94)) over kingdon.
+
+Points, lines and planes are even multivectors; rigid motions are motors ``M = T R``. Functions take
+numpy arrays (..., 3) (batched over leading axes) and return kingdon multivectors, or the reverse.
+
+Basis and sign conventions (all checked against 4x4 homogeneous matrices in ``tests/test_ga_pga.py``)
+---------------------------------------------------------------------------------------------------
+* The seed's ``sigma_1, sigma_2, sigma_3`` (square 1) are kingdon's ``e1, e2, e3``; its null vector
+  ``sigma_4`` (2.61) is kingdon's ``e0``. Hence ``I = sigma_1 sigma_2 sigma_3 sigma_4 = -e0123`` and
+  ``I sigma_2 sigma_3 = e01``, ``I sigma_3 sigma_1 = e02``, ``I sigma_1 sigma_2 = e03``; ``I^2 = 0`` (2.63).
+* A vector ``v`` enters as the bivector ``v_B = v1 sigma_2 sigma_3 + v2 sigma_3 sigma_1 +
+  v3 sigma_1 sigma_2`` (as in :mod:`invpose.ga.g3`), so ``I v_B = v1 e01 + v2 e02 + v3 e03``.
+* Point (2.67): ``P(x) = 1 + I x_B``. Line (2.69): ``L = n_B + I m_B`` with unit direction ``n`` and
+  moment ``m = n x c`` for a point ``c`` on the line (the sign that makes (2.80) ``T L T~`` a
+  translation; (2.91) writes it ``n ^ t_c``). Plane (2.70)/(2.71): ``E = n_B + I s`` with unit normal
+  ``n`` and ``s = -d`` for the plane ``n . x = d`` (the sign that makes (2.81) ``T E T`` a translation).
+* Rotor (2.72)-(2.74): the quaternion ``(w, u)`` is ``R = w - u_B`` (the identification (2.41)-(2.43),
+  see :mod:`invpose.ga.g3`); the seed's ``cos(theta/2) + sin(theta/2) n`` therefore turns by
+  ``-theta`` about ``n``. The public functions here take right-handed (active, scipy-like) angles.
+* Action of a motor ``M``: points and planes ``X -> M X bar(M~)`` (for ``M = T`` this is ``T X T``,
+  (2.79)/(2.81); for ``M = R`` it is ``R X R~``, (2.75)/(2.77)); lines ``L -> M L M~`` (2.76)/(2.80).
+  ``bar`` flips the sign of the ``I`` part (kingdon: of every blade containing ``e0``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from kingdon.multivector import MultiVector
+
+from .. import rotations as _rot
+from ._kingdon import algebra as _algebra
+from ._kingdon import coeff, mv, stack, vec
+
+__all__ = [
+    "algebra",
+    "point",
+    "point_coordinates",
+    "line",
+    "line_through_points",
+    "outer_product_line",
+    "line_plucker",
+    "plane",
+    "plane_normal_distance",
+    "rotor",
+    "translator",
+    "rotor_about_line",
+    "motor_from_screw",
+    "screw_motor",
+    "motor_from_matrix",
+    "matrix_from_motor",
+    "transform_point",
+    "transform_line",
+    "transform_plane",
+    "apply_motor",
+    "bar",
+]
+
+_BIV = ("e23", "e13", "e12")
+_BIV_SIGN = (1.0, -1.0, 1.0)
+_IDEAL = ("e01", "e02", "e03")
+
+
+def algebra():
+    """kingdon's ``Algebra(3, 0, 1)`` (cached); ``e0`` is the seed's ``sigma_4``."""
+    return _algebra(3, 0, 1)
+
+
+def _parts(v: np.ndarray, ideal: bool) -> dict[str, np.ndarray]:
+    """Blade coefficients of ``v_B`` (ideal=False) or ``I v_B`` (ideal=True)."""
+    if ideal:
+        return {b: v[..., k] for k, b in enumerate(_IDEAL)}
+    return {b: s * v[..., k] for k, (b, s) in enumerate(zip(_BIV, _BIV_SIGN))}
+
+
+def _unit(v: np.ndarray, name: str) -> np.ndarray:
+    v = vec(v, name=name)
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    if np.any(n == 0):
+        from ..errors import InputError
+
+        raise InputError(f"{name} must be non-zero")
+    return v / n
+
+
+def _spatial(m: MultiVector) -> np.ndarray:
+    return stack(m, _BIV, _BIV_SIGN)
+
+
+def _ideal(m: MultiVector) -> np.ndarray:
+    return stack(m, _IDEAL)
+
+
+def bar(m: MultiVector) -> MultiVector:
+    """``M = q1 + I q2 -> q1 - I q2``: the sign of every blade with ``e0`` flipped (an automorphism)."""
+    vals = [(-v if k & 1 else v) for k, v in m.items()]
+    return MultiVector.fromkeysvalues(m.algebra, keys=m.keys(), values=vals)
+
+
+def point(x: np.ndarray) -> MultiVector:
+    """``P(x) = 1 + I (x sigma_2 sigma_3 + y sigma_3 sigma_1 + z sigma_1 sigma_2)`` (003 eq. (2.67)).
+
+    Parameters
+    ----------
+    x : ndarray of shape (..., 3)
+
+    Returns
+    -------
+    kingdon MultiVector, batched over (...)
+    """
+    x = vec(x, name="points")
+    return mv(algebra(), {"e": np.ones(x.shape[:-1]), **_parts(x, ideal=True)})
+
+
+def point_coordinates(p: MultiVector) -> np.ndarray:
+    """Cartesian coordinates (..., 3) of a point ``s + I x_B`` (divided by its scalar ``s``)."""
+    s = coeff(p, "e")
+    x = _ideal(p)
+    return x / np.broadcast_to(s, x.shape[:-1])[..., None]
+
+
+def line(direction: np.ndarray, through: np.ndarray) -> MultiVector:
+    """The line ``L = n + I m`` in Plucker form (003 eq. (2.69)), ``n`` unit, ``m = n x through``.
+
+    Parameters
+    ----------
+    direction : ndarray of shape (..., 3)
+        Direction (scaled to unit length here).
+    through : ndarray of shape (..., 3)
+        Any point on the line.
+
+    Returns
+    -------
+    kingdon MultiVector (bivector), batched over (...)
+    """
+    n = _unit(direction, "directions")
+    c = vec(through, name="points")
+    n, c = np.broadcast_arrays(n, c)
+    return mv(algebra(), {**_parts(n, ideal=False), **_parts(np.cross(n, c), ideal=True)})
+
+
+def line_through_points(x: np.ndarray, y: np.ndarray) -> MultiVector:
+    """``L(x, y)``, the line through two points, directed from x to y (003 eq. (2.68)/(2.69))."""
+    x, y = vec(x, name="x"), vec(y, name="y")
+    return line(y - x, x)
+
+
+def outer_product_line(x: np.ndarray, y: np.ndarray) -> MultiVector:
+    """``p1 ^ p2`` for the 4-D points ``p = x sigma_1 + y sigma_2 + z sigma_3 + sigma_4`` (eq. (2.68)).
+
+    Its six coefficients are the same Plucker numbers as :func:`line_through_points` (unnormalised) in
+    swapped roles: ``p1 ^ p2 = -(m_B) + I (y - x)_B``, i.e. the direction sits in the ``I`` part. The
+    tests check this; transform lines in the ``n + I m`` form of (2.69).
+    """
+    x, y = vec(x, name="x"), vec(y, name="y")
+    alg = algebra()
+
+    def p4(v):
+        return mv(alg, {"e1": v[..., 0], "e2": v[..., 1], "e3": v[..., 2], "e0": np.ones(v.shape[:-1])})
+
+    return p4(x) ^ p4(y)
+
+
+def line_plucker(l: MultiVector) -> tuple[np.ndarray, np.ndarray]:
+    """Direction ``n`` and moment ``m`` (each (..., 3)) of a line ``n_B + I m_B``."""
+    return _spatial(l), _ideal(l)
+
+
+def plane(normal: np.ndarray, distance: np.ndarray) -> MultiVector:
+    """The plane ``n . x = d`` as ``E = n_B + I s`` with ``s = -d`` (003 eq. (2.70)/(2.71)).
+
+    Parameters
+    ----------
+    normal : ndarray of shape (..., 3)
+        Normal (scaled to unit length here; ``d`` is scaled with it).
+    distance : ndarray of shape (...)
+        ``d``, the signed distance from the origin along the given normal (before scaling).
+
+    Returns
+    -------
+    kingdon MultiVector, batched over (...)
+    """
+    nn = vec(normal, name="normals")
+    length = np.linalg.norm(nn, axis=-1)
+    n = _unit(nn, "normals")
+    d = np.asarray(distance, dtype=float) / length
+    return mv(algebra(), {**_parts(n, ideal=False), "e0123": d})  # I s = -e0123 s = d e0123
+
+
+def plane_normal_distance(e: MultiVector) -> tuple[np.ndarray, np.ndarray]:
+    """Unit normal (..., 3) and distance ``d`` (...) of a plane ``n_B + I s`` (``n . x = d``)."""
+    n = _spatial(e)
+    length = np.linalg.norm(n, axis=-1)
+    d = np.broadcast_to(coeff(e, "e0123"), length.shape)
+    return n / length[..., None], d / length
+
+
+def rotor(q: np.ndarray) -> MultiVector:
+    """The rotor ``R = w - u_B`` of the unit quaternion ``(w, u)`` (003 eq. (2.72)-(2.74), (2.41)-(2.43)).
+
+    ``R P(x) R~ = P(R(q) x)`` (2.75).
+    """
+    q = _rot.as_quaternion(q)
+    return mv(algebra(), {"e": q[..., 0], **_parts(-q[..., 1:], ideal=False)})
+
+
+def translator(t: np.ndarray) -> MultiVector:
+    """``T = 1 + I t_B / 2`` (003 eq. (2.78)); ``T P(x) T = P(x + t)`` (2.79), (2.82)-(2.87)."""
+    t = vec(t, name="translations")
+    return mv(algebra(), {"e": np.ones(t.shape[:-1]), **_parts(t / 2.0, ideal=True)})
+
+
+def rotor_about_line(direction: np.ndarray, through: np.ndarray, angle: np.ndarray) -> MultiVector:
+    """Rotation by ``angle`` (right-handed about ``direction``) about the line through ``through``.
+
+    ``R_s = T_c R T_c~`` (003 eq. (2.88)-(2.90)) with ``T_c = translator(through)``; it equals
+    ``cos(angle/2) - sin(angle/2) l`` with ``l = line(direction, through)``, the seed's (2.91)/(2.92)
+    for its angle ``theta = -angle`` (see the module notes on the rotor's sign).
+
+    Parameters
+    ----------
+    direction, through : ndarray of shape (..., 3)
+    angle : ndarray of shape (...)
+        Radians.
+
+    Returns
+    -------
+    kingdon MultiVector (motor), batched over (...)
+    """
+    n = _unit(direction, "directions")
+    half = 0.5 * np.asarray(angle, dtype=float)[..., None]
+    u = np.sin(half) * n
+    q = np.concatenate([np.broadcast_to(np.cos(half), u.shape[:-1] + (1,)), u], axis=-1)
+    t_c = translator(through)
+    return t_c * rotor(q) * ~t_c
+
+
+def motor_from_screw(theta: np.ndarray, d: np.ndarray, l: MultiVector) -> MultiVector:
+    """The seed's screw motor ``cos(theta/2 + I d/2) + sin(theta/2 + I d/2) l`` (003 eq. (2.94)).
+
+    With dual-number sine and cosine (``I^2 = 0``): ``cos(a + I b) = cos a - I b sin a``,
+    ``sin(a + I b) = sin a + I b cos a``. ``l`` is a unit line (:func:`line`); ``theta`` is in the
+    seed's sense (a turn by ``-theta`` about the direction of ``l``, see the module notes) and ``d``
+    the shift along that direction.
+    """
+    alg = algebra()
+    theta = np.asarray(theta, dtype=float)
+    d = np.asarray(d, dtype=float)
+    c, s = np.cos(theta / 2), np.sin(theta / 2)
+    # the seed's I is -e0123: a + I b = a - b e0123
+    cos_dual = mv(alg, {"e": c, "e0123": d / 2 * s})
+    sin_dual = mv(alg, {"e": s, "e0123": -d / 2 * c})
+    return cos_dual + sin_dual * l
+
+
+def screw_motor(direction: np.ndarray, through: np.ndarray, angle: np.ndarray, shift: np.ndarray) -> MultiVector:
+    """Turn by ``angle`` (right-handed) about the line, then shift by ``shift`` along its direction.
+
+    ``M = T_s R_s`` (003 eq. (2.93)) with ``R_s`` from :func:`rotor_about_line` and
+    ``T_s = translator(shift * n)``; equal to the seed's (2.94), :func:`motor_from_screw`, with
+    ``theta = -angle``, ``d = shift`` (the tests check both forms and the 4x4 matrix).
+    """
+    n = _unit(direction, "directions")
+    shift = np.asarray(shift, dtype=float)
+    return translator(shift[..., None] * n) * rotor_about_line(n, through, angle)
+
+
+def motor_from_matrix(h: np.ndarray) -> MultiVector:
+    """The motor ``M = T R`` of a rigid motion ``[[R, t], [0, 1]]`` (..., 4, 4) (003 eq. (2.66))."""
+    h = np.asarray(h, dtype=float)
+    if h.ndim < 2 or h.shape[-2:] != (4, 4):
+        from ..errors import InputError
+
+        raise InputError(f"homogeneous matrices must have shape (..., 4, 4), got {h.shape}")
+    q = _rot.quaternion_from_matrix(h[..., :3, :3])
+    return translator(h[..., :3, 3]) * rotor(q)
+
+
+def matrix_from_motor(m: MultiVector) -> np.ndarray:
+    """The 4x4 matrix (..., 4, 4) of a unit motor, from its action on the origin and its rotor part."""
+    u = -_spatial(m)
+    q = np.concatenate([np.broadcast_to(coeff(m, "e"), u.shape[:-1])[..., None], u], axis=-1)
+    r = _rot.matrix_from_quaternion(q)
+    t = point_coordinates(transform_point(m, point(np.zeros(3))))
+    out = np.zeros(r.shape[:-2] + (4, 4))
+    out[..., :3, :3] = r
+    out[..., :3, 3] = np.broadcast_to(t, r.shape[:-2] + (3,))
+    out[..., 3, 3] = 1.0
+    return out
+
+
+def transform_point(m: MultiVector, p: MultiVector) -> MultiVector:
+    """``M P bar(M~)`` (003 eq. (2.75), (2.79))."""
+    return m * p * bar(~m)
+
+
+def transform_plane(m: MultiVector, e: MultiVector) -> MultiVector:
+    """``M E bar(M~)`` (003 eq. (2.77), (2.81))."""
+    return m * e * bar(~m)
+
+
+def transform_line(m: MultiVector, l: MultiVector) -> MultiVector:
+    """``M L M~`` (003 eq. (2.76), (2.80))."""
+    return m * l * ~m
+
+
+def apply_motor(m: MultiVector, x: np.ndarray) -> np.ndarray:
+    """Points (..., 3) moved by the motor: the coordinates of ``M P(x) bar(M~)``."""
+    return point_coordinates(transform_point(m, point(x)))
