@@ -28,11 +28,13 @@ from scipy.optimize import least_squares
 from scipy.stats import norm
 
 from ..errors import InputError
-from ._quat import C_S, pure, qmul, qrotate
+from ._quat import C_S, geodesic, pure, qmul, qrotate
 from .listing import primary_position_from_normal
 
 #: Fewer orientations than this give a degenerate result (3 fix the plane, the rest measure it).
 MIN_ORIENTATIONS = 5
+#: Smallest root-mean-square gaze spread (degrees) in the weaker direction about the primary position.
+MIN_SPREAD_DEG = 0.5
 
 
 @dataclass(frozen=True)
@@ -123,8 +125,8 @@ def listing_plane(
     -------
     ListingPlane
         ``degenerate`` with a ``reason`` when there are fewer than :data:`MIN_ORIENTATIONS`
-        orientations or they do not span three dimensions of quaternion space (all at one gaze, or all
-        gazes on one great circle through the primary position).
+        orientations or their gazes do not spread in two directions about the primary position (all at
+        one gaze, or all on one great circle through the primary position).
 
     Raises
     ------
@@ -156,8 +158,8 @@ def listing_plane(
     k = int(inl.sum())
     if k < MIN_ORIENTATIONS:
         return _degenerate(n, f"only {k} orientations agree with one plane")
-    reason = _spread_reason(q[inl])
     p = primary_position_from_normal(m)
+    reason = _spread_reason(q[inl], p)
     qp = qmul(pure(p), m)
     qp = -qp if qp[0] < 0 else qp
     nv = m[1:] / np.linalg.norm(m[1:])
@@ -257,15 +259,21 @@ def _position_uncertainty(m: np.ndarray, jac: np.ndarray, tau: np.ndarray, basis
     return float(np.degrees(np.sqrt(max(np.trace(jp @ cov @ jp.T), 0.0))))
 
 
-def _spread_reason(q: np.ndarray) -> str:
-    """Empty when the orientations span three dimensions of quaternion space, else why not."""
+def _spread_reason(q: np.ndarray, p: np.ndarray) -> str:
+    """Empty when the gazes of ``q`` (inliers) spread in two directions about ``p``, else why not.
+
+    The tilt of the plane about an axis is measured only by gazes away from that axis: the vector parts
+    ``sin(beta_i / 2) u_i`` of ``G(p -> g_i)`` (perpendicular to ``p``) must not lie along one line.
+    Their weaker root-mean-square spread, as a gaze angle, must reach :data:`MIN_SPREAD_DEG`.
+    """
     g = qrotate(q, C_S)
     mean = g.mean(axis=0)
     mean /= np.linalg.norm(mean)
-    if np.degrees(np.max(np.arccos(np.clip(g @ mean, -1, 1)))) < 0.5:
+    if np.degrees(np.max(np.arccos(np.clip(g @ mean, -1, 1)))) < MIN_SPREAD_DEG:
         return "all orientations are at one gaze: the plane is undetermined"
-    lam = np.linalg.eigvalsh(q.T @ q / len(q))
-    if np.sqrt(max(lam[1], 0.0)) < max(1e-4, 3.0 * np.sqrt(max(lam[0], 0.0))):
+    v = geodesic(p, g)[:, 1:]  # sin(beta/2) times the axis (bounded, unlike the Gibbs vector)
+    lam = np.linalg.eigvalsh(v.T @ v / len(v))  # one eigenvalue ~0 (along p)
+    if np.degrees(2 * np.arcsin(min(np.sqrt(max(lam[1], 0.0)), 1.0))) < MIN_SPREAD_DEG:
         return (
             "the gaze directions vary along one line only (a great circle through the primary position): "
             "the plane is undetermined"

@@ -26,6 +26,8 @@ GimbalSystem = Literal["fick", "helmholtz"]
 #: scipy intrinsic Euler sequences: Fick = Rz(horizontal) Ry(vertical) Rx(torsion), Helmholtz =
 #: Ry(vertical) Rz(horizontal) Rx(torsion).
 _SEQUENCES = {"fick": "ZYX", "helmholtz": "YZX"}
+#: position of (horizontal, vertical, torsion) in each sequence's angle triple
+_ORDER = {"fick": [0, 1, 2], "helmholtz": [1, 0, 2]}
 
 
 def saccade(b: np.ndarray, c_s: np.ndarray = C_S) -> np.ndarray:
@@ -216,7 +218,7 @@ def gimbal_to_quaternion(
     if angles.shape[-1:] != (3,):
         raise InputError(f"gimbal angles must have shape (..., 3), got {angles.shape}")
     seq = _sequence(system)
-    r = Rotation.from_euler(seq, angles.reshape(-1, 3), degrees=degrees)
+    r = Rotation.from_euler(seq, angles.reshape(-1, 3)[:, _ORDER[system]], degrees=degrees)
     return r.as_quat(canonical=True, scalar_first=True).reshape(angles.shape[:-1] + (4,))
 
 
@@ -230,7 +232,7 @@ def quaternion_to_gimbal(
     q = qnormalize(q)
     seq = _sequence(system)
     ang = Rotation.from_quat(q.reshape(-1, 4), scalar_first=True).as_euler(seq, degrees=degrees)
-    return ang.reshape(q.shape[:-1] + (3,))
+    return ang[:, _ORDER[system]].reshape(q.shape[:-1] + (3,))
 
 
 def false_torsion(gaze: np.ndarray, system: GimbalSystem = "fick", *, degrees: bool = False) -> np.ndarray:
