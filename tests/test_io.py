@@ -136,7 +136,8 @@ def test_tiff_rotated_copy_has_rotated_world_coordinates(tmp_path):
     vol = datasets.sample_volume("asymmetric", shape=(20, 24, 28))
     xyz = np.asarray(vol.data)
     tif = tmp_path / "obj.tif"
-    tifffile.imwrite(tif, np.ascontiguousarray(xyz.transpose(2, 1, 0)), photometric="minisblack")  # page = z, row = y, col = x
+    # stored as page = z, row = y, column = x
+    tifffile.imwrite(tif, np.ascontiguousarray(xyz.transpose(2, 1, 0)), photometric="minisblack")
     npy = tmp_path / "obj.npy"
     np.save(npy, xyz)
     a, b = io.load(tif), io.load(npy)

@@ -117,7 +117,7 @@ def load(
         or spacing that does not apply; the one-line message names the file.
     """
     if mode not in _MODES:
-        raise InputError(f"unknown mode {mode!r}: use auto, solid, surface or points")
+        raise InputError(f"{path}: unknown mode {mode!r}: use auto, solid, surface or points")
     p = _existing_file(path)
     suffix = _suffix(p)
     readers = {
