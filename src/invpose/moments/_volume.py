@@ -16,6 +16,7 @@ block (a diagonal factor), so summing blocks is in plain voxel units.
 
 from __future__ import annotations
 
+from functools import lru_cache
 from math import comb
 from typing import Any
 
@@ -39,10 +40,15 @@ def axis_weights(start: int, stop: int, n: int, order: int, exact: bool, dtype: 
 
     Returns
     -------
-    ndarray of shape (stop - start, order + 1), of ``dtype``
+    ndarray of shape (stop - start, order + 1), of ``dtype`` (read-only: a view of a cached array)
     """
+    return _full_axis_weights(n, order, exact, np.dtype(dtype))[start:stop]
+
+
+@lru_cache(maxsize=64)
+def _full_axis_weights(n: int, order: int, exact: bool, dtype: np.dtype) -> np.ndarray:
     h = _half_width(n)
-    s = (np.arange(start, stop, dtype=float) - (n - 1) / 2.0) / h
+    s = (np.arange(n, dtype=float) - (n - 1) / 2.0) / h
     V = s[:, None] ** np.arange(order + 1)
     if exact:
         d = 0.5 / h
@@ -51,7 +57,9 @@ def axis_weights(start: int, stop: int, n: int, order: int, exact: bool, dtype: 
             for k in range(0, p + 1, 2):
                 E[:, p] += comb(p, k) * d**k / (k + 1) * V[:, p - k]
         V = E
-    return V.astype(dtype, copy=False)
+    V = V.astype(dtype, copy=False)
+    V.setflags(write=False)
+    return V
 
 
 def _work_dtype(dtype: np.dtype) -> np.dtype:
@@ -96,20 +104,17 @@ def block_index_moments(
         block = np.ascontiguousarray(block)  # a strided view: one block-sized copy
     wd = _work_dtype(block.dtype)
     b0, b1, b2 = block.shape
-    W = [
-        axis_weights(offset[a], offset[a] + block.shape[a], shape[a], order, exact, float)
-        for a in range(3)
-    ]
+    W = [axis_weights(offset[a], offset[a] + block.shape[a], shape[a], order, exact, float) for a in range(2)]
+    Wz = axis_weights(offset[2], offset[2] + b2, shape[2], order, exact, wd)
     n1 = order + 1
     rows = max(1, _BLOCK_ELEMENTS // max(b2, 1))
-    Wz = W[2].astype(wd)
-    g = np.empty((b0 * b1, n1))
     flat = block.reshape(b0 * b1, b2)
+    g = np.empty((b0 * b1, n1), dtype=wd)
     for r0 in range(0, b0 * b1, rows):
-        g[r0 : r0 + rows] = flat[r0 : r0 + rows].astype(wd, copy=False) @ Wz
-    g = g.reshape(b0, b1, n1)
-    h = np.matmul(W[1].T, g)  # (b0, q, r)
-    m = np.tensordot(W[0], h, axes=(0, 0))  # (p, q, r)
+        np.matmul(flat[r0 : r0 + rows].astype(wd, copy=False), Wz, out=g[r0 : r0 + rows])
+    g = g.astype(float, copy=False).reshape(b0, b1 * n1)
+    h = (W[0].T @ g).reshape(n1, b1, n1)  # (p, j, r)
+    m = np.tensordot(h, W[1], axes=(1, 0)).transpose(0, 2, 1)  # (p, q, r)
     scale = [_half_width(n) ** np.arange(n1) for n in shape]
     return m * scale[0][:, None, None] * scale[1][None, :, None] * scale[2][None, None, :]
 
