@@ -7,11 +7,20 @@
 * :mod:`invpose.ga.pga` -- the motor algebra G(3,0,1)+: points, lines, planes, translators, rotors
   about lines, screw motors (2.64)-(2.94).
 
-``g3`` and ``pga`` import kingdon when first used; ``projective`` needs only numpy.
+``g3`` and ``pga`` import kingdon (and with it sympy) when first used; ``projective`` needs only
+numpy. See ``docs/ga.md`` for the math / code table.
 """
 
 from __future__ import annotations
 
+import importlib
+
 from . import projective
 
-__all__ = ["projective"]
+__all__ = ["projective", "g3", "pga"]
+
+
+def __getattr__(name: str):
+    if name in ("g3", "pga"):
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
