@@ -60,7 +60,8 @@ def bench_volume(size: int, repeat: int) -> None:
     for order, target in ((3, 1.3), (10, 3.0)):
         t_ours = best(lambda: geometric_moments(v, order), repeat)
         t_exact = best(lambda: geometric_moments(v, order, exact=True), repeat)
-        t_sk = best(lambda: skimage.measure.moments(vol, order), max(1, repeat // 2))
+        with np.errstate(over="ignore", invalid="ignore"):  # scikit-image overflows float32 at order 10
+            t_sk = best(lambda: skimage.measure.moments(vol, order), max(1, repeat // 2))
         ref = geometric_moments(Volume(vol.astype(np.float64)), order)
         err = rel_error(geometric_moments(v, order), ref)
         print(f"  order {order:2d}: ours {t_ours * 1e3:6.1f} ms = {t_ours / t_sum:4.2f}x np.sum "
