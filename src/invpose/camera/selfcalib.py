@@ -376,6 +376,8 @@ def calibrate(
                     x[i] = x0[i]
             m_und = weak_parameters(_num_jac(fun, x), model.names)
         K_method = model.to_K(x)
+        if not _plausible(K_method, model):
+            m_und = tuple(model.names)
     n_matches = sum(pr.n_matches for pr in prep)
     if not refine:
         und = tuple(m_und)
@@ -384,8 +386,8 @@ def calibrate(
             method=method, undetermined=und, K_method=K_method, method_residual=m_res,
             method_undetermined=tuple(m_und), K2=[K_method] * len(prep), n_pairs=len(prep), n_matches=n_matches,
         )
-    cands = [K_method]
-    if m_und or res is None:
+    cands = [K_method] if _plausible(K_method, model) else []
+    if m_und or res is None or not cands:
         cands.append(_best_default(prep, model, known))
     best = None
     for K0 in cands:
@@ -393,6 +395,8 @@ def calibrate(
             r = ml_refine(prep, K0, model, same_intrinsics=same_intrinsics, known_motion=known,
                           noise_floor=noise_floor, max_rel_std=max_rel_std)
         except (np.linalg.LinAlgError, ValueError):
+            continue
+        if not _plausible(r.K, model):
             continue
         if best is None or r.rms < best.rms:
             best = r
@@ -402,8 +406,17 @@ def calibrate(
                            method=method, undetermined=und, K_method=K_method, method_residual=m_res,
                            method_undetermined=tuple(m_und), n_pairs=len(prep), n_matches=n_matches)
     und = best.undetermined
+    reason = _reason(und, method)
+    # residual check: with the right K (and motion) the Sampson rms is at the noise level of the
+    # free fundamental-matrix fit; much more means a wrong minimum or poses that do not fit the matches
+    f_rms = float(np.sqrt(np.mean(np.concatenate(
+        [sampson_residuals(pr.F, pr.x1, pr.x2) ** 2 for pr in prep]))))
+    if best.rms > 3.0 * max(f_rms, noise_floor):
+        und = und or tuple(model.names)
+        reason = (f"residual {best.rms:.3g} px is far above the fundamental-matrix fit ({f_rms:.3g} px): "
+                  "no consistent K (wrong motions, outliers, or no convergence)")
     return Calibration(
-        K=best.K, residual=best.rms, degenerate=bool(und), reason=_reason(und, method), method=method,
+        K=best.K, residual=best.rms, degenerate=bool(und), reason=reason, method=method,
         undetermined=und, std=best.std, conditioning=best.conditioning, K_method=K_method,
         method_residual=m_res, method_undetermined=tuple(m_und), K2=best.K2, n_pairs=len(prep),
         n_matches=n_matches,
@@ -422,6 +435,14 @@ def _best_default(prep, model: KModel, known: bool) -> np.ndarray:
         if c < best:
             best, bestK = c, K
     return bestK
+
+
+def _plausible(K: np.ndarray, model: KModel) -> bool:
+    """Positive focal lengths within [0.05, 50] image sizes, principal point within 3 image sizes."""
+    f = np.array([K[0, 0], K[1, 1]])
+    c = np.array([K[0, 2] - model.c[0], K[1, 2] - model.c[1]])
+    return bool(np.all(np.isfinite(K)) and np.all(f > 0.05 * model.s) and np.all(f < 50 * model.s)
+                and np.all(np.abs(c) < 3 * model.s))
 
 
 def _reason(und: Sequence[str], method: str) -> str:

@@ -1,0 +1,105 @@
+"""``invpose calibrate``: camera self-calibration from image pairs (Kruppa or Pascal).
+
+MATCHES.csv has the header ``x1,y1,x2,y2`` (pixels); POSE.json is ``{"R": 3x3, "t": [3]}`` with
+``X2 = R X1 + t``. Exit 2 for bad files or too few matches, 3 when the motion does not determine K.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from .common import CommandResult, add_command, degenerate_exit, format_matrix, jsonable
+
+
+def read_matches(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """``(x1, x2)`` (N, 2) each from a CSV with the header ``x1,y1,x2,y2``."""
+    path = Path(path)
+    try:
+        with path.open(newline="") as fh:
+            rows = list(csv.reader(fh))
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read {path}: {exc}") from None
+    if not rows:
+        raise InputError(f"{path}: empty file")
+    header = [h.strip().lower() for h in rows[0]]
+    need = ["x1", "y1", "x2", "y2"]
+    if not set(need) <= set(header):
+        raise InputError(f"{path}: header must be x1,y1,x2,y2, got {','.join(header)}")
+    cols = [header.index(n) for n in need]
+    try:
+        data = np.array([[float(r[c]) for c in cols] for r in rows[1:] if any(v.strip() for v in r)], dtype=float)
+    except (ValueError, IndexError):
+        raise InputError(f"{path}: every row needs four numbers x1,y1,x2,y2") from None
+    if data.size == 0:
+        raise InputError(f"{path}: no correspondences")
+    if not np.all(np.isfinite(data)):
+        raise InputError(f"{path}: coordinates must be finite")
+    return data[:, :2], data[:, 2:]
+
+
+def read_pose(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """``(R, t)`` from ``{"R": 3x3, "t": [3]}``."""
+    path = Path(path)
+    try:
+        obj = json.loads(path.read_text())
+        R = np.array(obj["R"], dtype=float)
+        t = np.array(obj["t"], dtype=float).reshape(-1)
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read {path}: {exc}") from None
+    except (ValueError, KeyError, TypeError):
+        raise InputError(f'{path}: expected {{"R": 3x3, "t": [3]}}') from None
+    if R.shape != (3, 3) or t.shape != (3,):
+        raise InputError(f"{path}: R must be 3x3 and t a 3-vector")
+    return R, t
+
+
+def _handler(args: argparse.Namespace) -> CommandResult:
+    from ..camera.selfcalib import ImagePair, calibrate
+
+    pairs = []
+    for spec in args.pair:
+        parts = spec.split(",")
+        if len(parts) > 2 or not parts[0]:
+            raise InputError(f"--pair takes MATCHES.csv[,POSE.json], got {spec!r}")
+        x1, x2 = read_matches(parts[0])
+        R = t = None
+        if len(parts) == 2:
+            R, t = read_pose(parts[1])
+        pairs.append(ImagePair(x1, x2, R, t))
+    cal = calibrate(
+        pairs,
+        args.method,
+        tuple(args.image_size),
+        zero_skew=not args.skew,
+        aspect=args.aspect,
+        same_intrinsics=not args.different_intrinsics,
+        refine=not args.no_refine,
+    )
+    payload = jsonable(cal.as_dict())
+    payload["warnings"] = []
+    text = [f"K ({cal.method}, {cal.n_pairs} pair(s), {cal.n_matches} inlier matches):", format_matrix(cal.K, digits=3)]
+    text.append(f"residual: {cal.residual:.4g} px (RMS Sampson)")
+    if cal.std:
+        text.append("std (px): " + ", ".join(f"{k} {v:.3g}" for k, v in cal.std.items()))
+    if cal.degenerate:
+        text.append(f"DEGENERATE: {cal.reason}")
+    return CommandResult(payload=payload, text="\n".join(text), exit_code=degenerate_exit(cal.degenerate))
+
+
+def register(sub) -> None:
+    p = add_command(sub, "calibrate", _handler, "self-calibrate K from image pairs (Kruppa or Pascal)")
+    p.add_argument("--pair", action="append", required=True, metavar="MATCHES.csv[,POSE.json]",
+                   help="correspondences (header x1,y1,x2,y2) and, for pascal, the motion X2 = R X1 + t")
+    p.add_argument("--method", choices=["kruppa", "pascal"], default="pascal")
+    p.add_argument("--image-size", nargs=2, type=float, required=True, metavar=("W", "H"))
+    p.add_argument("--aspect", type=float, default=None, help="known k22/k11")
+    p.add_argument("--skew", action="store_true", help="estimate k12 too (default: zero skew)")
+    p.add_argument("--different-intrinsics", action="store_true",
+                   help="the second image of each pair has its own K (the first camera is calibrated)")
+    p.add_argument("--no-refine", action="store_true", help="skip the maximum-likelihood refinement")
