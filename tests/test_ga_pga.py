@@ -138,8 +138,14 @@ def test_rotor_about_line_seed_form(rng):
         assert np.allclose(pga.matrix_from_motor(seed), pga.matrix_from_motor(rs), atol=1e-12)
         diff = rs - seed
         assert all(abs(v) < 1e-12 for v in diff.values())
-        # (2.90): a0 + a + I (a "^" t_c), the I part being the commutator of a with t_c
-        assert np.allclose(pga.point_coordinates(pga.transform_point(rs, pga.point(c))), c, atol=1e-12)
+        # (2.90): R_s = a0 + a + I (a "^" t_c), the seed's "^" of two bivectors being the cross
+        # product of their vectors; here a = -sin(angle/2) n (R = w - u_B)
+        a = -np.sin(angle / 2) * n
+        spatial, ideal = pga.line_plucker(rs)
+        np.testing.assert_allclose(rs.e, np.cos(angle / 2), atol=1e-12)
+        np.testing.assert_allclose(spatial, a, atol=1e-12)
+        np.testing.assert_allclose(ideal, np.cross(a, c), atol=1e-12)
+        np.testing.assert_allclose(pga.apply_motor(rs, c), c, atol=1e-12)  # the axis stays
 
 
 def test_screw_motor_matches_matrix_and_dual_number_form(rng):

@@ -50,8 +50,6 @@ from ._rot_quaternion import (
     rotvec_from_matrix,
     rotvec_from_quaternion,
 )
-from .errors import InputError
-
 __all__ = [
     "as_quaternion",
     "as_rotation_matrix",

@@ -21,6 +21,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
+from ._conic import (
+    conic_six_point_condition,
+    conic_through_five_points,
+    conic_through_five_points_lstsq,
+    on_conic,
+    pascal_bracket,
+    pascal_collinear,
+    pascal_line,
+    pascal_points,
+)
+from ._homogeneous import _unit, as_points, bracket
 
 __all__ = [
     "as_points",
@@ -47,49 +58,6 @@ __all__ = [
     "pascal_bracket",
     "pascal_collinear",
 ]
-
-
-def as_points(p: np.ndarray, n: int = 3, name: str = "points") -> np.ndarray:
-    """Check and return homogeneous vectors of shape (..., n) as a float or complex array.
-
-    Raises
-    ------
-    InputError
-        If the last axis is not ``n`` long or an entry is not finite.
-    """
-    a = np.asarray(p)
-    if not (np.issubdtype(a.dtype, np.number) or a.dtype == bool):
-        raise InputError(f"{name} must be numeric, got dtype {a.dtype}")
-    a = a.astype(complex if np.iscomplexobj(a) else float, copy=False)
-    if a.ndim == 0 or a.shape[-1] != n:
-        raise InputError(f"{name} must have shape (..., {n}), got {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise InputError(f"{name} must be finite")
-    return a
-
-
-def _unit(v: np.ndarray) -> np.ndarray:
-    """``v / |v|`` along the last axis (complex-safe); zero vectors stay zero."""
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
-
-
-def bracket(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """The bracket ``[abc]`` = ``det [a b c]`` (003_2abb75e2e728e145.txt Lemma 2.7, eq. (2.136)).
-
-    Parameters
-    ----------
-    a, b, c : ndarray of shape (..., 3), real or complex
-        Homogeneous points (or lines); broadcast against each other.
-
-    Returns
-    -------
-    ndarray of shape (...)
-        The triple product ``a . (b x c)``, equal to the determinant of the matrix with columns
-        ``a, b, c``; zero iff the three points are collinear (the three lines concurrent).
-    """
-    a, b, c = (as_points(x, name=n) for x, n in ((a, "a"), (b, "b"), (c, "c")))
-    return np.einsum("...i,...i->...", a, np.cross(b, c))
 
 
 def join(p: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -357,186 +325,3 @@ def apply_homography(t: np.ndarray, p: np.ndarray) -> np.ndarray:
         hp = np.concatenate([p, np.ones(p.shape[:-1] + (1,))], axis=-1)
         return dehomogenize(np.einsum("...ij,...j->...i", t, hp))
     return np.einsum("...ij,...j->...i", t, as_points(p))
-
-
-def _five(points: np.ndarray) -> np.ndarray:
-    pts = np.asarray(points)
-    if pts.ndim < 2 or pts.shape[-2:] != (5, 3):
-        raise InputError(f"five points must have shape (..., 5, 3), got {pts.shape}")
-    return as_points(pts)
-
-
-def conic_six_point_condition(a, b, a2, b2, c2, c) -> np.ndarray:
-    """The six-point bracket condition of a conic (003 eq. (2.168) = (4.56)).
-
-    ``[abc][ab'c'][a'bc'][a'b'c] - [a'b'c'][ab'c][a'bc][abc']``: zero iff ``c`` lies on the conic
-    through ``a, b, a', b', c'``. Dividing by ``[ab'c'][a'bc']`` gives the form (4.57),
-    ``[abc][a'b'c] - Inv [ab'c][a'bc]`` with ``Inv = [a'b'c'][abc'] / ([ab'c'][a'bc'])`` (4.67).
-
-    Parameters
-    ----------
-    a, b, a2, b2, c2, c : ndarray of shape (..., 3), real or complex
-        ``a2, b2, c2`` stand for the seed's primed points ``a', b', c'``.
-
-    Returns
-    -------
-    ndarray of shape (...)
-        A quadratic form in ``c`` (and in each other point); its matrix is
-        :func:`conic_through_five_points` up to a factor.
-    """
-    br = bracket
-    return br(a, b, c) * br(a, b2, c2) * br(a2, b, c2) * br(a2, b2, c) - br(a2, b2, c2) * br(
-        a, b2, c
-    ) * br(a2, b, c) * br(a, b, c2)
-
-
-def conic_through_five_points(points: np.ndarray) -> np.ndarray:
-    """The symmetric 3x3 matrix C of the conic through five points (003 eq. (2.166)-(2.168), (2.125)).
-
-    With ``points = (a, b, a', b', c')`` the quadratic form ``x -> (2.168)(x)`` is
-    ``k1 [xab][xa'b'] - k2 [xab'][xa'b]`` with ``k1 = [c'ab'][c'a'b]``, ``k2 = [c'ab][c'a'b']``;
-    since ``[xuv] = x . (u x v)`` its matrix is
-    ``C = k1 sym((a x b)(a' x b')^T) - k2 sym((a x b')(a' x b)^T)``. Closed form, batched, exact for
-    complex points (no conjugation: ``x^T C x = 0``, not ``x^H C x``).
-
-    Parameters
-    ----------
-    points : ndarray of shape (..., 5, 3), real or complex
-
-    Returns
-    -------
-    ndarray of shape (..., 3, 3)
-        Symmetric, scaled to unit Frobenius norm; zero where the conic is undetermined (four of the
-        five points collinear, or two equal).
-    """
-    p = _five(points)
-    a, b, a2, b2, c2 = (p[..., i, :] for i in range(5))
-    k1 = bracket(c2, a, b2) * bracket(c2, a2, b)
-    k2 = bracket(c2, a, b) * bracket(c2, a2, b2)
-    u1, u2, u3, u4 = np.cross(a, b), np.cross(a2, b2), np.cross(a, b2), np.cross(a2, b)
-    m = k1[..., None, None] * u1[..., :, None] * u2[..., None, :] - k2[..., None, None] * u3[..., :, None] * u4[..., None, :]
-    m = 0.5 * (m + np.swapaxes(m, -1, -2))
-    n = np.linalg.norm(m, axis=(-2, -1))
-    scale = np.max(np.linalg.norm(p, axis=-1), axis=-1) ** 6
-    ok = n > 1e-13 * scale
-    return np.where(ok[..., None, None], m / np.where(ok, n, 1.0)[..., None, None], 0.0 * m)
-
-
-def conic_through_five_points_lstsq(points: np.ndarray) -> np.ndarray:
-    """The same conic as :func:`conic_through_five_points`, as the null vector of the 5x6 system
-    ``a x^2 + b xy + c y^2 + d xz + e yz + f z^2 = 0`` (003 eq. (2.125)); a plain linear-algebra
-    reference, scaled to unit Frobenius norm."""
-    p = _five(points)
-    x, y, z = p[..., 0], p[..., 1], p[..., 2]
-    a = np.stack([x * x, x * y, y * y, x * z, y * z, z * z], axis=-1)
-    _, _, vh = np.linalg.svd(a)
-    v = np.conj(vh[..., -1, :])
-    ca, cb, cc, cd, ce, cf = (v[..., i] for i in range(6))
-    m = np.stack(
-        [np.stack([ca, cb / 2, cd / 2], -1), np.stack([cb / 2, cc, ce / 2], -1), np.stack([cd / 2, ce / 2, cf], -1)],
-        axis=-2,
-    )
-    return m / np.linalg.norm(m, axis=(-2, -1))[..., None, None]
-
-
-def on_conic(conic: np.ndarray, x: np.ndarray, tol: float = 1e-10) -> np.ndarray:
-    """Whether ``x^T C x = 0`` (003 eq. (2.125)), relative to ``|C| |x|^2``.
-
-    Parameters
-    ----------
-    conic : ndarray of shape (..., 3, 3)
-    x : ndarray of shape (..., 3), real or complex
-
-    Returns
-    -------
-    ndarray of bool, shape (...)
-    """
-    c = np.asarray(conic)
-    x = as_points(x, name="x")
-    val = np.einsum("...i,...ij,...j->...", x, c, x)
-    ref = np.linalg.norm(c, axis=(-2, -1)) * np.sum(np.abs(x) ** 2, axis=-1)
-    return np.abs(val) <= tol * ref
-
-
-def _six(points: np.ndarray) -> np.ndarray:
-    pts = np.asarray(points)
-    if pts.ndim < 2 or pts.shape[-2:] != (6, 3):
-        raise InputError(f"six points must have shape (..., 6, 3), got {pts.shape}")
-    return as_points(pts)
-
-
-def pascal_points(points: np.ndarray) -> np.ndarray:
-    """The three meets of opposite sides of the hexagon ``p0 p1 p2 p3 p4 p5`` (Pascal, 003 (2.169)).
-
-    ``alpha_k = (p_k ^ p_{k+1}) v (p_{k+3} ^ p_{k+4})`` for ``k = 0, 1, 2`` (indices mod 6), each
-    scaled to unit length. The seed's (2.169)/(4.106), written for ``a, b, a', b', c', c``, is this
-    hexagon in the order ``(a, c', c, b', b, a')``: its ``alpha_1, alpha_2, alpha_3`` are this
-    function's ``alpha_1, alpha_2, alpha_0`` (up to sign).
-
-    Parameters
-    ----------
-    points : ndarray of shape (..., 6, 3), real or complex
-
-    Returns
-    -------
-    ndarray of shape (..., 3, 3)
-        ``[..., k, :]`` is ``alpha_k``.
-    """
-    p = _six(points)
-    out = []
-    for k in range(3):
-        l1 = np.cross(p[..., k, :], p[..., (k + 1) % 6, :])
-        l2 = np.cross(p[..., (k + 3) % 6, :], p[..., (k + 4) % 6, :])
-        out.append(_unit(np.cross(l1, l2)))
-    return np.stack(out, axis=-2)
-
-
-def pascal_bracket(points: np.ndarray) -> np.ndarray:
-    """``[alpha_0 alpha_1 alpha_2]`` for the hexagon (003 eq. (2.169)/(4.106)), unnormalised.
-
-    A polynomial in the six points, quadratic in each: zero iff the six points lie on one conic
-    (Pascal's theorem and its converse, for hexagons without three collinear vertices). Unlike
-    :func:`pascal_points` the meets are not scaled, so the value is a smooth function of the points
-    (for equations); use :func:`pascal_collinear` as the scale-free predicate.
-
-    Parameters
-    ----------
-    points : ndarray of shape (..., 6, 3), real or complex
-        Hexagon vertices in order.
-
-    Returns
-    -------
-    ndarray of shape (...)
-    """
-    p = _six(points)
-    al = [
-        np.cross(np.cross(p[..., k, :], p[..., (k + 1) % 6, :]), np.cross(p[..., (k + 3) % 6, :], p[..., (k + 4) % 6, :]))
-        for k in range(3)
-    ]
-    return bracket(*al)
-
-
-def pascal_line(points: np.ndarray) -> np.ndarray:
-    """The Pascal line of a hexagon inscribed in a conic: the join of its three points
-    (:func:`pascal_points`), fitted as the least-singular direction, unit length, shape (..., 3)."""
-    al = pascal_points(points)
-    _, _, vh = np.linalg.svd(al)
-    return np.conj(vh[..., -1, :])
-
-
-def pascal_collinear(points: np.ndarray, tol: float = 1e-9) -> np.ndarray:
-    """Pascal's theorem as a predicate (003 eq. (4.106)): whether the three meets of opposite sides
-    are collinear, ``|[alpha_0 alpha_1 alpha_2]| <= tol`` for unit ``alpha_k``.
-
-    Parameters
-    ----------
-    points : ndarray of shape (..., 6, 3), real or complex
-        Hexagon vertices in order; normalise them (e.g. to unit length) for a meaningful ``tol``.
-
-    Returns
-    -------
-    ndarray of bool, shape (...)
-        True iff the six points lie on a conic (for hexagons without three collinear vertices).
-    """
-    al = pascal_points(_unit(_six(points)))
-    return np.abs(bracket(al[..., 0, :], al[..., 1, :], al[..., 2, :])) <= tol

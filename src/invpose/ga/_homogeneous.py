@@ -1,0 +1,50 @@
+"""Homogeneous vectors and the bracket, shared by :mod:`invpose.ga.projective` (private)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InputError
+
+
+def as_points(p: np.ndarray, n: int = 3, name: str = "points") -> np.ndarray:
+    """Check and return homogeneous vectors of shape (..., n) as a float or complex array.
+
+    Raises
+    ------
+    InputError
+        If the last axis is not ``n`` long or an entry is not finite.
+    """
+    a = np.asarray(p)
+    if not (np.issubdtype(a.dtype, np.number) or a.dtype == bool):
+        raise InputError(f"{name} must be numeric, got dtype {a.dtype}")
+    a = a.astype(complex if np.iscomplexobj(a) else float, copy=False)
+    if a.ndim == 0 or a.shape[-1] != n:
+        raise InputError(f"{name} must have shape (..., {n}), got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise InputError(f"{name} must be finite")
+    return a
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    """``v / |v|`` along the last axis (complex-safe); zero vectors stay zero."""
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
+
+
+def bracket(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """The bracket ``[abc]`` = ``det [a b c]`` (003_2abb75e2e728e145.txt Lemma 2.7, eq. (2.136)).
+
+    Parameters
+    ----------
+    a, b, c : ndarray of shape (..., 3), real or complex
+        Homogeneous points (or lines); broadcast against each other.
+
+    Returns
+    -------
+    ndarray of shape (...)
+        The triple product ``a . (b x c)``, equal to the determinant of the matrix with columns
+        ``a, b, c``; zero iff the three points are collinear (the three lines concurrent).
+    """
+    a, b, c = (as_points(x, name=n) for x, n in ((a, "a"), (b, "b"), (c, "c")))
+    return np.einsum("...i,...i->...", a, np.cross(b, c))
