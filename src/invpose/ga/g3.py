@@ -24,6 +24,7 @@ import numpy as np
 from kingdon.multivector import MultiVector
 
 from .. import rotations as _rot
+from ..errors import InputError
 from ._kingdon import algebra as _algebra
 from ._kingdon import coeff, mv, stack, vec
 
@@ -116,6 +117,14 @@ def rotate(r: MultiVector, v: np.ndarray) -> np.ndarray:
     return vector_coordinates(sandwich(r, vector(v)))
 
 
+def _unit(x: np.ndarray, name: str) -> np.ndarray:
+    x = vec(x, name=name)
+    n = np.linalg.norm(x, axis=-1, keepdims=True)
+    if np.any(n == 0):
+        raise InputError(f"{name} must be non-zero")
+    return x / n
+
+
 def rotor_between(u: np.ndarray, v: np.ndarray) -> MultiVector:
     """The rotor ``R = (1 + v u) / |1 + v u|`` with ``R u R~ = v`` for unit u, v (003 eq. (2.44), (2.56)).
 
@@ -133,9 +142,7 @@ def rotor_between(u: np.ndarray, v: np.ndarray) -> MultiVector:
     kingdon MultiVector
         Even (scalar + bivector), batched over (...).
     """
-    u = _rot.as_quaternion(np.concatenate([np.zeros(np.shape(u)[:-1] + (1,)), vec(u, name="u")], -1))[..., 1:]
-    v = _rot.as_quaternion(np.concatenate([np.zeros(np.shape(v)[:-1] + (1,)), vec(v, name="v")], -1))[..., 1:]
-    u, v = np.broadcast_arrays(u, v)
+    u, v = np.broadcast_arrays(_unit(u, "u"), _unit(v, "v"))
     s = 1.0 + vector(v) * vector(u)  # (2.44): 1 + b c
     q = quaternion_from_rotor(s)
     n = np.linalg.norm(q, axis=-1, keepdims=True)
