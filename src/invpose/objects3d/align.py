@@ -2,7 +2,7 @@
 
 Both objects are put into normal position by the same closed form (the one both are well
 conditioned for, :func:`~invpose.objects3d.pose.choose_method`); ``R0 = R_b R_a^T`` is then refined
-by least squares over the spherical moments of orders 2..4 (:mod:`~invpose.objects3d.refine`), and
+by least squares over the spherical moments of orders 2 and 3 (:mod:`~invpose.objects3d.refine`), and
 ``t = c_b - R c_a`` from the centroids.
 """
 
@@ -39,7 +39,7 @@ class Alignment:
     invariant_distance : float
         Distance of the scale-invariant O(3) invariants (order 4): near 0 for congruent copies.
     residual : float
-        Relative residual of the spherical moments (orders 2..4) after the alignment.
+        Relative residual of the fitted spherical moments after the alignment.
     refinement_deg : float
         How far the refinement moved the closed-form rotation, in degrees.
     warnings : tuple of str
@@ -69,6 +69,7 @@ def align(
     proper_only: bool = False,
     refine: bool = True,
     order: int = 4,
+    refine_orders: tuple[int, ...] = (2, 3),
     **opts: Any,
 ) -> Alignment:
     """The rotoreflection ``R`` and translation ``t`` with ``x_b = R x_a + t`` (no correspondences).
@@ -82,9 +83,14 @@ def align(
     proper_only : bool
         Forbid reflections.
     refine : bool
-        Least-squares refinement over spherical moments of orders 2..``order``.
+        Least-squares refinement over the spherical moments of ``refine_orders``.
     order : int
-        Highest moment order used (>= 3; refinement uses 2..order).
+        Highest moment order computed (>= 3); the invariant distance uses all of them.
+    refine_orders : tuple of int
+        Orders the refinement fits (each <= ``order``). Default (2, 3): on resampled volumes the
+        interpolation kernel's fourth cumulant is cubic, not isotropic, and biases order 4
+        (measured in ``docs/objects3d.md``); orders 2 and 3 are unbiased by a symmetric kernel with
+        isotropic covariance. Pass (2, 3, 4) to include order 4.
     **opts
         Passed to the loaders / moments (``mode``, ``spacing``, ``affine``, ``exact``, ...).
     """
@@ -114,7 +120,7 @@ def align(
         return Alignment(nan3, np.full(3, np.nan), False, cond, True, reason, chosen, inv_dist, float("nan"), 0.0, tuple(warnings), pa, pb)
     R = pb.rotation @ pa.rotation.T
     scale = {n: ma.scale(n) for n in range(order + 1)}
-    ref = refine_rotation(ma.spherical, mb.spherical, R, scale, orders=tuple(range(2, order + 1)))
+    ref = refine_rotation(ma.spherical, mb.spherical, R, scale, orders=tuple(o for o in refine_orders if o <= order))
     if refine:
         R = ref.rotation
         chosen += "+refined"

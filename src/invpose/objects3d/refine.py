@@ -1,5 +1,7 @@
 """Least-squares refinement of a rotoreflection over spherical moments (issue 2, item 5).
 
+Default orders (2, 3); see :func:`invpose.objects3d.align.align` for why order 4 is optional.
+
 Given the spherical moments of two centred objects ``a`` and ``b`` and a starting ``R0`` with
 ``b ~ R0 . a``, minimize ``sum_(n,l) || D_l(R) F_a,nl - F_b,nl ||^2`` over ``R = R0 expm([w]_x)``
 (the determinant is kept), where ``D_l(R)`` is the action of 000 eq. (23)
@@ -45,7 +47,7 @@ def _stack(Fa: Moments, Fb: Moments, R: np.ndarray, keys: list[tuple[int, int]])
 
 
 def refine_rotation(
-    Fa: Moments, Fb: Moments, R0: np.ndarray, scale: dict[int, float], orders: tuple[int, ...] = (2, 3, 4)
+    Fa: Moments, Fb: Moments, R0: np.ndarray, scale: dict[int, float], orders: tuple[int, ...] = (2, 3)
 ) -> Refinement:
     """Refine ``R0`` (b = R a) by least squares over the spherical moments of ``orders``.
 
