@@ -4,9 +4,31 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from invpose.errors import InputError
 from invpose.eye import curved_plane_segments, segment_chain, segment_distance
+from invpose.eye.curved import bend_plane
+
+
+def _bend_by_matrix(n, d, point, direction, angle):
+    """Reference: the plane as a covector (n, -d) under the 4 x 4 matrix of x -> R (x - c) + c."""
+    r = Rotation.from_rotvec(np.asarray(direction) / np.linalg.norm(direction) * angle).as_matrix()
+    h = np.eye(4)
+    h[:3, :3], h[:3, 3] = r, point - r @ point
+    pi = np.append(n, -d) @ np.linalg.inv(h)
+    s = np.linalg.norm(pi[:3])
+    return pi[:3] / s, -pi[3] / s
+
+
+def test_bend_plane_motor_agrees_with_matrices(rng):
+    for _ in range(5):
+        n = rng.normal(size=3)
+        n /= np.linalg.norm(n)
+        c, u, a, d = rng.normal(size=3), rng.normal(size=3), rng.uniform(-2, 2), rng.normal()
+        n2, d2 = bend_plane(n, d, c, u, a)
+        m2, e2 = _bend_by_matrix(n, d, c, u, a)
+        assert np.allclose(n2, m2, atol=1e-12) and d2 == pytest.approx(e2, abs=1e-12)
 
 
 def test_thesis_example_3_49_3_50():

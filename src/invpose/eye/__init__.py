@@ -22,7 +22,7 @@ from .binocular import (
     listing_head_pose,
     listing_head_rotations,
 )
-from .curved import PlaneSegment, curved_plane_segments, segment_chain, segment_distance
+from .curved import PlaneSegment, bend_plane, curved_plane_segments, segment_chain, segment_distance
 from .fit import ListingPlane, listing_plane
 from .listing import (
     displacement_plane_normal,
@@ -47,6 +47,7 @@ __all__ = [
     "ListingPlane",
     "PlaneSegment",
     "SimulatedFixations",
+    "bend_plane",
     "common_tilt_head_pose",
     "common_tilt_head_rotations",
     "curved_plane_segments",

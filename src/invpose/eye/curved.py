@@ -6,10 +6,10 @@ first is ``Phi_1`` for projected radii ``rho < rho_1`` (measured in ``Phi_1`` fr
 an outward direction ``t``); each further segment is the previous one turned by ``phi_i`` about its outer
 boundary line, so that the normal tilts towards ``t`` (eqs. (3.34), (3.41), (3.44)-(3.48)).
 
-The turn is the motor ``M = T R T~`` (a rotor about a line through a point, 003 eqs. (2.88)-(2.92)),
-applied to planes. The :mod:`invpose.ga` motor layer was not available when this was written, so the
-motor is its 4 x 4 homogeneous matrix here (planes are covectors ``(n, -d)`` and map by the inverse
-transpose); ``tests/test_eye_curved.py`` checks the result against the thesis' closed forms.
+The turn is the motor ``M = T R T~`` (a rotor about a line through a point, 003 eqs. (2.88)-(2.92))
+applied to the plane, ``Phi' = M Phi bar(M~)`` (:mod:`invpose.ga.pga`, over kingdon);
+``tests/test_eye_curved.py`` checks the result against the thesis' closed forms and against 4 x 4
+homogeneous matrices.
 """
 
 from __future__ import annotations
@@ -69,28 +69,24 @@ def segment_distance(d: float, rho: float, phi: float, *, degrees: bool = False)
     return float(r2 - tau * np.sin(p))  # (3.39)-(3.40)
 
 
-def motor_matrix(point: np.ndarray, direction: np.ndarray, angle: float) -> np.ndarray:
-    """4 x 4 homogeneous matrix of the rotation by ``angle`` about the line through ``point``.
+def bend_plane(
+    normal: np.ndarray, distance: float, point: np.ndarray, direction: np.ndarray, angle: float
+) -> tuple[np.ndarray, float]:
+    """Turn the plane ``n . x = d`` by ``angle`` (right-handed) about the line through ``point``.
 
-    The motor ``T R T~`` of 003 eqs. (2.88)-(2.92) as a matrix: ``x -> R (x - point) + point``.
+    003 eqs. (3.34)/(3.41) with the motor ``M = T R T~`` of (2.88)-(2.92): ``Phi' = M Phi bar(M~)``.
+
+    Returns
+    -------
+    normal : ndarray of shape (3,)
+    distance : float
     """
-    r = Rotation.from_rotvec(unit(direction, "axis") * angle).as_matrix()
-    p = np.asarray(point, dtype=float)
-    m = np.eye(4)
-    m[:3, :3] = r
-    m[:3, 3] = p - r @ p
-    return m
+    from ..ga import pga
 
-
-def move_plane(normal: np.ndarray, distance: float, motion: np.ndarray) -> tuple[np.ndarray, float]:
-    """The image ``(n', d')`` of the plane ``n . x = d`` under a rigid motion (4 x 4 matrix).
-
-    Planes are covectors ``pi = (n, -d)`` with ``pi . (x, 1) = 0``; they map by ``pi' = pi M^-1``
-    (003 eq. (3.30): ``Phi' = M Phi M~``).
-    """
-    pi = np.append(unit(normal, "normal"), -float(distance)) @ np.linalg.inv(motion)
-    s = np.linalg.norm(pi[:3])
-    return pi[:3] / s, float(-pi[3] / s)
+    motor = pga.rotor_about_line(unit(direction, "axis"), np.asarray(point, dtype=float), float(angle))
+    moved = pga.transform_plane(motor, pga.plane(unit(normal, "normal"), float(distance)))
+    n, d = pga.plane_normal_distance(moved)
+    return np.asarray(n, dtype=float).reshape(3), float(d)
 
 
 def segment_chain(
@@ -152,9 +148,8 @@ def segment_chain(
         segments.append(PlaneSegment(n, d, start, end, axis, (float(radius), float(radius + width))))
         if i == k:
             break
-        motion = motor_matrix(end, axis, angles[i])
-        n, d = move_plane(n, d, motion)
-        tangent = motion[:3, :3] @ tangent
+        n, d = bend_plane(n, d, end, axis, angles[i])
+        tangent = Rotation.from_rotvec(axis * angles[i]).apply(tangent)
         start, radius, tilt = end, radius + width, tilt + angles[i]
     return segments
 
