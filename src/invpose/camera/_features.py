@@ -212,7 +212,7 @@ def _geometry(h: int, w: int, y0: float, x0: float, f: float, order: int):
     n = int(np.ceil(15 * np.log(10) / np.log(rho))) + 2 if rho > 1.0 else h
     if n >= 3 * h:  # small images: the 3 Gauss rows of every pixel row are the nodes themselves
         ys = (y[:, None] + _GAUSS_X[None, :]).reshape(-1)
-        Ly = np.kron(np.eye(h), _GAUSS_W[None, :]).T  # (H, 3H): row i -> its 3 Gauss rows
+        Ly = np.kron(np.eye(h), _GAUSS_W[None, :])  # (H, 3H): row i -> its 3 Gauss rows
         nodes = ys
     else:
         nodes = _cheb_nodes(n, lo, hi)

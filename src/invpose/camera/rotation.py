@@ -195,7 +195,8 @@ class CameraRotation:
         RMS of the normalized feature residuals after the fit (about the relative discretization
         noise for equivalent regions; large when the regions are not equivalent).
     margin : float
-        Cost of the second-best candidate over the best (>= 1; ``inf`` with a single candidate).
+        Separation of the best two candidates, ``(|r_2| - |r_1|) / noise`` with ``|r|`` the residual
+        norm and noise the perimeter-based discretization noise (``inf`` with a single candidate).
     candidates : tuple of ndarray
         The candidate rotations considered (before refinement), best first.
     overlap : tuple of float or None
@@ -301,7 +302,7 @@ def estimate_camera_rotation(
         Offset of ``a`` from the single eigenvector, relative to ``extent^3``, below which they count
         as parallel.
     margin_tol : float
-        Cost ratio below which the best two candidates count as tied.
+        Separation (in noise units) below which the best two candidates count as tied.
 
     Returns
     -------
@@ -353,24 +354,24 @@ def estimate_camera_rotation(
             ang = np.linspace(0, 2 * np.pi, 360, endpoint=False)
             rots = [Fa @ (Fb0 @ Rotation.from_rotvec([t, 0, 0]).as_matrix()).T for t in ang]
             costs = np.array([cost(R) for R in rots])
-            order = np.argsort(costs)
-            spread = (costs.max() - costs.min()) / max(costs.min(), 1e-300)
-            cands = [rots[i] for i in order[:1]]
-            kt = np.linalg.norm(ca.kappa) / S**1.5
-            if spread < 1.0 or kt < 1e-3:
-                degenerate = True
-                reason = (
-                    "B has two equal eigenvalues and a is parallel to the single axis: "
-                    "the rotation about that axis is undetermined"
-                )
+            local = np.flatnonzero((costs <= np.roll(costs, 1)) & (costs <= np.roll(costs, -1)))
+            local = local[np.argsort(costs[local])]
+            cands = [rots[i] for i in local]
 
     costs = [cost(R) for R in cands]
     order = np.argsort(costs)
     cands = [cands[i] for i in order]
     costs = [costs[i] for i in order]
-    margin = costs[1] / max(costs[0], 1e-300) if len(costs) > 1 else float("inf")
-    if len(costs) > 1 and margin < margin_tol:
-        if images is not None:
+    # separation of the best two candidates in units of the discretization noise
+    margin = (np.sqrt(costs[1]) - np.sqrt(costs[0])) / noise if len(costs) > 1 else float("inf")
+    if margin < margin_tol:
+        if case == "two-equal-higher":
+            degenerate = True
+            reason = (
+                "B has two equal eigenvalues and a is parallel to the single axis: the rotation about "
+                "that axis is undetermined (the weight-3 features do not fix it either)"
+            )
+        elif images is not None:
             overlap = tuple(_overlap(images[0], images[1], R, fa) for R in cands)
             best = int(np.argmax(overlap))
             cands = [cands[best]] + [c for i, c in enumerate(cands) if i != best]
@@ -378,13 +379,13 @@ def estimate_camera_rotation(
             if overlap[0] - max(overlap[1:]) < 1e-3:
                 degenerate = True
                 reason = "two candidate rotations fit equally well, also by the overlap test"
-        elif not degenerate:
+        else:
             degenerate = True
             reason = (
                 "two candidate rotations fit about equally (the region is nearly symmetric under a "
                 "half-turn about its axis); pass the images for Kanatani's overlap test"
             )
-    R = cands[0] if not (degenerate and case == "two-equal-higher") else cands[0]
+    R = cands[0]
     if refine and not (degenerate and case != "distinct"):
         R = _refine(R, ca, cb, S)
     res = float(np.sqrt(np.mean(_residuals(R, ca, cb, S) ** 2)))
