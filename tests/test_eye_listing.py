@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
@@ -79,6 +79,7 @@ def test_saccade_between_closed_form_3_15(a, b):
 @given(vec, vec)
 def test_listing_map_3_20_and_rank_two(a, b):
     a, b = _front(a), _front(b)
+    assume(a @ b > -0.9)  # b = -a: a half turn, its rotation vector is infinite
     a1, a2, a3 = a
     printed = np.array([[0, -a3, a2, 0], [a3, 0, -(a1 + 1), a3], [-a2, a1 + 1, 0, -a2]])  # (3.20)
     m = listing_map(a)
