@@ -260,7 +260,11 @@ def ml_refine(
     nres = sum(len(pr.x1) for pr in pairs)
     method = "lm" if nres >= len(p0) else "trf"
     res = least_squares(fun, p0, method=method, x_scale="jac", max_nfev=100 * (len(p0) + 1))
-    focal_ref = abs(float(K0[0, 0]))
+    Kfit = model.to_K(res.x)
+    # compare standard deviations with the smaller fitted focal length (a wrongly huge focal length
+    # must not make its own uncertainty look small); fall back to the start if the fit is not positive
+    focal_ref = min(Kfit[0, 0], Kfit[1, 1])
+    focal_ref = focal_ref if focal_ref > 0 else abs(float(K0[0, 0]))
     std, cond, und = identifiability(
         res.jac, res.fun, range(nk), model.names, model.s, focal_ref, noise_floor=noise_floor, max_rel_std=max_rel_std
     )
