@@ -31,6 +31,17 @@ def best(fn: Callable[[], Any], repeat: int) -> float:
     return t
 
 
+def race(fns: dict[str, Callable[[], Any]], repeat: int) -> dict[str, float]:
+    """Best time of each function, run in turns (so that a busy machine slows all of them alike)."""
+    t = {k: np.inf for k in fns}
+    for _ in range(repeat):
+        for k, fn in fns.items():
+            t0 = time.perf_counter()
+            fn()
+            t[k] = min(t[k], time.perf_counter() - t0)
+    return t
+
+
 def rel_error(a: np.ndarray, b: np.ndarray) -> float:
     """Largest error per degree, relative to the largest moment of that degree."""
     p, q, r = np.indices(a.shape)
@@ -54,21 +65,27 @@ def bench_volume(size: int, repeat: int) -> None:
     vol = rng.random((size,) * 3, dtype=np.float32)
     t_checks = best(lambda: Volume(vol), 1)
     v = Volume(vol)
-    t_sum = best(lambda: np.sum(vol), repeat)
-    print(f"volume {size}^3 float32 ({vol.nbytes / 2**20:.0f} MiB): np.sum {t_sum * 1e3:.1f} ms, "
-          f"Volume input checks (once) {t_checks * 1e3:.1f} ms")
+    print(f"volume {size}^3 float32 ({vol.nbytes / 2**20:.0f} MiB), Volume input checks (once, not timed "
+          f"below) {t_checks * 1e3:.1f} ms")
     for order, target in ((3, 1.3), (10, 3.0)):
-        t_ours = best(lambda: geometric_moments(v, order), repeat)
-        t_exact = best(lambda: geometric_moments(v, order, exact=True), repeat)
         with np.errstate(over="ignore", invalid="ignore"):  # scikit-image overflows float32 at order 10
-            t_sk = best(lambda: skimage.measure.moments(vol, order), max(1, repeat // 2))
+            t = race(
+                {
+                    "sum": lambda: np.sum(vol),
+                    "ours": lambda: geometric_moments(v, order),
+                    "exact": lambda: geometric_moments(v, order, exact=True),
+                    "skimage": lambda: skimage.measure.moments(vol, order),
+                },
+                repeat,
+            )
         ref = geometric_moments(Volume(vol.astype(np.float64)), order)
         err = rel_error(geometric_moments(v, order), ref)
-        print(f"  order {order:2d}: ours {t_ours * 1e3:6.1f} ms = {t_ours / t_sum:4.2f}x np.sum "
-              f"(target <= {target}x: {flag(t_ours / t_sum <= target)}); "
-              f"exact=True {t_exact / t_sum:4.2f}x np.sum")
-        print(f"            skimage.measure.moments {t_sk * 1e3:7.1f} ms: ours is {t_sk / t_ours:5.1f}x faster "
-              f"({flag(t_ours <= t_sk)}); float32 vs float64 input: rel. error {err:.1e}")
+        r = t["ours"] / t["sum"]
+        print(f"  order {order:2d}: np.sum {t['sum'] * 1e3:.1f} ms, ours {t['ours'] * 1e3:.1f} ms = "
+              f"{r:.2f}x np.sum (target <= {target}x: {flag(r <= target)}); exact=True {t['exact'] / t['sum']:.2f}x np.sum")
+        print(f"            skimage.measure.moments {t['skimage'] * 1e3:.1f} ms: ours takes "
+              f"{t['ours'] / t['skimage']:.2f}x its time ({flag(t['ours'] <= t['skimage'])}); "
+              f"float32 vs float64 input: rel. error {err:.1e}")
 
 
 def bench_mesh(subdivisions: int, repeat: int) -> None:

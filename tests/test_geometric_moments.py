@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 from math import gamma
 
 import numpy as np
@@ -353,8 +354,7 @@ def test_blocks_are_summable(rng):
     vol = rng.random((9, 8, 7)).astype(np.float32)
     whole = volume_index_moments(vol, 6, exact=True)
     total = np.zeros_like(whole)
-    for i0, j0, k0 in [(0, 0, 0), (0, 0, 3), (0, 5, 0), (0, 5, 3), (4, 0, 0), (4, 0, 3), (4, 5, 0), (4, 5, 3)]:
-        i1, j1, k1 = (4 if i0 == 0 else 9), (5 if j0 == 0 else 8), (3 if k0 == 0 else 7)
+    for (i0, i1), (j0, j1), (k0, k1) in itertools.product([(0, 4), (4, 9)], [(0, 5), (5, 8)], [(0, 3), (3, 7)]):
         total += block_index_moments(vol[i0:i1, j0:j1, k0:k1], (i0, j0, k0), vol.shape, 6, exact=True)
     assert_moments_close(np.where(np.indices(whole.shape).sum(0) <= 6, total, 0),
                          np.where(np.indices(whole.shape).sum(0) <= 6, whole, 0), 1e-6)
