@@ -109,7 +109,8 @@ def test_pascal_calibrates_from_one_exact_pair(seed):
     c = calibrate([pair], "pascal", (512, 512), refine=False)
     assert not c.degenerate
     assert np.abs(c.K_method - Kr).max() < 1e-6
-    c = calibrate([pair], "pascal", (512, 512))
+    # exact data: assume little noise (the default floor, 0.5 px, makes 20 points too few to trust)
+    c = calibrate([pair], "pascal", (512, 512), noise_floor=0.05)
     assert not c.degenerate and np.abs(c.K - Kr).max() < 1e-6
 
 
