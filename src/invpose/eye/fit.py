@@ -35,6 +35,8 @@ from .listing import primary_position_from_normal
 MIN_ORIENTATIONS = 5
 #: Smallest root-mean-square gaze spread (degrees) in the weaker direction about the primary position.
 MIN_SPREAD_DEG = 0.5
+#: Orientations on which the least-median candidates are scored.
+_SCORE_SUBSET = 300
 
 
 @dataclass(frozen=True)
@@ -203,13 +205,21 @@ def _torsion(q: np.ndarray, h: np.ndarray, m: np.ndarray) -> np.ndarray:
 
 
 def _least_median_start(q: np.ndarray, h: np.ndarray, rng: np.random.Generator, trials: int) -> np.ndarray:
-    """Normal with the least median |torsion| among minimal samples and the total-least-squares one."""
+    """Normal with the least median |torsion| among minimal samples and the total-least-squares one.
+
+    Candidates are scored on at most :data:`_SCORE_SUBSET` orientations; ``|tan(tau / 2)|`` ranks
+    like ``|tau|``, so no arctangent is needed.
+    """
     n = len(q)
-    idx = np.array([rng.choice(n, size=3, replace=False) for _ in range(trials)])
+    idx = rng.integers(0, n, size=(2 * trials, 3))
+    idx = idx[(idx[:, 0] != idx[:, 1]) & (idx[:, 0] != idx[:, 2]) & (idx[:, 1] != idx[:, 2])][:trials]
     _, _, vt = np.linalg.svd(q[idx])  # (trials, 3, 4): the null vector is the last row
     _, vecs = np.linalg.eigh(q.T @ q)
     cand = np.vstack([vecs[:, 0], vt[:, -1, :]])
-    score = np.median(np.abs(np.nan_to_num(_torsion(q, h, cand), nan=np.pi)), axis=0)
+    sub = rng.choice(n, size=_SCORE_SUBSET, replace=False) if n > _SCORE_SUBSET else np.arange(n)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.abs((q[sub] @ cand.T) / (h[sub] @ cand.T))
+    score = np.median(np.nan_to_num(t, nan=np.inf), axis=0)
     return cand[int(np.argmin(score))]
 
 
