@@ -29,6 +29,21 @@ def _check_finite(name: str, arr: np.ndarray) -> None:
         raise InputError(f"{name} contains NaN or infinite values")
 
 
+def _check_volume_values(data: np.ndarray, signed: bool) -> None:
+    """NaN/inf, sign and emptiness from two reductions (min, max): no temporary the size of the volume."""
+    if not (np.issubdtype(data.dtype, np.number) or data.dtype == bool):
+        raise InputError(f"volume dtype {data.dtype} is not numeric")
+    if np.issubdtype(data.dtype, np.complexfloating):
+        raise InputError("the volume is complex; densities are real")
+    mn, mx = data.min(), data.max()  # NaN propagates through min and max
+    if np.issubdtype(data.dtype, np.floating) and not (np.isfinite(mn) and np.isfinite(mx)):
+        raise InputError("the volume contains NaN or infinite values")
+    if not signed and mn < 0:
+        raise InputError("the volume has negative values; pass signed=True if that is intended")
+    if mn == 0 and mx == 0:
+        raise InputError("the volume is empty (all voxels are zero)")
+
+
 def affine_from_spacing(spacing: Any = None) -> np.ndarray:
     """Return the 4x4 affine ``diag(spacing, 1)`` (voxel centres at integer indices times spacing)."""
     if spacing is None:
@@ -64,14 +79,7 @@ class Volume:
             raise InputError("the affine is singular")
         object.__setattr__(self, "affine", aff)
         if isinstance(data, np.ndarray):
-            if not (np.issubdtype(data.dtype, np.number) or data.dtype == bool):
-                raise InputError(f"volume dtype {data.dtype} is not numeric")
-            if np.issubdtype(data.dtype, np.floating) and not np.isfinite(data).all():
-                raise InputError("the volume contains NaN or infinite values")
-            if not self.signed and data.dtype != bool and data.min() < 0:
-                raise InputError("the volume has negative values; pass signed=True if that is intended")
-            if not np.any(data):
-                raise InputError("the volume is empty (all voxels are zero)")
+            _check_volume_values(data, self.signed)
 
     @property
     def shape(self) -> tuple[int, int, int]:
