@@ -6,9 +6,9 @@ primary-position error <= 0.3 deg, thickness within 10 % of 0.5 deg.
 
 Scenarios: the target; the same with a random primary torsion of +-5 deg (the reference orientation
 off Listing's plane) and 20 % outliers; 200 fixations instead of 1000. (A primary torsion alone changes
-nothing: it turns the whole data set about the primary position, and the fit is equivariant.) Anchor: the plain total-least-squares fit (smallest
-eigenvector of sum q q^T, no robustness, no torsion weighting) on the same data; the script prints
-error and time ratios against it.
+nothing: it turns the whole data set about the primary position, and the fit is equivariant.)
+Anchor: the plain total-least-squares fit (smallest eigenvector of sum q q^T, no robustness, no
+torsion weighting) on the same data; the script prints error and time ratios against it.
 
     python benchmarks/bench_listing.py [--repeats 200]
 """
@@ -79,7 +79,11 @@ def main() -> None:
         f"{'thick':>8}{'worst':>7}{'ms fit':>8}{'time ratio':>11}{'caught':>8}"
     )
     print(header)
-    scenarios = [("target", 0.0, 0.0, 1000), ("20% outliers, torsion +-5", 0.2, 5.0, 1000), ("200 fixations", 0.0, 0.0, 200)]
+    scenarios = [
+        ("target", 0.0, 0.0, 1000),
+        ("20% outliers, torsion +-5", 0.2, 5.0, 1000),
+        ("200 fixations", 0.0, 0.0, 200),
+    ]
     for name, outl, tors, n in scenarios:
         r = run(args.repeats, outl, tors, args.seed, n)
         print(

@@ -26,7 +26,9 @@ _COLUMNS = ("w", "x", "y", "z")
 
 def register(sub: Any) -> None:
     """Add the ``listing`` group with its ``fit`` and ``figure`` subcommands."""
-    group = sub.add_parser("listing", help="Listing's law for eyes and camera heads", description=__doc__.splitlines()[0])
+    group = sub.add_parser(
+        "listing", help="Listing's law for eyes and camera heads", description=__doc__.splitlines()[0]
+    )
     lsub = group.add_subparsers(dest="listing_command", metavar="SUBCOMMAND", parser_class=type(group))
     fit = add_command(lsub, "fit", _fit, "fit Listing's plane to eye orientations (CSV with header w,x,y,z)")
     fit.add_argument("orientations", metavar="ORIENTATIONS.csv", help="unit quaternions, header w,x,y,z")

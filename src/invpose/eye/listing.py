@@ -20,7 +20,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..errors import InputError
-from ._quat import C_S, geodesic, pure, qaxis_angle, qconj, qmul, qnormalize, qrotate, unit
+from ._quat import C_S, geodesic, pure, qaxis_angle, qmul, qnormalize, qrotate, unit
 
 GimbalSystem = Literal["fick", "helmholtz"]
 #: scipy intrinsic Euler sequences: Fick = Rz(horizontal) Ry(vertical) Rx(torsion), Helmholtz =

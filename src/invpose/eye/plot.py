@@ -52,7 +52,10 @@ def _gaze_grid(extent_deg: float, n: int) -> np.ndarray:
 
 
 def plot_displacement_planes(
-    out: str | Path, gaze_angles_deg: Sequence[float] = (0.0, 64.0), extent_deg: float = 40.0, n: int = 13
+    out: str | Path,
+    gaze_angles_deg: Sequence[float] = (0.0, 64.0),
+    extent_deg: float = 40.0,
+    n: int = 13,
 ) -> Path:
     """Rotation vectors of the saccades ``S(b, a)`` from gaze ``a`` (003 (3.20), Abb. 15/16).
 
