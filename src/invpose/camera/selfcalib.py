@@ -387,8 +387,7 @@ def calibrate(
             method_undetermined=tuple(m_und), K2=[K_method] * len(prep), n_pairs=len(prep), n_matches=n_matches,
         )
     cands = [K_method] if _plausible(K_method, model) else []
-    if m_und or res is None or not cands:
-        cands.append(_best_default(prep, model, known))
+    cands.append(_best_default(prep, model, known))  # a second start: guards against a wrong minimum
     best = None
     for K0 in cands:
         try:
