@@ -45,7 +45,7 @@ def _front(v: np.ndarray) -> np.ndarray:
     return v if v[0] > -0.5 else -v
 
 
-def test_private_quaternions_agree_with_scipy(rng):
+def test_quaternion_helpers_used_here_agree_with_scipy(rng):
     q, p = Rotation.random(2, random_state=1).as_quat(scalar_first=True)
     v = rng.normal(size=3)
     assert np.allclose(_rot(qmul(q, p)).as_matrix(), (_rot(q) * _rot(p)).as_matrix(), atol=1e-12)
