@@ -39,3 +39,13 @@ try:  # the 3-D object API (moments, pose, invariants, align)
 except ImportError as _exc:  # pragma: no cover - only while the package is being built up
     if "invpose" not in str(getattr(_exc, "name", "")):
         raise
+
+_SUBMODULES = ("camera", "eye", "ga", "imaging", "rotations", "io", "datasets", "moments", "objects3d", "density")
+
+
+def __getattr__(name: str):  # lazy subpackages: `import invpose; invpose.eye.listing_plane(...)`
+    if name in _SUBMODULES:
+        import importlib
+
+        return importlib.import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
