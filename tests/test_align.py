@@ -9,16 +9,10 @@ import trimesh
 import invpose
 from invpose import datasets
 from invpose.rotations import angle_between, random_rotoreflection
+from helpers import moved_mesh
 
 MESHES = ["bunny.ply", "rabbit.obj", "chair_model.obj", "20mm-xyz-cube.stl", "soup.stl"]
 
-
-def _moved(mesh: trimesh.Trimesh, R: np.ndarray, t: np.ndarray) -> trimesh.Trimesh:
-    T = np.eye(4)
-    T[:3, :3], T[:3, 3] = R, t
-    out = mesh.copy()
-    out.apply_transform(T)
-    return out
 
 
 @pytest.mark.parametrize("name", MESHES)
@@ -29,7 +23,7 @@ def test_shared_meshes_exact(mesh_dir, rng, name):
     for mode in modes:
         R = random_rotoreflection(rng)
         t = rng.uniform(-2, 2, 3)
-        res = invpose.align(mesh, _moved(mesh, R, t), mode=mode)
+        res = invpose.align(mesh, moved_mesh(mesh, R, t), mode=mode)
         assert not res.degenerate, res.reason
         assert angle_between(R, res.rotation) < 1e-6
         assert np.allclose(res.translation, t, atol=1e-9 * (1 + np.abs(t).max()))
@@ -75,9 +69,9 @@ def test_isotropic_volume_with_spacing_and_exact_voxels(rng):
 def test_proper_only_on_mirror_copy_gives_no_reflection(rng):
     mesh = datasets.sample_mesh()
     R = random_rotoreflection(rng, True)
-    res = invpose.align(mesh, _moved(mesh, R, np.zeros(3)), proper_only=True)
+    res = invpose.align(mesh, moved_mesh(mesh, R, np.zeros(3)), proper_only=True)
     assert np.linalg.det(res.rotation) > 0
-    full = invpose.align(mesh, _moved(mesh, R, np.zeros(3)))
+    full = invpose.align(mesh, moved_mesh(mesh, R, np.zeros(3)))
     assert full.reflection and angle_between(R, full.rotation) < 1e-6
 
 

@@ -11,14 +11,8 @@ from invpose import datasets
 from invpose.errors import DegenerateError
 from invpose.objects3d.invariants import compute_invariants
 from invpose.rotations import random_rotoreflection
+from helpers import moved_mesh
 
-
-def _moved(mesh: trimesh.Trimesh, R: np.ndarray, t: np.ndarray) -> trimesh.Trimesh:
-    T = np.eye(4)
-    T[:3, :3], T[:3, 3] = R, t
-    out = mesh.copy()
-    out.apply_transform(T)
-    return out
 
 
 def _rel(a: np.ndarray, b: np.ndarray) -> float:
@@ -31,7 +25,7 @@ def test_invariants_of_rotated_and_reflected_copies(rng, order):
     base_o3 = invpose.invariants(mesh, order, reflection_invariant=True)
     base_so3 = invpose.invariants(mesh, order)
     for reflect in (False, True):
-        m = _moved(mesh, random_rotoreflection(rng, reflect), rng.normal(size=3) * 3)
+        m = moved_mesh(mesh, random_rotoreflection(rng, reflect), rng.normal(size=3) * 3)
         assert _rel(invpose.invariants(m, order, reflection_invariant=True), base_o3) < 1e-9
         so3 = invpose.invariants(m, order)
         if reflect:  # SO(3) invariants tell a mirror image apart (imaginary parts flip)
@@ -44,7 +38,7 @@ def test_invariants_separate_different_objects(rng):
     a = datasets.sample_mesh("asymmetric")
     b = datasets.sample_mesh("isotropic")
     assert invpose.invariant_distance(a, b) > 1e-2
-    assert invpose.invariant_distance(a, _moved(a, random_rotoreflection(rng, True), np.ones(3))) < 1e-9
+    assert invpose.invariant_distance(a, moved_mesh(a, random_rotoreflection(rng, True), np.ones(3))) < 1e-9
 
 
 def test_scale_invariant_invariants(rng):

@@ -13,7 +13,7 @@ from invpose.objects3d.canterakis import canterakis_from_moments
 from invpose.objects3d.moments_of import object_moments, object_moments_from_geometric
 from invpose.objects3d.pose import pose_from_moments
 from invpose.rotations import angle_between, random_rotoreflection
-from moment_reference import naive_point_moments
+from helpers import naive_point_moments
 
 
 def _cloud(rng: np.random.Generator, n: int = 40) -> tuple[np.ndarray, np.ndarray]:

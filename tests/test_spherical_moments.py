@@ -19,7 +19,7 @@ from invpose.moments.spherical import (
     transform_moment_set,
 )
 from invpose.rotations import random_rotoreflection
-from moment_reference import naive_point_moments
+from helpers import naive_point_moments
 
 
 def _eval_poly(c: np.ndarray, x: np.ndarray) -> complex:

@@ -1,4 +1,4 @@
-"""An independent, deliberately naive reference for point-set moments (used by several tests)."""
+"""Test helpers: a deliberately naive reference for point-set moments, moved copies of meshes."""
 
 from __future__ import annotations
 
@@ -15,3 +15,12 @@ def naive_point_moments(points: np.ndarray, weights: np.ndarray | None, order: i
             for r in range(order + 1 - p - q):
                 M[p, q, r] = np.sum(w * x**p * y**q * z**r)
     return M
+
+
+def moved_mesh(mesh, R: np.ndarray, t: np.ndarray):
+    """A copy of a trimesh mesh carried by x -> R x + t (trimesh flips the winding when det R < 0)."""
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R, t
+    out = mesh.copy()
+    out.apply_transform(T)
+    return out
