@@ -87,5 +87,5 @@ def bougnoux_focal(F: np.ndarray, pp1: np.ndarray, pp2: np.ndarray) -> float:
     It = np.diag([1.0, 1.0, 0.0])
     num = -(p2 @ skew(e2) @ It @ F @ p1) * (p1 @ F.T @ p2)
     den = p2 @ skew(e2) @ It @ F @ It @ F.T @ p2
-    f2 = num / den
-    return float(np.sqrt(f2)) if f2 > 0 else float("nan")
+    fsq = num / den
+    return float(np.sqrt(fsq)) if fsq > 0 else float("nan")
