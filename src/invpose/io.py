@@ -32,7 +32,8 @@ import numpy as np
 from .density import Density, PointSet, Volume, affine_from_spacing, as_density
 from .errors import InputError
 
-__all__ = ["load", "load_image", "tiff_affine", "VOLUME_SUFFIXES", "MESH_SUFFIXES", "POINT_SUFFIXES", "IMAGE_SUFFIXES"]
+__all__ = ["load", "load_image", "tiff_affine", "VOLUME_SUFFIXES", "MESH_SUFFIXES", "POINT_SUFFIXES", "IMAGE_SUFFIXES",
+           "LAZY_BYTES"]
 
 VOLUME_SUFFIXES = (".nii", ".nii.gz", ".npy", ".npz", ".tif", ".tiff")
 MESH_SUFFIXES = (".stl", ".ply", ".obj", ".off", ".glb", ".gltf")
@@ -87,6 +88,7 @@ def load(
     spacing: Any = None,
     force: bool = False,
     signed: bool = False,
+    lazy: bool | None = None,
 ) -> Density:
     """Read an object file as a :class:`Volume`, :class:`Mesh` or :class:`PointSet`.
 
@@ -105,6 +107,12 @@ def load(
         Allow ``mode="solid"`` on a non-watertight mesh.
     signed : bool
         Allow negative voxel values / point weights.
+    lazy : bool, optional
+        Volumes in ``.npy``, uncompressed ``.nii`` and TIFF stacks only: ``True`` gives a Volume whose
+        ``data`` is a dask array read from the file slab by slab when it is used (out of core; moments
+        go chunk by chunk, :mod:`invpose.moments.chunked`; the NaN / negative / empty checks then
+        happen when the moments are computed). ``None`` (default): lazy when the file is larger than
+        :data:`LAZY_BYTES` and dask is installed. ``False``: read (or memory-map) now.
 
     Returns
     -------
@@ -135,7 +143,11 @@ def load(
         known = ", ".join(VOLUME_SUFFIXES + MESH_SUFFIXES + POINT_SUFFIXES)
         raise InputError(f"{p}: unknown file type {suffix or '(no extension)'!r}; known: {known}")
     with _reading(p, suffix.lstrip(".").upper()):
-        obj = readers[suffix](p, mode=mode, spacing=spacing, force=force, signed=signed)
+        obj = None
+        if suffix in _LAZY_SUFFIXES and _want_lazy(p, lazy):
+            obj = _read_lazy(p, suffix, spacing=spacing, signed=signed)
+        if obj is None:
+            obj = readers[suffix](p, mode=mode, spacing=spacing, force=force, signed=signed)
         if isinstance(obj, Volume) and mode != "auto":
             raise InputError(f"mode {mode!r} applies to meshes and point sets, not to a volume")
         if isinstance(obj, PointSet) and mode not in ("auto", "points"):
@@ -263,6 +275,133 @@ def _read_tiff(p: Path, *, spacing: Any, signed: bool, **_: Any) -> Volume:
     if data.ndim != 3:
         raise InputError(f"expected a 3-D (page, row, column) stack, got shape {data.shape}")
     return _volume(data, tiff_affine(spacing), signed)
+
+
+# ------------------------------------------------------------------------------- lazy (out of core)
+
+#: Volume files larger than this are read lazily (dask, slab by slab) when ``load(lazy=None)``.
+LAZY_BYTES = 512 << 20
+#: Bytes per lazily read chunk (whole slabs along the file's slowest axis).
+LAZY_CHUNK_BYTES = 64 << 20
+_LAZY_SUFFIXES = (".npy", ".nii", ".tif", ".tiff")
+
+
+def _want_lazy(p: Path, lazy: bool | None) -> bool:
+    if lazy is not None:
+        return bool(lazy)
+    if p.stat().st_size <= LAZY_BYTES:
+        return False
+    try:
+        import dask.array  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+class _SlabFile:
+    """A read-only array-like over a volume file, read by whole slabs along its slowest ``axis``.
+
+    What :func:`dask.array.from_array` needs (``shape``, ``dtype``, ``ndim``, ``__getitem__``); each
+    read is one contiguous range of the file (``np.fromfile``, or tifffile for TIFF pages) into
+    ordinary memory, so nothing stays mapped. Picklable (a path and numbers): workers of a
+    ``dask.distributed`` cluster read their own chunks.
+    """
+
+    def __init__(self, path: Path, kind: str, shape: tuple[int, int, int], dtype: np.dtype, axis: int,
+                 offset: int = 0) -> None:
+        self.path, self.kind, self.shape, self.dtype = str(path), kind, shape, np.dtype(dtype)
+        self.axis, self.offset, self.ndim = axis, offset, 3
+
+    def _read(self, start: int, stop: int) -> np.ndarray:
+        n = stop - start
+        if self.kind == "nifti":  # nibabel reads the byte range of the slabs and applies the scaling
+            import nibabel
+
+            proxy = nibabel.load(self.path, mmap=False).dataobj
+            return np.asarray(proxy[:, :, start:stop], dtype=self.dtype).reshape(*self.shape[:2], n)
+        if self.kind == "tiff":
+            import tifffile
+
+            pages = tifffile.imread(self.path, key=range(start, stop)) if n else np.empty((0, *self.shape[1:]))
+            return np.asarray(pages, dtype=self.dtype).reshape(n, *self.shape[1:])
+        if self.axis == 0:  # C order: rows of axis 0 are contiguous
+            plane = self.shape[1] * self.shape[2]
+            flat = np.fromfile(self.path, self.dtype, n * plane, offset=self.offset + start * plane * self.dtype.itemsize)
+            return flat.reshape(n, *self.shape[1:])
+        plane = self.shape[0] * self.shape[1]  # Fortran order: slabs of axis 2 are contiguous
+        flat = np.fromfile(self.path, self.dtype, n * plane, offset=self.offset + start * plane * self.dtype.itemsize)
+        return flat.reshape(n, self.shape[1], self.shape[0]).T
+
+    def __getitem__(self, key: Any) -> np.ndarray:
+        key = key if isinstance(key, tuple) else (key,)
+        key = tuple(key) + (slice(None),) * (3 - len(key))
+        if not all(isinstance(k, slice) for k in key):
+            raise TypeError("only slices are supported")
+        start, stop, step = key[self.axis].indices(self.shape[self.axis])
+        block = self._read(start, max(start, stop))
+        sub = list(key)
+        sub[self.axis] = slice(None, None, step)
+        return block[tuple(sub)]
+
+
+def _lazy_array(source: Any, shape: tuple[int, ...], dtype: np.dtype, axis: int, name: str) -> Any:
+    import dask.array as da
+
+    itemsize = np.dtype(dtype).itemsize
+    plane = int(np.prod(shape)) // max(shape[axis], 1) * itemsize
+    chunks = list(shape)
+    chunks[axis] = max(1, min(shape[axis], LAZY_CHUNK_BYTES // max(plane, 1)))
+    return da.from_array(source, chunks=tuple(chunks), name=name, asarray=True, meta=np.empty((0, 0, 0), dtype=dtype))
+
+
+def _read_lazy(p: Path, suffix: str, *, spacing: Any, signed: bool) -> Volume | None:
+    """A dask-backed Volume, or None when the file is not a lazily readable 3-D volume."""
+    from dask.base import tokenize
+
+    st = p.stat()
+    name = "invpose-lazy-" + tokenize(str(p.resolve()), st.st_size, st.st_mtime_ns, suffix)
+    if suffix == ".npy":
+        with open(p, "rb") as f:
+            version = np.lib.format.read_magic(f)
+            read_header = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
+            shape, fortran, dtype = read_header(f)
+            offset = f.tell()
+        if len(shape) != 3 or dtype.hasobject:
+            return None
+        _real_array(np.empty(0, dtype=dtype), "the volume")
+        src = _SlabFile(p, "npy", tuple(shape), dtype, 2 if fortran else 0, offset)
+        data, affine = _lazy_array(src, tuple(shape), dtype, src.axis, name), affine_from_spacing(spacing)
+    elif suffix == ".nii":
+        import nibabel
+
+        if spacing is not None:
+            raise InputError("a NIfTI file has its own affine; do not pass spacing")
+        img = nibabel.load(p, mmap=False)
+        shape = tuple(img.shape)
+        if len(shape) > 3 and all(s == 1 for s in shape[3:]):
+            return None
+        if len(shape) != 3:
+            raise InputError(f"expected a 3-D NIfTI volume, got shape {shape}")
+        raw, proxy = img.get_data_dtype(), img.dataobj
+        _real_array(np.empty(0, dtype=raw), "the volume")
+        if float(getattr(proxy, "slope", 1.0)) == 1.0 and float(getattr(proxy, "inter", 0.0)) == 0.0:
+            dtype = raw  # as the eager reader: stored dtype, or float32 / float64 after scaling
+        else:
+            dtype = np.dtype(np.float32 if raw.itemsize <= 2 or raw == np.float32 else np.float64)
+        src = _SlabFile(p, "nifti", shape, dtype, 2)
+        data, affine = _lazy_array(src, shape, dtype, 2, name), np.asarray(img.affine, dtype=float)
+    else:
+        import tifffile
+
+        with tifffile.TiffFile(p) as tif:
+            series = tif.series[0]
+            shape, dtype, npages = tuple(series.shape), series.dtype, len(series.pages)
+        if len(shape) != 3 or npages != shape[0]:
+            return None  # multi-sample pages, odd layouts: the eager reader decides
+        _real_array(np.empty(0, dtype=dtype), "the volume")
+        src = _SlabFile(p, "tiff", shape, dtype, 0)
+        data, affine = _lazy_array(src, shape, dtype, 0, name), tiff_affine(spacing)
+    return Volume(data, affine=affine, signed=signed)
 
 
 # ------------------------------------------------------------------------------------------ meshes

@@ -23,6 +23,7 @@ from ..density import Mesh, PointSet, Volume, as_density
 from ..errors import InputError
 from ._mesh import mesh_local_moments, monomials, points_local_moments
 from ._volume import volume_index_moments
+from .chunked import chunked_index_moments, is_dask_array
 
 __all__ = [
     "geometric_moments",
@@ -152,7 +153,10 @@ def _local_moments(obj: Any, order: int, exact: bool) -> tuple[np.ndarray, np.nd
     """Moments about a reference point of the object's own, and that point (world coordinates)."""
     if isinstance(obj, Volume):
         shape = np.array(obj.shape)
-        m = volume_index_moments(obj.data, order, exact)
+        if is_dask_array(obj.data):  # out of core: chunk by chunk (moments/chunked.py)
+            m = chunked_index_moments(obj.data, order, exact, signed=obj.signed)
+        else:
+            m = volume_index_moments(obj.data, order, exact)
         A, b = obj.affine[:3, :3], obj.affine[:3, 3]
         centre = (shape - 1) / 2.0
         local = abs(np.linalg.det(A)) * linear_transform_moments(_truncate(m), A)

@@ -1,0 +1,143 @@
+"""Volume moments chunk by chunk on dask: out-of-core and distributed (issue 6, item 1).
+
+Moments are sums over voxels, so they reduce over chunks. Every chunk of a dask array goes through
+:func:`invpose.moments._volume.block_index_moments` with its own index offset in the whole volume;
+all chunks are measured in the same coordinates (voxel indices about the centre of the *whole*
+volume), so combining them is a plain sum, with no re-centring and no approximation. The sum of the
+small per-chunk arrays ``(N+1)^3`` is a dask tree reduction; the volume itself is never assembled.
+
+Each chunk is contracted in float64 (one chunk-sized copy for float32 or integer data), so the
+chunked result is the float64 sum, independent of the chunking up to rounding (~1e-15 relative).
+The in-memory path contracts float32 volumes in float32 (BLAS) for speed: the two then agree to the
+float32 accuracy of the in-memory path (~1e-7), and the chunked one is the more accurate.
+
+The same pass checks what :class:`~invpose.density.Volume` checks for in-memory arrays (a lazy
+array cannot be checked when it is wrapped): NaN/inf, negative values (unless ``signed``), all zero.
+
+Whatever dask scheduler is active is used (threads by default; a ``distributed.Client`` when one is
+the default; ``dask.config.set(scheduler=...)``).
+"""
+
+from __future__ import annotations
+
+from functools import partial
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError
+from ._volume import block_index_moments
+
+__all__ = ["is_dask_array", "chunked_index_moments", "as_dask_volume"]
+
+#: Default chunk size in bytes of :func:`as_dask_volume` (whole slabs of about 32 MiB).
+CHUNK_BYTES = 32 << 20
+
+
+def is_dask_array(data: Any) -> bool:
+    """True for a dask collection (anything with a ``__dask_graph__``), without importing dask."""
+    return hasattr(data, "__dask_graph__")
+
+
+def _block_summary(block: np.ndarray, block_info: Any = None, *, shape: tuple[int, int, int], order: int,
+                   exact: bool) -> np.ndarray:
+    """One chunk: its moments (flattened) and three checks ``(non-finite count, minimum, non-zero count)``.
+
+    Returns
+    -------
+    ndarray of shape (1, 1, 1, (order + 1)^3 + 3), float64
+    """
+    offset = tuple(int(lo) for lo, _ in block_info[0]["array-location"])
+    b = np.asarray(block)
+    n1 = order + 1
+    if b.size == 0:
+        return np.concatenate([np.zeros(n1**3), [0.0, np.inf, 0.0]]).reshape(1, 1, 1, -1)
+    nonfinite = 0.0
+    if np.issubdtype(b.dtype, np.floating):
+        nonfinite = float(b.size - np.count_nonzero(np.isfinite(b)))
+    vmin = float(b.min()) if b.dtype != bool else 0.0
+    nonzero = float(np.count_nonzero(b))
+    m = block_index_moments(b.astype(np.float64, copy=False), offset, shape, order, exact)
+    return np.concatenate([m.ravel(), [nonfinite, vmin, nonzero]]).reshape(1, 1, 1, -1)
+
+
+def chunked_index_moments(data: Any, order: int, exact: bool = False, *, signed: bool = False) -> np.ndarray:
+    """Index-space moments of a 3-D dask array, chunk by chunk (same result as the in-memory path).
+
+    Parameters
+    ----------
+    data : dask.array.Array of shape (I, J, K)
+        Any chunking; numeric or bool dtype.
+    order : int
+        Highest order N.
+    exact : bool
+        Integrate each voxel as a unit cube instead of sampling its centre.
+    signed : bool
+        Allow negative values.
+
+    Returns
+    -------
+    ndarray of shape (N + 1,) * 3, float64
+        ``m[p, q, r] = sum f u_0^p u_1^q u_2^r`` with ``u_a = i_a - (n_a - 1) / 2`` (centred voxel
+        indices of the whole volume; see :mod:`invpose.moments._volume`); entries with
+        ``p + q + r > N`` are as computed (the caller zeroes them).
+
+    Raises
+    ------
+    InputError
+        Not 3-D, non-numeric, NaN/inf, negative values (unless ``signed``), or all zero.
+    """
+    import dask
+    import dask.array as da
+
+    if getattr(data, "ndim", None) != 3:
+        raise InputError(f"a volume must be a 3-D array, got shape {getattr(data, 'shape', None)}")
+    dtype = np.dtype(data.dtype)
+    if not (np.issubdtype(dtype, np.number) or dtype == bool) or np.issubdtype(dtype, np.complexfloating):
+        raise InputError(f"volume dtype {dtype} is not real numeric")
+    shape = tuple(int(s) for s in data.shape)
+    if 0 in shape:
+        raise InputError("the volume is empty (zero voxels)")
+    n1 = order + 1
+    nb = data.numblocks
+    fn = partial(_block_summary, shape=shape, order=order, exact=exact)
+    per_block = da.map_blocks(
+        fn, data, dtype=np.float64, new_axis=3,
+        chunks=((1,) * nb[0], (1,) * nb[1], (1,) * nb[2], (n1**3 + 3,)),
+        meta=np.empty((0, 0, 0, 0), dtype=np.float64),
+    )
+    sums = per_block[..., [*range(n1**3), n1**3, n1**3 + 2]].sum(axis=(0, 1, 2))
+    vmin = per_block[..., n1**3 + 1].min()
+    sums, vmin = dask.compute(sums, vmin)
+    nonfinite, nonzero = sums[-2], sums[-1]
+    if nonfinite > 0:
+        raise InputError("the volume contains NaN or infinite values")
+    if not signed and vmin < 0:
+        raise InputError("the volume has negative values; pass signed=True if that is intended")
+    if nonzero == 0:
+        raise InputError("the volume is empty (all voxels are zero)")
+    return np.asarray(sums[: n1**3], dtype=np.float64).reshape(n1, n1, n1)
+
+
+def as_dask_volume(data: Any, chunks: Any = None) -> Any:
+    """Wrap an array-like volume (ndarray, memmap, h5py/zarr dataset) as a dask array.
+
+    Parameters
+    ----------
+    data : array-like of shape (I, J, K)
+    chunks : dask chunk spec, optional
+        Default: whole slabs along axis 0 of about :data:`CHUNK_BYTES`.
+
+    Returns
+    -------
+    dask.array.Array
+    """
+    import dask.array as da
+
+    if is_dask_array(data):
+        return data if chunks is None else data.rechunk(chunks)
+    shape = tuple(int(s) for s in data.shape)
+    if chunks is None:
+        plane = int(np.prod(shape[1:])) * np.dtype(data.dtype).itemsize
+        chunks = (max(1, CHUNK_BYTES // max(plane, 1)), *shape[1:])
+    return da.from_array(data, chunks=chunks, asarray=True)
