@@ -24,6 +24,8 @@ import numpy as np
 
 #: elements per BLAS call: measured fastest for 256^3 float32 on the development machine (about 256 KB)
 _BLOCK_ELEMENTS = 1 << 16
+#: elements per slab when a volume is not one contiguous ndarray (bounds the extra memory)
+_SLAB_ELEMENTS = 1 << 22
 
 
 def _half_width(n: int) -> float:
@@ -112,28 +114,29 @@ def block_index_moments(
     g = np.empty((b0 * b1, n1), dtype=wd)
     for r0 in range(0, b0 * b1, rows):
         np.matmul(flat[r0 : r0 + rows].astype(wd, copy=False), Wz, out=g[r0 : r0 + rows])
-    g = g.astype(float, copy=False).reshape(b0, b1 * n1)
-    h = (W[0].T @ g).reshape(n1, b1, n1)  # (p, j, r)
-    m = np.tensordot(h, W[1], axes=(1, 0)).transpose(0, 2, 1)  # (p, q, r)
+    # small per-plane products (batched, below BLAS's threading threshold: steadier on a busy machine)
+    h = np.matmul(W[1].T, g.astype(float, copy=False).reshape(b0, b1, n1))  # (i, q, r)
+    m = np.tensordot(W[0], h, axes=(0, 0))  # (p, q, r)
     scale = [_half_width(n) ** np.arange(n1) for n in shape]
     return m * scale[0][:, None, None] * scale[1][None, :, None] * scale[2][None, None, :]
 
 
 def volume_index_moments(data: Any, order: int, exact: bool = False) -> np.ndarray:
-    """Sum of :func:`block_index_moments` over slabs of ``data`` along axis 0 (index space, centred).
+    """Index-space moments (centred) of a whole volume.
 
-    ``data`` is anything sliceable with a 3-D ``shape`` (ndarray, memmap, h5py/zarr-like); each slab
-    is turned into an ndarray with ``np.asarray`` (the extra memory is at most one slab).
+    A C- or F-contiguous ndarray (or memmap) is one block (its last-axis contraction runs in chunks of
+    rows, and the small second stage runs once). Anything else (a strided view, or any sliceable object
+    with a 3-D ``shape``: h5py/zarr-like, dask) goes slab by slab along axis 0 through
+    :func:`block_index_moments`, each slab made an ndarray with ``np.ascontiguousarray`` (the extra
+    memory is at most one slab).
     """
     shape = tuple(int(s) for s in data.shape)
-    arr = data if isinstance(data, np.ndarray) else None
-    if arr is not None and not arr.flags.c_contiguous and arr.flags.f_contiguous:
-        m = volume_index_moments(arr.T, order, exact)
-        return m.transpose(2, 1, 0)
+    if isinstance(data, np.ndarray) and (data.flags.c_contiguous or data.flags.f_contiguous):
+        return block_index_moments(data, (0, 0, 0), shape, order, exact)
     plane = shape[1] * shape[2]
-    step = max(1, (1 << 22) // max(plane, 1))  # slabs of about 4 M elements
+    step = max(1, _SLAB_ELEMENTS // max(plane, 1))
     total = np.zeros((order + 1,) * 3)
     for i0 in range(0, shape[0], step):
-        slab = np.asarray(data[i0 : i0 + step])
+        slab = np.ascontiguousarray(data[i0 : i0 + step])
         total += block_index_moments(slab, (i0, 0, 0), shape, order, exact)
     return total
