@@ -8,9 +8,9 @@ chunks) can call it chunk by chunk and add the results. ``geometric`` maps the s
 coordinates through the affine exactly.
 
 The contraction is separable (as ``skimage.measure.moments``): the last axis is contracted with a
-Vandermonde matrix by one BLAS matrix product per block, in the block's own floating type (float32
-stays float32: no float64 copy of the volume), and the two remaining, small, contractions are done in
-float64. The Vandermonde matrices use coordinates scaled to [-1, 1]; the scale is undone exactly per
+Vandermonde matrix by BLAS matrix products over chunks of about 64 K voxels, in the block's own
+floating type (float32 stays float32: no float64 copy of the volume), and the two remaining, small,
+contractions are done in float64. The Vandermonde matrices use coordinates scaled to [-1, 1]; the scale is undone exactly per
 block (a diagonal factor), so summing blocks is in plain voxel units.
 """
 
@@ -106,7 +106,8 @@ def block_index_moments(
         block = np.ascontiguousarray(block)  # a strided view: one block-sized copy
     wd = _work_dtype(block.dtype)
     b0, b1, b2 = block.shape
-    W = [axis_weights(offset[a], offset[a] + block.shape[a], shape[a], order, exact, float) for a in range(2)]
+    W = [axis_weights(offset[a], offset[a] + block.shape[a], shape[a], order, exact, float)
+         for a in range(2)]
     Wz = axis_weights(offset[2], offset[2] + b2, shape[2], order, exact, wd)
     n1 = order + 1
     rows = max(1, _BLOCK_ELEMENTS // max(b2, 1))
