@@ -10,8 +10,8 @@ coordinates through the affine exactly.
 The contraction is separable (as ``skimage.measure.moments``): the last axis is contracted with a
 Vandermonde matrix by BLAS matrix products over chunks of about 64 K voxels, in the block's own
 floating type (float32 stays float32: no float64 copy of the volume), and the two remaining, small,
-contractions are done in float64. The Vandermonde matrices use coordinates scaled to [-1, 1]; the scale is undone exactly per
-block (a diagonal factor), so summing blocks is in plain voxel units.
+contractions are done in float64. The Vandermonde matrices use coordinates scaled to [-1, 1]; the
+scale is undone exactly per block (a diagonal factor), so summing blocks is in plain voxel units.
 """
 
 from __future__ import annotations
