@@ -9,7 +9,8 @@
 * :mod:`invpose.camera.pinhole` (K, P = K [R | t], the rotation homography), and
   :mod:`invpose.camera.synthetic` (anti-aliased synthetic views for tests and examples)
 
-Self-calibration lives in :mod:`invpose.camera.selfcalib` and :mod:`invpose.camera.epipolar`.
+Self-calibration lives in :mod:`invpose.camera.selfcalib` (``calibrate``, ``Calibration``, ``ImagePair``
+are also reachable here, imported on first use) and :mod:`invpose.camera.epipolar`.
 """
 
 from __future__ import annotations
@@ -72,3 +73,13 @@ __all__ = [
     "project",
     "rotation_homography",
 ]
+
+_SELFCALIB = ("calibrate", "Calibration", "ImagePair")
+
+
+def __getattr__(name: str):  # self-calibration names, imported on first use (keeps import light)
+    if name in _SELFCALIB:
+        from . import selfcalib
+
+        return getattr(selfcalib, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
