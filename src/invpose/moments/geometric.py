@@ -259,11 +259,29 @@ def central_moments(data: Any, order: int = 3, **kwargs: Any) -> np.ndarray:
         ``[0, 0, 0]`` is the mass; the first-order entries are zero up to rounding.
     """
     order = _check_order(order)
+    out, _ = moments_about_centroid(data, max(order, 1), **kwargs)
+    return out[: order + 1, : order + 1, : order + 1].copy()
+
+
+def moments_about_centroid(data: Any, order: int = 3, **kwargs: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Central moments and the centroid in one pass; same arguments as :func:`geometric_moments`.
+
+    The moments are taken about a point of the object's own and shifted straight to the centroid,
+    never through the world origin (which would lose digits for objects far from it).
+
+    Returns
+    -------
+    central : ndarray of shape (order + 1, order + 1, order + 1), float64
+    centroid : ndarray of shape (3,)
+        World coordinates.
+    """
+    order = _check_order(order)
     exact = bool(kwargs.pop("exact", False))
     obj = as_density(data, **kwargs)
-    local, _ = _local_moments(obj, max(order, 1), exact)
-    out = translate_moments(local, -centroid(local))
-    return out[: order + 1, : order + 1, : order + 1].copy()
+    local, origin = _local_moments(obj, max(order, 1), exact)
+    c_local = centroid(local)
+    out = translate_moments(local, -c_local)
+    return out[: order + 1, : order + 1, : order + 1].copy(), origin + c_local
 
 
 def image_moments(image: Any, order: int = 3, *, exact: bool = False, signed: bool = False) -> np.ndarray:

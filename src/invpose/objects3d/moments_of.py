@@ -9,7 +9,7 @@ import numpy as np
 
 from ..density import Density, as_density
 from ..errors import InputError
-from ..moments.geometric import _local_moments, centroid, translate_moments
+from ..moments.geometric import centroid, moments_about_centroid, translate_moments
 from ..moments.spherical import spherical_moment_set
 
 
@@ -58,14 +58,6 @@ def object_moments(obj: Any, order: int = 4, **opts: Any) -> ObjectMoments:
 
 
 _DENSITY_OPTS = ("mode", "weights", "spacing", "affine", "signed", "force")
-
-
-def moments_about_centroid(dens: Density, order: int, exact: bool = False) -> tuple[np.ndarray, np.ndarray]:
-    """Central moments (N+1,)*3 and the centroid (3,), shifted from the object's own reference point
-    (no cancellation from a far-away world origin)."""
-    local, origin = _local_moments(dens, order, exact)
-    c_local = centroid(local)
-    return translate_moments(local, -c_local), origin + c_local
 
 
 def object_moments_from_geometric(M: np.ndarray) -> ObjectMoments:
