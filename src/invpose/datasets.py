@@ -260,6 +260,10 @@ def _evaluate_on_grid(
         i = np.arange(i0, min(i0 + step, shape[0]))
         pts = plane[None, :, :] + i[:, None, None] * aff[:3, 0]
         out[i0 : i0 + len(i)] = np.asarray(f(pts)).reshape(len(i), shape[1], shape[2])
+    if np.issubdtype(out.dtype, np.floating):
+        # Gaussian tails underflow to subnormal numbers, which slow BLAS (and so the moments) ~8x;
+        # they are below 1e-38 of the peak, so flushing them to zero changes no moment measurably.
+        out[np.abs(out) < np.finfo(out.dtype).tiny] = 0
     return out
 
 
