@@ -282,7 +282,7 @@ def _read_tiff(p: Path, *, spacing: Any, signed: bool, **_: Any) -> Volume:
 #: Volume files larger than this are read lazily (dask, slab by slab) when ``load(lazy=None)``.
 LAZY_BYTES = 512 << 20
 #: Bytes per lazily read chunk (whole slabs along the file's slowest axis).
-LAZY_CHUNK_BYTES = 64 << 20
+LAZY_CHUNK_BYTES = 8 << 20  # measured: 8 MiB chunks as fast as 64 MiB ones (512^3 float32), less memory
 _LAZY_SUFFIXES = (".npy", ".nii", ".tif", ".tiff")
 
 

@@ -41,7 +41,8 @@ def is_dask_array(data: Any) -> bool:
 
 def _block_summary(block: np.ndarray, block_info: Any = None, *, shape: tuple[int, int, int], order: int,
                    exact: bool) -> np.ndarray:
-    """One chunk: its moments (flattened) and three checks ``(non-finite count, minimum, non-zero count)``.
+    """One chunk: its moments (flattened) and three checks ``(non-finite, minimum, non-zero)`` (the
+    first and last are 0/1 flags or counts: only their sums' being zero matters).
 
     Returns
     -------
@@ -52,12 +53,12 @@ def _block_summary(block: np.ndarray, block_info: Any = None, *, shape: tuple[in
     n1 = order + 1
     if b.size == 0:
         return np.concatenate([np.zeros(n1**3), [0.0, np.inf, 0.0]]).reshape(1, 1, 1, -1)
-    nonfinite = 0.0
-    if np.issubdtype(b.dtype, np.floating):
-        nonfinite = float(b.size - np.count_nonzero(np.isfinite(b)))
-    vmin = float(b.min()) if b.dtype != bool else 0.0
-    nonzero = float(np.count_nonzero(b))
     m = block_index_moments(b.astype(np.float64, copy=False), offset, shape, order, exact)
+    # NaN/inf anywhere in the chunk make its moments non-finite (no separate pass needed)
+    nonfinite = 0.0 if np.isfinite(m).all() else 1.0
+    vmin = float(b.min()) if b.dtype != bool and not nonfinite else 0.0
+    # non-negative data are all zero iff their sum is; signed data need the count
+    nonzero = float(np.count_nonzero(b)) if (vmin < 0 or nonfinite) else float(m[0, 0, 0] != 0)
     return np.concatenate([m.ravel(), [nonfinite, vmin, nonzero]]).reshape(1, 1, 1, -1)
 
 

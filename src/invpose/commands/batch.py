@@ -1,0 +1,83 @@
+"""CLI for many objects: ``batch`` (one table row per file) and ``search`` (nearest by invariants)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from ..errors import InputError
+from .common import CommandResult, add_command, degenerate_exit, jsonable
+
+
+def register(sub: Any) -> None:
+    p = add_command(sub, "batch", _batch, "measure every object file of a directory or glob into a CSV/Parquet table")
+    p.add_argument("inputs", nargs="+", metavar="INPUT_DIR_OR_GLOB", help="directories, globs (quote them) or files")
+    p.add_argument("--out", required=True, metavar="RESULTS.csv|.parquet",
+                   help="the table; rows already in it are skipped (resume)")
+    p.add_argument("--invariants", type=int, default=4, metavar="N",
+                   help="order of the scale-invariant O(3) invariants (3..12; 0: none; default 4)")
+    p.add_argument("--pose", action="store_true", help="add the pose columns (rotation R_ij, translation, ...)")
+    p.add_argument("--scheduler", default=None, metavar="ADDR",
+                   help="dask.distributed scheduler address (tcp://host:port), or 'threads' / 'processes' "
+                        "for a local pool; default: one file after another in this process")
+    p.add_argument("--workers", type=int, default=None, help="pool size for --scheduler threads/processes")
+    p.add_argument("--mode", choices=("auto", "solid", "surface", "points"), default="auto",
+                   help="mesh density (mesh files only)")
+    p.add_argument("--exact", action="store_true", help="integrate voxels as cubes")
+    p.add_argument("--retry-failed", action="store_true", help="measure again the files whose rows failed")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    p.add_argument("--plot", metavar="OUT.png", default=None, help="also draw the invariant-distance matrix")
+
+    p = add_command(sub, "search", _search, "nearest objects of a batch table by invariant distance")
+    p.add_argument("query", metavar="QUERY_FILE")
+    p.add_argument("--index", required=True, metavar="RESULTS.csv|.parquet", help="a table made by 'invpose batch'")
+    p.add_argument("-k", type=int, default=5, help="how many results (default 5)")
+    p.add_argument("--mode", choices=("auto", "solid", "surface", "points"), default=None,
+                   help="mesh density of the query (default: the index's)")
+
+
+def _batch(args: argparse.Namespace) -> CommandResult:
+    from ..batch import BatchOptions, run_batch
+
+    if args.workers is not None and args.workers < 1:
+        raise InputError(f"--workers must be >= 1, got {args.workers}")
+    out = Path(args.out)
+    if args.plot and Path(args.plot).resolve() == out.resolve():
+        raise InputError("--plot and --out must be different files")
+    opts = BatchOptions(invariants=args.invariants, pose=args.pose, mode=args.mode, exact=args.exact)
+    s = run_batch(args.inputs, out, opts, scheduler=args.scheduler, workers=args.workers,
+                  progress=not args.no_progress, retry_failed=args.retry_failed)
+    payload: dict[str, Any] = {
+        "out": s.out, "total": s.total, "processed": s.processed, "skipped": s.skipped, "failed": s.failed,
+        "degenerate": s.degenerate, "seconds": s.seconds,
+        "errors": [{"file": f, "error": e} for f, e in s.errors], "warnings": [],
+    }
+    lines = [f"{s.processed} measured, {s.skipped} already in {s.out}, {s.failed} failed, "
+             f"{s.degenerate} degenerate ({s.seconds:.1f} s)"]
+    lines += [f"  {Path(f).name}: {e}" for f, e in s.errors]
+    if args.plot:
+        from ..plot import plot_distance_matrix
+
+        try:
+            payload["plot"] = str(plot_distance_matrix(out, args.plot))
+            lines.append(f"distance matrix: {payload['plot']}")
+        except InputError as exc:  # e.g. no invariants in the table: the batch itself still succeeded
+            payload["warnings"].append(f"no plot: {exc}")
+    return CommandResult(jsonable(payload), "\n".join(lines))
+
+
+def _search(args: argparse.Namespace) -> CommandResult:
+    from ..batch import search
+
+    res = search(args.query, args.index, k=args.k, mode=args.mode)
+    payload = {
+        "query": res.query, "results": [{"file": h.file, "distance": h.distance} for h in res.hits],
+        "order": res.order, "group": "O(3)", "scale_invariant": True,
+        "degenerate": res.degenerate, "reason": res.reason,
+    }
+    lines = [f"nearest to {res.query} (scale-invariant O(3) invariants, order {res.order}):"]
+    if res.degenerate:
+        lines.insert(0, f"DEGENERATE query ({res.reason}): compared by the classical norms |F_nl| only")
+    lines += [f"{i + 1:3d}. {h.distance:12.6g}  {h.file}" for i, h in enumerate(res.hits)]
+    return CommandResult(jsonable(payload), "\n".join(lines), degenerate_exit(res.degenerate))
