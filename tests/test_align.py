@@ -86,3 +86,18 @@ def test_different_objects_have_large_invariant_distance():
     res = invpose.align(datasets.sample_mesh("asymmetric"), datasets.sample_mesh("isotropic"))
     assert res.invariant_distance > 1e-2
     assert any("congruent" in w for w in res.warnings)
+
+
+@pytest.mark.parametrize("name", ["bunny.ply", "chair_model.obj", "rabbit.obj"])
+def test_resliced_masks_of_nearly_symmetric_shapes_are_never_confidently_wrong(mesh_dir, rng, name):
+    """Binary masks (40 voxels across) resliced with nearest neighbour: third-order signs and parity
+    are fragile there (closed forms alone were off by 180 degrees); the hypothesis test on the moment
+    residual must either land within 2 degrees or report the alignment as degenerate."""
+    mesh = trimesh.load(mesh_dir / name, force="mesh")
+    va = invpose.Volume(np.pad(mesh.voxelized(mesh.extents.max() / 40).matrix.astype(np.float32), 15))
+    c = datasets.volume_center(va.shape)
+    for _ in range(3):
+        R = random_rotoreflection(rng)
+        vb = datasets.rotoreflected_volume(va, R, c - R @ c, order=0)
+        res = invpose.align(va, vb)
+        assert res.degenerate or angle_between(R, res.rotation) < 2.0, (res.method, res.ambiguity)

@@ -77,6 +77,7 @@ def _align(args: argparse.Namespace) -> CommandResult:
         "method": res.method,
         "residual": res.residual,
         "refinement_deg": res.refinement_deg,
+        "ambiguity": res.ambiguity,
         "warnings": list(res.warnings),
     }
     lines = []
@@ -98,7 +99,8 @@ def _align(args: argparse.Namespace) -> CommandResult:
                   f"translation: {np.round(res.translation, 6).tolist()}",
                   f"reflection: {'yes' if res.reflection else 'no'}   method: {res.method}   "
                   f"conditioning: {res.conditioning:.3g}",
-                  f"invariant distance: {res.invariant_distance:.3g}   moment residual: {res.residual:.3g}"]
+                  f"invariant distance: {res.invariant_distance:.3g}   moment residual: {res.residual:.3g}   "
+                  f"ambiguity: {res.ambiguity:.2g}"]
         if truth is not None:
             lines.append(f"error: rotation {payload['demo']['rotation_error_deg']:.3g} deg, "
                          f"translation {payload['demo']['translation_error']:.3g}")

@@ -11,12 +11,24 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+import itertools
+
 import numpy as np
 
+from ..rotations import angle_between
+
 from .invariants import distance_between, invariants_from_moments
-from .moments_of import object_moments
+from .moments_of import ObjectMoments, object_moments
 from .pose import Method, Pose, choose_method, pose_from_moments
-from .refine import refine_rotation
+
+#: Principal axes count as defined (for sign hypotheses) above this relative eigenvalue gap.
+AXES_TOL = 1e-3
+#: Residual ratio (best / best distinct alternative) above which align warns, and above which it
+#: reports the alignment as degenerate.
+AMBIGUITY_WARN = 0.3
+AMBIGUITY_DEGENERATE = 0.8
+from .principal import principal_axes_from_moments
+from .refine import MomentMismatch, Refinement
 
 
 @dataclass(frozen=True)
@@ -44,6 +56,9 @@ class Alignment:
         How far the refinement moved the closed-form rotation, in degrees.
     warnings : tuple of str
     pose_a, pose_b : Pose
+    ambiguity : float
+        Residual of the chosen alignment over that of the best distinct alternative (0: unique;
+        near 1: a symmetric twin fits as well; above 0.8 the alignment is reported degenerate).
     """
 
     rotation: np.ndarray
@@ -59,6 +74,7 @@ class Alignment:
     warnings: tuple[str, ...]
     pose_a: Pose
     pose_b: Pose
+    ambiguity: float = 0.0
 
 
 def align(
@@ -120,15 +136,61 @@ def align(
         return Alignment(nan3, np.full(3, np.nan), False, cond, True, reason, chosen, inv_dist, float("nan"), 0.0, tuple(warnings), pa, pb)
     R = pb.rotation @ pa.rotation.T
     scale = {n: ma.scale(n) for n in range(order + 1)}
-    ref = refine_rotation(ma.spherical, mb.spherical, R, scale, orders=tuple(o for o in refine_orders if o <= order))
+    fit = MomentMismatch(ma.spherical, mb.spherical, scale, tuple(o for o in refine_orders if o <= order))
+    step, ambiguity = 0.0, 0.0
     if refine:
-        R = ref.rotation
-        chosen += "+refined"
-    residual = ref.residual_after if refine else ref.residual_before
+        label, ref, ambiguity = _best_hypothesis(fit, _hypotheses(ma, mb, chosen, R, proper_only))
+        R, residual, step, chosen = ref.rotation, ref.residual_after, ref.step_deg, label + "+refined"
+        if ambiguity > AMBIGUITY_WARN:
+            warnings.append(
+                f"another alignment explains the moments almost as well (residual ratio {ambiguity:.2f}): "
+                "the object is nearly symmetric and the answer may be one of its symmetric twins"
+            )
+    else:
+        residual = fit.residual(R)
     if inv_dist > 0.05:
         warnings.append(f"invariant distance {inv_dist:.3g}: the objects may not be congruent")
+    degenerate = ambiguity > AMBIGUITY_DEGENERATE
+    reason = "two distinct alignments fit the moments equally well (symmetric object)" if degenerate else ""
     t = mb.centroid - R @ ma.centroid
     return Alignment(
-        R, t, bool(np.linalg.det(R) < 0), cond, False, "", chosen, inv_dist, residual,
-        ref.step_deg if refine else 0.0, tuple(warnings), pa, pb,
+        R, t, bool(np.linalg.det(R) < 0), cond, degenerate, reason, chosen, inv_dist, residual, step,
+        tuple(warnings), pa, pb, ambiguity,
     )
+
+
+def _hypotheses(ma: ObjectMoments, mb: ObjectMoments, chosen: str, R0: np.ndarray, proper_only: bool) -> list[tuple[str, np.ndarray]]:
+    """Closed-form candidates for ``R``: the chosen path, the other parity of Canterakis' normal
+    form, and every sign choice of the principal axes (where both objects' axes are defined).
+
+    Near-symmetric objects make the third-order signs and the parity fragile under resampling; the
+    moment residual, not the closed form, decides between these candidates.
+    """
+    out = [(chosen, R0)]
+    if not proper_only:
+        qa = pose_from_moments(ma, method="canterakis", proper_only=True)
+        qb = pose_from_moments(mb, method="canterakis", proper_only=True)
+        if not (qa.degenerate or qb.degenerate):
+            out.append(("canterakis-proper", qb.rotation @ qa.rotation.T))
+    va = principal_axes_from_moments(ma.central)
+    vb = principal_axes_from_moments(mb.central)
+    if min(va.conditioning["gap"], vb.conditioning["gap"]) > AXES_TOL:
+        for d in itertools.product((1.0, -1.0), repeat=3):
+            R = vb.rotation @ np.diag(d) @ va.rotation.T
+            if proper_only and np.linalg.det(R) < 0:
+                continue
+            out.append((f"principal{'' if d == (1.0, 1.0, 1.0) else ' (signs %+d%+d%+d)' % d}", R))
+    return out
+
+
+def _best_hypothesis(fit: MomentMismatch, hyps: list[tuple[str, np.ndarray]], n_refine: int = 3) -> tuple[str, Refinement, float]:
+    """Refine the ``n_refine`` best candidates (and the first); return the best, with the ratio of its
+    residual to that of the best *distinct* alternative (> 1 degree away, or of the other parity)."""
+    order = sorted(range(len(hyps)), key=lambda k: fit.residual(hyps[k][1]))
+    keep = sorted(set(order[:n_refine]) | {0})
+    refined = sorted(((fit.refine(hyps[k][1]), hyps[k][0]) for k in keep), key=lambda x: x[0].residual_after)
+    best, label = refined[0]
+    alt = [r.residual_after for r, _ in refined[1:] if angle_between(r.rotation, best.rotation) > 1.0]
+    ambiguity = best.residual_after / alt[0] if alt and alt[0] > 0 else 0.0
+    return label, best, float(ambiguity)
+

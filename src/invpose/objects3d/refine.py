@@ -46,32 +46,50 @@ def _stack(Fa: Moments, Fb: Moments, R: np.ndarray, keys: list[tuple[int, int]])
     return np.concatenate(out)
 
 
-def refine_rotation(
-    Fa: Moments, Fb: Moments, R0: np.ndarray, scale: dict[int, float], orders: tuple[int, ...] = (2, 3)
-) -> Refinement:
-    """Refine ``R0`` (b = R a) by least squares over the spherical moments of ``orders``.
+class MomentMismatch:
+    """The scaled, stacked difference ``D(R) F_a - F_b`` over the spherical moments of ``orders``.
 
     Parameters
     ----------
     Fa, Fb : dict (n, l) -> complex ndarray (2l+1,)
         Spherical moments of the centred objects (:func:`~invpose.moments.spherical.spherical_moment_set`).
-    R0 : ndarray of shape (3, 3)
-        Orthogonal start.
     scale : dict n -> float
         ``m0 r^n`` per order: each order's residual is divided by it.
+    orders : tuple of int
     """
-    keys = [k for k in Fa if k[0] in orders and k[1] > 0 and k in Fb]
-    wa = {k: Fa[k] / scale[k[0]] for k in keys}
-    wb = {k: Fb[k] / scale[k[0]] for k in keys}
-    norm = np.linalg.norm(np.concatenate([np.abs(wb[k]) for k in keys])) or 1.0
 
-    def fun(w: np.ndarray) -> np.ndarray:
-        return _stack(wa, wb, R0 @ Rotation.from_rotvec(w).as_matrix(), keys) / norm
+    def __init__(self, Fa: Moments, Fb: Moments, scale: dict[int, float], orders: tuple[int, ...] = (2, 3)) -> None:
+        self.keys = [k for k in Fa if k[0] in orders and k[1] > 0 and k in Fb]
+        self.wa = {k: Fa[k] / scale[k[0]] for k in self.keys}
+        self.wb = {k: Fb[k] / scale[k[0]] for k in self.keys}
+        self.norm = float(np.linalg.norm(np.concatenate([np.abs(self.wb[k]) for k in self.keys]))) or 1.0
 
-    r0 = float(np.linalg.norm(fun(np.zeros(3))))
-    sol = least_squares(fun, np.zeros(3), method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=200)
-    r1 = float(np.linalg.norm(sol.fun))
-    if not r1 <= r0:  # never make it worse
-        return Refinement(R0, r0, r0, 0.0)
-    R = R0 @ Rotation.from_rotvec(sol.x).as_matrix()
-    return Refinement(R, r0, r1, float(np.degrees(np.linalg.norm(sol.x))))
+    def vector(self, R: np.ndarray) -> np.ndarray:
+        """Residual vector (real), relative to the size of b's moments."""
+        return _stack(self.wa, self.wb, R, self.keys) / self.norm
+
+    def residual(self, R: np.ndarray) -> float:
+        """Relative residual ``|D(R) F_a - F_b| / |F_b|`` (0 for an exact alignment)."""
+        return float(np.linalg.norm(self.vector(R)))
+
+    def refine(self, R0: np.ndarray) -> Refinement:
+        """Least squares over ``R = R0 expm([w]_x)`` (determinant kept); never worse than ``R0``."""
+
+        def fun(w: np.ndarray) -> np.ndarray:
+            return self.vector(R0 @ Rotation.from_rotvec(w).as_matrix())
+
+        r0 = float(np.linalg.norm(fun(np.zeros(3))))
+        sol = least_squares(fun, np.zeros(3), method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=200)
+        r1 = float(np.linalg.norm(sol.fun))
+        if not r1 <= r0:
+            return Refinement(R0, r0, r0, 0.0)
+        R = R0 @ Rotation.from_rotvec(sol.x).as_matrix()
+        return Refinement(R, r0, r1, float(np.degrees(np.linalg.norm(sol.x))))
+
+
+def refine_rotation(
+    Fa: Moments, Fb: Moments, R0: np.ndarray, scale: dict[int, float], orders: tuple[int, ...] = (2, 3)
+) -> Refinement:
+    """Refine ``R0`` (b = R a) by least squares over the spherical moments of ``orders``
+    (:class:`MomentMismatch`)."""
+    return MomentMismatch(Fa, Fb, scale, orders).refine(R0)
