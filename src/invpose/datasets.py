@@ -261,9 +261,10 @@ def _evaluate_on_grid(
         pts = plane[None, :, :] + i[:, None, None] * aff[:3, 0]
         out[i0 : i0 + len(i)] = np.asarray(f(pts)).reshape(len(i), shape[1], shape[2])
     if np.issubdtype(out.dtype, np.floating):
-        # Gaussian tails underflow to subnormal numbers, which slow BLAS (and so the moments) ~8x;
-        # they are below 1e-38 of the peak, so flushing them to zero changes no moment measurably.
-        out[np.abs(out) < np.finfo(out.dtype).tiny] = 0
+        # Far Gaussian tails (and their products with small moment weights) are subnormal numbers,
+        # which slow BLAS (and so the moments) ~3-8x; below sqrt(tiny) (1e-19 in float32) of the
+        # peak (~1) they change no moment measurably, so they are flushed to zero.
+        out[np.abs(out) < np.sqrt(np.finfo(out.dtype).tiny)] = 0
     return out
 
 

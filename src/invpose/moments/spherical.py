@@ -22,7 +22,6 @@ from math import comb, factorial, sqrt
 from typing import Any
 
 import numpy as np
-from numpy.polynomial import polynomial as npoly
 
 from ..errors import InputError
 from ..rotations import cayley_klein_from_matrix
@@ -196,18 +195,23 @@ def mobius_transform(
     """
     F = np.asarray(F, dtype=complex)
     l = (F.shape[0] - 1) // 2
-    num = npoly.polypow(np.array([beta, alpha], dtype=complex), 2 * l) if l else np.ones(1, complex)
-    acc = np.zeros((2 * l + 1,) + F.shape[1:], dtype=complex)
-    for k in range(2 * l + 1):
+    return np.tensordot(_mobius_matrix(l, alpha, beta, gamma, delta), F, axes=(1, 0)) * complex(kappa) ** (-l)
+
+
+def _mobius_matrix(l: int, alpha: complex, beta: complex, gamma: complex, delta: complex) -> np.ndarray:
+    """Column ``k`` (``m = l - k``): coefficients of ``zeta^-l (alpha zeta + beta)^(l+m) (gamma zeta + delta)^(l-m)``
+    for ``zeta^l .. zeta^-l``; shape (2l+1, 2l+1)."""
+    n = 2 * l
+    P = [np.ones(1, dtype=complex)]  # P[k]: ascending coefficients of (beta + alpha zeta)^k
+    Q = [np.ones(1, dtype=complex)]
+    for _ in range(n):
+        P.append(np.convolve(P[-1], [beta, alpha]))
+        Q.append(np.convolve(Q[-1], [delta, gamma]))
+    out = np.empty((n + 1, n + 1), dtype=complex)
+    for k in range(n + 1):
         m = l - k
-        c = npoly.polymul(
-            npoly.polypow(np.array([beta, alpha], dtype=complex), l + m),
-            npoly.polypow(np.array([delta, gamma], dtype=complex), l - m),
-        )
-        c = np.pad(c, (0, 2 * l + 1 - len(c)))  # ascending powers zeta^0..zeta^2l -> m' = j - l
-        acc += np.multiply.outer(c[::-1], F[k])  # reversed: index k' holds m' = l - k'
-    del num
-    return acc * complex(kappa) ** (-l)
+        out[:, k] = np.convolve(P[l + m], Q[l - m])[::-1]  # descending: row k' holds m' = l - k'
+    return out
 
 
 def action_matrix(l: int, a: complex, b: complex, eps: int = 1) -> np.ndarray:
