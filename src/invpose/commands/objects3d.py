@@ -21,6 +21,7 @@ def register(sub: Any) -> None:
     p.add_argument("--sample", choices=("asymmetric", "isotropic"), default="asymmetric",
                    help="built-in object for the demo (isotropic: inertia ellipsoid is a sphere)")
     p.add_argument("--seed", type=int, default=None, help="seed of the demo's random rotoreflection")
+    p.add_argument("--plot", metavar="OUT.png", default=None, help="draw both objects before and after alignment")
 
     p = add_command(sub, "invariants", _invariants, "complete O(3) / SO(3) invariants of an object")
     p.add_argument("file")
@@ -28,6 +29,7 @@ def register(sub: Any) -> None:
     p.add_argument("--order", type=int, default=4, help="highest moment order (>= 3)")
     p.add_argument("--reflection-invariant", action="store_true", help="O(3) instead of SO(3) invariants")
     p.add_argument("--scale-invariant", action="store_true", help="divide order n by m0 r^n")
+    p.add_argument("--plot", metavar="OUT.png", default=None, help="draw the invariants as bar charts by (n, l)")
 
     p = add_command(sub, "moments", _moments, "geometric moments M[p][q][r] of an object")
     p.add_argument("file")
@@ -104,7 +106,20 @@ def _align(args: argparse.Namespace) -> CommandResult:
         if truth is not None:
             lines.append(f"error: rotation {payload['demo']['rotation_error_deg']:.3g} deg, "
                          f"translation {payload['demo']['translation_error']:.3g}")
+    if args.plot:
+        from ..plot import plot_alignment
+
+        _check_plot_path(args.plot, args.files)
+        payload["plot"] = str(plot_alignment(a, b, args.plot, alignment=res, **_opts(args)))
+        lines.append(f"figure: {payload['plot']}")
     return CommandResult(jsonable(payload), "\n".join(lines), degenerate_exit(res.degenerate))
+
+
+def _check_plot_path(plot: str, inputs: list[str]) -> None:
+    from pathlib import Path
+
+    if any(Path(plot).resolve() == Path(f).resolve() for f in inputs):
+        raise InputError(f"--plot {plot} would write over an input file")
 
 
 def _demo_pair(kind: str, seed: int | None) -> tuple[Any, Any, tuple[np.ndarray, np.ndarray, int]]:
@@ -143,6 +158,16 @@ def _invariants(args: argparse.Namespace) -> CommandResult:
         text = f"DEGENERATE: {inv.reason}\nclassical invariants |F_nl| (incomplete): {np.array2string(inv.norms, precision=6)}"
     else:
         text = "\n".join(f"{lab:>16s} {v: .10g}" for lab, v in zip(inv.labels, inv.values))
+    if args.plot:
+        from pathlib import Path
+
+        from ..plot import plot_invariants
+
+        _check_plot_path(args.plot, [args.file])
+        group = "O(3)" if args.reflection_invariant else "SO(3)"
+        title = f"{Path(args.file).name}: {group} invariants up to order {args.order}" + (", scale-invariant" if args.scale_invariant else "")
+        payload["plot"] = str(plot_invariants(inv, args.plot, title=title))
+        text += f"\nfigure: {payload['plot']}"
     return CommandResult(jsonable(payload), text, degenerate_exit(inv.degenerate))
 
 

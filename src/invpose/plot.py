@@ -1,0 +1,303 @@
+"""Figures for 3-D objects (needs matplotlib, the ``[plot]`` extra; imported lazily, Agg canvas).
+
+* :func:`plot_alignment`: objects ``a`` and ``b`` before and after ``x_b = R x_a + t``, with their
+  normal frames (the pose axes ``R_pose e_k`` drawn from the centroid, length = rms radius). Meshes
+  and point sets as projections onto the world planes x-y, x-z, y-z; volumes as the three mid-slices
+  of ``b``'s grid, with ``a`` sampled on the same world planes (red: a, cyan: b, white: overlap);
+* :func:`plot_invariants`: the classical norms ``|F_nl|`` by ``(n, l)`` and the complete invariant
+  vector, coloured by ``(n, l)``;
+* :func:`plot_distance_matrix`: the invariant-distance matrix of a batch table.
+
+Each writes one PNG and returns its path. No pyplot state is touched (``matplotlib.figure.Figure``
+with the Agg canvas), so this is safe inside other programs and tests.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .density import Mesh, PointSet, Volume, as_density
+from .errors import InputError
+
+__all__ = ["plot_alignment", "plot_invariants", "plot_distance_matrix"]
+
+_AXIS_COLOURS = ("#ff7f0e", "#bcbd22", "#1f77b4")  # normal frame e_1, e_2, e_3 (orange, olive, blue)
+_A, _B = "#d62728", "#17becf"  # object a (red), object b (cyan)
+
+
+def _figure(width: float, height: float) -> Any:
+    try:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+    except ImportError as exc:  # pragma: no cover - depends on the environment
+        raise InputError("drawing needs matplotlib: pip install 'invpose[plot]'") from exc
+    fig = Figure(figsize=(width, height), dpi=100, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _save(fig: Any, out: str | os.PathLike[str]) -> Path:
+    out = Path(out)
+    if out.suffix.lower() != ".png":
+        raise InputError(f"figures are written as PNG, got {out.name!r}")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out)
+    return out
+
+
+# --------------------------------------------------------------------------------------- alignment
+
+
+def _samples(obj: Any, n: int = 6000, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """World points (N, 3) and weights (N,) that show the object (vertices, points)."""
+    if isinstance(obj, Mesh):
+        pts, w = obj.vertices, np.ones(len(obj.vertices))
+    else:
+        pts, w = obj.points, (np.ones(len(obj.points)) if obj.weights is None else obj.weights)
+    if len(pts) > n:
+        keep = np.random.default_rng(seed).choice(len(pts), n, replace=False)
+        pts, w = pts[keep], w[keep]
+    return pts, w
+
+
+def _preview(vol: Volume, max_side: int = 160) -> tuple[np.ndarray, np.ndarray]:
+    """The volume's data as an ndarray (strided to at most ``max_side`` per axis) and its affine."""
+    step = max(1, int(np.ceil(max(vol.shape) / max_side)))
+    data = np.asarray(vol.data[::step, ::step, ::step], dtype=float)
+    aff = vol.affine.copy()
+    aff[:3, :3] = aff[:3, :3] * step
+    return data, aff
+
+
+def _frame(pose: Any, radius: float) -> tuple[np.ndarray, np.ndarray]:
+    return pose.translation, pose.rotation * radius  # columns: the normal axes, scaled
+
+
+def plot_alignment(a: Any, b: Any, out: str | os.PathLike[str], alignment: Any = None, **opts: Any) -> Path:
+    """Objects ``a`` and ``b`` before and after the alignment ``x_b = R x_a + t``, with normal frames.
+
+    Parameters
+    ----------
+    a, b : objects (anything :func:`invpose.as_density` accepts, or what :func:`invpose.io.load` gives)
+    out : path of the PNG
+    alignment : Alignment, optional
+        From :func:`invpose.align` (computed here with ``**opts`` when not given).
+
+    Returns
+    -------
+    Path
+    """
+    from .objects3d.align import align
+    from .objects3d.moments_of import object_moments
+
+    dens_opts = {k: v for k, v in opts.items() if k in ("mode", "weights", "spacing", "affine", "signed", "force")}
+    da, db = as_density(a, **dens_opts), as_density(b, **dens_opts)
+    res = alignment if alignment is not None else align(da, db, **opts)
+    ra = object_moments(da, order=3, exact=bool(opts.get("exact", False))).radius
+    rb = object_moments(db, order=3, exact=bool(opts.get("exact", False))).radius
+    fig = _figure(12, 8)
+    axes = fig.subplots(2, 3)
+    if res.degenerate:
+        fig.suptitle(f"alignment undetermined: {res.reason}", fontsize=10)
+    else:
+        fig.suptitle(f"x_b = R x_a + t   ({res.method}, reflection: {'yes' if res.reflection else 'no'}, "
+                     f"conditioning {res.conditioning:.2g}, invariant distance {res.invariant_distance:.2g})",
+                     fontsize=10)
+    R = np.eye(3) if res.degenerate else res.rotation
+    t = np.zeros(3) if res.degenerate else res.translation
+    fa, fb = _frame(res.pose_a, ra), _frame(res.pose_b, rb)
+    fa_after = (R @ fa[0] + t, R @ fa[1])
+    if isinstance(db, Volume) and isinstance(da, Volume):
+        _volume_panels(axes, da, db, R, t, fa, fb, fa_after)
+    else:
+        _point_panels(axes, da, db, R, t, fa, fb, fa_after)
+    axes[0, 0].set_ylabel("before", fontsize=12)
+    axes[1, 0].set_ylabel("after: R a + t", fontsize=12)
+    return _save(fig, out)
+
+
+def _draw_frame(ax: Any, origin: np.ndarray, axes3: np.ndarray, plane: tuple[int, int], style: str,
+                to_2d: Any = None) -> None:
+    i, j = plane
+    for k in range(3):
+        p0, p1 = origin, origin + axes3[:, k]
+        if to_2d is not None:
+            p0, p1 = to_2d(p0), to_2d(p1)
+        ax.annotate("", xy=(p1[i], p1[j]), xytext=(p0[i], p0[j]),
+                    arrowprops={"arrowstyle": "->", "color": _AXIS_COLOURS[k], "lw": 2, "linestyle": style})
+
+
+def _point_panels(axes: Any, da: Any, db: Any, R: np.ndarray, t: np.ndarray, fa: Any, fb: Any, fa_after: Any) -> None:
+    pa, _ = _samples(da) if not isinstance(da, Volume) else (_volume_points(da), None)
+    pb, _ = _samples(db) if not isinstance(db, Volume) else (_volume_points(db), None)
+    names = "xyz"
+    for row, (qa, frame_a) in enumerate(((pa, fa), (pa @ R.T + t, fa_after))):
+        for col, (i, j) in enumerate(((0, 1), (0, 2), (1, 2))):
+            ax = axes[row, col]
+            ax.scatter(qa[:, i], qa[:, j], s=1, c=_A, alpha=0.35, linewidths=0, label="a")
+            ax.scatter(pb[:, i], pb[:, j], s=1, c=_B, alpha=0.35, linewidths=0, label="b")
+            _draw_frame(ax, frame_a[0], frame_a[1], (i, j), "solid")
+            _draw_frame(ax, fb[0], fb[1], (i, j), "dashed")
+            ax.set_aspect("equal", adjustable="datalim")
+            ax.set_xlabel(names[i])
+            ax.set_title(f"{names[i]}-{names[j]} projection", fontsize=9)
+            if row == 0 and col == 0:
+                ax.legend(loc="upper right", markerscale=8, fontsize=8, title="frames: a solid, b dashed",
+                          title_fontsize=7)
+
+
+def _volume_points(vol: Volume, n: int = 6000) -> np.ndarray:
+    """World positions of the densest voxels (for a volume drawn beside a mesh or points)."""
+    data, aff = _preview(vol, 64)
+    flat = data.ravel()
+    keep = np.argsort(flat)[-min(n, flat.size):]
+    idx = np.stack(np.unravel_index(keep, data.shape), axis=1).astype(float)
+    return idx @ aff[:3, :3].T + aff[:3, 3]
+
+
+def _volume_panels(axes: Any, da: Volume, db: Volume, R: np.ndarray, t: np.ndarray, fa: Any, fb: Any,
+                   fa_after: Any) -> None:
+    from scipy import ndimage
+
+    A, affA = _preview(da)
+    B, affB = _preview(db)
+    inv_a, inv_b = np.linalg.inv(affA), np.linalg.inv(affB)
+
+    def to_b_index(x: np.ndarray) -> np.ndarray:
+        return inv_b[:3, :3] @ x + inv_b[:3, 3]
+
+    mid = [s // 2 for s in B.shape]
+    for col, axis in enumerate((2, 1, 0)):
+        plane = tuple(k for k in range(3) if k != axis)
+        grid = np.indices(tuple(B.shape[k] for k in plane)).reshape(2, -1).astype(float)
+        idx_b = np.zeros((3, grid.shape[1]))
+        idx_b[list(plane)] = grid
+        idx_b[axis] = mid[axis]
+        world = affB[:3, :3] @ idx_b + affB[:3, 3:]
+        slice_b = B[tuple(np.round(idx_b).astype(int))].reshape(B.shape[plane[0]], B.shape[plane[1]])
+        lims = _zoom(slice_b)
+        for row, (Rm, tm, frame_a) in enumerate(((np.eye(3), np.zeros(3), fa), (R, t, fa_after))):
+            x_a = Rm.T @ (world - tm[:, None])  # the point of a that lands at this world point
+            idx_a = inv_a[:3, :3] @ x_a + inv_a[:3, 3:]
+            slice_a = ndimage.map_coordinates(A, idx_a, order=1, cval=0.0).reshape(slice_b.shape)
+            scale = max(A.max(), B.max(), 1e-300)
+            rgb = np.stack([slice_a / scale, slice_b / scale, slice_b / scale], axis=-1).clip(0, 1) ** 0.6
+            ax = axes[row, col]
+            ax.imshow(np.transpose(rgb, (1, 0, 2)), origin="lower", interpolation="nearest")
+            _draw_frame(ax, frame_a[0], frame_a[1], plane, "solid", to_b_index)
+            _draw_frame(ax, fb[0], fb[1], plane, "dashed", to_b_index)
+            ax.set_xlim(*lims[0])
+            ax.set_ylim(*lims[1])
+            ax.set_title(f"b's mid-slice, index axis {axis} = {mid[axis]} (red a, cyan b)", fontsize=9)
+            ax.set_xlabel(f"index axis {plane[0]}")
+
+
+def _zoom(img: np.ndarray, frac: float = 0.02, pad: float = 0.35) -> list[tuple[float, float]]:
+    """Axis limits around where ``img`` exceeds ``frac`` of its maximum, padded by ``pad`` of the size."""
+    if not img.max() > 0:
+        return [(-0.5, s - 0.5) for s in img.shape]
+    lims = []
+    for ax in range(2):
+        nz = np.flatnonzero(img.max(axis=1 - ax) > frac * img.max())
+        lo, hi = nz[0], nz[-1]
+        half = max(hi - lo, 8) * (0.5 + pad)
+        mid = 0.5 * (lo + hi)
+        lims.append((max(-0.5, mid - half), min(img.shape[ax] - 0.5, mid + half)))
+    return lims
+
+
+# -------------------------------------------------------------------------------------- invariants
+
+
+def plot_invariants(inv: Any, out: str | os.PathLike[str], title: str = "") -> Path:
+    """Bar charts of an object's invariants by ``(n, l)``.
+
+    Parameters
+    ----------
+    inv : Invariants
+        From :func:`invpose.objects3d.invariants.compute_invariants`.
+    out : path of the PNG
+    title : str
+
+    Returns
+    -------
+    Path
+    """
+    from .objects3d.invariants import _layout
+
+    keys = _layout(inv.order)
+    fig = _figure(min(14.0, max(7.0, 0.12 * len(inv.labels))), 6.5)
+    top, bottom = fig.subplots(2, 1)
+    cmap = _colours(len(keys))
+    top.bar(range(len(keys)), inv.norms, color=cmap)
+    top.set_yscale("log" if np.all(inv.norms > 0) else "linear")
+    top.set_xticks(range(len(keys)), [f"{n},{l}" for n, l in keys], fontsize=8)
+    top.set_xlabel("(n, l)")
+    top.set_ylabel("|F_nl|  (classical invariant)")
+    top.set_title(title or f"invariants up to order {inv.order}", fontsize=10)
+    if inv.degenerate:
+        bottom.text(0.5, 0.5, f"complete invariants undetermined:\n{inv.reason}", ha="center", va="center",
+                    transform=bottom.transAxes, fontsize=9, wrap=True)
+        bottom.set_axis_off()
+        return _save(fig, out)
+    group = [_group_of(lab) for lab in inv.labels]
+    colours = ["0.4" if g is None else cmap[keys.index(g)] for g in group]
+    bottom.bar(range(len(inv.values)), inv.values, color=colours)
+    bottom.axhline(0, color="0.3", lw=0.5)
+    bottom.set_yscale("symlog", linthresh=1e-3)  # the entries span several decades, both signs
+    centres = [(np.mean([i for i, g in enumerate(group) if g == k]), k) for k in keys]
+    bottom.set_xticks([c for c, _ in centres], [f"{n},{l}" for _, (n, l) in centres], fontsize=8)
+    bottom.set_xlabel("(n, l): real parts of F_nl^m for m = l..0, then imaginary parts for m = l..1 (first bar: mass)")
+    bottom.set_ylabel("complete invariant (symlog)")
+    return _save(fig, out)
+
+
+def _group_of(label: str) -> tuple[int, int] | None:
+    n, l = label.split("^")[0][2:].split(",")
+    return None if (n, l) == ("0", "0") else (int(n), int(l))
+
+
+def _colours(k: int) -> list[Any]:
+    from matplotlib import colormaps
+
+    cmap = colormaps["tab20"]
+    return [cmap(i % 20) for i in range(k)]
+
+
+# ---------------------------------------------------------------------------------- distance matrix
+
+
+def plot_distance_matrix(index: Any, out: str | os.PathLike[str]) -> Path:
+    """The invariant-distance matrix of a batch table (``invpose batch`` output, or an Index).
+
+    Returns
+    -------
+    Path
+    """
+    from .batch import distance_matrix
+
+    from .batch import load_index
+
+    idx = index if not isinstance(index, (str, os.PathLike)) else load_index(index)
+    files, D = distance_matrix(idx)
+    names = [Path(f).name + (" *" if deg else "") for f, deg in zip(files, idx.degenerate)]
+    n = len(names)
+    size = min(4 + 0.45 * n, 24)
+    fig = _figure(size + 1.5, size)
+    ax = fig.subplots()
+    im = ax.imshow(D, cmap="viridis")
+    ax.set_xticks(range(n), names, rotation=60, ha="right", fontsize=8 if n <= 30 else 5)
+    ax.set_yticks(range(n), names, fontsize=8 if n <= 30 else 5)
+    if n <= 15:
+        for i in range(n):
+            for j in range(n):
+                ax.text(j, i, f"{D[i, j]:.2g}", ha="center", va="center", fontsize=7,
+                        color="white" if D[i, j] < 0.6 * D.max() else "black")
+    fig.colorbar(im, ax=ax, label="invariant distance (scale-invariant O(3))")
+    note = "; * degenerate: compared by the classical norms |F_nl|" if idx.degenerate.any() else ""
+    ax.set_title(f"{n} objects, invariants of order {idx.order}{note}", fontsize=10)
+    return _save(fig, out)
