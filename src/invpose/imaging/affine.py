@@ -75,15 +75,15 @@ def euler_zxz_inverse(psi: float, theta: float, phi: float) -> np.ndarray:
 def euler_zxz_from_matrix(A: np.ndarray) -> tuple[float, float, float]:
     """``(psi, theta, phi)`` with ``theta`` in [0, pi] such that ``euler_zxz_matrix(...) = A``.
 
-    From the printed entries: ``cos theta = A33``, ``psi = atan2(A13, -A23)``,
+    From the printed entries: ``theta = atan2(|(A13, A23)|, A33)``, ``psi = atan2(A13, -A23)``,
     ``phi = atan2(A31, A32)``. For ``sin theta = 0`` (gimbal lock) only ``psi +- phi`` is determined;
     ``phi = 0`` is returned then.
     """
     A = np.asarray(A, dtype=float)
     if A.shape != (3, 3):
         raise InputError(f"A must have shape (3, 3), got {A.shape}")
-    theta = float(np.arccos(np.clip(A[2, 2], -1.0, 1.0)))
-    s1 = np.hypot(A[0, 2], A[1, 2])
+    s1 = np.hypot(A[0, 2], A[1, 2])  # = sin(theta) >= 0
+    theta = float(np.arctan2(s1, A[2, 2]))  # not arccos(A33): that loses small angles (theta = 1e-9 -> 0)
     if s1 > 1e-12:
         return float(np.arctan2(A[0, 2], -A[1, 2])), theta, float(np.arctan2(A[2, 0], A[2, 1]))
     # theta = 0: A = R_z(psi + phi); theta = pi: A = R_z(psi - phi) diag(1, -1, -1)
