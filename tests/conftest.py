@@ -7,6 +7,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import settings
+
+# Fixed seeds everywhere: hypothesis draws the same examples on every run (set
+# INVPOSE_HYPOTHESIS=random to explore new ones locally).
+settings.register_profile("fixed", derandomize=True, deadline=None, print_blob=True)
+settings.register_profile("random", deadline=None, print_blob=True)
+settings.load_profile(os.environ.get("INVPOSE_HYPOTHESIS", "fixed"))
 
 #: ``../shared/data`` beside the checkout (CI lays it there); override with INVPOSE_DATA.
 DATA_DIR = Path(os.environ.get("INVPOSE_DATA", Path(__file__).resolve().parents[2] / "shared" / "data"))
