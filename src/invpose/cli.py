@@ -34,7 +34,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="invpose", description=__doc__.splitlines()[0] if __doc__ else None)
+    parser = _Parser(prog="invpose", description="pose and invariants under rotation groups, without point correspondences")
     from . import __version__
 
     parser.add_argument("--version", action="version", version=f"invpose {__version__}")
