@@ -11,7 +11,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import trimesh
 
 from invpose import datasets
 from invpose.batch import BatchOptions, columns, invariant_labels, read_table, run_batch

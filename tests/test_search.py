@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 import trimesh
 
-from invpose.batch import BatchOptions, distance_matrix, load_index, run_batch, search
+from invpose.batch import BatchOptions, run_batch
+from invpose.search import distance_matrix, load_index, search
 from invpose.errors import InputError
 from invpose.rotations import random_rotoreflection
 

@@ -1,4 +1,4 @@
-"""Batch mode and shape retrieval: one table row per object file, nearest objects by invariants.
+"""Batch mode: one table row per object file (pose, invariants, errors), resumable, local or on dask.
 
 :func:`run_batch` measures every object file of a directory or glob (pose, complete invariants,
 degenerate flag, error message) and writes one row per file to a CSV or Parquet table, with a progress
@@ -7,9 +7,8 @@ on); files already in the table are skipped (resumable); the work runs in this p
 (``"threads"``, ``"processes"``) or on a ``dask.distributed`` cluster given its address (the workers
 read the files themselves: the paths must be valid on them).
 
-:func:`search` ranks the objects of such a table (the *index*) by the distance of their
-scale-invariant O(3) invariants to those of a query object: a shape-retrieval demo. Columns, their
-meaning and the distance: ``docs/scale.md``.
+:func:`invpose.search.search` ranks the objects of such a table (the *index*) by invariant distance
+to a query object. Columns and their meaning: ``docs/scale.md``.
 """
 
 from __future__ import annotations
@@ -31,9 +30,8 @@ import numpy as np
 from .errors import InputError
 
 __all__ = [
-    "BatchOptions", "BatchSummary", "Index", "SearchHit", "SearchResult", "columns", "invariant_labels",
-    "expand_inputs", "process_file", "run_batch", "read_table", "write_table", "load_index", "search",
-    "distance_matrix",
+    "BatchOptions", "BatchSummary", "columns", "invariant_labels", "expand_inputs", "process_file", "run_batch",
+    "read_table", "write_table",
 ]
 
 #: Columns every row has (then the pose columns with ``pose``, then inv_*, norm_*).
@@ -445,104 +443,3 @@ class _progress_bar:
     def __exit__(self, *exc: Any) -> None:
         if self.bar is not None:
             self.bar.stop()
-
-
-# ------------------------------------------------------------------------------------------ search
-
-
-@dataclass(frozen=True)
-class Index:
-    """The searchable part of a batch table: ``files`` (F,), ``values`` (F, K) invariants, ``norms``
-    (F, B) classical norms, ``degenerate`` (F,), the invariants' ``order`` and the mesh ``mode``."""
-
-    files: tuple[str, ...]
-    values: np.ndarray
-    norms: np.ndarray
-    degenerate: np.ndarray
-    order: int
-    mode: str
-
-
-def load_index(path: str | os.PathLike[str]) -> Index:
-    """Read a batch table as an :class:`Index` (rows with ``ok`` and invariants only)."""
-    rows = [r for r in read_table(path) if r.get("ok")]
-    orders = {int(r.get("inv_order") or 0) for r in rows}
-    if not rows or orders == {0}:
-        raise InputError(f"{path}: no objects with invariants in this table (was it made with --invariants 0?)")
-    if len(orders) != 1:
-        raise InputError(f"{path}: rows of different invariant orders {sorted(orders)}")
-    order = orders.pop()
-    inv_labels, norm_labels = invariant_labels(order)
-    vals = np.array([[r[f"inv_{i}"] for i in range(len(inv_labels))] for r in rows], dtype=float)
-    norms = np.array([[r[f"norm_{j}"] for j in range(len(norm_labels))] for r in rows], dtype=float)
-    modes = {r.get("mode", "auto") for r in rows}
-    return Index(tuple(r["file"] for r in rows), vals, norms, np.array([bool(r["degenerate"]) for r in rows]),
-                 order, modes.pop() if len(modes) == 1 else "auto")
-
-
-def _distances(qv: np.ndarray, qn: np.ndarray, qdeg: bool, index: Index) -> np.ndarray:
-    """Complete-invariant distance where both are determined, else the distance of the norms
-    (as :func:`invpose.objects3d.invariants.distance_between`)."""
-    d_norm = np.linalg.norm(index.norms - qn, axis=1)
-    if qdeg:
-        return d_norm
-    d_full = np.linalg.norm(index.values - qv, axis=1)
-    return np.where(index.degenerate | ~np.isfinite(d_full), d_norm, d_full)
-
-
-@dataclass(frozen=True)
-class SearchHit:
-    file: str
-    distance: float
-
-
-@dataclass(frozen=True)
-class SearchResult:
-    """Nearest objects first; ``degenerate`` when the query's invariants are undetermined (its
-    classical norms were compared instead, an incomplete test)."""
-
-    query: str
-    hits: tuple[SearchHit, ...]
-    order: int
-    degenerate: bool
-    reason: str
-
-
-def search(query: str | os.PathLike[str], index: str | os.PathLike[str] | Index, k: int = 5, *,
-           mode: str | None = None) -> SearchResult:
-    """The ``k`` objects of ``index`` nearest to the object in file ``query`` by invariant distance.
-
-    Parameters
-    ----------
-    query : path
-        An object file; it is measured exactly as the index's rows were (order, O(3), scale-invariant).
-    index : path or Index
-        A batch table with invariants.
-    k : int
-    mode : str, optional
-        Mesh density of the query; default the one the index was made with.
-
-    Returns
-    -------
-    SearchResult
-    """
-    if isinstance(k, bool) or not isinstance(k, int) or k < 1:
-        raise InputError(f"-k must be a positive integer, got {k!r}")
-    idx = index if isinstance(index, Index) else load_index(index)
-    row = process_file(query, BatchOptions(invariants=idx.order, mode=mode or idx.mode))
-    if not row["ok"]:
-        raise InputError(row["error"])
-    inv_labels, norm_labels = invariant_labels(idx.order)
-    qv = np.array([row[f"inv_{i}"] for i in range(len(inv_labels))])
-    qn = np.array([row[f"norm_{j}"] for j in range(len(norm_labels))])
-    d = _distances(qv, qn, bool(row["degenerate"]), idx)
-    order = np.argsort(d, kind="stable")[:k]
-    hits = tuple(SearchHit(idx.files[i], float(d[i])) for i in order)
-    return SearchResult(str(query), hits, idx.order, bool(row["degenerate"]), row["reason"])
-
-
-def distance_matrix(index: str | os.PathLike[str] | Index) -> tuple[tuple[str, ...], np.ndarray]:
-    """Pairwise invariant distances of the objects of a batch table, shape (F, F), symmetric."""
-    idx = index if isinstance(index, Index) else load_index(index)
-    D = np.array([_distances(idx.values[i], idx.norms[i], bool(idx.degenerate[i]), idx) for i in range(len(idx.files))])
-    return idx.files, np.maximum(D, D.T)

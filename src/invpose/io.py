@@ -298,65 +298,11 @@ def _want_lazy(p: Path, lazy: bool | None) -> bool:
     return True
 
 
-class _SlabFile:
-    """A read-only array-like over a volume file, read by whole slabs along its slowest ``axis``.
-
-    What :func:`dask.array.from_array` needs (``shape``, ``dtype``, ``ndim``, ``__getitem__``); each
-    read is one contiguous range of the file (``np.fromfile``, or tifffile for TIFF pages) into
-    ordinary memory, so nothing stays mapped. Picklable (a path and numbers): workers of a
-    ``dask.distributed`` cluster read their own chunks.
-    """
-
-    def __init__(self, path: Path, kind: str, shape: tuple[int, int, int], dtype: np.dtype, axis: int,
-                 offset: int = 0) -> None:
-        self.path, self.kind, self.shape, self.dtype = str(path), kind, shape, np.dtype(dtype)
-        self.axis, self.offset, self.ndim = axis, offset, 3
-
-    def _read(self, start: int, stop: int) -> np.ndarray:
-        n = stop - start
-        if self.kind == "nifti":  # nibabel reads the byte range of the slabs and applies the scaling
-            import nibabel
-
-            proxy = nibabel.load(self.path, mmap=False).dataobj
-            return np.asarray(proxy[:, :, start:stop], dtype=self.dtype).reshape(*self.shape[:2], n)
-        if self.kind == "tiff":
-            import tifffile
-
-            pages = tifffile.imread(self.path, key=range(start, stop)) if n else np.empty((0, *self.shape[1:]))
-            return np.asarray(pages, dtype=self.dtype).reshape(n, *self.shape[1:])
-        if self.axis == 0:  # C order: rows of axis 0 are contiguous
-            plane = self.shape[1] * self.shape[2]
-            flat = np.fromfile(self.path, self.dtype, n * plane, offset=self.offset + start * plane * self.dtype.itemsize)
-            return flat.reshape(n, *self.shape[1:])
-        plane = self.shape[0] * self.shape[1]  # Fortran order: slabs of axis 2 are contiguous
-        flat = np.fromfile(self.path, self.dtype, n * plane, offset=self.offset + start * plane * self.dtype.itemsize)
-        return flat.reshape(n, self.shape[1], self.shape[0]).T
-
-    def __getitem__(self, key: Any) -> np.ndarray:
-        key = key if isinstance(key, tuple) else (key,)
-        key = tuple(key) + (slice(None),) * (3 - len(key))
-        if not all(isinstance(k, slice) for k in key):
-            raise TypeError("only slices are supported")
-        start, stop, step = key[self.axis].indices(self.shape[self.axis])
-        block = self._read(start, max(start, stop))
-        sub = list(key)
-        sub[self.axis] = slice(None, None, step)
-        return block[tuple(sub)]
-
-
-def _lazy_array(source: Any, shape: tuple[int, ...], dtype: np.dtype, axis: int, name: str) -> Any:
-    import dask.array as da
-
-    itemsize = np.dtype(dtype).itemsize
-    plane = int(np.prod(shape)) // max(shape[axis], 1) * itemsize
-    chunks = list(shape)
-    chunks[axis] = max(1, min(shape[axis], LAZY_CHUNK_BYTES // max(plane, 1)))
-    return da.from_array(source, chunks=tuple(chunks), name=name, asarray=True, meta=np.empty((0, 0, 0), dtype=dtype))
-
-
 def _read_lazy(p: Path, suffix: str, *, spacing: Any, signed: bool) -> Volume | None:
     """A dask-backed Volume, or None when the file is not a lazily readable 3-D volume."""
     from dask.base import tokenize
+
+    from ._lazyio import SlabFile, lazy_array
 
     st = p.stat()
     name = "invpose-lazy-" + tokenize(str(p.resolve()), st.st_size, st.st_mtime_ns, suffix)
@@ -369,8 +315,8 @@ def _read_lazy(p: Path, suffix: str, *, spacing: Any, signed: bool) -> Volume | 
         if len(shape) != 3 or dtype.hasobject:
             return None
         _real_array(np.empty(0, dtype=dtype), "the volume")
-        src = _SlabFile(p, "npy", tuple(shape), dtype, 2 if fortran else 0, offset)
-        data, affine = _lazy_array(src, tuple(shape), dtype, src.axis, name), affine_from_spacing(spacing)
+        src = SlabFile(p, "npy", tuple(shape), dtype, 2 if fortran else 0, offset)
+        data, affine = lazy_array(src, tuple(shape), dtype, src.axis, name, LAZY_CHUNK_BYTES), affine_from_spacing(spacing)
     elif suffix == ".nii":
         import nibabel
 
@@ -388,8 +334,8 @@ def _read_lazy(p: Path, suffix: str, *, spacing: Any, signed: bool) -> Volume | 
             dtype = raw  # as the eager reader: stored dtype, or float32 / float64 after scaling
         else:
             dtype = np.dtype(np.float32 if raw.itemsize <= 2 or raw == np.float32 else np.float64)
-        src = _SlabFile(p, "nifti", shape, dtype, 2)
-        data, affine = _lazy_array(src, shape, dtype, 2, name), np.asarray(img.affine, dtype=float)
+        src = SlabFile(p, "nifti", shape, dtype, 2)
+        data, affine = lazy_array(src, shape, dtype, 2, name, LAZY_CHUNK_BYTES), np.asarray(img.affine, dtype=float)
     else:
         import tifffile
 
@@ -399,8 +345,8 @@ def _read_lazy(p: Path, suffix: str, *, spacing: Any, signed: bool) -> Volume | 
         if len(shape) != 3 or npages != shape[0]:
             return None  # multi-sample pages, odd layouts: the eager reader decides
         _real_array(np.empty(0, dtype=dtype), "the volume")
-        src = _SlabFile(p, "tiff", shape, dtype, 0)
-        data, affine = _lazy_array(src, shape, dtype, 0, name), tiff_affine(spacing)
+        src = SlabFile(p, "tiff", shape, dtype, 0)
+        data, affine = lazy_array(src, shape, dtype, 0, name, LAZY_CHUNK_BYTES), tiff_affine(spacing)
     return Volume(data, affine=affine, signed=signed)
 
 

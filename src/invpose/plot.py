@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from .density import Mesh, PointSet, Volume, as_density
+from .density import Mesh, Volume, as_density
 from .errors import InputError
 
 __all__ = ["plot_alignment", "plot_invariants", "plot_distance_matrix"]
@@ -278,9 +278,7 @@ def plot_distance_matrix(index: Any, out: str | os.PathLike[str]) -> Path:
     -------
     Path
     """
-    from .batch import distance_matrix
-
-    from .batch import load_index
+    from .search import distance_matrix, load_index
 
     idx = index if not isinstance(index, (str, os.PathLike)) else load_index(index)
     files, D = distance_matrix(idx)

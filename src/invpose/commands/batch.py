@@ -68,7 +68,7 @@ def _batch(args: argparse.Namespace) -> CommandResult:
 
 
 def _search(args: argparse.Namespace) -> CommandResult:
-    from ..batch import search
+    from ..search import search
 
     res = search(args.query, args.index, k=args.k, mode=args.mode)
     payload = {
