@@ -15,6 +15,9 @@ Formats and their world coordinates (see ``docs/io.md``):
   concatenated with their transforms); a ``.ply`` without faces is a PointSet.
 * ``.xyz`` (whitespace ``x y z [w]``), ``.csv`` (header ``x,y,z[,w]`` or none): a PointSet.
 
+Volume files larger than :data:`LAZY_BYTES` (``.npy``, uncompressed ``.nii``, TIFF) are read lazily:
+the Volume's data is a dask array read slab by slab when used (``load(lazy=...)``, ``docs/scale.md``).
+
 Every failure is an :class:`~invpose.errors.InputError` whose one-line message starts with the path.
 Input files are opened read-only and never written.
 """
@@ -300,7 +303,10 @@ def _want_lazy(p: Path, lazy: bool | None) -> bool:
 
 def _read_lazy(p: Path, suffix: str, *, spacing: Any, signed: bool) -> Volume | None:
     """A dask-backed Volume, or None when the file is not a lazily readable 3-D volume."""
-    from dask.base import tokenize
+    try:
+        from dask.base import tokenize
+    except ImportError:
+        raise InputError("lazy reading needs dask: pip install 'invpose[scale]'") from None
 
     from ._lazyio import SlabFile, lazy_array
 
