@@ -21,32 +21,12 @@ from typing import Any
 import numpy as np
 
 from .density import Mesh, Volume, as_density
-from .errors import InputError
+from ._figures import new_figure, save_png
 
 __all__ = ["plot_alignment", "plot_invariants", "plot_distance_matrix"]
 
 _AXIS_COLOURS = ("#ff7f0e", "#bcbd22", "#1f77b4")  # normal frame e_1, e_2, e_3 (orange, olive, blue)
 _A, _B = "#d62728", "#17becf"  # object a (red), object b (cyan)
-
-
-def _figure(width: float, height: float) -> Any:
-    try:
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
-        from matplotlib.figure import Figure
-    except ImportError as exc:  # pragma: no cover - depends on the environment
-        raise InputError("drawing needs matplotlib: pip install 'invpose[plot]'") from exc
-    fig = Figure(figsize=(width, height), dpi=100, layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
-
-
-def _save(fig: Any, out: str | os.PathLike[str]) -> Path:
-    out = Path(out)
-    if out.suffix.lower() != ".png":
-        raise InputError(f"figures are written as PNG, got {out.name!r}")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out)
-    return out
 
 
 # --------------------------------------------------------------------------------------- alignment
@@ -99,7 +79,7 @@ def plot_alignment(a: Any, b: Any, out: str | os.PathLike[str], alignment: Any =
     res = alignment if alignment is not None else align(da, db, **opts)
     ra = object_moments(da, order=3, exact=bool(opts.get("exact", False))).radius
     rb = object_moments(db, order=3, exact=bool(opts.get("exact", False))).radius
-    fig = _figure(12, 8)
+    fig = new_figure(12, 8)
     axes = fig.subplots(2, 3)
     if res.degenerate:
         fig.suptitle(f"alignment undetermined: {res.reason}", fontsize=10)
@@ -117,7 +97,7 @@ def plot_alignment(a: Any, b: Any, out: str | os.PathLike[str], alignment: Any =
         _point_panels(axes, da, db, R, t, fa, fb, fa_after)
     axes[0, 0].set_ylabel("before", fontsize=12)
     axes[1, 0].set_ylabel("after: R a + t", fontsize=12)
-    return _save(fig, out)
+    return save_png(fig, out)
 
 
 def _draw_frame(ax: Any, origin: np.ndarray, axes3: np.ndarray, plane: tuple[int, int], style: str,
@@ -230,7 +210,7 @@ def plot_invariants(inv: Any, out: str | os.PathLike[str], title: str = "") -> P
     from .objects3d.invariants import _layout
 
     keys = _layout(inv.order)
-    fig = _figure(min(14.0, max(7.0, 0.12 * len(inv.labels))), 6.5)
+    fig = new_figure(min(14.0, max(7.0, 0.12 * len(inv.labels))), 6.5)
     top, bottom = fig.subplots(2, 1)
     cmap = _colours(len(keys))
     top.bar(range(len(keys)), inv.norms, color=cmap)
@@ -243,7 +223,7 @@ def plot_invariants(inv: Any, out: str | os.PathLike[str], title: str = "") -> P
         bottom.text(0.5, 0.5, f"complete invariants undetermined:\n{inv.reason}", ha="center", va="center",
                     transform=bottom.transAxes, fontsize=9, wrap=True)
         bottom.set_axis_off()
-        return _save(fig, out)
+        return save_png(fig, out)
     group = [_group_of(lab) for lab in inv.labels]
     colours = ["0.4" if g is None else cmap[keys.index(g)] for g in group]
     bottom.bar(range(len(inv.values)), inv.values, color=colours)
@@ -253,7 +233,7 @@ def plot_invariants(inv: Any, out: str | os.PathLike[str], title: str = "") -> P
     bottom.set_xticks([c for c, _ in centres], [f"{n},{l}" for _, (n, l) in centres], fontsize=8)
     bottom.set_xlabel("(n, l): real parts of F_nl^m for m = l..0, then imaginary parts for m = l..1 (first bar: mass)")
     bottom.set_ylabel("complete invariant (symlog)")
-    return _save(fig, out)
+    return save_png(fig, out)
 
 
 def _group_of(label: str) -> tuple[int, int] | None:
@@ -285,7 +265,7 @@ def plot_distance_matrix(index: Any, out: str | os.PathLike[str]) -> Path:
     names = [Path(f).name + (" *" if deg else "") for f, deg in zip(files, idx.degenerate)]
     n = len(names)
     size = min(4 + 0.45 * n, 24)
-    fig = _figure(size + 1.5, size)
+    fig = new_figure(size + 1.5, size)
     ax = fig.subplots()
     im = ax.imshow(D, cmap="viridis")
     ax.set_xticks(range(n), names, rotation=60, ha="right", fontsize=8 if n <= 30 else 5)
@@ -298,4 +278,4 @@ def plot_distance_matrix(index: Any, out: str | os.PathLike[str]) -> Path:
     fig.colorbar(im, ax=ax, label="invariant distance (scale-invariant O(3))")
     note = "; * degenerate: compared by the classical norms |F_nl|" if idx.degenerate.any() else ""
     ax.set_title(f"{n} objects, invariants of order {idx.order}{note}", fontsize=10)
-    return _save(fig, out)
+    return save_png(fig, out)

@@ -16,7 +16,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ..errors import InputError
+from .._figures import new_figure, save_png
 from ._quat import C_S, gibbs
 from .curved import curved_plane_segments
 from .fit import ListingPlane
@@ -24,24 +24,7 @@ from .listing import displacement_plane_normal, saccade_between
 
 
 def _figure(width: float, height: float) -> Any:
-    try:
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
-        from matplotlib.figure import Figure
-        import mpl_toolkits.mplot3d  # noqa: F401  (registers the 3-D projection)
-    except ImportError as exc:  # pragma: no cover - depends on the environment
-        raise InputError("drawing needs matplotlib: pip install 'invpose[plot]'") from exc
-    fig = Figure(figsize=(width, height), dpi=100)
-    FigureCanvasAgg(fig)
-    return fig
-
-
-def _save(fig: Any, out: str | Path) -> Path:
-    out = Path(out)
-    if out.suffix.lower() != ".png":
-        raise InputError(f"figures are written as PNG, got {out.name!r}")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out)
-    return out
+    return new_figure(width, height, three_d=True, layout=None)
 
 
 def _gaze_grid(extent_deg: float, n: int) -> np.ndarray:
@@ -90,7 +73,7 @@ def plot_displacement_planes(
         if k == 0:
             ax.legend(loc="upper left", fontsize=8)
     fig.suptitle("Listing's plane: rotation vectors of saccades from gaze a (003 eq. 3.20)")
-    return _save(fig, out)
+    return save_png(fig, out)
 
 
 def plot_curved_plane(
@@ -135,7 +118,7 @@ def plot_curved_plane(
     ax.set_box_aspect((2.5, 4.4, 4.4))
     ax.view_init(elev=20, azim=-50)
     ax.set_title(f"Curved Listing plane from segments (003 eqs. 3.45-3.50; {a0:g} and {a1:g} deg)", fontsize=10)
-    return _save(fig, out)
+    return save_png(fig, out)
 
 
 def plot_fit(fit: ListingPlane, quaternions: np.ndarray, out: str | Path) -> Path:
@@ -170,4 +153,4 @@ def plot_fit(fit: ListingPlane, quaternions: np.ndarray, out: str | Path) -> Pat
     ax2.set_xlabel("torsion about Listing's law (deg)")
     ax2.set_ylabel("fixations")
     ax2.set_title(f"thickness {fit.thickness:.3f} deg, {fit.n_inliers}/{fit.n_orientations} inliers", fontsize=10)
-    return _save(fig, out)
+    return save_png(fig, out)

@@ -18,7 +18,7 @@ copies to 1e-12 relative).
 from __future__ import annotations
 
 from functools import lru_cache
-from math import comb, factorial, sqrt
+from math import factorial, sqrt
 from typing import Any
 
 import numpy as np
