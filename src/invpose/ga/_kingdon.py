@@ -8,7 +8,7 @@ import numpy as np
 from kingdon import Algebra
 from kingdon.multivector import MultiVector
 
-from ..errors import InputError
+from ._homogeneous import as_points
 
 
 @lru_cache(maxsize=None)
@@ -18,16 +18,8 @@ def algebra(p: int, q: int, r: int) -> Algebra:
 
 
 def vec(x: np.ndarray, n: int = 3, name: str = "vectors") -> np.ndarray:
-    """Check a real or complex array of shape (..., n)."""
-    a = np.asarray(x)
-    if not np.issubdtype(a.dtype, np.number):
-        raise InputError(f"{name} must be numeric, got dtype {a.dtype}")
-    a = a.astype(complex if np.iscomplexobj(a) else float, copy=False)
-    if a.ndim == 0 or a.shape[-1] != n:
-        raise InputError(f"{name} must have shape (..., {n}), got {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise InputError(f"{name} must be finite")
-    return a
+    """Check a real or complex array of shape (..., n) (the same check as the projective module's)."""
+    return as_points(x, n, name)
 
 
 def mv(alg: Algebra, parts: dict[str, np.ndarray | float]) -> MultiVector:
