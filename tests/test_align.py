@@ -101,3 +101,12 @@ def test_resliced_masks_of_nearly_symmetric_shapes_are_never_confidently_wrong(m
         vb = datasets.rotoreflected_volume(va, R, c - R @ c, order=0)
         res = invpose.align(va, vb)
         assert res.degenerate or angle_between(R, res.rotation) < 2.0, (res.method, res.ambiguity)
+
+
+def test_different_objects_are_aligned_with_warnings_not_called_symmetric(mesh_dir):
+    """Non-congruent inputs (a template and another shape): a best fit with warnings, exit 0 in the CLI."""
+    a = trimesh.load(mesh_dir / "chair_model.obj", force="mesh")
+    b = trimesh.load(mesh_dir / "rabbit.obj", force="mesh")
+    res = invpose.align(a, b)
+    assert not res.degenerate
+    assert res.invariant_distance > 0.05 and any("congruent" in w for w in res.warnings)

@@ -27,6 +27,8 @@ AXES_TOL = 1e-3
 #: reports the alignment as degenerate.
 AMBIGUITY_WARN = 0.3
 AMBIGUITY_DEGENERATE = 0.8
+#: Invariant distance (scale-invariant, order 4) above which the objects are not congruent copies.
+CONGRUENT_TOL = 0.05
 from .principal import principal_axes_from_moments
 from .refine import MomentMismatch, Refinement
 
@@ -148,9 +150,11 @@ def align(
             )
     else:
         residual = fit.residual(R)
-    if inv_dist > 0.05:
+    if inv_dist > CONGRUENT_TOL:
         warnings.append(f"invariant distance {inv_dist:.3g}: the objects may not be congruent")
-    degenerate = ambiguity > AMBIGUITY_DEGENERATE
+    # a symmetric twin that fits as well makes the answer undetermined, but only for congruent copies:
+    # for different objects (a template and a patient) the best moment fit is still an answer
+    degenerate = ambiguity > AMBIGUITY_DEGENERATE and inv_dist <= CONGRUENT_TOL
     reason = "two distinct alignments fit the moments equally well (symmetric object)" if degenerate else ""
     t = mb.centroid - R @ ma.centroid
     return Alignment(
