@@ -106,3 +106,14 @@ def test_warp_writes_the_turned_view_and_never_the_input(views, tmp_path):
     bad = _cli("warp", a, "--rotation-vector", "0", "0", "0.1", "--focal", "1000", "-o", a)
     assert bad.returncode == 2 and "overwrite" in bad.stderr and bad.stdout == ""
     assert (d / "a.png").read_bytes() == before
+
+
+
+def test_camrot_warns_when_a_region_is_cut_off_by_the_border(tmp_path):
+    mask = np.zeros((200, 300), dtype=np.uint8)
+    mask[0:60, 100:180] = 255  # touches the top row
+    f = tmp_path / "cut.png"
+    imageio.imwrite(f, mask)
+    p = _cli("camrot", str(f), str(f), "--focal", "1000", "--json")
+    assert p.returncode in (0, 3)
+    assert any("border" in w for w in json.loads(p.stdout)["warnings"])

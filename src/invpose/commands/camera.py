@@ -77,6 +77,10 @@ def _camrot(args: argparse.Namespace) -> CommandResult:
     warnings = [] if eq.equivalent else [
         f"the regions are not equivalent (score {eq.score:.3g} > threshold {eq.threshold:.3g}): "
         "they cannot be one stationary object seen after a camera rotation"]
+    for name, im in zip((args.image_a, args.image_b), imgs):
+        if _touches_border(im):
+            warnings.append(f"the region in {name} touches the image border: it is cut off, its features "
+                            "(and so the rotation and the equivalence test) describe only the visible part")
     payload: dict[str, Any] = {
         "rotation": est.rotation,
         "rotation_vector": rv,
@@ -102,6 +106,11 @@ def _camrot(args: argparse.Namespace) -> CommandResult:
         f"equivalent: {eq.equivalent} (score {eq.score:.3g}, threshold {eq.threshold:.3g})",
     ] + ([f"degenerate: {est.reason}"] if est.degenerate else []))
     return CommandResult(jsonable(payload), text, degenerate_exit(est.degenerate))
+
+
+def _touches_border(im: np.ndarray) -> bool:
+    """Whether the region (non-zero pixels) reaches the outermost rows or columns."""
+    return bool(np.any(im[0]) or np.any(im[-1]) or np.any(im[:, 0]) or np.any(im[:, -1]))
 
 
 def _same_file(a: Path, b: Path) -> bool:
