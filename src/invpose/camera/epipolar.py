@@ -14,6 +14,7 @@ outliers through OpenCV's USAC (``cv2.USAC_MAGSAC``) when OpenCV is installed.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -220,6 +221,10 @@ def estimate_fundamental(
             import cv2
         except ImportError:  # pragma: no cover - the [cv] extra is optional
             cv2 = None
+            warnings.warn(
+                "OpenCV is not installed (pip install 'invpose[cv]'): RANSAC is skipped and outliers are "
+                "not rejected", RuntimeWarning, stacklevel=2,
+            )
         if cv2 is not None:
             _, mask = cv2.findFundamentalMat(
                 x1.astype(np.float64), x2.astype(np.float64), cv2.USAC_MAGSAC, threshold, confidence, 10000
