@@ -101,14 +101,15 @@ def _fit_text(p: dict[str, Any]) -> str:
     def num(x: float | None, fmt: str = ".4f") -> str:
         return "nan" if x is None else format(x, fmt)
 
-    lines = [
-        f"orientations:      {p['n_orientations']} ({p['n_inliers']} inliers)",
-        f"primary position:  {vec(p['primary_position'])}  +- {num(p['primary_position_uncertainty_deg'], '.3f')} deg",
-        f"plane normal:      {vec(p['plane_normal'])}  (Gibbs vectors: normal . g = {num(p['plane_offset'], '.6f')})",
-        f"thickness:         {num(p['thickness_deg'])} deg  +- {num(p['thickness_uncertainty_deg'])}",
-    ]
-    if p["degenerate"]:
-        lines.append(f"degenerate:        {p['reason']}")
+    lines = [f"orientations:      {p['n_orientations']} ({p['n_inliers']} inliers)"]
+    if p["degenerate"]:  # no numbers from an undetermined plane
+        lines.append(f"DEGENERATE:        {p['reason']}")
+    else:
+        lines += [
+            f"primary position:  {vec(p['primary_position'])}  +- {num(p['primary_position_uncertainty_deg'], '.3f')} deg",
+            f"plane normal:      {vec(p['plane_normal'])}  (Gibbs vectors: normal . g = {num(p['plane_offset'], '.6f')})",
+            f"thickness:         {num(p['thickness_deg'])} deg  +- {num(p['thickness_uncertainty_deg'])}",
+        ]
     if "plot" in p:
         lines.append(f"plot:              {p['plot']}")
     return "\n".join(lines)
