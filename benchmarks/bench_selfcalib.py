@@ -6,7 +6,10 @@ row 7); scenario "xyz": rotation about all axes and translation along all axes (
 one trial per noise level, ``--trials`` (default 100) trials with new points and noise each.
 
 Per trial and noise level:
-  pascal   the Pascal method alone (``calibrate(..., refine=False)``)
+  pascal   the Pascal method alone (``calibrate(..., refine=False)``): the thesis' equations, which
+           use the two epipoles only (4 of F's 7 degrees of freedom; docs/selfcalib.md)
+  transfer variant, not the thesis' method: Pascal plus the tangents carried through F into the
+           other image (``pascal_transfer=True``, Kruppa's condition in Pascal form; 6 of 7)
   refined  Pascal followed by the maximum-likelihood refinement (what ``calibrate`` returns)
   ml       the maximum-likelihood K itself (Sampson error over k11, k22, k13, k23 with the motion
            known), started at the true K: the anchor the targets are measured against
@@ -17,8 +20,9 @@ relative focal error of each estimator and the ratios pascal/ml and refined/ml (
 and the median focal error with 200 correspondences at 1 px (target <= 1 %).
 
     python benchmarks/bench_selfcalib.py [--trials 100] [--figures DIR]
+    python benchmarks/bench_selfcalib.py --trials 100 --noise 1.0 --kruppa-trials 0 --skip-200
 
-Runs in a few minutes on two cores (``--trials 30`` for a quick look).
+Runs in about 6 minutes on two cores (the second line, one noise level: under a minute).
 """
 
 from __future__ import annotations
@@ -67,12 +71,13 @@ def _ml(pair: ImagePair) -> np.ndarray:
 
 def run_trials(scenario: str, noise: float, trials: int, n: int, rng) -> dict[str, np.ndarray]:
     R, t = MOTIONS[scenario]
-    out = {k: [] for k in ("pascal", "refined", "ml", "bougnoux", "kruppa")}
+    out = {k: [] for k in ("pascal", "transfer", "refined", "ml", "bougnoux", "kruppa")}
     for _ in range(trials):
         pair = synthetic_pair(K_TRUE, R, t, n, noise=noise, image_size=SIZE, rng=rng)
         c = calibrate([pair], "pascal", SIZE, ransac=False)
         out["pascal"].append(c.K_method)
         out["refined"].append(c.K)
+        out["transfer"].append(calibrate([pair], "pascal", SIZE, ransac=False, refine=False, pascal_transfer=True).K)
         out["ml"].append(_ml(pair))
         F = estimate_fundamental(pair.x1, pair.x2, ransac=False).F
         out["bougnoux"].append(bougnoux_focal(F, K_TRUE[:2, 2], K_TRUE[:2, 2]))
@@ -98,13 +103,13 @@ def _iqr(v: np.ndarray) -> tuple[float, float, float]:
     return q[1], q[0], q[2]
 
 
-def report(scenario: str, trials: int, rng, kruppa_trials: int) -> list[dict]:
+def report(scenario: str, trials: int, rng, kruppa_trials: int, noise: list[float] = NOISE) -> list[dict]:
     print(f"\n=== scenario {scenario!r}: {trials} trials per noise level, 12 correspondences ===")
     print("noise | k_ij: thesis single trial | refined median [IQR] | pascal-alone median [IQR]")
     rows = []
-    for i, s in enumerate(NOISE):
+    for s in noise:
         res = run_trials(scenario, s, trials, 12, rng)
-        th = dict(zip(("k11", "k13", "k22", "k23"), THESIS[scenario][i]))
+        th = dict(zip(("k11", "k13", "k22", "k23"), THESIS[scenario][NOISE.index(s)] if s in NOISE else [np.nan] * 4))
         parts = []
         for name, ij in IDX.items():
             m, lo, hi = _iqr(res["refined"][:, ij[0], ij[1]])
@@ -115,9 +120,9 @@ def report(scenario: str, trials: int, rng, kruppa_trials: int) -> list[dict]:
         fail_b = float(np.mean(~np.isfinite(res["bougnoux"])))
         if kruppa_trials and scenario == "xyz":
             e["kruppa"] = float(np.nanmedian(focal_err(run_kruppa(s, kruppa_trials, 12, rng))))
-        ratio = {k: (e[k] / e["ml"] if e["ml"] > 0 else float("nan")) for k in ("pascal", "refined")}
+        ratio = {k: (e[k] / e["ml"] if e["ml"] > 0 else float("nan")) for k in ("pascal", "transfer", "refined")}
         print("      median |f-500|/500: " + ", ".join(f"{k} {v:.4f}" for k, v in e.items())
-              + f"  (bougnoux undefined in {fail_b:.0%});  pascal/ml {ratio['pascal']:.2f}, refined/ml {ratio['refined']:.2f}")
+              + f"  (bougnoux undefined in {fail_b:.0%});  pascal/ml {ratio['pascal']:.2f}, transfer/ml {ratio['transfer']:.2f}, refined/ml {ratio['refined']:.2f}")
         rows.append({"noise": s, **e, **{f"ratio_{k}": v for k, v in ratio.items()}})
     return rows
 
@@ -186,13 +191,15 @@ def main() -> None:
     ap.add_argument("--kruppa-trials", type=int, default=30)
     ap.add_argument("--figures", type=Path, default=None)
     ap.add_argument("--seed", type=int, default=5)
+    ap.add_argument("--noise", type=float, nargs="+", default=NOISE, help="noise levels (px)")
+    ap.add_argument("--skip-200", action="store_true", help="skip the 200-correspondence runs")
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)
     t0 = time.time()
     for sc in ("y", "xyz"):
-        report(sc, args.trials, rng, args.kruppa_trials)
+        report(sc, args.trials, rng, args.kruppa_trials, args.noise)
     # 200 correspondences at 1 px
-    for sc in ("y", "xyz"):
+    for sc in () if args.skip_200 else ("y", "xyz"):
         res = run_trials(sc, 1.0, args.trials, 200, rng)
         print(f"\n200 correspondences, 1 px, scenario {sc!r}: median focal error refined "
               f"{np.median(focal_err(res['refined'])):.4f}, ml {np.median(focal_err(res['ml'])):.4f}, "

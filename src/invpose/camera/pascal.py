@@ -27,6 +27,16 @@ homogeneous complex points by the normalised cross product ``|a x b| / (|a| |b|)
 division by a coordinate that may vanish), image coordinates are normalised by the image size, and
 the two tangent branches are matched to the motion's by the better of the two pairings.
 
+Section 4.5.1 builds the tangent through the fundamental matrix instead (``l_c = F (1, tau', 0)^T``,
+Lemma 4.4, :func:`pencil_invariants`), and its invariants (4.163)-(4.167) are written in terms of ``E``
+(:func:`thesis_invariants_4_163`). Neither uses more than the epipole: ``F (1, tau', 0)^T`` runs through
+the pencil of lines through the epipole (the column space of a rank-2 ``F``), so the tangents, and with
+them the alphas, are the same as from the epipole (tested for arbitrary ``F`` with that epipole); and
+(4.163)-(4.167) depend on ``E`` only through its first two columns, whose span is the pencil through
+the normalised epipole (``v_3 = -|E_1 x E_2|^2``). The remaining five degrees of freedom of ``F`` never
+enter. :func:`transfer_residuals` is *not* the thesis' method: a variant that also carries the tangents
+through ``F`` to the other image (Kruppa's condition, written with the Pascal points).
+
 The projective-geometry helpers here (brackets, meet) are small numpy functions: ``invpose.ga.projective``
 had not landed when this was written.
 """
@@ -45,7 +55,10 @@ __all__ = [
     "motion_invariants",
     "epipole_invariants",
     "pascal_residuals",
+    "pencil_invariants",
+    "transfer_residuals",
     "thesis_invariants_4_140",
+    "thesis_invariants_4_163",
 ]
 
 #: A, B, A', B', C' of eq. (4.58) (their fourth, zero, coordinate dropped): five points of x.x = 0.
@@ -180,6 +193,72 @@ def pascal_residuals(p: np.ndarray, K: np.ndarray, invariants: np.ndarray) -> np
     return np.concatenate([r.real, r.imag])
 
 
+def pencil_invariants(F: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """The alphas of section 4.5.1, step 4: tangents ``l = F^T (1, tau', 0)^T`` to the conic ``K K^T``.
+
+    003_2abb75e2e728e145.txt eqs. (4.144)-(4.148) (Lemma 4.4) and step 4 after (4.167). The thesis writes
+    ``m^T F m' = 0`` (its ``F`` is the transpose of ours, ``x2^T F x1 = 0``), so its ``F (1, tau', 0)^T``
+    is ``F^T (1, tau', 0)^T`` here: the epipolar line in image 1 of the point ``(1, tau', 0)`` of image 2.
+    ``tau'`` solves the tangency ``l^T K K^T l = 0`` (a quadratic), then :func:`pascal_points` of
+    ``K^T l``. Equal to :func:`epipole_invariants` of the epipole ``e1`` (``F e1 = 0``): the lines
+    ``F^T x`` form the pencil through ``e1``.
+
+    Parameters
+    ----------
+    F : ndarray of shape (3, 3)
+        Rank-2 fundamental matrix (``x2^T F x1 = 0``).
+    K : ndarray of shape (3, 3)
+        Candidate calibration of image 1.
+
+    Returns
+    -------
+    ndarray of shape (2, 2, 3), complex
+        ``[branch, point, xyz]``, branches in no particular order.
+    """
+    F = np.asarray(F, dtype=float)
+    d0, d1 = F.T[:, 0], F.T[:, 1]  # F^T (1, tau', 0) = d0 + tau' d1
+    W = K @ K.T
+    k0, k1, k2 = d0 @ W @ d0, 2 * d0 @ W @ d1, d1 @ W @ d1
+    disc = np.sqrt(complex(k1 * k1 - 4 * k2 * k0))
+    lines = np.array([d0 + (-k1 + sg * disc) / (2 * k2) * d1 for sg in (1, -1)])
+    return pascal_points(lines @ K)
+
+
+def transfer_residuals(F: np.ndarray, K: np.ndarray, invariants2: np.ndarray) -> np.ndarray:
+    """Variant, not in the thesis: the tangents from image 1's epipole carried through ``F`` to image 2.
+
+    The two tangents ``l1`` from ``e1`` (``F e1 = 0``) to the image of the absolute conic ``K K^T`` meet
+    the line at infinity in ``x1 = l1 x (0, 0, 1)`` (the thesis' ``(1, tau, 0)``, Lemma 4.4); their
+    epipolar lines ``F x1`` in image 2 must be the tangents there (Kruppa's condition, 4.19-4.31), so
+    the Pascal points of ``K^T F x1`` must equal the motion's for image 2. Two real equations beyond
+    the epipoles (a complex-conjugate pair of lines of the pencil): with both epipoles six of ``F``'s
+    seven degrees of freedom are used. Same ``K`` in both images only.
+
+    Parameters
+    ----------
+    F : ndarray of shape (3, 3)
+        Fundamental matrix in the coordinates ``K`` refers to (``x2^T F x1 = 0``).
+    K : ndarray of shape (3, 3)
+        Candidate calibration (both images).
+    invariants2 : ndarray of shape (2, 2, 3), complex
+        :func:`motion_invariants` of image 2's epipole direction.
+
+    Returns
+    -------
+    ndarray of shape (12,)
+        As :func:`pascal_residuals`.
+    """
+    e1 = np.linalg.svd(F)[2][-1]
+    e1 = -e1 if e1[2] < 0 else e1
+    x1 = np.cross(tangent_lines(e1, K @ K.T), [0.0, 0.0, 1.0])
+    meas = pascal_points((F @ x1.T).T @ K)
+    r_same = _cross_sine(meas, invariants2)
+    r_swap = _cross_sine(meas, invariants2[::-1])
+    r = r_same if np.linalg.norm(r_same) <= np.linalg.norm(r_swap) else r_swap
+    r = r.reshape(-1)
+    return np.concatenate([r.real, r.imag])
+
+
 def thesis_invariants_4_140(s: np.ndarray) -> tuple[complex, complex]:
     """``alpha'_11, alpha'_21`` exactly as printed in eqs. (4.140)-(4.141) for the epipole ``s``.
 
@@ -192,3 +271,31 @@ def thesis_invariants_4_140(s: np.ndarray) -> tuple[complex, complex]:
     a11 = -(-s3 * s1 * s2 + 1j * s3 * q - 1j * s3**3 - 1j * s3 * s1**2 + s1 * q - 1j * s2 * s3**2) / den
     a21 = -2 * s3 * (s3**2 + s1**2) / den
     return complex(a11), complex(a21)
+
+
+def thesis_invariants_4_163(E: np.ndarray) -> tuple[complex, complex, complex, complex]:
+    """``alpha'_11, alpha'_12, alpha'_21, alpha'_22`` exactly as printed in eqs. (4.163)-(4.167).
+
+    ``E`` in the thesis' convention (``m^T E m' = 0``, the transpose of ours; ``E = [t]_x R`` for the
+    thesis' motion, left null vector ``s``, the first image's epipole direction). With
+    ``P = |E_2|^2 E_1 - (E_1.E_2 + sqrt(v_3)) E_2`` (columns ``E_j``; ``v_3 = -|E_1 x E_2|^2``, eq. 4.167),
+    the tangent from ``s`` to ``x.x = 0`` written as ``E (1, tau', 0)^T``, the printed fractions are
+    ``i(iP_1 + P_2 - P_3) / (iP_1 - P_2 - P_3)``, ``-2 P_2 / (iP_1 - P_2 - P_3)``,
+    ``(1 - i) P_1 / (-iP_1 - P_2 - iP_3)`` and ``-(P_1 - iP_3 - P_2) / (-iP_1 - P_2 - iP_3)``. Kept to
+    check the printed formulas (``tests/test_calib_pascal.py``): the first two are ``alpha_2``'s
+    inhomogeneous coordinates for that tangent, the last two the meet of the line ``A'B`` with the line
+    through ``alpha_2`` and the printed ``alpha'_3 = (1 - i, 1 - i, 2)`` (the thesis' "alpha_1"); they
+    reproduce the worked example (4.154)-(4.157). Only ``E_1, E_2`` enter: nothing but the epipole.
+    """
+    E = np.asarray(E, dtype=float)
+    c0, c1 = E[:, 0], E[:, 1]
+    v3 = -float(np.sum(np.cross(c0, c1) ** 2))
+    q = np.sqrt(complex(v3))
+    P1, P2, P3 = (c1 @ c1) * c0 - (c0 @ c1 + q) * c1
+    d1 = 1j * P1 - P2 - P3
+    d2 = -1j * P1 - P2 - 1j * P3
+    a11 = 1j * (1j * P1 + P2 - P3) / d1
+    a12 = -2 * P2 / d1
+    a21 = (1 - 1j) * P1 / d2
+    a22 = -(P1 - 1j * P3 - P2) / d2
+    return complex(a11), complex(a12), complex(a21), complex(a22)

@@ -28,7 +28,7 @@ from ..errors import InputError
 from ._mlcalib import KModel, ml_refine
 from .epipolar import epipoles, estimate_fundamental, sampson_residuals, skew
 from .kruppa import bougnoux_focal, kruppa_hartley_residuals
-from .pascal import motion_invariants, pascal_residuals
+from .pascal import motion_invariants, pascal_residuals, transfer_residuals
 
 __all__ = ["ImagePair", "Calibration", "calibrate", "weak_parameters"]
 
@@ -273,6 +273,7 @@ def calibrate(
     threshold: float = 1.0,
     max_rel_std: float = 0.1,
     noise_floor: float = 0.5,
+    pascal_transfer: bool = False,
 ) -> Calibration:
     """Self-calibrate ``K`` from image pairs.
 
@@ -300,6 +301,11 @@ def calibrate(
         Entries with a standard deviation above ``max_rel_std * k11`` are undetermined.
     noise_floor : float
         Smallest pixel noise assumed in the standard deviations.
+    pascal_transfer : bool
+        Variant, not the thesis' method (only with ``same_intrinsics``): add to the Pascal equations of
+        the two epipoles those of the tangents carried through ``F`` into the other image
+        (:func:`invpose.camera.pascal.transfer_residuals`, Kruppa's condition in Pascal form). The
+        published method uses the epipoles only (``docs/selfcalib.md``).
 
     Returns
     -------
@@ -333,14 +339,18 @@ def calibrate(
         both = same_intrinsics
         inv = [(motion_invariants(-pr.R.T @ pr.t), motion_invariants(pr.t)) for pr in prep]
         eps = [tuple(N @ e for e in epipoles(pr.F)) for pr in prep]
+        Fs = [Ni.T @ pr.F @ Ni for pr in prep]
+        transfer = pascal_transfer and both
 
         def fun(p: np.ndarray) -> np.ndarray:
             K = Kn(p)
             out = []
-            for (e1, e2), (i1, i2) in zip(eps, inv):
+            for (e1, e2), (i1, i2), F in zip(eps, inv, Fs):
                 out.append(pascal_residuals(e1, K, i1))
                 if both:
                     out.append(pascal_residuals(e2, K, i2))
+                if transfer:
+                    out += [transfer_residuals(F, K, i2), transfer_residuals(F.T, K, i1)]
             return np.concatenate(out)
 
         lin = _pascal_linear(prep, model, both, N)
