@@ -119,3 +119,28 @@ def test_bad_input_exits_2_with_one_line(tmp_path: Path, make, args):
     assert p.returncode == 2
     assert p.stdout == ""
     assert len(p.stderr.strip().splitlines()) == 1 and "Traceback" not in p.stderr
+
+
+def test_align_nifti_uses_the_affine_world_coordinates(tmp_path: Path, rng):
+    """Same voxels, affine_b = [R t] @ affine_a (negative-determinant affine_a): align must return (R, t)
+    in world mm, with no resampling involved."""
+    import nibabel as nib
+
+    vol = datasets.sample_volume("asymmetric", (40, 44, 36))
+    aff_a = np.array([[0.0, 1.2, 0.0, -20.0], [-0.9, 0.0, 0.0, 15.0], [0.0, 0.0, 1.5, -7.0], [0, 0, 0, 1.0]])
+    R = random_rotoreflection(rng, False)
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R, [5.0, -3.0, 12.0]
+    fa, fb = tmp_path / "a.nii.gz", tmp_path / "b.nii.gz"
+    nib.save(nib.Nifti1Image(np.asarray(vol.data, dtype=np.float32), aff_a), fa)
+    nib.save(nib.Nifti1Image(np.asarray(vol.data, dtype=np.float32), T @ aff_a), fb)
+    # NIfTI stores the affine in float32: compare with the motion between the stored affines
+    stored = np.linalg.solve(nib.load(fa).affine.T, nib.load(fb).affine.T).T  # affine_b @ inv(affine_a)
+    assert angle_between(stored[:3, :3], R) < 1e-4
+    p = run("align", str(fa), str(fb), "--json")
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    # the stored motion is orthogonal only to float32 rounding (~1e-7): 1e-5 deg is that, not noise
+    assert angle_between(np.array(out["rotation"]), stored[:3, :3]) < 1e-5
+    assert np.allclose(out["translation"], stored[:3, 3], atol=1e-6)
+    assert out["reflection"] is False
