@@ -80,6 +80,7 @@ def _handler(args: argparse.Namespace) -> CommandResult:
         aspect=args.aspect,
         same_intrinsics=not args.different_intrinsics,
         refine=not args.no_refine,
+        pascal_transfer=args.pascal_transfer,
     )
     payload = jsonable(cal.as_dict())
     payload["warnings"] = []
@@ -103,3 +104,5 @@ def register(sub) -> None:
     p.add_argument("--different-intrinsics", action="store_true",
                    help="the second image of each pair has its own K (the first camera is calibrated)")
     p.add_argument("--no-refine", action="store_true", help="skip the maximum-likelihood refinement")
+    p.add_argument("--pascal-transfer", action="store_true",
+                   help="pascal: also use the tangents carried through F (not the thesis' method; see docs)")
