@@ -8,6 +8,7 @@ import numpy as np
 from kingdon import Algebra
 from kingdon.multivector import MultiVector
 
+from ..errors import InputError
 from ._homogeneous import as_points
 
 
@@ -20,6 +21,15 @@ def algebra(p: int, q: int, r: int) -> Algebra:
 def vec(x: np.ndarray, n: int = 3, name: str = "vectors") -> np.ndarray:
     """Check a real or complex array of shape (..., n) (the same check as the projective module's)."""
     return as_points(x, n, name)
+
+
+def unit(x: np.ndarray, name: str = "vectors") -> np.ndarray:
+    """Checked vectors (..., n) scaled to unit length; a zero vector is an InputError."""
+    x = vec(x, name=name)
+    n = np.linalg.norm(x, axis=-1, keepdims=True)
+    if np.any(n == 0):
+        raise InputError(f"{name} must be non-zero")
+    return x / n
 
 
 def mv(alg: Algebra, parts: dict[str, np.ndarray | float]) -> MultiVector:

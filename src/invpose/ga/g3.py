@@ -24,9 +24,9 @@ import numpy as np
 from kingdon.multivector import MultiVector
 
 from .. import rotations as _rot
-from ..errors import InputError
 from ._kingdon import algebra as _algebra
 from ._kingdon import coeff, mv, stack, vec
+from ._kingdon import unit as _unit
 
 __all__ = [
     "algebra",
@@ -115,14 +115,6 @@ def sandwich(r: MultiVector, x: MultiVector) -> MultiVector:
 def rotate(r: MultiVector, v: np.ndarray) -> np.ndarray:
     """Vectors (..., 3) turned by the rotor: the coordinates of ``R v R~``."""
     return vector_coordinates(sandwich(r, vector(v)))
-
-
-def _unit(x: np.ndarray, name: str) -> np.ndarray:
-    x = vec(x, name=name)
-    n = np.linalg.norm(x, axis=-1, keepdims=True)
-    if np.any(n == 0):
-        raise InputError(f"{name} must be non-zero")
-    return x / n
 
 
 def rotor_between(u: np.ndarray, v: np.ndarray) -> MultiVector:

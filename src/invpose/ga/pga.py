@@ -30,6 +30,7 @@ from kingdon.multivector import MultiVector
 from .. import rotations as _rot
 from ._kingdon import algebra as _algebra
 from ._kingdon import coeff, mv, stack, vec
+from ._kingdon import unit as _unit
 
 __all__ = [
     "algebra",
@@ -70,16 +71,6 @@ def _parts(v: np.ndarray, ideal: bool) -> dict[str, np.ndarray]:
     if ideal:
         return {b: v[..., k] for k, b in enumerate(_IDEAL)}
     return {b: s * v[..., k] for k, (b, s) in enumerate(zip(_BIV, _BIV_SIGN))}
-
-
-def _unit(v: np.ndarray, name: str) -> np.ndarray:
-    v = vec(v, name=name)
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    if np.any(n == 0):
-        from ..errors import InputError
-
-        raise InputError(f"{name} must be non-zero")
-    return v / n
 
 
 def _spatial(m: MultiVector) -> np.ndarray:
