@@ -86,10 +86,3 @@ class MomentMismatch:
         R = R0 @ Rotation.from_rotvec(sol.x).as_matrix()
         return Refinement(R, r0, r1, float(np.degrees(np.linalg.norm(sol.x))))
 
-
-def refine_rotation(
-    Fa: Moments, Fb: Moments, R0: np.ndarray, scale: dict[int, float], orders: tuple[int, ...] = (2, 3)
-) -> Refinement:
-    """Refine ``R0`` (b = R a) by least squares over the spherical moments of ``orders``
-    (:class:`MomentMismatch`)."""
-    return MomentMismatch(Fa, Fb, scale, orders).refine(R0)
