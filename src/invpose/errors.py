@@ -13,4 +13,6 @@ class InputError(ValueError):
 
 
 class DegenerateError(RuntimeError):
-    """Raised only where a caller asked for an answer that is undetermined (``strict=True``)."""
+    """Raised where a function must return a bare number but the answer is undetermined (e.g.
+    :func:`invpose.invariants` of a symmetric object, ``camera_rotation(..., strict=True)``); the
+    result-object functions report ``degenerate`` and ``reason`` instead."""

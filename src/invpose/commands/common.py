@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Callable
 
 import numpy as np
@@ -21,7 +21,6 @@ class CommandResult:
     payload: dict[str, Any]
     text: str
     exit_code: int = EXIT_OK
-    extra: dict[str, Any] = field(default_factory=dict)
 
 
 def add_command(
