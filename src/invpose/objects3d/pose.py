@@ -22,7 +22,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from .canterakis import canterakis_from_moments
+from .canterakis import canterakis_normalization
 from .moments_of import ObjectMoments, object_moments
 from .principal import eigen_gap, principal_axes_from_moments
 
@@ -121,7 +121,8 @@ def pose(obj: Any, *, method: Method = "auto", proper_only: bool = False, order:
 
 def _pose_by(moms: ObjectMoments, name: str, proper_only: bool) -> Pose:
     if name == "canterakis":
-        res = canterakis_from_moments(moms.central, proper_only=proper_only)
+        # the spherical moments and the scale are already in moms: no second pass over M
+        res = canterakis_normalization(moms.spherical[(3, 1)], moms.spherical[(3, 3)], moms.scale(3), proper_only=proper_only)
         cond = float(min(res.conditioning.values()))
         details: dict[str, Any] = {"canterakis": dict(res.conditioning), "pre_rotated": res.pre_rotated, "lambda": res.lam}
         R = res.rotation
