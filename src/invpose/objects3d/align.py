@@ -144,10 +144,9 @@ def align(
         label, ref, ambiguity = _best_hypothesis(fit, _hypotheses(ma, mb, chosen, R, proper_only))
         R, residual, step, chosen = ref.rotation, ref.residual_after, ref.step_deg, label + "+refined"
         if ambiguity > AMBIGUITY_WARN:
-            warnings.append(
-                f"another alignment explains the moments almost as well (residual ratio {ambiguity:.2f}): "
-                "the object is nearly symmetric and the answer may be one of its symmetric twins"
-            )
+            why = ("the object is nearly symmetric and the answer may be one of its symmetric twins"
+                   if inv_dist <= CONGRUENT_TOL else "the best fit between these different objects is not unique")
+            warnings.append(f"another alignment explains the moments almost as well (residual ratio {ambiguity:.2f}): {why}")
     else:
         residual = fit.residual(R)
     if inv_dist > CONGRUENT_TOL:
