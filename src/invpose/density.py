@@ -29,8 +29,16 @@ def _check_finite(name: str, arr: np.ndarray) -> None:
         raise InputError(f"{name} contains NaN or infinite values")
 
 
-def _check_volume_values(data: np.ndarray, signed: bool) -> None:
-    """NaN/inf, sign and emptiness from two reductions (min, max): no temporary the size of the volume."""
+#: Negative mass (relative to the positive) below which raw negative voxels are accepted as signed
+#: weights with a warning (spline-resampling undershoot, reconstruction ringing); above it they are refused.
+NEGATIVE_TOL = 0.01
+
+
+def _check_volume_values(data: np.ndarray, signed: bool) -> tuple[str, ...]:
+    """NaN/inf, sign and emptiness from two reductions (min, max): no temporary the size of the volume.
+
+    Returns the warnings found (small negative mass accepted as signed weights).
+    """
     if not (np.issubdtype(data.dtype, np.number) or data.dtype == bool):
         raise InputError(f"volume dtype {data.dtype} is not numeric")
     if np.issubdtype(data.dtype, np.complexfloating):
@@ -38,10 +46,28 @@ def _check_volume_values(data: np.ndarray, signed: bool) -> None:
     mn, mx = data.min(), data.max()  # NaN propagates through min and max
     if np.issubdtype(data.dtype, np.floating) and not (np.isfinite(mn) and np.isfinite(mx)):
         raise InputError("the volume contains NaN or infinite values")
-    if not signed and mn < 0:
-        raise InputError("the volume has negative values; pass signed=True if that is intended")
     if mn == 0 and mx == 0:
         raise InputError("the volume is empty (all voxels are zero)")
+    if signed or mn >= 0:
+        return ()
+    return (_negative_mass_note(data),)
+
+
+def _negative_mass_note(data: np.ndarray) -> str:
+    """Accept a small negative mass as signed weights (with a note), refuse a large one."""
+    neg = pos = 0.0
+    flat = data.reshape(-1) if data.flags.c_contiguous else data.ravel()
+    for i0 in range(0, flat.size, 1 << 22):  # bounded temporaries
+        c = flat[i0 : i0 + (1 << 22)].astype(np.float64)
+        neg -= float(c[c < 0].sum())
+        pos += float(c[c > 0].sum())
+    frac = neg / pos if pos > 0 else np.inf
+    if frac >= NEGATIVE_TOL:
+        raise InputError(
+            f"the volume has negative values ({100 * frac:.3g}% of the positive mass); use --background "
+            "auto|VALUE to remove a background, or --signed if they are real signed weights"
+        )
+    return f"negative voxel values ({100 * frac:.2g}% of the positive mass) kept as signed weights"
 
 
 def affine_from_spacing(spacing: Any = None) -> np.ndarray:
@@ -59,11 +85,34 @@ class Volume:
     """A voxel volume: density samples ``data`` of shape (I, J, K) and a 4x4 index->world ``affine``.
 
     ``data`` keeps its dtype (float32 stays float32; moments accumulate in float64 chunk by chunk).
+
+    Attributes
+    ----------
+    data : ndarray of shape (I, J, K)
+        Voxel values as stored (never modified).
+    affine : ndarray of shape (4, 4)
+        Voxel index ``(i, j, k, 1)`` -> world coordinates.
+    signed : bool
+        Negative values are real signed weights (no check, no warning).
+    background : float or None
+        Background level: the density is ``max(data - background, 0)`` (continuous in the level;
+        :mod:`invpose.background` estimates it). ``None``: the raw values are the density.
+    mask : ndarray of bool, shape (I, J, K), or None
+        Voxels outside the mask have density 0.
+    scan : bool
+        Read from a scanner image (NIfTI, DICOM, TIFF, a nibabel/SimpleITK image): the background
+        model is on by default for such volumes, off for computed arrays.
+    notes : tuple of str
+        Warnings found while checking the values (e.g. small negative mass kept as signed weights).
     """
 
     data: np.ndarray
     affine: np.ndarray = field(default_factory=lambda: np.eye(4))
     signed: bool = False
+    background: float | None = None
+    mask: np.ndarray | None = None
+    scan: bool = False
+    notes: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         data = self.data
@@ -78,12 +127,49 @@ class Volume:
         if abs(np.linalg.det(aff[:3, :3])) <= 1e-300:
             raise InputError("the affine is singular")
         object.__setattr__(self, "affine", aff)
+        if self.mask is not None:
+            m = np.asarray(self.mask)
+            if m.shape != tuple(data.shape):
+                raise InputError(f"the mask has shape {m.shape}, its volume {tuple(data.shape)}: a mask must be on its volume's grid")
+            object.__setattr__(self, "mask", m.astype(bool, copy=False))
+        if self.background is not None:
+            lv = float(self.background)
+            if not np.isfinite(lv):
+                raise InputError(f"the background level must be a finite number, got {self.background}")
+            object.__setattr__(self, "background", lv)
         if isinstance(data, np.ndarray):
-            _check_volume_values(data, self.signed)
+            if self.background is None and self.mask is None:
+                notes = _check_volume_values(data, self.signed)
+            else:
+                notes = _check_foreground(data, self.background, self.mask)
+            object.__setattr__(self, "notes", tuple(self.notes) + notes)
 
     @property
     def shape(self) -> tuple[int, int, int]:
         return tuple(self.data.shape)  # type: ignore[return-value]
+
+    @property
+    def weighted(self) -> bool:
+        """True when the density is not the raw data (a background level or a mask applies)."""
+        return self.background is not None or self.mask is not None
+
+
+def _check_foreground(data: np.ndarray, level: float | None, mask: np.ndarray | None) -> tuple[str, ...]:
+    """Checks for a volume seen through a background level and/or a mask: finite, some foreground."""
+    if not (np.issubdtype(data.dtype, np.number) or data.dtype == bool) or np.issubdtype(data.dtype, np.complexfloating):
+        raise InputError(f"volume dtype {data.dtype} is not real numeric")
+    vals = data[mask] if mask is not None else data
+    if vals.size == 0:
+        raise InputError("the mask is empty (no voxel inside)")
+    mx, mn = vals.max(), vals.min()
+    if np.issubdtype(data.dtype, np.floating) and not (np.isfinite(mn) and np.isfinite(mx)):
+        raise InputError("the volume contains NaN or infinite values")
+    lv = 0.0 if level is None else level
+    if not mx > lv:
+        raise InputError(f"the foreground is empty: no voxel is above the background level {lv:.6g}")
+    if level is None and mn < 0:
+        return (_negative_mass_note(vals),)
+    return ()
 
 
 @dataclass(frozen=True, eq=False)

@@ -122,7 +122,8 @@ def block_index_moments(
     return m * scale[0][:, None, None] * scale[1][None, :, None] * scale[2][None, None, :]
 
 
-def volume_index_moments(data: Any, order: int, exact: bool = False) -> np.ndarray:
+def volume_index_moments(data: Any, order: int, exact: bool = False, *, level: float | None = None,
+                         mask: np.ndarray | None = None) -> np.ndarray:
     """Index-space moments (centred) of a whole volume.
 
     A C- or F-contiguous ndarray (or memmap) is one block (its last-axis contraction runs in chunks of
@@ -130,14 +131,33 @@ def volume_index_moments(data: Any, order: int, exact: bool = False) -> np.ndarr
     with a 3-D ``shape``: h5py/zarr-like, dask) goes slab by slab along axis 0 through
     :func:`block_index_moments`, each slab made an ndarray with ``np.ascontiguousarray`` (the extra
     memory is at most one slab).
+
+    ``level`` (a background level) and ``mask`` (bool, same shape) make the density
+    ``max(data - level, 0) * mask``, formed slab by slab (one slab-sized temporary, no copy of the
+    volume).
     """
     shape = tuple(int(s) for s in data.shape)
-    if isinstance(data, np.ndarray) and (data.flags.c_contiguous or data.flags.f_contiguous):
+    weighted = level is not None or mask is not None
+    if not weighted and isinstance(data, np.ndarray) and (data.flags.c_contiguous or data.flags.f_contiguous):
         return block_index_moments(data, (0, 0, 0), shape, order, exact)
     plane = shape[1] * shape[2]
     step = max(1, _SLAB_ELEMENTS // max(plane, 1))
     total = np.zeros((order + 1,) * 3)
     for i0 in range(0, shape[0], step):
         slab = np.ascontiguousarray(data[i0 : i0 + step])
+        if weighted:
+            slab = weighted_slab(slab, level, None if mask is None else mask[i0 : i0 + step])
         total += block_index_moments(slab, (i0, 0, 0), shape, order, exact)
     return total
+
+
+def weighted_slab(slab: np.ndarray, level: float | None, mask: np.ndarray | None) -> np.ndarray:
+    """``max(slab - level, 0)`` (if a level is given) times ``mask`` (if given), in the work dtype."""
+    wd = _work_dtype(slab.dtype)
+    out = slab.astype(wd, copy=True)
+    if level is not None:
+        out -= wd.type(level)
+        np.maximum(out, 0, out=out)
+    if mask is not None:
+        out *= mask
+    return out

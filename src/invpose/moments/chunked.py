@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from ._volume import block_index_moments
+from ._volume import block_index_moments, weighted_slab
 
 __all__ = ["is_dask_array", "chunked_index_moments", "as_dask_volume"]
 
@@ -40,7 +40,7 @@ def is_dask_array(data: Any) -> bool:
 
 
 def _block_summary(block: np.ndarray, block_info: Any = None, *, shape: tuple[int, int, int], order: int,
-                   exact: bool) -> np.ndarray:
+                   exact: bool, level: float | None = None, mask: Any = None) -> np.ndarray:
     """One chunk: its moments (flattened) and three checks ``(non-finite, minimum, non-zero)`` (the
     first and last are 0/1 flags or counts: only their sums' being zero matters).
 
@@ -53,6 +53,9 @@ def _block_summary(block: np.ndarray, block_info: Any = None, *, shape: tuple[in
     n1 = order + 1
     if b.size == 0:
         return np.concatenate([np.zeros(n1**3), [0.0, np.inf, 0.0]]).reshape(1, 1, 1, -1)
+    if level is not None or mask is not None:
+        sl = tuple(slice(lo, hi) for lo, hi in block_info[0]["array-location"])
+        b = weighted_slab(b, level, None if mask is None else np.asarray(mask[sl]))
     m = block_index_moments(b.astype(np.float64, copy=False), offset, shape, order, exact)
     # NaN/inf anywhere in the chunk make its moments non-finite (no separate pass needed)
     nonfinite = 0.0 if np.isfinite(m).all() else 1.0
@@ -62,7 +65,8 @@ def _block_summary(block: np.ndarray, block_info: Any = None, *, shape: tuple[in
     return np.concatenate([m.ravel(), [nonfinite, vmin, nonzero]]).reshape(1, 1, 1, -1)
 
 
-def chunked_index_moments(data: Any, order: int, exact: bool = False, *, signed: bool = False) -> np.ndarray:
+def chunked_index_moments(data: Any, order: int, exact: bool = False, *, signed: bool = False,
+                          level: float | None = None, mask: Any = None) -> np.ndarray:
     """Index-space moments of a 3-D dask array, chunk by chunk (same result as the in-memory path).
 
     Parameters
@@ -101,7 +105,7 @@ def chunked_index_moments(data: Any, order: int, exact: bool = False, *, signed:
         raise InputError("the volume is empty (zero voxels)")
     n1 = order + 1
     nb = data.numblocks
-    fn = partial(_block_summary, shape=shape, order=order, exact=exact)
+    fn = partial(_block_summary, shape=shape, order=order, exact=exact, level=level, mask=mask)
     per_block = da.map_blocks(
         fn, data, dtype=np.float64, new_axis=3,
         chunks=((1,) * nb[0], (1,) * nb[1], (1,) * nb[2], (n1**3 + 3,)),

@@ -154,9 +154,10 @@ def _local_moments(obj: Any, order: int, exact: bool) -> tuple[np.ndarray, np.nd
     if isinstance(obj, Volume):
         shape = np.array(obj.shape)
         if is_dask_array(obj.data):  # out of core: chunk by chunk (moments/chunked.py)
-            m = chunked_index_moments(obj.data, order, exact, signed=obj.signed)
+            m = chunked_index_moments(obj.data, order, exact, signed=obj.signed or obj.weighted,
+                                      level=obj.background, mask=obj.mask)
         else:
-            m = volume_index_moments(obj.data, order, exact)
+            m = volume_index_moments(obj.data, order, exact, level=obj.background, mask=obj.mask)
         A, b = obj.affine[:3, :3], obj.affine[:3, 3]
         centre = (shape - 1) / 2.0
         local = abs(np.linalg.det(A)) * linear_transform_moments(_truncate(m), A)
