@@ -14,7 +14,7 @@ one of the above) into one of these, with the checks that give :class:`~invpose.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Literal, Union
 
 import numpy as np
@@ -70,6 +70,15 @@ def _negative_mass_note(data: np.ndarray) -> str:
     return f"negative voxel values ({100 * frac:.2g}% of the positive mass) kept as signed weights"
 
 
+#: Values of the ``units`` field (``None``: unknown to the reader, see :func:`invpose.io.units_of`).
+UNITS = ("mm", "voxel", "mesh")
+
+
+def _check_units(units: str | None) -> None:
+    if units is not None and units not in UNITS:
+        raise InputError(f"units must be one of {', '.join(UNITS)} or None, got {units!r}")
+
+
 def affine_from_spacing(spacing: Any = None) -> np.ndarray:
     """Return the 4x4 affine ``diag(spacing, 1)`` (voxel centres at integer indices times spacing)."""
     if spacing is None:
@@ -104,6 +113,9 @@ class Volume:
         model is on by default for such volumes, off for computed arrays.
     notes : tuple of str
         Warnings found while checking the values (e.g. small negative mass kept as signed weights).
+    units : {"mm", "voxel", "mesh"} or None
+        Units of the world coordinates when the reader knows them (``"mm"`` for NIfTI, DICOM and
+        nibabel/SimpleITK images); ``None``: :func:`invpose.io.units_of` derives them from the affine.
     """
 
     data: np.ndarray
@@ -113,8 +125,10 @@ class Volume:
     mask: np.ndarray | None = None
     scan: bool = False
     notes: tuple[str, ...] = ()
+    units: str | None = None
 
     def __post_init__(self) -> None:
+        _check_units(self.units)
         data = self.data
         if not hasattr(data, "ndim") or data.ndim != 3:
             raise InputError(f"a volume must be a 3-D array, got shape {getattr(data, 'shape', None)}")
@@ -174,14 +188,19 @@ def _check_foreground(data: np.ndarray, level: float | None, mask: np.ndarray | 
 
 @dataclass(frozen=True, eq=False)
 class Mesh:
-    """A triangle mesh: ``vertices`` (V, 3) float64, ``faces`` (F, 3) int64, density ``mode``."""
+    """A triangle mesh: ``vertices`` (V, 3) float64, ``faces`` (F, 3) int64, density ``mode``.
+
+    ``units`` as :attr:`Volume.units` (``"mm"`` for GIfTI and FreeSurfer surfaces, else ``None``).
+    """
 
     vertices: np.ndarray
     faces: np.ndarray
     mode: MeshMode = "surface"
     watertight: bool = False
+    units: str | None = None
 
     def __post_init__(self) -> None:
+        _check_units(self.units)
         v = np.ascontiguousarray(self.vertices, dtype=float)
         f = np.ascontiguousarray(self.faces, dtype=np.int64)
         if v.ndim != 2 or v.shape[1] != 3:
@@ -206,13 +225,15 @@ class Mesh:
 
 @dataclass(frozen=True, eq=False)
 class PointSet:
-    """Points (N, 3) float64 with optional non-negative ``weights`` (N,)."""
+    """Points (N, 3) float64 with optional non-negative ``weights`` (N,); ``units`` as :attr:`Volume.units`."""
 
     points: np.ndarray
     weights: np.ndarray | None = None
     signed: bool = False
+    units: str | None = None
 
     def __post_init__(self) -> None:
+        _check_units(self.units)
         p = np.ascontiguousarray(self.points, dtype=float)
         if p.ndim != 2 or p.shape[1] != 3:
             raise InputError(f"points must have shape (N, 3), got {p.shape}")
@@ -269,7 +290,8 @@ def as_density(
     if isinstance(obj, Mesh):
         if mode in ("auto", obj.mode):
             return obj
-        return _mesh_with_mode(obj.vertices, obj.faces, obj.watertight, mode, force)
+        out = _mesh_with_mode(obj.vertices, obj.faces, obj.watertight, mode, force)
+        return replace(out, units=obj.units) if obj.units else out
     if _is_trimesh(obj):
         return _mesh_with_mode(obj.vertices, obj.faces, bool(obj.is_watertight), mode, force)
     if hasattr(obj, "__dask_graph__"):
