@@ -1,10 +1,13 @@
 """``invpose listing fit`` and ``invpose listing figure``: Listing's law from the command line.
 
-``listing fit ORIENTATIONS.csv [--json] [--plot OUT.png]``: a CSV with a header naming the columns
-``w,x,y,z`` (unit quaternions, scalar first, eye -> head; other columns are ignored), one fixation per
-row. Prints the primary position, the plane normal and the thickness (ARCHITECTURE.md); exit 3 with
-``"degenerate": true`` when the plane is undetermined (too few orientations, or gazes that do not
-spread in two directions).
+``listing fit ORIENTATIONS.csv [--format F] [--scalar-last] [--degrees] [--fixations] [--json]
+[--plot OUT.png]``: a CSV of eye orientations (eye -> head), one per row, in any of the formats of
+:mod:`invpose.eye.formats` (quaternions ``w,x,y,z`` / ``qw,qx,qy,qz``, rotation vectors ``rx,ry,rz``,
+Fick or Helmholtz angles ``horizontal,vertical,torsion``; detected from the header except Fick versus
+Helmholtz). An optional ``time`` column (seconds) is ignored, or with ``--fixations`` used to average
+the samples into fixations (:mod:`invpose.eye.fixations`). Prints the primary position, the plane
+normal and the thickness (ARCHITECTURE.md); exit 3 with ``"degenerate": true`` when the plane is
+undetermined (too few orientations, or gazes that do not spread in two directions).
 
 ``listing figure --out DIR``: the thesis' figures as PNG (Abb. 14, 15/16 of 003).
 """
@@ -12,7 +15,6 @@ spread in two directions).
 from __future__ import annotations
 
 import argparse
-import csv
 from pathlib import Path
 from typing import Any
 
@@ -21,8 +23,6 @@ import numpy as np
 from ..errors import InputError
 from .common import CommandResult, add_command, degenerate_exit, jsonable
 
-_COLUMNS = ("w", "x", "y", "z")
-
 
 def register(sub: Any) -> None:
     """Add the ``listing`` group with its ``fit`` and ``figure`` subcommands."""
@@ -30,59 +30,50 @@ def register(sub: Any) -> None:
         "listing", help="Listing's law for eyes and camera heads", description=__doc__.splitlines()[0]
     )
     lsub = group.add_subparsers(dest="listing_command", metavar="SUBCOMMAND", parser_class=type(group))
-    fit = add_command(lsub, "fit", _fit, "fit Listing's plane to eye orientations (CSV with header w,x,y,z)")
-    fit.add_argument("orientations", metavar="ORIENTATIONS.csv", help="unit quaternions, header w,x,y,z")
+    fit = add_command(lsub, "fit", _fit, "fit Listing's plane to eye orientations (CSV: quaternions, rotation vectors, Fick/Helmholtz angles)")
+    fit.add_argument(
+        "orientations", metavar="ORIENTATIONS.csv",
+        help="header w,x,y,z | qw,qx,qy,qz | q0,q1,q2,q3 | rx,ry,rz | horizontal,vertical,torsion; optional time",
+    )
+    fit.add_argument(
+        "--format", choices=["quaternion", "rotvec", "fick", "helmholtz"], default=None,
+        help="orientation format (default: from the header; Fick or Helmholtz angles must be named)",
+    )
+    fit.add_argument("--scalar-last", action="store_true", help="quaternions are x,y,z,w (q0..q3 or no header)")
+    fit.add_argument("--degrees", action="store_true", help="rotation vectors are in degrees (default radians)")
+    fit.add_argument("--fixations", action="store_true", help="average samples into fixations by gaze velocity (needs a time column in seconds)")
+    fit.add_argument("--velocity-threshold", type=float, default=30.0, metavar="DEG_PER_S", help="with --fixations: largest gaze velocity in a fixation (default 30)")
+    fit.add_argument("--min-duration", type=float, default=0.1, metavar="S", help="with --fixations: shortest fixation in seconds (default 0.1)")
     fit.add_argument("--plot", metavar="OUT.png", help="also draw the fit (needs matplotlib)")
     fig = add_command(lsub, "figure", _figure, "draw Listing's plane (Abb. 15/16) and the curved plane (Abb. 14)")
     fig.add_argument("--out", metavar="DIR", required=True, help="folder for the PNG files")
 
 
-def read_orientations(path: str | Path) -> np.ndarray:
-    """Quaternions (n, 4) from a CSV file with a header naming ``w, x, y, z`` (any order).
-
-    Raises
-    ------
-    InputError
-        Unreadable file, missing columns, non-numeric or non-finite entries, zero quaternions, no rows.
-    """
-    p = Path(path)
-    try:
-        with p.open(newline="", encoding="utf-8-sig") as fh:
-            rows = [r for r in csv.reader(fh) if r and any(c.strip() for c in r)]
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read {p}: {exc}") from None
-    if not rows:
-        raise InputError(f"{p} is empty: expected a header w,x,y,z")
-    header = [c.strip().lower() for c in rows[0]]
-    missing = [c for c in _COLUMNS if c not in header]
-    if missing:
-        raise InputError(f"{p}: the header must name columns w,x,y,z (missing {','.join(missing)})")
-    idx = [header.index(c) for c in _COLUMNS]
-    out = np.empty((len(rows) - 1, 4))
-    for i, row in enumerate(rows[1:]):
-        try:
-            out[i] = [float(row[j]) for j in idx]
-        except (ValueError, IndexError):
-            raise InputError(f"{p} line {i + 2}: expected numbers in columns w,x,y,z") from None
-    if len(out) == 0:
-        raise InputError(f"{p} has a header but no orientations")
-    if not np.all(np.isfinite(out)):
-        raise InputError(f"{p}: orientations contain NaN or infinite values")
-    if np.any(np.linalg.norm(out, axis=1) < 1e-12):
-        raise InputError(f"{p}: a quaternion is zero")
-    return out
-
-
 def _fit(args: argparse.Namespace) -> CommandResult:
     from ..eye import listing_plane
+    from ..eye.fixations import average_fixations
+    from ..eye.formats import read_orientation_table
 
-    q = read_orientations(args.orientations)
+    table = read_orientation_table(
+        args.orientations, args.format, scalar_last=args.scalar_last, degrees=args.degrees,
+        allow_missing=args.fixations,
+    )
     warnings: list[str] = []
-    norms = np.linalg.norm(q, axis=1)
-    if np.max(np.abs(norms - 1.0)) > 1e-3:
-        warnings.append(f"quaternions were normalized (norms {norms.min():.4g} .. {norms.max():.4g})")
+    if table.max_norm_error > 1e-3:
+        warnings.append(f"quaternions were normalized (largest | |q| - 1 | = {table.max_norm_error:.4g})")
+    info: dict[str, Any] = {"input_format": table.format, "n_samples": len(table.quaternions)}
+    q = table.quaternions
+    if args.fixations:
+        if table.time is None:
+            raise InputError(f"{args.orientations}: --fixations needs a time column (seconds)")
+        fix = average_fixations(
+            q, table.time, velocity_threshold=args.velocity_threshold, min_duration=args.min_duration
+        )
+        q = fix.quaternions
+        info["n_fixations"] = len(q)
+        info["samples_in_fixations"] = fix.n_used
     fit = listing_plane(q)
-    payload = jsonable(fit.summary())
+    payload = jsonable({**fit.summary(), **info})
     if args.plot:
         out = Path(args.plot)
         if out.resolve() == Path(args.orientations).resolve():
@@ -101,7 +92,10 @@ def _fit_text(p: dict[str, Any]) -> str:
     def num(x: float | None, fmt: str = ".4f") -> str:
         return "nan" if x is None else format(x, fmt)
 
-    lines = [f"orientations:      {p['n_orientations']} ({p['n_inliers']} inliers)"]
+    src = f"{p['input_format']}, {p['n_samples']} rows"
+    if "n_fixations" in p:
+        src += f" -> {p['n_fixations']} fixations ({p['samples_in_fixations']} samples)"
+    lines = [f"input:             {src}", f"orientations:      {p['n_orientations']} ({p['n_inliers']} inliers)"]
     if p["degenerate"]:  # no numbers from an undetermined plane
         lines.append(f"DEGENERATE:        {p['reason']}")
     else:

@@ -104,3 +104,72 @@ def simulate_listing(
     q = np.where(q[:, :1] < 0, -q, q)
     gaze_out = qrotate(q, C_S)
     return SimulatedFixations(q, gaze_out, np.degrees(tau), outlier, p, qp)
+
+
+@dataclass(frozen=True)
+class SimulatedRecording:
+    """An eye-tracker recording made by :func:`simulate_recording`, with the truth beside it.
+
+    Attributes
+    ----------
+    time : ndarray of shape (n,)
+        Sample times, seconds.
+    quaternions : ndarray of shape (n, 4)
+        Sample orientations (scalar first, eye -> head).
+    fixation : ndarray of shape (n,), int
+        Index of the fixation a sample belongs to, -1 during saccades.
+    fixations : SimulatedFixations
+        The fixations' true orientations (noise-free within a fixation) and the law's truth.
+    """
+
+    time: np.ndarray
+    quaternions: np.ndarray
+    fixation: np.ndarray
+    fixations: SimulatedFixations
+
+
+def simulate_recording(
+    n_fixations: int,
+    primary_position: np.ndarray = C_S,
+    spread_deg: float = 25.0,
+    torsion_noise_deg: float = 0.5,
+    seed: int | None = None,
+    *,
+    rate_hz: float = 250.0,
+    duration_s: tuple[float, float] = (0.2, 0.5),
+    saccade_deg_per_s: float = 300.0,
+    sample_noise_deg: float = 0.05,
+) -> SimulatedRecording:
+    """Samples of fixations (from :func:`simulate_listing`) joined by constant-speed saccades.
+
+    Each fixation lasts a uniform ``duration_s`` and its samples are its orientation turned by a
+    random rotation vector of ``N(0, sample_noise_deg)`` per component (tracker noise). Between
+    fixations the eye turns along the great arc of quaternions (scipy ``Slerp``) at
+    ``saccade_deg_per_s`` (about the gaze change; the saccade's first and last samples are its
+    fixations'). A slerp between two Listing orientations stays in Listing's subspace, so saccade
+    samples obey the law too.
+    """
+    from scipy.spatial.transform import Rotation, Slerp
+
+    if n_fixations < 1 or rate_hz <= 0 or saccade_deg_per_s <= 0:
+        raise InputError("simulate_recording needs n_fixations >= 1 and positive rates")
+    rng = np.random.default_rng(seed)
+    fix = simulate_listing(n_fixations, primary_position, spread_deg, torsion_noise_deg, seed=rng)
+    dt = 1.0 / rate_hz
+    quats, labels = [], []
+    for j, qj in enumerate(fix.quaternions):
+        k = max(int(round(rng.uniform(*duration_s) * rate_hz)), 1)
+        noise = Rotation.from_rotvec(np.radians(sample_noise_deg) * rng.standard_normal((k, 3)))
+        quats.append((noise * Rotation.from_quat(qj, scalar_first=True)).as_quat(scalar_first=True))
+        labels.append(np.full(k, j))
+        if j + 1 < n_fixations:
+            ang = np.degrees(np.arccos(np.clip(fix.gaze[j] @ fix.gaze[j + 1], -1.0, 1.0)))
+            m = int(np.ceil(ang / saccade_deg_per_s * rate_hz))
+            if m > 1:
+                ends = Rotation.from_quat(fix.quaternions[j : j + 2], scalar_first=True)
+                inner = Slerp([0.0, 1.0], ends)(np.arange(1, m) / m)
+                quats.append(inner.as_quat(scalar_first=True))
+                labels.append(np.full(m - 1, -1))
+    q = np.concatenate(quats)
+    q = np.where(q[:, :1] < 0, -q, q)
+    return SimulatedRecording(dt * np.arange(len(q)), q, np.concatenate(labels), fix)

@@ -1,0 +1,285 @@
+"""Eye orientations as recording systems export them: quaternions, rotation vectors, Fick/Helmholtz angles.
+
+Every format is turned into the package's convention (``docs/listing.md``): unit quaternions, scalar
+first ``(w, x, y, z)``, **active** from the eye frame to the head frame (head frame x forward, y left,
+z up; the gaze is the eye's x axis, ``q (1, 0, 0) q^-1``, ``c_s = (1, 0, 0)`` at the reference
+orientation, 003_2abb75e2e728e145.txt Sec. 3.2.1). Conversions go through scipy's ``Rotation`` with
+``scalar_first`` given explicitly.
+
+=============  ===========================================  ============================================
+format         columns (header names, any order)            meaning
+=============  ===========================================  ============================================
+quaternion     ``w,x,y,z`` or ``qw,qx,qy,qz``               unit quaternion, named scalar ``w``
+quaternion     ``q0,q1,q2,q3`` or no header (4 columns)     scalar first, or last with ``scalar_last``
+rotvec         ``rx,ry,rz``                                 rotation vector ``theta n`` (radians, or
+                                                            degrees with ``degrees=True``)
+fick           ``horizontal,vertical,torsion``              degrees; ``Rz(h) Ry(v) Rx(t)``
+helmholtz      ``horizontal,vertical,torsion``              degrees; ``Ry(v) Rz(h) Rx(t)``
+=============  ===========================================  ============================================
+
+An optional ``time`` (or ``timestamp``) column, in seconds, is kept in :attr:`OrientationTable.time`
+(:mod:`invpose.eye.fixations` uses it); other columns are ignored. Fick and Helmholtz files carry the
+same header, so the format must be named for them.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal, get_args
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from ..errors import InputError
+from .listing import gimbal_to_quaternion
+
+OrientationFormat = Literal["quaternion", "rotvec", "fick", "helmholtz"]
+FORMATS: tuple[str, ...] = get_args(OrientationFormat)
+
+#: Column sets per format; the first matching set in the header is used.
+_QUAT_NAMED = (("w", "x", "y", "z"), ("qw", "qx", "qy", "qz"))
+_QUAT_NUMBERED = ("q0", "q1", "q2", "q3")
+_ROTVEC = ("rx", "ry", "rz")
+_GIMBAL = ("horizontal", "vertical", "torsion")
+_TIME = ("time", "timestamp")
+#: A quaternion whose norm is further than this from 1 is an input error, not a rounding.
+UNIT_TOLERANCE = 1e-2
+
+
+@dataclass(frozen=True)
+class OrientationTable:
+    """Eye orientations read from a table (:func:`read_orientation_table`).
+
+    Attributes
+    ----------
+    quaternions : ndarray of shape (n, 4)
+        Unit quaternions, scalar first, eye -> head, ``w >= 0``; rows that were missing (only where
+        ``allow_missing``) are NaN.
+    time : ndarray of shape (n,) or None
+        The ``time`` column in seconds, if the file has one.
+    format : str
+        One of :data:`FORMATS`.
+    columns : tuple of str
+        The header names used, in the order read (``()`` for a file without header).
+    max_norm_error : float
+        Largest ``| |q| - 1 |`` of the file's quaternions (0 for angle formats).
+    """
+
+    quaternions: np.ndarray
+    time: np.ndarray | None
+    format: str
+    columns: tuple[str, ...]
+    max_norm_error: float = 0.0
+
+
+def to_quaternions(
+    values: np.ndarray,
+    fmt: OrientationFormat,
+    *,
+    scalar_last: bool = False,
+    degrees: bool = False,
+) -> np.ndarray:
+    """Convert orientations (n, 4) or (n, 3) in ``fmt`` to unit quaternions (n, 4), scalar first.
+
+    Parameters
+    ----------
+    values : ndarray of shape (n, 4) for quaternions, (n, 3) otherwise
+        Quaternions in ``(w, x, y, z)`` order (``(x, y, z, w)`` with ``scalar_last``); rotation
+        vectors ``(rx, ry, rz)``; or gimbal angles ``(horizontal, vertical, torsion)`` in degrees.
+    fmt : {"quaternion", "rotvec", "fick", "helmholtz"}
+    scalar_last : bool
+        Quaternions only: the scalar is the last component.
+    degrees : bool
+        Rotation vectors only: given in degrees (gimbal angles are always degrees).
+
+    Returns
+    -------
+    ndarray of shape (n, 4)
+        ``w >= 0`` (scipy ``canonical=True``).
+
+    Raises
+    ------
+    InputError
+        Unknown format, wrong shape, non-finite values, quaternions whose norm is further than
+        :data:`UNIT_TOLERANCE` from 1.
+    """
+    v = np.asarray(values, dtype=float)
+    width = 4 if fmt == "quaternion" else 3
+    if fmt not in FORMATS:
+        raise InputError(f"format must be one of {', '.join(FORMATS)}, got {fmt!r}")
+    if v.ndim != 2 or v.shape[1] != width:
+        raise InputError(f"{fmt} orientations must have shape (n, {width}), got {v.shape}")
+    if not np.all(np.isfinite(v)):
+        raise InputError(f"{fmt} orientations contain NaN or infinite values")
+    if fmt == "quaternion":
+        err = np.abs(np.linalg.norm(v, axis=1) - 1.0)
+        if np.any(err > UNIT_TOLERANCE):
+            i = int(np.argmax(err))
+            raise InputError(f"orientation {i + 1} is not a unit quaternion (norm {np.linalg.norm(v[i]):.4g})")
+        r = Rotation.from_quat(v, scalar_first=not scalar_last)
+    elif fmt == "rotvec":
+        r = Rotation.from_rotvec(v, degrees=degrees)
+    else:
+        return gimbal_to_quaternion(v, fmt, degrees=True)
+    return r.as_quat(canonical=True, scalar_first=True)
+
+
+def detect_format(header: list[str] | tuple[str, ...]) -> OrientationFormat:
+    """The orientation format that a CSV header names (lower-case names).
+
+    Raises
+    ------
+    InputError
+        No known column set, more than one, or Fick/Helmholtz angles (the header cannot tell which).
+    """
+    h = set(header)
+    found: list[OrientationFormat] = []
+    if any(set(c) <= h for c in _QUAT_NAMED) or set(_QUAT_NUMBERED) <= h:
+        found.append("quaternion")
+    if set(_ROTVEC) <= h:
+        found.append("rotvec")
+    if set(_GIMBAL) <= h:
+        if not found:
+            raise InputError(
+                "columns horizontal,vertical,torsion are Fick or Helmholtz angles: say which with --format"
+            )
+        found.append("fick")
+    if len(found) > 1:
+        raise InputError(f"the header names several orientation formats ({', '.join(found)}): choose one with --format")
+    if not found:
+        raise InputError(
+            "the header must name w,x,y,z or qw,qx,qy,qz (quaternions), rx,ry,rz (rotation vectors) "
+            "or horizontal,vertical,torsion (--format fick|helmholtz)"
+        )
+    return found[0]
+
+
+def read_orientation_table(
+    path: str | Path,
+    fmt: OrientationFormat | None = None,
+    *,
+    scalar_last: bool = False,
+    degrees: bool = False,
+    allow_missing: bool = False,
+) -> OrientationTable:
+    """Read eye orientations from a CSV file (module docstring for the formats).
+
+    Parameters
+    ----------
+    path : str or Path
+        CSV with a header row (or, for quaternions, rotation vectors and angles with ``fmt`` given,
+        bare numeric rows of 4 or 3 columns).
+    fmt : {"quaternion", "rotvec", "fick", "helmholtz"}, optional
+        Default: detected from the header (:func:`detect_format`).
+    scalar_last : bool
+        Quaternions: the scalar comes last. Decides for ``q0..q3`` columns and bare rows; with named
+        ``w`` columns the file must agree (``w`` after ``x, y, z``).
+    degrees : bool
+        Rotation vectors in degrees.
+    allow_missing : bool
+        Rows with empty, NaN or infinite orientation entries become NaN rows instead of an error
+        (blinks in a recording; :func:`invpose.eye.fixations.average_fixations` skips them).
+
+    Raises
+    ------
+    InputError
+        Unreadable file, missing columns, non-numbers, NaN (unless ``allow_missing``), non-unit
+        quaternions, a flag that does not fit the format, no rows.
+    """
+    p = Path(path)
+    rows = _rows(p)
+    if fmt is not None and fmt not in FORMATS:
+        raise InputError(f"--format must be one of {', '.join(FORMATS)}, got {fmt!r}")
+    first = [c.strip().lower() for c in rows[0]]
+    bare = all(_is_number(c) for c in first)
+    if bare:
+        fmt = fmt or ("quaternion" if len(first) == 4 else None)
+        width = 4 if fmt == "quaternion" else 3
+        if fmt is None or len(first) != width:
+            raise InputError(f"{p} has no header: expected 4 quaternion columns, or 3 columns with --format")
+        header, idx, data = (), list(range(width)), rows
+    else:
+        fmt = fmt or detect_format(first)
+        header, idx = tuple(first), _columns(first, fmt, scalar_last, p)
+        data = rows[1:]
+    _check_flags(fmt, scalar_last, degrees)
+    if not data:
+        raise InputError(f"{p} has a header but no orientations")
+    values = _numbers(data, idx, p, 1 if bare else 2, "orientation")
+    tcol = next((header.index(c) for c in _TIME if c in header), None)
+    time = None if tcol is None else _numbers(data, [tcol], p, 2, "time")[:, 0]
+    if time is not None and not np.all(np.isfinite(time)):
+        raise InputError(f"{p}: the time column contains NaN or infinite values")
+    ok = np.all(np.isfinite(values), axis=1)
+    if not ok.all() and not allow_missing:
+        raise InputError(f"{p} line {int(np.argmin(ok)) + (1 if bare else 2)}: orientation is missing, NaN or infinite")
+    if not ok.any():
+        raise InputError(f"{p}: no complete orientation")
+    q = np.full((len(values), 4), np.nan)
+    last = scalar_last and (bare or _numbered(header, fmt))  # named columns are already w first
+    try:
+        q[ok] = to_quaternions(values[ok], fmt, scalar_last=last, degrees=degrees)
+    except InputError as exc:
+        raise InputError(f"{p}: {exc}") from None
+    err = float(np.max(np.abs(np.linalg.norm(values[ok], axis=1) - 1.0))) if fmt == "quaternion" else 0.0
+    return OrientationTable(q, time, fmt, tuple(header[i] for i in idx) if header else (), err)
+
+
+def _rows(p: Path) -> list[list[str]]:
+    try:
+        with p.open(newline="", encoding="utf-8-sig") as fh:
+            rows = [r for r in csv.reader(fh) if r and any(c.strip() for c in r)]
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise InputError(f"cannot read {p}: {exc}") from None
+    if not rows:
+        raise InputError(f"{p} is empty: expected a header such as w,x,y,z")
+    return rows
+
+
+def _columns(header: list[str], fmt: str, scalar_last: bool, p: Path) -> list[int]:
+    """Column indices in the order :func:`to_quaternions` expects (quaternions: ``w`` first here)."""
+    if fmt == "quaternion":
+        for names in _QUAT_NAMED:
+            if set(names) <= set(header):
+                idx = [header.index(c) for c in names]
+                if scalar_last and idx[0] < max(idx[1:]):
+                    raise InputError(f"{p}: --scalar-last, but column {names[0]} comes before {','.join(names[1:])}")
+                return idx  # named: w first whatever the flag (the flag was checked against the file)
+        names = _QUAT_NUMBERED
+    else:
+        names = _ROTVEC if fmt == "rotvec" else _GIMBAL
+    missing = [c for c in names if c not in header]
+    if missing:
+        raise InputError(f"{p}: --format {fmt} needs columns {','.join(names)} (missing {','.join(missing)})")
+    return [header.index(c) for c in names]
+
+
+def _numbered(header: tuple[str, ...], fmt: str) -> bool:
+    return fmt == "quaternion" and not any(set(c) <= set(header) for c in _QUAT_NAMED)
+
+
+def _check_flags(fmt: str, scalar_last: bool, degrees: bool) -> None:
+    if scalar_last and fmt != "quaternion":
+        raise InputError(f"--scalar-last applies to quaternions, not to {fmt}")
+    if degrees and fmt == "quaternion":
+        raise InputError("--degrees applies to rotation vectors (Fick and Helmholtz angles are always degrees)")
+
+
+def _numbers(rows: list[list[str]], idx: list[int], p: Path, first_line: int, what: str) -> np.ndarray:
+    out = np.empty((len(rows), len(idx)))
+    for i, row in enumerate(rows):
+        try:
+            out[i] = [float(row[j]) if row[j].strip() else np.nan for j in idx]
+        except (ValueError, IndexError):
+            raise InputError(f"{p} line {i + first_line}: expected numbers in the {what} columns") from None
+    return out
+
+
+def _is_number(s: str) -> bool:
+    try:
+        float(s)
+    except ValueError:
+        return False
+    return True
