@@ -23,7 +23,7 @@ def test_shared_meshes_exact(mesh_dir, rng, name):
     for mode in modes:
         R = random_rotoreflection(rng)
         t = rng.uniform(-2, 2, 3)
-        res = invpose.align(mesh, moved_mesh(mesh, R, t), mode=mode)
+        res = invpose.align(mesh, moved_mesh(mesh, R, t), mode=mode, allow_reflection=True)
         assert not res.degenerate, res.reason
         assert angle_between(R, res.rotation) < 1e-6
         assert np.allclose(res.translation, t, atol=1e-9 * (1 + np.abs(t).max()))
@@ -46,7 +46,7 @@ def test_resampled_volumes(rng, kind):
     for _ in range(2):
         R = random_rotoreflection(rng)
         vb = datasets.rotoreflected_volume(va, R, c - R @ c, order=1)
-        res = invpose.align(va, vb)
+        res = invpose.align(va, vb, allow_reflection=True)
         assert not res.degenerate
         assert angle_between(R, res.rotation) < 0.5
         assert np.linalg.norm(res.translation - (c - R @ c)) < 0.5  # voxels
@@ -62,17 +62,27 @@ def test_isotropic_volume_with_spacing_and_exact_voxels(rng):
     c = datasets.volume_center(shape, aff)
     R = random_rotoreflection(rng)
     vb = datasets.rotoreflected_volume(blobs, R, c - R @ c, shape, affine=aff)  # analytic resampling
-    res = invpose.align(va, vb, exact=True)
+    res = invpose.align(va, vb, exact=True, allow_reflection=True)
     assert angle_between(R, res.rotation) < 0.2
 
 
-def test_proper_only_on_mirror_copy_gives_no_reflection(rng):
+def test_rigid_by_default_on_mirror_copy_warns_and_allow_reflection_recovers_it(rng):
+    """Default: a proper rotation even for a mirrored copy, with a warning that the mirror fits much
+    better (a flipped header); allow_reflection=True recovers the rotoreflection exactly."""
     mesh = datasets.sample_mesh()
     R = random_rotoreflection(rng, True)
-    res = invpose.align(mesh, moved_mesh(mesh, R, np.zeros(3)), proper_only=True)
-    assert np.linalg.det(res.rotation) > 0
-    full = invpose.align(mesh, moved_mesh(mesh, R, np.zeros(3)))
+    moved = moved_mesh(mesh, R, np.zeros(3))
+    for res in (invpose.align(mesh, moved), invpose.align(mesh, moved, proper_only=True)):
+        assert np.linalg.det(res.rotation) > 0 and not res.reflection
+        assert any("mirrored alignment fits much better" in w for w in res.warnings)
+    full = invpose.align(mesh, moved, allow_reflection=True)
     assert full.reflection and angle_between(R, full.rotation) < 1e-6
+
+
+def test_proper_copy_gives_no_mirror_warning(rng):
+    mesh = datasets.sample_mesh()
+    res = invpose.align(mesh, moved_mesh(mesh, random_rotoreflection(rng, False), np.ones(3)))
+    assert not any("mirrored" in w for w in res.warnings)
 
 
 def test_degenerate_alignment_reports_reason(mesh_dir):
@@ -99,7 +109,7 @@ def test_resliced_masks_of_nearly_symmetric_shapes_are_never_confidently_wrong(m
     for _ in range(3):
         R = random_rotoreflection(rng)
         vb = datasets.rotoreflected_volume(va, R, c - R @ c, order=0)
-        res = invpose.align(va, vb)
+        res = invpose.align(va, vb, allow_reflection=True)
         assert res.degenerate or angle_between(R, res.rotation) < 2.0, (res.method, res.ambiguity)
 
 

@@ -28,8 +28,8 @@ def test_pose_is_equivariant_on_point_sets(seed, reflect, method):
     X, w = _cloud(rng)
     Q = random_rotoreflection(rng, reflect)
     t = rng.normal(size=3) * 5
-    p = invpose.pose(X, weights=w, method=method)
-    q = invpose.pose(X @ Q.T + t, weights=w, method=method)
+    p = invpose.pose(X, weights=w, method=method, allow_reflection=True)
+    q = invpose.pose(X @ Q.T + t, weights=w, method=method, allow_reflection=True)
     assert not p.degenerate and not q.degenerate
     assert angle_between(q.rotation, Q @ p.rotation) < 1e-6
     assert np.allclose(q.translation, Q @ p.translation + t, atol=1e-10)
@@ -75,15 +75,16 @@ def test_centrally_symmetric_object_is_degenerate():
     assert p.conditioning < 1e-7
 
 
-def test_mirror_symmetric_object_needs_proper_only(rng):
-    """An object with a mirror plane: parity undetermined (Im I_33^2 = 0) unless proper_only."""
+def test_mirror_symmetric_object_is_determined_rigidly(rng):
+    """An object with a mirror plane: parity undetermined (Im I_33^2 = 0) with allow_reflection; the
+    default (rigid) pose is well determined."""
     X, w = _cloud(rng, 30)
     X = np.vstack([X, X * [1, -1, 1]])  # mirror at the x-z plane
     w = np.concatenate([w, w])
     Q = random_rotoreflection(rng, False)
-    p = invpose.pose(X @ Q.T, weights=w, method="canterakis")
+    p = invpose.pose(X @ Q.T, weights=w, method="canterakis", allow_reflection=True)
     assert p.degenerate and "mirror" in p.reason
-    q = invpose.pose(X @ Q.T, weights=w, method="canterakis", proper_only=True)
+    q = invpose.pose(X @ Q.T, weights=w, method="canterakis")
     assert not q.degenerate and np.linalg.det(q.rotation) > 0
 
 
@@ -98,14 +99,14 @@ def test_isotropic_inertia_principal_axes_fail_canterakis_exact(rng):
 
     mesh = datasets.sample_mesh("isotropic")
     assert invpose.pose(mesh, method="principal").degenerate
-    auto = invpose.pose(mesh)
+    auto = invpose.pose(mesh, allow_reflection=True)
     assert auto.method == "canterakis" and not auto.degenerate
     Q = random_rotoreflection(rng, True)
     T = np.eye(4)
     T[:3, :3] = Q
     moved = mesh.copy()
     moved.apply_transform(T)
-    assert angle_between(invpose.pose(moved).rotation, Q @ auto.rotation) < 1e-6
+    assert angle_between(invpose.pose(moved, allow_reflection=True).rotation, Q @ auto.rotation) < 1e-6
 
 
 def test_proper_only_never_reflects(rng):
@@ -113,6 +114,7 @@ def test_proper_only_never_reflects(rng):
     for _ in range(5):
         Q = random_rotoreflection(rng, True)
         assert np.linalg.det(invpose.pose(X @ Q.T, weights=w, proper_only=True).rotation) > 0
+        assert np.linalg.det(invpose.pose(X @ Q.T, weights=w).rotation) > 0
 
 
 def test_pose_reports_path_and_details(rng):

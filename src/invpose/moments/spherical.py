@@ -37,6 +37,8 @@ __all__ = [
     "action_matrix",
     "transform_moment_set",
     "decompose_rotoreflection",
+    "norm_weights",
+    "invariant_norm",
 ]
 
 
@@ -45,6 +47,26 @@ def normalization(l: int, m: int) -> float:
     if abs(m) > l:
         raise ValueError(f"|m| = {abs(m)} > l = {l}")
     return sqrt((2 * l + 1) * factorial(l + m) * factorial(l - m)) / factorial(l)
+
+
+@lru_cache(maxsize=None)
+def norm_weights(l: int) -> np.ndarray:
+    """``c_l^m`` for ``m = l..-l`` (000 eq. 8): ``c * hat F`` are the coordinates in which the action of
+    a rotation (eq. 23) is unitary, so Euclidean norms there are rotation invariant. Read-only, (2l+1,)."""
+    w = np.array([normalization(l, m) for m in range(l, -l - 1, -1)])
+    w.setflags(write=False)
+    return w
+
+
+def invariant_norm(F_hat: np.ndarray) -> float:
+    """``|F_nl| = (sum_m |c_l^m hat F_nl^m|^2)^(1/2)``: the classical O(3) invariant of one subspace.
+
+    The plain norm of ``hat F`` is not invariant (``hat e_l^m`` are not orthonormal); weighted by
+    :func:`norm_weights` it is (000 eq. 9: ``F = c hat F`` transform by a unitary matrix).
+    """
+    F_hat = np.asarray(F_hat)
+    l = (F_hat.shape[0] - 1) // 2
+    return float(np.linalg.norm(norm_weights(l) * F_hat))
 
 
 def _poly_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -1,36 +1,49 @@
 """Align two objects without correspondences: ``x_b = R x_a + t`` from their moments.
 
-Both objects are put into normal position by the same closed form (the one both are well
-conditioned for, :func:`~invpose.objects3d.pose.choose_method`); ``R0 = R_b R_a^T`` is then refined
-by least squares over the spherical moments of orders 2 and 3 (:mod:`~invpose.objects3d.refine`), and
-``t = c_b - R c_a`` from the centroids.
+Steps (each its own function):
+
+1. :func:`prepare_pair`: both inputs as densities measured alike: one mesh density mode decided
+   jointly, the background model for scanner volumes (:mod:`invpose.background`), masks.
+2. Closed forms: both objects into normal position by the same closed form (the one both are well
+   conditioned for, :func:`~invpose.objects3d.pose.choose_method`), ``R0 = R_b R_a^T``, plus the other
+   candidates of :mod:`~invpose.objects3d.hypotheses`.
+3. ``refine="moments"`` (default): scale-free, consistency-weighted least squares over the spherical
+   moments of orders 2 and 3 (:mod:`~invpose.objects3d.refine`); ``"intensity"`` adds a rigid
+   mutual-information finish with SimpleITK (:mod:`~invpose.objects3d.intensity`); ``"none"``.
+4. ``t = c_b - R c_a`` from the centroids; an uncertainty from the residual and its conditioning.
+
+Rigid by default (a patient is never mirrored by a scanner): ``det(R) = +1`` unless
+``allow_reflection=True``; a warning says so when the mirrored fit is much better (a flipped header).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
-
-import itertools
 
 import numpy as np
 
-from ..rotations import angle_between
-
+from ..density import Density, Mesh, PointSet, Volume, as_density
+from ..errors import InputError
+from ..moments.geometric import moments_about_centroid
+from .hypotheses import best_hypothesis, candidates
 from .invariants import distance_between, invariants_from_moments
-from .moments_of import ObjectMoments, object_moments
+from .moments_of import ObjectMoments, _from_central, density_mode, prepare_density
 from .pose import Method, Pose, choose_method, pose_from_moments
+from .refine import MomentMismatch
 
-#: Principal axes count as defined (for sign hypotheses) above this relative eigenvalue gap.
-AXES_TOL = 1e-3
 #: Residual ratio (best / best distinct alternative) above which align warns, and above which it
 #: reports the alignment as degenerate.
 AMBIGUITY_WARN = 0.3
 AMBIGUITY_DEGENERATE = 0.8
 #: Invariant distance (scale-invariant, order 4) above which the objects are not congruent copies.
 CONGRUENT_TOL = 0.05
-from .principal import principal_axes_from_moments
-from .refine import MomentMismatch, Refinement
+#: The mirrored fit is "much better" when its residual is below this fraction of the rigid one's.
+MIRROR_WARN = 0.5
+#: Calibration of the reported uncertainty (true error / linearized sigma, measured on the realistic
+#: pairs of benchmarks/bench_real.py; see docs/objects3d.md).
+UNCERTAINTY_GAIN = 1.0
+REFINE_METHODS = ("moments", "intensity", "none")
 
 
 @dataclass(frozen=True)
@@ -40,7 +53,7 @@ class Alignment:
     Attributes
     ----------
     rotation : ndarray of shape (3, 3)
-        Orthogonal ``R``; ``det(R) = -1`` when a reflection was needed.
+        Orthogonal ``R``; ``det(R) = -1`` only with ``allow_reflection=True``.
     translation : ndarray of shape (3,)
         ``t`` in world units: ``x_b = R @ x_a + t``.
     reflection : bool
@@ -49,18 +62,24 @@ class Alignment:
     degenerate : bool
     reason : str
     method : str
-        Closed form used (``"principal"`` or ``"canterakis"``), ``"+refined"`` when refined.
+        Closed form used, ``"+refined"`` when refined by moments, ``"+intensity"`` after the MI finish.
     invariant_distance : float
-        Distance of the scale-invariant O(3) invariants (order 4): near 0 for congruent copies.
+        Distance of the scale-invariant invariants (order 4; O(3) with ``allow_reflection``, else
+        SO(3)): near 0 for congruent copies.
     residual : float
         Relative residual of the fitted spherical moments after the alignment.
     refinement_deg : float
-        How far the refinement moved the closed-form rotation, in degrees.
+        How far the moment refinement moved the closed-form rotation, in degrees.
     warnings : tuple of str
     pose_a, pose_b : Pose
     ambiguity : float
-        Residual of the chosen alignment over that of the best distinct alternative (0: unique;
-        near 1: a symmetric twin fits as well; above 0.8 the alignment is reported degenerate).
+        Residual of the chosen alignment over that of the best distinct alternative.
+    inputs : tuple of dict
+        Per input: ``mode``, ``background`` (``level``, ``kept_fraction``, ``method``) or None, ``mask``.
+    refine : dict
+        ``method``, ``metric_before``, ``metric_after``, ``moved_deg``, ``moved_mm``.
+    uncertainty : dict
+        ``rotation_deg``, ``translation`` (world units): standard uncertainties.
     """
 
     rotation: np.ndarray
@@ -77,123 +96,204 @@ class Alignment:
     pose_a: Pose
     pose_b: Pose
     ambiguity: float = 0.0
+    inputs: tuple[dict[str, Any], ...] = ()
+    refine: dict[str, Any] = field(default_factory=dict)
+    uncertainty: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def matrix(self) -> np.ndarray:
+        """The 4x4 homogeneous ``[[R, t], [0, 1]]`` with ``x_b = M x_a``."""
+        M = np.eye(4)
+        M[:3, :3], M[:3, 3] = self.rotation, self.translation
+        return M
+
+
+def _pair(value: Any, what: str) -> tuple[Any, Any]:
+    """One value for both inputs, or a pair (a, b)."""
+    if isinstance(value, (tuple, list)):
+        if len(value) != 2:
+            raise InputError(f"{what} takes one value or two (for a and b), got {len(value)}")
+        return value[0], value[1]
+    return value, value
+
+
+def joint_mode(da: Density, db: Density) -> str | None:
+    """The one mesh density mode both inputs are measured in (None: nothing to decide).
+
+    Two meshes: solid only when both are watertight, else surface for both (a mesh and its re-exported
+    watertight copy must not be measured solid vs surface). A mesh against a point set: surface.
+    """
+    meshes = [d for d in (da, db) if isinstance(d, Mesh)]
+    if not meshes:
+        return None
+    if any(isinstance(d, PointSet) for d in (da, db)):
+        return "surface"
+    if any(isinstance(d, Volume) for d in (da, db)):
+        return "solid" if all(m.watertight for m in meshes) else None
+    return "solid" if all(m.watertight for m in meshes) else "surface"
+
+
+def prepare_pair(a: Any, b: Any, *, mode: str = "auto", background: Any = "default", mask: Any = None,
+                 **opts: Any) -> tuple[tuple[Density, Density], tuple[dict[str, Any], dict[str, Any]]]:
+    """Both inputs as densities measured alike, and how (see :func:`joint_mode`)."""
+    bg_a, bg_b = _pair(background, "background")
+    mask_a, mask_b = mask if isinstance(mask, (tuple, list)) else (mask, None)
+    da, ia = prepare_density(a, background=bg_a, mask=mask_a, mode=mode, **opts)
+    db, ib = prepare_density(b, background=bg_b, mask=mask_b, mode=mode, **opts)
+    if mode == "auto":
+        joint = joint_mode(da, db)
+        if joint is not None:
+            da, db = (as_density(d, mode=joint) if isinstance(d, Mesh) else d for d in (da, db))
+            ia["mode"], ib["mode"] = density_mode(da), density_mode(db)
+    return (da, db), (ia, ib)
+
+
+def _moments(d: Density, info: dict[str, Any], order: int, exact: bool) -> ObjectMoments:
+    Mc, c = moments_about_centroid(d, order, exact=exact)
+    return _from_central(Mc, c, info)
 
 
 def align(
     a: Any,
     b: Any,
     *,
+    allow_reflection: bool = False,
+    proper_only: bool | None = None,
+    refine: str | bool = "moments",
     method: Method = "auto",
-    proper_only: bool = False,
-    refine: bool = True,
     order: int = 4,
     refine_orders: tuple[int, ...] = (2, 3),
-    **opts: Any,
+    mode: str = "auto",
+    background: Any = "default",
+    mask: Any = None,
+    spacing: Any = None,
+    affine: Any = None,
+    weights: Any = None,
+    signed: bool = False,
+    force: bool = False,
+    exact: bool = False,
 ) -> Alignment:
-    """The rotoreflection ``R`` and translation ``t`` with ``x_b = R x_a + t`` (no correspondences).
+    """The rigid motion ``x_b = R x_a + t`` between two objects, without correspondences.
 
     Parameters
     ----------
-    a, b : volume, points, mesh or density (see :func:`invpose.as_density`)
+    a, b : path, ndarray volume (I, J, K), ndarray points (N, 3), trimesh mesh, or an invpose density
+    allow_reflection : bool
+        Allow ``det(R) = -1`` (a rotoreflection). Default: a proper rotation.
+    proper_only : bool, optional
+        Accepted for one release as a no-op alias of the default (``allow_reflection=False``).
+    refine : {"moments", "intensity", "none"} or bool
+        ``True`` is ``"moments"``, ``False`` is ``"none"``; ``"intensity"`` needs two volumes and
+        SimpleITK (extra ``[medical]``).
     method : {"auto", "principal", "canterakis"}
-        Closed form for the start (``"auto"``: principal axes where both objects' second-moment
-        eigenvalues are well separated, Canterakis' third-order normalization otherwise).
-    proper_only : bool
-        Forbid reflections.
-    refine : bool
-        Least-squares refinement over the spherical moments of ``refine_orders``.
+        Closed form for the start.
     order : int
         Highest moment order computed (>= 3); the invariant distance uses all of them.
     refine_orders : tuple of int
-        Orders the refinement fits (each <= ``order``). Default (2, 3): on resampled volumes the
-        interpolation kernel's fourth cumulant is cubic, not isotropic, and biases order 4
-        (measured in ``docs/objects3d.md``); orders 2 and 3 are unbiased by a symmetric kernel with
-        isotropic covariance. Pass (2, 3, 4) to include order 4.
-    **opts
-        Passed to the loaders / moments (``mode``, ``spacing``, ``affine``, ``exact``, ...).
+        Orders the moment refinement fits. Default (2, 3): the interpolation kernel of resampled
+        volumes biases order 4 (``docs/objects3d.md``).
+    mode : {"auto", "solid", "surface", "points"}
+        Mesh density, the same for both inputs (``"auto"``: :func:`joint_mode`).
+    background : "default", "auto", "otsu", "noise", None, float, or a pair of these (a, b)
+        Volumes: ``"default"`` is ``"auto"`` for scanner files and raw values for arrays.
+    mask : array (I, J, K) or path, or a pair (mask_a, mask_b); one mask applies to ``a``.
+    spacing, affine, weights, signed, force, exact
+        As :func:`invpose.geometric_moments` / :func:`invpose.density.as_density`.
+
+    Returns
+    -------
+    Alignment
     """
-    ma = object_moments(a, order=order, **opts)
-    mb = object_moments(b, order=order, **opts)
+    if proper_only and allow_reflection:
+        raise InputError("proper_only and allow_reflection contradict each other")
+    refine_method = {True: "moments", False: "none"}.get(refine, refine) if isinstance(refine, bool) else refine
+    if refine_method not in REFINE_METHODS:
+        raise InputError(f"refine must be one of {', '.join(REFINE_METHODS)}, got {refine!r}")
+    if order < 3:
+        raise InputError("align needs moments of order >= 3")
+    (da, db), infos = prepare_pair(a, b, mode=mode, background=background, mask=mask, spacing=spacing,
+                                   affine=affine, weights=weights, signed=signed, force=force)
+    if refine_method == "intensity" and not (isinstance(da, Volume) and isinstance(db, Volume)):
+        raise InputError("--refine intensity needs two volumes; meshes and point sets are aligned by their moments")
+    ma, mb = _moments(da, infos[0], order, exact), _moments(db, infos[1], order, exact)
+    res = align_moments(ma, mb, allow_reflection=allow_reflection, refine=refine_method != "none",
+                        method=method, refine_orders=refine_orders)
+    if refine_method == "intensity" and not res.degenerate:
+        from .intensity import finish_alignment
+
+        res = finish_alignment(res, da, db, ma)  # type: ignore[arg-type]
+    return res
+
+
+def align_moments(ma: ObjectMoments, mb: ObjectMoments, *, allow_reflection: bool = False, refine: bool = True,
+                  method: Method = "auto", refine_orders: tuple[int, ...] = (2, 3)) -> Alignment:
+    """:func:`align` from precomputed :class:`ObjectMoments` (the moment part only)."""
+    proper = not allow_reflection
+    order = min(ma.order, mb.order)
     chosen = choose_method([ma, mb]) if method == "auto" else method
-    pa = pose_from_moments(ma, method=chosen, proper_only=proper_only)
-    pb = pose_from_moments(mb, method=chosen, proper_only=proper_only)
-    warnings: list[str] = []
+    pa = pose_from_moments(ma, method=chosen, proper_only=proper)
+    pb = pose_from_moments(mb, method=chosen, proper_only=proper)
+    warnings: list[str] = [n for m in (ma, mb) for n in m.info.get("notes", [])]
     if (pa.degenerate or pb.degenerate) and method == "auto":
         other = "canterakis" if chosen == "principal" else "principal"
-        qa = pose_from_moments(ma, method=other, proper_only=proper_only)
-        qb = pose_from_moments(mb, method=other, proper_only=proper_only)
+        qa = pose_from_moments(ma, method=other, proper_only=proper)
+        qb = pose_from_moments(mb, method=other, proper_only=proper)
         if not (qa.degenerate or qb.degenerate):
             warnings.append(f"{chosen} was degenerate ({(pa if pa.degenerate else pb).reason}); used {other}")
             pa, pb, chosen = qa, qb, other
-    ia = invariants_from_moments(ma, reflection_invariant=not proper_only, scale_invariant=True)
-    ib = invariants_from_moments(mb, reflection_invariant=not proper_only, scale_invariant=True)
+    ia = invariants_from_moments(ma, order, reflection_invariant=allow_reflection, scale_invariant=True)
+    ib = invariants_from_moments(mb, order, reflection_invariant=allow_reflection, scale_invariant=True)
     inv_dist = distance_between(ia, ib)
     warnings += list(pa.warnings) + list(pb.warnings)
-    if abs(ma.mass - mb.mass) > 1e-2 * max(ma.mass, mb.mass):
-        warnings.append(f"the objects' masses differ ({ma.mass:.6g} vs {mb.mass:.6g}): not congruent copies")
     cond = min(pa.conditioning, pb.conditioning)
+    inputs = (dict(ma.info), dict(mb.info))
     if pa.degenerate or pb.degenerate:
         reason = pa.reason if pa.degenerate else pb.reason
         nan3 = np.full((3, 3), np.nan)
-        return Alignment(nan3, np.full(3, np.nan), False, cond, True, reason, chosen, inv_dist, float("nan"), 0.0, tuple(warnings), pa, pb)
+        return Alignment(nan3, np.full(3, np.nan), False, cond, True, reason, chosen, inv_dist, float("nan"), 0.0,
+                         tuple(warnings), pa, pb, 0.0, inputs, {"method": "none"}, {})
     R = pb.rotation @ pa.rotation.T
-    scale = {n: ma.scale(n) for n in range(order + 1)}
-    fit = MomentMismatch(ma.spherical, mb.spherical, scale, tuple(o for o in refine_orders if o <= order))
-    step, ambiguity = 0.0, 0.0
+    orders = tuple(o for o in refine_orders if o <= order)
+    fit = MomentMismatch(ma.spherical, mb.spherical, {n: ma.scale(n) for n in range(order + 1)},
+                         {n: mb.scale(n) for n in range(order + 1)}, orders)
+    step, ambiguity, sigma = 0.0, 0.0, float("nan")
     if refine:
-        label, ref, ambiguity = _best_hypothesis(fit, _hypotheses(ma, mb, chosen, R, proper_only))
-        R, residual, step, chosen = ref.rotation, ref.residual_after, ref.step_deg, label + "+refined"
+        label, ref, ambiguity = best_hypothesis(fit, candidates(ma, mb, chosen, R, proper))
+        R, residual, step, chosen, sigma = ref.rotation, ref.residual_after, ref.step_deg, label + "+refined", ref.sigma_deg
         if ambiguity > AMBIGUITY_WARN:
             why = ("the object is nearly symmetric and the answer may be one of its symmetric twins"
                    if inv_dist <= CONGRUENT_TOL else "the best fit between these different objects is not unique")
             warnings.append(f"another alignment explains the moments almost as well (residual ratio {ambiguity:.2f}): {why}")
+        if proper:
+            warnings += _mirror_warning(fit, ma, mb, chosen, residual)
     else:
         residual = fit.residual(R)
     if inv_dist > CONGRUENT_TOL:
         warnings.append(f"invariant distance {inv_dist:.3g}: the objects may not be congruent")
-    # a symmetric twin that fits as well makes the answer undetermined, but only for congruent copies:
-    # for different objects (a template and a patient) the best moment fit is still an answer
     degenerate = ambiguity > AMBIGUITY_DEGENERATE and inv_dist <= CONGRUENT_TOL
     reason = "two distinct alignments fit the moments equally well (symmetric object)" if degenerate else ""
     t = mb.centroid - R @ ma.centroid
-    return Alignment(
-        R, t, bool(np.linalg.det(R) < 0), cond, degenerate, reason, chosen, inv_dist, residual, step,
-        tuple(warnings), pa, pb, ambiguity,
-    )
+    unc = uncertainty_from(sigma, ma.radius, mb.radius)
+    info = {"method": "moments" if refine else "none", "metric_before": fit.residual(pb.rotation @ pa.rotation.T),
+            "metric_after": residual, "moved_deg": step, "moved_mm": None}
+    return Alignment(R, t, bool(np.linalg.det(R) < 0), cond, degenerate, reason, chosen, inv_dist, residual, step,
+                     tuple(warnings), pa, pb, ambiguity, inputs, info, unc)
 
 
-def _hypotheses(ma: ObjectMoments, mb: ObjectMoments, chosen: str, R0: np.ndarray, proper_only: bool) -> list[tuple[str, np.ndarray]]:
-    """Closed-form candidates for ``R``: the chosen path, the other parity of Canterakis' normal
-    form, and every sign choice of the principal axes (where both objects' axes are defined).
-
-    Near-symmetric objects make the third-order signs and the parity fragile under resampling; the
-    moment residual, not the closed form, decides between these candidates.
-    """
-    out = [(chosen, R0)]
-    if not proper_only:
-        qa = pose_from_moments(ma, method="canterakis", proper_only=True)
-        qb = pose_from_moments(mb, method="canterakis", proper_only=True)
-        if not (qa.degenerate or qb.degenerate):
-            out.append(("canterakis-proper", qb.rotation @ qa.rotation.T))
-    va = principal_axes_from_moments(ma.central)
-    vb = principal_axes_from_moments(mb.central)
-    if min(va.conditioning["gap"], vb.conditioning["gap"]) > AXES_TOL:
-        for d in itertools.product((1.0, -1.0), repeat=3):
-            R = vb.rotation @ np.diag(d) @ va.rotation.T
-            if proper_only and np.linalg.det(R) < 0:
-                continue
-            out.append((f"principal{'' if d == (1.0, 1.0, 1.0) else ' (signs %+d%+d%+d)' % d}", R))
-    return out
+def uncertainty_from(sigma_deg: float, radius_a: float, radius_b: float) -> dict[str, float]:
+    """Standard uncertainty of the pose: the calibrated rotation sigma, and the displacement that a
+    rotation error of that size makes at the objects' rms radius (the translation follows the centroids)."""
+    rot = UNCERTAINTY_GAIN * sigma_deg
+    return {"rotation_deg": float(rot), "translation": float(np.radians(rot) * 0.5 * (radius_a + radius_b))}
 
 
-def _best_hypothesis(fit: MomentMismatch, hyps: list[tuple[str, np.ndarray]], n_refine: int = 3) -> tuple[str, Refinement, float]:
-    """Refine the ``n_refine`` best candidates (and the first); return the best, with the ratio of its
-    residual to that of the best *distinct* alternative (> 1 degree away, or of the other parity)."""
-    order = sorted(range(len(hyps)), key=lambda k: fit.residual(hyps[k][1]))
-    keep = sorted(set(order[:n_refine]) | {0})
-    refined = sorted(((fit.refine(hyps[k][1]), hyps[k][0]) for k in keep), key=lambda x: x[0].residual_after)
-    best, label = refined[0]
-    alt = [r.residual_after for r, _ in refined[1:] if angle_between(r.rotation, best.rotation) > 1.0]
-    ambiguity = best.residual_after / alt[0] if alt and alt[0] > 0 else 0.0
-    return label, best, float(ambiguity)
-
+def _mirror_warning(fit: MomentMismatch, ma: ObjectMoments, mb: ObjectMoments, chosen: str, residual: float) -> list[str]:
+    """A warning when the best rotoreflection fits the moments much better than the best rotation."""
+    hyps = candidates(ma, mb, chosen.split("+")[0], np.eye(3), proper=False)  # the identity start is dropped
+    if not hyps:
+        return []
+    _, mirrored, _ = best_hypothesis(fit, hyps, n_refine=2)
+    if mirrored.residual_after < MIRROR_WARN * residual:
+        return [f"a mirrored alignment fits much better (moment residual {mirrored.residual_after:.3g} vs "
+                f"{residual:.3g}): check for a left-right flip in a header; --allow-reflection permits it"]
+    return []

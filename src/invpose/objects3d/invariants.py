@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import DegenerateError
-from ..moments.spherical import transform_moment_set
+from ..moments.spherical import invariant_norm, transform_moment_set
 from .moments_of import ObjectMoments, object_moments
 from .pose import pose_from_moments
 
@@ -39,7 +39,8 @@ class Invariants:
     labels : tuple of str
         Names, e.g. ``"F_3,3^2 im"``.
     norms : ndarray of shape (B,)
-        ``|hat F_nl|`` per subspace: classical (incomplete) rotation invariants, always defined.
+        ``|F_nl|`` per subspace (:func:`~invpose.moments.spherical.invariant_norm`, 000 eq. 8-9):
+        classical (incomplete) O(3) invariants, always defined.
     degenerate : bool
     reason : str
     order : int
@@ -68,7 +69,7 @@ def invariants_from_moments(
         labels += [f"F_{n},{l}^{m} re" for m in range(l, -1, -1)]
         labels += [f"F_{n},{l}^{m} im" for m in range(l, 0, -1)]
     sc = {n: (moms.scale(n) if scale_invariant else 1.0) for n in range(order + 1)}
-    norms = np.array([np.linalg.norm(moms.spherical[k]) / sc[k[0]] for k in keys])
+    norms = np.array([invariant_norm(moms.spherical[k]) / sc[k[0]] for k in keys])
     p = pose_from_moments(moms, method="canterakis", proper_only=not reflection_invariant)
     if p.degenerate:
         vals = np.full(len(labels), np.nan)

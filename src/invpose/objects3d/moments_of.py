@@ -1,13 +1,21 @@
-"""The moments a 3-D object contributes to pose, invariants and alignment, computed once."""
+"""The moments a 3-D object contributes to pose, invariants and alignment, computed once.
+
+:func:`prepare_density` turns what a user holds (a path, an array, a mesh, an image) into the density
+that is measured: a scanner volume goes through the background model (:mod:`invpose.background`) by
+default, a computed array does not; a mask restricts a volume; meshes get a density mode.
+:func:`object_moments` measures it.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import os
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from ..density import Density, as_density
+from ..background import with_background
+from ..density import Density, Mesh, PointSet, Volume, as_density
 from ..errors import InputError
 from ..moments.geometric import centroid, moments_about_centroid, translate_moments
 from ..moments.spherical import spherical_moment_set
@@ -29,6 +37,10 @@ class ObjectMoments:
         Root mean squared distance from the centroid (rotation invariant).
     spherical : dict (n, l) -> complex ndarray (2l+1,)
         ``hat F_nl`` of the centred object for ``2 <= n <= N``.
+    info : dict
+        How the object was measured: ``"mode"`` (``"solid"``, ``"surface"``, ``"points"``,
+        ``"volume"``), ``"background"`` (``{"level", "kept_fraction", "method"}`` or None), ``"mask"``
+        (path or ``"array"`` or None), ``"notes"`` (warnings from the checks).
     """
 
     central: np.ndarray
@@ -36,6 +48,7 @@ class ObjectMoments:
     mass: float
     radius: float
     spherical: dict[tuple[int, int], np.ndarray]
+    info: dict[str, Any] = field(default_factory=dict)
 
     @property
     def order(self) -> int:
@@ -46,18 +59,90 @@ class ObjectMoments:
         return abs(self.mass) * self.radius**n
 
 
-def object_moments(obj: Any, order: int = 4, **opts: Any) -> ObjectMoments:
-    """Central moments up to ``order`` (>= 3) of any accepted object (see :func:`invpose.as_density`)."""
+def density_mode(d: Density) -> str:
+    """``"solid"``, ``"surface"`` (meshes), ``"points"`` or ``"volume"``."""
+    if isinstance(d, Mesh):
+        return d.mode
+    return "points" if isinstance(d, PointSet) else "volume"
+
+
+def resolve(obj: Any, *, mode: str = "auto", spacing: Any = None, affine: Any = None, weights: Any = None,
+            signed: bool = False, force: bool = False) -> Density:
+    """A path (read by :func:`invpose.io.load`) or anything :func:`invpose.density.as_density` takes."""
+    if isinstance(obj, (str, os.PathLike)):
+        from ..io import load
+
+        if affine is not None or weights is not None:
+            raise InputError(f"{obj}: affine and weights apply to arrays, not to files")
+        return load(obj, mode=mode, spacing=spacing, force=force, signed=signed)
+    return as_density(obj, mode=mode, weights=weights, spacing=spacing, affine=affine, signed=signed, force=force)
+
+
+def _mask_array(mask: Any) -> tuple[np.ndarray, str]:
+    """A mask given as a path (any volume file: its raw voxel values) or an array, and its label."""
+    if isinstance(mask, (str, os.PathLike)):
+        m = resolve(mask)
+        if not isinstance(m, Volume):
+            raise InputError(f"{mask}: a mask must be a volume")
+        return np.asarray(m.data), str(mask)
+    return np.asarray(mask.data if isinstance(mask, Volume) else mask), "array"
+
+
+def prepare_density(obj: Any, *, background: Any = "default", mask: Any = None, **opts: Any) -> tuple[Density, dict[str, Any]]:
+    """The density to measure and how it was made (the ``info`` of :class:`ObjectMoments`).
+
+    Parameters
+    ----------
+    obj : path, ndarray, trimesh mesh, density, ...
+    background : "default", "auto", "otsu", "noise", None or float
+        Volumes only (see :func:`invpose.background.with_background`): ``"default"`` is ``"auto"``
+        for scanner files (NIfTI, DICOM, TIFF) and raw values for computed arrays.
+    mask : ndarray of shape (I, J, K), path, or None
+        Volumes only: a binary mask on the volume's own grid.
+    **opts
+        ``mode``, ``spacing``, ``affine``, ``weights``, ``signed``, ``force`` (see :func:`resolve`).
+    """
+    d = resolve(obj, **opts)
+    info: dict[str, Any] = {"mode": density_mode(d), "background": None, "mask": None, "notes": []}
+    if isinstance(d, Volume):
+        mask_arr = None
+        if mask is not None:
+            mask_arr, info["mask"] = _mask_array(mask)
+        if opts.get("signed") and (background == "default" or background is None) and mask_arr is None:
+            return d, info  # signed weights are the density as given
+        d, model = with_background(d, background, mask_arr)
+        info["background"] = None if model is None else model.as_dict()
+        info["notes"] = list(d.notes)
+    elif mask is not None:
+        raise InputError("a mask applies to volumes only")
+    elif background not in ("default", None):
+        raise InputError("a background level applies to volumes only")
+    return d, info
+
+
+def object_moments(
+    obj: Any,
+    order: int = 4,
+    *,
+    mode: str = "auto",
+    spacing: Any = None,
+    affine: Any = None,
+    weights: Any = None,
+    signed: bool = False,
+    force: bool = False,
+    exact: bool = False,
+    background: Any = "default",
+    mask: Any = None,
+) -> ObjectMoments:
+    """Central moments up to ``order`` (>= 3) of any accepted object (see :func:`prepare_density`)."""
     if isinstance(obj, ObjectMoments):
         return obj
     if order < 3:
         raise InputError("pose and invariants need moments of order >= 3")
-    dens: Density = as_density(obj, **{k: v for k, v in opts.items() if k in _DENSITY_OPTS})
-    Mc, c = moments_about_centroid(dens, order, exact=bool(opts.get("exact", False)))
-    return _from_central(Mc, c)
-
-
-_DENSITY_OPTS = ("mode", "weights", "spacing", "affine", "signed", "force")
+    dens, info = prepare_density(obj, background=background, mask=mask, mode=mode, spacing=spacing, affine=affine,
+                                 weights=weights, signed=signed, force=force)
+    Mc, c = moments_about_centroid(dens, order, exact=exact)
+    return _from_central(Mc, c, info)
 
 
 def object_moments_from_geometric(M: np.ndarray) -> ObjectMoments:
@@ -72,7 +157,7 @@ def object_moments_from_geometric(M: np.ndarray) -> ObjectMoments:
     return _from_central(translate_moments(M, -c), c)
 
 
-def _from_central(Mc: np.ndarray, c: np.ndarray) -> ObjectMoments:
+def _from_central(Mc: np.ndarray, c: np.ndarray, info: dict[str, Any] | None = None) -> ObjectMoments:
     m0 = float(Mc[0, 0, 0])
     if not np.isfinite(m0) or m0 <= 0:
         raise InputError("the object has no positive mass")
@@ -81,4 +166,4 @@ def _from_central(Mc: np.ndarray, c: np.ndarray) -> ObjectMoments:
         raise InputError("the object has no extent (all mass at one point)")
     order = Mc.shape[0] - 1
     Fs = {k: v for k, v in spherical_moment_set(Mc, order).items() if k[0] >= 2}
-    return ObjectMoments(Mc, c, m0, float(np.sqrt(r2)), Fs)
+    return ObjectMoments(Mc, c, m0, float(np.sqrt(r2)), Fs, dict(info or {}))

@@ -22,6 +22,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from ..errors import InputError
 from .canterakis import canterakis_normalization
 from .moments_of import ObjectMoments, object_moments
 from .principal import eigen_gap, principal_axes_from_moments
@@ -94,21 +95,40 @@ def pose_from_moments(moms: ObjectMoments, *, method: Method = "auto", proper_on
     return first  # type: ignore[return-value]
 
 
-def pose(obj: Any, *, method: Method = "auto", proper_only: bool = False, order: int = 4, **opts: Any) -> Pose:
-    """The rotoreflection and translation carrying the object's normal form onto it.
+def pose(
+    obj: Any,
+    *,
+    allow_reflection: bool = False,
+    proper_only: bool | None = None,
+    method: Method = "auto",
+    order: int = 4,
+    mode: str = "auto",
+    background: Any = "default",
+    mask: Any = None,
+    spacing: Any = None,
+    affine: Any = None,
+    weights: Any = None,
+    signed: bool = False,
+    force: bool = False,
+    exact: bool = False,
+) -> Pose:
+    """The rotation (or, with ``allow_reflection``, rotoreflection) and translation carrying the
+    object's normal form onto it.
 
     Parameters
     ----------
-    obj : ndarray (I, J, K) volume, ndarray (N, 3) points, trimesh mesh, or an invpose density
+    obj : path, ndarray (I, J, K) volume, ndarray (N, 3) points, trimesh mesh, or an invpose density
+    allow_reflection : bool
+        Allow a mirrored normal form (``det(rotation) = -1``). Default: a proper rotation.
+    proper_only : bool, optional
+        Accepted for one release as a no-op alias of the default.
     method : {"auto", "principal", "canterakis"}
         The path (see the module docstring); ``"auto"`` decides by conditioning.
-    proper_only : bool
-        Forbid reflections (``det(rotation) = +1`` always).
     order : int
         Moment order computed (>= 3).
-    **opts
-        Passed to :func:`invpose.as_density` / :func:`invpose.geometric_moments` (``mode``, ``weights``,
-        ``spacing``, ``affine``, ``exact``, ``signed``, ``force``).
+    mode, background, mask, spacing, affine, weights, signed, force, exact
+        How the object is measured (:func:`~invpose.objects3d.moments_of.object_moments`): scanner
+        volumes go through the background model by default.
 
     Returns
     -------
@@ -116,7 +136,11 @@ def pose(obj: Any, *, method: Method = "auto", proper_only: bool = False, order:
         ``x_world = rotation @ x_normal + translation``; ``degenerate`` with a ``reason`` when the
         object's symmetry leaves the pose undetermined.
     """
-    return pose_from_moments(object_moments(obj, order=order, **opts), method=method, proper_only=proper_only)
+    if proper_only and allow_reflection:
+        raise InputError("proper_only and allow_reflection contradict each other")
+    moms = object_moments(obj, order=order, mode=mode, background=background, mask=mask, spacing=spacing,
+                          affine=affine, weights=weights, signed=signed, force=force, exact=exact)
+    return pose_from_moments(moms, method=method, proper_only=not allow_reflection)
 
 
 def _pose_by(moms: ObjectMoments, name: str, proper_only: bool) -> Pose:

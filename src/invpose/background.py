@@ -1,0 +1,219 @@
+"""The background model for scanner volumes: a level from each volume's own histogram.
+
+A scanner's field of view is a box that does not move with the object; its background (air, noise,
+the table) has mass, and that mass dominates the moments of an object that fills a fraction of the
+box. The model here removes it the way a user would expect, continuously: the density becomes
+``max(v - level, 0)`` (:class:`invpose.density.Volume` ``background=``), so a voxel just above the level
+weighs little and nothing jumps when the level moves a little (a binary threshold would throw the
+intensities away and make the moments a step function of the level).
+
+The level is estimated from a strided subsample of the volume (at most :data:`SAMPLE_VOXELS`
+voxels, no full pass and no copy of the volume):
+
+* ``"otsu"``: Otsu's threshold of the subsample's histogram (between-class variance maximum). It
+  separates air from tissue in MRI and CT alike and scales with the intensities, so a volume and its
+  intensity-scaled copy get the same weights up to that scale.
+* ``"noise"``: the background noise ceiling: the histogram's lowest mode plus 3 of its half-widths
+  (a Rician/Gaussian noise model); it keeps dark tissue but needs a visible background peak.
+
+``"auto"`` is Otsu (measured on the realistic pairs of ``benchmarks/bench_real.py``: see
+``docs/objects3d.md``). Otsu is a dozen lines of numpy here rather than a dependency on scikit-image
+or SimpleITK, which are optional.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from .density import Volume
+from .errors import InputError
+
+#: Voxels in the strided subsample that the level is estimated from.
+SAMPLE_VOXELS = 1 << 21
+#: Histogram bins for the level estimate.
+BINS = 1024
+METHODS = ("otsu", "noise")
+
+
+@dataclass(frozen=True)
+class BackgroundModel:
+    """A volume's background level and what it keeps.
+
+    Attributes
+    ----------
+    level : float
+        The density is ``max(v - level, 0)``.
+    kept_fraction : float
+        Fraction of the (subsampled, masked) voxels above the level.
+    method : str
+        ``"otsu"``, ``"noise"`` or ``"value"`` (a level given by the user).
+    """
+
+    level: float
+    kept_fraction: float
+    method: str
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"level": self.level, "kept_fraction": self.kept_fraction, "method": self.method}
+
+
+def subsample(data: Any, mask: np.ndarray | None = None, n_max: int = SAMPLE_VOXELS) -> np.ndarray:
+    """A strided subsample (float64, 1-D) of at most about ``n_max`` voxels, inside ``mask`` if given."""
+    shape = np.array(data.shape)
+    step = max(1, int(np.ceil((shape.prod() / n_max) ** (1 / 3))))
+    sl = (slice(None, None, step),) * 3
+    vals = np.asarray(data[sl], dtype=np.float64)
+    if mask is not None:
+        vals = vals[np.asarray(mask)[sl]]
+    vals = vals.ravel()
+    return vals[np.isfinite(vals)]
+
+
+def otsu_level(values: np.ndarray, bins: int = BINS) -> float:
+    """Otsu's threshold: the histogram split that maximizes the between-class variance.
+
+    Parameters
+    ----------
+    values : ndarray of shape (N,)
+    bins : int
+
+    Returns
+    -------
+    float
+        A bin edge between the two classes (the minimum when all values are equal).
+    """
+    lo, hi = float(values.min()), float(values.max())
+    if not hi > lo:
+        return lo
+    hist, edges = np.histogram(values, bins=bins, range=(lo, hi))
+    centres = 0.5 * (edges[:-1] + edges[1:])
+    w0 = np.cumsum(hist).astype(float)
+    w1 = w0[-1] - w0
+    s0 = np.cumsum(hist * centres)
+    mu0 = s0 / np.maximum(w0, 1)
+    mu1 = (s0[-1] - s0) / np.maximum(w1, 1)
+    between = w0 * w1 * (mu0 - mu1) ** 2
+    k = int(np.argmax(between[:-1]))
+    return float(edges[k + 1])
+
+
+def noise_level(values: np.ndarray, bins: int = BINS, k: float = 3.0) -> float:
+    """The background noise ceiling: the lowest histogram mode plus ``k`` half-widths.
+
+    The mode is searched below Otsu's threshold (the background class); its half-width is the distance
+    from the mode to where the histogram falls to half the mode's count, on the upper side.
+    """
+    t = otsu_level(values, bins)
+    low = values[values <= t]
+    if low.size < 16:
+        return t
+    lo, hi = float(low.min()), float(t)
+    if not hi > lo:
+        return lo
+    hist, edges = np.histogram(low, bins=max(16, bins // 4), range=(lo, hi))
+    i = int(np.argmax(hist))
+    half = hist[i] / 2.0
+    j = i
+    while j + 1 < len(hist) and hist[j] > half:
+        j += 1
+    width = max(edges[j + 1] - edges[i], edges[1] - edges[0])
+    return float(min(edges[i] + 0.5 * (edges[1] - edges[0]) + k * width, t))
+
+
+def estimate_background(data: Any, *, mask: np.ndarray | None = None, method: str = "auto") -> BackgroundModel:
+    """Estimate a volume's background level from its own histogram.
+
+    Parameters
+    ----------
+    data : ndarray (or sliceable array) of shape (I, J, K)
+    mask : ndarray of bool, shape (I, J, K), optional
+        Only voxels inside are used.
+    method : {"auto", "otsu", "noise"}
+        See the module docstring; ``"auto"`` is ``"otsu"``.
+
+    Returns
+    -------
+    BackgroundModel
+    """
+    name = "otsu" if method == "auto" else method
+    if name not in METHODS:
+        raise InputError(f"unknown background method {method!r}: use auto, otsu or noise")
+    vals = subsample(data, mask)
+    if vals.size == 0:
+        raise InputError("the volume has no finite voxel to estimate a background from")
+    level = otsu_level(vals) if name == "otsu" else noise_level(vals)
+    return BackgroundModel(level, float(np.mean(vals > level)), name)
+
+
+def parse_background(spec: Any) -> list[Any]:
+    """``"auto"``, ``"none"``, ``None``, a number, or ``"VALUE_A,VALUE_B"`` -> one spec per input.
+
+    Returns
+    -------
+    list of 1 or 2 items, each ``"auto"``, ``None``, a method name or a float
+    """
+    if spec is None or isinstance(spec, (int, float)) and not isinstance(spec, bool):
+        return [None if spec is None else float(spec)]
+    if not isinstance(spec, str):
+        raise InputError(f"background must be 'auto', 'none', a number or 'A,B', got {spec!r}")
+    out: list[Any] = []
+    for part in spec.split(","):
+        p = part.strip().lower()
+        if p in ("auto", *METHODS):
+            out.append(p)
+        elif p in ("none", "off", ""):
+            out.append(None)
+        else:
+            try:
+                v = float(p)
+            except ValueError:
+                raise InputError(f"background must be auto, none, otsu, noise or a number, got {part!r}") from None
+            if not np.isfinite(v):
+                raise InputError(f"the background level must be finite, got {part!r}")
+            out.append(v)
+    if len(out) > 2:
+        raise InputError(f"background takes one value or two (A,B), got {spec!r}")
+    return out
+
+
+def with_background(vol: Volume, background: Any = "default", mask: Any = None) -> tuple[Volume, BackgroundModel | None]:
+    """The volume seen through a background model and/or a mask.
+
+    Parameters
+    ----------
+    vol : Volume
+    background : "default", "auto", "otsu", "noise", None or float
+        ``"default"``: ``"auto"`` for a scanner volume (``vol.scan``), ``None`` for a computed array;
+        ``None``: the raw values; a float: that level.
+    mask : ndarray of shape (I, J, K), optional
+        Binary mask on the volume's grid (non-zero = inside).
+
+    Returns
+    -------
+    (Volume, BackgroundModel or None)
+    """
+    if isinstance(background, str) and background == "default":
+        background = "auto" if vol.scan else None
+    if mask is not None:
+        m = np.asarray(mask)
+        if m.shape != vol.shape:
+            raise InputError(f"the mask has shape {m.shape} but its volume {vol.shape}: a mask must be on its volume's grid")
+        mask = m != 0
+        if not mask.any():
+            raise InputError("the mask is empty (no voxel inside)")
+    elif vol.mask is not None:
+        mask = vol.mask
+    model = None
+    if isinstance(background, str):
+        model = estimate_background(vol.data, mask=mask, method=background)
+    elif background is not None:
+        lv = float(background)
+        vals = subsample(vol.data, mask)
+        model = BackgroundModel(lv, float(np.mean(vals > lv)) if vals.size else 0.0, "value")
+    if model is None and mask is None:
+        return vol, None
+    new = replace(vol, background=None if model is None else model.level, mask=mask, notes=())
+    return new, model
