@@ -8,7 +8,10 @@ reference orientation is ``c_s = (1, 0, 0)``.
 * :mod:`~invpose.eye.binocular` -- the Listing head and the classic (common-tilt) stereo head;
 * :mod:`~invpose.eye.curved` -- the curved Listing plane as plane segments (3.31)-(3.50);
 * :mod:`~invpose.eye.fit` -- :func:`listing_plane`: primary position, plane and thickness from data;
-* :mod:`~invpose.eye.simulate` -- :func:`simulate_listing`;
+* :mod:`~invpose.eye.formats` -- :func:`read_orientation_table`: quaternions, rotation vectors, Fick and
+  Helmholtz angles as trackers export them;
+* :mod:`~invpose.eye.fixations` -- :func:`average_fixations`: samples to fixations (I-VT);
+* :mod:`~invpose.eye.simulate` -- :func:`simulate_listing`, :func:`simulate_recording`;
 * :mod:`~invpose.eye.plot` -- the figures (needs matplotlib, the ``[plot]`` extra).
 """
 
@@ -24,6 +27,8 @@ from .binocular import (
 )
 from .curved import PlaneSegment, bend_plane, curved_plane_segments, segment_chain, segment_distance
 from .fit import ListingPlane, listing_plane
+from .fixations import Fixations, average_fixations
+from .formats import OrientationTable, read_orientation_table, to_quaternions
 from .listing import (
     displacement_plane_normal,
     false_torsion,
@@ -39,14 +44,18 @@ from .listing import (
     saccade_between,
     torsion_from_normal,
 )
-from .simulate import SimulatedFixations, simulate_listing
+from .simulate import SimulatedFixations, SimulatedRecording, simulate_listing, simulate_recording
 
 __all__ = [
     "AdmissibleRotations",
+    "Fixations",
     "HeadPose",
     "ListingPlane",
+    "OrientationTable",
     "PlaneSegment",
     "SimulatedFixations",
+    "SimulatedRecording",
+    "average_fixations",
     "bend_plane",
     "common_tilt_head_pose",
     "common_tilt_head_rotations",
@@ -64,10 +73,13 @@ __all__ = [
     "primary_orientation",
     "primary_position_from_normal",
     "quaternion_to_gimbal",
+    "read_orientation_table",
     "saccade",
     "saccade_between",
     "segment_chain",
     "segment_distance",
     "simulate_listing",
+    "simulate_recording",
+    "to_quaternions",
     "torsion_from_normal",
 ]
