@@ -12,6 +12,10 @@ from typing import Any
 
 import numpy as np
 
+from ._iobase import real_array, tiff_affine
+from .density import Volume, affine_from_spacing
+from .errors import InputError
+
 
 class SlabFile:
     """A read-only array-like over a volume file, read by whole slabs along its slowest ``axis``.
@@ -68,3 +72,56 @@ def lazy_array(source: Any, shape: tuple[int, ...], dtype: np.dtype, axis: int, 
     chunks = list(shape)
     chunks[axis] = max(1, min(shape[axis], chunk_bytes // max(plane, 1)))
     return da.from_array(source, chunks=tuple(chunks), name=name, asarray=True, meta=np.empty((0, 0, 0), dtype=dtype))
+
+
+def read_lazy(p: Path, suffix: str, *, spacing: Any, signed: bool, chunk_bytes: int) -> Volume | None:
+    """A dask-backed Volume, or None when the file is not a lazily readable 3-D volume."""
+    try:
+        from dask.base import tokenize
+    except ImportError:
+        raise InputError("lazy reading needs dask: pip install 'invpose[scale]'") from None
+
+    st = p.stat()
+    name = "invpose-lazy-" + tokenize(str(p.resolve()), st.st_size, st.st_mtime_ns, suffix)
+    if suffix == ".npy":
+        with open(p, "rb") as f:
+            version = np.lib.format.read_magic(f)
+            read_header = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
+            shape, fortran, dtype = read_header(f)
+            offset = f.tell()
+        if len(shape) != 3 or dtype.hasobject:
+            return None
+        real_array(np.empty(0, dtype=dtype), "the volume")
+        src = SlabFile(p, "npy", tuple(shape), dtype, 2 if fortran else 0, offset)
+        data, affine = lazy_array(src, tuple(shape), dtype, src.axis, name, chunk_bytes), affine_from_spacing(spacing)
+    elif suffix == ".nii":
+        import nibabel
+
+        if spacing is not None:
+            raise InputError("a NIfTI file has its own affine; do not pass spacing")
+        img = nibabel.load(p, mmap=False)
+        shape = tuple(img.shape)
+        if len(shape) > 3 and all(s == 1 for s in shape[3:]):
+            return None
+        if len(shape) != 3:
+            raise InputError(f"expected a 3-D NIfTI volume, got shape {shape}")
+        from ._medio import scaled_dtype
+
+        raw = real_array(np.empty(0, dtype=img.get_data_dtype()), "the volume").dtype
+        scaled = scaled_dtype(img)  # as the eager reader: stored dtype, or float32 / float64 after scaling
+        dtype = raw if scaled is None else scaled
+        src = SlabFile(p, "nifti", shape, dtype, 2)
+        data, affine = lazy_array(src, shape, dtype, 2, name, chunk_bytes), np.asarray(img.affine, dtype=float)
+    else:
+        import tifffile
+
+        with tifffile.TiffFile(p) as tif:
+            series = tif.series[0]
+            shape, dtype, npages = tuple(series.shape), series.dtype, len(series.pages)
+        if len(shape) != 3 or npages != shape[0]:
+            return None  # multi-sample pages, odd layouts: the eager reader decides
+        real_array(np.empty(0, dtype=dtype), "the volume")
+        src = SlabFile(p, "tiff", shape, dtype, 0)
+        data, affine = lazy_array(src, shape, dtype, 0, name, chunk_bytes), tiff_affine(spacing)
+    scan = suffix != ".npy"  # NIfTI and TIFF are scanner images (background model on by default)
+    return Volume(data, affine=affine, signed=signed, scan=scan, units="mm" if suffix == ".nii" else None)

@@ -43,8 +43,6 @@ POSE_COLUMNS = tuple(f"R_{i}{j}" for i in range(3) for j in range(3)) + (
 _BOOL = {"ok", "degenerate", "reflection", "inv_scale"}
 _TEXT = {"file", "error", "reason", "density", "mode", "inv_group", "method"}
 _INT = {"inv_order"}
-OBJECT_SUFFIXES = (".nii", ".nii.gz", ".npy", ".npz", ".tif", ".tiff", ".stl", ".ply", ".obj", ".off",
-                   ".glb", ".gltf", ".xyz", ".csv")
 
 
 @dataclass(frozen=True)
@@ -127,7 +125,8 @@ def process_file(path: str | os.PathLike[str], options: BatchOptions) -> dict[st
     dict
         One row: every key of :func:`columns` ``(options)``; NaN / "" where a value does not apply.
     """
-    from .io import MESH_SUFFIXES, load
+    from ._medio import is_freesurfer_name
+    from .io import MESH_SUFFIXES, SURFACE_SUFFIXES, load
     from .objects3d.invariants import invariants_from_moments
     from .objects3d.moments_of import object_moments
     from .objects3d.pose import pose_from_moments
@@ -136,7 +135,7 @@ def process_file(path: str | os.PathLike[str], options: BatchOptions) -> dict[st
     row = _empty_row(path, options)
     try:
         p = Path(path)
-        mesh = p.name.lower().endswith(MESH_SUFFIXES)
+        mesh = p.name.lower().endswith(MESH_SUFFIXES + SURFACE_SUFFIXES) or is_freesurfer_name(p.name)
         obj = load(p, mode=options.mode if mesh else "auto")
         row["density"] = getattr(obj, "mode", None) or type(obj).__name__.lower()
         moms = object_moments(obj, order=max(options.invariants, 3), exact=options.exact)
@@ -170,16 +169,21 @@ def process_file(path: str | os.PathLike[str], options: BatchOptions) -> dict[st
 
 def expand_inputs(specs: str | Iterable[str], exclude: Iterable[str | os.PathLike[str]] = ()) -> list[Path]:
     """Object files named by directories (their object files, not recursive) and globs (every match;
-    ``**`` recurses), resolved, sorted, without duplicates and without ``exclude``."""
+    ``**`` recurses), resolved, sorted, without duplicates and without ``exclude``. A directory of DICOM
+    files is one object (:func:`invpose.io.is_object_path`)."""
+    from ._medio import is_dicom_dir
+    from .io import is_object_path
+
     specs = [specs] if isinstance(specs, (str, os.PathLike)) else list(specs)
     skip = {Path(e).resolve() for e in exclude}
     found: dict[Path, None] = {}
     for spec in specs:
         spec = os.fspath(spec)
-        if os.path.isdir(spec):
-            hits = [str(q) for q in Path(spec).iterdir() if q.is_file() and q.name.lower().endswith(OBJECT_SUFFIXES)]
+        if os.path.isdir(spec):  # its object files and DICOM-series subdirectories; itself if it holds DICOM files
+            hits = [spec] if is_dicom_dir(spec) else []
+            hits += [str(q) for q in Path(spec).iterdir() if is_object_path(q)]
         elif any(ch in spec for ch in "*?["):
-            hits = [h for h in glob.glob(spec, recursive=True) if os.path.isfile(h)]
+            hits = [h for h in glob.glob(spec, recursive=True) if os.path.isfile(h) or is_dicom_dir(h)]
         else:
             hits = [spec]  # a single file (a missing one becomes a row with its error)
         for h in hits:

@@ -1,10 +1,13 @@
-"""Loaders: files -> :mod:`invpose.density` objects in world coordinates, and 2-D images -> arrays.
+"""Loaders: files and in-memory objects -> :mod:`invpose.density` objects in world coordinates, and
+2-D images -> arrays.
 
 Formats and their world coordinates (see ``docs/io.md``):
 
-* ``.nii`` / ``.nii.gz`` (nibabel): a :class:`Volume` with the file's affine (voxel index (i, j, k) =
-  array axes (0, 1, 2) -> world mm). The data keep their stored dtype (float32 stays float32, memory
-  mapped for an uncompressed ``.nii``); scaled integer data come as float32 (<= 16-bit) or float64.
+* ``.nii`` / ``.nii.gz`` / ``.mgz`` / ``.mgh`` (nibabel): a :class:`Volume` with the file's affine
+  (voxel index (i, j, k) = array axes (0, 1, 2) -> world RAS mm). The data keep their stored dtype
+  (float32 stays float32, memory mapped for an uncompressed ``.nii``); scaled integer data come as
+  float32 (<= 16-bit) or float64.
+* a directory of DICOM files (SimpleITK's series reader, else pydicom): one Volume, LPS -> RAS.
 * ``.npy``: a 3-D array is a Volume with ``affine = diag(spacing, 1)`` (identity by default); an (N, 3)
   array is a :class:`PointSet`, an (N, 4) array a PointSet with weights in the last column.
 * ``.npz``: one array (as ``.npy``), or ``volume``/``data`` (+ optional ``affine`` (4, 4) or
@@ -13,10 +16,15 @@ Formats and their world coordinates (see ``docs/io.md``):
   * spacing``, i.e. an axis-permuting affine (determinant < 0).
 * ``.stl`` ``.ply`` ``.obj`` ``.off`` ``.glb`` ``.gltf`` (trimesh): a :class:`Mesh` (scenes are
   concatenated with their transforms); a ``.ply`` without faces is a PointSet.
+* ``.gii`` / ``.gii.gz`` (GIfTI) and FreeSurfer surfaces (``lh.pial``, ``rh.white``, ... by name, or
+  ``format="freesurfer"``), through nibabel: a Mesh in mm.
 * ``.xyz`` (whitespace ``x y z [w]``), ``.csv`` (header ``x,y,z[,w]`` or none): a PointSet.
 
-Volume files larger than :data:`LAZY_BYTES` (``.npy``, uncompressed ``.nii``, TIFF) are read lazily:
-the Volume's data is a dask array read slab by slab when used (``load(lazy=...)``, ``docs/scale.md``).
+NIfTI, DICOM and TIFF volumes are scanner images (``Volume.scan``: background model on by default);
+``.npy``/``.npz`` arrays are not. Volume files larger than :data:`LAZY_BYTES` (``.npy``, uncompressed
+``.nii``, TIFF) are read lazily: the Volume's data is a dask array read slab by slab when used
+(``load(lazy=...)``, ``docs/scale.md``). :func:`as_object` takes what users hold (paths, nibabel and
+SimpleITK images, trimesh meshes, arrays); :func:`units_of` names the world units.
 
 Every failure is an :class:`~invpose.errors.InputError` whose one-line message starts with the path.
 Input files are opened read-only and never written.
@@ -32,23 +40,30 @@ from typing import Any
 
 import numpy as np
 
-from .density import Density, PointSet, Volume, affine_from_spacing, as_density
+from . import _medio
+from ._iobase import one_line as _one_line
+from ._iobase import points as _points
+from ._iobase import real_array as _real_array
+from ._iobase import tiff_affine
+from ._iobase import volume as _volume
+from ._textio import read_csv, read_xyz
+from .density import Density, Mesh, PointSet, Volume, affine_from_spacing, as_density
 from .errors import InputError
 
-__all__ = ["load", "load_image", "tiff_affine", "VOLUME_SUFFIXES", "MESH_SUFFIXES", "POINT_SUFFIXES", "IMAGE_SUFFIXES",
-           "LAZY_BYTES"]
+__all__ = ["load", "load_image", "as_object", "units_of", "is_object_path", "tiff_affine", "VOLUME_SUFFIXES",
+           "MESH_SUFFIXES", "SURFACE_SUFFIXES", "POINT_SUFFIXES", "IMAGE_SUFFIXES", "FORMATS", "LAZY_BYTES"]
 
-VOLUME_SUFFIXES = (".nii", ".nii.gz", ".npy", ".npz", ".tif", ".tiff")
+VOLUME_SUFFIXES = (".nii", ".nii.gz", ".mgz", ".mgh", ".dcm", ".npy", ".npz", ".tif", ".tiff")
 MESH_SUFFIXES = (".stl", ".ply", ".obj", ".off", ".glb", ".gltf")
+#: Neuroimaging surfaces (nibabel); FreeSurfer surfaces are recognized by name (``lh.pial``), not suffix.
+SURFACE_SUFFIXES = (".gii", ".gii.gz")
 POINT_SUFFIXES = (".xyz", ".csv")
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp")
+#: ``load(format=...)``: ``None`` / ``"auto"`` picks the reader from the name; the others force one.
+FORMATS = ("auto", "freesurfer", "gifti", "dicom")
 _MODES = ("auto", "solid", "surface", "points")
 # Rec. 709 luma, as skimage.color.rgb2gray
 _LUMA = np.array([0.2125, 0.7154, 0.0721])
-
-
-def _one_line(text: str) -> str:
-    return " ".join(str(text).split())
 
 
 @contextlib.contextmanager
@@ -68,20 +83,73 @@ def _reading(path: Path, what: str) -> Iterator[None]:
 
 def _suffix(path: Path) -> str:
     name = path.name.lower()
-    return ".nii.gz" if name.endswith(".nii.gz") else path.suffix.lower()
+    for double in (".nii.gz", ".gii.gz"):
+        if name.endswith(double):
+            return double
+    return path.suffix.lower()
 
 
-def _existing_file(path: str | os.PathLike[str]) -> Path:
+def _existing(path: str | os.PathLike[str], directory: bool = False) -> Path:
+    """``path`` as a readable, non-empty file (or, with ``directory``, a readable directory)."""
     p = Path(path)
     if not p.exists():
         raise InputError(f"{p}: no such file")
+    if directory and p.is_dir():
+        if not os.access(p, os.R_OK | os.X_OK):
+            raise InputError(f"{p}: permission denied")
+        return p
     if not p.is_file():
-        raise InputError(f"{p}: not a regular file")
+        raise InputError(f"{p}: not a regular file" + (" or a directory of DICOM files" if directory else ""))
     if not os.access(p, os.R_OK):
         raise InputError(f"{p}: permission denied")
     if p.stat().st_size == 0:
         raise InputError(f"{p}: the file is empty (0 bytes)")
     return p
+
+
+def _reader_of(p: Path, format: str | None) -> tuple[Any, str]:
+    """The reader function for ``p`` and its format's name (for error messages)."""
+    if p.is_dir():
+        if format not in (None, "auto", "dicom"):
+            raise InputError(f"{p}: a directory is read as a DICOM series, not as {format}")
+        return _medio.read_dicom_dir, "a DICOM series"
+    forced = {"freesurfer": _medio.read_freesurfer, "gifti": _medio.read_gifti, "dicom": _medio.read_dicom_file}
+    if format not in (None, "auto"):
+        return forced[format], format
+    suffix = _suffix(p)
+    readers = {
+        **dict.fromkeys((".nii", ".nii.gz", ".mgz", ".mgh"), _medio.read_nibabel_volume),
+        ".dcm": _medio.read_dicom_file,
+        ".npy": _read_npy,
+        ".npz": _read_npz,
+        ".tif": _read_tiff,
+        ".tiff": _read_tiff,
+        ".xyz": read_xyz,
+        ".csv": read_csv,
+        **dict.fromkeys(SURFACE_SUFFIXES, _medio.read_gifti),
+        **dict.fromkeys(MESH_SUFFIXES, _read_mesh),
+    }
+    if suffix in readers:
+        return readers[suffix], suffix.lstrip(".").upper()
+    if _medio.is_freesurfer_name(p.name):
+        return _medio.read_freesurfer, "a FreeSurfer surface"
+    known = ", ".join(VOLUME_SUFFIXES + MESH_SUFFIXES + SURFACE_SUFFIXES + POINT_SUFFIXES)
+    raise InputError(f"{p}: unknown file type {suffix or '(no extension)'!r}; known: {known}, FreeSurfer "
+                     "surfaces by name (lh.pial, rh.white, ...) or format='freesurfer', and DICOM directories")
+
+
+def is_object_path(path: str | os.PathLike[str]) -> bool:
+    """Whether ``path`` is one object for :func:`load` by its name (``batch`` makes one row of each): a
+    known suffix, a FreeSurfer surface name, or a directory holding DICOM files. A single ``.dcm`` file is
+    not (it belongs to its directory's series)."""
+    p = Path(path)
+    if p.is_dir():
+        return _medio.is_dicom_dir(p)
+    name = p.name.lower()
+    if name.endswith(".dcm"):
+        return False
+    suffixes = VOLUME_SUFFIXES + MESH_SUFFIXES + SURFACE_SUFFIXES + POINT_SUFFIXES
+    return name.endswith(suffixes) or _medio.is_freesurfer_name(p.name)
 
 
 def load(
@@ -92,20 +160,22 @@ def load(
     force: bool = False,
     signed: bool = False,
     lazy: bool | None = None,
+    format: str | None = None,
 ) -> Density:
-    """Read an object file as a :class:`Volume`, :class:`Mesh` or :class:`PointSet`.
+    """Read an object file (or a DICOM directory) as a :class:`Volume`, :class:`Mesh` or :class:`PointSet`.
 
     Parameters
     ----------
     path : str or path-like
-        The file; its (case-insensitive) extension picks the reader, see the module docstring.
+        The file; its (case-insensitive) extension or FreeSurfer name picks the reader, see the module
+        docstring. A directory is a DICOM series.
     mode : {"auto", "solid", "surface", "points"}
         Density of a mesh (:func:`invpose.density.as_density`): ``"auto"`` is solid for a watertight
         mesh, surface otherwise; ``"solid"`` on an open mesh is an error unless ``force``; ``"points"``
         takes the vertices. Volumes and point sets accept only ``"auto"`` (and ``"points"`` for points).
     spacing : float or (3,) floats, optional
-        Voxel size in world (x, y, z) order for ``.npy``/``.npz``/TIFF volumes (1 by default). NIfTI
-        files carry their own affine, so a spacing there is an error.
+        Voxel size in world (x, y, z) order for ``.npy``/``.npz``/TIFF volumes (1 by default). NIfTI,
+        MGH and DICOM carry their own geometry, so a spacing there is an error.
     force : bool
         Allow ``mode="solid"`` on a non-watertight mesh.
     signed : bool
@@ -116,6 +186,8 @@ def load(
         go chunk by chunk, :mod:`invpose.moments.chunked`; the NaN / negative / empty checks then
         happen when the moments are computed). ``None`` (default): lazy when the file is larger than
         :data:`LAZY_BYTES` and dask is installed. ``False``: read (or memory-map) now.
+    format : {None, "auto", "freesurfer", "gifti", "dicom"}
+        Force a reader whatever the name (``"freesurfer"`` for a surface not named ``lh.*``/``rh.*``).
 
     Returns
     -------
@@ -129,28 +201,19 @@ def load(
     """
     if mode not in _MODES:
         raise InputError(f"{path}: unknown mode {mode!r}: use auto, solid, surface or points")
-    p = _existing_file(path)
+    if format not in (None, *FORMATS):
+        raise InputError(f"{path}: unknown format {format!r}: use {', '.join(FORMATS)}")
+    p = _existing(path, directory=format in (None, "auto", "dicom"))
+    reader, what = _reader_of(p, format)
     suffix = _suffix(p)
-    readers = {
-        ".nii": _read_nifti,
-        ".nii.gz": _read_nifti,
-        ".npy": _read_npy,
-        ".npz": _read_npz,
-        ".tif": _read_tiff,
-        ".tiff": _read_tiff,
-        ".xyz": _read_xyz,
-        ".csv": _read_csv,
-        **{s: _read_mesh for s in MESH_SUFFIXES},
-    }
-    if suffix not in readers:
-        known = ", ".join(VOLUME_SUFFIXES + MESH_SUFFIXES + POINT_SUFFIXES)
-        raise InputError(f"{p}: unknown file type {suffix or '(no extension)'!r}; known: {known}")
-    with _reading(p, suffix.lstrip(".").upper()):
+    with _reading(p, what):
         obj = None
-        if suffix in _LAZY_SUFFIXES and _want_lazy(p, lazy):
-            obj = _read_lazy(p, suffix, spacing=spacing, signed=signed)
+        if reader in (_medio.read_nibabel_volume, _read_npy, _read_tiff) and suffix in _LAZY_SUFFIXES and _want_lazy(p, lazy):
+            from ._lazyio import read_lazy
+
+            obj = read_lazy(p, suffix, spacing=spacing, signed=signed, chunk_bytes=LAZY_CHUNK_BYTES)
         if obj is None:
-            obj = readers[suffix](p, mode=mode, spacing=spacing, force=force, signed=signed)
+            obj = reader(p, mode=mode, spacing=spacing, force=force, signed=signed)
         if isinstance(obj, Volume) and mode != "auto":
             raise InputError(f"mode {mode!r} applies to meshes and point sets, not to a volume")
         if isinstance(obj, PointSet) and mode not in ("auto", "points"):
@@ -161,34 +224,6 @@ def load(
 
 
 # ------------------------------------------------------------------------------------------ arrays
-
-
-def _real_array(arr: Any, what: str) -> np.ndarray:
-    if not isinstance(arr, np.ndarray):
-        raise InputError(f"{what} is not an array")
-    if arr.dtype.kind not in "biuf":
-        raise InputError(f"{what} has dtype {arr.dtype}; expected real numbers")
-    return arr
-
-
-def _volume(data: np.ndarray, affine: np.ndarray, signed: bool) -> Volume:
-    data = _real_array(data, "the volume")
-    if data.ndim != 3:
-        raise InputError(f"expected a 3-D volume, got an array of shape {data.shape}")
-    return Volume(data, affine=affine, signed=signed)
-
-
-def _points(arr: np.ndarray, weights: Any, signed: bool) -> PointSet:
-    arr = _real_array(arr, "the points")
-    if arr.ndim != 2 or arr.shape[1] not in (3, 4):
-        raise InputError(f"points must have shape (N, 3) or (N, 4) (x, y, z, weight), got {arr.shape}")
-    if arr.shape[1] == 4:
-        if weights is not None:
-            raise InputError("points have a weight column and separate weights: give one")
-        weights = arr[:, 3]
-    if weights is not None:
-        weights = _real_array(np.asarray(weights), "the weights")
-    return PointSet(arr[:, :3], weights, signed=signed)
 
 
 def _from_array(arr: np.ndarray, spacing: Any, signed: bool) -> Density:
@@ -231,42 +266,6 @@ def _read_npz(p: Path, *, spacing: Any, signed: bool, **_: Any) -> Density:
         return _volume(data, affine, signed)
 
 
-def _read_nifti(p: Path, *, spacing: Any, signed: bool, **_: Any) -> Volume:
-    import nibabel
-
-    if spacing is not None:
-        raise InputError("a NIfTI file has its own affine; do not pass spacing")
-    img = nibabel.load(p)  # memory-maps an uncompressed .nii (copy-on-write: the file is never written)
-    shape = tuple(img.shape)
-    if len(shape) > 3 and all(s == 1 for s in shape[3:]):
-        shape = shape[:3]
-    elif len(shape) != 3:
-        raise InputError(f"expected a 3-D NIfTI volume, got shape {tuple(img.shape)}")
-    proxy = img.dataobj
-    raw = img.get_data_dtype()
-    slope, inter = getattr(proxy, "slope", 1.0), getattr(proxy, "inter", 0.0)
-    unscaled = float(slope) == 1.0 and float(inter) == 0.0
-    if unscaled or raw.kind not in "biuf":
-        data = np.asanyarray(proxy)  # stored dtype, no float64 copy
-    elif raw.itemsize <= 2 or raw == np.float32:
-        data = img.get_fdata(dtype=np.float32, caching="unchanged")
-    else:
-        data = img.get_fdata(dtype=np.float64, caching="unchanged")
-    return _volume(data.reshape(shape), np.asarray(img.affine, dtype=float), signed)
-
-
-def tiff_affine(spacing: Any = None) -> np.ndarray:
-    """The 4x4 affine of a TIFF stack: index (page, row, column) -> world (column, row, page) * spacing.
-
-    Parameters
-    ----------
-    spacing : float or (3,) floats, optional
-        ``(sx, sy, sz)``: column, row and page pitch, in world (x, y, z) order. 1 by default.
-    """
-    sx, sy, sz = np.diag(affine_from_spacing(spacing))[:3]
-    return np.array([[0.0, 0.0, sx, 0.0], [0.0, sy, 0.0, 0.0], [sz, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
-
-
 def _read_tiff(p: Path, *, spacing: Any, signed: bool, **_: Any) -> Volume:
     import tifffile
 
@@ -277,7 +276,7 @@ def _read_tiff(p: Path, *, spacing: Any, signed: bool, **_: Any) -> Volume:
         raise InputError(f"a single 2-D page {data.shape} is not a 3-D stack")
     if data.ndim != 3:
         raise InputError(f"expected a 3-D (page, row, column) stack, got shape {data.shape}")
-    return _volume(data, tiff_affine(spacing), signed)
+    return _volume(data, tiff_affine(spacing), signed, scan=True)
 
 
 # ------------------------------------------------------------------------------- lazy (out of core)
@@ -299,61 +298,6 @@ def _want_lazy(p: Path, lazy: bool | None) -> bool:
     except ImportError:
         return False
     return True
-
-
-def _read_lazy(p: Path, suffix: str, *, spacing: Any, signed: bool) -> Volume | None:
-    """A dask-backed Volume, or None when the file is not a lazily readable 3-D volume."""
-    try:
-        from dask.base import tokenize
-    except ImportError:
-        raise InputError("lazy reading needs dask: pip install 'invpose[scale]'") from None
-
-    from ._lazyio import SlabFile, lazy_array
-
-    st = p.stat()
-    name = "invpose-lazy-" + tokenize(str(p.resolve()), st.st_size, st.st_mtime_ns, suffix)
-    if suffix == ".npy":
-        with open(p, "rb") as f:
-            version = np.lib.format.read_magic(f)
-            read_header = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
-            shape, fortran, dtype = read_header(f)
-            offset = f.tell()
-        if len(shape) != 3 or dtype.hasobject:
-            return None
-        _real_array(np.empty(0, dtype=dtype), "the volume")
-        src = SlabFile(p, "npy", tuple(shape), dtype, 2 if fortran else 0, offset)
-        data, affine = lazy_array(src, tuple(shape), dtype, src.axis, name, LAZY_CHUNK_BYTES), affine_from_spacing(spacing)
-    elif suffix == ".nii":
-        import nibabel
-
-        if spacing is not None:
-            raise InputError("a NIfTI file has its own affine; do not pass spacing")
-        img = nibabel.load(p, mmap=False)
-        shape = tuple(img.shape)
-        if len(shape) > 3 and all(s == 1 for s in shape[3:]):
-            return None
-        if len(shape) != 3:
-            raise InputError(f"expected a 3-D NIfTI volume, got shape {shape}")
-        raw, proxy = img.get_data_dtype(), img.dataobj
-        _real_array(np.empty(0, dtype=raw), "the volume")
-        if float(getattr(proxy, "slope", 1.0)) == 1.0 and float(getattr(proxy, "inter", 0.0)) == 0.0:
-            dtype = raw  # as the eager reader: stored dtype, or float32 / float64 after scaling
-        else:
-            dtype = np.dtype(np.float32 if raw.itemsize <= 2 or raw == np.float32 else np.float64)
-        src = SlabFile(p, "nifti", shape, dtype, 2)
-        data, affine = lazy_array(src, shape, dtype, 2, name, LAZY_CHUNK_BYTES), np.asarray(img.affine, dtype=float)
-    else:
-        import tifffile
-
-        with tifffile.TiffFile(p) as tif:
-            series = tif.series[0]
-            shape, dtype, npages = tuple(series.shape), series.dtype, len(series.pages)
-        if len(shape) != 3 or npages != shape[0]:
-            return None  # multi-sample pages, odd layouts: the eager reader decides
-        _real_array(np.empty(0, dtype=dtype), "the volume")
-        src = SlabFile(p, "tiff", shape, dtype, 0)
-        data, affine = lazy_array(src, shape, dtype, 0, name, LAZY_CHUNK_BYTES), tiff_affine(spacing)
-    return Volume(data, affine=affine, signed=signed)
 
 
 # ------------------------------------------------------------------------------------------ meshes
@@ -388,79 +332,6 @@ def _read_mesh(p: Path, *, mode: str, force: bool, **_: Any) -> Density:
     return as_density(loaded, mode=mode, force=force)
 
 
-# -------------------------------------------------------------------------------------- point sets
-
-
-def _text_rows(p: Path) -> list[tuple[int, str]]:
-    """Non-empty rows with their 1-based line numbers; ``#`` starts a comment."""
-    try:
-        text = p.read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        raise InputError("not a text file (bytes that are not UTF-8)") from None
-    rows = [(n, line.split("#", 1)[0].strip()) for n, line in enumerate(text.splitlines(), start=1)]
-    return [(n, r) for n, r in rows if r]
-
-
-def _parse_rows(rows: list[tuple[int, str]], sep: str | None, ncols: tuple[int, ...]) -> np.ndarray:
-    """Parse number rows (numpy's C parser; a per-line pass only to name the first bad line)."""
-    try:
-        arr = np.loadtxt([r for _, r in rows], delimiter=sep, ndmin=2, dtype=float, comments=None)
-        if arr.shape[1] in ncols:
-            return arr
-    except ValueError:
-        pass
-    values = []
-    for n, row in rows:
-        fields = row.split(sep)
-        if len(fields) not in ncols:
-            raise InputError(f"line {n}: expected {' or '.join(map(str, ncols))} values, got {len(fields)}")
-        try:
-            values.append([float(f) for f in fields])
-        except ValueError:
-            raise InputError(f"line {n}: not a number in {row[:60]!r}") from None
-    raise InputError("the rows could not be parsed as numbers")  # pragma: no cover
-
-
-def _read_xyz(p: Path, *, signed: bool, **_: Any) -> PointSet:
-    rows = _text_rows(p)
-    if not rows:
-        raise InputError("the point set is empty")
-    arr = _parse_rows(rows, None, (3, 4))
-    return _points(arr, None, signed)
-
-
-def _all_numbers(fields: list[str]) -> bool:
-    try:
-        [float(f) for f in fields]
-    except ValueError:
-        return False
-    return True
-
-
-def _read_csv(p: Path, *, signed: bool, **_: Any) -> PointSet:
-    rows = _text_rows(p)
-    if not rows:
-        raise InputError("the point set is empty")
-    head_line, head_text = rows[0]
-    head = [h.strip().strip('"').lower() for h in head_text.split(",")]
-    if _all_numbers(head):
-        if len(head) not in (3, 4):
-            raise InputError(f"line {head_line}: expected 3 or 4 values (x, y, z[, w]), got {len(head)}")
-        names, body = ["x", "y", "z", "w"][: len(head)], rows
-    else:
-        names, body = head, rows[1:]
-    aliases = {"weight": "w", "weights": "w"}
-    names = [aliases.get(n, n) for n in names]
-    if sorted(names) not in (["x", "y", "z"], ["w", "x", "y", "z"]):
-        raise InputError(f"the CSV header must be x,y,z or x,y,z,w, got {','.join(head)}")
-    if not body:
-        raise InputError("the point set is empty (a header and no rows)")
-    arr = _parse_rows(body, ",", (len(names),))
-    cols = arr[:, [names.index(c) for c in ("x", "y", "z")]]
-    weights = arr[:, names.index("w")] if "w" in names else None
-    return _points(cols, weights, signed)
-
-
 # ------------------------------------------------------------------------------------------ images
 
 
@@ -480,7 +351,7 @@ def load_image(path: str | os.PathLike[str]) -> np.ndarray:
     ndarray of shape (H, W), float64
         ``image[row, column]``: x to the right (columns), y down (rows).
     """
-    p = _existing_file(path)
+    p = _existing(path)
     suffix = _suffix(p)
     if suffix not in IMAGE_SUFFIXES:
         raise InputError(f"{p}: unknown image type {suffix or '(no extension)'!r}; known: {', '.join(IMAGE_SUFFIXES)}")
@@ -506,3 +377,125 @@ def load_image(path: str | os.PathLike[str]) -> np.ndarray:
         if not np.isfinite(out).all():
             raise InputError("the image contains NaN or infinite values")
         return out
+
+
+# ------------------------------------------------------------------------------- in-memory objects
+
+_ACCEPTS = ("a path (str or os.PathLike), a nibabel image (NIfTI/MGH volume or GIfTI surface), a SimpleITK "
+            "image, a trimesh mesh or point cloud, an ndarray or dask array (volume (I, J, K), points (N, 3) "
+            "or (N, 4)), or an invpose Volume/Mesh/PointSet")
+
+
+def as_object(
+    obj: Any,
+    *,
+    mode: str = "auto",
+    spacing: Any = None,
+    affine: Any = None,
+    weights: Any = None,
+    signed: bool = False,
+    force: bool = False,
+    format: str | None = None,
+) -> Density:
+    """Whatever a user holds -> a :class:`Volume`, :class:`Mesh` or :class:`PointSet` in world coordinates.
+
+    Parameters
+    ----------
+    obj : path, nibabel image, SimpleITK image, trimesh mesh, array, or density
+        * ``str`` / ``os.PathLike``: :func:`load` (``mode``, ``spacing``, ``force``, ``signed``, ``format``).
+        * ``nibabel`` spatial image (``Nifti1Image``, ``Nifti2Image``, ``MGHImage``, ...): its data and
+          ``affine`` (RAS mm), a scanner volume (``scan=True``); a ``GiftiImage``: its surface (Mesh in mm).
+        * ``SimpleITK.Image`` (3-D, scalar): a scanner volume, LPS physical space -> RAS
+          (``affine = [[F D diag(s), F o], [0, 1]]``, ``F = diag(-1, -1, 1)``), index (i, j, k).
+        * trimesh ``Trimesh`` / ``PointCloud``, ndarray or dask volume (I, J, K), points (N, 3), (N, 4)
+          ``x, y, z, w`` rows, or an invpose density: :func:`invpose.density.as_density` (``spacing`` or
+          ``affine`` for arrays, ``weights`` for points). Arrays are computed data (``scan=False``).
+    mode, spacing, affine, weights, signed, force
+        As :func:`invpose.density.as_density` / :func:`load`; each only where it applies.
+    format : str, optional
+        Paths only (:func:`load`).
+
+    Returns
+    -------
+    Volume, Mesh or PointSet
+
+    Raises
+    ------
+    InputError
+        One line: what ``obj`` was and what is accepted, or the reader's own error.
+    """
+    if isinstance(obj, (str, os.PathLike)):
+        if affine is not None or weights is not None:
+            raise InputError(f"{obj}: affine and weights apply to arrays, not to files")
+        return load(obj, mode=mode, spacing=spacing, force=force, signed=signed, format=format)
+    if format is not None:
+        raise InputError("format applies to file paths only")
+    module = type(obj).__module__ or ""
+    if module.startswith("nibabel"):
+        return _from_nibabel(obj, mode=mode, spacing=spacing, affine=affine, signed=signed, force=force)
+    if module.startswith("SimpleITK"):
+        import SimpleITK as sitk
+
+        if isinstance(obj, sitk.Image):
+            _volume_only(mode, spacing, affine, "a SimpleITK image")
+            return _medio.volume_from_sitk(obj, signed)
+    if isinstance(obj, (Volume, Mesh, PointSet)) or hasattr(obj, "__dask_graph__") or hasattr(obj, "faces"):
+        return as_density(obj, mode=mode, weights=weights, spacing=spacing, affine=affine, signed=signed, force=force)
+    if hasattr(obj, "vertices"):  # a point cloud (trimesh.PointCloud and the like)
+        obj = np.asarray(obj.vertices)
+    try:
+        arr = np.asarray(obj)
+    except Exception:  # noqa: BLE001 - anything that is not array-like
+        arr = np.empty(0, dtype=object)
+    if arr.dtype.kind not in "biuf" or arr.ndim not in (2, 3):
+        what = f"an array of shape {arr.shape} and dtype {arr.dtype}" if arr.dtype.kind != "O" else f"a {type(obj).__name__}"
+        raise InputError(f"cannot use {what}: invpose takes {_ACCEPTS}")
+    if arr.ndim == 2 and arr.shape[1] == 4:
+        return _points(arr, weights, signed)
+    return as_density(arr, mode=mode, weights=weights, spacing=spacing, affine=affine, signed=signed, force=force)
+
+
+def _volume_only(mode: str, spacing: Any, affine: Any, what: str) -> None:
+    if mode != "auto":
+        raise InputError(f"mode {mode!r} applies to meshes and point sets, not to {what}")
+    if spacing is not None or affine is not None:
+        raise InputError(f"{what} has its own geometry; do not pass spacing or affine")
+
+
+def _from_nibabel(img: Any, *, mode: str, spacing: Any, affine: Any, signed: bool, force: bool) -> Density:
+    import nibabel
+
+    if isinstance(img, nibabel.gifti.GiftiImage):
+        if spacing is not None or affine is not None:
+            raise InputError("a GIfTI surface has its own coordinates; do not pass spacing or affine")
+        return _medio.mesh_from_gifti(img, mode=mode, force=force)
+    if isinstance(img, nibabel.spatialimages.SpatialImage):
+        _volume_only(mode, spacing, affine, "a nibabel image")
+        return _medio.volume_from_nibabel(img, signed)
+    raise InputError(f"cannot use a nibabel {type(img).__name__}: invpose takes {_ACCEPTS}")
+
+
+def units_of(obj: Any) -> str:
+    """The units of an object's world coordinates, for the JSON ``"units"``: ``"mm"``, ``"voxel"`` or ``"mesh"``.
+
+    ``"mm"``: read from NIfTI/MGH, DICOM, GIfTI or FreeSurfer, or a nibabel/SimpleITK image (the
+    density's ``units`` field, set by those readers). ``"voxel"``: a volume whose affine is the bare
+    index map (identity, or TIFF's axis permutation with unit pitch and no offset: an array given
+    without spacing). ``"mesh"``: everything else, coordinates in the input's own, unknown units
+    (mesh and point files, arrays with a spacing or affine).
+
+    Parameters
+    ----------
+    obj : Volume, Mesh, PointSet, or anything :func:`as_object` takes (a path is loaded)
+    """
+    dens = obj if isinstance(obj, (Volume, Mesh, PointSet)) else as_object(obj)
+    if dens.units is not None:
+        return dens.units
+    if isinstance(dens, Volume):
+        A = dens.affine
+        lin = A[:3, :3]
+        bare = np.array_equal(np.abs(lin), np.abs(lin).round()) and np.array_equal(np.abs(lin).sum(0), np.ones(3))
+        if bare and np.array_equal(np.abs(lin).sum(1), np.ones(3)) and not A[:3, 3].any() and np.all(lin >= 0):
+            return "voxel"
+    return "mesh"
+

@@ -45,12 +45,14 @@ def _object_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--spacing", type=float, nargs=3, metavar=("SX", "SY", "SZ"), default=None,
                    help="voxel spacing for .npy/.tif volumes")
     p.add_argument("--exact", action="store_true", help="integrate voxels as cubes instead of centre samples")
+    p.add_argument("--format", choices=("auto", "freesurfer", "gifti", "dicom"), default="auto",
+                   help="reader for the input files (auto: by name; freesurfer: a surface not named lh.*/rh.*)")
 
 
 def _load(path: str, args: argparse.Namespace) -> Any:
     from ..io import load
 
-    return load(path, mode=args.mode, spacing=args.spacing, force=args.force)
+    return load(path, mode=args.mode, spacing=args.spacing, force=args.force, format=args.format)
 
 
 def _opts(args: argparse.Namespace) -> dict[str, Any]:
