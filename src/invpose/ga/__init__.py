@@ -6,9 +6,12 @@
   the incidence algebra of P^2 (join, meet, bracket as blades).
 * :mod:`invpose.ga.pga` -- the motor algebra G(3,0,1)+: points, lines, planes, translators, rotors
   about lines, screw motors (2.64)-(2.94).
+* :mod:`invpose.ga.projective3` -- P^3 in G(1,3,0) (2.57): brackets, join/meet of points, lines and
+  planes (2.170)/(2.171), and the pinhole camera in it (projection by meets, epipoles, the absolute
+  conic's image).
 
-``g3`` and ``pga`` import kingdon (and with it sympy) when first used; ``projective`` needs only
-numpy. See ``docs/ga.md`` for the math / code table.
+``g3``, ``pga`` and ``projective3`` import kingdon (and with it sympy) when first used;
+``projective`` needs only numpy. See ``docs/ga.md`` for the math / code table.
 """
 
 from __future__ import annotations
@@ -17,10 +20,10 @@ import importlib
 
 from . import projective
 
-__all__ = ["projective", "g3", "pga"]
+__all__ = ["projective", "g3", "pga", "projective3"]
 
 
 def __getattr__(name: str):
-    if name in ("g3", "pga"):
+    if name in ("g3", "pga", "projective3"):
         return importlib.import_module(f".{name}", __name__)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
