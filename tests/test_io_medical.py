@@ -136,6 +136,25 @@ def test_bad_directories_are_one_line_errors(tmp_path):
     assert_one_line_error(e, empty)
 
 
+def test_one_dicom_slice_points_to_its_series_and_itk_files_are_volumes(series, tmp_path):
+    img, folder, _ = series
+    one = folder / "005.dcm"
+    with pytest.raises(InputError, match=f"one DICOM slice.*{folder}") as e:
+        io.load(one)
+    assert_one_line_error(e, one)
+    assert not io.is_object_path(one) and io.is_object_path(folder) and io.units_of(folder) == "mm"
+    ref = io.load(folder)
+    for name in ("vol.mha", "vol.nrrd"):  # 3-D files SimpleITK reads: the same LPS -> RAS volume
+        sitk.WriteImage(img, str(tmp_path / name))
+        vol = io.load(tmp_path / name)
+        assert vol.scan and io.units_of(vol) == "mm" and np.array_equal(vol.data, ref.data)
+        np.testing.assert_allclose(vol.affine, ref.affine, atol=1e-5)
+    sitk.WriteImage(img[:, :, 3], str(tmp_path / "slice.nrrd"))
+    with pytest.raises(InputError, match="2-D image") as e:
+        io.load(tmp_path / "slice.nrrd")
+    assert_one_line_error(e, tmp_path / "slice.nrrd")
+
+
 def test_batch_takes_each_dicom_directory_as_one_object(series, tmp_path):
     _, folder, _ = series
     root = tmp_path / "study"

@@ -211,17 +211,22 @@ def _read_dicom_pydicom(p: Path, signed: bool) -> Volume:
     return volume(data, A, signed, scan=True, units="mm", notes=notes)
 
 
-def read_dicom_file(p: Path, *, spacing: Any = None, signed: bool = False, **_: Any) -> Volume:
-    """One ``.dcm`` file: a 3-D (multi-frame) image is a volume; one slice is an error naming its directory."""
+def read_itk_file(p: Path, *, spacing: Any = None, signed: bool = False, **_: Any) -> Volume:
+    """One file SimpleITK reads (``.dcm`` multi-frame, ``.mha``/``.mhd``, ``.nrrd``/``.nhdr``): LPS -> RAS.
+
+    A single DICOM slice is an error naming its directory (the series is the volume).
+    """
     if spacing is not None:
-        raise InputError("a DICOM file has its own geometry; do not pass spacing")
+        raise InputError("the file has its own geometry; do not pass spacing")
     try:
         import SimpleITK as sitk
     except ImportError:
-        raise InputError(f"reading a DICOM file needs SimpleITK: {_MEDICAL_EXTRA}; or give its directory") from None
+        raise InputError(f"reading {p.suffix or 'this file'} needs SimpleITK: {_MEDICAL_EXTRA}") from None
     img = sitk.ReadImage(str(p))
     if img.GetDimension() == 2 or (img.GetDimension() == 3 and img.GetSize()[2] == 1):
-        raise InputError(f"one DICOM slice is not a 3-D volume: give the series' directory {p.parent}")
+        if p.suffix.lower() == ".dcm":
+            raise InputError(f"one DICOM slice is not a 3-D volume: give the series' directory {p.parent}")
+        raise InputError(f"a 2-D image of size {img.GetSize()[:2]} is not a 3-D volume")
     return volume_from_sitk(img, signed)
 
 

@@ -7,7 +7,8 @@ Formats and their world coordinates (see ``docs/io.md``):
   (voxel index (i, j, k) = array axes (0, 1, 2) -> world RAS mm). The data keep their stored dtype
   (float32 stays float32, memory mapped for an uncompressed ``.nii``); scaled integer data come as
   float32 (<= 16-bit) or float64.
-* a directory of DICOM files (SimpleITK's series reader, else pydicom): one Volume, LPS -> RAS.
+* a directory of DICOM files (SimpleITK's series reader, else pydicom): one Volume, LPS -> RAS; one
+  ``.dcm`` (multi-frame), ``.mha``/``.mhd``, ``.nrrd``/``.nhdr`` file (SimpleITK): the same.
 * ``.npy``: a 3-D array is a Volume with ``affine = diag(spacing, 1)`` (identity by default); an (N, 3)
   array is a :class:`PointSet`, an (N, 4) array a PointSet with weights in the last column.
 * ``.npz``: one array (as ``.npy``), or ``volume``/``data`` (+ optional ``affine`` (4, 4) or
@@ -53,7 +54,8 @@ from .errors import InputError
 __all__ = ["load", "load_image", "as_object", "units_of", "is_object_path", "tiff_affine", "VOLUME_SUFFIXES",
            "MESH_SUFFIXES", "SURFACE_SUFFIXES", "POINT_SUFFIXES", "IMAGE_SUFFIXES", "FORMATS", "LAZY_BYTES"]
 
-VOLUME_SUFFIXES = (".nii", ".nii.gz", ".mgz", ".mgh", ".dcm", ".npy", ".npz", ".tif", ".tiff")
+VOLUME_SUFFIXES = (".nii", ".nii.gz", ".mgz", ".mgh", ".dcm", ".mha", ".mhd", ".nrrd", ".nhdr", ".npy", ".npz", ".tif",
+                   ".tiff")
 MESH_SUFFIXES = (".stl", ".ply", ".obj", ".off", ".glb", ".gltf")
 #: Neuroimaging surfaces (nibabel); FreeSurfer surfaces are recognized by name (``lh.pial``), not suffix.
 SURFACE_SUFFIXES = (".gii", ".gii.gz")
@@ -113,13 +115,13 @@ def _reader_of(p: Path, format: str | None) -> tuple[Any, str]:
         if format not in (None, "auto", "dicom"):
             raise InputError(f"{p}: a directory is read as a DICOM series, not as {format}")
         return _medio.read_dicom_dir, "a DICOM series"
-    forced = {"freesurfer": _medio.read_freesurfer, "gifti": _medio.read_gifti, "dicom": _medio.read_dicom_file}
+    forced = {"freesurfer": _medio.read_freesurfer, "gifti": _medio.read_gifti, "dicom": _medio.read_itk_file}
     if format not in (None, "auto"):
         return forced[format], format
     suffix = _suffix(p)
     readers = {
         **dict.fromkeys((".nii", ".nii.gz", ".mgz", ".mgh"), _medio.read_nibabel_volume),
-        ".dcm": _medio.read_dicom_file,
+        **dict.fromkeys((".dcm", ".mha", ".mhd", ".nrrd", ".nhdr"), _medio.read_itk_file),
         ".npy": _read_npy,
         ".npz": _read_npz,
         ".tif": _read_tiff,
