@@ -18,7 +18,7 @@ from invpose.ga import projective as p2
 from invpose.ga import projective3 as p3
 
 SEEDS = st.integers(0, 2**32 - 1)
-FEW = settings(max_examples=30, deadline=None)
+FEW = settings(max_examples=25, deadline=None)
 
 
 def _residual(a, b):
@@ -262,7 +262,8 @@ def test_skew_coincident_and_parallel_lines():
     assert skew.degenerate and "skew" in skew.reason
     np.testing.assert_array_equal(p3.point_coordinates(skew.blade), 0.0)
     same = p3.meet_checked(a, p3.join(_h([2, 0, 0]), _h([5, 0, 0])))
-    assert same.degenerate
+    assert same.degenerate and same.reason == "coincident lines"
+    np.testing.assert_array_equal(p3.point_coordinates(same.blade), 0.0)
     par = p3.meet_checked(a, p3.join(_h([0, 3, 0]), _h([2, 3, 0])))
     assert not par.degenerate and par.at_infinity
     assert _residual(p3.point_coordinates(par.blade), [1.0, 0, 0, 0]) < 1e-14

@@ -278,16 +278,21 @@ def meet_checked(a: MultiVector, b: MultiVector, tol: float = 1e-10) -> Subspace
         c, g = regressive((ca, ga), (cb, gb))
         size = np.linalg.norm(regressive((ua, ga), (ub, gb))[0], axis=-1)
         what = "the line lies in the plane" if g == 1 else "the planes coincide"
+        what += " (or an input is zero)"
         return _result(c, g, size, tol, what)
     skew = np.abs(wedge((ua, 2), (ub, 2))[0][..., 0]) > tol
-    cands = [regressive((ca, 2), wedge((cb, 2), (np.eye(4)[k], 1)))[0] for k in range(4)]
-    sizes = [np.linalg.norm(regressive((ua, 2), wedge((ub, 2), (np.eye(4)[k], 1)))[0], axis=-1) for k in range(4)]
-    sizes = np.stack(np.broadcast_arrays(*sizes), axis=-1)
-    cands = np.stack(np.broadcast_arrays(*cands), axis=-2)
+    # A v (B ^ z) for z = sigma_1 .. sigma_4, raw and for unit inputs; keep the best-conditioned z
+    cands = [
+        [regressive((la, 2), wedge((lb, 2), (np.eye(4)[k], 1)))[0] for k in range(4)] for la, lb in ((ca, cb), (ua, ub))
+    ]
+    sizes = np.stack(np.broadcast_arrays(*(np.linalg.norm(v, axis=-1) for v in cands[1])), axis=-1)
+    raw = np.stack(np.broadcast_arrays(*cands[0]), axis=-2)
     k = sizes.argmax(axis=-1)
-    c = np.take_along_axis(cands, k[..., None, None], axis=-2)[..., 0, :]
-    size = np.where(skew, 0.0, np.take_along_axis(sizes, k[..., None], axis=-1)[..., 0])
-    return _result(c, 1, size, tol, "the lines are skew or coincide")
+    c = np.take_along_axis(raw, k[..., None, None], axis=-2)[..., 0, :]
+    best = np.take_along_axis(sizes, k[..., None], axis=-1)[..., 0]
+    same = ~skew & (best <= tol)
+    why = [w for w, flag in (("skew lines (no common point)", skew), ("coincident lines", same)) if np.any(flag)]
+    return _result(c, 1, np.where(skew, 0.0, best), tol, "; ".join(why))
 
 
 def meet(a: MultiVector, b: MultiVector) -> MultiVector:
