@@ -49,7 +49,7 @@ def test_align_two_files_and_inputs_untouched(tmp_path: Path, rng):
     mesh.export(a)
     moved.export(b)
     digest = {f: hashlib.sha256(f.read_bytes()).hexdigest() for f in (a, b)}
-    p = run("align", str(a), str(b), "--json", "--mode", "solid")
+    p = run("align", str(a), str(b), "--json", "--mode", "solid", "--allow-reflection")
     assert p.returncode == 0, p.stderr
     out = json.loads(p.stdout)
     assert angle_between(np.array(out["rotation"]), R) < 1e-4  # STL stores float32 vertices

@@ -25,11 +25,13 @@ shifted = invpose.geometric_moments(a.copy().apply_translation(t), order=3)
 assert np.allclose(translate_moments(M, t), shifted, rtol=1e-10, atol=1e-12)
 
 # The pose carries the normal form onto the object: x = pose.rotation @ x_normal + pose.translation.
-pa, pb = invpose.pose(a), invpose.pose(b)
+pa, pb = invpose.pose(a, allow_reflection=True), invpose.pose(b, allow_reflection=True)
 assert not pa.degenerate and np.allclose(pb.translation, R @ pa.translation + t)
 
-# Alignment without correspondences recovers (R, t), reflection included.
-res = invpose.align(a, b)
+# Alignment without correspondences: rigid by default (a warning says the mirror fits better);
+# allow_reflection=True recovers the rotoreflection (R, t).
+assert any("mirrored" in w for w in invpose.align(a, b).warnings)
+res = invpose.align(a, b, allow_reflection=True)
 print(f"align: {res.method}, rotation error {angle_between(R, res.rotation):.2e} deg, reflection {res.reflection}")
 assert angle_between(R, res.rotation) < 1e-6 and res.reflection and np.allclose(res.translation, t, atol=1e-9)
 

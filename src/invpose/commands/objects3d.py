@@ -15,17 +15,28 @@ def register(sub: Any) -> None:
     p = add_command(sub, "align", _align, "align two objects (x_b = R x_a + t) without correspondences")
     p.add_argument("files", nargs="*", metavar="A B", help="two object files; none: the built-in demo")
     _object_options(p)
-    p.add_argument("--proper-only", action="store_true", help="forbid reflections")
-    p.add_argument("--method", choices=("auto", "principal", "canterakis"), default="auto")
-    p.add_argument("--no-refine", action="store_true", help="skip the least-squares refinement")
+    _density_options(p, pair=True)
+    p.add_argument("--allow-reflection", action="store_true",
+                   help="allow a rotoreflection (det R = -1); default: a rigid motion (proper rotation)")
+    p.add_argument("--proper-only", action="store_true", help="accepted no-op alias of the default (rigid)")
+    p.add_argument("--method", choices=("auto", "principal", "canterakis"), default="auto",
+                   help="closed form for the start (default auto: by conditioning)")
+    p.add_argument("--refine", choices=("moments", "intensity", "none"), default=None,
+                   help="finish: moments (default; least squares over spherical moments), intensity (rigid "
+                        "Mattes mutual information with SimpleITK from the moment pose; volumes; extra [medical]), none")
+    p.add_argument("--no-refine", action="store_true", help="same as --refine none")
+    p.add_argument("--save-transform", metavar="OUT.tfm", default=None,
+                   help="write an ITK transform (.tfm/.txt; A fixed, B moving; LPS for NIfTI/DICOM) or FSL .mat")
+    p.add_argument("--resample", metavar="OUT.nii.gz", default=None, help="write B resampled into A's grid (volumes)")
     p.add_argument("--sample", choices=("asymmetric", "isotropic"), default="asymmetric",
                    help="built-in object for the demo (isotropic: inertia ellipsoid is a sphere)")
-    p.add_argument("--seed", type=int, default=None, help="seed of the demo's random rotoreflection")
+    p.add_argument("--seed", type=int, default=None, help="seed of the demo's random motion")
     p.add_argument("--plot", metavar="OUT.png", default=None, help="draw both objects before and after alignment")
 
     p = add_command(sub, "invariants", _invariants, "complete O(3) / SO(3) invariants of an object")
     p.add_argument("file")
     _object_options(p)
+    _density_options(p)
     p.add_argument("--order", type=int, default=4, help="highest moment order (>= 3)")
     p.add_argument("--reflection-invariant", action="store_true", help="O(3) instead of SO(3) invariants")
     p.add_argument("--scale-invariant", action="store_true", help="divide order n by m0 r^n")
@@ -49,6 +60,35 @@ def _object_options(p: argparse.ArgumentParser) -> None:
                    help="reader for the input files (auto: by name; freesurfer: a surface not named lh.*/rh.*)")
 
 
+def _density_options(p: argparse.ArgumentParser, pair: bool = False) -> None:
+    """--background, --mask, --signed (volumes)."""
+    both = "[,VALUE_B]" if pair else ""
+    p.add_argument("--background", default=None, metavar=f"auto|none|VALUE{both}",
+                   help="volume background: auto (default for NIfTI/DICOM/TIFF: Otsu level of each input's own "
+                        "histogram, voxels weighted by max(v - level, 0)), none (raw values; default for .npy/.npz), "
+                        f"otsu, noise, or a level{' (one for both, or A,B)' if pair else ''}")
+    p.add_argument("--mask", default=None, metavar="MASK_A[,MASK_B]" if pair else "MASK",
+                   help="binary mask volume(s), each on its own input's grid" + (" (one: for A)" if pair else ""))
+    p.add_argument("--signed", action="store_true", help="negative voxel values are real signed weights")
+
+
+def _density_kwargs(args: argparse.Namespace, pair: bool = False) -> dict[str, Any]:
+    from ..background import parse_background
+
+    out: dict[str, Any] = {"signed": bool(getattr(args, "signed", False))}
+    if args.background is not None:
+        specs = parse_background(args.background)
+        out["background"] = (specs[0], specs[-1]) if pair else specs[0]
+        if len(specs) == 2 and not pair:
+            raise InputError("--background takes one value here")
+    if args.mask is not None:
+        masks = [m.strip() or None for m in args.mask.split(",")]
+        if len(masks) > (2 if pair else 1):
+            raise InputError("--mask takes " + ("MASK_A[,MASK_B]" if pair else "one file"))
+        out["mask"] = (masks + [None])[:2] if pair else masks[0]
+    return out
+
+
 def _load(path: str, args: argparse.Namespace) -> Any:
     from ..io import load
 
@@ -64,15 +104,48 @@ def _align(args: argparse.Namespace) -> CommandResult:
 
     truth = None
     if len(args.files) == 0:
-        a, b, truth = _demo_pair(args.sample, args.seed)
+        a, b, truth = _demo_pair(args.sample, args.seed, args.allow_reflection)
     elif len(args.files) == 2:
         a, b = (_load(f, args) for f in args.files)
     else:
         raise InputError("align takes two files A B, or none for the built-in demo")
-    res = align(a, b, method=args.method, proper_only=args.proper_only, refine=not args.no_refine, **_opts(args))
-    payload: dict[str, Any] = {
+    refine = "none" if args.no_refine else (args.refine or "moments")
+    if args.no_refine and args.refine not in (None, "none"):
+        raise InputError(f"--no-refine contradicts --refine {args.refine}")
+    outputs = [o for o in (args.save_transform, args.resample, args.plot) if o]
+    for o in outputs:
+        _check_plot_path(o, args.files)
+    res = align(a, b, method=args.method, allow_reflection=args.allow_reflection, refine=refine,
+                **_density_kwargs(args, pair=True), **_opts(args))
+    payload = alignment_payload(res, a, b)
+    lines = []
+    if truth is not None:
+        lines += _demo_lines(payload, res, truth, args.sample)
+    lines += alignment_text(res)
+    if truth is not None and not res.degenerate:
+        lines.append(f"error: rotation {payload['demo']['rotation_error_deg']:.3g} deg, "
+                     f"translation {payload['demo']['translation_error']:.3g}")
+    if not res.degenerate:
+        lines += _write_outputs(args, res, a, b, payload)
+    if args.plot:
+        from ..plot import plot_alignment
+
+        payload["plot"] = str(plot_alignment(a, b, args.plot, alignment=res, **_opts(args)))
+        lines.append(f"figure: {payload['plot']}")
+    return CommandResult(jsonable(payload), "\n".join(lines), degenerate_exit(res.degenerate))
+
+
+def _units(obj: Any) -> str:
+    return str(getattr(obj, "units", None) or ("mesh" if not hasattr(obj, "affine") else "voxel"))
+
+
+def alignment_payload(res: Any, a: Any, b: Any) -> dict[str, Any]:
+    """The JSON object of ``invpose align`` (ARCHITECTURE.md contract plus ``method``, ``residual``, ...)."""
+    return {
         "rotation": res.rotation,
         "translation": res.translation,
+        "matrix": res.matrix,
+        "units": _units(a),
         "reflection": res.reflection,
         "degenerate": res.degenerate,
         "reason": res.reason,
@@ -83,38 +156,68 @@ def _align(args: argparse.Namespace) -> CommandResult:
         "refinement_deg": res.refinement_deg,
         "ambiguity": res.ambiguity,
         "warnings": list(res.warnings),
+        "inputs": [{k: v for k, v in info.items() if k != "notes"} for info in res.inputs],
+        "refine": res.refine,
+        "uncertainty": res.uncertainty,
     }
-    lines = []
-    if truth is not None:
-        from ..rotations import angle_between
 
-        R_true, t_true, seed = truth
-        err = angle_between(R_true, res.rotation) if not res.degenerate else float("nan")
-        terr = float(np.linalg.norm(res.translation - t_true))
-        payload.update({"demo": {"object": f"built-in {args.sample} sample mesh", "seed": seed, "true_rotation": R_true,
-                                 "true_translation": t_true, "true_reflection": bool(np.linalg.det(R_true) < 0),
-                                 "rotation_error_deg": err, "translation_error": terr}})
-        lines += [f"demo: built-in {args.sample} sample mesh and a copy rotoreflected at random (seed {seed})",
-                  "true rotation:", format_matrix(R_true), f"true translation: {np.round(t_true, 6).tolist()}", ""]
+
+def alignment_text(res: Any) -> list[str]:
+    """The readable report of ``invpose align``."""
     if res.degenerate:
-        lines.append(f"DEGENERATE: {res.reason} (conditioning {res.conditioning:.3g})")
-    else:
-        lines += ["recovered rotation (x_b = R x_a + t):", format_matrix(res.rotation),
-                  f"translation: {np.round(res.translation, 6).tolist()}",
-                  f"reflection: {'yes' if res.reflection else 'no'}   method: {res.method}   "
-                  f"conditioning: {res.conditioning:.3g}",
-                  f"invariant distance: {res.invariant_distance:.3g}   moment residual: {res.residual:.3g}   "
-                  f"ambiguity: {res.ambiguity:.2g}"]
-        if truth is not None:
-            lines.append(f"error: rotation {payload['demo']['rotation_error_deg']:.3g} deg, "
-                         f"translation {payload['demo']['translation_error']:.3g}")
-    if args.plot:
-        from ..plot import plot_alignment
+        return [f"DEGENERATE: {res.reason} (conditioning {res.conditioning:.3g})"]
+    kind = "rotoreflection (det -1)" if res.reflection else "rotation"
+    modes = ", ".join(f"{x}: {i.get('mode')}" + (f" (background {i['background']['level']:.4g}, kept "
+                                                   f"{100 * i['background']['kept_fraction']:.1f}%)" if i.get("background") else "")
+                      for x, i in zip("ab", res.inputs))
+    unc = res.uncertainty or {}
+    out = [f"recovered {kind} R (x_b = R x_a + t):", format_matrix(res.rotation),
+           f"translation t: {np.round(res.translation, 6).tolist()}",
+           f"inputs: {modes}",
+           f"method: {res.method}   refine: {res.refine.get('method')}"
+           + (f"   uncertainty: {unc['rotation_deg']:.2g} deg, {unc['translation']:.2g}" if unc.get("rotation_deg") == unc.get("rotation_deg") and unc else ""),
+           f"conditioning {res.conditioning:.3g} (how well the closed form is determined: 0 = undetermined, ~0.1 = well)",
+           f"ambiguity {res.ambiguity:.2g} (residual of the best fit over the best distinct alternative: near 1 = a twin fits as well)",
+           f"invariant distance {res.invariant_distance:.3g} (0 for congruent copies)   moment residual {res.residual:.3g}"]
+    out += [f"warning: {w}" for w in res.warnings]
+    return out
 
-        _check_plot_path(args.plot, args.files)
-        payload["plot"] = str(plot_alignment(a, b, args.plot, alignment=res, **_opts(args)))
-        lines.append(f"figure: {payload['plot']}")
-    return CommandResult(jsonable(payload), "\n".join(lines), degenerate_exit(res.degenerate))
+
+def _demo_lines(payload: dict[str, Any], res: Any, truth: tuple[np.ndarray, np.ndarray, int], sample: str) -> list[str]:
+    from ..rotations import angle_between
+
+    R_true, t_true, seed = truth
+    err = angle_between(R_true, res.rotation) if not res.degenerate else float("nan")
+    terr = float(np.linalg.norm(res.translation - t_true))
+    refl = bool(np.linalg.det(R_true) < 0)
+    payload["demo"] = {"object": f"built-in {sample} sample mesh", "seed": seed, "true_rotation": R_true,
+                       "true_translation": t_true, "true_reflection": refl,
+                       "rotation_error_deg": err, "translation_error": terr}
+    what = "rotoreflected" if refl else "rotated"
+    return [f"demo: built-in {sample} sample mesh and a copy {what} and moved at random (seed {seed})",
+            "true R:", format_matrix(R_true), f"true translation: {np.round(t_true, 6).tolist()}", ""]
+
+
+def _write_outputs(args: argparse.Namespace, res: Any, a: Any, b: Any, payload: dict[str, Any]) -> list[str]:
+    """--save-transform and --resample."""
+    lines = []
+    if args.save_transform:
+        from ..objects3d.intensity import save_transform
+
+        lps = _units(a) == "mm" and hasattr(a, "affine")
+        save_transform(args.save_transform, res.rotation, res.translation, lps=lps)
+        payload["transform_file"] = args.save_transform
+        lines.append(f"transform: {args.save_transform}" + (" (ITK, LPS)" if lps else " (ITK)"))
+    if args.resample:
+        from ..density import Volume
+        from ..objects3d.intensity import resample_into, write_nifti
+
+        if not (isinstance(a, Volume) and isinstance(b, Volume)):
+            raise InputError("--resample needs two volumes")
+        write_nifti(args.resample, resample_into(b, a, res.rotation, res.translation), a.affine)
+        payload["resampled_file"] = args.resample
+        lines.append(f"B resampled into A's grid: {args.resample}")
+    return lines
 
 
 def _check_plot_path(plot: str, inputs: list[str]) -> None:
@@ -124,14 +227,16 @@ def _check_plot_path(plot: str, inputs: list[str]) -> None:
         raise InputError(f"--plot {plot} would write over an input file")
 
 
-def _demo_pair(kind: str, seed: int | None) -> tuple[Any, Any, tuple[np.ndarray, np.ndarray, int]]:
+def _demo_pair(kind: str, seed: int | None, reflect: bool = False) -> tuple[Any, Any, tuple[np.ndarray, np.ndarray, int]]:
+    """The built-in sample mesh and a copy moved by a random rotation (a random rotoreflection with
+    ``reflect``) and translation."""
     from ..datasets import sample_mesh
     from ..rotations import random_rotoreflection
 
     if seed is None:
         seed = int(np.random.default_rng().integers(0, 2**31 - 1))
     rng = np.random.default_rng(seed)
-    R = random_rotoreflection(rng)
+    R = random_rotoreflection(rng) if reflect else random_rotoreflection(rng, False)
     t = rng.uniform(-5, 5, size=3)
     mesh_a = sample_mesh(kind)
     mesh_b = mesh_a.copy()
@@ -152,7 +257,7 @@ def _invariants(args: argparse.Namespace) -> CommandResult:
     _check_order(args.order, 3)
     obj = _load(args.file, args)
     inv = compute_invariants(obj, args.order, reflection_invariant=args.reflection_invariant,
-                             scale_invariant=args.scale_invariant, **_opts(args))
+                             scale_invariant=args.scale_invariant, **_density_kwargs(args), **_opts(args))
     payload = {"order": args.order, "invariants": inv.values, "labels": list(inv.labels), "norms": inv.norms,
                "degenerate": inv.degenerate, "reason": inv.reason,
                "group": "O(3)" if args.reflection_invariant else "SO(3)"}

@@ -258,7 +258,7 @@ def align_moments(ma: ObjectMoments, mb: ObjectMoments, *, allow_reflection: boo
                          {n: mb.scale(n) for n in range(order + 1)}, orders)
     step, ambiguity, sigma = 0.0, 0.0, float("nan")
     if refine:
-        label, ref, ambiguity = best_hypothesis(fit, candidates(ma, mb, chosen, R, proper))
+        label, ref, ambiguity = best_hypothesis(fit, candidates(ma, mb, chosen, R, True if proper else None))
         R, residual, step, chosen, sigma = ref.rotation, ref.residual_after, ref.step_deg, label + "+refined", ref.sigma_deg
         if ambiguity > AMBIGUITY_WARN:
             why = ("the object is nearly symmetric and the answer may be one of its symmetric twins"
