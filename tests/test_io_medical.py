@@ -120,7 +120,7 @@ def test_several_series_in_one_directory(tmp_path):
     assert_one_line_error(e, tie)
 
 
-def test_bad_directories_are_one_line_errors(tmp_path):
+def test_bad_directories_are_one_line_errors(tmp_path, capfd):
     empty = tmp_path / "empty"
     empty.mkdir()
     junk = tmp_path / "junk"
@@ -131,6 +131,7 @@ def test_bad_directories_are_one_line_errors(tmp_path):
         with pytest.raises(InputError, match=f"no DICOM series.*{what}") as e:
             io.load(folder)
         assert_one_line_error(e, folder)
+    assert capfd.readouterr().err == ""  # GDCM's own "No Series were found" warning is silenced
     with pytest.raises(InputError, match="not a regular file") as e:
         io.load(empty, format="gifti")
     assert_one_line_error(e, empty)

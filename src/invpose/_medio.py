@@ -133,7 +133,7 @@ def _pick_series(p: Path, series: dict[str, list[str]]) -> tuple[str, tuple[str,
     """The series with the most files (a note names the others); a tie is an error listing them."""
     if not series:
         files = [q for q in p.iterdir() if q.is_file()]
-        what = "it is empty" if not files else f"{len(files)} files, none a readable DICOM image"
+        what = "it is empty" if not files else f"{len(files)} file{'s' * (len(files) != 1)}, none a readable DICOM image"
         raise InputError(f"no DICOM series in this directory ({what})")
     ranked = sorted(series.items(), key=lambda kv: -len(kv[1]))
     if len(ranked) == 1:
@@ -158,8 +158,13 @@ def read_dicom_dir(p: Path, *, spacing: Any = None, signed: bool = False, **_: A
         import SimpleITK as sitk
     except ImportError:
         return _read_dicom_pydicom(p, signed)
-    ids = sitk.ImageSeriesReader.GetGDCMSeriesIDs(str(p))
-    series = {uid: list(sitk.ImageSeriesReader.GetGDCMSeriesFileNames(str(p), uid)) for uid in ids}
+    shown = sitk.ProcessObject.GetGlobalWarningDisplay()
+    sitk.ProcessObject.SetGlobalWarningDisplay(False)  # GDCM prints "No Series were found" to stderr: we say it
+    try:
+        ids = sitk.ImageSeriesReader.GetGDCMSeriesIDs(str(p))
+        series = {uid: list(sitk.ImageSeriesReader.GetGDCMSeriesFileNames(str(p), uid)) for uid in ids}
+    finally:
+        sitk.ProcessObject.SetGlobalWarningDisplay(shown)
     uid, notes = _pick_series(p, series)
     reader = sitk.ImageSeriesReader()
     reader.SetFileNames(series[uid])

@@ -494,10 +494,9 @@ def units_of(obj: Any) -> str:
     if dens.units is not None:
         return dens.units
     if isinstance(dens, Volume):
-        A = dens.affine
-        lin = A[:3, :3]
-        bare = np.array_equal(np.abs(lin), np.abs(lin).round()) and np.array_equal(np.abs(lin).sum(0), np.ones(3))
-        if bare and np.array_equal(np.abs(lin).sum(1), np.ones(3)) and not A[:3, 3].any() and np.all(lin >= 0):
+        lin, shift = dens.affine[:3, :3], dens.affine[:3, 3]
+        permutation = set(np.unique(lin)) <= {0.0, 1.0} and (lin.sum(0) == 1).all() and (lin.sum(1) == 1).all()
+        if permutation and not shift.any():
             return "voxel"
     return "mesh"
 
