@@ -18,7 +18,7 @@ the motions from E). A cell is "median |f - f_true| / f_true (answers / trials)"
 it returns a finite positive focal, ours when it does not say degenerate. PoseLib's stacked answer is
 the median of its per-pair focals.
 
-    python benchmarks/bench_calib_peers.py                  # everything, about 10 min on two cores
+    python benchmarks/bench_calib_peers.py                  # everything, about 20 min on two busy cores
     python benchmarks/bench_calib_peers.py --trials 10 --skip-temple   # a quick look
 
 Needs poselib (columns skipped without it) and, for the temple ring, OpenCV and
@@ -146,10 +146,16 @@ class Tally:
     def __init__(self, f_true: float):
         self.f_true = f_true
         self.err: dict[str, list[float]] = {}
+        self.raw: dict[str, list[float]] = {}  # errors of refused answers too (what a trusting user gets)
 
     def add(self, name: str, f: float, refused: bool = False) -> None:
-        e = abs(f - self.f_true) / self.f_true if np.isfinite(f) and not refused else float("nan")
-        self.err.setdefault(name, []).append(e)
+        e = abs(f - self.f_true) / self.f_true if np.isfinite(f) else float("nan")
+        self.raw.setdefault(name, []).append(e)
+        self.err.setdefault(name, []).append(float("nan") if refused else e)
+
+    def raw_cell(self, name: str) -> str:
+        e = np.array(self.raw.get(name, []))
+        return f"{100 * np.median(e[np.isfinite(e)]):.2g}%" if np.isfinite(e).any() else "-"
 
     def median(self, name: str) -> float:
         e = np.array(self.err.get(name, []))
@@ -196,12 +202,13 @@ def synthetic(trials: int, points: list[int], noise: list[float], rng: np.random
                 stack.add(k, float(np.median(v[np.isfinite(v)])) if np.isfinite(v).any() else float("nan"))
         best = min((single.median(k) for k in PEERS), default=float("nan"))
         ratio = best / single.median("pascal")
-        srows.append([str(n), f"{s:g}", *[single.cell(k) for k in single_cols], f"{ratio:.1f}x"])
+        srows.append([str(n), f"{s:g}", *[single.cell(k) for k in single_cols], single.raw_cell("pascal"),
+                      f"{ratio:.1f}x"])
         trows.append([str(n), f"{s:g}", *[stack.cell(k) for k in stack_cols]])
     _print_table(
         f"single pairs, general motions ({trials} trials x 3 pairs per setting; K = 500, 512 x 512)",
         ["points", "noise px", "PoseLib Bougnoux", "PoseLib Kocur", "PoseLib 6-pt", "ours Pascal+ML",
-         "ours Pascal+ML aspect 1", "best PoseLib / ours"], srows)
+         "ours Pascal+ML aspect 1", "ours incl. degenerate", "best PoseLib / ours"], srows)
     _print_table(
         f"stacked, 3 general motions per trial ({trials} trials); PoseLib: median of its 3 per-pair focals",
         ["points", "noise px", "ours Pascal+ML", "Kruppa classic alone", "Kruppa Hartley alone", "Kruppa+ML",
@@ -295,7 +302,10 @@ def temple() -> None:
         print(f"  {k}: single-pair p90 error {100 * np.nanpercentile(e, 90):.0f}%" if np.isfinite(e).any() else f"  {k}: none")
     cols = ["bougnoux", "kocur", "6pt", "pascal"]
     _print_table("temple ring, single pairs", ["PoseLib Bougnoux", "PoseLib Kocur", "PoseLib 6-pt",
-                 f"ours Pascal+ML ({n_deg} of {len(pairs)} degenerate)"], [[single.cell(k) for k in cols]])
+                 f"ours Pascal+ML ({n_deg} of {len(pairs)} degenerate)", "ours incl. degenerate"],
+                 [[*[single.cell(k) for k in cols], single.raw_cell("pascal")]])
+    for k in ("kruppa classic", "kruppa hartley", "kruppa+ML"):
+        print(f"  {k} stacked: error {stack.raw_cell(k)}, refused: {not np.isfinite(stack.err[k][0])}")
     scols = ["pascal", "kruppa classic", "kruppa hartley", "kruppa+ML", *PEERS]
     _print_table("temple ring, all pairs stacked (PoseLib: median of its per-pair focals)",
                  ["ours Pascal+ML", "Kruppa classic alone", "Kruppa Hartley alone", "Kruppa+ML",
@@ -372,7 +382,7 @@ def table1_two_cameras() -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--trials", type=int, default=30)
+    ap.add_argument("--trials", type=int, default=10)
     ap.add_argument("--points", type=int, nargs="+", default=[12, 200])
     ap.add_argument("--noise", type=float, nargs="+", default=[0.5, 1.0, 2.0, 3.0])
     ap.add_argument("--seed", type=int, default=13)
