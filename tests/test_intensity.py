@@ -7,6 +7,7 @@ import sys
 import nibabel as nib
 import numpy as np
 import pytest
+from scipy import ndimage
 from scipy.spatial.transform import Rotation
 
 from invpose.datasets import GaussianBlobs
@@ -55,7 +56,7 @@ def _errors(r, t, r_true, t_true, centre):
 @pytest.fixture(scope="module")
 def pair():
     """A on an axis-aligned 2 mm grid, B = A moved by 40 deg / 4 mm, sampled exactly on an oblique,
-    mirrored 2.1 mm grid."""
+    mirrored 2.1 mm grid; and B' = A carried by a rotoreflection onto the same grid."""
     blobs = _phantom()
     r_true = Rotation.from_rotvec(np.radians(40) * np.array([0.3, 0.5, 0.8]) / np.linalg.norm([0.3, 0.5, 0.8])).as_matrix()
     t_true = np.array([3.0, -2.0, 1.0])
@@ -63,7 +64,9 @@ def pair():
     aff_b = _grid(2.1, OBLIQUE @ np.full(3, -49.35) + t_true, OBLIQUE)
     a = blobs.sample(SHAPE, aff_a, np.float32)
     b = blobs.moved(r_true, t_true).sample(SHAPE, aff_b, np.float32)
-    return a, b, r_true, t_true
+    mirrored = r_true @ np.diag([1.0, -1.0, 1.0])  # a start that is a reflection stays one
+    b_mirror = blobs.moved(mirrored, t_true).sample(SHAPE, aff_b, np.float32)
+    return a, b, r_true, t_true, b_mirror, mirrored
 
 
 def test_image_has_the_volume_geometry():
@@ -84,10 +87,12 @@ def test_sheared_affine_is_an_input_error():
         image_from_volume(Volume(np.ones((4, 4, 4)), affine=aff))
 
 
-@pytest.mark.parametrize("offset_deg, offset_mm", [(3.0, 2.0), (-2.5, 1.5)])
-def test_finish_recovers_the_true_pose(pair, offset_deg, offset_mm):
+@pytest.mark.parametrize("offset_deg, offset_mm, reflection", [(3.0, 2.0, False), (-2.5, 1.5, True)])
+def test_finish_recovers_the_true_pose(pair, offset_deg, offset_mm, reflection):
     """From a start 2.5-3 deg and 1.5-2 mm off the truth to < 0.2 deg and < 0.3 mm; the metric improves."""
-    a, b, r_true, t_true = pair
+    a, b, r_true, t_true = pair[:4]
+    if reflection:
+        b, r_true = pair[4], pair[5]
     centre = np.zeros(3)  # the phantom's frame centre; the finish rotates about A's centroid
     axis = np.array([1.0, -1.0, 1.0]) / np.sqrt(3)
     r0 = Rotation.from_rotvec(np.radians(offset_deg) * axis).as_matrix() @ r_true
@@ -98,13 +103,13 @@ def test_finish_recovers_the_true_pose(pair, offset_deg, offset_mm):
     assert deg < 0.2 and mm < 0.3, (deg, mm)
     assert res.improved and res.metric_after < res.metric_before < 0
     assert res.moved_deg == pytest.approx(abs(offset_deg), abs=0.2)
-    assert res.iterations > 0 and np.linalg.det(res.rotation) == pytest.approx(1.0)
+    assert res.iterations > 0 and np.linalg.det(res.rotation) == pytest.approx(-1.0 if reflection else 1.0)
     c_a = a.data.reshape(-1) @ np.stack(np.indices(SHAPE), -1).reshape(-1, 3) / a.data.sum() * 2.0 - 47.0
     assert np.allclose(res.centre, c_a, atol=1e-3)  # default centre: A's intensity centroid
 
 
 def test_finish_is_reproducible(pair):
-    a, b, r_true, t_true = pair
+    a, b, r_true, t_true = pair[:4]
     r0 = Rotation.from_rotvec([0.03, 0.0, -0.02]).as_matrix() @ r_true
     one, two = (refine_intensity(a, b, r0, t_true, shrink_factors=(4,), smoothing_sigmas=(2.0,)) for _ in range(2))
     # equal up to the order of ITK's threaded sums (a wall-clock seed differs by ~0.05 deg here)
@@ -113,7 +118,7 @@ def test_finish_is_reproducible(pair):
 
 def test_a_worse_finish_keeps_the_start(pair, monkeypatch):
     """When the metric did not improve, the start pose comes back with improved=False."""
-    a, b, r_true, t_true = pair
+    a, b, r_true, t_true = pair[:4]
     values = iter([-1.0, -0.5])  # before, after: the finish made the metric worse
     monkeypatch.setattr(intensity, "_evaluate", lambda *args: next(values))
     r0 = Rotation.from_rotvec([0.05, 0.0, 0.0]).as_matrix() @ r_true
@@ -134,7 +139,7 @@ def test_background_and_mask_are_applied(pair):
 
 
 def test_bad_inputs_are_input_errors(pair):
-    a, b, r_true, t_true = pair
+    a, b, r_true, t_true = pair[:4]
     with pytest.raises(InputError, match="two volumes"):
         refine_intensity(a, np.zeros((5, 3)), r_true, t_true)
     with pytest.raises(InputError, match="orthogonal"):
@@ -145,7 +150,7 @@ def test_bad_inputs_are_input_errors(pair):
 
 def test_missing_simpleitk_names_the_extra(pair, monkeypatch, tmp_path):
     monkeypatch.setitem(sys.modules, "SimpleITK", None)  # import SimpleITK -> ImportError
-    a, b, r_true, t_true = pair
+    a, b, r_true, t_true = pair[:4]
     with pytest.raises(InputError, match=r"pip install invpose\[medical\]"):
         refine_intensity(a, b, r_true, t_true)
     with pytest.raises(InputError, match=r"pip install invpose\[medical\]"):
@@ -243,3 +248,23 @@ def test_write_nifti_round_trip_and_refusals(tmp_path):
     with pytest.raises(InputError, match="must end in"):
         write_nifti(tmp_path / "x.img", data, a.affine)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["b_in_a.nii.gz", "input.nii"]
+
+
+def test_lps_file_resamples_like_resample_into(tmp_path):
+    """End to end: SimpleITK reads the NIfTI files (in LPS) and the LPS .tfm; Resample(B, A, T) equals
+    resample_into(b, a, R, t) (both trilinear)."""
+    rng = np.random.default_rng(5)
+    a = Volume(rng.random((16, 18, 14)).astype(np.float32), affine=_grid(2.0, [-16.0, -18.0, -14.0]))
+    b = Volume(ndimage.gaussian_filter(rng.random((20, 17, 19)), 1.0).astype(np.float32), affine=_grid(1.8, [-10.0, 12.0, -15.0], OBLIQUE))
+    r = Rotation.from_rotvec([0.15, -0.1, 0.25]).as_matrix()
+    centre = [(v.affine @ [*((np.array(v.shape) - 1) / 2), 1.0])[:3] for v in (a, b)]
+    t = centre[1] - r @ centre[0]
+    paths = [write_nifti(tmp_path / f"{n}.nii", v.data, v.affine) for n, v in (("a", a), ("b", b))]
+    tfm = save_transform(tmp_path / "a_to_b.tfm", r, t, lps=True, inputs=paths)
+    img_a, img_b = (sitk.ReadImage(str(p), sitk.sitkFloat32) for p in paths)
+    itk = sitk.GetArrayFromImage(sitk.Resample(img_b, img_a, sitk.ReadTransform(str(tfm)), sitk.sitkLinear, -1.0))
+    ours = resample_into(b, a, r, t, order=1, cval=-1.0)
+    both = (itk.transpose(2, 1, 0) != -1.0) & (ours != -1.0)
+    assert both.mean() > 0.3
+    assert np.allclose(itk.transpose(2, 1, 0)[both], ours[both], atol=1e-5)
+
