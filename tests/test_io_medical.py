@@ -92,14 +92,25 @@ def test_dicom_series_and_its_nifti_agree_in_ras(series):
     np.testing.assert_allclose(mem.affine, dcm.affine, atol=1e-5)
 
 
-def test_dicom_series_without_simpleitk_reads_with_pydicom(series, monkeypatch):
+def test_dicom_series_without_simpleitk_reads_with_pydicom(series, monkeypatch, tmp_path):
     pytest.importorskip("pydicom")
     _, folder, _ = series
     ref = io.load(folder)
     monkeypatch.setitem(sys.modules, "SimpleITK", None)
     vol = io.load(folder)
-    assert vol.scan and np.array_equal(vol.data, ref.data)
+    assert vol.scan and np.array_equal(vol.data, ref.data) and ref.notes == ()
     np.testing.assert_allclose(vol.affine, ref.affine, atol=1e-9)
+    assert vol.notes == ()
+    gap = tmp_path / "gap"
+    gap.mkdir()
+    for f in sorted(folder.iterdir())[:6] + sorted(folder.iterdir())[7:]:  # slice 6 missing
+        (gap / f.name).write_bytes(f.read_bytes())
+    with_gap = io.load(gap)
+    assert any("not uniform" in n for n in with_gap.notes)
+    monkeypatch.undo()  # and SimpleITK says the same, through ITK's metadata
+    assert any("not uniform" in n for n in io.load(gap).notes)
+    np.testing.assert_allclose(io.load(gap).affine, with_gap.affine, atol=1e-9)
+    monkeypatch.setitem(sys.modules, "SimpleITK", None)
     monkeypatch.setitem(sys.modules, "pydicom", None)
     with pytest.raises(InputError, match=r"invpose\[medical\]") as e:
         io.load(folder)

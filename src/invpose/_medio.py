@@ -159,19 +159,34 @@ def read_dicom_dir(p: Path, *, spacing: Any = None, signed: bool = False, **_: A
     except ImportError:
         return _read_dicom_pydicom(p, signed)
     shown = sitk.ProcessObject.GetGlobalWarningDisplay()
-    sitk.ProcessObject.SetGlobalWarningDisplay(False)  # GDCM prints "No Series were found" to stderr: we say it
+    sitk.ProcessObject.SetGlobalWarningDisplay(False)  # ITK/GDCM warnings on stderr: said here, in one line or a note
     try:
         ids = sitk.ImageSeriesReader.GetGDCMSeriesIDs(str(p))
         series = {uid: list(sitk.ImageSeriesReader.GetGDCMSeriesFileNames(str(p), uid)) for uid in ids}
+        uid, notes = _pick_series(p, series)
+        reader = sitk.ImageSeriesReader()
+        reader.SetFileNames(series[uid])
+        reader.MetaDataDictionaryArrayUpdateOn()
+        img = reader.Execute()
     finally:
         sitk.ProcessObject.SetGlobalWarningDisplay(shown)
-    uid, notes = _pick_series(p, series)
-    reader = sitk.ImageSeriesReader()
-    reader.SetFileNames(series[uid])
-    img = reader.Execute()
     if img.GetDimension() == 3 and img.GetSize()[2] == 1:
         raise InputError("the DICOM series has a single slice, not a 3-D volume")
+    tag = "0020|0032"  # ImagePositionPatient of each slice, in the reader's (sorted) order
+    n = len(series[uid])
+    if all(reader.HasMetaDataKey(k, tag) for k in range(n)):
+        pos = np.array([[float(v) for v in reader.GetMetaData(k, tag).split("\\")] for k in range(n)])
+        notes += _spacing_notes(pos)
     return volume_from_sitk(img, signed, notes)
+
+
+def _spacing_notes(pos: np.ndarray) -> tuple[str, ...]:
+    """A note when the slice positions (S, 3), in order, are not evenly spaced (the mean step is used, as ITK does)."""
+    steps = np.linalg.norm(np.diff(pos, axis=0), axis=1)
+    if len(steps) and np.ptp(steps) > 1e-3 * np.mean(steps):
+        return (f"DICOM slice spacing is not uniform ({steps.min():.4g} to {steps.max():.4g} mm; missing slices?): "
+                "the mean step is used",)
+    return ()
 
 
 def _read_dicom_pydicom(p: Path, signed: bool) -> Volume:
@@ -212,6 +227,7 @@ def _read_dicom_pydicom(p: Path, signed: bool) -> Volume:
     A[:3, 0], A[:3, 1] = iop[:3] * dc, iop[3:] * dr
     A[:3, 2] = (pos[-1] - pos[0]) / (len(pos) - 1)
     A[:3, 3] = pos[0]
+    notes += _spacing_notes(pos)
     A[:3] = LPS_TO_RAS @ A[:3]
     return volume(data, A, signed, scan=True, units="mm", notes=notes)
 
