@@ -146,6 +146,8 @@ def test_bad_inputs_are_input_errors(pair):
         refine_intensity(a, b, 2 * r_true, t_true)
     with pytest.raises(InputError, match="wall clock"):
         refine_intensity(a, b, r_true, t_true, seed=0)
+    with pytest.raises(InputError, match="cannot start from this pose: All samples map outside"):
+        refine_intensity(a, b, r_true, t_true + 1000.0)  # no overlap
 
 
 def test_missing_simpleitk_names_the_extra(pair, monkeypatch, tmp_path):

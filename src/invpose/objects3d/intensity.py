@@ -15,6 +15,7 @@ is exactly that map.
 from __future__ import annotations
 
 import os
+import re
 import tempfile
 from collections.abc import Iterable
 from dataclasses import dataclass
@@ -110,6 +111,13 @@ def _support_mask(sitk: Any, fixed: Any, dens: np.ndarray) -> tuple[Any, float]:
     return mask, float(support.sum())
 
 
+def _itk_reason(exc: RuntimeError) -> str:
+    """The informative line of an ITK exception (its ``Description:`` line, else the last one)."""
+    lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
+    desc = [ln.split("Description:", 1)[1].strip() for ln in lines if "Description:" in ln]
+    return re.sub(r"^ITK ERROR: \S+\(0x[0-9a-fA-F]+\): ", "", (desc or lines or ["unknown error"])[-1])
+
+
 def _evaluate(sitk: Any, fixed: Any, moving: Any, mask: Any, start: Any, residual: Any, bins: int) -> float:
     """Mattes MI (ITK's sign) of ``moving o start o residual`` on every voxel of A in ``mask``.
 
@@ -137,6 +145,7 @@ def refine_intensity(
     sampling: float = 0.05,
     bins: int = 50,
     min_samples: int = 20000,
+    max_samples: int = 100000,
     iterations: int = 200,
     seed: int = 1,
 ) -> IntensityRefinement:
@@ -166,8 +175,9 @@ def refine_intensity(
         would give fewer than ``min_samples`` points inside the sampling mask (small images, coarse
         levels). Samples are drawn inside A's support (density > 0, dilated by one voxel) when that
         is under 90% of the grid.
-    min_samples : int
-        Least number of metric samples per level (Mattes' histograms get noisy with fewer).
+    min_samples, max_samples : int
+        Least and most metric samples per level (Mattes' histograms get noisy with fewer; more
+        cost time on large grids, e.g. 1 mm brains, without measurable gain).
     bins : int
         Histogram bins of the Mattes metric.
     iterations : int
@@ -208,7 +218,8 @@ def refine_intensity(
     reg = sitk.ImageRegistrationMethod()
     _metric_setup(sitk, reg, bins)
     reg.SetMetricSamplingStrategy(reg.RANDOM)
-    fractions = [min(1.0, max(sampling, min_samples / (inside / float(s) ** 3))) for s in shrink_factors]
+    levels = [inside / float(s) ** 3 for s in shrink_factors]  # sampling-mask voxels per level
+    fractions = [min(1.0, max(min_samples / n, min(sampling, max_samples / n))) for n in levels]
     reg.SetMetricSamplingPercentagePerLevel(fractions, int(seed))
     if mask is not None:
         reg.SetMetricFixedMask(mask)
@@ -225,12 +236,19 @@ def refine_intensity(
     count = [0]
     reg.AddCommand(sitk.sitkIterationEvent, lambda: count.__setitem__(0, count[0] + 1))
 
-    before = _evaluate(sitk, fixed, moving, mask, start, sitk.Euler3DTransform(residual.GetCenter(), 0, 0, 0), bins)
-    reg.Execute(fixed, moving)
-    rr, tr = motion_of(residual)
-    after = _evaluate(sitk, fixed, moving, mask, start, residual, bins)
+    try:
+        before = _evaluate(sitk, fixed, moving, mask, start, sitk.Euler3DTransform(residual.GetCenter(), 0, 0, 0), bins)
+    except RuntimeError as exc:  # e.g. no sample of A maps into B's grid
+        raise InputError(f"the intensity finish cannot start from this pose: {_itk_reason(exc)}") from None
+    try:
+        reg.Execute(fixed, moving)
+        stop = str(reg.GetOptimizerStopConditionDescription())
+        after = _evaluate(sitk, fixed, moving, mask, start, residual, bins)
+    except RuntimeError as exc:  # the optimizer walked out of the overlap: keep the start
+        stop, after = f"ITK: {_itk_reason(exc)}", np.inf
     improved = bool(after < before)
     if improved:
+        rr, tr = motion_of(residual)
         r, t = r0 @ rr, r0 @ tr + t0
     else:
         r, t, after = r0, t0, before
@@ -244,7 +262,7 @@ def refine_intensity(
         iterations=count[0],
         improved=improved,
         centre=c,
-        stop=str(reg.GetOptimizerStopConditionDescription()),
+        stop=stop,
     )
 
 
