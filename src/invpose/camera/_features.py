@@ -73,6 +73,11 @@ class Features:
         Number of pixels with a non-zero value.
     higher : tuple of ndarray
         Moment tensors of order 4, 5, ... (shape (3,)*l) when requested with ``order > 3``.
+    imaging_noise : float
+        Relative noise of the features from real imaging (noise, compression) beyond the
+        pixelization: 0 for given weights, :data:`invpose.camera._region.IMAGING_NOISE` when the
+        weights come from a background model (``background=``); :func:`invpose.camera.equivalence`
+        adds it to its noise.
     """
 
     C: float
@@ -86,6 +91,7 @@ class Features:
     boundary: float
     support: float
     higher: tuple[np.ndarray, ...] = field(default_factory=tuple)
+    imaging_noise: float = 0.0
 
     def tensor(self, order: int) -> np.ndarray:
         """Moment tensor ``M_l = int F n^{(x)l} rho`` of shape (3,)*l (``M_0 = C / f^3``)."""
@@ -119,6 +125,7 @@ class Features:
             boundary=self.boundary,
             support=self.support,
             higher=tuple(rotate_tensor(t, R) for t in self.higher),
+            imaging_noise=self.imaging_noise,
         )
 
 
@@ -283,6 +290,7 @@ def rotation_features(
     principal_point: tuple[float, float] | None = None,
     *,
     order: int = 3,
+    background=None,
 ) -> Features:
     """Kanatani's features ``C, a, B`` (eqs. 6.3, 6.5, 6.7) and the weight-3 tensor (C.22).
 
@@ -298,6 +306,13 @@ def rotation_features(
         In pixels; default the image centre ``((W-1)/2, (H-1)/2)``.
     order : int
         Highest moment tensor order (>= 3); orders above 3 go to ``Features.higher``.
+    background : "auto", float, RegionModel or None
+        ``None`` (default): the values are the weights, as given. ``"auto"`` or a level: a real
+        image's background model (:func:`invpose.camera.estimate_region_model`: background level and
+        noise from the border ring, weights ``I - level`` on the region's support, divided by the
+        region's intensity scale, so gain- and offset-free); a two-valued image is a 0/1 mask. A
+        :class:`~invpose.camera.RegionModel` (from :func:`invpose.camera.pair_models`, which gives
+        two views one support threshold and, where one is clipped, one cap): its weights.
 
     Returns
     -------
@@ -308,6 +323,18 @@ def rotation_features(
     InputError
         Not 2-D, NaN/inf, negative values, non-positive focal length, or an all-zero image.
     """
+    imaging_noise = 0.0
+    if background is not None:
+        from ._region import IMAGING_NOISE, RegionModel, region_weights
+
+        img = _check_image(image_or_mask)[0]
+        model = background if isinstance(background, RegionModel) else None
+        if model is None:
+            img, model = region_weights(img, background, focal, principal_point)
+        else:
+            img = model.weights(img)
+        image_or_mask = img
+        imaging_noise = IMAGING_NOISE if model is not None else 0.0
     F, total = _check_image(image_or_mask)
     f = float(focal)
     if not np.isfinite(f) or f <= 0:
@@ -346,6 +373,7 @@ def rotation_features(
         boundary=boundary,
         support=support,
         higher=tuple(tensors[4:]),
+        imaging_noise=imaging_noise,
     )
 
 

@@ -112,7 +112,7 @@ class Equivalence:
         the centred tensor over their sum), ``skew1``, ``skew2`` (mean-direction offsets over the
         extent, weight 1/10).
     noise : float
-        Estimated relative discretization noise of the pair (from the region perimeters).
+        Estimated relative noise of the pair (region perimeters and, for real images, imaging).
     """
 
     score: float
@@ -146,8 +146,9 @@ def equivalence(
     ----------
     features_a, features_b : Features
     threshold : float, optional
-        Default ``max(DEFAULT_EQUIVALENCE_FLOOR, DEFAULT_NOISE_FACTOR * noise)`` where noise is the
-        perimeter-based discretization noise of the two regions (see docs/camera.md).
+        Default ``max(DEFAULT_EQUIVALENCE_FLOOR, DEFAULT_NOISE_FACTOR * noise)`` where noise combines
+        the perimeter-based discretization noise of the two regions and their ``imaging_noise`` (real
+        images through a background model; see docs/camera.md).
 
     Returns
     -------
@@ -164,7 +165,8 @@ def equivalence(
         "skew1": abs(sa[0] - sb[0]) / 10.0,
         "skew2": abs(sa[1] - sb[1]) / 10.0,
     }
-    noise = float(np.hypot(_noise(features_a), _noise(features_b)))
+    noise = float(np.linalg.norm([_noise(features_a), _noise(features_b),
+                                  features_a.imaging_noise, features_b.imaging_noise]))
     thr = max(DEFAULT_EQUIVALENCE_FLOOR, DEFAULT_NOISE_FACTOR * noise) if threshold is None else float(threshold)
     score = float(max(comps.values()))
     return Equivalence(score, bool(score <= thr), thr, {k: float(v) for k, v in comps.items()}, noise)

@@ -1,0 +1,388 @@
+"""Separating a region from its background in a real image: the weight ``F(x, y)`` of Kanatani's features.
+
+Kanatani's features (001_5f55b09f299bd8cb.txt eqs. 6.3-6.7) are linear in an image ``F(x, y)`` that
+is zero off the object. A photograph is not zero there: the background has a level (a black that is
+1, not 0), noise and compression artefacts, and over a whole frame these add up to more weight than
+the region (two views then give the rotation of the frame, ~110 deg off). The two views' gain
+(exposure) and offset also differ, and a bright region clips at the sensor's top value.
+
+The model, measured per image (:func:`estimate_region_model`):
+
+* background level ``b`` = the median of a border ring (the object is inside the frame: Kanatani's
+  premise, Sec. 1); noise ``sigma`` = ``sqrt(2 pi)`` times the mean upper deviation from ``b`` in the
+  ring (for a normal distribution ``E[max(x - b, 0)] = sigma / sqrt(2 pi)``: one-sided, so a
+  background clipped at 0 is measured right), at least the quantization step / sqrt(12);
+* the region's support: the pixels where the image smoothed by a Gaussian (sd 2 px) is above
+  ``t = 2 sigma_s sqrt(2 ln N)`` (twice the largest of the frame's N smoothed background noise
+  values; ``sigma_s`` measured as ``sigma`` on the smoothed ring, so correlated noise such as JPEG's
+  counts as it is), without specks of fewer than 9 pixels, closed, holes filled, and dilated by
+  one pixel. Smoothing first lets dark texture (a few grey levels) be told from the noise by its
+  extent, and puts the anti-aliased rim, whose pixels are partly covered, inside;
+* weight ``w = max(u, 0) / s`` on the support, 0 off it, with ``u = I - b`` and ``s`` the mean of
+  ``u`` over the support's pixels brighter than ``0.3 s`` (a fixed point; under the invariant
+  measure, eq. 5.12, when the focal length is known): the rim, a compression halo and dark texture
+  stay out of it. On the support ``w`` is linear in the image, as the features need: a pixel's value is the
+  average of the scene over its square in every view, and only a linear weight commutes with that
+  average (a nonlinear one, a threshold or a ramp, gives errors of ~0.03 deg on textured regions
+  even without noise). Zero-mean noise and compression errors then average out instead of being
+  rectified. Dividing by ``s`` removes the gain and subtracting ``b`` the offset: the features and
+  the equivalence test are gain- and offset-free.
+
+For two views (:func:`pair_models`) the support threshold is one scene intensity, the larger of the
+two views' (in units of ``s``), so a noisy view and a clean one cut dark texture at the same level;
+and where either view has region pixels at its top value (255 for 8-bit, 65535 for 16-bit), both
+are capped at one scene intensity, ``w = min(u, c) / s``, ``c_B`` just below the top value and
+``c_A = c_B / gain``. The relative gain is the median ratio of matching quantiles of the two views'
+interior intensities below the clipped part (camera rotation does not change that distribution under
+the invariant measure).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+from scipy import ndimage
+
+from ..errors import InputError
+
+__all__ = ["IMAGING_NOISE", "RegionModel", "estimate_region_model", "pair_models", "pair_weights", "region_weights"]
+
+#: Relative feature noise of real imaging beyond pixelization (``Features.imaging_noise``): measured on
+#: benchmarks/bench_camera_real.py, where JPEG q70 moves the relative solid angle of equivalent pairs by
+#: up to ~1.7% (median 0.9%) and their shape terms by up to ~0.8%; the equivalence threshold
+#: ``4 * hypot(noise, 3e-3, 3e-3)`` is then ~1.7e-2 (a 3% stretch scores 3.3e-2, docs/camera.md).
+IMAGING_NOISE = 3e-3
+#: Region pixels at the top value, as a fraction, from which a view counts as clipped.
+_CLIP_MIN = 2e-3
+#: The scale is the mean intensity over the pixels brighter than this fraction of it.
+_TAU = 0.3
+#: Connected pieces above the threshold smaller than this many pixels are noise.
+_MIN_PIECE = 9
+#: Standard deviation (pixels) of the Gaussian that smooths the image for the support decision.
+_SMOOTH = 2.0
+
+
+@dataclass(frozen=True)
+class RegionModel:
+    """Background, support threshold, scale and cap of one image (see the module docstring).
+
+    Attributes
+    ----------
+    level : float
+        Background level ``b`` (image units).
+    noise : float
+        Background noise ``sigma`` (image units, >= quantization step / sqrt(12)).
+    threshold : float
+        Support threshold above ``level`` on the smoothed image (image units).
+    scale : float
+        ``s``: the mean of ``I - level`` over the region's interior; the weights are in units of ``s``.
+    cap : float or None
+        ``c``: weights are ``min(I - level, c)`` (both views of a pair, where one is clipped).
+    top : float or None
+        The image's top value (255 or 65535 for integer data; ``None`` for float data).
+    clipped_fraction : float
+        Fraction of the region's bright pixels (``I - level > 0.3 scale``) at the top value.
+    kept_fraction : float
+        Fraction of the image's pixels on the support.
+    """
+
+    level: float
+    noise: float
+    threshold: float
+    scale: float
+    cap: float | None
+    top: float | None
+    clipped_fraction: float
+    kept_fraction: float
+
+    def support(self, image: np.ndarray) -> np.ndarray:
+        """Boolean (H, W): the region's support in ``image`` (see the module docstring)."""
+        return _support(_smooth(np.asarray(image, dtype=np.float64)) - self.level > self.threshold)
+
+    def weights(self, image: np.ndarray) -> np.ndarray:
+        """The weight image ``max(min(I - level, cap), 0) / scale`` on the support, shape (H, W)."""
+        u = np.asarray(image, dtype=np.float64) - self.level
+        if self.cap is not None:
+            u = np.minimum(u, self.cap)
+        return np.where(self.support(image), np.maximum(u, 0.0), 0.0) / self.scale
+
+    def as_dict(self) -> dict:
+        return {"level": self.level, "noise": self.noise, "threshold": self.threshold, "scale": self.scale,
+                "cap": self.cap, "clipped_fraction": self.clipped_fraction, "kept_fraction": self.kept_fraction}
+
+
+def _support(above: np.ndarray) -> np.ndarray:
+    lab, n = ndimage.label(above)
+    if n:
+        sizes = np.bincount(lab.ravel())
+        sizes[0] = 0
+        above = (sizes >= _MIN_PIECE)[lab] if sizes.max() >= _MIN_PIECE else above
+    cross = ndimage.generate_binary_structure(2, 1)
+    solid = ndimage.binary_fill_holes(ndimage.binary_closing(above, cross, iterations=2) | above)
+    return ndimage.binary_dilation(solid, cross, iterations=1)
+
+
+def _smooth(img: np.ndarray) -> np.ndarray:
+    return ndimage.gaussian_filter(img, _SMOOTH, mode="nearest")
+
+
+def _upper_sd(dev: np.ndarray) -> float:
+    """``sqrt(2 pi) E[max(dev, 0)]``: the sd of a normal deviation, from its upper half only; the top
+    1% is left out (a few region pixels in the ring are not noise)."""
+    top = max(float(np.quantile(dev, 0.99)), 0.0)
+    return float(np.sqrt(2 * np.pi) * np.mean(np.clip(dev, 0.0, top)))
+
+
+def _border_ring(img: np.ndarray, width: int) -> np.ndarray:
+    H, W = img.shape
+    w = max(1, min(width, H // 4, W // 4))
+    return np.concatenate([img[:w].ravel(), img[-w:].ravel(), img[w:-w, :w].ravel(), img[w:-w, -w:].ravel()])
+
+
+def _integer_top(img: np.ndarray) -> tuple[float, float | None]:
+    """(quantization step, top value): (1, 255 or 65535) for integer-valued data, (0, None) otherwise."""
+    sample = img.ravel()[:: max(1, img.size // 20000)]
+    if not np.all(sample == np.round(sample)):
+        return 0.0, None
+    vmax = float(img.max())
+    return 1.0, (255.0 if vmax <= 255 else 65535.0 if vmax <= 65535 else None)
+
+
+def _rho(shape: tuple[int, int], focal: float, pp: tuple[float, float] | None) -> np.ndarray:
+    """Invariant measure r^-3 (001 eq. 5.12) at the pixel centres, shape (H, W)."""
+    H, W = shape
+    cx, cy = ((W - 1) / 2.0, (H - 1) / 2.0) if pp is None else pp
+    x = np.arange(W) - cx
+    y = np.arange(H)[:, None] - cy
+    return (x * x + y * y + focal * focal) ** -1.5
+
+
+def _bright(u: np.ndarray, support: np.ndarray, rho: np.ndarray | None) -> tuple[np.ndarray, float]:
+    """The region's bright part ``u > TAU s`` and ``s``, the (``rho``-weighted) mean of ``u`` there.
+
+    Fixed point from ``s`` = the mean over the support, three steps. The partly covered rim, any
+    compression halo and dark texture fall below ``TAU s``, so their share, which differs from view to
+    view, does not move ``s``; the set is defined relative to ``s``, so ``s`` is gain-equivariant, and
+    a mean is linear, so zero-mean noise and compression errors average out.
+    """
+    wt = np.ones(u.shape) if rho is None else rho
+    sel = support
+    for _ in range(4):
+        den = np.sum(wt[sel])
+        s = float(np.sum(u[sel] * wt[sel]) / den) if den > 0 else 0.0
+        if not s > 0:
+            raise InputError("the region has no intensity above the background")
+        sel = support & (u > _TAU * s)
+    return sel, s
+
+
+def _with_scale(model: RegionModel, img: np.ndarray, rho: np.ndarray | None) -> RegionModel:
+    """The model with its scale ``s`` (:func:`_bright`) of ``min(u, cap)`` on its support."""
+    u = img - model.level
+    if model.cap is not None:
+        u = np.minimum(u, model.cap)
+    sup = model.support(img)
+    return replace(model, scale=_bright(u, sup, rho)[1], kept_fraction=float(np.mean(sup)))
+
+
+def estimate_region_model(
+    image: np.ndarray,
+    *,
+    level: float | None = None,
+    border: int | None = None,
+    focal: float | None = None,
+    principal_point: tuple[float, float] | None = None,
+) -> RegionModel:
+    """Background level and noise from the border ring, the support threshold and the region's scale.
+
+    Parameters
+    ----------
+    image : ndarray of shape (H, W)
+        Non-negative gray image (8-bit, 16-bit or float values).
+    level : float, optional
+        The background level; default: the median of the border ring.
+    border : int, optional
+        Width of the border ring in pixels; default ``max(2, min(H, W) // 64)``.
+    focal : float, optional
+        Focal length in pixels: the scale is then a mean under the invariant measure (eq. 5.12).
+    principal_point : (cx, cy), optional
+        Default the image centre.
+
+    Returns
+    -------
+    RegionModel (no cap: see :func:`pair_models`)
+
+    Raises
+    ------
+    InputError
+        Not 2-D, not finite, or no pixel stands out of the background noise.
+    """
+    img = np.asarray(image, dtype=np.float64)
+    if img.ndim != 2 or img.size == 0:
+        raise InputError(f"image must be 2-D (H, W), got shape {img.shape}")
+    if not np.all(np.isfinite(img)):
+        raise InputError("image contains NaN or infinite values")
+    H, W = img.shape
+    ring = _border_ring(img, max(2, min(H, W) // 64) if border is None else int(border))
+    b = float(np.median(ring)) if level is None else float(level)
+    if not np.isfinite(b):
+        raise InputError(f"the background level must be finite, got {level}")
+    width = max(2, min(H, W) // 64) if border is None else int(border)
+    step, top = _integer_top(img)
+    floor = max(step / np.sqrt(12.0), 1e-9 * float(np.abs(img).max()), 1e-300)
+    sigma = max(_upper_sd(ring - b), floor)
+    smooth = _smooth(img)
+    # the smoothed noise (a Gaussian of sd 2 px averages ~ 4 pi 2^2 = 50 independent pixels: / 7)
+    ring_s = _border_ring(smooth, width)
+    b_s = float(np.median(ring_s)) if level is None else b  # clipped noise: the smoothed level is higher
+    sigma_s = max(_upper_sd(ring_s - b_s), floor / 7.0)
+    # above the level: the smoothed level plus twice the largest of N normal deviates (sd sqrt(2 ln N))
+    thr = max(b_s - b, 0.0) + 2.0 * sigma_s * np.sqrt(2.0 * np.log(img.size))
+    above = smooth - b > thr
+    if not np.any(above):
+        raise InputError(f"no pixel stands out of the background (level {b:.4g}, noise {sigma:.3g}): "
+                         "no region to measure")
+    rho = None if focal is None else _rho(img.shape, focal, principal_point)
+    model = _with_scale(RegionModel(b, sigma, float(thr), 1.0, None, top, 0.0, 0.0), img, rho)
+    if top is None:
+        return model
+    bright = _bright(img - b, model.support(img), rho)[0]
+    return replace(model, clipped_fraction=float(np.mean(img[bright] >= top - 0.5)))
+
+
+def _quantiles(u: np.ndarray, w: np.ndarray, p: np.ndarray) -> np.ndarray:
+    order = np.argsort(u)
+    cdf = np.cumsum(w[order])
+    return np.interp(p * cdf[-1], cdf, u[order])
+
+
+def pair_models(
+    image_a: np.ndarray,
+    image_b: np.ndarray,
+    focal: float,
+    principal_point: tuple[float, float] | None = None,
+    *,
+    background: str | float | tuple | None = "auto",
+) -> tuple[RegionModel | None, RegionModel | None]:
+    """Region models of two views: one support threshold and, where a view is clipped, one cap.
+
+    Parameters
+    ----------
+    image_a, image_b : ndarray of shape (H, W)
+    focal : float
+        Focal length in pixels (the scale and the quantiles are under the invariant measure).
+    principal_point : (cx, cy), optional
+    background : "auto", float, (a, b) or None
+        Per view: ``"auto"`` (border ring), a level, or ``None`` (raw values: no model).
+
+    Returns
+    -------
+    (RegionModel or None, RegionModel or None)
+    """
+    levels = background if isinstance(background, tuple) else (background, background)
+    imgs = [np.asarray(im, dtype=np.float64) for im in (image_a, image_b)]
+    models = []
+    for img, lv in zip(imgs, levels):
+        if lv is None:
+            models.append(None)
+            continue
+        if isinstance(lv, str) and lv != "auto":
+            raise InputError(f"background must be 'auto', a number or none, got {lv!r}")
+        models.append(estimate_region_model(img, level=None if isinstance(lv, str) else float(lv),
+                                            focal=focal, principal_point=principal_point))
+    ma, mb = models
+    if ma is None or mb is None:
+        return ma, mb
+    rho = [_rho(im.shape, focal, principal_point) for im in imgs]
+    rel = max(ma.threshold / ma.scale, mb.threshold / mb.scale)  # one scene intensity
+    ma, mb = (_with_scale(replace(m, threshold=rel * m.scale), im, r) for m, im, r in zip((ma, mb), imgs, rho))
+    if max(ma.clipped_fraction, mb.clipped_fraction) >= _CLIP_MIN:
+        ma, mb = _common_cap(imgs, (ma, mb), rho)
+    return ma, mb
+
+
+def _common_cap(imgs, models, rho):
+    """Cap both views at one scene intensity below the clipped one (see the module docstring)."""
+    ma, mb = models
+    # matching quantiles of the support's upper part (the lower holds the rim), below the clipped part
+    p_hi = max(1.0 - max(ma.clipped_fraction, mb.clipped_fraction) - 0.01, 0.5)
+    p = np.linspace(0.2 * p_hi, p_hi, 25)
+    q = []
+    for img, m, r in zip(imgs, models, rho):
+        sel = _bright(np.minimum(img - m.level, m.cap if m.cap is not None else np.inf), m.support(img), r)[0]
+        q.append(_quantiles(img[sel] - m.level, r[sel], p))
+    gain = float(np.median(q[1] / np.maximum(q[0], 1e-300)))  # b / a
+    caps = [np.inf if m.top is None else m.top - m.level - 2.0 * m.noise - 1.0 for m in models]
+    c = min(caps[0] * gain, caps[1])  # in b's units
+    return tuple(_with_scale(replace(m, cap=cap), img, r) for m, cap, img, r in zip(models, (c / gain, c), imgs, rho))
+
+
+def _two_valued(image: np.ndarray) -> np.ndarray | None:
+    """A mask image (exactly two values, e.g. 0/255 or False/True) as 0/1 weights; else None."""
+    img = np.asarray(image)
+    if np.unique(img[:: max(1, img.shape[0] // 64), :: max(1, img.shape[1] // 64)]).size > 2:
+        return None
+    vals = np.unique(img)
+    return (img == vals[1]).astype(np.float64) if vals.size == 2 else None
+
+
+def region_weights(
+    image: np.ndarray,
+    background: str | float | None = "auto",
+    focal: float | None = None,
+    principal_point: tuple[float, float] | None = None,
+) -> tuple[np.ndarray, RegionModel | None]:
+    """One view's weight image and model (``None``: a mask or raw values); for two views with clipping
+    or unequal noise use :func:`pair_weights`.
+
+    Parameters
+    ----------
+    image : ndarray of shape (H, W)
+    background : "auto", float or None
+        ``"auto"``: level from the border ring; a number: that level; ``None``: raw values.
+    focal, principal_point : optional
+        For the invariant-measure mean of the scale (see :func:`estimate_region_model`).
+
+    Returns
+    -------
+    weights : ndarray of shape (H, W)
+    model : RegionModel or None
+    """
+    if background is None:
+        return np.asarray(image), None
+    two = _two_valued(image)
+    if two is not None:
+        return two, None
+    if isinstance(background, str) and background != "auto":
+        raise InputError(f"background must be 'auto', a number or None, got {background!r}")
+    model = estimate_region_model(image, level=None if isinstance(background, str) else float(background),
+                                  focal=focal, principal_point=principal_point)
+    return model.weights(image), model
+
+
+def pair_weights(
+    image_a: np.ndarray,
+    image_b: np.ndarray,
+    focal: float,
+    principal_point: tuple[float, float] | None = None,
+    *,
+    background: str | float | tuple | None = "auto",
+) -> tuple[np.ndarray, np.ndarray, tuple[RegionModel | None, RegionModel | None]]:
+    """The weight images of two views of one region, and their models (``None``: mask or raw values).
+
+    A two-valued image (a mask such as 0/255) gives 0/1 weights; other images go through
+    :func:`pair_models`. ``background=None`` keeps the raw values.
+
+    Returns
+    -------
+    weights_a, weights_b : ndarray of shape (H, W)
+    models : (RegionModel or None, RegionModel or None)
+    """
+    levels = background if isinstance(background, tuple) else (background, background)
+    masks = [None if lv is None else _two_valued(im) for im, lv in zip((image_a, image_b), levels)]
+    bg = tuple(None if m is not None else lv for m, lv in zip(masks, levels))
+    models = pair_models(image_a, image_b, focal, principal_point, background=bg)
+    out = [mask if mask is not None else model.weights(im) if model is not None else np.asarray(im)
+           for im, mask, model in zip((image_a, image_b), masks, models)]
+    return out[0], out[1], models
