@@ -21,8 +21,13 @@ def register(sub: Any) -> None:
     p.add_argument("--focal", type=float, required=True, help="focal length in pixels")
     p.add_argument("--principal-point", type=float, nargs=2, metavar=("CX", "CY"), default=None,
                    help="default: the image centre ((W-1)/2, (H-1)/2)")
+    p.add_argument("--background", default="auto", metavar="auto|none|VALUE[,VALUE_B]",
+                   help="background model (default auto: level and noise from each image's border, "
+                        "gain- and offset-free weights, common cap where a view is clipped); none: the raw "
+                        "pixel values are the weights; VALUE: that level (for both, or VALUE_A,VALUE_B)")
     p.add_argument("--threshold", type=float, default=None,
-                   help="region = pixels brighter than T (default: the pixel values weight the region)")
+                   help="region = a hard mask of the pixels brighter than T (a level set of the texture, "
+                        "which gain moves: not recommended)")
     p.add_argument("--equivalence-threshold", type=float, default=None,
                    help="score threshold of the equivalence test (default: noise-scaled, see docs/camera.md)")
     p.add_argument("--no-refine", action="store_true", help="skip the least-squares refinement")
@@ -44,16 +49,36 @@ def _load(path: str) -> np.ndarray:
     return load_image(path)
 
 
-def _region(img: np.ndarray, threshold: float | None) -> np.ndarray:
-    """The region's density: a threshold mask, a two-valued mask as 0/1, else the gray values."""
-    if threshold is not None:
-        if not np.isfinite(threshold):
+def _background(spec: str) -> str | float | tuple | None:
+    """``auto``, ``none``, ``VALUE`` or ``VALUE_A,VALUE_B`` (each part auto|none|number)."""
+    parts = [p.strip().lower() for p in str(spec).split(",")]
+    if len(parts) not in (1, 2):
+        raise InputError(f"--background takes auto, none, VALUE or VALUE_A,VALUE_B, got {spec!r}")
+    out = []
+    for p in parts:
+        if p in ("auto", "none"):
+            out.append(None if p == "none" else "auto")
+            continue
+        try:
+            v = float(p)
+        except ValueError:
+            raise InputError(f"--background takes auto, none, VALUE or VALUE_A,VALUE_B, got {spec!r}") from None
+        if not np.isfinite(v):
+            raise InputError("--background levels must be finite")
+        out.append(v)
+    return out[0] if len(out) == 1 else tuple(out)
+
+
+def _weights(imgs: list, args: argparse.Namespace, pp) -> tuple[list, tuple]:
+    """The two views' weights: a hard threshold mask, or the background model (default)."""
+    if args.threshold is not None:
+        if not np.isfinite(args.threshold):
             raise InputError("--threshold must be finite")
-        return (img > threshold).astype(float)
-    vals = np.unique(img)
-    if vals.size <= 2 and vals[0] == 0 and vals[-1] > 0:
-        return (img > 0).astype(float)
-    return img
+        return [(im > args.threshold).astype(float) for im in imgs], (None, None)
+    from ..camera._region import pair_weights
+
+    wa, wb, models = pair_weights(imgs[0], imgs[1], args.focal, pp, background=_background(args.background))
+    return [wa, wb], models
 
 
 def _check_focal(f: float) -> None:
@@ -65,9 +90,11 @@ def _camrot(args: argparse.Namespace) -> CommandResult:
     from ..camera import equivalence, estimate_camera_rotation, invariants, rotation_features
 
     _check_focal(args.focal)
-    imgs = [_region(_load(p), args.threshold) for p in (args.image_a, args.image_b)]
     pp = tuple(args.principal_point) if args.principal_point else None
-    feats = [rotation_features(im, args.focal, pp) for im in imgs]
+    raw = [_load(p) for p in (args.image_a, args.image_b)]
+    imgs, models = _weights(raw, args, pp)
+    feats = [rotation_features(im, args.focal, pp) if m is None else rotation_features(r, args.focal, pp, background=m)
+             for r, im, m in zip(raw, imgs, models)]
     eq = equivalence(feats[0], feats[1], args.equivalence_threshold)
     est = estimate_camera_rotation(feats[0], feats[1], refine=not args.no_refine, images=(imgs[0], imgs[1]))
     from scipy.spatial.transform import Rotation
@@ -77,7 +104,10 @@ def _camrot(args: argparse.Namespace) -> CommandResult:
     warnings = [] if eq.equivalent else [
         f"the regions are not equivalent (score {eq.score:.3g} > threshold {eq.threshold:.3g}): "
         "they cannot be one stationary object seen after a camera rotation"]
-    for name, im in zip((args.image_a, args.image_b), imgs):
+    for name, im, m in zip((args.image_a, args.image_b), imgs, models):
+        if m is not None and m.cap is not None and m.clipped_fraction > 0:
+            warnings.append(f"{100 * m.clipped_fraction:.1f}% of the region in {name} is clipped at {m.top:g}: "
+                            "both views are weighted up to one intensity below it")
         if _touches_border(im):
             warnings.append(f"the region in {name} touches the image border: it is cut off, its features "
                             "(and so the rotation and the equivalence test) describe only the visible part")
@@ -98,6 +128,7 @@ def _camrot(args: argparse.Namespace) -> CommandResult:
         "focal": args.focal,
         "principal_point": feats[0].principal_point,
         "warnings": warnings,
+        "inputs": [{"background": None if m is None else m.as_dict()} for m in models],
     }
     text = "\n".join([
         "camera rotation (view a -> view b):",
