@@ -4,6 +4,7 @@ the scanner flag, ``as_object`` and ``units_of`` (small generated data only)."""
 from __future__ import annotations
 
 import json
+import locale
 import sys
 from pathlib import Path
 
@@ -51,14 +52,18 @@ def write_dicom_series(img: sitk.Image, folder: Path, uid: str = "1.2.826.0.1.36
               ("0020|0037", "\\".join(map(str, (d[0], d[3], d[6], d[1], d[4], d[7]))))]
     writer = sitk.ImageFileWriter()
     writer.KeepOriginalImageUIDOn()
-    for k in range(img.GetDepth()):
-        s = img[:, :, k]
-        for tag, value in shared:
-            s.SetMetaData(tag, value)
-        s.SetMetaData("0020|0032", "\\".join(map(str, img.TransformIndexToPhysicalPoint((0, 0, k)))))
-        s.SetMetaData("0020|0013", str(k))
-        writer.SetFileName(str(folder / f"{prefix}{k:03d}.dcm"))
-        writer.Execute(s)
+    saved = locale.setlocale(locale.LC_ALL)  # GDCM's DICOM writer sets the process locale to "C" (reading does not)
+    try:
+        for k in range(img.GetDepth()):
+            s = img[:, :, k]
+            for tag, value in shared:
+                s.SetMetaData(tag, value)
+            s.SetMetaData("0020|0032", "\\".join(map(str, img.TransformIndexToPhysicalPoint((0, 0, k)))))
+            s.SetMetaData("0020|0013", str(k))
+            writer.SetFileName(str(folder / f"{prefix}{k:03d}.dcm"))
+            writer.Execute(s)
+    finally:
+        locale.setlocale(locale.LC_ALL, saved)
 
 
 @pytest.fixture(scope="module")
