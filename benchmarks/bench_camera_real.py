@@ -28,7 +28,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from invpose.camera import equivalence, estimate_camera_rotation, rotation_features
-from invpose.camera._region import pair_models
+from invpose.camera import pair_weights
 from invpose.camera.pinhole import intrinsics
 from invpose.camera.synthetic import polygon_region, render
 
@@ -177,8 +177,7 @@ def run(pairs: list, conditions, rng: np.random.Generator, opts: dict) -> dict:
         for name, gain, off, sig, q in conditions:
             ib = perturb(ib_float, gain, off, sig, q, rng)
             r = res[name]
-            ma, mb = pair_models(ia, ib, F_PX)
-            wa, wb = ma.weights(ia), mb.weights(ib)
+            wa, wb, _ = pair_weights(ia, ib, F_PX)
             Rk, eq = _kanatani(wa, wb)
             r["ours"].append(_err(Rk, R))
             r["eq ours"].append(eq)

@@ -96,16 +96,18 @@ class RegionModel:
     clipped_fraction: float
     kept_fraction: float
 
-    def support(self, image: np.ndarray) -> np.ndarray:
-        """Boolean (H, W): the region's support in ``image`` (see the module docstring)."""
-        return _support(_smooth(np.asarray(image, dtype=np.float64)) - self.level > self.threshold)
+    def support(self, image: np.ndarray, *, smoothed: np.ndarray | None = None) -> np.ndarray:
+        """Boolean (H, W): the region's support in ``image`` (see the module docstring); ``smoothed``:
+        the image already smoothed (``_smooth``), to save the smoothing."""
+        sm = _smooth(np.asarray(image, dtype=np.float64)) if smoothed is None else smoothed
+        return _support(sm - self.level > self.threshold)
 
-    def weights(self, image: np.ndarray) -> np.ndarray:
+    def weights(self, image: np.ndarray, *, smoothed: np.ndarray | None = None) -> np.ndarray:
         """The weight image ``max(min(I - level, cap), 0) / scale`` on the support, shape (H, W)."""
         u = np.asarray(image, dtype=np.float64) - self.level
         if self.cap is not None:
             u = np.minimum(u, self.cap)
-        return np.where(self.support(image), np.maximum(u, 0.0), 0.0) / self.scale
+        return np.where(self.support(image, smoothed=smoothed), np.maximum(u, 0.0), 0.0) / self.scale
 
     def as_dict(self) -> dict:
         return {"level": self.level, "noise": self.noise, "threshold": self.threshold, "scale": self.scale,
@@ -113,14 +115,26 @@ class RegionModel:
 
 
 def _support(above: np.ndarray) -> np.ndarray:
+    """Pieces of >= 9 pixels, closed, holes filled, dilated by one pixel (within their bounding box)."""
     lab, n = ndimage.label(above)
     if n:
         sizes = np.bincount(lab.ravel())
         sizes[0] = 0
-        above = (sizes >= _MIN_PIECE)[lab] if sizes.max() >= _MIN_PIECE else above
+        if sizes.max() >= _MIN_PIECE:
+            above = (sizes >= _MIN_PIECE)[lab]
+    out = np.zeros(above.shape, dtype=bool)
+    rows, cols = np.flatnonzero(above.any(axis=1)), np.flatnonzero(above.any(axis=0))
+    if rows.size == 0:
+        return out
+    pad = 4
+    r0, r1 = max(rows[0] - pad, 0), min(rows[-1] + pad + 1, above.shape[0])
+    c0, c1 = max(cols[0] - pad, 0), min(cols[-1] + pad + 1, above.shape[1])
+    crop = np.pad(above[r0:r1, c0:c1], pad)  # room for the closing and the dilation at the image edge
     cross = ndimage.generate_binary_structure(2, 1)
-    solid = ndimage.binary_fill_holes(ndimage.binary_closing(above, cross, iterations=2) | above)
-    return ndimage.binary_dilation(solid, cross, iterations=1)
+    solid = ndimage.binary_fill_holes(ndimage.binary_closing(crop, cross, iterations=2) | crop)
+    grown = ndimage.binary_dilation(solid, cross, iterations=1)[pad:-pad, pad:-pad]
+    out[r0:r1, c0:c1] = grown
+    return out
 
 
 def _smooth(img: np.ndarray) -> np.ndarray:
@@ -177,12 +191,12 @@ def _bright(u: np.ndarray, support: np.ndarray, rho: np.ndarray | None) -> tuple
     return sel, s
 
 
-def _with_scale(model: RegionModel, img: np.ndarray, rho: np.ndarray | None) -> RegionModel:
+def _with_scale(model: RegionModel, img: np.ndarray, sm: np.ndarray, rho: np.ndarray | None) -> RegionModel:
     """The model with its scale ``s`` (:func:`_bright`) of ``min(u, cap)`` on its support."""
     u = img - model.level
     if model.cap is not None:
         u = np.minimum(u, model.cap)
-    sup = model.support(img)
+    sup = model.support(img, smoothed=sm)
     return replace(model, scale=_bright(u, sup, rho)[1], kept_fraction=float(np.mean(sup)))
 
 
@@ -218,7 +232,11 @@ def estimate_region_model(
     InputError
         Not 2-D, not finite, or no pixel stands out of the background noise.
     """
-    img = np.asarray(image, dtype=np.float64)
+    return _estimate(np.asarray(image, dtype=np.float64), level, border, focal, principal_point)[0]
+
+
+def _estimate(img, level, border, focal, principal_point) -> tuple[RegionModel, np.ndarray]:
+    """:func:`estimate_region_model` and the smoothed image."""
     if img.ndim != 2 or img.size == 0:
         raise InputError(f"image must be 2-D (H, W), got shape {img.shape}")
     if not np.all(np.isfinite(img)):
@@ -244,11 +262,11 @@ def estimate_region_model(
         raise InputError(f"no pixel stands out of the background (level {b:.4g}, noise {sigma:.3g}): "
                          "no region to measure")
     rho = None if focal is None else _rho(img.shape, focal, principal_point)
-    model = _with_scale(RegionModel(b, sigma, float(thr), 1.0, None, top, 0.0, 0.0), img, rho)
+    model = _with_scale(RegionModel(b, sigma, float(thr), 1.0, None, top, 0.0, 0.0), img, smooth, rho)
     if top is None:
-        return model
-    bright = _bright(img - b, model.support(img), rho)[0]
-    return replace(model, clipped_fraction=float(np.mean(img[bright] >= top - 0.5)))
+        return model, smooth
+    bright = _bright(img - b, model.support(img, smoothed=smooth), rho)[0]
+    return replace(model, clipped_fraction=float(np.mean(img[bright] >= top - 0.5))), smooth
 
 
 def _quantiles(u: np.ndarray, w: np.ndarray, p: np.ndarray) -> np.ndarray:
@@ -280,42 +298,52 @@ def pair_models(
     -------
     (RegionModel or None, RegionModel or None)
     """
+    return _pair_models(image_a, image_b, focal, principal_point, background)[0]
+
+
+def _pair_models(image_a, image_b, focal, principal_point, background):
+    """:func:`pair_models` and the two smoothed images (None for a view without a model)."""
     levels = background if isinstance(background, tuple) else (background, background)
     imgs = [np.asarray(im, dtype=np.float64) for im in (image_a, image_b)]
-    models = []
+    models, sms = [], []
     for img, lv in zip(imgs, levels):
         if lv is None:
             models.append(None)
+            sms.append(None)
             continue
         if isinstance(lv, str) and lv != "auto":
             raise InputError(f"background must be 'auto', a number or none, got {lv!r}")
-        models.append(estimate_region_model(img, level=None if isinstance(lv, str) else float(lv),
-                                            focal=focal, principal_point=principal_point))
+        m, sm = _estimate(img, None if isinstance(lv, str) else float(lv), None, focal, principal_point)
+        models.append(m)
+        sms.append(sm)
     ma, mb = models
     if ma is None or mb is None:
-        return ma, mb
+        return (ma, mb), sms
     rho = [_rho(im.shape, focal, principal_point) for im in imgs]
     rel = max(ma.threshold / ma.scale, mb.threshold / mb.scale)  # one scene intensity
-    ma, mb = (_with_scale(replace(m, threshold=rel * m.scale), im, r) for m, im, r in zip((ma, mb), imgs, rho))
+    ma, mb = (_with_scale(replace(m, threshold=rel * m.scale), im, sm, r)
+              for m, im, sm, r in zip((ma, mb), imgs, sms, rho))
     if max(ma.clipped_fraction, mb.clipped_fraction) >= _CLIP_MIN:
-        ma, mb = _common_cap(imgs, (ma, mb), rho)
-    return ma, mb
+        ma, mb = _common_cap(imgs, sms, (ma, mb), rho)
+    return (ma, mb), sms
 
 
-def _common_cap(imgs, models, rho):
+def _common_cap(imgs, sms, models, rho):
     """Cap both views at one scene intensity below the clipped one (see the module docstring)."""
     ma, mb = models
     # matching quantiles of the support's upper part (the lower holds the rim), below the clipped part
     p_hi = max(1.0 - max(ma.clipped_fraction, mb.clipped_fraction) - 0.01, 0.5)
     p = np.linspace(0.2 * p_hi, p_hi, 25)
     q = []
-    for img, m, r in zip(imgs, models, rho):
-        sel = _bright(np.minimum(img - m.level, m.cap if m.cap is not None else np.inf), m.support(img), r)[0]
+    for img, sm, m, r in zip(imgs, sms, models, rho):
+        sel = _bright(np.minimum(img - m.level, m.cap if m.cap is not None else np.inf),
+                      m.support(img, smoothed=sm), r)[0]
         q.append(_quantiles(img[sel] - m.level, r[sel], p))
     gain = float(np.median(q[1] / np.maximum(q[0], 1e-300)))  # b / a
     caps = [np.inf if m.top is None else m.top - m.level - 2.0 * m.noise - 1.0 for m in models]
     c = min(caps[0] * gain, caps[1])  # in b's units
-    return tuple(_with_scale(replace(m, cap=cap), img, r) for m, cap, img, r in zip(models, (c / gain, c), imgs, rho))
+    return tuple(_with_scale(replace(m, cap=cap), img, sm, r)
+                 for m, cap, img, sm, r in zip(models, (c / gain, c), imgs, sms, rho))
 
 
 def _two_valued(image: np.ndarray) -> np.ndarray | None:
@@ -382,7 +410,7 @@ def pair_weights(
     levels = background if isinstance(background, tuple) else (background, background)
     masks = [None if lv is None else _two_valued(im) for im, lv in zip((image_a, image_b), levels)]
     bg = tuple(None if m is not None else lv for m, lv in zip(masks, levels))
-    models = pair_models(image_a, image_b, focal, principal_point, background=bg)
-    out = [mask if mask is not None else model.weights(im) if model is not None else np.asarray(im)
-           for im, mask, model in zip((image_a, image_b), masks, models)]
+    models, sms = _pair_models(image_a, image_b, focal, principal_point, bg)
+    out = [mask if mask is not None else model.weights(im, smoothed=sm) if model is not None else np.asarray(im)
+           for im, mask, model, sm in zip((image_a, image_b), masks, models, sms)]
     return out[0], out[1], models
