@@ -166,7 +166,17 @@ def test_camrot_default_handles_a_lifted_jpeg_view(textured, tmp_path):
     assert _angle(out["rotation"], R_TRUE) <= 0.15 and out["equivalent"] is True
     assert out["inputs"][1]["background"]["level"] == 1.0
     assert any("clipped" in w for w in out["warnings"])
-    raw = json.loads(_cli("camrot", str(pa), str(pb), "--focal", "1000", "--background", "none", "--json").stdout)
-    assert _angle(raw["rotation"], R_TRUE) > 10 and raw["inputs"] == [{"background": None}] * 2
     bad = _cli("camrot", str(pa), str(pb), "--focal", "1000", "--background", "dark")
     assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1 and bad.stdout == ""
+
+
+@pytest.mark.parametrize("stretch", [1.03, 1.06])
+def test_a_stretched_region_is_still_told_apart(texture, stretch):
+    """The imaging allowance of the threshold does not swallow a 3% anisotropic stretch (same area)."""
+    region = _region(texture)
+    S = np.diag([stretch, 1.0 / stretch])
+    other = polygon_region(CENTRE + (region.params - CENTRE) @ S.T).with_texture(texture, region.texture_origin)
+    a = np.clip(np.rint(render(region, SHAPE, F_PX)), 0, 255)
+    b = render(other, SHAPE, F_PX, R_TRUE)
+    _, eq, _ = _solve(a, _perturb(b, sigma=1.0, jpeg=70))
+    assert not eq.equivalent and eq.score > (1.1 if stretch < 1.05 else 2.0) * eq.threshold

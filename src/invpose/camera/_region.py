@@ -242,11 +242,11 @@ def _estimate(img, level, border, focal, principal_point) -> tuple[RegionModel, 
     if not np.all(np.isfinite(img)):
         raise InputError("image contains NaN or infinite values")
     H, W = img.shape
-    ring = _border_ring(img, max(2, min(H, W) // 64) if border is None else int(border))
+    width = max(2, min(H, W) // 64) if border is None else int(border)
+    ring = _border_ring(img, width)
     b = float(np.median(ring)) if level is None else float(level)
     if not np.isfinite(b):
         raise InputError(f"the background level must be finite, got {level}")
-    width = max(2, min(H, W) // 64) if border is None else int(border)
     step, top = _integer_top(img)
     floor = max(step / np.sqrt(12.0), 1e-9 * float(np.abs(img).max()), 1e-300)
     sigma = max(_upper_sd(ring - b), floor)
