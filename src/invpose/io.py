@@ -337,11 +337,12 @@ def _read_mesh(p: Path, *, mode: str, force: bool, **_: Any) -> Density:
 # ------------------------------------------------------------------------------------------ images
 
 
-def load_image(path: str | os.PathLike[str]) -> np.ndarray:
+def load_image(path: str | os.PathLike[str], *, colour: bool = False) -> np.ndarray:
     """Read a 2-D image as gray float64 values (as stored: uint8 stays 0..255, not rescaled).
 
     Colour (RGB, RGBA) becomes Rec. 709 luminance ``0.2125 R + 0.7154 G + 0.0721 B`` (the weights of
-    :func:`skimage.color.rgb2gray`); an alpha channel is dropped.
+    :func:`skimage.color.rgb2gray`); an alpha channel is dropped. With ``colour=True`` a colour image
+    keeps all its channels, alpha included: shape (H, W, C) (for ``warp``, issue 12).
 
     Parameters
     ----------
@@ -350,7 +351,7 @@ def load_image(path: str | os.PathLike[str]) -> np.ndarray:
 
     Returns
     -------
-    ndarray of shape (H, W), float64
+    ndarray of shape (H, W) (or (H, W, C) with ``colour``), float64
         ``image[row, column]``: x to the right (columns), y down (rows).
     """
     p = _existing(path)
@@ -367,11 +368,12 @@ def load_image(path: str | os.PathLike[str]) -> np.ndarray:
 
             img = np.asarray(iio.imread(p))
         img = _real_array(img, "the image")
-        if img.ndim == 3 and img.shape[-1] in (3, 4):
+        keep = colour and img.ndim == 3 and img.shape[-1] in (2, 3, 4)  # (H, W, C) as stored
+        if not keep and img.ndim == 3 and img.shape[-1] in (3, 4):
             img = img[..., :3].astype(float) @ _LUMA
-        elif img.ndim == 3 and img.shape[-1] == 2:  # gray + alpha
+        elif not keep and img.ndim == 3 and img.shape[-1] == 2:  # gray + alpha
             img = img[..., 0]
-        if img.ndim != 2:
+        if img.ndim != 2 and not keep:
             raise InputError(f"expected a 2-D gray or colour image, got an array of shape {img.shape}")
         if img.size == 0:
             raise InputError("the image is empty")

@@ -181,7 +181,9 @@ def _warp(args: argparse.Namespace) -> CommandResult:
     src, out = Path(args.image), Path(args.output)
     if src.resolve() == out.resolve() or _same_file(src, out):
         raise InputError(f"refusing to overwrite the input file {src}")
-    img = _load(args.image)
+    from ..io import load_image
+
+    img = load_image(args.image, colour=True)  # a colour image is warped channel by channel
     rv = np.asarray(args.rotation_vector, dtype=float)
     if not np.all(np.isfinite(rv)):
         raise InputError("--rotation-vector must be finite")
@@ -197,6 +199,7 @@ def _warp(args: argparse.Namespace) -> CommandResult:
         "homography": Hm,
         "interp": args.interp,
         "shape": [H, W],
+        "channels": int(img.shape[2]) if img.ndim == 3 else 1,
         "valid_fraction": float(valid.mean()),
         "degenerate": False,
     }

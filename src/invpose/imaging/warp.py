@@ -17,7 +17,10 @@ Boundary handling: a sample is *valid* when it lies in the input's pixel area
 positive (a point behind the camera or beyond the horizon is not seen); invalid samples get ``fill``.
 Inside the pixel area bilinear interpolation replicates the edge pixels for the outer half-pixel ring.
 
-scipy.ndimage is used where it fits: ``map_coordinates(order=1, mode="nearest", prefilter=False)`` is
+Speed (issue 12): :func:`warp_projective` runs one pixel loop (:mod:`._warp_kernel`): a numba kernel
+when numba is installed (extra ``[fast]``; tiled, one thread per core, about OpenCV's speed), else
+the same arithmetic in numpy, band by band. Colour images keep their channels. :func:`sample` (scattered
+points) uses scipy: ``map_coordinates(order=1, mode="nearest", prefilter=False)`` is
 exactly that bilinear formula with edge replication. It is not used for the validity rule: its
 ``mode="constant"`` drops the outer half-pixel ring (samples beyond ``[0, W-1]`` get ``cval``) and
 ``"grid-constant"`` blends edge pixels with ``cval``; neither matches the pixel-area convention, so
@@ -32,6 +35,7 @@ import numpy as np
 from scipy import ndimage
 
 from ..errors import InputError
+from . import _warp_kernel
 
 __all__ = ["sample", "warp_projective", "warp_affine"]
 
@@ -121,6 +125,7 @@ def warp_projective(
     Returns
     -------
     ndarray of shape output_shape (+ (C,)), float64 [, mask]
+        A colour input (H, W, C) gives (H_out, W_out, C): every channel is warped.
     """
     img = _check(image)
     Hm = np.asarray(H, dtype=float)
@@ -130,16 +135,12 @@ def warp_projective(
         Hinv = np.linalg.inv(Hm)
     except np.linalg.LinAlgError:
         raise InputError("homography is singular") from None
+    if interp not in ("nearest", "bilinear"):
+        raise InputError(f"interp must be 'nearest' or 'bilinear', got {interp!r}")
     ho, wo = img.shape[:2] if output_shape is None else (int(output_shape[0]), int(output_shape[1]))
-    yy, xx = np.mgrid[0:ho, 0:wo].astype(float)
-    q0 = Hinv[0, 0] * xx + Hinv[0, 1] * yy + Hinv[0, 2]
-    q1 = Hinv[1, 0] * xx + Hinv[1, 1] * yy + Hinv[1, 2]
-    q2 = Hinv[2, 0] * xx + Hinv[2, 1] * yy + Hinv[2, 2]
-    front = q2 > 0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        xs = np.where(front, q0 / q2, np.nan)
-        ys = np.where(front, q1 / q2, np.nan)
-    out, valid = sample(img, xs, ys, interp=interp, fill=fill)
+    if ho < 0 or wo < 0:
+        raise InputError(f"output_shape must be non-negative, got {output_shape}")
+    out, valid = _warp_kernel.run(img, Hinv, (ho, wo), float(fill), interp == "nearest")
     return (out, valid) if return_mask else out
 
 
