@@ -36,7 +36,7 @@ import numpy as np
 from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
-from invpose.camera._mlcalib import KModel, identifiability
+from invpose.camera._mlcalib import KModel, identifiability, ml_refine
 from invpose.camera.calibsim import synthetic_pair
 from invpose.camera.epipolar import estimate_fundamental, sampson_residuals, skew
 from invpose.camera.kruppa import bougnoux_focal, kruppa_classic_residuals, kruppa_hartley_residuals
@@ -134,6 +134,34 @@ def kruppa_alone(Fs: list[np.ndarray], size: tuple[int, int], form: str) -> tupl
     return float(K[0, 0]), bad
 
 
+class FocalOnly(KModel):
+    """PoseLib's assumptions in our ML step: square pixels, principal point at the image centre, f free."""
+
+    def __init__(self, image_size: tuple[int, int]):
+        super().__init__(image_size, aspect=1.0)
+        self.names = ("k11",)
+
+    def to_K(self, p: np.ndarray) -> np.ndarray:
+        return self.default_K(float(p[0]) * self.s)
+
+    def from_K(self, K: np.ndarray) -> np.ndarray:
+        return np.array([K[0, 0] / K[2, 2] / self.s])
+
+
+def ours_focal_only(pairs: list[ImagePair], size) -> tuple[float, bool]:
+    """Our maximum-likelihood step (Sampson error, motion known) over f alone, from the best of a
+    focal sweep; degenerate when its Hessian leaves f undetermined (10 % at the 0.5 px floor)."""
+    model = FocalOnly(size)
+
+    def cost(f: float) -> float:
+        Ki = np.linalg.inv(model.default_K(f))
+        return sum(float(np.sum(sampson_residuals(Ki.T @ skew(p.t) @ p.R @ Ki, p.x1, p.x2) ** 2)) for p in pairs)
+
+    f0 = min(np.geomspace(0.3, 5.0, 17) * model.s, key=cost)
+    r = ml_refine(pairs, model.default_K(f0), model)
+    return float(r.K[0, 0]), bool(r.undetermined)
+
+
 def ours(pairs: list[ImagePair], size, method: str = "pascal", **kw) -> tuple[float, bool]:
     c = calibrate(pairs, method, size, **kw)
     return float(c.K[0, 0]), bool(c.degenerate)
@@ -178,8 +206,9 @@ def _print_table(title: str, header: list[str], rows: list[list[str]]) -> None:
 
 
 # ---------------------------------------------------------------- synthetic
-def synthetic(trials: int, points: list[int], noise: list[float], rng: np.random.Generator) -> None:
-    single_cols = [*PEERS, "pascal", "pascal a=1"]
+def synthetic(trials: int, points: list[int], noise: list[float], rng: np.random.Generator,
+              with_stack: bool = True) -> None:
+    single_cols = [*PEERS, "pascal", "pascal a=1", "ml f"]
     stack_cols = ["pascal", "kruppa classic", "kruppa hartley", "kruppa+ML", "bougnoux", "kocur", "6pt"]
     srows, trows = [], []
     for n, s in itertools.product(points, noise):
@@ -193,6 +222,9 @@ def synthetic(trials: int, points: list[int], noise: list[float], rng: np.random
                     single.add(k, pe[k])
                 single.add("pascal", *ours([p], SIZE, ransac=False))
                 single.add("pascal a=1", *ours([p], SIZE, ransac=False, aspect=1.0))
+                single.add("ml f", *ours_focal_only([p], SIZE))
+            if not with_stack:
+                continue
             stack.add("pascal", *ours(pairs, SIZE, ransac=False))
             stack.add("kruppa classic", *kruppa_alone(Fs, SIZE, "classic"))
             stack.add("kruppa hartley", *kruppa_alone(Fs, SIZE, "hartley"))
@@ -201,14 +233,16 @@ def synthetic(trials: int, points: list[int], noise: list[float], rng: np.random
                 v = np.array([pe[k] for pe in per])
                 stack.add(k, float(np.median(v[np.isfinite(v)])) if np.isfinite(v).any() else float("nan"))
         best = min((single.median(k) for k in PEERS), default=float("nan"))
-        ratio = best / single.median("pascal")
         srows.append([str(n), f"{s:g}", *[single.cell(k) for k in single_cols], single.raw_cell("pascal"),
-                      f"{ratio:.1f}x"])
+                      f"{best / single.median('pascal'):.1f}x", f"{best / single.median('ml f'):.1f}x"])
         trows.append([str(n), f"{s:g}", *[stack.cell(k) for k in stack_cols]])
     _print_table(
         f"single pairs, general motions ({trials} trials x 3 pairs per setting; K = 500, 512 x 512)",
         ["points", "noise px", "PoseLib Bougnoux", "PoseLib Kocur", "PoseLib 6-pt", "ours Pascal+ML",
-         "ours Pascal+ML aspect 1", "ours incl. degenerate", "best PoseLib / ours"], srows)
+         "ours Pascal+ML aspect 1", "ours ML f only", "ours Pascal+ML incl. degenerate",
+         "best PoseLib / ours Pascal+ML", "best PoseLib / ours ML f only"], srows)
+    if not with_stack:
+        return
     _print_table(
         f"stacked, 3 general motions per trial ({trials} trials); PoseLib: median of its 3 per-pair focals",
         ["points", "noise px", "ours Pascal+ML", "Kruppa classic alone", "Kruppa Hartley alone", "Kruppa+ML",
@@ -219,7 +253,7 @@ def critical(trials: int, rng: np.random.Generator, n: int = 200, s: float = 1.0
     rows = []
     for kind in ("planar", "orbit", "translation"):
         t = Tally(500.0)
-        deg = {"pascal": 0, "pascal a=1": 0}
+        deg = {"pascal": 0, "pascal a=1": 0, "ml f": 0}
         for _ in range(trials):
             pair = synthetic_pair(K_TRUE, *critical_motion(kind, rng), n, noise=s, image_size=SIZE, rng=rng)
             F = estimate_fundamental(pair.x1, pair.x2, ransac=False).F
@@ -229,13 +263,16 @@ def critical(trials: int, rng: np.random.Generator, n: int = 200, s: float = 1.0
                 f, d = ours([pair], SIZE, ransac=False, **kw)
                 deg[name] += d
                 t.add(name, f, d)
-        rows.append([kind, *[t.cell(k) for k in PEERS], f"{deg['pascal']}/{trials}", t.cell("pascal"),
-                     f"{deg['pascal a=1']}/{trials}", t.cell("pascal a=1")])
+            f, d = ours_focal_only([pair], SIZE)
+            deg["ml f"] += d
+            t.add("ml f", f, d)
+        rows.append([kind, *[t.cell(k) for k in PEERS],
+                     *[f"{deg[k]}/{trials}, {t.cell(k)}" for k in ("pascal", "pascal a=1", "ml f")]])
     _print_table(
         f"critical motions, single pairs ({trials} trials, {n} points, {s:g} px): PoseLib's focal error "
         "(answers) beside our verdicts",
-        ["motion", "PoseLib Bougnoux", "PoseLib Kocur", "PoseLib 6-pt", "ours degenerate", "ours when not",
-         "ours aspect 1 degenerate", "ours aspect 1 when not"], rows)
+        ["motion", "PoseLib Bougnoux", "PoseLib Kocur", "PoseLib 6-pt", "ours Pascal+ML: degenerate, error",
+         "ours aspect 1: degenerate, error", "ours ML f only: degenerate, error"], rows)
 
 
 # ---------------------------------------------------------------- temple ring
@@ -387,6 +424,7 @@ def main() -> None:
     ap.add_argument("--noise", type=float, nargs="+", default=[0.5, 1.0, 2.0, 3.0])
     ap.add_argument("--seed", type=int, default=13)
     ap.add_argument("--skip-synthetic", action="store_true")
+    ap.add_argument("--skip-stacked", action="store_true", help="synthetic single pairs only")
     ap.add_argument("--skip-temple", action="store_true")
     ap.add_argument("--skip-table", action="store_true")
     args = ap.parse_args()
@@ -395,7 +433,7 @@ def main() -> None:
     rng = np.random.default_rng(args.seed)
     t0 = time.time()
     if not args.skip_synthetic:
-        synthetic(args.trials, args.points, args.noise, rng)
+        synthetic(args.trials, args.points, args.noise, rng, not args.skip_stacked)
         critical(args.trials, rng)
     if not args.skip_temple:
         temple()
