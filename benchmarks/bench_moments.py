@@ -9,8 +9,9 @@ Anchors and targets (issue 2, item 10):
 - exact moments (order 3) of a ~1.3 M-triangle mesh (icosphere, 8 subdivisions) against trimesh's
   ``mass_properties``: target <= 0.3 s.
 
-Times are the best of ``--repeat`` runs. "ours" is ``geometric_moments`` on a ``Volume`` built once
-(its input checks, one-time work, are timed separately as "checks").
+Volume figures are the median of ``--repeat`` runs (>= 5) in one process, run in turns with their
+anchors; "ours" is what users call, ``invpose.geometric_moments(ndarray, order)``, its value checks
+included (issue 12: they ride on the moment pass). Mesh figures are the best of ``--repeat`` runs.
 """
 
 from __future__ import annotations
@@ -31,17 +32,6 @@ def best(fn: Callable[[], Any], repeat: int) -> float:
     return t
 
 
-def race(fns: dict[str, Callable[[], Any]], repeat: int) -> dict[str, float]:
-    """Best time of each function, run in turns (so that a busy machine slows all of them alike)."""
-    t = {k: np.inf for k in fns}
-    for _ in range(repeat):
-        for k, fn in fns.items():
-            t0 = time.perf_counter()
-            fn()
-            t[k] = min(t[k], time.perf_counter() - t0)
-    return t
-
-
 def rel_error(a: np.ndarray, b: np.ndarray) -> float:
     """Largest error per degree, relative to the largest moment of that degree."""
     p, q, r = np.indices(a.shape)
@@ -55,37 +45,51 @@ def flag(ok: bool) -> str:
     return "meets target" if ok else "MISSES target"
 
 
+def median_race(fns: dict[str, Callable[[], Any]], repeat: int) -> dict[str, float]:
+    """Median time of each function over ``repeat`` runs, run in turns (a busy machine slows all alike)."""
+    t: dict[str, list[float]] = {k: [] for k in fns}
+    for _ in range(repeat):
+        for k, fn in fns.items():
+            t0 = time.perf_counter()
+            fn()
+            t[k].append(time.perf_counter() - t0)
+    return {k: float(np.median(v)) for k, v in t.items()}
+
+
 def bench_volume(size: int, repeat: int) -> None:
+    """What users call: ``invpose.geometric_moments(ndarray, order)``, its value checks included."""
     import skimage.measure
 
+    import invpose
     from invpose.density import Volume
-    from invpose.moments.geometric import geometric_moments
 
     rng = np.random.default_rng(0)
     vol = rng.random((size,) * 3, dtype=np.float32)
-    t_checks = best(lambda: Volume(vol), 1)
-    v = Volume(vol)
-    print(f"volume {size}^3 float32 ({vol.nbytes / 2**20:.0f} MiB), Volume input checks (once, not timed "
-          f"below) {t_checks * 1e3:.1f} ms")
+    t_eager = median_race({"checks": lambda: Volume(vol)}, repeat)["checks"]
+    print(f"volume {size}^3 float32 ({vol.nbytes / 2**20:.0f} MiB), median of {repeat} runs in turns; "
+          f"ours = invpose.geometric_moments(ndarray, order), value checks included (they ride on the "
+          f"moment pass; a separate min+max pass, as Volume(ndarray) does, takes {t_eager * 1e3:.1f} ms)")
+    print("| order | np.sum ms | ours ms | ours / np.sum | target | skimage ms | ours / skimage |")
+    print("|---|---|---|---|---|---|---|")
     for order, target in ((3, 1.3), (10, 3.0)):
         with np.errstate(over="ignore", invalid="ignore"):  # scikit-image overflows float32 at order 10
-            t = race(
+            t = median_race(
                 {
                     "sum": lambda: np.sum(vol),
-                    "ours": lambda: geometric_moments(v, order),
-                    "exact": lambda: geometric_moments(v, order, exact=True),
+                    "ours": lambda: invpose.geometric_moments(vol, order),
                     "skimage": lambda: skimage.measure.moments(vol, order),
                 },
                 repeat,
             )
-        ref = geometric_moments(Volume(vol.astype(np.float64)), order)
-        err = rel_error(geometric_moments(v, order), ref)
+        ref = invpose.geometric_moments(vol.astype(np.float64), order)
+        err = rel_error(invpose.geometric_moments(vol, order), ref)
         r = t["ours"] / t["sum"]
-        print(f"  order {order:2d}: np.sum {t['sum'] * 1e3:.1f} ms, ours {t['ours'] * 1e3:.1f} ms = "
-              f"{r:.2f}x np.sum (target <= {target}x: {flag(r <= target)}); exact=True {t['exact'] / t['sum']:.2f}x np.sum")
-        print(f"            skimage.measure.moments {t['skimage'] * 1e3:.1f} ms: ours takes "
-              f"{t['ours'] / t['skimage']:.2f}x its time ({flag(t['ours'] <= t['skimage'])}); "
+        print(f"| {order} | {t['sum'] * 1e3:.1f} | {t['ours'] * 1e3:.1f} | {r:.2f}x ({flag(r <= target)}) | "
+              f"<= {target}x | {t['skimage'] * 1e3:.1f} | {t['ours'] / t['skimage']:.2f}x | "
               f"float32 vs float64 input: rel. error {err:.1e}")
+    t_exact = median_race({"exact": lambda: invpose.geometric_moments(vol, 3, exact=True),
+                           "sum": lambda: np.sum(vol)}, repeat)
+    print(f"exact=True, order 3: {t_exact['exact'] / t_exact['sum']:.2f}x np.sum")
 
 
 def bench_mesh(subdivisions: int, repeat: int) -> None:

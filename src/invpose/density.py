@@ -14,7 +14,7 @@ one of the above) into one of these, with the checks that give :class:`~invpose.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import InitVar, dataclass, field, replace
 from typing import Any, Literal, Union
 
 import numpy as np
@@ -39,11 +39,24 @@ def _check_volume_values(data: np.ndarray, signed: bool) -> tuple[str, ...]:
 
     Returns the warnings found (small negative mass accepted as signed weights).
     """
+    _check_volume_dtype(data)
+    return check_value_range(data, data.min(), data.max(), signed)  # NaN propagates through min and max
+
+
+def _check_volume_dtype(data: np.ndarray) -> None:
     if not (np.issubdtype(data.dtype, np.number) or data.dtype == bool):
         raise InputError(f"volume dtype {data.dtype} is not numeric")
     if np.issubdtype(data.dtype, np.complexfloating):
         raise InputError("the volume is complex; densities are real")
-    mn, mx = data.min(), data.max()  # NaN propagates through min and max
+
+
+def check_value_range(data: np.ndarray, mn: Any, mx: Any, signed: bool) -> tuple[str, ...]:
+    """The value checks from the volume's min and max, however found: two reductions
+    (:func:`_check_volume_values`) or block by block inside the moment pass (``moments/_volume.py``).
+
+    Returns the notes (see :func:`_negative_mass_note`); raises :class:`InputError` for NaN/inf or an
+    all-zero volume.
+    """
     if np.issubdtype(data.dtype, np.floating) and not (np.isfinite(mn) and np.isfinite(mx)):
         raise InputError("the volume contains NaN or infinite values")
     if mn == 0 and mx == 0:
@@ -126,8 +139,12 @@ class Volume:
     scan: bool = False
     notes: tuple[str, ...] = ()
     units: str | None = None
+    #: False: the value checks of an ndarray (NaN/inf, sign, all zero) are left to the moment pass,
+    #: which sees every block anyway (``moments/_volume.py``, issue 12); the moment functions build
+    #: their volumes from a caller's ndarray so. Not a field: :meth:`values_pending` tells.
+    check_values: InitVar[bool] = True
 
-    def __post_init__(self) -> None:
+    def __post_init__(self, check_values: bool = True) -> None:
         _check_units(self.units)
         data = self.data
         if not hasattr(data, "ndim") or data.ndim != 3:
@@ -152,7 +169,11 @@ class Volume:
                 raise InputError(f"the background level must be a finite number, got {self.background}")
             object.__setattr__(self, "background", lv)
         if isinstance(data, np.ndarray):
-            if self.background is None and self.mask is None:
+            if self.background is None and self.mask is None and not check_values:
+                _check_volume_dtype(data)
+                object.__setattr__(self, "_values_pending", True)
+                notes: tuple[str, ...] = ()
+            elif self.background is None and self.mask is None:
                 notes = _check_volume_values(data, self.signed)
             else:
                 notes = _check_foreground(data, self.background, self.mask)
@@ -161,6 +182,21 @@ class Volume:
     @property
     def shape(self) -> tuple[int, int, int]:
         return tuple(self.data.shape)  # type: ignore[return-value]
+
+    @property
+    def values_pending(self) -> bool:
+        """True while the value checks wait for the moment pass (built with ``check_values=False``)."""
+        return bool(getattr(self, "_values_pending", False))
+
+    def record_value_range(self, vmin: Any, vmax: Any) -> None:
+        """The pending value checks, from the min and max the moment pass found (raises as the eager
+        checks would; notes are kept as if found when the volume was built)."""
+        notes = check_value_range(self.data, vmin, vmax, self.signed)
+        object.__setattr__(self, "notes", tuple(self.notes) + notes)
+        object.__setattr__(self, "_values_pending", False)
+        for n in notes:  # raw values are being measured: a refusal is an error now
+            if n.startswith("refused: "):
+                raise InputError(n[len("refused: "):])
 
     @property
     def weighted(self) -> bool:
@@ -265,6 +301,7 @@ def as_density(
     affine: Any = None,
     signed: bool = False,
     force: bool = False,
+    check_values: bool = True,
 ) -> Density:
     """Turn any accepted object into a :class:`Volume`, :class:`Mesh` or :class:`PointSet`.
 
@@ -284,6 +321,8 @@ def as_density(
         Allow negative densities / weights.
     force : bool
         Allow ``mode="solid"`` on a non-watertight mesh (its moments then depend on the origin).
+    check_values : bool
+        False: an ndarray volume's value checks wait for the moment pass (see :class:`Volume`).
     """
     if isinstance(obj, (Volume, PointSet)):
         return obj
@@ -304,7 +343,7 @@ def as_density(
             affine = affine_from_spacing(spacing)
         elif spacing is not None:
             raise InputError("give spacing or affine, not both")
-        return Volume(arr, affine=np.asarray(affine, dtype=float), signed=signed)
+        return Volume(arr, affine=np.asarray(affine, dtype=float), signed=signed, check_values=check_values)
     if arr.ndim == 2 and arr.shape[1] == 3:
         return PointSet(arr, None if weights is None else np.asarray(weights), signed=signed)
     raise InputError(

@@ -16,6 +16,9 @@ scale is undone exactly per block (a diagonal factor), so summing blocks is in p
 
 from __future__ import annotations
 
+import os
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
 from functools import lru_cache
 from math import comb
 from typing import Any
@@ -24,8 +27,22 @@ import numpy as np
 
 #: elements per BLAS call: measured fastest for 256^3 float32 on the development machine (about 256 KB)
 _BLOCK_ELEMENTS = 1 << 16
+#: blocks from this many elements are contracted by one thread per core (runs of rows)
+_THREADED_ELEMENTS = 1 << 21
 #: elements per slab when a volume is not one contiguous ndarray (bounds the extra memory)
 _SLAB_ELEMENTS = 1 << 22
+
+
+@lru_cache(maxsize=1)
+def _pool() -> ThreadPoolExecutor:
+    return ThreadPoolExecutor(max_workers=_threads(), thread_name_prefix="invpose-moments")
+
+
+def _threads() -> int:
+    try:
+        return max(1, min(8, len(os.sched_getaffinity(0))))
+    except AttributeError:  # pragma: no cover - not on Linux
+        return max(1, min(8, os.cpu_count() or 1))
 
 
 def _half_width(n: int) -> float:
@@ -73,9 +90,39 @@ def _work_dtype(dtype: np.dtype) -> np.dtype:
     return np.dtype(np.float64)
 
 
+@dataclass(frozen=True)
+class ValueRange:
+    """What the moment pass saw of the raw values: their minimum and maximum (NaN if any is NaN).
+
+    Found chunk by chunk while each chunk is in cache for its BLAS product (no pass of its own).
+    """
+
+    vmin: float
+    vmax: float
+
+    @property
+    def empty(self) -> bool:
+        """No voxel was seen (a block wholly outside its mask)."""
+        return bool(self.vmin > self.vmax)
+
+    def merge(self, other: ValueRange) -> ValueRange:
+        return ValueRange(_nanmin(self.vmin, other.vmin), _nanmax(self.vmax, other.vmax))
+
+
+def _nanmin(a: float, b: float) -> float:
+    return float(np.minimum(a, b))  # NaN propagates (Python's min would not)
+
+
+def _nanmax(a: float, b: float) -> float:
+    return float(np.maximum(a, b))
+
+
+EMPTY_RANGE = ValueRange(np.inf, -np.inf)
+
+
 def block_index_moments(
     block: np.ndarray, offset: tuple[int, int, int], shape: tuple[int, int, int], order: int,
-    exact: bool = False,
+    exact: bool = False, *, level: float | None = None, mask: np.ndarray | None = None,
 ) -> np.ndarray:
     """Moments of one block of a volume, in centred voxel-index coordinates of the whole volume.
 
@@ -91,6 +138,10 @@ def block_index_moments(
     order : int
     exact : bool
         Integrate each voxel as a unit cube of constant density instead of sampling its centre.
+    level : float, optional
+        Background level: the density is ``max(block - level, 0)``, formed chunk by chunk in cache.
+    mask : ndarray of bool, shape (b0, b1, b2), optional
+        Voxels outside have density 0 (whatever their value, NaN included).
 
     Returns
     -------
@@ -98,13 +149,34 @@ def block_index_moments(
         ``m[p, q, r] = sum (or integral) f u_0^p u_1^q u_2^r`` (all p, q, r <= order; entries with
         p + q + r > order are left as computed, the caller zeroes them).
     """
+    return checked_block_moments(block, offset, shape, order, exact, level=level, mask=mask)[0]
+
+
+def checked_block_moments(
+    block: np.ndarray, offset: tuple[int, int, int], shape: tuple[int, int, int], order: int,
+    exact: bool = False, *, level: float | None = None, mask: np.ndarray | None = None,
+    value_range: bool = False, work: Any = None,
+) -> tuple[np.ndarray, ValueRange]:
+    """:func:`block_index_moments` and, with ``value_range``, the block's raw value range (in the mask).
+
+    One pass over the block: each chunk of about :data:`_BLOCK_ELEMENTS` voxels is reduced (min, max)
+    and weighted (level, mask, conversion to the work type) while it is in cache, then contracted by
+    one BLAS product. ``work`` forces the work dtype (the dask path contracts in float64).
+
+    Returns
+    -------
+    moments : ndarray of shape (order + 1,) * 3, float64
+    range : ValueRange
+        :data:`EMPTY_RANGE` unless ``value_range``.
+    """
     block = np.asarray(block)
     if not block.flags.c_contiguous:
-        if block.flags.f_contiguous:
-            m = block_index_moments(block.T, offset[::-1], shape[::-1], order, exact)
-            return m.transpose(2, 1, 0)
+        if block.flags.f_contiguous and mask is None:
+            m, rng = checked_block_moments(block.T, offset[::-1], shape[::-1], order, exact, level=level,
+                                           value_range=value_range, work=work)
+            return m.transpose(2, 1, 0), rng
         block = np.ascontiguousarray(block)  # a strided view: one block-sized copy
-    wd = _work_dtype(block.dtype)
+    wd = np.dtype(work) if work is not None else _work_dtype(block.dtype)
     b0, b1, b2 = block.shape
     W = [axis_weights(offset[a], offset[a] + block.shape[a], shape[a], order, exact, float)
          for a in range(2)]
@@ -112,52 +184,92 @@ def block_index_moments(
     n1 = order + 1
     rows = max(1, _BLOCK_ELEMENTS // max(b2, 1))
     flat = block.reshape(b0 * b1, b2)
+    fmask = None if mask is None else np.ascontiguousarray(mask, dtype=bool).reshape(b0 * b1, b2)
     g = np.empty((b0 * b1, n1), dtype=wd)
-    for r0 in range(0, b0 * b1, rows):
-        np.matmul(flat[r0 : r0 + rows].astype(wd, copy=False), Wz, out=g[r0 : r0 + rows])
+
+    def rows_pass(start: int, stop: int) -> tuple[float, float]:
+        lo, hi = np.inf, -np.inf
+        for r0 in range(start, stop, rows):
+            r1 = min(r0 + rows, stop)
+            chunk = flat[r0:r1]
+            if value_range:  # the chunk is in cache now: its range costs no memory traffic
+                vals = chunk if fmask is None else chunk[fmask[r0:r1]]
+                if vals.size:
+                    lo, hi = np.minimum(lo, vals.min()), np.maximum(hi, vals.max())
+            chunk = _weighted(chunk, wd, level, None if fmask is None else fmask[r0:r1])
+            with np.errstate(invalid="ignore", over="ignore"):  # NaN/inf are reported by the range
+                np.matmul(chunk, Wz, out=g[r0:r1])
+        return lo, hi
+
+    nt = _threads() if block.size >= _THREADED_ELEMENTS else 1
+    # contiguous runs of rows, one per thread (numpy releases the GIL in reductions and matmul)
+    edges = [round(k * b0 * b1 / nt / rows) * rows for k in range(nt)] + [b0 * b1]
+    parts = list(zip(edges[:-1], edges[1:]))
+    found = [rows_pass(*parts[0])] if nt == 1 else list(_pool().map(lambda e: rows_pass(*e), parts))
+    lo, hi = min(f[0] for f in found), max(f[1] for f in found)
+    if any(np.isnan(f[0]) or np.isnan(f[1]) for f in found):
+        lo = hi = np.nan
     # small per-plane products (batched, below BLAS's threading threshold: steadier on a busy machine)
-    h = np.matmul(W[1].T, g.astype(float, copy=False).reshape(b0, b1, n1))  # (i, q, r)
-    m = np.tensordot(W[0], h, axes=(0, 0))  # (p, q, r)
+    with np.errstate(invalid="ignore", over="ignore"):
+        h = np.matmul(W[1].T, g.astype(float, copy=False).reshape(b0, b1, n1))  # (i, q, r)
+        m = np.tensordot(W[0], h, axes=(0, 0))  # (p, q, r)
     scale = [_half_width(n) ** np.arange(n1) for n in shape]
-    return m * scale[0][:, None, None] * scale[1][None, :, None] * scale[2][None, None, :]
+    m = m * scale[0][:, None, None] * scale[1][None, :, None] * scale[2][None, None, :]
+    return m, (ValueRange(float(lo), float(hi)) if value_range else EMPTY_RANGE)
 
 
-def volume_index_moments(data: Any, order: int, exact: bool = False, *, level: float | None = None,
-                         mask: np.ndarray | None = None) -> np.ndarray:
-    """Index-space moments (centred) of a whole volume.
-
-    A C- or F-contiguous ndarray (or memmap) is one block (its last-axis contraction runs in chunks of
-    rows, and the small second stage runs once). Anything else (a strided view, or any sliceable object
-    with a 3-D ``shape``: h5py/zarr-like, dask) goes slab by slab along axis 0 through
-    :func:`block_index_moments`, each slab made an ndarray with ``np.ascontiguousarray`` (the extra
-    memory is at most one slab).
-
-    ``level`` (a background level) and ``mask`` (bool, same shape) make the density
-    ``max(data - level, 0) * mask``, formed slab by slab (one slab-sized temporary, no copy of the
-    volume).
-    """
-    shape = tuple(int(s) for s in data.shape)
-    weighted = level is not None or mask is not None
-    if not weighted and isinstance(data, np.ndarray) and (data.flags.c_contiguous or data.flags.f_contiguous):
-        return block_index_moments(data, (0, 0, 0), shape, order, exact)
-    plane = shape[1] * shape[2]
-    step = max(1, _SLAB_ELEMENTS // max(plane, 1))
-    total = np.zeros((order + 1,) * 3)
-    for i0 in range(0, shape[0], step):
-        slab = np.ascontiguousarray(data[i0 : i0 + step])
-        if weighted:
-            slab = weighted_slab(slab, level, None if mask is None else mask[i0 : i0 + step])
-        total += block_index_moments(slab, (i0, 0, 0), shape, order, exact)
-    return total
-
-
-def weighted_slab(slab: np.ndarray, level: float | None, mask: np.ndarray | None) -> np.ndarray:
-    """``max(slab - level, 0)`` (if a level is given) times ``mask`` (if given), in the work dtype."""
-    wd = _work_dtype(slab.dtype)
-    out = slab.astype(wd, copy=True)
+def _weighted(chunk: np.ndarray, wd: np.dtype, level: float | None, mask: np.ndarray | None) -> np.ndarray:
+    """``max(chunk - level, 0)`` (if a level is given), zero outside ``mask`` (if given), in ``wd``."""
+    if level is None and mask is None:
+        return chunk.astype(wd, copy=False)
+    out = chunk.astype(wd, copy=True)
     if level is not None:
         out -= wd.type(level)
         np.maximum(out, 0, out=out)
     if mask is not None:
-        out *= mask
+        out[~mask] = 0  # not a product: NaN outside the mask stays outside
     return out
+
+
+def volume_index_moments(data: Any, order: int, exact: bool = False, *, level: float | None = None,
+                         mask: np.ndarray | None = None, value_range: bool = False):
+    """Index-space moments (centred) of a whole volume, in one pass over its memory.
+
+    A C- or F-contiguous ndarray (or memmap) is one block (its last-axis contraction runs in chunks of
+    rows, and the small second stage runs once). Anything else (a strided view, or any sliceable object
+    with a 3-D ``shape``: h5py/zarr-like, dask) goes slab by slab along axis 0 through
+    :func:`checked_block_moments`, each slab made an ndarray with ``np.ascontiguousarray`` (the extra
+    memory is at most one slab).
+
+    ``level`` (a background level) and ``mask`` (bool, same shape) make the density
+    ``max(data - level, 0) * mask``, formed chunk by chunk in cache (no copy of the volume).
+
+    Returns
+    -------
+    ndarray of shape (order + 1,) * 3, float64
+        The moments; with ``value_range`` also the :class:`ValueRange` of the raw values (inside the
+        mask), found in the same pass.
+    """
+    shape = tuple(int(s) for s in data.shape)
+    contiguous = isinstance(data, np.ndarray) and (data.flags.c_contiguous or data.flags.f_contiguous)
+    if contiguous and (mask is None or data.flags.c_contiguous):
+        m, rng = checked_block_moments(data, (0, 0, 0), shape, order, exact, level=level, mask=mask,
+                                       value_range=value_range)
+        return (m, rng) if value_range else m
+    plane = shape[1] * shape[2]
+    step = max(1, _SLAB_ELEMENTS // max(plane, 1))
+    total = np.zeros((order + 1,) * 3)
+    rng = EMPTY_RANGE
+    for i0 in range(0, shape[0], step):
+        slab = np.ascontiguousarray(data[i0 : i0 + step])
+        sm = None if mask is None else mask[i0 : i0 + step]
+        m, r = checked_block_moments(slab, (i0, 0, 0), shape, order, exact, level=level, mask=sm,
+                                     value_range=value_range)
+        total += m
+        rng = rng.merge(r)
+    return (total, rng) if value_range else total
+
+
+def weighted_slab(slab: np.ndarray, level: float | None, mask: np.ndarray | None) -> np.ndarray:
+    """``max(slab - level, 0)`` (if a level is given), zero outside ``mask`` (if given), in the work dtype."""
+    return _weighted(np.asarray(slab), _work_dtype(np.asarray(slab).dtype), level, mask)

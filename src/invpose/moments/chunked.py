@@ -6,13 +6,14 @@ all chunks are measured in the same coordinates (voxel indices about the centre 
 volume), so combining them is a plain sum, with no re-centring and no approximation. The sum of the
 small per-chunk arrays ``(N+1)^3`` is a dask tree reduction; the volume itself is never assembled.
 
-Each chunk is contracted in float64 (one chunk-sized copy for float32 or integer data), so the
+Each chunk is contracted in float64 (converted piece by piece in cache, no chunk-sized copy), so the
 chunked result is the float64 sum, independent of the chunking up to rounding (~1e-15 relative).
 The in-memory path contracts float32 volumes in float32 (BLAS) for speed: the two then agree to the
 float32 accuracy of the in-memory path (~1e-7), and the chunked one is the more accurate.
 
 The same pass checks what :class:`~invpose.density.Volume` checks for in-memory arrays (a lazy
-array cannot be checked when it is wrapped): NaN/inf, negative values (unless ``signed``), all zero.
+array cannot be checked when it is wrapped): NaN/inf, negative values (unless ``signed``), all zero,
+from each piece's min and max taken while the piece is in cache for its product (issue 12).
 
 Whatever dask scheduler is active is used (threads by default; a ``distributed.Client`` when one is
 the default; ``dask.config.set(scheduler=...)``).
@@ -26,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from ._volume import block_index_moments, weighted_slab
+from ._volume import checked_block_moments
 
 __all__ = ["is_dask_array", "chunked_index_moments", "as_dask_volume"]
 
@@ -42,26 +43,32 @@ def is_dask_array(data: Any) -> bool:
 def _block_summary(block: np.ndarray, block_info: Any = None, *, shape: tuple[int, int, int], order: int,
                    exact: bool, level: float | None = None, mask: Any = None) -> np.ndarray:
     """One chunk: its moments (flattened) and three checks ``(non-finite, minimum, non-zero)`` (the
-    first and last are 0/1 flags or counts: only their sums' being zero matters).
+    first and last are 0/1 flags: only their sums' being zero matters).
+
+    One pass over the chunk (:func:`~invpose.moments._volume.checked_block_moments`): the raw values'
+    range (inside the mask) is taken piece by piece while each piece is in cache for its product.
 
     Returns
     -------
     ndarray of shape (1, 1, 1, (order + 1)^3 + 3), float64
     """
-    offset = tuple(int(lo) for lo, _ in block_info[0]["array-location"])
+    loc = block_info[0]["array-location"]
+    offset = tuple(int(lo) for lo, _ in loc)
     b = np.asarray(block)
     n1 = order + 1
     if b.size == 0:
         return np.concatenate([np.zeros(n1**3), [0.0, np.inf, 0.0]]).reshape(1, 1, 1, -1)
-    if level is not None or mask is not None:
-        sl = tuple(slice(lo, hi) for lo, hi in block_info[0]["array-location"])
-        b = weighted_slab(b, level, None if mask is None else np.asarray(mask[sl]))
-    m = block_index_moments(b.astype(np.float64, copy=False), offset, shape, order, exact)
-    # NaN/inf anywhere in the chunk make its moments non-finite (no separate pass needed)
-    nonfinite = 0.0 if np.isfinite(m).all() else 1.0
-    vmin = float(b.min()) if b.dtype != bool and not nonfinite else 0.0
-    # non-negative data are all zero iff their sum is; signed data need the count
-    nonzero = float(np.count_nonzero(b)) if (vmin < 0 or nonfinite) else float(m[0, 0, 0] != 0)
+    bm = None if mask is None else np.asarray(mask[tuple(slice(lo, hi) for lo, hi in loc)])
+    m, rng = checked_block_moments(b, offset, shape, order, exact, level=level, mask=bm, value_range=True,
+                                   work=np.float64)
+    if rng.empty:  # no voxel inside the mask
+        return np.concatenate([m.ravel(), [0.0, np.inf, 0.0]]).reshape(1, 1, 1, -1)
+    nonfinite = 0.0 if (np.isfinite(rng.vmin) and np.isfinite(rng.vmax)) else 1.0
+    if level is not None:  # the density max(v - level, 0) is non-negative: zero iff its sum is
+        nonzero = float(m[0, 0, 0] > 0)
+    else:
+        nonzero = float(rng.vmin != 0 or rng.vmax != 0)
+    vmin = rng.vmin if not nonfinite else 0.0
     return np.concatenate([m.ravel(), [nonfinite, vmin, nonzero]]).reshape(1, 1, 1, -1)
 
 

@@ -156,6 +156,9 @@ def _local_moments(obj: Any, order: int, exact: bool) -> tuple[np.ndarray, np.nd
         if is_dask_array(obj.data):  # out of core: chunk by chunk (moments/chunked.py)
             m = chunked_index_moments(obj.data, order, exact, signed=obj.signed or obj.weighted,
                                       level=obj.background, mask=obj.mask)
+        elif obj.values_pending:  # an ndarray from the caller: its value checks ride on this pass
+            m, rng = volume_index_moments(obj.data, order, exact, value_range=True)
+            obj.record_value_range(rng.vmin, rng.vmax)
         else:
             m = volume_index_moments(obj.data, order, exact, level=obj.background, mask=obj.mask)
         A, b = obj.affine[:3, :3], obj.affine[:3, 3]
@@ -220,7 +223,8 @@ def geometric_moments(
     """
     order = _check_order(order)
     obj = as_density(
-        data, mode=mode, weights=weights, spacing=spacing, affine=affine, signed=signed, force=force
+        data, mode=mode, weights=weights, spacing=spacing, affine=affine, signed=signed, force=force,
+        check_values=False,  # an ndarray's value checks ride on the moment pass (one pass, issue 12)
     )
     local, origin = _local_moments(obj, order, exact)
     return translate_moments(local, origin)
@@ -278,7 +282,7 @@ def moments_about_centroid(data: Any, order: int = 3, **kwargs: Any) -> tuple[np
     """
     order = _check_order(order)
     exact = bool(kwargs.pop("exact", False))
-    obj = as_density(data, **kwargs)
+    obj = as_density(data, check_values=False, **kwargs)
     local, origin = _local_moments(obj, max(order, 1), exact)
     c_local = centroid(local)
     out = translate_moments(local, -c_local)
