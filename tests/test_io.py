@@ -12,6 +12,7 @@ import tifffile
 import trimesh
 from scipy.spatial.transform import Rotation
 
+import invpose
 from invpose import datasets, io
 from invpose.density import Mesh, PointSet, Volume
 from invpose.errors import InputError
@@ -208,8 +209,9 @@ def test_signed_volumes_need_signed(tmp_path):
     data = np.ones((3, 3, 3))
     data[0, 0, 0] = -1.0
     np.save(tmp_path / "neg.npy", data)
-    with pytest.raises(InputError, match="negative"):
-        io.load(tmp_path / "neg.npy")
+    vol = io.load(tmp_path / "neg.npy")  # refused when its raw values are measured, not when read
+    with pytest.raises(InputError, match="negative values .* --background .* --signed"):
+        invpose.geometric_moments(vol)
     assert io.load(tmp_path / "neg.npy", signed=True).signed
 
 

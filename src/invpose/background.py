@@ -16,8 +16,10 @@ voxels, no full pass and no copy of the volume):
 * ``"noise"``: the background noise ceiling: the histogram's lowest mode plus 3 of its half-widths
   (a Rician/Gaussian noise model); it keeps dark tissue but needs a visible background peak.
 
-``"auto"`` is Otsu (measured on the realistic pairs of ``benchmarks/bench_real.py``: see
-``docs/objects3d.md``). Otsu is a dozen lines of numpy here rather than a dependency on scikit-image
+``"auto"`` is the larger of the two: Otsu where the object stands out of the background (MRI and CT
+heads), the noise ceiling where Otsu's split falls inside the noise (a faint object in a wide, noisy
+field of view); measured on ``benchmarks/bench_real.py`` and ``tests/test_real_scans.py``, see
+``docs/objects3d.md``. Otsu is a dozen lines of numpy here rather than a dependency on scikit-image
 or SimpleITK, which are optional.
 """
 
@@ -101,26 +103,27 @@ def otsu_level(values: np.ndarray, bins: int = BINS) -> float:
 
 
 def noise_level(values: np.ndarray, bins: int = BINS, k: float = 3.0) -> float:
-    """The background noise ceiling: the lowest histogram mode plus ``k`` half-widths.
+    """The background noise ceiling: the background's histogram mode plus ``k`` upper half-widths.
 
-    The mode is searched below Otsu's threshold (the background class); its half-width is the distance
-    from the mode to where the histogram falls to half the mode's count, on the upper side.
+    The mode is the highest histogram bin below Otsu's threshold (the background class); its upper
+    half-width is the distance from the mode to where the histogram first falls to half the mode's
+    count. For Rayleigh (Rician background) noise of scale ``s`` the ceiling is ``~4.5 s``, for
+    Gaussian noise about 0 ``~3.5 s``: a fraction ``~1e-4`` of the noise stays above it.
     """
     t = otsu_level(values, bins)
-    low = values[values <= t]
-    if low.size < 16:
-        return t
-    lo, hi = float(low.min()), float(t)
+    lo, hi = float(values.min()), float(np.percentile(values, 99.9))
     if not hi > lo:
-        return lo
-    hist, edges = np.histogram(low, bins=max(16, bins // 4), range=(lo, hi))
-    i = int(np.argmax(hist))
-    half = hist[i] / 2.0
-    j = i
-    while j + 1 < len(hist) and hist[j] > half:
-        j += 1
-    width = max(edges[j + 1] - edges[i], edges[1] - edges[0])
-    return float(min(edges[i] + 0.5 * (edges[1] - edges[0]) + k * width, t))
+        return t
+    hist, edges = np.histogram(values, bins=bins, range=(lo, hi))
+    centres = 0.5 * (edges[:-1] + edges[1:])
+    below = np.nonzero(centres <= t)[0]
+    if below.size == 0:
+        return t
+    i = int(below[np.argmax(hist[below])])
+    after = np.nonzero(hist[i:] <= hist[i] / 2.0)[0]
+    j = i + (int(after[0]) if after.size else len(hist) - 1 - i)
+    width = max(centres[j] - centres[i], edges[1] - edges[0])
+    return float(centres[i] + k * width)
 
 
 def estimate_background(data: Any, *, mask: np.ndarray | None = None, method: str = "auto") -> BackgroundModel:
@@ -132,19 +135,24 @@ def estimate_background(data: Any, *, mask: np.ndarray | None = None, method: st
     mask : ndarray of bool, shape (I, J, K), optional
         Only voxels inside are used.
     method : {"auto", "otsu", "noise"}
-        See the module docstring; ``"auto"`` is ``"otsu"``.
+        See the module docstring; ``"auto"`` is ``max(otsu, noise)``.
 
     Returns
     -------
     BackgroundModel
     """
-    name = "otsu" if method == "auto" else method
-    if name not in METHODS:
+    name = method
+    if name not in ("auto", *METHODS):
         raise InputError(f"unknown background method {method!r}: use auto, otsu or noise")
     vals = subsample(data, mask)
     if vals.size == 0:
         raise InputError("the volume has no finite voxel to estimate a background from")
-    level = otsu_level(vals) if name == "otsu" else noise_level(vals)
+    if name == "otsu":
+        level = otsu_level(vals)
+    elif name == "noise":
+        level = noise_level(vals)
+    else:  # auto: Otsu, raised to the noise ceiling where the object is faint against its noise
+        level = max(otsu_level(vals), noise_level(vals))
     return BackgroundModel(level, float(np.mean(vals > level)), name)
 
 
@@ -196,7 +204,10 @@ def with_background(vol: Volume, background: Any = "default", mask: Any = None) 
     (Volume, BackgroundModel or None)
     """
     if isinstance(background, str) and background == "default":
-        background = "auto" if vol.scan else None
+        if vol.background is not None:  # already seen through a level: keep it
+            background = vol.background
+        else:
+            background = "auto" if vol.scan else None
     if mask is not None:
         m = np.asarray(mask)
         if m.shape != vol.shape:

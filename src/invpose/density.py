@@ -67,7 +67,12 @@ def check_value_range(data: np.ndarray, mn: Any, mx: Any, signed: bool) -> tuple
 
 
 def _negative_mass_note(data: np.ndarray) -> str:
-    """Accept a small negative mass as signed weights (with a note), refuse a large one."""
+    """Accept a small negative mass as signed weights (a note), mark a large one as refused.
+
+    Returns the note; a refusal starts with ``"refused: "`` and becomes an :class:`InputError` when the
+    raw values are measured (:meth:`Volume.check_measurable`), not when the volume is built: a
+    background model applied afterwards makes the same voxels fine.
+    """
     neg = pos = 0.0
     flat = data.reshape(-1) if data.flags.c_contiguous else data.ravel()
     for i0 in range(0, flat.size, 1 << 22):  # bounded temporaries
@@ -76,9 +81,9 @@ def _negative_mass_note(data: np.ndarray) -> str:
         pos += float(c[c > 0].sum())
     frac = neg / pos if pos > 0 else np.inf
     if frac >= NEGATIVE_TOL:
-        raise InputError(
-            f"the volume has negative values ({100 * frac:.3g}% of the positive mass); use --background "
-            "auto|VALUE to remove a background, or --signed if they are real signed weights"
+        return (
+            f"refused: the volume has negative values ({100 * frac:.3g}% of the positive mass); use --background "
+            "auto|VALUE (background=) to remove a background, or --signed (signed=True) if they are real signed weights"
         )
     return f"negative voxel values ({100 * frac:.2g}% of the positive mass) kept as signed weights"
 
@@ -195,6 +200,12 @@ class Volume:
         object.__setattr__(self, "notes", tuple(self.notes) + notes)
         object.__setattr__(self, "_values_pending", False)
         for n in notes:  # raw values are being measured: a refusal is an error now
+            if n.startswith("refused: "):
+                raise InputError(n[len("refused: "):])
+
+    def check_measurable(self) -> None:
+        """Raise the refusal found by the value checks (a large negative mass taken as raw values)."""
+        for n in self.notes:
             if n.startswith("refused: "):
                 raise InputError(n[len("refused: "):])
 

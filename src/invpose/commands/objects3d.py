@@ -92,7 +92,8 @@ def _density_kwargs(args: argparse.Namespace, pair: bool = False) -> dict[str, A
 def _load(path: str, args: argparse.Namespace) -> Any:
     from ..io import load
 
-    return load(path, mode=args.mode, spacing=args.spacing, force=args.force, format=args.format)
+    return load(path, mode=args.mode, spacing=args.spacing, force=args.force, format=args.format,
+                signed=bool(getattr(args, "signed", False)))
 
 
 def _opts(args: argparse.Namespace) -> dict[str, Any]:

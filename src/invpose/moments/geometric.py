@@ -152,6 +152,7 @@ def linear_transform_moments(M: Any, A: Any) -> np.ndarray:
 def _local_moments(obj: Any, order: int, exact: bool) -> tuple[np.ndarray, np.ndarray]:
     """Moments about a reference point of the object's own, and that point (world coordinates)."""
     if isinstance(obj, Volume):
+        obj.check_measurable()
         shape = np.array(obj.shape)
         if is_dask_array(obj.data):  # out of core: chunk by chunk (moments/chunked.py)
             m = chunked_index_moments(obj.data, order, exact, signed=obj.signed or obj.weighted,

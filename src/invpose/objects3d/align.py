@@ -43,6 +43,7 @@ MIRROR_WARN = 0.5
 #: Calibration of the reported uncertainty (true error / linearized sigma, measured on the realistic
 #: pairs of benchmarks/bench_real.py; see docs/objects3d.md).
 UNCERTAINTY_GAIN = 1.0
+TRANSLATION_GAIN = 0.65
 REFINE_METHODS = ("moments", "intensity", "none")
 
 
@@ -219,10 +220,37 @@ def align(
     res = align_moments(ma, mb, allow_reflection=allow_reflection, refine=refine_method != "none",
                         method=method, refine_orders=refine_orders)
     if refine_method == "intensity" and not res.degenerate:
-        from .intensity import finish_alignment
-
-        res = finish_alignment(res, da, db, ma)  # type: ignore[arg-type]
+        res = finish_by_intensity(res, da, db, ma)  # type: ignore[arg-type]
     return res
+
+
+#: Calibration of the intensity finish's uncertainty: rotation ``K_ROT * voxel / radius`` (radians),
+#: translation ``K_MM * voxel`` (measured on benchmarks/bench_real.py, see docs/objects3d.md).
+INTENSITY_K_ROT = 0.01
+INTENSITY_K_MM = 0.012
+
+
+def finish_by_intensity(res: Alignment, a: Volume, b: Volume, ma: ObjectMoments) -> Alignment:
+    """The moment alignment finished by rigid Mattes mutual information (SimpleITK), rotation centre at
+    a's centroid (:func:`invpose.objects3d.intensity.refine_intensity`)."""
+    from dataclasses import replace
+
+    from .intensity import refine_intensity
+
+    fin = refine_intensity(a, b, res.rotation, res.translation, centre=ma.centroid)
+    voxel = float(np.mean([abs(np.linalg.det(v.affine[:3, :3])) ** (1 / 3) for v in (a, b)]))
+    unc = {"rotation_deg": float(np.degrees(INTENSITY_K_ROT * voxel / ma.radius)), "translation": INTENSITY_K_MM * voxel}
+    info = {"method": "intensity", "metric_before": fin.metric_before, "metric_after": fin.metric_after,
+            "moved_deg": fin.moved_deg, "moved_mm": fin.moved_mm, "moments": res.refine}
+    warnings = res.warnings
+    if not fin.improved:
+        warnings += ("the intensity finish did not improve the mutual information: the moment pose is kept",)
+        unc = res.uncertainty
+    elif fin.moved_deg > 3 * max(res.uncertainty.get("rotation_deg", 0.0), 1.0):
+        warnings += (f"the intensity finish moved the pose by {fin.moved_deg:.2g} deg, far more than the moment "
+                     "pose's uncertainty: check the result (--refine moments gives the moment pose)",)
+    return replace(res, rotation=fin.rotation, translation=fin.translation, method=res.method + "+intensity",
+                   warnings=warnings, refine=info, uncertainty=unc)
 
 
 def align_moments(ma: ObjectMoments, mb: ObjectMoments, *, allow_reflection: bool = False, refine: bool = True,
@@ -284,7 +312,7 @@ def uncertainty_from(sigma_deg: float, radius_a: float, radius_b: float) -> dict
     """Standard uncertainty of the pose: the calibrated rotation sigma, and the displacement that a
     rotation error of that size makes at the objects' rms radius (the translation follows the centroids)."""
     rot = UNCERTAINTY_GAIN * sigma_deg
-    return {"rotation_deg": float(rot), "translation": float(np.radians(rot) * 0.5 * (radius_a + radius_b))}
+    return {"rotation_deg": float(rot), "translation": float(TRANSLATION_GAIN * np.radians(rot) * 0.5 * (radius_a + radius_b))}
 
 
 def _mirror_warning(fit: MomentMismatch, ma: ObjectMoments, mb: ObjectMoments, chosen: str, residual: float) -> list[str]:
