@@ -18,7 +18,7 @@ the motions from E). A cell is "median |f - f_true| / f_true (answers / trials)"
 it returns a finite positive focal, ours when it does not say degenerate. PoseLib's stacked answer is
 the median of its per-pair focals.
 
-    python benchmarks/bench_calib_peers.py                  # everything, about 20 min on two busy cores
+    python benchmarks/bench_calib_peers.py                  # everything, about 30 min on two busy cores
     python benchmarks/bench_calib_peers.py --trials 10 --skip-temple   # a quick look
 
 Needs poselib (columns skipped without it) and, for the temple ring, OpenCV and
