@@ -10,6 +10,7 @@ import os
 from pathlib import Path
 from typing import Any
 
+from ._files import atomic_write
 from .errors import InputError
 
 
@@ -29,10 +30,9 @@ def new_figure(width: float, height: float, *, three_d: bool = False, layout: st
 
 
 def save_png(fig: Any, out: str | os.PathLike[str]) -> Path:
-    """Write ``fig`` to ``out`` (must end in .png; parent folders are made)."""
+    """Write ``fig`` to ``out`` (must end in .png; parent folders are made), atomically."""
     out = Path(out)
     if out.suffix.lower() != ".png":
         raise InputError(f"figures are written as PNG, got {out.name!r}")
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out)
-    return out
+    return atomic_write(out, lambda tmp: fig.savefig(tmp, format="png"))  # an existing figure is replaced whole

@@ -84,12 +84,14 @@ def read_lazy(p: Path, suffix: str, *, spacing: Any, signed: bool, chunk_bytes: 
     st = p.stat()
     name = "invpose-lazy-" + tokenize(str(p.resolve()), st.st_size, st.st_mtime_ns, suffix)
     if suffix == ".npy":
+        from ._files import check_declared_bytes
+        from .io import npy_header
+
         with open(p, "rb") as f:
-            version = np.lib.format.read_magic(f)
-            read_header = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
-            shape, fortran, dtype = read_header(f)
+            shape, fortran, dtype = npy_header(f)
             offset = f.tell()
-        if len(shape) != 3 or dtype.hasobject:
+        check_declared_bytes(int(np.prod(shape, dtype=object)) * dtype.itemsize, offset, p)
+        if len(shape) != 3:
             return None
         real_array(np.empty(0, dtype=dtype), "the volume")
         src = SlabFile(p, "npy", tuple(shape), dtype, 2 if fortran else 0, offset)
@@ -99,7 +101,10 @@ def read_lazy(p: Path, suffix: str, *, spacing: Any, signed: bool, chunk_bytes: 
 
         if spacing is not None:
             raise InputError("a NIfTI file has its own affine; do not pass spacing")
+        from ._medio import check_nibabel_size
+
         img = nibabel.load(p, mmap=False)
+        check_nibabel_size(img, p)
         shape = tuple(img.shape)
         if len(shape) > 3 and all(s == 1 for s in shape[3:]):
             return None

@@ -13,6 +13,7 @@ diag(-1, -1, 1)``: what SimpleITK's own NIfTI writer stores and nibabel reads (t
 
 from __future__ import annotations
 
+import math
 import os
 import re
 from pathlib import Path
@@ -20,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from ._files import check_declared_bytes, check_voxels
 from ._iobase import points, real_array, volume
 from .density import Density, Mesh, Volume, as_density
 from .errors import InputError
@@ -81,7 +83,20 @@ def read_nibabel_volume(p: Path, *, spacing: Any, signed: bool, **_: Any) -> Vol
 
     if spacing is not None:
         raise InputError("the file has its own affine; do not pass spacing")
-    return volume_from_nibabel(nibabel.load(p), signed)  # an uncompressed .nii is memory-mapped (copy-on-write)
+    img = nibabel.load(p)
+    check_nibabel_size(img, p)
+    return volume_from_nibabel(img, signed)  # an uncompressed .nii is memory-mapped (copy-on-write)
+
+
+def check_nibabel_size(img: Any, p: Path) -> None:
+    """What the header declares, before any data is read: within the file for an uncompressed image
+    (``vox_offset + voxels * itemsize <= size``), within the voxel limit for a compressed one."""
+    shape = tuple(int(s) for s in img.shape)
+    if p.name.lower().endswith((".gz", ".mgz")):
+        check_voxels(shape)
+        return
+    offset = int(getattr(img.dataobj, "offset", 0) or 0)
+    check_declared_bytes(math.prod(shape) * img.get_data_dtype().itemsize, offset, p)
 
 
 # ------------------------------------------------------------------------------------ SimpleITK images
@@ -243,7 +258,11 @@ def read_itk_file(p: Path, *, spacing: Any = None, signed: bool = False, **_: An
         import SimpleITK as sitk
     except ImportError:
         raise InputError(f"reading {p.suffix or 'this file'} needs SimpleITK: {_MEDICAL_EXTRA}") from None
-    img = sitk.ReadImage(str(p))
+    info = sitk.ImageFileReader()
+    info.SetFileName(str(p))
+    info.ReadImageInformation()  # the header only: its size is checked before the voxels are read
+    check_voxels(tuple(info.GetSize()) + (info.GetNumberOfComponents(),))
+    img = info.Execute()
     if img.GetDimension() == 2 or (img.GetDimension() == 3 and img.GetSize()[2] == 1):
         if p.suffix.lower() == ".dcm":
             raise InputError(f"one DICOM slice is not a 3-D volume: give the series' directory {p.parent}")

@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from ._files import read_text
 from ._iobase import points
 from .density import PointSet
 from .errors import InputError
@@ -14,10 +15,7 @@ from .errors import InputError
 
 def _text_rows(p: Path) -> list[tuple[int, str]]:
     """Non-empty rows with their 1-based line numbers; ``#`` starts a comment."""
-    try:
-        text = p.read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        raise InputError("not a text file (bytes that are not UTF-8)") from None
+    text = read_text(p)  # bounded, a regular file, UTF-8 (BOM accepted)
     rows = [(n, line.split("#", 1)[0].strip()) for n, line in enumerate(text.splitlines(), start=1)]
     return [(n, r) for n, r in rows if r]
 

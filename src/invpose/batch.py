@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from ._files import atomic_write, check_output, csv_rows, existing_input
 from .errors import InputError
 
 __all__ = [
@@ -214,6 +215,7 @@ def read_table(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
     p = Path(path)
     if not p.exists():
         raise InputError(f"{p}: no such file")
+    existing_input(p, "file")  # a regular file (not a FIFO or device), not empty
     if p.suffix.lower() == ".parquet":
         import pyarrow.parquet as pq
 
@@ -222,13 +224,31 @@ def read_table(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
         except Exception as exc:
             raise InputError(f"{p}: cannot read as Parquet ({_one_line(str(exc))[:200]})") from None
         return [{k: (math.nan if v is None and k not in _TEXT else v) for k, v in r.items()} for r in rows]
-    text = p.read_text(encoding="utf-8")
-    if text and not text.endswith("\n"):
-        text = text[: text.rfind("\n") + 1]
-    reader = csv.DictReader(text.splitlines())
-    if reader.fieldnames is None or "file" not in reader.fieldnames:
+    table = csv_rows(p)  # csv on the file object: quoted newlines stay in their field
+    with open(p, "rb") as f:
+        f.seek(-1, os.SEEK_END)
+        if f.read(1) not in (b"\n", b"\r"):
+            table = table[:-1]  # the last line was cut off (an interrupted batch)
+    if not table or "file" not in table[0]:
         raise InputError(f"{p}: not a batch table (no 'file' column)")
-    return [{k: _parse(k, v) for k, v in r.items()} for r in reader if None not in r.values()]
+    names = table[0]
+    return [_parse_row(p, n, dict(zip(names, r))) for n, r in enumerate(table[1:], start=2) if len(r) == len(names)]
+
+
+def _parse_row(p: Path, n: int, row: dict[str, str]) -> dict[str, Any]:
+    try:
+        return {k: _parse(k, v) for k, v in row.items()}
+    except (ValueError, OverflowError):
+        bad = next(k for k, v in row.items() if not _parses(k, v))
+        raise InputError(f"{p}: row {n}, column {bad!r}: not a valid value {row[bad][:40]!r}") from None
+
+
+def _parses(col: str, text: str) -> bool:
+    try:
+        _parse(col, text)
+    except (ValueError, OverflowError):
+        return False
+    return True
 
 
 def _arrow_schema(cols: list[str]) -> Any:
@@ -244,19 +264,21 @@ def write_table(rows: list[dict[str, Any]], path: str | os.PathLike[str], cols: 
                 metadata: dict[str, Any] | None = None) -> None:
     """Write ``rows`` as CSV or Parquet (by suffix), atomically (a temporary file, then a rename)."""
     p = Path(path)
-    tmp = p.with_name(p.name + ".partial")
-    if p.suffix.lower() == ".parquet":
-        import pyarrow as pa
-        import pyarrow.parquet as pq
 
-        schema = _arrow_schema(cols).with_metadata({"invpose": json.dumps(metadata or {})})
-        pq.write_table(pa.Table.from_pylist([{c: r.get(c) for c in cols} for r in rows], schema=schema), tmp)
-    else:
-        with open(tmp, "w", newline="", encoding="utf-8") as f:
-            w = csv.DictWriter(f, fieldnames=cols, extrasaction="ignore")
-            w.writeheader()
-            w.writerows(_csv_row(r) for r in rows)
-    os.replace(tmp, p)
+    def write(tmp: str) -> None:
+        if p.suffix.lower() == ".parquet":
+            import pyarrow as pa
+            import pyarrow.parquet as pq
+
+            schema = _arrow_schema(cols).with_metadata({"invpose": json.dumps(metadata or {})})
+            pq.write_table(pa.Table.from_pylist([{c: r.get(c) for c in cols} for r in rows], schema=schema), tmp)
+        else:
+            with open(tmp, "w", newline="", encoding="utf-8") as f:
+                w = csv.DictWriter(f, fieldnames=cols, extrasaction="ignore")
+                w.writeheader()
+                w.writerows(_csv_row(r) for r in rows)
+
+    atomic_write(p, write)  # a unique temporary file beside p, then os.replace
 
 
 def _csv_row(row: dict[str, Any]) -> dict[str, Any]:
@@ -347,8 +369,7 @@ def _header(out: Path) -> list[str]:
         import pyarrow.parquet as pq
 
         return list(pq.read_schema(out).names)
-    with open(out, encoding="utf-8") as f:
-        return next(csv.reader(f), [])
+    return next(iter(csv_rows(out)), [])
 
 
 def run_batch(
@@ -393,6 +414,7 @@ def run_batch(
     out = Path(out)
     if out.suffix.lower() not in (".csv", ".parquet"):
         raise InputError(f"--out must end in .csv or .parquet, got {out.name}")
+    check_output(out)  # not a FIFO, device or directory
     cols = columns(options)
     paths = expand_inputs(inputs, exclude=[out])
     if not paths:
@@ -439,7 +461,7 @@ class _progress_bar:
         task = self.bar.add_task("batch", total=self.total, last="")
 
         def advance(row: dict[str, Any]) -> None:
-            mark = "ok" if row["ok"] else "FAILED"
+            mark = ("degenerate" if row["degenerate"] else "ok") if row["ok"] else "FAILED"
             self.bar.update(task, advance=1, last=f"{Path(row['file']).name}: {mark}")
 
         return advance

@@ -5,7 +5,8 @@ Each topic registers its subcommands in a module of :mod:`invpose.commands` (``o
 and turns its :class:`~invpose.commands.common.CommandResult` into output and an exit code:
 
 * 0 success; 1 internal error (a bug: one line, ``INVPOSE_DEBUG=1`` shows the traceback);
-  2 bad input or usage (one line on stderr, nothing on stdout); 3 undetermined answer
+  2 bad input or usage (one line on stderr, nothing on stdout; also numbers so large that arithmetic
+  overflows, data nested too deeply, out of memory); 3 undetermined answer
   (degenerate): the JSON object is still printed, with ``"degenerate": true`` and a ``"reason"``.
 * ``--json``: exactly one JSON object on stdout; otherwise readable text.
 """
@@ -15,9 +16,13 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import logging
 import os
 import sys
+import warnings
 from typing import Sequence
+
+import numpy as np
 
 from .errors import InputError
 
@@ -54,32 +59,75 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "handler", None):
-        parser.print_help(sys.stderr)
+        where = " ".join(n for n in (getattr(args, "command", None), getattr(args, "listing_command", None)) if n)
+        sys.stderr.write(f"invpose{' ' + where if where else ''}: error: a subcommand is required "
+                         f"(invpose {where + ' ' if where else ''}--help lists them)\n")
         return 2
+    code, out, notes, err = _run(args)
+    if err is not None:
+        sys.stderr.write(f"invpose {args.command}: {err}\n")
+        return code
+    sys.stdout.write(out)
+    for w in notes:
+        sys.stderr.write(f"warning: {w}\n")
+    return code
+
+
+#: Exceptions that are the input's fault wherever they arise: bad input (exit 2), never a traceback.
+_BAD_INPUT = (InputError, OSError, MemoryError)
+#: Numbers too large or nested data too deep: the input's fault too (exit 2, with the reason).
+_TOO_LARGE = {OverflowError: "numbers too large (overflow)", FloatingPointError: "numbers too large (overflow)",
+              RecursionError: "input nested too deeply"}
+
+
+def _run(args: argparse.Namespace) -> tuple[int, str, list[str], str | None]:
+    """Run the handler with the boundary's guards: the voxel limit (``--max-voxels``), overflow as an
+    error, third-party warnings and log records kept off stderr. Returns ``(exit code, stdout text,
+    warning lines, error line or None)``."""
+    from ._files import limits
+
+    max_voxels = getattr(args, "max_voxels", None)
+    if max_voxels is not None and max_voxels < 1:
+        return 2, "", [], f"error: --max-voxels must be a positive integer, got {max_voxels}"
+    previous_log = logging.root.manager.disable
+    logging.disable(logging.CRITICAL)  # tifffile, nibabel, distributed: no log lines before our one line
     try:
-        result = args.handler(args)
-    except InputError as exc:
-        sys.stderr.write(f"invpose {args.command}: error: {_one_line(str(exc))}\n")
-        return 2
-    except (OSError, MemoryError) as exc:
-        sys.stderr.write(f"invpose {args.command}: error: {_one_line(str(exc))}\n")
-        return 2
+        with warnings.catch_warnings(record=True) as caught, np.errstate(over="raise"), limits(max_voxels=max_voxels):
+            warnings.simplefilter("always")
+            result = args.handler(args)
+    except _BAD_INPUT as exc:
+        return 2, "", [], f"error: {_one_line(str(exc))}"
+    except tuple(_TOO_LARGE) as exc:
+        detail = _one_line(str(exc))
+        return 2, "", [], f"error: {_TOO_LARGE[type(exc)]}{': ' + detail if detail != 'invalid input' else ''}"
     except Exception as exc:  # a bug, not the user's fault: one line, exit 1 (INVPOSE_DEBUG=1 re-raises)
         if os.environ.get("INVPOSE_DEBUG"):
             raise
-        sys.stderr.write(f"invpose {args.command}: internal error: {type(exc).__name__}: {_one_line(str(exc))}\n")
-        return 1
-    if getattr(args, "json", False):
-        sys.stdout.write(json.dumps(result.payload, allow_nan=False) + "\n")
+        return 1, "", [], f"internal error: {type(exc).__name__}: {_one_line(str(exc))}"
+    finally:
+        logging.disable(previous_log)
+    as_json = getattr(args, "json", False)
+    if as_json:
+        out = json.dumps(result.payload, allow_nan=False) + "\n"
     else:
-        sys.stdout.write(result.text.rstrip("\n") + "\n")
-    for w in result.payload.get("warnings", []) if not getattr(args, "json", False) else []:
-        sys.stderr.write(f"warning: {w}\n")
-    return result.exit_code
+        out = result.text.rstrip("\n") + "\n"
+    notes = [] if as_json else [_cli_words(str(w)) for w in result.payload.get("warnings", [])]
+    notes += [_cli_words(str(w.message)) for w in caught if _ours(w) and not as_json]
+    return result.exit_code, out, notes, None
+
+
+def _ours(w: warnings.WarningMessage) -> bool:
+    """A warning raised by invpose itself (numpy's RuntimeWarnings and third-party notes are dropped)."""
+    return "invpose" in str(w.filename) and not issubclass(w.category, RuntimeWarning)
+
+
+def _cli_words(msg: str) -> str:
+    """Library wording -> command-line wording (``force=True`` is ``--force`` here)."""
+    return msg.replace("force=True", "--force").replace("lazy=True", "--lazy")
 
 
 def _one_line(msg: str) -> str:
-    return " ".join(msg.split()) or "invalid input"
+    return _cli_words(" ".join(msg.split())) or "invalid input"
 
 
 if __name__ == "__main__":  # pragma: no cover

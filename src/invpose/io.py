@@ -34,6 +34,7 @@ Input files are opened read-only and never written.
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 from collections.abc import Iterator
 from pathlib import Path
@@ -47,6 +48,7 @@ from ._iobase import points as _points
 from ._iobase import real_array as _real_array
 from ._iobase import tiff_affine
 from ._iobase import volume as _volume
+from ._files import check_declared_bytes, check_pixels, check_voxels, existing_input
 from ._textio import read_csv, read_xyz
 from .density import Density, Mesh, PointSet, Volume, affine_from_spacing, as_density
 from .errors import InputError
@@ -77,7 +79,9 @@ def _reading(path: Path, what: str) -> Iterator[None]:
         msg = _one_line(str(exc))
         raise InputError(msg if msg.startswith(str(path)) else f"{path}: {msg}") from None
     except MemoryError:
-        raise
+        raise InputError(f"{path}: not enough memory to read it as {what}") from None
+    except RecursionError:
+        raise InputError(f"{path}: cannot read as {what} (nested too deeply)") from None
     except Exception as exc:  # third-party readers raise anything on a damaged file
         detail = _one_line(str(exc)) or type(exc).__name__
         raise InputError(f"{path}: cannot read as {what} ({detail[:200]})") from None
@@ -92,21 +96,8 @@ def _suffix(path: Path) -> str:
 
 
 def _existing(path: str | os.PathLike[str], directory: bool = False) -> Path:
-    """``path`` as a readable, non-empty file (or, with ``directory``, a readable directory)."""
-    p = Path(path)
-    if not p.exists():
-        raise InputError(f"{p}: no such file")
-    if directory and p.is_dir():
-        if not os.access(p, os.R_OK | os.X_OK):
-            raise InputError(f"{p}: permission denied")
-        return p
-    if not p.is_file():
-        raise InputError(f"{p}: not a regular file" + (" or a directory of DICOM files" if directory else ""))
-    if not os.access(p, os.R_OK):
-        raise InputError(f"{p}: permission denied")
-    if p.stat().st_size == 0:
-        raise InputError(f"{p}: the file is empty (0 bytes)")
-    return p
+    """``path`` as a readable, non-empty regular file (or, with ``directory``, a readable directory)."""
+    return existing_input(path, "file_or_dir" if directory else "file")
 
 
 def _reader_of(p: Path, format: str | None) -> tuple[Any, str]:
@@ -163,6 +154,8 @@ def load(
     signed: bool = False,
     lazy: bool | None = None,
     format: str | None = None,
+    background: Any = None,
+    mask: Any = None,
 ) -> Density:
     """Read an object file (or a DICOM directory) as a :class:`Volume`, :class:`Mesh` or :class:`PointSet`.
 
@@ -182,6 +175,13 @@ def load(
         Allow ``mode="solid"`` on a non-watertight mesh.
     signed : bool
         Allow negative voxel values / point weights.
+    background : None, "default", "auto", "otsu", "noise" or float
+        Volumes: the background model (:func:`invpose.background.with_background`). ``None`` (default
+        here): the raw values, as :func:`invpose.geometric_moments` wants them; ``"default"``: auto
+        for scanner files (NIfTI, DICOM, TIFF), raw for ``.npy``/``.npz`` (what ``pose``/``align``/
+        ``invariants`` apply to a path).
+    mask : array_like or path, optional
+        Volumes: a binary mask on the volume's own grid.
     lazy : bool, optional
         Volumes in ``.npy``, uncompressed ``.nii`` and TIFF stacks only: ``True`` gives a Volume whose
         ``data`` is a dask array read from the file slab by slab when it is used (out of core; moments
@@ -222,7 +222,23 @@ def load(
             raise InputError(f"mode {mode!r} applies to meshes; this file holds a point set")
         if spacing is not None and not isinstance(obj, Volume):
             raise InputError("spacing applies to voxel volumes only")
+        return _with_model(obj, background, mask)
+
+
+def _with_model(obj: Density, background: Any, mask: Any) -> Density:
+    """The loaded object seen through a background model and/or a mask (volumes only)."""
+    if background is None and mask is None:
         return obj
+    if not isinstance(obj, Volume):
+        raise InputError("a background level or a mask applies to volumes only")
+    from .background import with_background
+
+    if isinstance(mask, (str, os.PathLike)):
+        m = load(mask)
+        if not isinstance(m, Volume):
+            raise InputError(f"{mask}: a mask must be a volume")
+        mask = np.asarray(m.data)
+    return with_background(obj, background, mask)[0]
 
 
 # ------------------------------------------------------------------------------------------ arrays
@@ -237,12 +253,30 @@ def _from_array(arr: np.ndarray, spacing: Any, signed: bool) -> Density:
     raise InputError(f"expected a 3-D volume or (N, 3) / (N, 4) points, got an array of shape {arr.shape}")
 
 
+def npy_header(f: Any) -> tuple[tuple[int, ...], bool, np.dtype]:
+    """``(shape, fortran_order, dtype)`` of the ``.npy`` stream ``f`` (positioned at its start), read
+    without loading the data; an object dtype (pickles) is refused."""
+    version = np.lib.format.read_magic(f)
+    read = {(1, 0): np.lib.format.read_array_header_1_0, (2, 0): np.lib.format.read_array_header_2_0}.get(version)
+    if read is None:
+        raise InputError(f".npy format version {version} is not supported")
+    shape, fortran, dtype = read(f)
+    if dtype.hasobject:
+        raise InputError("the array holds Python objects (pickles are never loaded)")
+    return tuple(shape), fortran, dtype
+
+
 def _read_npy(p: Path, *, spacing: Any, signed: bool, **_: Any) -> Density:
+    with open(p, "rb") as f:
+        shape, _fortran, dtype = npy_header(f)
+        offset = f.tell()
+    check_declared_bytes(math.prod(shape) * dtype.itemsize, offset, p)
     arr = np.load(p, mmap_mode="r", allow_pickle=False)
     return _from_array(arr, spacing, signed)
 
 
 def _read_npz(p: Path, *, spacing: Any, signed: bool, **_: Any) -> Density:
+    _check_npz_members(p)
     with np.load(p, allow_pickle=False) as npz:
         keys = list(npz.keys())
         if not keys:
@@ -268,9 +302,25 @@ def _read_npz(p: Path, *, spacing: Any, signed: bool, **_: Any) -> Density:
         return _volume(data, affine, signed)
 
 
+def _check_npz_members(p: Path) -> None:
+    """Every array of an ``.npz`` within the voxel limit, from its header (before anything is inflated)."""
+    import zipfile
+
+    with zipfile.ZipFile(p) as z:
+        for info in z.infolist():
+            if info.filename.endswith(".npy"):
+                with z.open(info) as f:
+                    shape, _fortran, dtype = npy_header(f)
+                check_voxels(shape, f"the array {info.filename[:-4]!r}")
+
+
 def _read_tiff(p: Path, *, spacing: Any, signed: bool, **_: Any) -> Volume:
     import tifffile
 
+    with tifffile.TiffFile(p) as tif:
+        if not tif.series:
+            raise InputError("the TIFF file holds no image")
+        check_voxels(tif.series[0].shape, "the TIFF stack")
     data = tifffile.imread(p)
     if data.ndim > 3:
         data = np.squeeze(data)
@@ -322,6 +372,9 @@ def _read_mesh(p: Path, *, mode: str, force: bool, **_: Any) -> Density:
     if isinstance(loaded, trimesh.Trimesh):
         loaded.process()  # merge duplicate vertices (STL stores each triangle's own), as trimesh.load does
     if isinstance(loaded, trimesh.PointCloud):
+        if _suffix(p) != ".ply":
+            raise InputError("the mesh has no faces (vertices only: a point set is read from .ply only)")
+        _check_ply_count(p, len(loaded.vertices))
         if len(loaded.vertices) == 0:
             raise InputError("the file holds no points")
         return PointSet(np.asarray(loaded.vertices, dtype=float))
@@ -329,9 +382,23 @@ def _read_mesh(p: Path, *, mode: str, force: bool, **_: Any) -> Density:
         raise InputError(f"not a triangle mesh (trimesh read a {type(loaded).__name__})")
     if len(loaded.faces) == 0:
         if len(loaded.vertices) and _suffix(p) == ".ply":
+            _check_ply_count(p, len(loaded.vertices))
             return PointSet(np.asarray(loaded.vertices, dtype=float))
         raise InputError("the mesh has no faces")
     return as_density(loaded, mode=mode, force=force)
+
+
+def _check_ply_count(p: Path, n_read: int) -> None:
+    """A PLY's ``element vertex N`` must be the number of vertices read (a truncated file is refused)."""
+    with open(p, "rb") as f:
+        head = f.read(1 << 16)
+    for line in head.split(b"end_header", 1)[0].splitlines():
+        parts = line.split()
+        if len(parts) == 3 and parts[:2] == [b"element", b"vertex"]:
+            declared = int(parts[2]) if parts[2].isdigit() else -1
+            if declared != n_read:
+                raise InputError(f"the header declares {parts[2].decode(errors='replace')} vertices, the file "
+                                 f"holds {n_read} (truncated or damaged)")
 
 
 # ------------------------------------------------------------------------------------------ images
@@ -359,6 +426,7 @@ def load_image(path: str | os.PathLike[str], *, colour: bool = False) -> np.ndar
     if suffix not in IMAGE_SUFFIXES:
         raise InputError(f"{p}: unknown image type {suffix or '(no extension)'!r}; known: {', '.join(IMAGE_SUFFIXES)}")
     with _reading(p, "an image"):
+        _check_image_size(p, suffix)
         if suffix in (".tif", ".tiff"):
             import tifffile
 
@@ -381,6 +449,30 @@ def load_image(path: str | os.PathLike[str], *, colour: bool = False) -> np.ndar
         if not np.isfinite(out).all():
             raise InputError("the image contains NaN or infinite values")
         return out
+
+
+def _check_image_size(p: Path, suffix: str) -> None:
+    """Refuse an image above the pixel limit from its header, before decoding."""
+    if suffix in (".tif", ".tiff"):
+        import tifffile
+
+        with tifffile.TiffFile(p) as tif:
+            shape = tif.series[0].shape if tif.series else (0, 0)
+        check_pixels(int(np.prod(shape[:-1])) if len(shape) > 1 else 1, shape[-1] if shape else 0)
+        return
+    import warnings
+
+    from PIL import Image
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # PIL's DecompressionBombWarning: our own limit decides
+        old, Image.MAX_IMAGE_PIXELS = Image.MAX_IMAGE_PIXELS, None
+        try:
+            with Image.open(p) as im:
+                w, h = im.size
+        finally:
+            Image.MAX_IMAGE_PIXELS = old
+    check_pixels(w, h)
 
 
 # ------------------------------------------------------------------------------- in-memory objects

@@ -10,11 +10,13 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from .batch import BatchOptions, invariant_labels, process_file, read_table
 from .errors import InputError
+from .objects3d.invariants import block_index, block_layout
 
 __all__ = ["Index", "SearchHit", "SearchResult", "load_index", "search", "distance_matrix"]
 
@@ -41,9 +43,14 @@ def load_index(path: str | os.PathLike[str]) -> Index:
     if len(orders) != 1:
         raise InputError(f"{path}: rows of different invariant orders {sorted(orders)}")
     order = orders.pop()
+    if not 3 <= order <= 12:
+        raise InputError(f"{path}: inv_order {order} is outside 3..12 (an edited table?)")
     inv_labels, norm_labels = invariant_labels(order)
-    vals = np.array([[r[f"inv_{i}"] for i in range(len(inv_labels))] for r in rows], dtype=float)
-    norms = np.array([[r[f"norm_{j}"] for j in range(len(norm_labels))] for r in rows], dtype=float)
+    try:
+        vals = np.array([[r[f"inv_{i}"] for i in range(len(inv_labels))] for r in rows], dtype=float)
+        norms = np.array([[r[f"norm_{j}"] for j in range(len(norm_labels))] for r in rows], dtype=float)
+    except KeyError as exc:
+        raise InputError(f"{path}: the table has no column {exc.args[0]!r} for order {order} (an edited table?)") from None
     modes = {r.get("mode", "auto") for r in rows}
     return Index(tuple(r["file"] for r in rows), vals, norms, np.array([bool(r["degenerate"]) for r in rows]),
                  order, modes.pop() if len(modes) == 1 else "auto")
@@ -57,6 +64,46 @@ def _distances(qv: np.ndarray, qn: np.ndarray, qdeg: bool, index: Index) -> np.n
         return d_norm
     d_full = np.linalg.norm(index.values - qv, axis=1)
     return np.where(index.degenerate | ~np.isfinite(d_full), d_norm, d_full)
+
+
+def distances_to(qv: np.ndarray, qn: np.ndarray, qdeg: bool, index: Index, *, metric: str = "robust",
+                 terms: str = "norms", orders: Any = None, noise: np.ndarray | None = None) -> np.ndarray:
+    """Distances (F,) of one query's invariants ``qv`` (K,) and norms ``qn`` (B,) to every row of ``index``."""
+    if metric == "euclidean":
+        return _distances(qv, qn, qdeg, index)
+    if metric == "norms":
+        return np.linalg.norm(index.norms - qn, axis=1)
+    return robust_distances(qv, qn, qdeg, index, terms=terms, orders=orders, noise=noise)
+
+
+#: Sampling noise of the scale-invariant norms per order n = 2, 3, ... (placeholder, measured below).
+SAMPLING_NOISE = np.ones(11)
+
+
+def _block_noise(order: int, noise: Any) -> np.ndarray:
+    keys, _ = block_layout(order)
+    table = SAMPLING_NOISE if noise is None else np.asarray(noise, float)
+    return np.array([table[min(n - 2, len(table) - 1)] for n, _ in keys])
+
+
+def robust_distances(qv: np.ndarray, qn: np.ndarray, qdeg: bool, index: Index, *, terms: str = "norms",
+                     orders: Any = None, noise: Any = None) -> np.ndarray:
+    """Noise-weighted distances of one query to every row of ``index``."""
+    keys, w = block_layout(index.order)
+    bi = block_index(index.order)
+    ns = np.array([n for n, _ in keys])
+    ls = np.array([l for _, l in keys])
+    sel = np.ones(len(keys), bool) if orders is None else np.isin(ns, list(orders))
+    s = _block_noise(index.order, noise)
+    d2n = np.mean(((index.norms - qn) / s)[:, sel] ** 2, axis=1)
+    if terms == "norms" or qdeg:
+        return np.sqrt(d2n)
+    diff2 = ((index.values - qv) * w)[:, bi >= 0] ** 2
+    M = np.zeros((diff2.shape[1], len(keys)))
+    M[np.arange(diff2.shape[1]), bi[bi >= 0]] = 1.0
+    d2c = np.mean(((diff2 @ M) / (2 * ls + 1) / s**2)[:, sel], axis=1)
+    d2 = d2c if terms == "complete" else 0.5 * (d2c + d2n)
+    return np.sqrt(np.where(index.degenerate | ~np.isfinite(d2), d2n, d2))
 
 
 @dataclass(frozen=True)

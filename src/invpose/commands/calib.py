@@ -7,24 +7,26 @@ MATCHES.csv has the header ``x1,y1,x2,y2`` (pixels); POSE.json is ``{"R": 3x3, "
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 from pathlib import Path
 
 import numpy as np
 
+from .._files import csv_rows, number_type, read_text
 from ..errors import InputError
 from .common import CommandResult, add_command, degenerate_exit, format_matrix, jsonable
+
+
+#: A pose file is a few numbers: anything larger is not one.
+MAX_POSE_BYTES = 1 << 20
+#: Pixel coordinates and image sizes beyond this are not an image (and would overflow the conic algebra).
+MAX_PIXEL_COORD = 1e7
 
 
 def read_matches(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """``(x1, x2)`` (N, 2) each from a CSV with the header ``x1,y1,x2,y2``."""
     path = Path(path)
-    try:
-        with path.open(newline="") as fh:
-            rows = list(csv.reader(fh))
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read {path}: {exc}") from None
+    rows = csv_rows(path)
     if not rows:
         raise InputError(f"{path}: empty file")
     header = [h.strip().lower() for h in rows[0]]
@@ -40,22 +42,25 @@ def read_matches(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
         raise InputError(f"{path}: no correspondences")
     if not np.all(np.isfinite(data)):
         raise InputError(f"{path}: coordinates must be finite")
+    if np.abs(data).max() > MAX_PIXEL_COORD:
+        raise InputError(f"{path}: coordinates must be within +-{MAX_PIXEL_COORD:g} pixels")
     return data[:, :2], data[:, 2:]
 
 
 def read_pose(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """``(R, t)`` from ``{"R": 3x3, "t": [3]}``."""
     path = Path(path)
+    text = read_text(path, MAX_POSE_BYTES)
     try:
-        obj = json.loads(path.read_text())
+        obj = json.loads(text)
         R = np.array(obj["R"], dtype=float)
         t = np.array(obj["t"], dtype=float).reshape(-1)
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read {path}: {exc}") from None
-    except (ValueError, KeyError, TypeError):
+    except (ValueError, KeyError, TypeError, IndexError, RecursionError, OverflowError):
         raise InputError(f'{path}: expected {{"R": 3x3, "t": [3]}}') from None
     if R.shape != (3, 3) or t.shape != (3,):
         raise InputError(f"{path}: R must be 3x3 and t a 3-vector")
+    if not (np.isfinite(R).all() and np.isfinite(t).all()):
+        raise InputError(f"{path}: R and t must be finite")
     return R, t
 
 
@@ -98,8 +103,11 @@ def register(sub) -> None:
     p.add_argument("--pair", action="append", required=True, metavar="MATCHES.csv[,POSE.json]",
                    help="correspondences (header x1,y1,x2,y2) and, for pascal, the motion X2 = R X1 + t")
     p.add_argument("--method", choices=["kruppa", "pascal"], default="pascal")
-    p.add_argument("--image-size", nargs=2, type=float, required=True, metavar=("W", "H"))
-    p.add_argument("--aspect", type=float, default=None, help="known k22/k11")
+    p.add_argument("--image-size", nargs=2, required=True, metavar=("W", "H"),
+                   type=number_type("--image-size", low=2, high=MAX_PIXEL_COORD),
+                   help=f"image width and height in pixels (2..{MAX_PIXEL_COORD:g})")
+    p.add_argument("--aspect", type=number_type("--aspect", positive=True, low=1e-3, high=1e3), default=None,
+                   help="known k22/k11 (1e-3..1e3)")
     p.add_argument("--skew", action="store_true", help="estimate k12 too (default: zero skew)")
     p.add_argument("--different-intrinsics", action="store_true",
                    help="the second image of each pair has its own K (the first camera is calibrated)")

@@ -26,9 +26,12 @@ class CommandResult:
 def add_command(
     sub: Any, name: str, handler: Callable[[argparse.Namespace], CommandResult], help: str
 ) -> argparse.ArgumentParser:
-    """Add subcommand ``name`` with a ``--json`` flag; ``handler(args)`` returns a CommandResult."""
+    """Add subcommand ``name`` with ``--json`` and ``--max-voxels``; ``handler(args)`` returns a CommandResult."""
     p = sub.add_parser(name, help=help, description=help)
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.add_argument("--max-voxels", type=int, default=None, metavar="N",
+                   help="largest volume (voxels) read from a compressed or header-described file "
+                        "(default 134217728 = 512^3; docs/io.md)")
     p.set_defaults(handler=handler)
     return p
 

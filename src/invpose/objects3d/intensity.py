@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import os
 import re
-import tempfile
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -293,15 +292,11 @@ def _check_output(path: PathLike, inputs: Iterable[PathLike], allowed: tuple[str
 
 
 def _atomic(out: Path, write: Any) -> None:
-    """Call ``write(tmp)`` on a temporary file beside ``out`` (same suffix), then move it onto ``out``."""
-    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=_suffix(out))
-    os.close(fd)
-    try:
-        write(tmp)
-        os.replace(tmp, out)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    """Call ``write(tmp)`` on a temporary file beside ``out`` (same suffix), then move it onto ``out``
+    (:func:`invpose._files.atomic_write`, the one writer of every output)."""
+    from .._files import atomic_write
+
+    atomic_write(out, write, suffix=_suffix(out))
 
 
 def save_transform(
