@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from .._files import number_type
 from ..errors import InputError
 from .common import CommandResult, add_command, degenerate_exit, jsonable
 
@@ -30,7 +31,10 @@ def register(sub: Any) -> None:
         "listing", help="Listing's law for eyes and camera heads", description=__doc__.splitlines()[0]
     )
     lsub = group.add_subparsers(dest="listing_command", metavar="SUBCOMMAND", parser_class=type(group))
-    fit = add_command(lsub, "fit", _fit, "fit Listing's plane to eye orientations (CSV: quaternions, rotation vectors, Fick/Helmholtz angles)")
+    fit = add_command(
+        lsub, "fit", _fit,
+        "fit Listing's plane to eye orientations (CSV: quaternions, rotation vectors, Fick/Helmholtz angles)",
+    )
     fit.add_argument(
         "orientations", metavar="ORIENTATIONS.csv",
         help="header w,x,y,z | qw,qx,qy,qz | q0,q1,q2,q3 | rx,ry,rz | horizontal,vertical,torsion; optional time",
@@ -41,9 +45,18 @@ def register(sub: Any) -> None:
     )
     fit.add_argument("--scalar-last", action="store_true", help="quaternions are x,y,z,w (q0..q3 or no header)")
     fit.add_argument("--degrees", action="store_true", help="rotation vectors are in degrees (default radians)")
-    fit.add_argument("--fixations", action="store_true", help="average samples into fixations by gaze velocity (needs a time column in seconds)")
-    fit.add_argument("--velocity-threshold", type=float, default=30.0, metavar="DEG_PER_S", help="with --fixations: largest gaze velocity in a fixation (default 30)")
-    fit.add_argument("--min-duration", type=float, default=0.1, metavar="S", help="with --fixations: shortest fixation in seconds (default 0.1)")
+    fit.add_argument(
+        "--fixations", action="store_true",
+        help="average samples into fixations by gaze velocity (needs a time column in seconds)",
+    )
+    fit.add_argument(
+        "--velocity-threshold", type=number_type("--velocity-threshold", positive=True), default=30.0,
+        metavar="DEG_PER_S", help="with --fixations: largest gaze velocity in a fixation (default 30)",
+    )
+    fit.add_argument(
+        "--min-duration", type=number_type("--min-duration", low=0.0), default=0.1, metavar="S",
+        help="with --fixations: shortest fixation in seconds (default 0.1)",
+    )
     fit.add_argument("--plot", metavar="OUT.png", help="also draw the fit (needs matplotlib)")
     fig = add_command(lsub, "figure", _figure, "draw Listing's plane (Abb. 15/16) and the curved plane (Abb. 14)")
     fig.add_argument("--out", metavar="DIR", required=True, help="folder for the PNG files")

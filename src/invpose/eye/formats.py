@@ -24,7 +24,6 @@ same header, so the format must be named for them.
 
 from __future__ import annotations
 
-import csv
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal, get_args
@@ -32,6 +31,7 @@ from typing import Literal, get_args
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from .._files import csv_rows
 from ..errors import InputError
 from .listing import gimbal_to_quaternion
 
@@ -228,11 +228,7 @@ def read_orientation_table(
 
 
 def _rows(p: Path) -> list[list[str]]:
-    try:
-        with p.open(newline="", encoding="utf-8-sig") as fh:
-            rows = [r for r in csv.reader(fh) if r and any(c.strip() for c in r)]
-    except (OSError, UnicodeDecodeError, csv.Error) as exc:
-        raise InputError(f"cannot read {p}: {exc}") from None
+    rows = [r for r in csv_rows(p) if r and any(c.strip() for c in r)]  # bounded, UTF-8 (invpose._files)
     if not rows:
         raise InputError(f"{p} is empty: expected a header such as w,x,y,z")
     return rows
