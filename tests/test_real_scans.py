@@ -257,3 +257,24 @@ def test_misspelt_options_are_type_errors():
         invpose.pose(v, spacings=(2, 2, 2))
     with pytest.raises(TypeError):
         invpose.align(v, v, backgrond="auto")
+
+
+def test_save_transform_and_resample_from_the_cli(scan_pair, tmp_path):
+    """--save-transform writes an ITK transform SimpleITK reads (A fixed, B moving, LPS for NIfTI):
+    it maps A's points (LPS) to B's; --resample writes B on A's grid; neither may overwrite an input."""
+    sitk = pytest.importorskip("SimpleITK")
+    pa, pb, R, t, c = scan_pair
+    tfm, res_file = tmp_path / "a_to_b.tfm", tmp_path / "b_in_a.nii.gz"
+    p = run("align", str(pa), str(pb), "--save-transform", str(tfm), "--resample", str(res_file), "--json")
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    tx = sitk.ReadTransform(str(tfm))
+    F = np.diag([-1.0, -1.0, 1.0])
+    x_a = c + np.array([10.0, -5.0, 3.0])
+    x_b = np.array(out["rotation"]) @ x_a + np.array(out["translation"])
+    assert np.allclose(tx.TransformPoint((F @ x_a).tolist()), F @ x_b, atol=1e-6)
+    img = nibabel.load(res_file)
+    assert img.shape == nibabel.load(pa).shape and np.allclose(img.affine, nibabel.load(pa).affine)
+    for target in (pa, pb):
+        q = run("align", str(pa), str(pb), "--resample", str(target))
+        assert q.returncode == 2 and len(q.stderr.strip().splitlines()) == 1

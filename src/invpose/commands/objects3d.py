@@ -137,7 +137,9 @@ def _align(args: argparse.Namespace) -> CommandResult:
 
 
 def _units(obj: Any) -> str:
-    return str(getattr(obj, "units", None) or ("mesh" if not hasattr(obj, "affine") else "voxel"))
+    from ..io import units_of
+
+    return units_of(obj)
 
 
 def alignment_payload(res: Any, a: Any, b: Any) -> dict[str, Any]:
@@ -206,7 +208,8 @@ def _write_outputs(args: argparse.Namespace, res: Any, a: Any, b: Any, payload: 
         from ..objects3d.intensity import save_transform
 
         lps = _units(a) == "mm" and hasattr(a, "affine")
-        save_transform(args.save_transform, res.rotation, res.translation, lps=lps)
+        save_transform(args.save_transform, res.rotation, res.translation, lps=lps, fixed=a, moving=b,
+                       inputs=list(args.files))
         payload["transform_file"] = args.save_transform
         lines.append(f"transform: {args.save_transform}" + (" (ITK, LPS)" if lps else " (ITK)"))
     if args.resample:
@@ -215,7 +218,7 @@ def _write_outputs(args: argparse.Namespace, res: Any, a: Any, b: Any, payload: 
 
         if not (isinstance(a, Volume) and isinstance(b, Volume)):
             raise InputError("--resample needs two volumes")
-        write_nifti(args.resample, resample_into(b, a, res.rotation, res.translation), a.affine)
+        write_nifti(args.resample, resample_into(b, a, res.rotation, res.translation), a.affine, inputs=list(args.files))
         payload["resampled_file"] = args.resample
         lines.append(f"B resampled into A's grid: {args.resample}")
     return lines

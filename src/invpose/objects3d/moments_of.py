@@ -76,14 +76,11 @@ def density_mode(d: Density) -> str:
 
 def resolve(obj: Any, *, mode: str = "auto", spacing: Any = None, affine: Any = None, weights: Any = None,
             signed: bool = False, force: bool = False) -> Density:
-    """A path (read by :func:`invpose.io.load`) or anything :func:`invpose.density.as_density` takes."""
-    if isinstance(obj, (str, os.PathLike)):
-        from ..io import load
+    """What a user holds (a path, a nibabel or SimpleITK image, a trimesh mesh, an array, a density) as
+    a density: :func:`invpose.io.as_object`."""
+    from ..io import as_object
 
-        if affine is not None or weights is not None:
-            raise InputError(f"{obj}: affine and weights apply to arrays, not to files")
-        return load(obj, mode=mode, spacing=spacing, force=force, signed=signed)
-    return as_density(obj, mode=mode, weights=weights, spacing=spacing, affine=affine, signed=signed, force=force)
+    return as_object(obj, mode=mode, spacing=spacing, affine=affine, weights=weights, signed=signed, force=force)
 
 
 def _mask_array(mask: Any) -> tuple[np.ndarray, str]:
