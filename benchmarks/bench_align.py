@@ -1,7 +1,9 @@
 """Benchmark of invpose.align (issue 2, item 10): speed against reading the volumes, accuracy against
 principal axes with third-order sign fixing and SimpleITK's CenteredVersorTransformInitializer.
 
-Run: ``python benchmarks/bench_align.py [--size 256] [--trials 6]``. Prints one table per part;
+Run: ``python benchmarks/bench_align.py [--size 256] [--trials 6] [--only-issue12]``; first the two
+align rows of issue 12 (point sets against two ``pose()`` calls, 192^3 volumes against two order-4
+moment passes). Prints one table per part;
 every ratio is measured in this one run.
 """
 
@@ -29,6 +31,38 @@ def _best(fn, repeat: int = 3) -> float:
         fn()
         times.append(time.perf_counter() - t0)
     return min(times)
+
+
+def _median(fn, repeat: int = 7) -> float:
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times))
+
+
+def issue12_rows(n_points: int = 400, size: int = 192, repeat: int = 7) -> None:
+    """The two align rows of issue 12: public calls on plain arrays, validation included, medians."""
+    rng = np.random.default_rng(0)
+    X, _ = datasets.sample_points("asymmetric", n_points, seed=0)
+    R = random_rotoreflection(rng, False)
+    Y = X @ R.T + 1.0
+    invpose.align(X, Y)  # warm caches (imports, lru tables)
+    t_pose = _median(lambda: (invpose.pose(X), invpose.pose(Y)), repeat)
+    t_pts = _median(lambda: invpose.align(X, Y), repeat)
+    shape = (size,) * 3
+    va = np.asarray(datasets.sample_volume("asymmetric", shape, dtype=np.float32).data)
+    c = datasets.volume_center(shape)
+    vb = np.asarray(datasets.rotoreflected_volume(datasets.sample_blobs("asymmetric", shape), R, c - R @ c, shape,
+                                                  dtype=np.float32).data)
+    t_mom = _median(lambda: (invpose.geometric_moments(va, order=4), invpose.geometric_moments(vb, order=4)), repeat)
+    t_vol = _median(lambda: invpose.align(va, vb), repeat)
+    print(f"\n## issue 12 rows (median of {repeat} runs, one process)")
+    print(f"align(X, Y), {n_points}-point sets: {1e3 * t_pts:.2f} ms; two pose() {1e3 * t_pose:.2f} ms; "
+          f"ratio {t_pts / t_pose:.2f}x (goal <= 3x)")
+    print(f"align(a, b), two {size}^3 float32 arrays: {1e3 * t_vol:.1f} ms; two order-4 geometric_moments "
+          f"{1e3 * t_mom:.1f} ms; ratio {t_vol / t_mom:.2f}x (goal <= 1.5x)")
 
 
 def speed(size: int) -> None:
@@ -126,7 +160,11 @@ def main() -> None:
     ap.add_argument("--size", type=int, default=256)
     ap.add_argument("--acc-size", type=int, default=64)
     ap.add_argument("--trials", type=int, default=6)
+    ap.add_argument("--only-issue12", action="store_true", help="print only the two issue-12 rows")
     args = ap.parse_args()
+    issue12_rows()
+    if args.only_issue12:
+        return
     speed(args.size)
     accuracy(args.trials, args.acc_size)
 

@@ -40,6 +40,8 @@ AMBIGUITY_DEGENERATE = 0.8
 CONGRUENT_TOL = 0.05
 #: The mirrored fit is "much better" when its residual is below this fraction of the rigid one's.
 MIRROR_WARN = 0.5
+#: Below this moment residual the rigid fit is exact (rounding) and the mirrored one is not tried.
+MIRROR_FLOOR = 1e-9
 #: Calibration of the reported uncertainty (true error / linearized sigma, measured on the realistic
 #: pairs of benchmarks/bench_real.py; see docs/objects3d.md).
 UNCERTAINTY_GAIN = 1.0
@@ -317,10 +319,12 @@ def uncertainty_from(sigma_deg: float, radius_a: float, radius_b: float) -> dict
 
 def _mirror_warning(fit: MomentMismatch, ma: ObjectMoments, mb: ObjectMoments, chosen: str, residual: float) -> list[str]:
     """A warning when the best rotoreflection fits the moments much better than the best rotation."""
+    if residual < MIRROR_FLOOR:
+        return []  # an exact fit: no rotoreflection can fit much better
     hyps = candidates(ma, mb, chosen.split("+")[0], np.eye(3), proper=False)  # the identity start is dropped
     if not hyps:
         return []
-    _, mirrored, _ = best_hypothesis(fit, hyps, n_refine=2)
+    _, mirrored, _ = best_hypothesis(fit, hyps, n_refine=2, alternative=False)  # no ambiguity needed here
     if mirrored.residual_after < MIRROR_WARN * residual:
         return [f"a mirrored alignment fits much better (moment residual {mirrored.residual_after:.3g} vs "
                 f"{residual:.3g}): check for a left-right flip in a header; --allow-reflection permits it"]

@@ -15,12 +15,16 @@ import numpy as np
 
 from ..rotations import angle_between
 from .moments_of import ObjectMoments
-from .pose import pose_from_moments
-from .principal import principal_axes_from_moments
+from .pose import pose_from_moments, principal_axes_of
 from .refine import MomentMismatch, Refinement
 
 #: Principal axes count as defined (for sign hypotheses) above this relative eigenvalue gap.
 AXES_TOL = 1e-3
+#: A candidate whose starting residual exceeds this multiple of the best start is not refined
+#: (the best distinct alternative always is: the ambiguity needs it).
+PRUNE_RATIO = 4.0
+#: Rotations closer than this (degrees, same parity) are the same hypothesis.
+DISTINCT_DEG = 1.0
 
 Hypothesis = tuple[str, np.ndarray]
 
@@ -46,8 +50,7 @@ def candidates(ma: ObjectMoments, mb: ObjectMoments, chosen: str, R0: np.ndarray
         keep("canterakis-proper", Rc)
         # the mirror image through b's centre in Canterakis' frame: the rotoreflection candidate
         keep("canterakis-mirrored", qb.rotation @ np.diag([1.0, 1.0, -1.0]) @ qa.rotation.T)
-    va = principal_axes_from_moments(ma.central)
-    vb = principal_axes_from_moments(mb.central)
+    va, vb = principal_axes_of(ma), principal_axes_of(mb)
     if min(va.conditioning["gap"], vb.conditioning["gap"]) > AXES_TOL:
         for d in itertools.product((1.0, -1.0), repeat=3):
             label = "principal" if d == (1.0, 1.0, 1.0) else "principal (signs %+d%+d%+d)" % d
@@ -55,13 +58,36 @@ def candidates(ma: ObjectMoments, mb: ObjectMoments, chosen: str, R0: np.ndarray
     return out
 
 
-def best_hypothesis(fit: MomentMismatch, hyps: list[Hypothesis], n_refine: int = 3) -> tuple[str, Refinement, float]:
-    """Refine the ``n_refine`` best candidates (and the first); return the best, with the ratio of its
-    residual to that of the best *distinct* alternative (> 1 degree away, or of the other parity)."""
-    order = sorted(range(len(hyps)), key=lambda k: fit.residual(hyps[k][1]))
-    keep = sorted(set(order[:n_refine]) | {0})
+def _distinct(R1: np.ndarray, R2: np.ndarray) -> bool:
+    """Other parity, or more than :data:`DISTINCT_DEG` apart."""
+    return bool(np.linalg.det(R1) * np.linalg.det(R2) < 0 or angle_between(R1, R2) > DISTINCT_DEG)
+
+
+def to_refine(fit: MomentMismatch, hyps: list[Hypothesis], n_refine: int = 3, alternative: bool = True) -> list[int]:
+    """Indices of the candidates worth refining, best start first.
+
+    Candidates are ordered by starting residual; one within :data:`DISTINCT_DEG` of a better one is
+    the same hypothesis and dropped; of the rest, the best and (with ``alternative``) the best distinct
+    alternative are always kept, further ones (up to ``n_refine`` in all, the chosen closed form
+    ``hyps[0]`` beyond that) only while their start is within :data:`PRUNE_RATIO` of the best start.
+    """
+    r0 = fit.residuals([R for _, R in hyps])
+    kept: list[int] = []
+    for k in sorted(range(len(hyps)), key=r0.__getitem__):
+        if all(_distinct(hyps[k][1], hyps[j][1]) for j in kept):
+            kept.append(k)
+    need = 2 if alternative else 1
+    bound = PRUNE_RATIO * r0[kept[0]] if kept else 0.0
+    return [k for i, k in enumerate(kept) if i < need or ((i < n_refine or k == 0) and r0[k] <= bound)]
+
+
+def best_hypothesis(fit: MomentMismatch, hyps: list[Hypothesis], n_refine: int = 3,
+                    alternative: bool = True) -> tuple[str, Refinement, float]:
+    """Refine the candidates :func:`to_refine` keeps; return the best, with the ratio of its residual to
+    that of the best *distinct* alternative (> 1 degree away, or of the other parity; 0 without one)."""
+    keep = to_refine(fit, hyps, n_refine, alternative)
     refined = sorted(((fit.refine(hyps[k][1]), hyps[k][0]) for k in keep), key=lambda x: x[0].residual_after)
     best, label = refined[0]
-    alt = [r.residual_after for r, _ in refined[1:] if angle_between(r.rotation, best.rotation) > 1.0]
+    alt = [r.residual_after for r, _ in refined[1:] if _distinct(r.rotation, best.rotation)]
     ambiguity = best.residual_after / alt[0] if alt and alt[0] > 0 else 0.0
     return label, best, float(ambiguity)

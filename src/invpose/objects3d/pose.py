@@ -25,7 +25,7 @@ import numpy as np
 from ..errors import InputError
 from .canterakis import canterakis_normalization
 from .moments_of import ObjectMoments, object_moments
-from .principal import eigen_gap, principal_axes_from_moments
+from .principal import PrincipalResult, eigen_gap, principal_axes_from_moments
 
 Method = Literal["auto", "principal", "canterakis"]
 #: Relative eigenvalue gap above which principal axes are used (method="auto").
@@ -74,7 +74,7 @@ def choose_method(moms: list[ObjectMoments], gap_tol: float = GAP_TOL) -> str:
     """``"principal"`` when every object's second-moment eigenvalue gap exceeds ``gap_tol`` and its
     principal-axis signs are well determined, else ``"canterakis"``."""
     for m in moms:
-        pr = principal_axes_from_moments(m.central)
+        pr = principal_axes_of(m)
         if not (eigen_gap(pr.eigenvalues) > gap_tol and pr.conditioning["sign"] > SIGN_TOL):
             return "canterakis"
     return "principal"
@@ -143,7 +143,18 @@ def pose(
     return pose_from_moments(moms, method=method, proper_only=not allow_reflection)
 
 
+def principal_axes_of(moms: ObjectMoments, proper_only: bool = False) -> PrincipalResult:
+    """:func:`~invpose.objects3d.principal.principal_axes_from_moments` of ``moms.central``, computed
+    once per object (:meth:`ObjectMoments.cached`)."""
+    return moms.cached(("principal", proper_only), lambda: principal_axes_from_moments(moms.central, proper_only=proper_only))
+
+
 def _pose_by(moms: ObjectMoments, name: str, proper_only: bool) -> Pose:
+    """The pose by one closed form, computed once per object and arguments (:meth:`ObjectMoments.cached`)."""
+    return moms.cached(("pose", name, bool(proper_only)), lambda: _compute_pose(moms, name, proper_only))
+
+
+def _compute_pose(moms: ObjectMoments, name: str, proper_only: bool) -> Pose:
     if name == "canterakis":
         # the spherical moments and the scale are already in moms: no second pass over M
         res = canterakis_normalization(moms.spherical[(3, 1)], moms.spherical[(3, 3)], moms.scale(3), proper_only=proper_only)
@@ -151,7 +162,7 @@ def _pose_by(moms: ObjectMoments, name: str, proper_only: bool) -> Pose:
         details: dict[str, Any] = {"canterakis": dict(res.conditioning), "pre_rotated": res.pre_rotated, "lambda": res.lam}
         R = res.rotation
     elif name == "principal":
-        res = principal_axes_from_moments(moms.central, proper_only=proper_only)  # type: ignore[assignment]
+        res = principal_axes_of(moms, proper_only)  # type: ignore[assignment]
         cond = float(min(res.conditioning.values()))
         details = {"principal": dict(res.conditioning), "eigenvalues": res.eigenvalues.tolist()}  # type: ignore[attr-defined]
         R = res.rotation

@@ -21,14 +21,24 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
-from scipy.spatial.transform import Rotation
 
-from ..moments.spherical import action_matrix, decompose_rotoreflection, invariant_norm, norm_weights
+from ..moments.spherical import decompose_rotoreflection, invariant_norm, norm_weights
+from ..moments.wigner import generators, unitary_block
+from ..rotations import cayley_klein_from_matrix, compose_cayley_klein, matrix_from_cayley_klein
 
 Moments = dict[tuple[int, int], np.ndarray]
 #: Norm mismatch (relative) at which a subspace's weight has fallen to a half.
 CONSISTENCY_SCALE = 0.05
+#: Levenberg-Marquardt: at most this many accepted steps; stop below this step (radians) or when
+#: the damping that still fails to lower the cost exceeds LAMBDA_MAX.
+MAX_ITER = 50
+STEP_TOL = 1e-13
+LAMBDA_MAX = 1e8
+#: A step this small (radians) that does not lower the cost is at the rounding floor: converged.
+ROUNDING_STEP = 1e-9
+#: Index pairs (i <= j) of the second derivatives, and the map of a 6-vector onto a symmetric 3x3.
+_PAIRS = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
+_SYM = np.array([[0, 1, 2], [1, 3, 4], [2, 4, 5]])
 
 
 @dataclass(frozen=True)
@@ -68,6 +78,13 @@ class MomentMismatch:
     orders : tuple of int
     robust : bool
         Weight subspaces by :func:`consistency_weights` (else all weigh 1).
+
+    Notes
+    -----
+    The subspaces of one degree ``l`` are stacked as columns (``A_l``, ``B_l``, each (2l+1, n_l)), so
+    one unitary block (:func:`invpose.moments.wigner.unitary_block`) acts on all of them at once, and
+    the Jacobian with respect to ``R expm([w]_x)`` at ``w = 0`` is ``U_l(R) J_k A_l`` with the
+    constant products ``J_k A_l`` of the generators (:func:`invpose.moments.wigner.generators`).
     """
 
     def __init__(self, Fa: Moments, Fb: Moments, scale_a: dict[int, float], scale_b: dict[int, float] | None = None,
@@ -81,55 +98,114 @@ class MomentMismatch:
         self.wa = {k: wa[k] * norm_weights(k[1]) * np.sqrt(self.weights[k]) for k in self.keys}
         self.wb = {k: wb[k] * norm_weights(k[1]) * np.sqrt(self.weights[k]) for k in self.keys}
         self.norm = float(np.linalg.norm(np.concatenate([np.abs(self.wb[k]) for k in self.keys]))) or 1.0
+        self._blocks: list[tuple[int, np.ndarray, np.ndarray]] = []  # (l, [A, J_k A, S_ij A], B)
+        for l in sorted({k[1] for k in self.keys}):
+            A = np.stack([self.wa[k] for k in self.keys if k[1] == l], axis=1)
+            B = np.stack([self.wb[k] for k in self.keys if k[1] == l], axis=1)
+            J = generators(l)
+            # U(expm(w)) = expm(sum_k w_k J_k): second derivatives S_ij = (J_i J_j + J_j J_i) / 2
+            S = [0.5 * (J[i] @ J[j] + J[j] @ J[i]) for i, j in _PAIRS]
+            # c * hat F^-m = (-1)^m conj(c * hat F^m) (eq. 7): rows m = l..0 carry all the information
+            self._blocks.append((l, np.concatenate([A, *(J @ A), *(Sij @ A for Sij in S)], axis=1), B[: l + 1]))
+
+    def _parts(self, a: complex, b: complex, eps: int, jacobian: bool) -> tuple[np.ndarray, np.ndarray | None]:
+        """Residual (m,) and, with ``jacobian``, its first (m, 3) and second (m, 6; pairs :data:`_PAIRS`)
+        derivatives w.r.t. ``R expm([w]_x)`` at ``w = 0``, stacked as (m, 9)."""
+        res, jac = [], []
+        for l, AJ, B in self._blocks:
+            n = B.shape[1]
+            P = unitary_block(l, a, b, eps)[: l + 1] @ (AJ if jacobian else AJ[:, :n])
+            d = P[:, :n] - B
+            res += [d.real.ravel(), d.imag[:l].ravel()]
+            if jacobian:
+                Pk = P[:, n:].reshape(l + 1, 9, n)
+                jac += [Pk.real.transpose(0, 2, 1).reshape(-1, 9), Pk.imag[:l].transpose(0, 2, 1).reshape(-1, 9)]
+        r = np.concatenate(res) / self.norm
+        return r, (np.concatenate(jac) / self.norm if jacobian else None)
 
     def vector(self, R: np.ndarray) -> np.ndarray:
         """Residual vector (real), relative to the size of b's weighted moments."""
-        a, b, eps = decompose_rotoreflection(R)
-        out = []
-        cache: dict[int, np.ndarray] = {}
-        for key in self.keys:
-            l = key[1]
-            if l not in cache:
-                c = norm_weights(l)
-                cache[l] = (c[:, None] * action_matrix(l, a, b, eps)) / c[None, :]  # unitary in c-coordinates
-            d = cache[l] @ self.wa[key] - self.wb[key]
-            # c * hat F^-m = (-1)^m conj(c * hat F^m) (eq. 7): m = l..0 carry all the information
-            d = d[: l + 1]
-            out.append(d.real)
-            out.append(d.imag[:-1])
-        return np.concatenate(out) / self.norm
+        return self._parts(*decompose_rotoreflection(R), jacobian=False)[0]
+
+    def jacobian(self, R: np.ndarray) -> np.ndarray:
+        """Derivative (m, 3) of :meth:`vector` at ``R expm([w]_x)`` with respect to ``w`` at ``w = 0``."""
+        return self._parts(*decompose_rotoreflection(R), jacobian=True)[1][:, :3]  # type: ignore[index]
+
+    def residuals(self, Rs: list[np.ndarray]) -> list[float]:
+        """:meth:`residual` of several rotoreflections (one decomposition for all)."""
+        if not Rs:
+            return []
+        R = np.asarray(Rs, dtype=float)
+        eps = np.where(np.linalg.det(R) > 0, 1, -1)
+        P = R.copy()
+        P[:, 2, :] *= eps[:, None]  # R = diag(1, 1, eps) P (as decompose_rotoreflection)
+        a, b = cayley_klein_from_matrix(P)
+        return [float(np.linalg.norm(self._parts(complex(x), complex(y), int(e), False)[0])) for x, y, e in zip(a, b, eps)]
 
     def residual(self, R: np.ndarray) -> float:
         """Relative residual ``|C (D(R) F_a - F_b)| / |C F_b|`` (0 for an exact alignment)."""
         return float(np.linalg.norm(self.vector(R)))
 
     def refine(self, R0: np.ndarray) -> Refinement:
-        """Least squares over ``R = R0 expm([w]_x)`` (determinant kept); never worse than ``R0``."""
+        """Levenberg-Marquardt over ``R = R0 expm([w]_x)`` (determinant kept) with the analytic
+        Jacobian (:meth:`jacobian`), steps composed on the right; never worse than ``R0``."""
+        a0, b0, eps = decompose_rotoreflection(R0)
+        aq, bq = 1.0 + 0j, 0j  # Cayley-Klein parameters of R0^T R
+        r, D = self._parts(a0, b0, eps, True)
+        cost0 = cost = float(r @ r)
+        lam = 0.0  # Marquardt's damping relative to diag(J^T J), used where a Newton step fails
+        for _ in range(MAX_ITER):
+            J = D[:, :3]
+            g, Hgn = J.T @ r, J.T @ J
+            if not np.all(np.isfinite(Hgn)):
+                break
+            H = Hgn + (r @ D[:, 3:])[_SYM]  # the full Hessian of cost / 2
+            newton = lam == 0.0 and np.linalg.eigvalsh(H)[0] > 0
+            while True:
+                step = _solve3(H if newton else Hgn + lam * np.diag(np.diag(Hgn)), -g)
+                if np.linalg.norm(step) < STEP_TOL:
+                    break
+                ta, tb = compose_cayley_klein(aq, bq, *_cayley_klein_of_rotvec(step))
+                r_new, D_new = self._parts(*compose_cayley_klein(a0, b0, ta, tb), eps, True)
+                cost_new = float(r_new @ r_new)
+                if cost_new < cost or lam > LAMBDA_MAX or np.linalg.norm(step) < ROUNDING_STEP:
+                    break
+                newton, lam = False, max(1e-6, 10.0 * lam)
+            if np.linalg.norm(step) < STEP_TOL or not cost_new < cost:
+                break
+            aq, bq, r, D, cost = complex(ta), complex(tb), r_new, D_new, cost_new
+            lam = 0.1 * lam if lam > 1e-5 else 0.0
+        J = D[:, :3]
+        nq = np.hypot(abs(aq), abs(bq))
+        aq, bq = aq / nq, bq / nq
+        R = R0 @ matrix_from_cayley_klein(aq, bq) if cost < cost0 else R0
+        step_deg = float(np.degrees(2.0 * np.arctan2(np.hypot(aq.imag, abs(bq)), abs(aq.real)))) if cost < cost0 else 0.0
+        r1 = float(np.sqrt(min(cost, cost0)))
+        return Refinement(R, float(np.sqrt(cost0)), r1, step_deg, _sigma_deg(J, r1))
 
-        def fun(w: np.ndarray) -> np.ndarray:
-            return self.vector(R0 @ Rotation.from_rotvec(w).as_matrix())
 
-        r0 = float(np.linalg.norm(fun(np.zeros(3))))
-        sol = least_squares(fun, np.zeros(3), method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=200)
-        r1 = float(np.linalg.norm(sol.fun))
-        if not r1 <= r0:
-            return Refinement(R0, r0, r0, 0.0, _sigma_deg(fun, np.zeros(3), r0))
-        R = R0 @ Rotation.from_rotvec(sol.x).as_matrix()
-        return Refinement(R, r0, r1, float(np.degrees(np.linalg.norm(sol.x))), _sigma_deg(fun, sol.x, r1, sol.jac))
+def _solve3(H: np.ndarray, g: np.ndarray) -> np.ndarray:
+    """``H x = g`` for the 3x3 normal equations; least squares where ``H`` is singular."""
+    try:
+        return np.linalg.solve(H, g)
+    except np.linalg.LinAlgError:
+        return np.linalg.lstsq(H, g, rcond=None)[0]
 
 
-def _sigma_deg(fun, x: np.ndarray, r: float, jac: np.ndarray | None = None) -> float:  # type: ignore[no-untyped-def]
-    """Standard uncertainty (degrees) of the rotation from the linearized residual:
+def _cayley_klein_of_rotvec(w: np.ndarray) -> tuple[complex, complex]:
+    """``(a, b) = (q_w + j q_z, q_x + j q_y)`` of ``expm([w]_x)``, ``q = (cos(t/2), sin(t/2) w/t)``."""
+    t = float(np.linalg.norm(w))
+    s = 0.5 if t < 1e-8 else np.sin(0.5 * t) / t  # sin(t/2)/t -> 1/2
+    return complex(np.cos(0.5 * t), s * w[2]), complex(s * w[0], s * w[1])
+
+
+def _sigma_deg(jac: np.ndarray, r: float) -> float:
+    """Standard uncertainty (degrees) of the rotation from the linearized residual ``jac`` (m, 3):
     ``sigma^2 = |r|^2 / (m - 3)`` per component, covariance ``sigma^2 (J^T J)^-1``, largest axis."""
-    if jac is None:
-        h = 1e-6
-        f0 = fun(x)
-        jac = np.stack([(fun(x + h * e) - f0) / h for e in np.eye(3)], axis=1)
     m = jac.shape[0]
     if m <= 3:
         return float("nan")
-    JtJ = jac.T @ jac
-    ev = np.linalg.eigvalsh(JtJ)
+    ev = np.linalg.eigvalsh(jac.T @ jac)
     if not ev[0] > 0:
         return float("inf")
     s2 = r * r / (m - 3)
