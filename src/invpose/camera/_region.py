@@ -17,7 +17,10 @@ The model, measured per image (:func:`estimate_region_model`):
   values; ``sigma_s`` measured as ``sigma`` on the smoothed ring, so correlated noise such as JPEG's
   counts as it is), without specks of fewer than 9 pixels, closed, holes filled, and dilated by
   one pixel. Smoothing first lets dark texture (a few grey levels) be told from the noise by its
-  extent, and puts the anti-aliased rim, whose pixels are partly covered, inside;
+  extent, and puts the anti-aliased rim, whose pixels are partly covered, inside. Pixels darker
+  than ``0.1 s`` stay on it only next to a brighter pixel or enclosed by brighter ones: JPEG's
+  ringing outside an edge, whose negative lobes the decoder clipped at 0, is rectified mass that
+  view A does not have (measured: median error 0.05 -> 0.014 deg at q70);
 * weight ``w = max(u, 0) / s`` on the support, 0 off it, with ``u = I - b`` and ``s`` the mean of
   ``u`` over the support's pixels brighter than ``0.3 s`` (a fixed point; under the invariant
   measure, eq. 5.12, when the focal length is known): the rim, a compression halo and dark texture
@@ -55,6 +58,8 @@ __all__ = ["IMAGING_NOISE", "RegionModel", "estimate_region_model", "pair_models
 IMAGING_NOISE = 3e-3
 #: Region pixels at the top value, as a fraction, from which a view counts as clipped.
 _CLIP_MIN = 2e-3
+#: Pixels darker than this fraction of the scale count only next to brighter ones or enclosed by them.
+_CUT = 0.1
 #: The scale is the mean intensity over the pixels brighter than this fraction of it.
 _TAU = 0.3
 #: Connected pieces above the threshold smaller than this many pixels are noise.
@@ -95,12 +100,18 @@ class RegionModel:
     top: float | None
     clipped_fraction: float
     kept_fraction: float
+    cut: float = 0.0
 
     def support(self, image: np.ndarray, *, smoothed: np.ndarray | None = None) -> np.ndarray:
         """Boolean (H, W): the region's support in ``image`` (see the module docstring); ``smoothed``:
         the image already smoothed (``_smooth``), to save the smoothing."""
-        sm = _smooth(np.asarray(image, dtype=np.float64)) if smoothed is None else smoothed
-        return _support(sm - self.level > self.threshold)
+        img = np.asarray(image, dtype=np.float64)
+        sm = _smooth(img) if smoothed is None else smoothed
+        sup = _support(sm - self.level > self.threshold)
+        if self.cut > 0:  # drop the rectified ringing outside the edge (JPEG), keep enclosed dark texture
+            core = ndimage.binary_dilation(img - self.level > self.cut, ndimage.generate_binary_structure(2, 1))
+            sup &= ndimage.binary_fill_holes(core)
+        return sup
 
     def weights(self, image: np.ndarray, *, smoothed: np.ndarray | None = None) -> np.ndarray:
         """The weight image ``max(min(I - level, cap), 0) / scale`` on the support, shape (H, W)."""
@@ -263,6 +274,7 @@ def _estimate(img, level, border, focal, principal_point) -> tuple[RegionModel, 
                          "no region to measure")
     rho = None if focal is None else _rho(img.shape, focal, principal_point)
     model = _with_scale(RegionModel(b, sigma, float(thr), 1.0, None, top, 0.0, 0.0), img, smooth, rho)
+    model = _with_scale(replace(model, cut=_CUT * model.scale), img, smooth, rho)
     if top is None:
         return model, smooth
     bright = _bright(img - b, model.support(img, smoothed=smooth), rho)[0]
@@ -321,7 +333,7 @@ def _pair_models(image_a, image_b, focal, principal_point, background):
         return (ma, mb), sms
     rho = [_rho(im.shape, focal, principal_point) for im in imgs]
     rel = max(ma.threshold / ma.scale, mb.threshold / mb.scale)  # one scene intensity
-    ma, mb = (_with_scale(replace(m, threshold=rel * m.scale), im, sm, r)
+    ma, mb = (_with_scale(replace(m, threshold=rel * m.scale, cut=_CUT * m.scale), im, sm, r)
               for m, im, sm, r in zip((ma, mb), imgs, sms, rho))
     if max(ma.clipped_fraction, mb.clipped_fraction) >= _CLIP_MIN:
         ma, mb = _common_cap(imgs, sms, (ma, mb), rho)
