@@ -53,6 +53,8 @@ def _batch(args: argparse.Namespace) -> CommandResult:
         "degenerate": s.degenerate, "seconds": s.seconds,
         "errors": [{"file": f, "error": e} for f, e in s.errors], "warnings": [],
     }
+    if s.failed:  # the table was written (exit 0): the failures are rows, counted here and on stderr
+        payload["warnings"].append(f"{s.failed} of {s.processed} files failed (rows with ok = False in {s.out})")
     lines = [f"{s.processed} measured, {s.skipped} already in {s.out}, {s.failed} failed, "
              f"{s.degenerate} degenerate ({s.seconds:.1f} s)"]
     lines += [f"  {Path(f).name}: {e}" for f, e in s.errors]
