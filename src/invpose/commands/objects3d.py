@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from .._files import number_type
 from ..errors import InputError
 from .common import CommandResult, add_command, degenerate_exit, format_matrix, jsonable
 
@@ -53,8 +54,8 @@ def _object_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--mode", choices=("auto", "solid", "surface", "points"), default="auto",
                    help="mesh density: solid (watertight only), surface (area), points (vertices)")
     p.add_argument("--force", action="store_true", help="allow --mode solid on an open mesh")
-    p.add_argument("--spacing", type=float, nargs=3, metavar=("SX", "SY", "SZ"), default=None,
-                   help="voxel spacing for .npy/.tif volumes")
+    p.add_argument("--spacing", type=number_type("--spacing", positive=True, low=1e-9, high=1e9), nargs=3,
+                   metavar=("SX", "SY", "SZ"), default=None, help="voxel spacing for .npy/.tif volumes (1e-9..1e9)")
     p.add_argument("--exact", action="store_true", help="integrate voxels as cubes instead of centre samples")
     p.add_argument("--format", choices=("auto", "freesurfer", "gifti", "dicom"), default="auto",
                    help="reader for the input files (auto: by name; freesurfer: a surface not named lh.*/rh.*)")
