@@ -61,8 +61,9 @@ def test_copies_find_their_originals_first(mesh_dir, index, tmp_path):
             assert Path(res.hits[0].file).name == src.name, (src.name, res.hits)
             d = [h.distance for h in res.hits]
             assert d == sorted(d)
-            # the original is at (float32 vertex rounding) zero distance, the next object far away
-            assert d[0] < 1e-4 and d[1] > 100 * d[0] and d[1] > 0.05
+            # the original at (float32 vertex rounding) zero distance, the next object far beyond the
+            # sampling noise (the distance's unit)
+            assert d[0] < 1e-2 and d[1] > 100 * d[0] and d[1] > 3
             checked += 1
     assert checked == 2 * (len(_meshes(mesh_dir)) - 1)
 
@@ -87,14 +88,14 @@ def test_degenerate_query_is_reported(mesh_dir, index, tmp_path):
     out = json.loads(r.stdout)
     assert out["degenerate"] is True and out["reason"]
     # compared by the classical norms |F_nl| (rotation and scale invariant): the sphere is still first
-    assert Path(out["results"][0]["file"]).name == SYMMETRIC and out["results"][0]["distance"] < 1e-4
+    assert Path(out["results"][0]["file"]).name == SYMMETRIC and out["results"][0]["distance"] < 1e-2
 
 
 def test_distance_matrix_is_a_metric_table(index):
     files, D = distance_matrix(index)
     assert D.shape == (len(files), len(files))
     np.testing.assert_array_equal(D, D.T)
-    assert np.all(np.diag(D) == 0) and np.all(D[~np.eye(len(files), dtype=bool)] > 0.05)
+    assert np.all(np.diag(D) == 0) and np.all(D[~np.eye(len(files), dtype=bool)] > 3)
 
 
 def test_search_bad_input(mesh_dir, index, tmp_path):

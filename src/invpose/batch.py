@@ -118,6 +118,21 @@ def _empty_row(path: Any, options: BatchOptions, error: str = "") -> dict[str, A
     return row
 
 
+def _load_object(path: Path, mode: str) -> Any:
+    """The file's object; in ``"surface"`` mode a file that holds only points (a PLY point cloud, a
+    scanner's samples) is taken as it is: equal-weight points sampled from a surface are a Monte Carlo
+    sample of its surface density (area-uniform sampling), so they are compared with surface meshes."""
+    from dataclasses import replace
+
+    from .density import Mesh
+    from .io import load
+
+    if mode != "surface":
+        return load(path, mode=mode)
+    obj = load(path, mode="auto")
+    return replace(obj, mode="surface") if isinstance(obj, Mesh) and obj.mode != "surface" else obj
+
+
 def process_file(path: str | os.PathLike[str], options: BatchOptions) -> dict[str, Any]:
     """Measure one object file; never raises (a failure is a row with ``ok = False`` and ``error``).
 
@@ -137,7 +152,7 @@ def process_file(path: str | os.PathLike[str], options: BatchOptions) -> dict[st
     try:
         p = Path(path)
         mesh = p.name.lower().endswith(MESH_SUFFIXES + SURFACE_SUFFIXES) or is_freesurfer_name(p.name)
-        obj = load(p, mode=options.mode if mesh else "auto")
+        obj = _load_object(p, options.mode if mesh else "auto")
         row["density"] = getattr(obj, "mode", None) or type(obj).__name__.lower()
         moms = object_moments(obj, order=max(options.invariants, 3), exact=options.exact)
         row.update(mass=moms.mass, radius=moms.radius)

@@ -2,8 +2,10 @@
 
 The index is a table written by :func:`invpose.batch.run_batch` (CSV or Parquet) with scale-invariant
 O(3) invariants; :func:`search` measures the query exactly as the rows were measured and ranks the
-rows by the Euclidean distance of the invariant vectors (the classical norms ``|F_nl|`` where an
-object is degenerate, as :func:`invpose.objects3d.invariants.distance_between`). ``docs/scale.md``.
+rows by :func:`robust_distances`: the classical norms ``|F_nl|`` weighted by their sampling noise
+(re-meshing, decimation, point sampling, voxelization move them little; the normal form's phases a
+lot), or by the plain distance of :class:`Metric` ``("euclidean")``. A point-set file queried against
+a surface index is an equal-weight sample of a surface density. ``docs/scale.md``.
 """
 
 from __future__ import annotations
@@ -18,7 +20,8 @@ from .batch import BatchOptions, invariant_labels, process_file, read_table
 from .errors import InputError
 from .objects3d.invariants import block_index, block_layout
 
-__all__ = ["Index", "SearchHit", "SearchResult", "load_index", "search", "distance_matrix"]
+__all__ = ["Index", "Metric", "SearchHit", "SearchResult", "load_index", "search", "distance_matrix", "distances_to",
+           "robust_distances", "SAMPLING_NOISE", "RELATIVE_NOISE"]
 
 
 @dataclass(frozen=True)
@@ -66,43 +69,95 @@ def _distances(qv: np.ndarray, qn: np.ndarray, qdeg: bool, index: Index) -> np.n
     return np.where(index.degenerate | ~np.isfinite(d_full), d_norm, d_full)
 
 
-def distances_to(qv: np.ndarray, qn: np.ndarray, qdeg: bool, index: Index, *, metric: str = "robust",
-                 terms: str = "norms", orders: Any = None, noise: np.ndarray | None = None) -> np.ndarray:
-    """Distances (F,) of one query's invariants ``qv`` (K,) and norms ``qn`` (B,) to every row of ``index``."""
-    if metric == "euclidean":
+#: Sampling noise of the scale-invariant norms ``|F_nl| / (m0 r^n)`` per order ``n = 2..12``: the median
+#: change under re-sampling (1% vertex noise, loop re-mesh, decimation to 1/3, 3000 surface points, a
+#: 64^3 voxelization) of the ten generated shapes of ``benchmarks/bench_retrieval.py`` (it prints them;
+#: the shared meshes were not used). About ``2e-3 * 1.45^(n-3)``.
+SAMPLING_NOISE = (2.9e-3, 2.0e-3, 2.4e-3, 4.7e-3, 6.9e-3, 9.8e-3, 1.6e-2, 2.2e-2, 3.6e-2, 4.1e-2, 7.6e-2)
+#: Relative part of the noise model, ``sigma_b = SAMPLING_NOISE[n] + RELATIVE_NOISE (|F_b^a| + |F_b^q|) / 2``:
+#: 0 by measurement (0.03 gains one hit of 76 at order 6, loses two at order 12; 0.1 and more lose).
+RELATIVE_NOISE = 0.0
+TERMS = ("norms", "complete", "both")
+
+
+@dataclass(frozen=True)
+class Metric:
+    """How :func:`distances_to` compares two objects' invariants.
+
+    Attributes
+    ----------
+    kind : {"robust", "euclidean", "norms"}
+        ``"robust"`` (default): the noise-weighted distance of :func:`robust_distances`;
+        ``"euclidean"``: the plain distance of the invariant vectors (before issue 13, as
+        :func:`invpose.objects3d.invariants.distance_between`); ``"norms"``: plain distance of the norms.
+    terms : {"norms", "complete", "both"}
+        Robust only: the classical norms ``|F_nl|`` (O(3)-invariant, no normal form: default), the
+        complete invariants (the normal form's coefficients, in the unitary weights of
+        :func:`~invpose.objects3d.invariants.block_layout`), or both averaged.
+    orders : tuple of int or None
+        Robust only: the moment orders ``n`` compared (default all of the index's).
+    noise : tuple of float or None
+        Robust only: absolute noise per order ``n = 2, 3, ..`` (default :data:`SAMPLING_NOISE`; the
+        last entry serves higher orders).
+    relative : float
+        Robust only: relative noise (default :data:`RELATIVE_NOISE`).
+    """
+
+    kind: str = "robust"
+    terms: str = "norms"
+    orders: tuple[int, ...] | None = None
+    noise: tuple[float, ...] | None = None
+    relative: float = RELATIVE_NOISE
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("robust", "euclidean", "norms"):
+            raise InputError(f"unknown metric {self.kind!r}: use robust, euclidean or norms")
+        if self.terms not in TERMS:
+            raise InputError(f"unknown terms {self.terms!r}: use {', '.join(TERMS)}")
+        if self.orders is not None and (not self.orders or any(not 2 <= int(n) for n in self.orders)):
+            raise InputError(f"--orders must be moment orders >= 2, got {self.orders}")
+        if not self.relative >= 0 or len(self.noise or (1,)) == 0 or (self.noise is not None and not all(v > 0 for v in self.noise)):
+            raise InputError("noise levels must be positive")
+
+
+def distances_to(qv: np.ndarray, qn: np.ndarray, qdeg: bool, index: Index, metric: Metric = Metric()) -> np.ndarray:
+    """Distances (F,) of one query, invariants ``qv`` (K,) and norms ``qn`` (B,), to every row of ``index``."""
+    if metric.kind == "euclidean":
         return _distances(qv, qn, qdeg, index)
-    if metric == "norms":
+    if metric.kind == "norms":
         return np.linalg.norm(index.norms - qn, axis=1)
-    return robust_distances(qv, qn, qdeg, index, terms=terms, orders=orders, noise=noise)
+    return robust_distances(qv, qn, qdeg, index, metric)
 
 
-#: Sampling noise of the scale-invariant norms per order n = 2, 3, ... (placeholder, measured below).
-SAMPLING_NOISE = np.ones(11)
+def robust_distances(qv: np.ndarray, qn: np.ndarray, qdeg: bool, index: Index, metric: Metric = Metric()) -> np.ndarray:
+    """Noise-weighted distance of one query to every row of ``index``, shape (F,).
 
-
-def _block_noise(order: int, noise: Any) -> np.ndarray:
-    keys, _ = block_layout(order)
-    table = SAMPLING_NOISE if noise is None else np.asarray(noise, float)
-    return np.array([table[min(n - 2, len(table) - 1)] for n, _ in keys])
-
-
-def robust_distances(qv: np.ndarray, qn: np.ndarray, qdeg: bool, index: Index, *, terms: str = "norms",
-                     orders: Any = None, noise: Any = None) -> np.ndarray:
-    """Noise-weighted distances of one query to every row of ``index``."""
+    ``d^2 = mean_b (x_b^a - x_b^q)^2 / sigma_b^2`` over the selected subspaces ``b = (n, l)`` (not
+    ``(2, 0)``, which scale normalization makes 1 for every object), with the noise model
+    ``sigma_b = s_n + rho (|F_b^a| + |F_b^q|) / 2`` (``s_n`` the sampling noise of order ``n``, ``rho``
+    the relative noise). For the norms ``x_b = |F_nl| / (m0 r^n)`` (000 eq. 8-9; scale- and
+    O(3)-invariant); for the complete invariants ``x_b`` are the subspace's normal-form coefficients in
+    unitary coordinates (``|x_b| = |F_nl|``), divided by ``sqrt(2l+1)`` per coordinate. A row or query
+    without a normal form (degenerate) is compared by its norms. Symmetric in the two objects.
+    """
     keys, w = block_layout(index.order)
     bi = block_index(index.order)
     ns = np.array([n for n, _ in keys])
     ls = np.array([l for _, l in keys])
-    sel = np.ones(len(keys), bool) if orders is None else np.isin(ns, list(orders))
-    s = _block_noise(index.order, noise)
+    sel = ~((ns == 2) & (ls == 0))
+    if metric.orders is not None:
+        sel &= np.isin(ns, [int(n) for n in metric.orders])
+    if not sel.any():
+        raise InputError(f"no invariants of orders {metric.orders} in an index of order {index.order}")
+    table = np.asarray(SAMPLING_NOISE if metric.noise is None else metric.noise, float)
+    s = table[np.minimum(ns - 2, len(table) - 1)] + metric.relative * 0.5 * (index.norms + qn)  # (F, B)
     d2n = np.mean(((index.norms - qn) / s)[:, sel] ** 2, axis=1)
-    if terms == "norms" or qdeg:
+    if metric.terms == "norms" or qdeg:
         return np.sqrt(d2n)
-    diff2 = ((index.values - qv) * w)[:, bi >= 0] ** 2
-    M = np.zeros((diff2.shape[1], len(keys)))
-    M[np.arange(diff2.shape[1]), bi[bi >= 0]] = 1.0
-    d2c = np.mean(((diff2 @ M) / (2 * ls + 1) / s**2)[:, sel], axis=1)
-    d2 = d2c if terms == "complete" else 0.5 * (d2c + d2n)
+    member = (bi[bi >= 0][:, None] == np.arange(len(keys))).astype(float)  # (K-1, B)
+    diff2 = (((index.values - qv) * w)[:, bi >= 0] ** 2) @ member
+    d2c = np.mean((diff2 / (2 * ls + 1) / s**2)[:, sel], axis=1)
+    d2 = d2c if metric.terms == "complete" else 0.5 * (d2c + d2n)
     return np.sqrt(np.where(index.degenerate | ~np.isfinite(d2), d2n, d2))
 
 
@@ -125,7 +180,7 @@ class SearchResult:
 
 
 def search(query: str | os.PathLike[str], index: str | os.PathLike[str] | Index, k: int = 5, *,
-           mode: str | None = None) -> SearchResult:
+           mode: str | None = None, metric: Metric = Metric()) -> SearchResult:
     """The ``k`` objects of ``index`` nearest to the object in file ``query`` by invariant distance.
 
     Parameters
@@ -136,7 +191,10 @@ def search(query: str | os.PathLike[str], index: str | os.PathLike[str] | Index,
         A batch table with invariants.
     k : int
     mode : str, optional
-        Mesh density of the query; default the one the index was made with.
+        Mesh density of the query; default the one the index was made with (a point-set file is its
+        points, equal weights, in any mode).
+    metric : Metric
+        The distance (default: noise-weighted classical norms, all orders).
 
     Returns
     -------
@@ -151,14 +209,15 @@ def search(query: str | os.PathLike[str], index: str | os.PathLike[str] | Index,
     inv_labels, norm_labels = invariant_labels(idx.order)
     qv = np.array([row[f"inv_{i}"] for i in range(len(inv_labels))])
     qn = np.array([row[f"norm_{j}"] for j in range(len(norm_labels))])
-    d = _distances(qv, qn, bool(row["degenerate"]), idx)
+    d = distances_to(qv, qn, bool(row["degenerate"]), idx, metric)
     order = np.argsort(d, kind="stable")[:k]
     hits = tuple(SearchHit(idx.files[i], float(d[i])) for i in order)
     return SearchResult(str(query), hits, idx.order, bool(row["degenerate"]), row["reason"])
 
 
-def distance_matrix(index: str | os.PathLike[str] | Index) -> tuple[tuple[str, ...], np.ndarray]:
+def distance_matrix(index: str | os.PathLike[str] | Index, metric: Metric = Metric()) -> tuple[tuple[str, ...], np.ndarray]:
     """Pairwise invariant distances of the objects of a batch table, shape (F, F), symmetric."""
     idx = index if isinstance(index, Index) else load_index(index)
-    D = np.array([_distances(idx.values[i], idx.norms[i], bool(idx.degenerate[i]), idx) for i in range(len(idx.files))])
+    D = np.array([distances_to(idx.values[i], idx.norms[i], bool(idx.degenerate[i]), idx, metric)
+                  for i in range(len(idx.files))])
     return idx.files, np.maximum(D, D.T)

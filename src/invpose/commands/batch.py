@@ -34,7 +34,14 @@ def register(sub: Any) -> None:
     p.add_argument("--index", required=True, metavar="RESULTS.csv|.parquet", help="a table made by 'invpose batch'")
     p.add_argument("-k", type=int, default=5, help="how many results (default 5)")
     p.add_argument("--mode", choices=("auto", "solid", "surface", "points"), default=None,
-                   help="mesh density of the query (default: the index's)")
+                   help="mesh density of the query (default: the index's; a point-set file is its points)")
+    p.add_argument("--metric", choices=("robust", "euclidean", "norms"), default="robust",
+                   help="robust: noise-weighted invariants (default); euclidean: plain distance of the "
+                        "complete invariants (the old default); norms: plain distance of the classical norms")
+    p.add_argument("--terms", choices=("norms", "complete", "both"), default="norms",
+                   help="robust metric: classical norms |F_nl| (default), complete invariants, or both")
+    p.add_argument("--orders", default=None, metavar="N,N,..",
+                   help="robust metric: the moment orders compared (default: all of the index's)")
 
 
 def _batch(args: argparse.Namespace) -> CommandResult:
@@ -69,13 +76,24 @@ def _batch(args: argparse.Namespace) -> CommandResult:
     return CommandResult(jsonable(payload), "\n".join(lines))
 
 
-def _search(args: argparse.Namespace) -> CommandResult:
-    from ..search import search
+def _orders(text: str | None) -> tuple[int, ...] | None:
+    if text is None:
+        return None
+    try:
+        return tuple(int(t) for t in text.split(",") if t.strip())
+    except ValueError:
+        raise InputError(f"--orders must be comma-separated integers, got {text!r}") from None
 
-    res = search(args.query, args.index, k=args.k, mode=args.mode)
+
+def _search(args: argparse.Namespace) -> CommandResult:
+    from ..search import Metric, search
+
+    res = search(args.query, args.index, k=args.k, mode=args.mode,
+                 metric=Metric(args.metric, args.terms, _orders(args.orders)))
     payload = {
         "query": res.query, "results": [{"file": h.file, "distance": h.distance} for h in res.hits],
         "order": res.order, "group": "O(3)", "scale_invariant": True,
+        "metric": args.metric, "terms": args.terms if args.metric == "robust" else None,
         "degenerate": res.degenerate, "reason": res.reason,
     }
     lines = [f"nearest to {res.query} (scale-invariant O(3) invariants, order {res.order}):"]

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import DegenerateError
-from ..moments.spherical import invariant_norm, transform_moment_set
+from ..moments.spherical import invariant_norm, norm_weights, transform_moment_set
 from .moments_of import ObjectMoments, object_moments
 from .pose import pose_from_moments
 
@@ -139,3 +139,34 @@ def invariant_distance(a: Any, b: Any, order: int = 4, *, reflection_invariant: 
     ia = compute_invariants(a, order, reflection_invariant=reflection_invariant, scale_invariant=True, **opts)
     ib = compute_invariants(b, order, reflection_invariant=reflection_invariant, scale_invariant=True, **opts)
     return distance_between(ia, ib)
+
+
+def block_layout(order: int) -> tuple[tuple[tuple[int, int], ...], np.ndarray]:
+    """Which subspace each entry of the invariant vector belongs to, and its unitary weight.
+
+    Returns
+    -------
+    keys : tuple of (n, l)
+        The subspaces in the order of the vector (the mass ``F_00`` is not among them).
+    weights : ndarray of shape (K,)
+        ``c_l^m`` (000 eq. 8), times ``sqrt 2`` for ``m > 0`` (which stands for ``m`` and ``-m``, eq. 7),
+        0 for the mass: with them the entries of subspace ``(n, l)`` have the Euclidean norm ``|F_nl|``
+        (:func:`~invpose.moments.spherical.invariant_norm`), so that ``weights * values`` are
+        coordinates in which noise on the moments is measured alike for every ``m``.
+    """
+    keys = tuple(_layout(order))
+    w = [np.zeros(1)]
+    for n, l in keys:
+        c = norm_weights(l)[: l + 1]  # m = l..0
+        c = c * np.where(np.arange(l, -1, -1) > 0, np.sqrt(2.0), 1.0)
+        w += [c, c[:-1]]
+    return keys, np.concatenate(w)
+
+
+def block_index(order: int) -> np.ndarray:
+    """Subspace number (position in :func:`block_layout` ``keys``) of each invariant entry, -1 for the mass."""
+    keys = _layout(order)
+    out = [-1]
+    for b, (n, l) in enumerate(keys):
+        out += [b] * (2 * l + 1)
+    return np.array(out)
