@@ -278,3 +278,19 @@ def test_save_transform_and_resample_from_the_cli(scan_pair, tmp_path):
     for target in (pa, pb):
         q = run("align", str(pa), str(pb), "--resample", str(target))
         assert q.returncode == 2 and len(q.stderr.strip().splitlines()) == 1
+
+
+def _ball(centre: np.ndarray, radius: float = 9.0, n: int = 32, ss: int = 4) -> np.ndarray:
+    """An anti-aliased voxel ball (ss^3 supersampling): isotropic up to its sampling noise."""
+    g = (np.arange(n * ss) + 0.5) / ss - 0.5
+    X, Y, Z = np.meshgrid(g, g, g, indexing="ij")
+    m = ((X - centre[0]) ** 2 + (Y - centre[1]) ** 2 + (Z - centre[2]) ** 2 <= radius**2).astype(np.float32)
+    return m.reshape(n, ss, n, ss, n, ss).mean(axis=(1, 3, 5))
+
+
+def test_isotropic_voxel_balls_are_undetermined_not_confidently_wrong():
+    """Two anti-aliased balls at off-grid centres: whatever the sampling noise, exit 3 (before: 109-174 deg, exit 0)."""
+    rng = np.random.default_rng(8)
+    for _ in range(4):
+        res = invpose.align(_ball(15.5 + rng.uniform(-1, 1, 3)), _ball(15.5 + rng.uniform(-1, 1, 3)))
+        assert res.degenerate and "isotropic" in res.reason

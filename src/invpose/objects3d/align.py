@@ -38,6 +38,8 @@ AMBIGUITY_WARN = 0.3
 AMBIGUITY_DEGENERATE = 0.8
 #: Invariant distance (scale-invariant, order 4) above which the objects are not congruent copies.
 CONGRUENT_TOL = 0.05
+#: A congruent pair whose rotation uncertainty exceeds this (degrees) is reported as undetermined.
+UNDETERMINED_DEG = 3.0
 #: The mirrored fit is "much better" when its residual is below this fraction of the rigid one's.
 MIRROR_WARN = 0.5
 #: Below this moment residual the rigid fit is exact (rounding) and the mirrored one is not tried.
@@ -300,10 +302,19 @@ def align_moments(ma: ObjectMoments, mb: ObjectMoments, *, allow_reflection: boo
         residual = fit.residual(R)
     if inv_dist > CONGRUENT_TOL:
         warnings.append(f"invariant distance {inv_dist:.3g}: the objects may not be congruent")
-    degenerate = ambiguity > AMBIGUITY_DEGENERATE and inv_dist <= CONGRUENT_TOL
-    reason = "two distinct alignments fit the moments equally well (symmetric object)" if degenerate else ""
     t = mb.centroid - R @ ma.centroid
     unc = uncertainty_from(sigma, ma.radius, mb.radius)
+    # undetermined for congruent copies: a symmetric twin fits as well, or the rotation-dependent moments
+    # are at the level of their own misfit (a nearly isotropic object under sampling noise); different
+    # objects (a template and a patient) keep their best fit, with warnings
+    congruent = inv_dist <= CONGRUENT_TOL
+    reason = ""
+    if congruent and ambiguity > AMBIGUITY_DEGENERATE:
+        reason = "two distinct alignments fit the moments equally well (symmetric object)"
+    elif congruent and unc["rotation_deg"] > UNDETERMINED_DEG:
+        reason = (f"the moments determine the rotation only to ~{unc['rotation_deg']:.2g} deg: the object is "
+                  "nearly isotropic and its rotation-dependent moments are at the level of the sampling noise")
+    degenerate = bool(reason)
     info = {"method": "moments" if refine else "none", "metric_before": fit.residual(pb.rotation @ pa.rotation.T),
             "metric_after": residual, "moved_deg": step, "moved_mm": None}
     return Alignment(R, t, bool(np.linalg.det(R) < 0), cond, degenerate, reason, chosen, inv_dist, residual, step,
