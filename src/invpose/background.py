@@ -34,7 +34,7 @@ from .density import Volume
 from .errors import InputError
 
 #: Voxels in the strided subsample that the level is estimated from.
-SAMPLE_VOXELS = 1 << 21
+SAMPLE_VOXELS = 1 << 18
 #: Histogram bins for the level estimate.
 BINS = 1024
 METHODS = ("otsu", "noise")
@@ -74,6 +74,14 @@ def subsample(data: Any, mask: np.ndarray | None = None, n_max: int = SAMPLE_VOX
     return vals[np.isfinite(vals)]
 
 
+def _histogram(values: np.ndarray, lo: float, hi: float, bins: int) -> tuple[np.ndarray, np.ndarray]:
+    """Counts and edges of ``bins`` equal bins on ``[lo, hi]`` (values outside are dropped), by bincount."""
+    edges = np.linspace(lo, hi, bins + 1)
+    inside = values[(values >= lo) & (values <= hi)]
+    k = np.minimum(((inside - lo) * (bins / (hi - lo))).astype(np.int64), bins - 1)
+    return np.bincount(k, minlength=bins), edges
+
+
 def otsu_level(values: np.ndarray, bins: int = BINS) -> float:
     """Otsu's threshold: the histogram split that maximizes the between-class variance.
 
@@ -90,7 +98,7 @@ def otsu_level(values: np.ndarray, bins: int = BINS) -> float:
     lo, hi = float(values.min()), float(values.max())
     if not hi > lo:
         return lo
-    hist, edges = np.histogram(values, bins=bins, range=(lo, hi))
+    hist, edges = _histogram(values, lo, hi, bins)
     centres = 0.5 * (edges[:-1] + edges[1:])
     w0 = np.cumsum(hist).astype(float)
     w1 = w0[-1] - w0
@@ -102,19 +110,20 @@ def otsu_level(values: np.ndarray, bins: int = BINS) -> float:
     return float(edges[k + 1])
 
 
-def noise_level(values: np.ndarray, bins: int = BINS, k: float = 3.0) -> float:
+def noise_level(values: np.ndarray, bins: int = BINS, k: float = 3.0, otsu: float | None = None) -> float:
     """The background noise ceiling: the background's histogram mode plus ``k`` upper half-widths.
 
-    The mode is the highest histogram bin below Otsu's threshold (the background class); its upper
-    half-width is the distance from the mode to where the histogram first falls to half the mode's
-    count. For Rayleigh (Rician background) noise of scale ``s`` the ceiling is ``~4.5 s``, for
-    Gaussian noise about 0 ``~3.5 s``: a fraction ``~1e-4`` of the noise stays above it.
+    The mode is the highest histogram bin below Otsu's threshold (the background class; pass it as
+    ``otsu`` when known); its upper half-width is the distance from the mode to where the histogram
+    first falls to half the mode's count. For Rayleigh (Rician background) noise of scale ``s`` the
+    ceiling is ``~4.5 s``, for Gaussian noise about 0 ``~3.5 s``: a fraction ``~1e-4`` of the noise
+    stays above it.
     """
-    t = otsu_level(values, bins)
+    t = otsu_level(values, bins) if otsu is None else otsu
     lo, hi = float(values.min()), float(np.percentile(values, 99.9))
     if not hi > lo:
         return t
-    hist, edges = np.histogram(values, bins=bins, range=(lo, hi))
+    hist, edges = _histogram(values, lo, hi, bins)
     centres = 0.5 * (edges[:-1] + edges[1:])
     below = np.nonzero(centres <= t)[0]
     if below.size == 0:
@@ -152,7 +161,8 @@ def estimate_background(data: Any, *, mask: np.ndarray | None = None, method: st
     elif name == "noise":
         level = noise_level(vals)
     else:  # auto: Otsu, raised to the noise ceiling where the object is faint against its noise
-        level = max(otsu_level(vals), noise_level(vals))
+        t = otsu_level(vals)
+        level = max(t, noise_level(vals, otsu=t))
     return BackgroundModel(level, float(np.mean(vals > level)), name)
 
 
@@ -222,9 +232,16 @@ def with_background(vol: Volume, background: Any = "default", mask: Any = None) 
         model = estimate_background(vol.data, mask=mask, method=background)
     elif background is not None:
         lv = float(background)
+        if not np.isfinite(lv):
+            raise InputError(f"the background level must be a finite number, got {background}")
         vals = subsample(vol.data, mask)
         model = BackgroundModel(lv, float(np.mean(vals > lv)) if vals.size else 0.0, "value")
+        if mask is None and isinstance(vol.data, np.ndarray) and not float(np.max(vol.data)) > lv:
+            raise InputError(f"the foreground is empty: no voxel is above the background level {lv:.6g}")
     if model is None and mask is None:
         return vol, None
-    new = replace(vol, background=None if model is None else model.level, mask=mask, notes=())
+    # raw values already checked when vol was built: no second pass over them (a mask is checked)
+    trusted = mask is None and not vol.values_pending
+    new = replace(vol, background=None if model is None else model.level, mask=mask, notes=(),
+                  check_values=not trusted)
     return new, model

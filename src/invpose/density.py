@@ -180,6 +180,8 @@ class Volume:
                 notes: tuple[str, ...] = ()
             elif self.background is None and self.mask is None:
                 notes = _check_volume_values(data, self.signed)
+            elif self.mask is None and not check_values:
+                notes = ()  # a level on a volume whose raw values were checked (background.with_background)
             else:
                 notes = _check_foreground(data, self.background, self.mask)
             object.__setattr__(self, "notes", tuple(self.notes) + notes)
