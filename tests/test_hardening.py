@@ -306,3 +306,21 @@ def test_batch_exits_0_with_failures_counted(capsys, tmp_path):
     assert summary["failed"] == 1 and summary["processed"] == 2
     with open(tmp_path / "r.csv", newline="") as f:
         assert sorted(r["ok"] for r in csv.DictReader(f)) == ["False", "True"]
+
+
+def test_warp_output_is_replaced_whole_and_a_fifo_refused(capsys, tmp_path):
+    import imageio.v3 as iio
+
+    fifo = tmp_path / "f.png"
+    os.mkfifo(fifo)
+    img = np.zeros((40, 50), np.uint8)
+    img[10:30, 12:40] = 180
+    src, out = tmp_path / "in.png", tmp_path / "out.png"
+    iio.imwrite(src, img)
+    out.write_bytes(b"an older result")
+    argv = ("warp", src, "--rotation-vector", "0", "0.02", "0", "--focal", "60")
+    code, _, err = run(capsys, *argv, "-o", out)
+    assert code == 0, err
+    assert iio.imread(out).shape == (40, 50)
+    assert sorted(q.name for q in tmp_path.iterdir()) == ["f.png", "in.png", "out.png"]
+    assert_bad(capsys, *argv, "-o", fifo, match="not a regular file")

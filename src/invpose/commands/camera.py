@@ -152,23 +152,31 @@ def _same_file(a: Path, b: Path) -> bool:
 
 
 def _save(path: Path, img: np.ndarray) -> None:
+    """Write ``img`` to ``path`` atomically (:func:`invpose._files.atomic_write`: killed mid-write, an
+    existing output stays whole)."""
+    from .._files import atomic_write
+
     suffix = path.suffix.lower()
+    if suffix not in (".npy", ".tif", ".tiff", ".png", ".jpg", ".jpeg", ".bmp"):
+        raise InputError(f"unknown output type {suffix or '(none)'!r}: use .png, .jpg, .bmp, .tif or .npy")
+    atomic_write(path, lambda tmp: _write_image(tmp, suffix, img))
+
+
+def _write_image(tmp: str, suffix: str, img: np.ndarray) -> None:
     if suffix == ".npy":
-        np.save(path, img)
+        np.save(tmp, img)
         return
     if suffix in (".tif", ".tiff"):
         import tifffile
 
-        tifffile.imwrite(path, img.astype(np.float32))
+        tifffile.imwrite(tmp, img.astype(np.float32))
         return
-    if suffix not in (".png", ".jpg", ".jpeg", ".bmp"):
-        raise InputError(f"unknown output type {suffix or '(none)'!r}: use .png, .jpg, .bmp, .tif or .npy")
     import imageio.v3 as iio
 
     top = float(img.max()) if img.size else 0.0
     dtype = np.uint8 if top <= 255 or suffix != ".png" else np.uint16
     lim = np.iinfo(dtype).max
-    iio.imwrite(path, np.clip(np.rint(img), 0, lim).astype(dtype))
+    iio.imwrite(tmp, np.clip(np.rint(img), 0, lim).astype(dtype), extension=suffix)
 
 
 def _warp(args: argparse.Namespace) -> CommandResult:
