@@ -26,38 +26,40 @@ __all__ = [
     "as_density",
 ]
 
-try:  # the 3-D object API (moments, pose, invariants, align)
-    from .moments.geometric import (  # noqa: E402,F401
-        central_moments,
-        centroid,
-        geometric_moments,
-        image_moments,
-        linear_transform_moments,
-        moments_about_centroid,
-        translate_moments,
-    )
-    from .moments.spherical import spherical_moments  # noqa: E402,F401
+from .moments.geometric import (  # noqa: E402
+    central_moments,
+    centroid,
+    geometric_moments,
+    image_moments,
+    linear_transform_moments,
+    moments_about_centroid,
+    translate_moments,
+)
+from .moments.spherical import spherical_moments  # noqa: E402
+from .objects3d.pose import Pose, pose  # noqa: E402
+from .objects3d.invariants import Invariants, compute_invariants, invariant_distance, invariants  # noqa: E402
+from .objects3d.align import Alignment, align  # noqa: E402
 
-    __all__ += [
-        "geometric_moments",
-        "central_moments",
-        "moments_about_centroid",
-        "centroid",
-        "translate_moments",
-        "linear_transform_moments",
-        "image_moments",
-        "spherical_moments",
-    ]
-    from .objects3d.pose import Pose, pose  # noqa: E402,F401
-    from .objects3d.invariants import Invariants, compute_invariants, invariant_distance, invariants  # noqa: E402,F401
-    from .objects3d.align import Alignment, align  # noqa: E402,F401
+__all__ += [
+    "geometric_moments",
+    "central_moments",
+    "moments_about_centroid",
+    "centroid",
+    "translate_moments",
+    "linear_transform_moments",
+    "image_moments",
+    "spherical_moments",
+    "Pose",
+    "pose",
+    "invariants",
+    "compute_invariants",
+    "Invariants",
+    "invariant_distance",
+    "Alignment",
+    "align",
+]
 
-    __all__ += ["Pose", "pose", "invariants", "compute_invariants", "Invariants", "invariant_distance", "Alignment", "align"]
-except ImportError as _exc:  # pragma: no cover - only while the package is being built up
-    if "invpose" not in str(getattr(_exc, "name", "")):
-        raise
-
-_SUBMODULES = ("camera", "eye", "ga", "imaging", "rotations", "io", "datasets", "moments", "objects3d", "density")
+_SUBMODULES = ("camera", "eye", "ga", "imaging", "rotations", "io", "datasets", "moments", "objects3d", "density", "background")
 
 
 def __getattr__(name: str):  # lazy subpackages: `import invpose; invpose.eye.listing_plane(...)`

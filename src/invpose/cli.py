@@ -26,7 +26,7 @@ import numpy as np
 
 from .errors import InputError
 
-#: Topic modules that register subcommands; a module that does not exist yet is skipped.
+#: Topic modules that register subcommands (imported plainly: a broken module is an error, not a missing command).
 COMMAND_MODULES = ("objects3d", "camera", "eye", "calib", "batch")
 
 
@@ -45,13 +45,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"invpose {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in COMMAND_MODULES:
-        try:
-            mod = importlib.import_module(f"invpose.commands.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name == f"invpose.commands.{name}":
-                continue
-            raise
-        mod.register(sub)
+        importlib.import_module(f"invpose.commands.{name}").register(sub)
     return parser
 
 
