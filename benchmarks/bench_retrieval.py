@@ -8,8 +8,9 @@ the faces, 3000 area-uniform surface points (equal weights) -- against a surface
 solid voxelization written as NIfTI with the voxel size in its affine (read as a scanner volume) --
 against a solid index of the watertight shapes.
 
-Run: ``python benchmarks/bench_retrieval.py [--order 8] [--seed 1]``; ``--noise-table`` prints the
-per-order sampling noise that the default weights come from (:func:`invpose.search.sampling_noise`).
+Run: ``python benchmarks/bench_retrieval.py [--order 6] [--seed 1] [--no-zmpy]`` (a few minutes); it
+also prints the per-order sampling noise of the norms that :data:`invpose.search.SAMPLING_NOISE` was
+set from (order 12, seed 1, generated shapes only), and the default's misses.
 """
 
 from __future__ import annotations
@@ -189,7 +190,7 @@ def rank_scores(D: np.ndarray, truth: np.ndarray) -> tuple[np.ndarray, np.ndarra
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--order", type=int, default=8)
+    ap.add_argument("--order", type=int, default=6)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--meshes", type=Path, default=MESH_DIR)
     ap.add_argument("--no-zmpy", action="store_true")
@@ -307,7 +308,15 @@ def report(names: list[str], solid: list[str], order: int, feats: dict, with_zm:
         line += f", ZMPY3D order 20 median {1e3 * np.median(feats['t_zm']):.0f} ms (64^3 grid + border)"
     print(line)
     print("\nsampling noise of the norms per order n = 2.. (generated shapes, median |change|):")
-    print(np.array2string(noise_table(feats, order), precision=2, separator=", "))
+    print(", ".join(f"{v:.2g}" for v in noise_table(feats, order)))
+    default = Metric()
+    misses = []
+    for n, kind, f in feats["queries"]:
+        idx = solid_idx if kind == "voxels" else surf_idx
+        d = distances_to(f[0], f[1], bool(f[2]), idx, default)
+        if idx.files[int(np.argmin(d))] != n:
+            misses.append(f"{kind} {n} -> {idx.files[int(np.argmin(d))]}")
+    print("misses of the default:", "; ".join(misses) or "none")
 
 
 if __name__ == "__main__":
