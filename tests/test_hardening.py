@@ -324,3 +324,24 @@ def test_warp_output_is_replaced_whole_and_a_fifo_refused(capsys, tmp_path):
     assert iio.imread(out).shape == (40, 50)
     assert sorted(q.name for q in tmp_path.iterdir()) == ["f.png", "in.png", "out.png"]
     assert_bad(capsys, *argv, "-o", fifo, match="not a regular file")
+
+
+@pytest.mark.parametrize("extra", [("--equivalence-threshold", "nan"), ("--equivalence-threshold", "-1"),
+                                   ("--focal", "1e308"), ("--principal-point", "1e308", "1e308")])
+def test_camrot_numbers_are_validated(capsys, tmp_path, extra):
+    import imageio.v3 as iio
+
+    img = np.zeros((40, 50), np.uint8)
+    img[10:30, 12:40] = 180
+    iio.imwrite(tmp_path / "a.png", img)
+    argv = ["camrot", tmp_path / "a.png", tmp_path / "a.png", "--focal", "500", *extra]
+    assert_bad(capsys, *argv, match=extra[0])
+
+
+def test_warp_with_no_visible_pixel_is_bad_input(capsys, tmp_path):
+    import imageio.v3 as iio
+
+    iio.imwrite(tmp_path / "a.png", np.full((40, 50), 100, np.uint8))
+    assert_bad(capsys, "warp", tmp_path / "a.png", "--rotation-vector", "0", "3", "0", "--focal", "10", "-o",
+               tmp_path / "w.png", match="no pixel of the input is visible")
+    assert not (tmp_path / "w.png").exists()

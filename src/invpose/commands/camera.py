@@ -9,8 +9,12 @@ from typing import Any
 
 import numpy as np
 
+from .._files import number_type
 from ..errors import InputError
 from .common import CommandResult, add_command, degenerate_exit, format_matrix, jsonable
+
+
+_PP = number_type("--principal-point", low=-1e7, high=1e7)
 
 
 def register(sub: Any) -> None:
@@ -19,7 +23,7 @@ def register(sub: Any) -> None:
     p.add_argument("image_a", metavar="IMG_A")
     p.add_argument("image_b", metavar="IMG_B")
     p.add_argument("--focal", type=float, required=True, help="focal length in pixels")
-    p.add_argument("--principal-point", type=float, nargs=2, metavar=("CX", "CY"), default=None,
+    p.add_argument("--principal-point", type=_PP, nargs=2, metavar=("CX", "CY"), default=None,
                    help="default: the image centre ((W-1)/2, (H-1)/2)")
     p.add_argument("--background", default="auto", metavar="auto|none|VALUE[,VALUE_B]",
                    help="background model (default auto: level and noise from each image's border, "
@@ -28,7 +32,7 @@ def register(sub: Any) -> None:
     p.add_argument("--threshold", type=float, default=None,
                    help="region = a hard mask of the pixels brighter than T (a level set of the texture, "
                         "which gain moves: not recommended)")
-    p.add_argument("--equivalence-threshold", type=float, default=None,
+    p.add_argument("--equivalence-threshold", type=number_type("--equivalence-threshold", positive=True), default=None,
                    help="score threshold of the equivalence test (default: noise-scaled, see docs/camera.md)")
     p.add_argument("--no-refine", action="store_true", help="skip the least-squares refinement")
 
@@ -38,7 +42,7 @@ def register(sub: Any) -> None:
                    help="camera rotation as a rotation vector (radians unless --degrees)")
     p.add_argument("--degrees", action="store_true", help="the rotation vector is in degrees")
     p.add_argument("--focal", type=float, required=True, help="focal length in pixels")
-    p.add_argument("--principal-point", type=float, nargs=2, metavar=("CX", "CY"), default=None)
+    p.add_argument("--principal-point", type=_PP, nargs=2, metavar=("CX", "CY"), default=None)
     p.add_argument("--interp", choices=("nearest", "bilinear"), default="bilinear")
     p.add_argument("-o", "--output", required=True, metavar="OUT", help=".png/.tif/.npy output (never the input)")
 
@@ -81,9 +85,13 @@ def _weights(imgs: list, args: argparse.Namespace, pp) -> tuple[list, tuple]:
     return [wa, wb], models
 
 
+#: Focal lengths and principal points beyond this many pixels are not a camera (and overflow K's algebra).
+MAX_PIXELS_FOCAL = 1e7
+
+
 def _check_focal(f: float) -> None:
-    if not np.isfinite(f) or f <= 0:
-        raise InputError(f"--focal must be a positive number, got {f}")
+    if not np.isfinite(f) or f <= 0 or f > MAX_PIXELS_FOCAL:
+        raise InputError(f"--focal must be a positive number up to {MAX_PIXELS_FOCAL:g} pixels, got {f}")
 
 
 def _camrot(args: argparse.Namespace) -> CommandResult:
@@ -200,6 +208,8 @@ def _warp(args: argparse.Namespace) -> CommandResult:
     cx, cy = args.principal_point if args.principal_point else ((W - 1) / 2.0, (H - 1) / 2.0)
     Hm = rotation_homography(intrinsics(args.focal, cx, cy), R)
     warped, valid = warp_projective(img, Hm, interp=args.interp, return_mask=True)
+    if not valid.any():
+        raise InputError("no pixel of the input is visible in the output (rotation too large for this focal length?)")
     _save(out, warped)
     payload = {
         "output": str(out),
