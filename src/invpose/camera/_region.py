@@ -52,9 +52,9 @@ from ..errors import InputError
 __all__ = ["IMAGING_NOISE", "RegionModel", "estimate_region_model", "pair_models", "pair_weights", "region_weights"]
 
 #: Relative feature noise of real imaging beyond pixelization (``Features.imaging_noise``): measured on
-#: benchmarks/bench_camera_real.py, where JPEG q70 moves the relative solid angle of equivalent pairs by
-#: up to ~1.7% (median 0.9%) and their shape terms by up to ~0.8%; the equivalence threshold
-#: ``4 * hypot(noise, 3e-3, 3e-3)`` is then ~1.7e-2 (a 3% stretch scores 3.3e-2, docs/camera.md).
+#: 10 pairs of benchmarks/bench_camera_real.py, where JPEG q70 moves the relative solid angle of
+#: equivalent pairs by up to ~1.4% and their shape terms by up to ~0.45%; the equivalence threshold
+#: ``4 * |(noise_a, noise_b, 3e-3, 3e-3)|`` is then ~1.8e-2 (docs/camera.md).
 IMAGING_NOISE = 3e-3
 #: Region pixels at the top value, as a fraction, from which a view counts as clipped.
 _CLIP_MIN = 2e-3
