@@ -130,9 +130,10 @@ def _err(R_est: np.ndarray, R: np.ndarray) -> float:
     return float(np.degrees(Rotation.from_matrix(R_est @ R.T).magnitude()))
 
 
-def _kanatani(wa: np.ndarray, wb: np.ndarray):
-    fa, fb = rotation_features(wa, F_PX), rotation_features(wb, F_PX)
-    est = estimate_camera_rotation(fa, fb, images=(wa, wb))
+def _kanatani(wa: np.ndarray, wb: np.ndarray, fa=None, fb=None, overlap: bool = True):
+    fa = rotation_features(wa, F_PX) if fa is None else fa
+    fb = rotation_features(wb, F_PX) if fb is None else fb
+    est = estimate_camera_rotation(fa, fb, images=(wa, wb) if overlap else None)
     return est.rotation, equivalence(fa, fb).equivalent
 
 
@@ -170,21 +171,24 @@ def sift_rotation(ia: np.ndarray, ib: np.ndarray, sift) -> np.ndarray | None:
 METHODS = ("ours", "old default", "Otsu", "SIFT")
 
 
-def run(pairs: list, conditions, rng: np.random.Generator, opts: dict) -> dict:
+def run(pairs: list, conditions, rng: np.random.Generator) -> dict:
     sift = cv2.SIFT_create()
     res = {c[0]: {m: [] for m in METHODS} | {"eq ours": [], "eq old": []} for c in conditions}
     for ia, ib_float, R in pairs:
         for name, gain, off, sig, q in conditions:
             ib = perturb(ib_float, gain, off, sig, q, rng)
             r = res[name]
-            wa, wb, _ = pair_weights(ia, ib, F_PX)
-            Rk, eq = _kanatani(wa, wb)
+            wa, wb, (ma, mb) = pair_weights(ia, ib, F_PX)  # what camrot does by default
+            fa, fb = (rotation_features(im, F_PX, background=m) for im, m in ((ia, ma), (ib, mb)))
+            Rk, eq = _kanatani(wa, wb, fa, fb)
             r["ours"].append(_err(Rk, R))
             r["eq ours"].append(eq)
-            Rk, eq = _kanatani(ia, ib)
+            # the old columns skip the overlap test: with the frame as weight it warps dozens of
+            # candidates (~25 s a pair here), and the answer is ~100 deg off either way
+            Rk, eq = _kanatani(ia, ib, overlap=False)
             r["old default"].append(_err(Rk, R))
             r["eq old"].append(eq)
-            r["Otsu"].append(_err(_kanatani(_otsu(ia), _otsu(ib))[0], R))
+            r["Otsu"].append(_err(_kanatani(_otsu(ia), _otsu(ib), overlap=False)[0], R))
             Rs = sift_rotation(ia, ib, sift)
             r["SIFT"].append(np.nan if Rs is None else _err(Rs, R))
     return res
@@ -210,20 +214,20 @@ def table(title: str, res: dict, n: int) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="4 textured + 4 textureless pairs")
-    ap.add_argument("--pairs", type=int, default=12, help="pairs per texture (default 12: 48 textured)")
+    ap.add_argument("--quick", action="store_true", help="1 pair per texture, 2 per fill (~2 min)")
+    ap.add_argument("--pairs", type=int, default=12,
+                    help="pairs per texture, half as many per fill (default 12: 48 textured, 12 textureless)")
     args = ap.parse_args()
     if cv2 is None:
         raise SystemExit("opencv-python-headless is needed for the SIFT column and the JPEG views")
-    opts = {}
     per = 1 if args.quick else args.pairs
     rng = np.random.default_rng(13)
     t0 = time.perf_counter()
     tex = textures()
     textured = [make_pair(rng, t) for t in tex.values() for _ in range(per)]
-    fills = [make_pair(rng, _fills(k, rng)) for k in ("uniform", "gradient") for _ in range(max(2, per))]
-    table(f"textured regions ({', '.join(tex)})", run(textured, CONDITIONS, rng, opts), len(textured))
-    table("textureless regions (uniform, smooth gradient)", run(fills, CONDITIONS, rng, opts), len(fills))
+    fills = [make_pair(rng, _fills(k, rng)) for k in ("uniform", "gradient") for _ in range(max(2, per // 2))]
+    table(f"textured regions ({', '.join(tex)})", run(textured, CONDITIONS, rng), len(textured))
+    table("textureless regions (uniform, smooth gradient)", run(fills, CONDITIONS, rng), len(fills))
     print(f"\n{time.perf_counter() - t0:.0f} s")
 
 
