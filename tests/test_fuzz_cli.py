@@ -291,7 +291,7 @@ def test_hostile_inputs_in_a_limited_child_process(tmp_path, seeds):
     (tmp_path / "ply.ply").write_text("ply\nformat ascii 1.0\nelement vertex 4000000000\nproperty float x\n"
                                       "property float y\nproperty float z\nend_header\n0 0 0\n")
     script = "\n".join([
-        "import sys, resource",
+        "import sys",
         "from invpose.cli import main",
         "cases = [l.split('\\t') for l in sys.stdin.read().splitlines()]",
         "for argv in cases:",
@@ -299,8 +299,9 @@ def test_hostile_inputs_in_a_limited_child_process(tmp_path, seeds):
         "        code = main(argv)",
         "    except SystemExit as e:",
         "        code = e.code",
-        "    with open(sys.argv[1], 'a') as log:",
-        "        log.write(f'{code} {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss}\\n')",
+        "    hwm = [l.split()[1] for l in open('/proc/self/status') if l.startswith('VmHWM')][0]",
+        "    with open(sys.argv[1], 'a') as log:",  # VmHWM (kB): this program's peak, not the forking parent's
+        "        log.write(f'{code} {hwm}\\n')",
     ])
     cases = [
         ["listing", "fit", str(fifo)], ["calibrate", "--pair", str(fifo), "--image-size", "512", "512"],
@@ -321,4 +322,5 @@ def test_hostile_inputs_in_a_limited_child_process(tmp_path, seeds):
     codes = [int(c) for c, _ in results]
     assert codes == [2] * (len(cases) - 4) + [0, 2, 2, 2], list(zip(codes, cases))  # batch: failures as rows
     assert max(int(kb) for _, kb in results) < 200 * 1024, results
-    assert len(proc.stderr.strip().splitlines()) == len(cases) - 1  # one line per rejected input
+    lines = proc.stderr.strip().splitlines()  # one line per rejected input, and batch's count of failed rows
+    assert len(lines) == len(cases) and "files failed" in lines[7], lines
