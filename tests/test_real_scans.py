@@ -294,3 +294,12 @@ def test_isotropic_voxel_balls_are_undetermined_not_confidently_wrong():
     for _ in range(4):
         res = invpose.align(_ball(15.5 + rng.uniform(-1, 1, 3)), _ball(15.5 + rng.uniform(-1, 1, 3)))
         assert res.degenerate and "isotropic" in res.reason
+    # the hardening sweep's case that fitted well by chance (116 deg, residual 0.08, uncertainty 1 deg)
+    g = np.arange(32.0)
+    X, Y, Z = np.meshgrid(g, g, g, indexing="ij")
+
+    def soft(c: list[float]) -> np.ndarray:
+        return np.clip(9.5 - np.sqrt((X - c[0]) ** 2 + (Y - c[1]) ** 2 + (Z - c[2]) ** 2), 0, 1).astype(np.float32)
+
+    res = invpose.align(soft([15.01, 15.39, 15.509]), soft([15.607, 16.491, 16.085]))
+    assert res.degenerate and "isotropic within its sampling noise" in res.reason

@@ -26,6 +26,7 @@ import numpy as np
 from ..density import Density, Mesh, PointSet, Volume, as_density
 from ..errors import InputError
 from ..moments.geometric import moments_about_centroid
+from ..moments.spherical import invariant_norm
 from .hypotheses import best_hypothesis, candidates
 from .invariants import distance_between, invariants_from_moments
 from .moments_of import ObjectMoments, _from_central, density_mode, prepare_density
@@ -308,8 +309,10 @@ def align_moments(ma: ObjectMoments, mb: ObjectMoments, *, allow_reflection: boo
     # are at the level of their own misfit (a nearly isotropic object under sampling noise); different
     # objects (a template and a patient) keep their best fit, with warnings
     congruent = inv_dist <= CONGRUENT_TOL
-    reason = ""
-    if congruent and ambiguity > AMBIGUITY_DEGENERATE:
+    reason = isotropic_within_sampling(ma) or isotropic_within_sampling(mb)
+    if reason:
+        pass
+    elif congruent and ambiguity > AMBIGUITY_DEGENERATE:
         reason = "two distinct alignments fit the moments equally well (symmetric object)"
     elif congruent and unc["rotation_deg"] > UNDETERMINED_DEG:
         reason = (f"the moments determine the rotation only to ~{unc['rotation_deg']:.2g} deg: the object is "
@@ -319,6 +322,27 @@ def align_moments(ma: ObjectMoments, mb: ObjectMoments, *, allow_reflection: boo
             "metric_after": residual, "moved_deg": step, "moved_mm": None}
     return Alignment(R, t, bool(np.linalg.det(R) < 0), cond, degenerate, reason, chosen, inv_dist, residual, step,
                      tuple(warnings), pa, pb, ambiguity, inputs, info, unc)
+
+
+#: Sampling floor of a volume's scale-free anisotropy, ``SAMPLING_FLOOR * (voxel / r)^2``: anti-aliased
+#: voxel balls (r = 3.5..10.5 voxels, off-grid centres) measure 0.07-0.1 (voxel / r)^2; real objects
+#: (MNI152 heads, asymmetric blobs) measure 0.1-1.6, far above it.
+SAMPLING_FLOOR = 0.5
+
+
+def isotropic_within_sampling(m: ObjectMoments) -> str:
+    """A reason when a volume's rotation-dependent moments (orders 2, 3, ``l > 0``, scale-free
+    ``|F_nl| / (m0 r^n)``) are no larger than the sampling of a ball on its grid makes them; else ``""``."""
+    voxel = m.info.get("voxel")
+    if not voxel:
+        return ""
+    keys = [k for k in m.spherical if k[0] in (2, 3) and k[1] > 0]
+    aniso = max(invariant_norm(m.spherical[k]) / m.scale(k[0]) for k in keys)
+    floor = SAMPLING_FLOOR * (voxel / m.radius) ** 2
+    if aniso >= floor:
+        return ""
+    return (f"the object is isotropic within its sampling noise (anisotropy {aniso:.2g} < {floor:.2g}, the level "
+            "a voxelized ball of its size reaches): its rotation is undetermined")
 
 
 def uncertainty_from(sigma_deg: float, radius_a: float, radius_b: float) -> dict[str, float]:

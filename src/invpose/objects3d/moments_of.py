@@ -110,6 +110,7 @@ def prepare_density(obj: Any, *, background: Any = "default", mask: Any = None, 
     d = resolve(obj, **opts)
     info: dict[str, Any] = {"mode": density_mode(d), "background": None, "mask": None, "notes": []}
     if isinstance(d, Volume):
+        info["voxel"] = float(abs(np.linalg.det(d.affine[:3, :3])) ** (1.0 / 3.0))
         mask_arr = None
         if mask is not None:
             mask_arr, info["mask"] = _mask_array(mask)
