@@ -180,3 +180,26 @@ def test_a_stretched_region_is_still_told_apart(texture, stretch):
     b = render(other, SHAPE, F_PX, R_TRUE)
     _, eq, _ = _solve(a, _perturb(b, sigma=1.0, jpeg=70))
     assert not eq.equivalent and eq.score > (1.1 if stretch < 1.05 else 2.0) * eq.threshold
+
+
+def test_camrot_images_of_different_sizes_need_a_principal_point_each(textured, tmp_path):
+    """A padded copy of view B has another centre: exit 2 asking for --principal-point; with one per view
+    (CX CY CX_B CY_B) the rotation is the unpadded one."""
+    imageio = pytest.importorskip("imageio.v3")
+    a, b = textured
+    pad = 40
+    bp = np.pad(b, ((0, pad), (0, 2 * pad)))
+    pa, pb, pp = tmp_path / "a.png", tmp_path / "b.png", tmp_path / "b_padded.png"
+    imageio.imwrite(pa, a.astype(np.uint8))
+    imageio.imwrite(pb, b.astype(np.uint8))
+    imageio.imwrite(pp, bp.astype(np.uint8))
+    r = _cli("camrot", str(pa), str(pp), "--focal", "1000")
+    assert r.returncode == 2 and "--principal-point" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    H, W = a.shape
+    c = [str((W - 1) / 2), str((H - 1) / 2)]
+    ref = json.loads(_cli("camrot", str(pa), str(pb), "--focal", "1000", "--json").stdout)
+    out = _cli("camrot", str(pa), str(pp), "--focal", "1000", "--json", "--principal-point", *c, *c)
+    assert out.returncode == 0, out.stderr
+    assert _angle(json.loads(out.stdout)["rotation"], np.array(ref["rotation"])) < 1e-6
+    bad = _cli("camrot", str(pa), str(pb), "--focal", "1000", "--principal-point", "1", "2", "3")
+    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1

@@ -44,6 +44,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+from typing import Any
+
 import numpy as np
 from scipy import ndimage
 
@@ -313,25 +315,36 @@ def pair_models(
     return _pair_models(image_a, image_b, focal, principal_point, background)[0]
 
 
+def per_view_principal_points(principal_point: Any) -> list[Any]:
+    """``None``, one ``(cx, cy)`` for both views, or a pair ``((cx, cy), (cx_b, cy_b))`` -> one per view."""
+    if principal_point is None:
+        return [None, None]
+    pp = np.asarray(principal_point, dtype=float)
+    if pp.shape == (2, 2):
+        return [tuple(pp[0]), tuple(pp[1])]
+    return [tuple(pp.reshape(2)), tuple(pp.reshape(2))]
+
+
 def _pair_models(image_a, image_b, focal, principal_point, background):
     """:func:`pair_models` and the two smoothed images (None for a view without a model)."""
     levels = background if isinstance(background, tuple) else (background, background)
+    pps = per_view_principal_points(principal_point)
     imgs = [np.asarray(im, dtype=np.float64) for im in (image_a, image_b)]
     models, sms = [], []
-    for img, lv in zip(imgs, levels):
+    for img, lv, pp in zip(imgs, levels, pps):
         if lv is None:
             models.append(None)
             sms.append(None)
             continue
         if isinstance(lv, str) and lv != "auto":
             raise InputError(f"background must be 'auto', a number or none, got {lv!r}")
-        m, sm = _estimate(img, None if isinstance(lv, str) else float(lv), None, focal, principal_point)
+        m, sm = _estimate(img, None if isinstance(lv, str) else float(lv), None, focal, pp)
         models.append(m)
         sms.append(sm)
     ma, mb = models
     if ma is None or mb is None:
         return (ma, mb), sms
-    rho = [_rho(im.shape, focal, principal_point) for im in imgs]
+    rho = [_rho(im.shape, focal, pp) for im, pp in zip(imgs, pps)]
     rel = max(ma.threshold / ma.scale, mb.threshold / mb.scale)  # one scene intensity
     ma, mb = (_with_scale(replace(m, threshold=rel * m.scale, cut=_CUT * m.scale), im, sm, r)
               for m, im, sm, r in zip((ma, mb), imgs, sms, rho))

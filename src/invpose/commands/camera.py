@@ -23,8 +23,9 @@ def register(sub: Any) -> None:
     p.add_argument("image_a", metavar="IMG_A")
     p.add_argument("image_b", metavar="IMG_B")
     p.add_argument("--focal", type=float, required=True, help="focal length in pixels")
-    p.add_argument("--principal-point", type=_PP, nargs=2, metavar=("CX", "CY"), default=None,
-                   help="default: the image centre ((W-1)/2, (H-1)/2)")
+    p.add_argument("--principal-point", type=_PP, nargs="+", metavar="C", default=None,
+                   help="CX CY (both views) or CX CY CX_B CY_B (one per view); default: the image centre "
+                        "((W-1)/2, (H-1)/2), which needs both images of one size")
     p.add_argument("--background", default="auto", metavar="auto|none|VALUE[,VALUE_B]",
                    help="background model (default auto: level and noise from each image's border, "
                         "gain- and offset-free weights, common cap where a view is clipped); none: the raw "
@@ -94,15 +95,30 @@ def _check_focal(f: float) -> None:
         raise InputError(f"--focal must be a positive number up to {MAX_PIXELS_FOCAL:g} pixels, got {f}")
 
 
+def _principal_points(values: list[float] | None, images: list[np.ndarray]) -> list[tuple[float, float] | None]:
+    """One principal point per view: given (2 or 4 numbers), or both image centres when the sizes agree."""
+    if values is None:
+        if images[0].shape[:2] != images[1].shape[:2]:
+            (ha, wa), (hb, wb) = images[0].shape[:2], images[1].shape[:2]
+            raise InputError(f"the images differ in size ({wa}x{ha} vs {wb}x{hb}): their centres are not one "
+                             "principal point; give --principal-point CX CY [CX_B CY_B]")
+        return [None, None]
+    if len(values) == 2:
+        return [(values[0], values[1])] * 2
+    if len(values) == 4:
+        return [(values[0], values[1]), (values[2], values[3])]
+    raise InputError(f"--principal-point takes CX CY or CX CY CX_B CY_B, got {len(values)} numbers")
+
+
 def _camrot(args: argparse.Namespace) -> CommandResult:
     from ..camera import equivalence, estimate_camera_rotation, invariants, rotation_features
 
     _check_focal(args.focal)
-    pp = tuple(args.principal_point) if args.principal_point else None
     raw = [_load(p) for p in (args.image_a, args.image_b)]
-    imgs, models = _weights(raw, args, pp)
+    pps = _principal_points(args.principal_point, raw)
+    imgs, models = _weights(raw, args, None if pps[0] is None else (pps[0], pps[1]))
     feats = [rotation_features(im, args.focal, pp) if m is None else rotation_features(r, args.focal, pp, background=m)
-             for r, im, m in zip(raw, imgs, models)]
+             for r, im, m, pp in zip(raw, imgs, models, pps)]
     eq = equivalence(feats[0], feats[1], args.equivalence_threshold)
     est = estimate_camera_rotation(feats[0], feats[1], refine=not args.no_refine, images=(imgs[0], imgs[1]))
     from scipy.spatial.transform import Rotation
@@ -138,7 +154,10 @@ def _camrot(args: argparse.Namespace) -> CommandResult:
         "warnings": warnings,
         "inputs": [{"background": None if m is None else m.as_dict()} for m in models],
     }
-    text = "\n".join([
+    first = [] if eq.equivalent else [
+        f"NOT EQUIVALENT (score {eq.score:.3g} > threshold {eq.threshold:.3g}): the regions cannot be one stationary "
+        "object seen after a camera rotation; the rotation below is the best fit only"]
+    text = "\n".join(first + [
         "camera rotation (view a -> view b):",
         format_matrix(est.rotation),
         f"angle {angle:.4f} deg, case {est.case}, residual {est.residual:.3g}",
