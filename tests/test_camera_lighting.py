@@ -203,3 +203,21 @@ def test_camrot_images_of_different_sizes_need_a_principal_point_each(textured, 
     assert _angle(json.loads(out.stdout)["rotation"], np.array(ref["rotation"])) < 1e-6
     bad = _cli("camrot", str(pa), str(pb), "--focal", "1000", "--principal-point", "1", "2", "3")
     assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1
+
+
+def test_binary_mask_against_its_interpolated_warp_is_equivalent(tmp_path):
+    """A 0/255 mask (read as a 0/1 mask) and its bilinear warp (0..255, soft edges): both views are
+    weighted alike, so they are equivalent and the rotation is the warp's."""
+    imageio = pytest.importorskip("imageio.v3")
+    y, x = np.mgrid[0:480, 0:640]
+    m = (((x - 300) / 120.0) ** 2 + ((y - 250) / 70.0) ** 2 < 1) | ((abs(x - 380) < 40) & (abs(y - 300) < 60))
+    imageio.imwrite(tmp_path / "mask.png", (m * 255).astype(np.uint8))
+    rv = [0.02, 0.05, 0.01]
+    w = _cli("warp", str(tmp_path / "mask.png"), "--rotation-vector", *map(str, rv), "--focal", "1000",
+             "-o", str(tmp_path / "warped.png"))
+    assert w.returncode == 0, w.stderr
+    out = _cli("camrot", str(tmp_path / "mask.png"), str(tmp_path / "warped.png"), "--focal", "1000", "--json")
+    assert out.returncode == 0, out.stderr
+    res = json.loads(out.stdout)
+    assert res["equivalent"] is True
+    assert np.linalg.norm(np.array(res["rotation_vector"]) - rv) < 1e-3
