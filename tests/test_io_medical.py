@@ -331,3 +331,14 @@ def test_sitk_images_that_are_not_3d_scalar_volumes_are_refused():
                        (sitk.Image([4, 4, 4], sitk.sitkVectorFloat32, 3), "components")):
         with pytest.raises(InputError, match=match):
             io.as_object(img)
+
+
+def test_dicom_series_size_is_checked_before_it_is_read(series):
+    """The series' size (one slice's header x the file count) against the voxel limit, before reading."""
+    from invpose import _files
+
+    _, folder, _ = series
+    with _files.limits(max_voxels=100):
+        with pytest.raises(InputError, match="DICOM series declares .* voxels, more than the limit"):
+            io.load(folder)
+    assert io.load(folder).data.size > 100  # the default limit reads it

@@ -179,6 +179,11 @@ def read_dicom_dir(p: Path, *, spacing: Any = None, signed: bool = False, **_: A
         ids = sitk.ImageSeriesReader.GetGDCMSeriesIDs(str(p))
         series = {uid: list(sitk.ImageSeriesReader.GetGDCMSeriesFileNames(str(p), uid)) for uid in ids}
         uid, notes = _pick_series(p, series)
+        first = sitk.ImageFileReader()
+        first.SetFileName(series[uid][0])
+        first.ReadImageInformation()  # one slice's header: the series' size is checked before it is read
+        w, h = first.GetSize()[:2]
+        check_voxels((w, h, len(series[uid]), first.GetNumberOfComponents()), "the DICOM series")
         reader = sitk.ImageSeriesReader()
         reader.SetFileNames(series[uid])
         reader.MetaDataDictionaryArrayUpdateOn()
