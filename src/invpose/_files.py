@@ -220,8 +220,8 @@ def number_type(name: str, **rules: Any) -> Callable[[str], float]:
 
     def parse(text: str) -> float:
         try:
-            return finite_number(text, name, **rules)
-        except InputError as exc:
+            return finite_number(text, "the value", **rules)
+        except InputError as exc:  # argparse prefixes "argument NAME: ": say the flag once
             raise argparse.ArgumentTypeError(str(exc)) from None
 
     parse.__name__ = "number"
