@@ -1,0 +1,75 @@
+"""Run the benchmarks in one go and write what they print into ``docs/performance.md``.
+
+Each benchmark is its own script (run as a subprocess, so one failing does not stop the others); its
+stdout goes into a section of the page, with the machine's CPU count, the date, the command and its
+wall time. ``--only`` picks benchmarks by name; ``--quick`` passes the quick settings listed below
+(smaller or fewer cases; the page says so).
+
+Run: ``python benchmarks/run_all.py [--quick] [--only moments align warp ...] [--out docs/performance.md]``.
+The full set takes about an hour on a 2-core machine (bench_calib_peers alone ~30 min).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+#: name -> (script, arguments, quick arguments): what the benchmark compares
+BENCHMARKS: dict[str, tuple[str, list[str], list[str], str]] = {
+    "moments": ("bench_moments.py", [], ["--size", "192", "--repeat", "5"], "volume/mesh moments vs np.sum, scikit-image, trimesh"),
+    "align": ("bench_align.py", ["--only-issue12"], ["--only-issue12"], "align vs two pose() calls and the moment passes"),
+    "warp": ("bench_warp.py", [], ["--size", "1024"], "exact warps vs OpenCV and scipy"),
+    "real": ("bench_real.py", [], ["--quick"], "align on realistic MNI152 pairs vs SimpleITK"),
+    "intensity": ("bench_intensity.py", [], ["--angles", "15", "120"], "the intensity finish vs SimpleITK's recipes"),
+    "retrieval": ("bench_retrieval.py", ["--order", "6"], ["--order", "6"], "shape retrieval vs ZMPY3D"),
+    "camera": ("bench_camera.py", [], ["--quick"], "camera rotation (Kanatani) on synthetic views"),
+    "camera_real": ("bench_camera_real.py", [], ["--quick"], "camera rotation under real lighting vs SIFT"),
+    "listing": ("bench_listing.py", [], ["--repeats", "20"], "Listing's plane fit at 0.5 / 1 deg noise"),
+    "selfcalib": ("bench_selfcalib.py", [], [], "self-calibration methods on synthetic trials"),
+    "calib_peers": ("bench_calib_peers.py", [], ["--skip-stacked"], "self-calibration vs PoseLib"),
+    "outofcore": ("bench_outofcore.py", [], [], "out-of-core moments (dask)"),
+}
+
+
+def run_one(name: str, quick: bool, timeout: float) -> tuple[str, float, int, str]:
+    script, args, quick_args, _ = BENCHMARKS[name]
+    cmd = [sys.executable, str(HERE / script), *(quick_args if quick else args)]
+    t0 = time.perf_counter()
+    try:
+        p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=HERE.parent)
+        out, rc = p.stdout + (f"\n(stderr tail)\n{p.stderr[-1500:]}" if p.returncode else ""), p.returncode
+    except subprocess.TimeoutExpired as exc:
+        out, rc = (exc.stdout or b"").decode() if isinstance(exc.stdout, bytes) else (exc.stdout or ""), 124
+    return " ".join(["python", f"benchmarks/{script}", *cmd[2:]]), time.perf_counter() - t0, rc, out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--only", nargs="*", choices=sorted(BENCHMARKS), default=None)
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--out", default=str(HERE.parent / "docs" / "performance.md"))
+    ap.add_argument("--timeout", type=float, default=3600.0, help="seconds per benchmark")
+    args = ap.parse_args()
+    names = args.only or list(BENCHMARKS)
+    parts = [f"# Performance\n\nWritten by `python benchmarks/run_all.py{' --quick' if args.quick else ''}"
+             f"{' --only ' + ' '.join(names) if args.only else ''}` on {time.strftime('%Y-%m-%d')}: "
+             f"{os.cpu_count()} CPUs, {platform.machine()}, Python {platform.python_version()}. "
+             "Figures are what each script printed; ratios within one script's run are the comparable ones "
+             "(the machine may be shared). Each benchmark's docstring says what it measures.\n"]
+    for name in names:
+        cmd, dt, rc, out = run_one(name, args.quick, args.timeout)
+        status = "" if rc == 0 else f" (exit {rc})"
+        print(f"{name}: {dt:.0f} s{status}", file=sys.stderr, flush=True)
+        parts.append(f"## {name}: {BENCHMARKS[name][3]}\n\n`{cmd}`, {dt:.0f} s{status}\n\n```\n{out.strip()}\n```\n")
+    Path(args.out).write_text("\n".join(parts), encoding="utf-8")
+    print(f"wrote {args.out}", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
