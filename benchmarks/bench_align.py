@@ -1,8 +1,8 @@
-"""Benchmark of invpose.align (issue 2, item 10): speed against reading the volumes, accuracy against
+"""Benchmark of invpose.align : speed against reading the volumes, accuracy against
 principal axes with third-order sign fixing and SimpleITK's CenteredVersorTransformInitializer.
 
-Run: ``python benchmarks/bench_align.py [--size 256] [--trials 6] [--only-issue12]``; first the two
-align rows of issue 12 (point sets against two ``pose()`` calls, 192^3 volumes against two order-4
+Run: ``python benchmarks/bench_align.py [--size 256] [--trials 6] [--only-speed]``; first the two
+speed rows (point sets against two ``pose()`` calls, 192^3 volumes against two order-4
 moment passes). Prints one table per part;
 every ratio is measured in this one run.
 """
@@ -42,8 +42,8 @@ def _median(fn, repeat: int = 7) -> float:
     return float(np.median(times))
 
 
-def issue12_rows(n_points: int = 400, size: int = 192, repeat: int = 7) -> None:
-    """The two align rows of issue 12: public calls on plain arrays, validation included, medians."""
+def speed_rows(n_points: int = 400, size: int = 192, repeat: int = 7) -> None:
+    """The two speed rows: public calls on plain arrays, validation included, medians."""
     rng = np.random.default_rng(0)
     X, _ = datasets.sample_points("asymmetric", n_points, seed=0)
     R = random_rotoreflection(rng, False)
@@ -58,7 +58,7 @@ def issue12_rows(n_points: int = 400, size: int = 192, repeat: int = 7) -> None:
                                                   dtype=np.float32).data)
     t_mom = _median(lambda: (invpose.geometric_moments(va, order=4), invpose.geometric_moments(vb, order=4)), repeat)
     t_vol = _median(lambda: invpose.align(va, vb), repeat)
-    print(f"\n## issue 12 rows (median of {repeat} runs, one process)")
+    print(f"\n## speed rows (median of {repeat} runs, one process)")
     print(f"align(X, Y), {n_points}-point sets: {1e3 * t_pts:.2f} ms; two pose() {1e3 * t_pose:.2f} ms; "
           f"ratio {t_pts / t_pose:.2f}x (goal <= 3x)")
     print(f"align(a, b), two {size}^3 float32 arrays: {1e3 * t_vol:.1f} ms; two order-4 geometric_moments "
@@ -160,10 +160,10 @@ def main() -> None:
     ap.add_argument("--size", type=int, default=256)
     ap.add_argument("--acc-size", type=int, default=64)
     ap.add_argument("--trials", type=int, default=6)
-    ap.add_argument("--only-issue12", action="store_true", help="print only the two issue-12 rows")
+    ap.add_argument("--only-speed", action="store_true", help="print only the two speed rows (align vs pose(), vs moment passes)")
     args = ap.parse_args()
-    issue12_rows()
-    if args.only_issue12:
+    speed_rows()
+    if args.only_speed:
         return
     speed(args.size)
     accuracy(args.trials, args.acc_size)

@@ -1,4 +1,4 @@
-"""Self-calibration beside PoseLib, in one run (issue 13, part 3): synthetic trials, critical motions,
+"""Self-calibration beside PoseLib, in one run: synthetic trials, critical motions,
 the Middlebury temple ring, and identifiability with two cameras (different intrinsics).
 
 Peers (``pip install poselib``; a benchmark dependency only), each given the image centre as principal

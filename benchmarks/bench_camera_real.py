@@ -1,4 +1,4 @@
-"""Camera rotation under real imaging: gain, offset, noise, JPEG, clipping (issue 13, part 2). One run.
+"""Camera rotation under real imaging: gain, offset, noise, JPEG, clipping. One run.
 
     python benchmarks/bench_camera_real.py [--quick] [--pairs N]
 
@@ -13,7 +13,7 @@ rounding and clipping to 0..255, then JPEG).
 Columns (median / p90 of the rotation error in degrees; "eq" = share of pairs called equivalent):
 ``ours`` = the CLI default (``camrot``: border-ring background model and gain-free weights,
 ``background="auto"``); ``old default`` = the raw pixel values as weights (``--background none``,
-the default before issue 13); ``Otsu`` = a hard mask at Otsu's threshold (``--threshold``); ``SIFT``
+the former default); ``Otsu`` = a hard mask at Otsu's threshold (``--threshold``); ``SIFT``
 = OpenCV SIFT, cross-checked matches, RANSAC homography, then a rotation-only (Kabsch) fit to the
 inliers' rays (``n/a k`` = no answer in k pairs: too few matches).
 """

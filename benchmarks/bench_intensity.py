@@ -1,4 +1,4 @@
-"""Benchmark of the intensity finish (issue 9, item 5) on a real brain template, side by side with
+"""Benchmark of the intensity finish on a real brain template, side by side with
 SimpleITK's own rigid pipelines.
 
 Pairs: nilearn's MNI152 2009 T1 template at 2 mm (A, shipped in nilearn's wheel: offline) and a copy
@@ -11,7 +11,7 @@ pair with Mattes mutual information:
     the versor optimized in place: SimpleITK's standard rigid recipe;
 (b) the same from ``CenteredVersorTransformInitializer`` (principal axes, no sign fixing);
 (c) :func:`invpose.objects3d.intensity.refine_intensity` from the TRUE pose perturbed by 2-3 degrees
-    and 2 mm (what a moment start gives; issue 9 wires the moment pose in);
+    and 2 mm (what a moment start gives; ``align(refine="intensity")`` starts from the moment pose);
 (d) ``invpose.align`` (the current moment pose) followed by ``refine_intensity``, where ``align``
     runs on the pair.
 

@@ -2,7 +2,7 @@
 
     python benchmarks/bench_moments.py [--size 256] [--repeat 5]
 
-Anchors and targets (issue 2, item 10):
+Anchors and targets:
 - a 256^3 float32 volume, order 3 and order 10, against one ``np.sum(vol)`` pass and against
   ``skimage.measure.moments(vol, order)``: order 3 <= 1.3x np.sum and never slower than scikit-image;
   order 10 <= 3x np.sum;
@@ -11,7 +11,7 @@ Anchors and targets (issue 2, item 10):
 
 Volume figures are the median of ``--repeat`` runs (>= 5) in one process, run in turns with their
 anchors; "ours" is what users call, ``invpose.geometric_moments(ndarray, order)``, its value checks
-included (issue 12: they ride on the moment pass). Mesh figures are the best of ``--repeat`` runs.
+included (they ride on the moment pass). Mesh figures are the best of ``--repeat`` runs.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Benchmark of shape retrieval under re-sampling (issue 13 part 1): P@1 and mAP of ``invpose search``'s
+"""Benchmark of shape retrieval under re-sampling: P@1 and mAP of ``invpose search``'s
 distances beside ZMPY3D's 3D Zernike descriptor (order 20) on the same queries.
 
 Shapes: the shared meshes (``/work/shared/data/meshes``, or ``--meshes``) plus generated ones (random

@@ -23,7 +23,7 @@ HERE = Path(__file__).resolve().parent
 #: name -> (script, arguments, quick arguments): what the benchmark compares
 BENCHMARKS: dict[str, tuple[str, list[str], list[str], str]] = {
     "moments": ("bench_moments.py", [], ["--size", "192", "--repeat", "5"], "volume/mesh moments vs np.sum, scikit-image, trimesh"),
-    "align": ("bench_align.py", ["--only-issue12"], ["--only-issue12"], "align vs two pose() calls and the moment passes"),
+    "align": ("bench_align.py", ["--only-speed"], ["--only-speed"], "align vs two pose() calls and the moment passes"),
     "warp": ("bench_warp.py", [], ["--size", "1024"], "exact warps vs OpenCV and scipy"),
     "real": ("bench_real.py", [], ["--quick"], "align on realistic MNI152 pairs vs SimpleITK"),
     "intensity": ("bench_intensity.py", [], ["--angles", "15", "120"], "the intensity finish vs SimpleITK's recipes"),

@@ -1,6 +1,6 @@
 """The file boundary (private): every input path, text read, CSV table, size limit and written file.
 
-One place per class of hostile or careless input (issue 10):
+One place per class of hostile or careless input:
 
 * :func:`existing_input` -- a path is a regular file (or a directory where one is expected), never a
   FIFO, device or socket (which would hang or read forever), and not larger than ``max_bytes``.

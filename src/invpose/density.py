@@ -145,7 +145,7 @@ class Volume:
     notes: tuple[str, ...] = ()
     units: str | None = None
     #: False: the value checks of an ndarray (NaN/inf, sign, all zero) are left to the moment pass,
-    #: which sees every block anyway (``moments/_volume.py``, issue 12); the moment functions build
+    #: which sees every block anyway (``moments/_volume.py``: one pass over memory); the moment functions build
     #: their volumes from a caller's ndarray so. Not a field: :meth:`values_pending` tells.
     check_values: InitVar[bool] = True
 

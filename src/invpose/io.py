@@ -409,7 +409,7 @@ def load_image(path: str | os.PathLike[str], *, colour: bool = False) -> np.ndar
 
     Colour (RGB, RGBA) becomes Rec. 709 luminance ``0.2125 R + 0.7154 G + 0.0721 B`` (the weights of
     :func:`skimage.color.rgb2gray`); an alpha channel is dropped. With ``colour=True`` a colour image
-    keeps all its channels, alpha included: shape (H, W, C) (for ``warp``, issue 12).
+    keeps all its channels, alpha included: shape (H, W, C) (what ``warp`` keeps).
 
     Parameters
     ----------

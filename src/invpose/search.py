@@ -88,7 +88,7 @@ class Metric:
     ----------
     kind : {"robust", "euclidean", "norms"}
         ``"robust"`` (default): the noise-weighted distance of :func:`robust_distances`;
-        ``"euclidean"``: the plain distance of the invariant vectors (before issue 13, as
+        ``"euclidean"``: the plain distance of the invariant vectors (the distance before the robust one, as
         :func:`invpose.objects3d.invariants.distance_between`); ``"norms"``: plain distance of the norms.
     terms : {"norms", "complete", "both"}
         Robust only: the classical norms ``|F_nl|`` (O(3)-invariant, no normal form: default), the

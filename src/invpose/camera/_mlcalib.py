@@ -1,6 +1,6 @@
 """Maximum-likelihood refinement of ``K`` and the identifiability check shared by every method.
 
-The final step of every self-calibration method (issue 5): minimise the Sampson error of all
+The final step of every self-calibration method: minimise the Sampson error of all
 correspondences (:func:`invpose.camera.epipolar.sampson_residuals`, the first-order ML cost for
 Gaussian pixel noise) over the free entries of ``K`` with
 

@@ -17,7 +17,7 @@ Boundary handling: a sample is *valid* when it lies in the input's pixel area
 positive (a point behind the camera or beyond the horizon is not seen); invalid samples get ``fill``.
 Inside the pixel area bilinear interpolation replicates the edge pixels for the outer half-pixel ring.
 
-Speed (issue 12): :func:`warp_projective` runs one pixel loop (:mod:`._warp_kernel`): a numba kernel
+Speed: :func:`warp_projective` runs one pixel loop (:mod:`._warp_kernel`): a numba kernel
 when numba is installed (extra ``[fast]``; tiled, one thread per core, about OpenCV's speed), else
 the same arithmetic in numpy, band by band. Colour images keep their channels. :func:`sample` (scattered
 points) uses scipy: ``map_coordinates(order=1, mode="nearest", prefilter=False)`` is

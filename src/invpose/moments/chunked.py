@@ -1,4 +1,4 @@
-"""Volume moments chunk by chunk on dask: out-of-core and distributed (issue 6, item 1).
+"""Volume moments chunk by chunk on dask: out-of-core and distributed.
 
 Moments are sums over voxels, so they reduce over chunks. Every chunk of a dask array goes through
 :func:`invpose.moments._volume.block_index_moments` with its own index offset in the whole volume;
@@ -13,7 +13,7 @@ float32 accuracy of the in-memory path (~1e-7), and the chunked one is the more 
 
 The same pass checks what :class:`~invpose.density.Volume` checks for in-memory arrays (a lazy
 array cannot be checked when it is wrapped): NaN/inf, negative values (unless ``signed``), all zero,
-from each piece's min and max taken while the piece is in cache for its product (issue 12).
+from each piece's min and max taken while the piece is in cache for its product (one pass over memory).
 
 Whatever dask scheduler is active is used (threads by default; a ``distributed.Client`` when one is
 the default; ``dask.config.set(scheduler=...)``).

@@ -225,7 +225,7 @@ def geometric_moments(
     order = _check_order(order)
     obj = as_density(
         data, mode=mode, weights=weights, spacing=spacing, affine=affine, signed=signed, force=force,
-        check_values=False,  # an ndarray's value checks ride on the moment pass (one pass, issue 12)
+        check_values=False,  # an ndarray's value checks ride on the moment pass (one pass over memory)
     )
     local, origin = _local_moments(obj, order, exact)
     return translate_moments(local, origin)

@@ -152,7 +152,7 @@ def refine_intensity(
 
     The start ``(R0, t0)`` is a *fixed* moving-initial transform and a residual rigid transform
     (``Euler3DTransform``, rotation centre ``c``) is optimized from the identity, so the final map is
-    ``x_b = R0 (Rr (x_a - c) + c + tr) + t0``. Issue 9 measured why: optimizing the start's own
+    ``x_b = R0 (Rr (x_a - c) + c + tr) + t0``. Measured on realistic brain pairs: optimizing the start's own
     parameters from near 180 degrees ended 4-10 degrees off, and the centre must be the object's
     centroid (a far centre couples rotation and translation).
 

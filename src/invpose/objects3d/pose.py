@@ -2,7 +2,7 @@
 
 ``pose(obj)`` returns ``Pose(rotation, translation, ...)`` with ``x_world = rotation @ x_normal +
 translation``; the translation is the centroid. Two closed forms are combined by their conditioning
-(issue 2, item 5):
+(measured in ``docs/objects3d.md``):
 
 * ``"principal"``: principal axes (order 2) with third-order signs and parity
   (:mod:`~invpose.objects3d.principal`), chosen where the second-moment eigenvalues are well separated

@@ -4,7 +4,7 @@ The classical normalization: the eigenvectors of the central second-moment (cova
 the axes, up to sign; third-order moments fix the signs. It is undefined where eigenvalues coincide
 (an inertia ellipsoid of revolution, or a sphere), which is exactly where Canterakis' third-order
 method (:mod:`invpose.objects3d.canterakis`) is needed; on resampled real data it is usually the
-more robust of the two where the eigenvalues are well separated (issue 2, item 5).
+more robust of the two where the eigenvalues are well separated (measured in ``docs/objects3d.md``).
 
 Sign rule for axis ``e_i`` (eigenvalues descending): the sign of the skewness ``T_iii`` when it is
 not small, else the sign of the dipole component ``sum_j T_ijj`` (both flip with ``e_i`` only).
