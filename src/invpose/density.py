@@ -201,9 +201,7 @@ class Volume:
         notes = check_value_range(self.data, vmin, vmax, self.signed)
         object.__setattr__(self, "notes", tuple(self.notes) + notes)
         object.__setattr__(self, "_values_pending", False)
-        for n in notes:  # raw values are being measured: a refusal is an error now
-            if n.startswith("refused: "):
-                raise InputError(n[len("refused: "):])
+        self.check_measurable()  # raw values are being measured: a refusal is an error now
 
     def check_measurable(self) -> None:
         """Raise the refusal found by the value checks (a large negative mass taken as raw values)."""
@@ -219,8 +217,7 @@ class Volume:
 
 def _check_foreground(data: np.ndarray, level: float | None, mask: np.ndarray | None) -> tuple[str, ...]:
     """Checks for a volume seen through a background level and/or a mask: finite, some foreground."""
-    if not (np.issubdtype(data.dtype, np.number) or data.dtype == bool) or np.issubdtype(data.dtype, np.complexfloating):
-        raise InputError(f"volume dtype {data.dtype} is not real numeric")
+    _check_volume_dtype(data)
     vals = data[mask] if mask is not None else data
     if vals.size == 0:
         raise InputError("the mask is empty (no voxel inside)")

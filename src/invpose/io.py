@@ -233,12 +233,17 @@ def _with_model(obj: Density, background: Any, mask: Any) -> Density:
         raise InputError("a background level or a mask applies to volumes only")
     from .background import with_background
 
+    return with_background(obj, background, None if mask is None else mask_array(mask))[0]
+
+
+def mask_array(mask: Any) -> np.ndarray:
+    """A mask given as a path (any volume file: its raw voxel values), a Volume or an array, as an array."""
     if isinstance(mask, (str, os.PathLike)):
         m = load(mask)
         if not isinstance(m, Volume):
             raise InputError(f"{mask}: a mask must be a volume")
-        mask = np.asarray(m.data)
-    return with_background(obj, background, mask)[0]
+        return np.asarray(m.data)
+    return np.asarray(mask.data if isinstance(mask, Volume) else mask)
 
 
 # ------------------------------------------------------------------------------------------ arrays

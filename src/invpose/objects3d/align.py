@@ -285,7 +285,7 @@ def align_moments(ma: ObjectMoments, mb: ObjectMoments, *, allow_reflection: boo
         nan3 = np.full((3, 3), np.nan)
         return Alignment(nan3, np.full(3, np.nan), False, cond, True, reason, chosen, inv_dist, float("nan"), 0.0,
                          tuple(warnings), pa, pb, 0.0, inputs, {"method": "none"}, {})
-    R = pb.rotation @ pa.rotation.T
+    R = R0 = pb.rotation @ pa.rotation.T
     orders = tuple(o for o in refine_orders if o <= order)
     fit = MomentMismatch(ma.spherical, mb.spherical, {n: ma.scale(n) for n in range(order + 1)},
                          {n: mb.scale(n) for n in range(order + 1)}, orders)
@@ -318,7 +318,7 @@ def align_moments(ma: ObjectMoments, mb: ObjectMoments, *, allow_reflection: boo
         reason = (f"the moments determine the rotation only to ~{unc['rotation_deg']:.2g} deg: the object is "
                   "nearly isotropic and its rotation-dependent moments are at the level of the sampling noise")
     degenerate = bool(reason)
-    info = {"method": "moments" if refine else "none", "metric_before": fit.residual(pb.rotation @ pa.rotation.T),
+    info = {"method": "moments" if refine else "none", "metric_before": fit.residual(R0),
             "metric_after": residual, "moved_deg": step, "moved_mm": None}
     return Alignment(R, t, bool(np.linalg.det(R) < 0), cond, degenerate, reason, chosen, inv_dist, residual, step,
                      tuple(warnings), pa, pb, ambiguity, inputs, info, unc)

@@ -74,25 +74,6 @@ def density_mode(d: Density) -> str:
     return "points" if isinstance(d, PointSet) else "volume"
 
 
-def resolve(obj: Any, *, mode: str = "auto", spacing: Any = None, affine: Any = None, weights: Any = None,
-            signed: bool = False, force: bool = False) -> Density:
-    """What a user holds (a path, a nibabel or SimpleITK image, a trimesh mesh, an array, a density) as
-    a density: :func:`invpose.io.as_object`."""
-    from ..io import as_object
-
-    return as_object(obj, mode=mode, spacing=spacing, affine=affine, weights=weights, signed=signed, force=force)
-
-
-def _mask_array(mask: Any) -> tuple[np.ndarray, str]:
-    """A mask given as a path (any volume file: its raw voxel values) or an array, and its label."""
-    if isinstance(mask, (str, os.PathLike)):
-        m = resolve(mask)
-        if not isinstance(m, Volume):
-            raise InputError(f"{mask}: a mask must be a volume")
-        return np.asarray(m.data), str(mask)
-    return np.asarray(mask.data if isinstance(mask, Volume) else mask), "array"
-
-
 def prepare_density(obj: Any, *, background: Any = "default", mask: Any = None, **opts: Any) -> tuple[Density, dict[str, Any]]:
     """The density to measure and how it was made (the ``info`` of :class:`ObjectMoments`).
 
@@ -105,15 +86,19 @@ def prepare_density(obj: Any, *, background: Any = "default", mask: Any = None, 
     mask : ndarray of shape (I, J, K), path, or None
         Volumes only: a binary mask on the volume's own grid.
     **opts
-        ``mode``, ``spacing``, ``affine``, ``weights``, ``signed``, ``force`` (see :func:`resolve`).
+        ``mode``, ``spacing``, ``affine``, ``weights``, ``signed``, ``force`` (see
+        :func:`invpose.io.as_object`, which turns what a user holds into a density).
     """
-    d = resolve(obj, **opts)
+    from ..io import as_object, mask_array
+
+    d = as_object(obj, **opts)
     info: dict[str, Any] = {"mode": density_mode(d), "background": None, "mask": None, "notes": []}
     if isinstance(d, Volume):
         info["voxel"] = float(abs(np.linalg.det(d.affine[:3, :3])) ** (1.0 / 3.0))
         mask_arr = None
         if mask is not None:
-            mask_arr, info["mask"] = _mask_array(mask)
+            mask_arr = mask_array(mask)
+            info["mask"] = str(mask) if isinstance(mask, (str, os.PathLike)) else "array"
         if opts.get("signed") and (background == "default" or background is None) and mask_arr is None:
             return d, info  # signed weights are the density as given
         d, model = with_background(d, background, mask_arr)
