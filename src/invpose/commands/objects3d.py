@@ -179,11 +179,10 @@ def alignment_text(res: Any) -> list[str]:
            f"translation t: {np.round(res.translation, 6).tolist()}",
            f"inputs: {modes}",
            f"method: {res.method}   refine: {res.refine.get('method')}"
-           + (f"   uncertainty: {unc['rotation_deg']:.2g} deg, {unc['translation']:.2g}" if unc.get("rotation_deg") == unc.get("rotation_deg") and unc else ""),
+           + (f"   uncertainty: {unc['rotation_deg']:.2g} deg, {unc['translation']:.2g}" if np.isfinite(unc.get("rotation_deg", np.nan)) else ""),
            f"conditioning {res.conditioning:.3g} (how well the closed form is determined: 0 = undetermined, ~0.1 = well)",
            f"ambiguity {res.ambiguity:.2g} (residual of the best fit over the best distinct alternative: near 1 = a twin fits as well)",
            f"invariant distance {res.invariant_distance:.3g} (0 for congruent copies)   moment residual {res.residual:.3g}"]
-    out += [f"warning: {w}" for w in res.warnings]
     return out
 
 
