@@ -4,11 +4,25 @@
 from __future__ import annotations
 
 import warnings
+from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from .errors import InputError
+
+if TYPE_CHECKING:
+    from scipy.spatial.transform import Rotation
+
+
+def _scipy_rotation() -> type[Rotation]:
+    """scipy's :class:`~scipy.spatial.transform.Rotation`, imported on first use.
+
+    ``scipy.spatial`` pulls in ``scipy.sparse`` and the k-d tree (about 0.4 s), so ``import invpose``
+    does not import it; the first conversion that needs scipy does.
+    """
+    from scipy.spatial.transform import Rotation
+
+    return Rotation
 
 
 def _as_array(x: np.ndarray, tail: tuple[int, ...], name: str) -> np.ndarray:
@@ -48,7 +62,7 @@ def as_rotation_matrix(m: np.ndarray) -> np.ndarray:
 
 
 def _rotation(q: np.ndarray) -> Rotation:
-    return Rotation.from_quat(q, scalar_first=True)
+    return _scipy_rotation().from_quat(q, scalar_first=True)
 
 
 def quaternion_product(q: np.ndarray, p: np.ndarray) -> np.ndarray:
@@ -127,7 +141,7 @@ def matrix_from_quaternion(q: np.ndarray) -> np.ndarray:
 
 def quaternion_from_matrix(m: np.ndarray) -> np.ndarray:
     """Unit quaternions (..., 4), scalar first, canonical ``w >= 0``, of rotation matrices (..., 3, 3)."""
-    return Rotation.from_matrix(as_rotation_matrix(m)).as_quat(canonical=True, scalar_first=True)
+    return _scipy_rotation().from_matrix(as_rotation_matrix(m)).as_quat(canonical=True, scalar_first=True)
 
 
 def quaternion_from_axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
@@ -166,17 +180,18 @@ def axis_angle_from_quaternion(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def matrix_from_rotvec(r: np.ndarray) -> np.ndarray:
     """Rotation matrices (..., 3, 3) of rotation vectors ``theta n`` (..., 3), radians (scipy)."""
-    return Rotation.from_rotvec(_as_array(r, (3,), "rotation vectors")).as_matrix()
+    return _scipy_rotation().from_rotvec(_as_array(r, (3,), "rotation vectors")).as_matrix()
 
 
 def rotvec_from_matrix(m: np.ndarray) -> np.ndarray:
     """Rotation vectors ``theta n`` (..., 3), ``theta`` in [0, pi], of rotation matrices (scipy)."""
-    return Rotation.from_matrix(as_rotation_matrix(m)).as_rotvec()
+    return _scipy_rotation().from_matrix(as_rotation_matrix(m)).as_rotvec()
 
 
 def quaternion_from_rotvec(r: np.ndarray) -> np.ndarray:
     """Unit quaternions (..., 4), scalar first, ``w >= 0``, of rotation vectors (..., 3)."""
-    return Rotation.from_rotvec(_as_array(r, (3,), "rotation vectors")).as_quat(canonical=True, scalar_first=True)
+    rotation = _scipy_rotation().from_rotvec(_as_array(r, (3,), "rotation vectors"))
+    return rotation.as_quat(canonical=True, scalar_first=True)
 
 
 def rotvec_from_quaternion(q: np.ndarray) -> np.ndarray:
@@ -216,7 +231,7 @@ def matrix_from_euler(angles: np.ndarray, seq: str = "zxz", *, degrees: bool = F
     ndarray of shape (..., 3, 3)
     """
     angles = _as_array(angles, (3,), "Euler angles")
-    return Rotation.from_euler(_check_seq(seq), angles, degrees=degrees).as_matrix()
+    return _scipy_rotation().from_euler(_check_seq(seq), angles, degrees=degrees).as_matrix()
 
 
 def euler_from_matrix(m: np.ndarray, seq: str = "zxz", *, degrees: bool = False) -> np.ndarray:
@@ -237,7 +252,7 @@ def euler_from_matrix(m: np.ndarray, seq: str = "zxz", *, degrees: bool = False)
     -------
     ndarray of shape (..., 3)
     """
-    r = Rotation.from_matrix(as_rotation_matrix(m))
+    r = _scipy_rotation().from_matrix(as_rotation_matrix(m))
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message="Gimbal lock detected", category=UserWarning)
         return r.as_euler(_check_seq(seq), degrees=degrees)

@@ -21,7 +21,6 @@ The SU(2) matrix ``[[a, b], [-b*, a*]]`` composes like the quaternion (``U(q) U(
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from ._rot_gibbs import (
     compose_gibbs,
@@ -171,6 +170,8 @@ def compose_cayley_klein(a1, b1, a2, b2) -> tuple[np.ndarray, np.ndarray]:
 
 def random_rotoreflection(rng: np.random.Generator, reflection: bool | None = None) -> np.ndarray:
     """A uniformly random rotation, times ``diag(1, 1, -1)`` when ``reflection`` (random if None)."""
+    from scipy.spatial.transform import Rotation  # lazy: scipy.spatial is slow to import
+
     r = Rotation.random(random_state=rng).as_matrix()
     if reflection is None:
         reflection = bool(rng.integers(2))
