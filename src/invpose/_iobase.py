@@ -10,11 +10,6 @@ from .density import PointSet, Volume, affine_from_spacing
 from .errors import InputError
 
 
-def one_line(text: str) -> str:
-    """``text`` with every run of whitespace (newlines included) as one space."""
-    return " ".join(str(text).split())
-
-
 def real_array(arr: Any, what: str) -> np.ndarray:
     """``arr`` itself when it is an ndarray of real numbers (bool, integers, floats), else InputError."""
     if not isinstance(arr, np.ndarray):

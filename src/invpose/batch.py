@@ -21,14 +21,14 @@ import os
 import time
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ._files import atomic_write, check_output, csv_rows, existing_input
-from .errors import InputError
+from .errors import InputError, one_line
 
 __all__ = [
     "BatchOptions", "BatchSummary", "columns", "invariant_labels", "expand_inputs", "process_file", "run_batch",
@@ -44,6 +44,7 @@ POSE_COLUMNS = tuple(f"R_{i}{j}" for i in range(3) for j in range(3)) + (
 _BOOL = {"ok", "degenerate", "reflection", "inv_scale"}
 _TEXT = {"file", "error", "reason", "density", "mode", "inv_group", "method"}
 _INT = {"inv_order"}
+_CELL_CHARS = 500  # an error message in a table cell is cut here
 
 
 @dataclass(frozen=True)
@@ -77,7 +78,7 @@ class BatchOptions:
             raise InputError(f"unknown mode {self.mode!r}: use auto, solid, surface or points")
 
 
-@lru_cache(maxsize=None)
+@cache
 def invariant_labels(order: int) -> tuple[tuple[str, ...], tuple[str, ...]]:
     """Labels of the ``inv_i`` and ``norm_j`` columns for invariants of ``order``.
 
@@ -102,10 +103,6 @@ def columns(options: BatchOptions) -> list[str]:
         inv, norms = invariant_labels(options.invariants)
         cols += [f"inv_{i}" for i in range(len(inv))] + [f"norm_{j}" for j in range(len(norms))]
     return cols
-
-
-def _one_line(text: str) -> str:
-    return " ".join(str(text).split())[:500] or "error"
 
 
 def _empty_row(path: Any, options: BatchOptions, error: str = "") -> dict[str, Any]:
@@ -142,7 +139,7 @@ def process_file(path: str | os.PathLike[str], options: BatchOptions) -> dict[st
         One row: every key of :func:`columns` ``(options)``; NaN / "" where a value does not apply.
     """
     from ._medio import is_freesurfer_name
-    from .io import MESH_SUFFIXES, SURFACE_SUFFIXES, load
+    from .io import MESH_SUFFIXES, SURFACE_SUFFIXES
     from .objects3d.invariants import invariants_from_moments
     from .objects3d.moments_of import object_moments
     from .objects3d.pose import pose_from_moments
@@ -174,7 +171,7 @@ def process_file(path: str | os.PathLike[str], options: BatchOptions) -> dict[st
     except MemoryError:
         row["error"] = "out of memory"
     except Exception as exc:  # InputError from the loaders; anything else is still one row, not a stop
-        msg = _one_line(str(exc))
+        msg = one_line(exc, limit=_CELL_CHARS, default="error")
         row["error"] = msg if isinstance(exc, InputError) else f"{type(exc).__name__}: {msg}"
     row["seconds"] = time.perf_counter() - t0
     return {k: v.item() if isinstance(v, np.generic) else v for k, v in row.items()}  # plain Python types
@@ -237,7 +234,7 @@ def read_table(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
         try:
             rows = pq.read_table(p).to_pylist()
         except Exception as exc:
-            raise InputError(f"{p}: cannot read as Parquet ({_one_line(str(exc))[:200]})") from None
+            raise InputError(f"{p}: cannot read as Parquet ({one_line(exc, limit=200)})") from None
         return [{k: (math.nan if v is None and k not in _TEXT else v) for k, v in r.items()} for r in rows]
     table = csv_rows(p)  # csv on the file object: quoted newlines stay in their field
     with open(p, "rb") as f:
@@ -319,7 +316,8 @@ class BatchSummary:
     errors: tuple[tuple[str, str], ...]
 
 
-def _submit_all(paths: list[Path], options: BatchOptions, scheduler: Any, workers: int | None) -> Iterator[dict[str, Any]]:
+def _submit_all(paths: list[Path], options: BatchOptions, scheduler: Any,
+                workers: int | None) -> Iterator[dict[str, Any]]:
     """Rows as they complete: in this process, a local pool, or a dask.distributed cluster."""
     if scheduler in (None, "", "sync", "inprocess"):
         for p in paths:
@@ -358,14 +356,14 @@ def _client(scheduler: Any) -> tuple[Any, bool]:
     try:
         return Client(str(scheduler), timeout="10s"), True
     except (OSError, TimeoutError, ValueError) as exc:
-        raise InputError(f"cannot reach the dask scheduler at {scheduler}: {_one_line(str(exc))}") from None
+        raise InputError(f"cannot reach the dask scheduler at {scheduler}: {one_line(exc)}") from None
 
 
 def _result_or_error(get: Callable[[], dict[str, Any]], path: Path, options: BatchOptions) -> dict[str, Any]:
     try:
         return get()
     except Exception as exc:  # a worker died or the task was lost: still one row
-        return _empty_row(path, options, f"worker failed: {type(exc).__name__}: {_one_line(str(exc))}")
+        return _empty_row(path, options, f"worker failed: {type(exc).__name__}: {one_line(exc, limit=_CELL_CHARS)}")
 
 
 def _check_existing(out: Path, cols: list[str]) -> list[dict[str, Any]]:

@@ -16,3 +16,33 @@ class DegenerateError(RuntimeError):
     """Raised where a function must return a bare number but the answer is undetermined (e.g.
     :func:`invpose.invariants` of a symmetric object, ``camera_rotation(..., strict=True)``); the
     result-object functions report ``degenerate`` and ``reason`` instead."""
+
+
+def one_line(text: object, *, limit: int | None = None, default: str = "") -> str:
+    """``text`` as one line: every run of whitespace (newlines, tabs included) becomes one space.
+
+    Parameters
+    ----------
+    text : object
+        A message (anything with ``str``), e.g. an exception.
+    limit : int, optional
+        Keep at most this many characters (a table cell); the whole line by default.
+    default : str
+        What to return when nothing but whitespace is left (``""`` by default).
+
+    Returns
+    -------
+    str
+        The collapsed, stripped message.
+
+    Examples
+    --------
+    >>> one_line("cannot read\\n  a.nii:\\tnot gzip")
+    'cannot read a.nii: not gzip'
+    >>> one_line("   ", default="error")
+    'error'
+    """
+    line = " ".join(str(text).split())
+    if limit is not None:
+        line = line[:limit].rstrip()
+    return line or default

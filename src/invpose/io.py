@@ -43,7 +43,6 @@ from typing import Any
 import numpy as np
 
 from . import _medio
-from ._iobase import one_line as _one_line
 from ._iobase import points as _points
 from ._iobase import real_array as _real_array
 from ._iobase import tiff_affine
@@ -52,6 +51,7 @@ from ._files import check_declared_bytes, check_pixels, check_voxels, existing_i
 from ._textio import read_csv, read_xyz
 from .density import Density, Mesh, PointSet, Volume, affine_from_spacing, as_density
 from .errors import InputError
+from .errors import one_line as _one_line
 
 __all__ = ["load", "load_image", "as_object", "units_of", "is_object_path", "tiff_affine", "VOLUME_SUFFIXES",
            "MESH_SUFFIXES", "SURFACE_SUFFIXES", "POINT_SUFFIXES", "IMAGE_SUFFIXES", "FORMATS", "LAZY_BYTES"]
