@@ -48,6 +48,16 @@ def saccade(b: np.ndarray, c_s: np.ndarray = C_S) -> np.ndarray:
     -------
     ndarray of shape (..., 4)
         Unit quaternions with ``w > 0``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.eye import saccade, gaze_direction
+    >>> q = saccade([1.0, 1.0, 0.0])  # 45 degrees to the left
+    >>> np.round(q, 6).tolist()
+    [0.92388, 0.0, 0.0, 0.382683]
+    >>> np.allclose(gaze_direction(q), [np.sqrt(0.5), np.sqrt(0.5), 0.0])
+    True
     """
     return geodesic(unit(c_s, "c_s"), unit(b, "gaze"))
 
@@ -70,6 +80,16 @@ def saccade_between(b: np.ndarray, a: np.ndarray, c_s: np.ndarray = C_S) -> np.n
     Returns
     -------
     ndarray of shape (..., 4)
+        Unit quaternions: the rotation from ``S(a)`` to ``S(b)`` in the head frame.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.eye import saccade, saccade_between
+    >>> from invpose.eye._quat import qmul
+    >>> a, b = np.array([1.0, 1.0, 0.0]), np.array([1.0, 0.0, 1.0])
+    >>> np.allclose(qmul(saccade_between(b, a), saccade(a)), saccade(b))
+    True
     """
     c = unit(c_s, "c_s")
     a = unit(a, "gaze a")
@@ -93,10 +113,20 @@ def listing_map(a: np.ndarray, c_s: np.ndarray = C_S) -> np.ndarray:
     a : ndarray of shape (3,)
         Initial gaze (normalized here).
     c_s : ndarray of shape (3,)
+        Start position, default ``(1, 0, 0)``.
 
     Returns
     -------
     ndarray of shape (3, 4)
+        ``M``, of rank 2 unless ``a = -c_s``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.eye import listing_map
+    >>> M = listing_map([1.0, 1.0, 0.0])
+    >>> M.shape, int(np.linalg.matrix_rank(M))
+    ((3, 4), 2)
     """
     a = unit(a, "gaze a")
     c = unit(c_s, "c_s")
@@ -108,15 +138,55 @@ def listing_map(a: np.ndarray, c_s: np.ndarray = C_S) -> np.ndarray:
 def displacement_plane_normal(a: np.ndarray, c_s: np.ndarray = C_S) -> np.ndarray:
     """Unit normal (..., 3) of the plane of rotation vectors of saccades from gaze ``a``.
 
-    The half-angle rule (003 Sec. 3.2.1, (3.2)-(3.8)): the normal ``(a + c_s) / |a + c_s|`` lies halfway
+    The half-angle rule (003_2abb75e2e728e145.txt Sec. 3.2.1, eqs. (3.2)-(3.8)): the
+    normal ``(a + c_s) / |a + c_s|`` lies halfway
     between the start position and the gaze, so the plane turns by ``alpha`` when the gaze turns by
     ``2 alpha``. Follows from (3.15): ``((a - b) x c + a x b) . (a + c) = 0`` for every ``b``.
+
+    Parameters
+    ----------
+    a : ndarray of shape (..., 3)
+        Initial gaze directions (normalized here); ``a = -c_s`` has no plane (InputError).
+    c_s : ndarray of shape (3,)
+        Start position, default ``(1, 0, 0)``.
+
+    Returns
+    -------
+    ndarray of shape (..., 3)
+        Unit normals ``(a + c_s) / |a + c_s|``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.eye import displacement_plane_normal
+    >>> n = displacement_plane_normal([0.0, 1.0, 0.0])  # gaze 90 degrees left: the plane turns by 45
+    >>> np.allclose(n, [np.sqrt(0.5), np.sqrt(0.5), 0.0])
+    True
     """
     return unit(unit(a, "gaze a") + unit(c_s, "c_s"), "a + c_s (a = -c_s has no plane)")
 
 
 def gaze_direction(q: np.ndarray) -> np.ndarray:
-    """Gaze directions (..., 3) in the head frame: ``q (1, 0, 0) q^-1`` for orientations (..., 4)."""
+    """Gaze directions (..., 3) in the head frame: ``q (1, 0, 0) q^-1`` for orientations (..., 4).
+
+    Parameters
+    ----------
+    q : ndarray of shape (..., 4)
+        Eye orientations, scalar-first quaternions (normalized here).
+
+    Returns
+    -------
+    ndarray of shape (..., 3)
+        Unit gaze directions in the head frame.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.eye import gaze_direction
+    >>> q = [np.cos(np.pi / 4), 0.0, 0.0, np.sin(np.pi / 4)]  # 90 degrees about z (up)
+    >>> np.allclose(gaze_direction(q), [0.0, 1.0, 0.0])
+    True
+    """
     return qrotate(qnormalize(q), C_S)
 
 
@@ -127,6 +197,28 @@ def primary_orientation(
 
     ``torsion = 0`` makes the reference orientation (the identity) obey Listing's law for ``p``; other
     values turn the whole Listing set about ``p``.
+
+    Parameters
+    ----------
+    primary_position : ndarray of shape (3,)
+        Primary gaze ``p`` in the head frame (normalized here), default ``(1, 0, 0)``.
+    torsion : float
+        Turn of the Listing set about ``p`` (radians, or degrees with ``degrees=True``).
+    degrees : bool
+        Whether ``torsion`` is in degrees.
+
+    Returns
+    -------
+    ndarray of shape (4,)
+        Unit quaternion ``q_p`` with ``q_p c_s q_p^-1 = p``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.eye import gaze_direction, primary_orientation
+    >>> qp = primary_orientation([1.0, 1.0, 0.0])
+    >>> np.allclose(gaze_direction(qp), [np.sqrt(0.5), np.sqrt(0.5), 0.0])
+    True
     """
     p = unit(primary_position, "primary position")
     t = np.radians(torsion) if degrees else float(torsion)
@@ -146,6 +238,21 @@ def listing_orientation(gaze: np.ndarray, primary: np.ndarray | None = None) -> 
     primary : ndarray of shape (4,), optional
         Primary orientation ``q_p`` (unit quaternion); default the identity (primary position
         ``(1, 0, 0)``).
+
+    Returns
+    -------
+    ndarray of shape (..., 4)
+        Unit quaternions (eye -> head) with zero torsion about Listing's law.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.eye import gaze_direction, listing_orientation, listing_torsion
+    >>> q = listing_orientation([[1.0, 1.0, 0.0], [1.0, 0.0, 1.0]])
+    >>> q.shape
+    (2, 4)
+    >>> np.allclose(listing_torsion(q), 0.0)
+    True
     """
     qp = np.array([1.0, 0.0, 0.0, 0.0]) if primary is None else qnormalize(primary)
     p = qrotate(qp, C_S)
@@ -173,6 +280,16 @@ def listing_torsion(
     -------
     ndarray of shape (...)
         Signed torsion, right-handed about the gaze, in ``(-pi, pi)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.eye import listing_orientation, listing_torsion
+    >>> from invpose.eye._quat import qaxis_angle, qmul
+    >>> g = np.array([1.0, 0.0, 1.0]) / np.sqrt(2.0)
+    >>> q = qmul(qaxis_angle(g, np.radians(5.0)), listing_orientation(g))  # 5 degrees about the gaze
+    >>> round(float(listing_torsion(q, degrees=True)), 6)
+    5.0
     """
     qp = np.array([1.0, 0.0, 0.0, 0.0]) if primary is None else qnormalize(primary)
     return torsion_from_normal(q, qmul(pure(qrotate(qp, C_S)), qp), degrees=degrees)
@@ -183,6 +300,29 @@ def torsion_from_normal(q: np.ndarray, m: np.ndarray, *, degrees: bool = False) 
 
     See :func:`listing_torsion`; ``m`` is a unit 4-vector (either sign), its primary position is
     ``m c_s m^-1``.
+
+    Parameters
+    ----------
+    q : ndarray of shape (..., 4)
+        Orientations (normalized here).
+    m : ndarray of shape (4,)
+        Unit normal of the Listing set in quaternion space (e.g. from :func:`invpose.eye.listing_plane`).
+    degrees : bool
+        Return degrees instead of radians.
+
+    Returns
+    -------
+    ndarray of shape (...)
+        Signed torsion about the gaze, in ``(-pi, pi)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.eye import listing_orientation, torsion_from_normal
+    >>> q = listing_orientation([1.0, 0.5, 0.2])
+    >>> m = np.array([0.0, 1.0, 0.0, 0.0])  # primary position (1, 0, 0), primary orientation the identity
+    >>> round(abs(float(torsion_from_normal(q, m))), 9)
+    0.0
     """
     q = qnormalize(q)
     m = np.asarray(m, dtype=float)
@@ -200,6 +340,23 @@ def primary_position_from_normal(m: np.ndarray) -> np.ndarray:
     Derivation (``docs/listing.md``): the Listing set ``{r q_p}`` (axes of ``r`` perpendicular to ``p``)
     is the unit sphere of the 3-D subspace orthogonal to ``m = (0, p) q_p``; then
     ``m c_s m^-1 = R_p(180 deg) p = p``.
+
+    Parameters
+    ----------
+    m : ndarray of shape (..., 4)
+        Unit normals of Listing sets in quaternion space (either sign; normalized here).
+
+    Returns
+    -------
+    ndarray of shape (..., 3)
+        Unit primary positions in the head frame.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.eye import primary_position_from_normal
+    >>> np.allclose(primary_position_from_normal([0.0, 1.0, 0.0, 0.0]), [1.0, 0.0, 0.0])
+    True
     """
     return qrotate(qnormalize(m), C_S)
 
@@ -213,6 +370,28 @@ def gimbal_to_quaternion(
     ``R = Ry(phi) Rz(theta) Rx(psi)`` (vertical gimbal outermost). Right-handed about the head axes
     (x forward, y left, z up): positive horizontal turns the gaze left, positive vertical turns it
     down, torsion turns the eye about its own line of sight.
+
+    Parameters
+    ----------
+    angles : ndarray of shape (..., 3)
+        ``(horizontal, vertical, torsion)`` per orientation.
+    system : {"fick", "helmholtz"}
+        Gimbal system.
+    degrees : bool
+        Whether ``angles`` are in degrees.
+
+    Returns
+    -------
+    ndarray of shape (..., 4)
+        Unit quaternions (scalar first, ``w >= 0``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.eye import gaze_direction, gimbal_to_quaternion
+    >>> q = gimbal_to_quaternion([90.0, 0.0, 0.0], degrees=True)  # Fick: 90 degrees to the left
+    >>> np.allclose(gaze_direction(q), [0.0, 1.0, 0.0])
+    True
     """
     angles = np.asarray(angles, dtype=float)
     if angles.shape[-1:] != (3,):
@@ -228,6 +407,28 @@ def quaternion_to_gimbal(
     """Gimbal angles (..., 3) = (horizontal, vertical, torsion) of orientations (..., 4).
 
     Inverse of :func:`gimbal_to_quaternion`; the middle (inner gimbal) angle is in ``[-90, 90]`` degrees.
+
+    Parameters
+    ----------
+    q : ndarray of shape (..., 4)
+        Orientations (normalized here).
+    system : {"fick", "helmholtz"}
+        Gimbal system.
+    degrees : bool
+        Return degrees instead of radians.
+
+    Returns
+    -------
+    ndarray of shape (..., 3)
+        ``(horizontal, vertical, torsion)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.eye import gimbal_to_quaternion, quaternion_to_gimbal
+    >>> q = gimbal_to_quaternion([20.0, 10.0, 3.0], "helmholtz", degrees=True)
+    >>> np.round(quaternion_to_gimbal(q, "helmholtz", degrees=True), 6).tolist()
+    [20.0, 10.0, 3.0]
     """
     q = qnormalize(q)
     seq = _sequence(system)
@@ -242,6 +443,27 @@ def false_torsion(gaze: np.ndarray, system: GimbalSystem = "fick", *, degrees: b
     not zero (the "false torsion"): by hand from (2.26), ``tan(psi/2) = tan(theta/2) tan(phi/2)`` (Fick)
     and ``-tan(theta/2) tan(phi/2)`` (Helmholtz). Computed here from :func:`listing_orientation` and
     :func:`quaternion_to_gimbal`; the tests check the closed forms.
+
+    Parameters
+    ----------
+    gaze : ndarray of shape (..., 3)
+        Gaze directions in the head frame (normalized here).
+    system : {"fick", "helmholtz"}
+        Gimbal system.
+    degrees : bool
+        Return degrees instead of radians.
+
+    Returns
+    -------
+    ndarray of shape (...)
+        Fick or Helmholtz torsion angle of the Listing orientation of each gaze.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.eye import false_torsion
+    >>> round(float(false_torsion([1.0, 1.0, 1.0], degrees=True)), 6)  # Fick (45, -35.26): tan(psi/2) rule
+    -15.0
     """
     return quaternion_to_gimbal(listing_orientation(gaze), system, degrees=degrees)[..., 2]
 
