@@ -132,6 +132,41 @@ def _evaluate(sitk: Any, fixed: Any, moving: Any, mask: Any, start: Any, residua
     return float(ev.MetricEvaluate(fixed, moving))
 
 
+def _check_finish_args(a: Any, b: Any, shrink_factors: tuple[int, ...], smoothing_sigmas: tuple[float, ...],
+                       sampling: float, seed: int) -> None:
+    """The argument checks of :func:`refine_intensity` (one-line :class:`InputError` each)."""
+    if not isinstance(a, Volume) or not isinstance(b, Volume):
+        raise InputError("the intensity finish needs two volumes (meshes and point sets have no intensities)")
+    if len(shrink_factors) != len(smoothing_sigmas) or not shrink_factors:
+        raise InputError("shrink_factors and smoothing_sigmas must be non-empty and of equal length")
+    if not 0 < sampling <= 1:
+        raise InputError(f"sampling must be in (0, 1], got {sampling}")
+    if int(seed) < 1:
+        raise InputError(f"seed must be a positive integer (ITK takes 0 for the wall clock), got {seed}")
+
+
+def _registration(sitk: Any, bins: int, fractions: list[float], seed: int, mask: Any,
+                  shrink_factors: tuple[int, ...], smoothing_sigmas: tuple[float, ...], iterations: int) -> Any:
+    """The SimpleITK ``ImageRegistrationMethod`` of :func:`refine_intensity`: Mattes MI on random
+    samples (``fractions`` per level, inside ``mask``), regular-step gradient descent with
+    physical-shift scales, the resolution pyramid."""
+    reg = sitk.ImageRegistrationMethod()
+    _metric_setup(sitk, reg, bins)
+    reg.SetMetricSamplingStrategy(reg.RANDOM)
+    reg.SetMetricSamplingPercentagePerLevel(fractions, seed)
+    if mask is not None:
+        reg.SetMetricFixedMask(mask)
+    reg.SetOptimizerAsRegularStepGradientDescent(
+        learningRate=1.0, minStep=1e-3, numberOfIterations=int(iterations), relaxationFactor=0.5,
+        gradientMagnitudeTolerance=1e-8,
+    )
+    reg.SetOptimizerScalesFromPhysicalShift()
+    reg.SetShrinkFactorsPerLevel([int(s) for s in shrink_factors])
+    reg.SetSmoothingSigmasPerLevel([float(s) for s in smoothing_sigmas])
+    reg.SmoothingSigmasAreSpecifiedInPhysicalUnitsOff()
+    return reg
+
+
 def refine_intensity(
     a: Volume,
     b: Volume,
@@ -197,14 +232,7 @@ def refine_intensity(
         SimpleITK missing (names ``pip install invpose[medical]``), a sheared affine, bad arguments.
     """
     sitk = require_sitk()
-    if not isinstance(a, Volume) or not isinstance(b, Volume):
-        raise InputError("the intensity finish needs two volumes (meshes and point sets have no intensities)")
-    if len(shrink_factors) != len(smoothing_sigmas) or not shrink_factors:
-        raise InputError("shrink_factors and smoothing_sigmas must be non-empty and of equal length")
-    if not 0 < sampling <= 1:
-        raise InputError(f"sampling must be in (0, 1], got {sampling}")
-    if int(seed) < 1:
-        raise InputError(f"seed must be a positive integer (ITK takes 0 for the wall clock), got {seed}")
+    _check_finish_args(a, b, shrink_factors, smoothing_sigmas, sampling, seed)
     r0, t0 = check_motion(rotation, translation)
     c = intensity_centroid(a) if centre is None else np.asarray(centre, dtype=float).reshape(3)
     dens = density_array(a)
@@ -213,23 +241,9 @@ def refine_intensity(
     start = affine_transform(r0, t0)
     residual = sitk.Euler3DTransform()
     residual.SetCenter([float(v) for v in c])
-
-    reg = sitk.ImageRegistrationMethod()
-    _metric_setup(sitk, reg, bins)
-    reg.SetMetricSamplingStrategy(reg.RANDOM)
     levels = [inside / float(s) ** 3 for s in shrink_factors]  # sampling-mask voxels per level
     fractions = [min(1.0, max(min_samples / n, min(sampling, max_samples / n))) for n in levels]
-    reg.SetMetricSamplingPercentagePerLevel(fractions, int(seed))
-    if mask is not None:
-        reg.SetMetricFixedMask(mask)
-    reg.SetOptimizerAsRegularStepGradientDescent(
-        learningRate=1.0, minStep=1e-3, numberOfIterations=int(iterations), relaxationFactor=0.5,
-        gradientMagnitudeTolerance=1e-8,
-    )
-    reg.SetOptimizerScalesFromPhysicalShift()
-    reg.SetShrinkFactorsPerLevel([int(s) for s in shrink_factors])
-    reg.SetSmoothingSigmasPerLevel([float(s) for s in smoothing_sigmas])
-    reg.SmoothingSigmasAreSpecifiedInPhysicalUnitsOff()
+    reg = _registration(sitk, bins, fractions, int(seed), mask, shrink_factors, smoothing_sigmas, iterations)
     reg.SetMovingInitialTransform(start)
     reg.SetInitialTransform(residual, inPlace=True)
     count = [0]
@@ -263,7 +277,6 @@ def refine_intensity(
         centre=c,
         stop=stop,
     )
-
 
 
 # ------------------------------------------------------------------------------ files other tools read
@@ -348,7 +361,8 @@ def save_transform(
     out = _check_output(path, inputs, ITK_SUFFIXES + (".mat",))
     if _suffix(out) == ".mat":
         if fixed is None or moving is None:
-            raise InputError("an FSL .mat needs both volumes (fixed=A, moving=B): their grids define FLIRT's coordinates")
+            raise InputError("an FSL .mat needs both volumes (fixed=A, moving=B): "
+                             "their grids define FLIRT's coordinates")
         mat = flirt_matrix(np.linalg.inv(matrix4(r, t)), moving, fixed)
         _atomic(out, lambda tmp: np.savetxt(tmp, mat, fmt="%.15g"))
         return out
@@ -360,7 +374,8 @@ def save_transform(
     return out
 
 
-def resample_into(b: Volume, a: Volume, rotation: Any, translation: Any, *, order: int = 1, cval: float = 0.0) -> np.ndarray:
+def resample_into(b: Volume, a: Volume, rotation: Any, translation: Any, *, order: int = 1,
+                  cval: float = 0.0) -> np.ndarray:
     """B's values on A's grid: ``out[i, j, k] = B(R x_a + t)`` with ``x_a`` the world point of voxel (i, j, k).
 
     Parameters
