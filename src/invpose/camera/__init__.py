@@ -1,8 +1,8 @@
 """Images under camera rotation (Kanatani 1987, 001_5f55b09f299bd8cb.txt) and the pinhole camera.
 
 * :func:`rotation_features` -> :class:`Features` (C, a, B, weight-3 tensor T), :func:`invariants` (7.4)
-* :func:`pair_weights`, :func:`pair_models`, :func:`estimate_region_model` -> :class:`RegionModel`: a real image's background
-  model (gain- and offset-free weights, clipping); ``rotation_features(..., background="auto")``
+* :func:`pair_weights`, :func:`pair_models`, :func:`estimate_region_model` -> :class:`RegionModel`: a real
+  image's background model (gain- and offset-free weights, clipping); ``rotation_features(..., background="auto")``
 * :func:`equivalence` -> :class:`Equivalence`, :func:`shape_invariants`
 * :func:`camera_rotation` (matrix) and :func:`estimate_camera_rotation` -> :class:`CameraRotation`
 * :func:`standard_position` -> :class:`StandardPosition`, :func:`standard_position_image`,

@@ -107,7 +107,7 @@ class Features:
         """Weight-l irreducible part (C.22): the traceless part of ``M_l``, shape (3,)*l."""
         return harmonic_part(self.tensor(l))
 
-    def transformed(self, R: np.ndarray) -> "Features":
+    def transformed(self, R: np.ndarray) -> Features:
         """The features predicted after the camera turns by ``R``: ``C, R^T a, R^T B R, ...``.
 
         001_5f55b09f299bd8cb.txt eqs. (2.4), (3.1), (3.2) with (C.12), (C.20).

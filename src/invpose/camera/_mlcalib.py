@@ -17,7 +17,7 @@ are named as undetermined, and the answer is flagged degenerate instead of a con
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -26,8 +26,6 @@ from scipy.spatial.transform import Rotation
 from .epipolar import decompose_essential, essential_from_fundamental, sampson_residuals, skew
 
 __all__ = ["KModel", "MLResult", "ml_refine", "identifiability"]
-
-ALL_NAMES = ("k11", "k22", "k13", "k23", "k12")
 
 
 class KModel:

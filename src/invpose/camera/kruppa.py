@@ -76,8 +76,8 @@ def bougnoux_focal(F: np.ndarray, pp1: np.ndarray, pp2: np.ndarray) -> float:
     Zero skew, unit aspect and known principal points ``pp1``, ``pp2`` (pixels, (2,)); derived from
     Kruppa's equations. With ``x2^T F x1 = 0`` and ``e2`` the epipole of image 2:
     ``f1^2 = -(p2^T [e2]_x I~ F p1)(p1^T F^T p2) / (p2^T [e2]_x I~ F I~ F^T p2)``, ``I~ = diag(1, 1, 0)``
-    (checked numerically); swap the images (``F^T``, ``pp2, pp1``) for ``f2``. Returns ``nan`` where ``f^2 <= 0`` (noise or a critical
-    configuration, e.g. optical axes that meet).
+    (checked numerically); swap the images (``F^T``, ``pp2, pp1``) for ``f2``. Returns ``nan`` where
+    ``f^2 <= 0`` (noise or a critical configuration, e.g. optical axes that meet).
     """
     from .epipolar import skew
 

@@ -22,8 +22,6 @@ __all__ = [
     "project",
     "rotation_homography",
     "default_principal_point",
-    "pixels_to_rays",
-    "rays_to_pixels",
 ]
 
 
@@ -110,22 +108,3 @@ def rotation_homography(K: np.ndarray, R: np.ndarray) -> np.ndarray:
     if K.shape != (3, 3) or R.shape != (3, 3):
         raise InputError("K and R must have shape (3, 3)")
     return K @ R.T @ np.linalg.inv(K)
-
-
-def pixels_to_rays(xy: np.ndarray, K: np.ndarray) -> np.ndarray:
-    """Rays ``K^-1 (x, y, 1)`` (..., 3) scaled so that their third component is ``f = K[0, 0]``.
-
-    For ``K = intrinsics(f, cx, cy)`` this is Kanatani's ``v = (x - cx, y - cy, f)``.
-    """
-    xy = np.asarray(xy, dtype=float)
-    K = np.asarray(K, dtype=float)
-    p = np.concatenate([xy, np.ones(xy.shape[:-1] + (1,))], axis=-1)
-    return (p @ np.linalg.inv(K).T) * K[0, 0]
-
-
-def rays_to_pixels(v: np.ndarray, K: np.ndarray) -> np.ndarray:
-    """Pixels (..., 2) of rays ``v`` (..., 3): ``K v`` dehomogenised."""
-    v = np.asarray(v, dtype=float)
-    p = v @ np.asarray(K, dtype=float).T
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return p[..., :2] / p[..., 2:3]

@@ -19,7 +19,8 @@ each pair holds corresponding pixels ``x1, x2`` and, for the Pascal method, the 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Iterable, Sequence
+from typing import Any
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 from scipy.optimize import least_squares

@@ -88,7 +88,7 @@ class PlaneRegion:
             val = val * tex.reshape(val.shape)
         return val
 
-    def with_texture(self, texture: np.ndarray, origin: tuple[float, float]) -> "PlaneRegion":
+    def with_texture(self, texture: np.ndarray, origin: tuple[float, float]) -> PlaneRegion:
         return PlaneRegion(self.kind, self.params, np.asarray(texture, dtype=float), tuple(origin))
 
 

@@ -66,7 +66,10 @@ def conic_through_five_points(points: np.ndarray) -> np.ndarray:
     k1 = bracket(c2, a, b2) * bracket(c2, a2, b)
     k2 = bracket(c2, a, b) * bracket(c2, a2, b2)
     u1, u2, u3, u4 = np.cross(a, b), np.cross(a2, b2), np.cross(a, b2), np.cross(a2, b)
-    m = k1[..., None, None] * u1[..., :, None] * u2[..., None, :] - k2[..., None, None] * u3[..., :, None] * u4[..., None, :]
+    m = (
+        k1[..., None, None] * u1[..., :, None] * u2[..., None, :]
+        - k2[..., None, None] * u3[..., :, None] * u4[..., None, :]
+    )
     m = 0.5 * (m + np.swapaxes(m, -1, -2))
     n = np.linalg.norm(m, axis=(-2, -1))
     scale = np.max(np.linalg.norm(p, axis=-1), axis=-1) ** 6
@@ -162,7 +165,10 @@ def pascal_bracket(points: np.ndarray) -> np.ndarray:
     """
     p = _six(points)
     al = [
-        np.cross(np.cross(p[..., k, :], p[..., (k + 1) % 6, :]), np.cross(p[..., (k + 3) % 6, :], p[..., (k + 4) % 6, :]))
+        np.cross(
+            np.cross(p[..., k, :], p[..., (k + 1) % 6, :]),
+            np.cross(p[..., (k + 3) % 6, :], p[..., (k + 4) % 6, :]),
+        )
         for k in range(3)
     ]
     return bracket(*al)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 from kingdon import Algebra
@@ -12,7 +12,7 @@ from ..errors import InputError
 from ._homogeneous import as_points
 
 
-@lru_cache(maxsize=None)
+@cache
 def algebra(p: int, q: int, r: int) -> Algebra:
     """The kingdon algebra R_{p,q,r}, built once (kingdon names the null vector e0)."""
     return Algebra(p, q, r)
