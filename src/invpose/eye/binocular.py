@@ -85,6 +85,25 @@ def listing_head_rotations(gaze_left: np.ndarray, c_s: np.ndarray = C_S) -> Admi
 
     003 Sec. 3.2.2 with (3.15)/(3.20): the plane through the origin with normal ``c_s + gaze_left``
     (the left camera's displacement plane, turned by half the gaze angle).
+
+    Parameters
+    ----------
+    gaze_left : ndarray of shape (3,)
+        Gaze of the left camera in the head frame (normalized here).
+    c_s : ndarray of shape (3,)
+        Common start position, default ``(1, 0, 0)``.
+
+    Returns
+    -------
+    AdmissibleRotations
+        ``kind == "plane"``, ``basis`` of shape (3, 2).
+
+    Examples
+    --------
+    >>> from invpose.eye import listing_head_pose, listing_head_rotations
+    >>> head = listing_head_pose([1.0, 0.2, 0.0], [1.0, -0.2, 0.1])
+    >>> bool(listing_head_rotations([1.0, 0.2, 0.0]).contains(head.head_rotation))
+    True
     """
     n = displacement_plane_normal(gaze_left, c_s)
     return AdmissibleRotations(_complement(n), "plane")
@@ -96,6 +115,25 @@ def common_tilt_head_rotations(tilt: float, *, degrees: bool = False) -> Admissi
     003 Sec. 3.2.2: both cameras sit on one tilt unit (about the head's y axis, the baseline) and each
     has a vergence unit about its tilted vertical axis ``Ry(tilt) e_z``; the relative rotation is about
     that axis only. Listing's law does not apply.
+
+    Parameters
+    ----------
+    tilt : float
+        Common tilt about the head's y axis (radians, or degrees with ``degrees=True``).
+    degrees : bool
+        Whether ``tilt`` is in degrees.
+
+    Returns
+    -------
+    AdmissibleRotations
+        ``kind == "axis"``, ``basis`` of shape (3, 1): the tilted vergence axis.
+
+    Examples
+    --------
+    >>> from invpose.eye import common_tilt_head_pose, common_tilt_head_rotations
+    >>> head = common_tilt_head_pose(10.0, 5.0, -5.0, degrees=True)
+    >>> bool(common_tilt_head_rotations(10.0, degrees=True).contains(head.head_rotation))
+    True
     """
     axis = Rotation.from_euler("y", tilt, degrees=degrees).apply([0.0, 0.0, 1.0])
     return AdmissibleRotations(axis[:, None], "axis")
@@ -111,6 +149,28 @@ def listing_head_pose(
 
     Each camera's orientation is ``S(b)`` (3.9); ``baseline`` is the right camera's centre minus the
     left's (head frame; default one unit to the right, -y).
+
+    Parameters
+    ----------
+    gaze_left, gaze_right : ndarray of shape (3,)
+        Gazes of the two cameras in the head frame (normalized here).
+    baseline : ndarray of shape (3,)
+        Right camera centre minus left camera centre, head frame.
+    c_s : ndarray of shape (3,)
+        Common start position.
+
+    Returns
+    -------
+    HeadPose
+        Orientations, the head-frame relative rotation and the two-view ``(R, t)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.eye import listing_head_pose, saccade_between
+    >>> head = listing_head_pose([1.0, 0.2, 0.0], [1.0, -0.2, 0.1])
+    >>> np.allclose(head.head_rotation, saccade_between([1.0, -0.2, 0.1], [1.0, 0.2, 0.0]))
+    True
     """
     return _pose(saccade(gaze_left, c_s), saccade(gaze_right, c_s), baseline)
 
@@ -123,7 +183,33 @@ def common_tilt_head_pose(
     *,
     degrees: bool = False,
 ) -> HeadPose:
-    """Pose of a classic stereo head: camera ``i`` has orientation ``Ry(tilt) Rz(vergence_i)``."""
+    """Pose of a classic stereo head: camera ``i`` has orientation ``Ry(tilt) Rz(vergence_i)``.
+
+    Parameters
+    ----------
+    tilt : float
+        Common tilt about the head's y axis (the baseline).
+    vergence_left, vergence_right : float
+        Vergence of each camera about its tilted vertical axis.
+    baseline : ndarray of shape (3,)
+        Right camera centre minus left camera centre, head frame.
+    degrees : bool
+        Whether the angles are in degrees (else radians).
+
+    Returns
+    -------
+    HeadPose
+        Orientations, the head-frame relative rotation and the two-view ``(R, t)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.eye import common_tilt_head_pose
+    >>> head = common_tilt_head_pose(0.0, 5.0, -5.0, degrees=True)
+    >>> angle = np.degrees(np.arccos((np.trace(head.rotation) - 1.0) / 2.0))
+    >>> round(float(angle), 6)  # the cameras converge by 10 degrees
+    10.0
+    """
 
     def orient(v: float) -> np.ndarray:
         r = Rotation.from_euler("YZ", [tilt, v], degrees=degrees)

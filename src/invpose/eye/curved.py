@@ -60,6 +60,28 @@ def segment_distance(d: float, rho: float, phi: float, *, degrees: bool = False)
     ``F = d / sin(90 - phi) - (d sin(phi) / sin(90 - phi) - rho) sin(phi)``, which simplifies to
     ``d cos(phi) + rho sin(phi)``: the plane through the boundary line at in-plane distance ``rho`` from
     the foot of the normal, tilted by ``phi``. Built from the triangle formulas (3.31)-(3.39).
+
+    Parameters
+    ----------
+    d : float
+        Distance of the current segment's plane from the origin.
+    rho : float
+        In-plane distance of the bending line from the foot of the normal.
+    phi : float
+        Bending angle (radians, or degrees with ``degrees=True``).
+    degrees : bool
+        Whether ``phi`` is in degrees.
+
+    Returns
+    -------
+    float
+        ``F(d, rho, phi) = d cos(phi) + rho sin(phi)``.
+
+    Examples
+    --------
+    >>> from invpose.eye import segment_distance
+    >>> round(segment_distance(4.0, 1.0, 17.0, degrees=True), 6)  # the thesis example (3.49)
+    4.117591
     """
     p = np.radians(phi) if degrees else phi
     c = np.sin(np.pi / 2 - p)  # sin(90 - phi), as printed
@@ -80,6 +102,27 @@ def bend_plane(
     -------
     normal : ndarray of shape (3,)
     distance : float
+
+    Parameters
+    ----------
+    normal : ndarray of shape (3,)
+        Normal of the plane (normalized here).
+    distance : float
+        ``d`` of the plane ``n . x = d``.
+    point : ndarray of shape (3,)
+        A point of the turning line.
+    direction : ndarray of shape (3,)
+        Direction of the turning line (normalized here).
+    angle : float
+        Turning angle, radians.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.eye import bend_plane, segment_distance
+    >>> n, d = bend_plane([1.0, 0.0, 0.0], 4.0, [4.0, 0.0, 1.0], [0.0, -1.0, 0.0], np.radians(17.0))
+    >>> round(d, 6) == round(segment_distance(4.0, 1.0, 17.0, degrees=True), 6)
+    True
     """
     from ..ga import pga
 
@@ -122,6 +165,13 @@ def segment_chain(
         boundary line, so that ``d_2 = F(d_1, rho_1, phi_1)`` (3.41) and
         ``d_3 = F(d_2, rho'_2, phi_2)`` with ``rho'_2`` of (3.42)-(3.43) (3.44). The in-plane length of
         segment ``i`` is ``rho_i / cos(phi_1 + ... + phi_{i-1})``, which is (3.42) for ``i = 2``.
+
+    Examples
+    --------
+    >>> from invpose.eye import segment_chain
+    >>> chain = segment_chain([1.0, 0.0, 0.0], 4.0, [0.0, 0.0, 1.0], [1.0], [17.0], degrees=True)
+    >>> len(chain), round(chain[1].distance, 6)
+    (2, 4.117591)
     """
     n1 = unit(normal, "normal")
     t = np.asarray(outward, dtype=float) - np.dot(outward, n1) * n1
@@ -168,6 +218,35 @@ def curved_plane_segments(
     The thesis example (003 (3.49)-(3.50)): ``Phi_1 = (1, 0, 0) + 4 I``, ``rho = 1``, ``phi = 17`` deg
     towards +-z (rotation axis y) and ``13`` deg towards +-y (rotation axis z). ``angles`` may be one
     array for all meridians or one row per direction.
+
+    Parameters
+    ----------
+    normal : ndarray of shape (3,)
+        Normal ``n_1`` of the first plane.
+    distance : float
+        ``d_1``.
+    outward_directions : ndarray of shape (m, 3)
+        One outward direction ``t`` per meridian.
+    widths : ndarray of shape (k,) or (k + 1,)
+        Projected segment widths, shared by all meridians.
+    angles : ndarray of shape (k,) or (m, k)
+        Bending angles, shared or one row per direction.
+    degrees : bool
+        Whether ``angles`` are in degrees.
+
+    Returns
+    -------
+    list of list of PlaneSegment
+        ``m`` chains of ``k + 1`` segments.
+
+    Examples
+    --------
+    >>> from invpose.eye import curved_plane_segments
+    >>> chains = curved_plane_segments(
+    ...     [1.0, 0.0, 0.0], 4.0, [[0.0, 0.0, 1.0], [0.0, 1.0, 0.0]], [1.0], [[17.0], [13.0]], degrees=True
+    ... )
+    >>> [round(c[1].distance, 6) for c in chains]
+    [4.117591, 4.122431]
     """
     dirs = np.atleast_2d(np.asarray(outward_directions, dtype=float))
     ang = np.asarray(angles, dtype=float)

@@ -28,6 +28,7 @@ from scipy.optimize import least_squares
 from scipy.stats import norm
 
 from ..errors import InputError
+from ..rotations import unit_vectors
 from ._quat import C_S, geodesic, pure, qmul, qrotate
 from .listing import primary_position_from_normal
 
@@ -134,6 +135,17 @@ def listing_plane(
     ------
     InputError
         Wrong shape, non-finite or zero quaternions.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.eye import listing_plane, simulate_listing
+    >>> p = np.array([1.0, 0.3, 0.1]) / np.linalg.norm([1.0, 0.3, 0.1])
+    >>> fit = listing_plane(simulate_listing(60, p, torsion_noise_deg=0.5, seed=1).quaternions)
+    >>> fit.degenerate, bool(np.degrees(np.arccos(fit.primary_position @ p)) < 3.0)
+    (False, True)
+    >>> bool(0.2 < fit.thickness < 1.0)  # the simulated 0.5 degrees of torsional noise
+    True
     """
     q = _check(quaternions)
     n = len(q)
@@ -189,12 +201,7 @@ def _check(quaternions: np.ndarray) -> np.ndarray:
     q = np.asarray(quaternions, dtype=float)
     if q.ndim != 2 or q.shape[1] != 4:
         raise InputError(f"orientations must have shape (n, 4) (w, x, y, z), got {q.shape}")
-    if not np.all(np.isfinite(q)):
-        raise InputError("orientations contain NaN or infinite values")
-    nrm = np.linalg.norm(q, axis=1)
-    if np.any(nrm < 1e-12):
-        raise InputError("an orientation quaternion is zero")
-    return q / nrm[:, None]
+    return unit_vectors(q, "an orientation quaternion")
 
 
 def _torsion(q: np.ndarray, h: np.ndarray, m: np.ndarray) -> np.ndarray:
@@ -235,16 +242,19 @@ def _refine(q: np.ndarray, h: np.ndarray, m0: np.ndarray) -> tuple[np.ndarray, n
     m = normal(res.x)
     # Jacobian at the solution in a chart centred there (for the covariance)
     basis = np.linalg.svd(m[:, None])[0][:, 1:]
-    eps = 1e-7
-    jac = np.stack(
-        [(_torsion(q, h, _unit(m + eps * b)) - _torsion(q, h, _unit(m - eps * b))) / (2 * eps) for b in basis.T],
+    return m, _chart_derivative(lambda n: _torsion(q, h, n), m, basis), basis
+
+
+def _chart_derivative(f, m: np.ndarray, basis: np.ndarray, eps: float = 1e-7) -> np.ndarray:
+    """Central differences of ``f`` at the unit normal ``m`` along ``normalize(m +- eps b)`` for the
+    columns ``b`` of ``basis``: shape (k, n_columns) for ``f`` returning (k,)."""
+    return np.stack(
+        [
+            (f(unit_vectors(m + eps * b, "normal")) - f(unit_vectors(m - eps * b, "normal"))) / (2 * eps)
+            for b in basis.T
+        ],
         axis=1,
     )
-    return m, jac, basis
-
-
-def _unit(v: np.ndarray) -> np.ndarray:
-    return v / np.linalg.norm(v)
 
 
 def _position_uncertainty(m: np.ndarray, jac: np.ndarray, tau: np.ndarray, basis: np.ndarray) -> float:
@@ -257,15 +267,7 @@ def _position_uncertainty(m: np.ndarray, jac: np.ndarray, tau: np.ndarray, basis
         cov = s2 * np.linalg.inv(jac.T @ jac)
     except np.linalg.LinAlgError:
         return float("inf")
-    eps = 1e-7
-    jp = np.stack(
-        [
-            (primary_position_from_normal(_unit(m + eps * b)) - primary_position_from_normal(_unit(m - eps * b)))
-            / (2 * eps)
-            for b in basis.T
-        ],
-        axis=1,
-    )
+    jp = _chart_derivative(primary_position_from_normal, m, basis)
     return float(np.degrees(np.sqrt(max(np.trace(jp @ cov @ jp.T), 0.0))))
 
 

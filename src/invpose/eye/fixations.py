@@ -92,6 +92,13 @@ def average_fixations(
     InputError
         Mismatched shapes, fewer than two samples, times not strictly increasing or not finite,
         non-positive thresholds.
+
+    Examples
+    --------
+    >>> from invpose.eye import average_fixations, simulate_recording
+    >>> rec = simulate_recording(5, seed=2)
+    >>> len(average_fixations(rec.quaternions, rec.time).quaternions)
+    5
     """
     q = np.asarray(quaternions, dtype=float)
     t = np.asarray(time, dtype=float)

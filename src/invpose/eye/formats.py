@@ -104,6 +104,16 @@ def to_quaternions(
     InputError
         Unknown format, wrong shape, non-finite values, quaternions whose norm is further than
         :data:`UNIT_TOLERANCE` from 1.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.eye import to_quaternions
+    >>> q = to_quaternions(np.array([[0.0, 0.0, 90.0]]), "rotvec", degrees=True)  # 90 degrees about z
+    >>> np.allclose(q, [[np.sqrt(0.5), 0.0, 0.0, np.sqrt(0.5)]])
+    True
+    >>> np.allclose(to_quaternions(np.array([[90.0, 0.0, 0.0]]), "fick"), q)
+    True
     """
     v = np.asarray(values, dtype=float)
     width = 4 if fmt == "quaternion" else 3
@@ -187,6 +197,22 @@ def read_orientation_table(
     InputError
         Unreadable file, missing columns, non-numbers, NaN (unless ``allow_missing``), non-unit
         quaternions, a flag that does not fit the format, no rows.
+
+    Returns
+    -------
+    OrientationTable
+        Unit quaternions (n, 4), the optional time column, the format and the columns read.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from invpose.eye import read_orientation_table
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = pathlib.Path(tmp) / "eye.csv"
+    ...     _ = path.write_text("time,horizontal,vertical,torsion\\n0.0,10,5,0\\n0.004,12,5,0\\n")
+    ...     table = read_orientation_table(path, "fick")
+    >>> table.format, table.quaternions.shape, table.time.tolist()
+    ('fick', (2, 4), [0.0, 0.004])
     """
     p = Path(path)
     rows = _rows(p)

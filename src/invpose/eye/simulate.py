@@ -78,6 +78,20 @@ def simulate_listing(
         Torsion of the primary orientation about ``p`` (0: the reference orientation obeys the law).
     outlier_deg : (float, float)
         Range of the outlier rotation angles.
+
+    Returns
+    -------
+    SimulatedFixations
+        The orientations with their gazes, torsions, outlier flags and the true primary position and
+        orientation.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.eye import listing_torsion, simulate_listing
+    >>> sim = simulate_listing(20, torsion_noise_deg=0.0, seed=0)
+    >>> sim.quaternions.shape, bool(np.allclose(listing_torsion(sim.quaternions), 0.0))
+    ((20, 4), True)
     """
     if n < 1 or not 0 <= outlier_fraction < 1 or spread_deg <= 0 or spread_deg >= 180:
         raise InputError("simulate_listing needs n >= 1, 0 <= outlier_fraction < 1, 0 < spread < 180")
@@ -148,6 +162,37 @@ def simulate_recording(
     ``saccade_deg_per_s`` (about the gaze change; the saccade's first and last samples are its
     fixations'). A slerp between two Listing orientations stays in Listing's subspace, so saccade
     samples obey the law too.
+
+    Parameters
+    ----------
+    n_fixations : int
+        Number of fixations.
+    primary_position : ndarray of shape (3,)
+        Head-frame gaze at the primary orientation (normalized here).
+    spread_deg, torsion_noise_deg : float
+        As in :func:`simulate_listing`.
+    seed : int, optional
+        Seed of the random generator.
+    rate_hz : float
+        Sampling rate.
+    duration_s : (float, float)
+        Range of the fixation durations, seconds.
+    saccade_deg_per_s : float
+        Speed of the saccades.
+    sample_noise_deg : float
+        Per-component standard deviation of the tracker noise, degrees.
+
+    Returns
+    -------
+    SimulatedRecording
+        Times (n,), sample orientations (n, 4), each sample's fixation index and the true fixations.
+
+    Examples
+    --------
+    >>> from invpose.eye import simulate_recording
+    >>> rec = simulate_recording(3, seed=0)
+    >>> rec.quaternions.shape == (len(rec.time), 4), sorted(set(rec.fixation.tolist()))
+    (True, [-1, 0, 1, 2])
     """
     from scipy.spatial.transform import Rotation, Slerp
 
