@@ -12,6 +12,12 @@ class InputError(ValueError):
     """Input that cannot be processed; the message is one line meant for the user."""
 
 
+class MissingExtraError(InputError, ImportError):
+    """An optional dependency is not installed; the message names the extra that brings it, e.g.
+    ``invpose.ga needs kingdon: pip install 'invpose[ga]'``. It is an :class:`InputError` (the CLI
+    prints the one line and exits 2) and an :class:`ImportError` (``except ImportError`` catches it)."""
+
+
 class DegenerateError(RuntimeError):
     """Raised where a function must return a bare number but the answer is undetermined (e.g.
     :func:`invpose.invariants` of a symmetric object, ``camera_rotation(..., strict=True)``); the

@@ -12,11 +12,10 @@ e2, e3, e4, e1``: the split ``sigma_4`` (the homogeneous coordinate ``W``) is ki
 from __future__ import annotations
 
 import numpy as np
-from kingdon.multivector import MultiVector
 
 from ..errors import InputError
 from ._kingdon import algebra as _algebra
-from ._kingdon import mv, stack, vec
+from ._kingdon import MultiVector, mv, stack, vec
 
 #: Seed blades of each grade in the order of (2.57), as (kingdon key, sign): sigma_blade = sign * key.
 BASIS: dict[int, tuple[tuple[str, float], ...]] = {

@@ -5,11 +5,18 @@ from __future__ import annotations
 from functools import cache
 
 import numpy as np
-from kingdon import Algebra
-from kingdon.multivector import MultiVector
 
-from ..errors import InputError
+from ..errors import InputError, MissingExtraError
 from ._homogeneous import as_points
+
+#: The one error for a missing kingdon (it brings sympy and anywidget: the [ga] extra).
+KINGDON_MISSING = "invpose.ga needs kingdon: pip install 'invpose[ga]'"
+
+try:
+    from kingdon import Algebra
+    from kingdon.multivector import MultiVector
+except ImportError as exc:
+    raise MissingExtraError(KINGDON_MISSING) from exc
 
 
 @cache

@@ -21,11 +21,10 @@ Basis and sign conventions (checked in ``tests/test_ga_g3.py``)
 from __future__ import annotations
 
 import numpy as np
-from kingdon.multivector import MultiVector
 
 from .. import rotations as _rot
 from ._kingdon import algebra as _algebra
-from ._kingdon import coeff, mv, stack, vec
+from ._kingdon import MultiVector, coeff, mv, stack, vec
 from ._kingdon import unit as _unit
 
 __all__ = [

@@ -25,11 +25,10 @@ Basis and sign conventions (all checked against 4x4 homogeneous matrices in ``te
 from __future__ import annotations
 
 import numpy as np
-from kingdon.multivector import MultiVector
 
 from .. import rotations as _rot
 from ._kingdon import algebra as _algebra
-from ._kingdon import coeff, mv, stack, vec
+from ._kingdon import MultiVector, coeff, mv, stack, vec
 from ._kingdon import unit as _unit
 
 __all__ = [

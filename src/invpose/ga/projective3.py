@@ -40,16 +40,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from kingdon.multivector import MultiVector
 
 from ..camera.absolute_conic import check_intrinsics
 from ..camera.pinhole import projection_matrix
 from ..errors import InputError
-from ._blades3 import PLANE_SIGN, as_blade, blade, coords, regressive, unit_rows, wedge
+from ._blades3 import PLANE_SIGN, as_blade, blade, regressive, unit_rows, wedge
 from ._blades3 import algebra as algebra
 from ._blades3 import dual as _dual
 from ._homogeneous import _unit
-from ._kingdon import vec
+from ._kingdon import MultiVector, vec
 from .projective import conic_through_five_points
 
 __all__ = [
