@@ -23,6 +23,13 @@ def gibbs_from_quaternion(q: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray of shape (..., 3)
+
+    Examples
+    --------
+    >>> from invpose.rotations import gibbs_from_quaternion, quaternion_from_axis_angle
+    >>> g = gibbs_from_quaternion(quaternion_from_axis_angle([0.0, 0.0, 1.0], np.pi / 2))
+    >>> print(np.round(g, 12) + 0.0)  # tan(45 deg) about z
+    [0. 0. 1.]
     """
     q = as_quaternion(q)
     w, v = q[..., :1], q[..., 1:]
@@ -42,6 +49,13 @@ def quaternion_from_gibbs(g: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray of shape (..., 4)
+
+    Examples
+    --------
+    >>> from invpose.rotations import gibbs_from_quaternion, quaternion_from_gibbs
+    >>> g = np.array([0.2, -0.1, 0.4])
+    >>> bool(np.allclose(gibbs_from_quaternion(quaternion_from_gibbs(g)), g))
+    True
     """
     g = _as_array(g, (3,), "Gibbs vectors")
     one = np.ones(g.shape[:-1] + (1,))
@@ -49,12 +63,45 @@ def quaternion_from_gibbs(g: np.ndarray) -> np.ndarray:
 
 
 def matrix_from_gibbs(g: np.ndarray) -> np.ndarray:
-    """Rotation matrices (..., 3, 3) of Gibbs vectors (..., 3)."""
+    """Rotation matrices (..., 3, 3) of Gibbs vectors (..., 3).
+
+    Parameters
+    ----------
+    g : array_like of shape (..., 3)
+        Finite Gibbs vectors ``tan(theta/2) n``.
+
+    Returns
+    -------
+    ndarray of shape (..., 3, 3)
+
+    Examples
+    --------
+    >>> from invpose.rotations import gibbs_from_matrix, matrix_from_gibbs
+    >>> g = np.array([0.2, -0.1, 0.4])
+    >>> bool(np.allclose(gibbs_from_matrix(matrix_from_gibbs(g)), g))
+    True
+    """
     return matrix_from_quaternion(quaternion_from_gibbs(g))
 
 
 def gibbs_from_matrix(m: np.ndarray) -> np.ndarray:
-    """Gibbs vectors (..., 3) of rotation matrices (..., 3, 3); ``+-inf`` entries for half-turns."""
+    """Gibbs vectors (..., 3) of rotation matrices (..., 3, 3); ``+-inf`` entries for half-turns.
+
+    Parameters
+    ----------
+    m : array_like of shape (..., 3, 3)
+        Rotation matrices (``det > 0``).
+
+    Returns
+    -------
+    ndarray of shape (..., 3)
+
+    Examples
+    --------
+    >>> from invpose.rotations import gibbs_from_matrix
+    >>> print(gibbs_from_matrix(np.diag([1.0, -1.0, -1.0])))  # the half-turn about x
+    [inf  0.  0.]
+    """
     return gibbs_from_quaternion(quaternion_from_matrix(m))
 
 
@@ -75,6 +122,14 @@ def compose_gibbs(g_q: np.ndarray, g_p: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (..., 3)
         ``inf``/``nan`` entries where ``g_q . g_p = 1`` (the composition is a half-turn).
+
+    Examples
+    --------
+    >>> from invpose.rotations import compose_gibbs, gibbs_from_matrix, matrix_from_gibbs
+    >>> gq, gp = np.array([0.1, 0.2, 0.0]), np.array([0.0, -0.3, 0.5])
+    >>> g = compose_gibbs(gq, gp)
+    >>> bool(np.allclose(matrix_from_gibbs(g), matrix_from_gibbs(gq) @ matrix_from_gibbs(gp)))
+    True
     """
     g_q = _as_array(g_q, (3,), "Gibbs vectors")
     g_p = _as_array(g_p, (3,), "Gibbs vectors")
@@ -111,6 +166,13 @@ def rotor_between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
         Unit quaternions, scalar first, ``w >= 0``. ``u == v`` gives the identity. For antiparallel
         ``u, v`` the rotation is not unique: the half-turn about the unit axis ``u x e_k`` (``e_k`` the
         basis vector least aligned with ``u``) is returned.
+
+    Examples
+    --------
+    >>> from invpose.rotations import quaternion_apply, rotor_between
+    >>> q = rotor_between([1.0, 0.0, 0.0], [0.0, 2.0, 0.0])
+    >>> print(np.round(quaternion_apply(q, [1.0, 0.0, 0.0]), 12) + 0.0)
+    [0. 1. 0.]
     """
     u = _unit_vectors(u, "u")
     v = _unit_vectors(v, "v")

@@ -43,6 +43,24 @@ def as_quaternion(q: np.ndarray, *, normalize: bool = True) -> np.ndarray:
     ------
     InputError
         On a wrong shape, a non-finite entry or a zero quaternion.
+
+    Parameters
+    ----------
+    q : array_like of shape (..., 4)
+        Quaternions, scalar first.
+    normalize : bool, keyword-only
+        Scale each to unit length (default); ``False`` only checks shape and finiteness.
+
+    Returns
+    -------
+    ndarray of shape (..., 4)
+        Float quaternions, unit where ``normalize``.
+
+    Examples
+    --------
+    >>> from invpose.rotations import as_quaternion
+    >>> print(as_quaternion([2.0, 0.0, 0.0, 0.0]))
+    [1. 0. 0. 0.]
     """
     q = _as_array(q, (4,), "quaternions")
     if not normalize:
@@ -54,7 +72,28 @@ def as_quaternion(q: np.ndarray, *, normalize: bool = True) -> np.ndarray:
 
 
 def as_rotation_matrix(m: np.ndarray) -> np.ndarray:
-    """Check rotation matrices (..., 3, 3): finite, proper (``det > 0``)."""
+    """Check rotation matrices (..., 3, 3): finite, proper (``det > 0``).
+
+    Parameters
+    ----------
+    m : array_like of shape (..., 3, 3)
+
+    Returns
+    -------
+    ndarray of shape (..., 3, 3)
+        The matrices as floats (not re-orthonormalized).
+
+    Raises
+    ------
+    InputError
+        On a wrong shape, a non-finite entry or ``det <= 0``.
+
+    Examples
+    --------
+    >>> from invpose.rotations import as_rotation_matrix
+    >>> as_rotation_matrix(np.eye(3)).shape
+    (3, 3)
+    """
     m = _as_array(m, (3, 3), "rotation matrices")
     if np.any(np.linalg.det(m) <= 0):
         raise InputError("rotation matrices must have det > 0 (use a reflection separately)")
@@ -79,6 +118,13 @@ def quaternion_product(q: np.ndarray, p: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray of shape (..., 4)
+
+    Examples
+    --------
+    >>> from invpose.rotations import quaternion_product
+    >>> i, j = [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]
+    >>> print(quaternion_product(i, j))  # i j = k
+    [0. 0. 0. 1.]
     """
     q = as_quaternion(q, normalize=False)
     p = as_quaternion(p, normalize=False)
@@ -90,13 +136,46 @@ def quaternion_product(q: np.ndarray, p: np.ndarray) -> np.ndarray:
 
 
 def quaternion_conjugate(q: np.ndarray) -> np.ndarray:
-    """``q* = (q0, -q)``, shape (..., 4); the inverse rotation for unit quaternions."""
+    """``q* = (q0, -q)``, shape (..., 4); the inverse rotation for unit quaternions.
+
+    Parameters
+    ----------
+    q : array_like of shape (..., 4)
+        Quaternions, scalar first (any length).
+
+    Returns
+    -------
+    ndarray of shape (..., 4)
+
+    Examples
+    --------
+    >>> from invpose.rotations import quaternion_conjugate
+    >>> print(quaternion_conjugate([1.0, 2.0, 3.0, 4.0]))
+    [ 1. -2. -3. -4.]
+    """
     q = as_quaternion(q, normalize=False)
     return q * np.array([1.0, -1.0, -1.0, -1.0])
 
 
 def quaternion_inverse(q: np.ndarray) -> np.ndarray:
-    """``q^-1 = q* / |q|^2``, shape (..., 4) (003 eq. (2.16) uses it in ``q x q^-1``)."""
+    """``q^-1 = q* / |q|^2``, shape (..., 4) (003 eq. (2.16) uses it in ``q x q^-1``).
+
+    Parameters
+    ----------
+    q : array_like of shape (..., 4)
+        Non-zero quaternions, scalar first.
+
+    Returns
+    -------
+    ndarray of shape (..., 4)
+
+    Examples
+    --------
+    >>> from invpose.rotations import quaternion_inverse, quaternion_product
+    >>> q = np.array([1.0, 2.0, 3.0, 4.0])
+    >>> print(np.round(quaternion_product(q, quaternion_inverse(q)), 12) + 0.0)
+    [1. 0. 0. 0.]
+    """
     q = as_quaternion(q, normalize=False)
     n2 = np.sum(q * q, axis=-1, keepdims=True)
     if np.any(n2 == 0):
@@ -118,6 +197,13 @@ def quaternion_apply(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (..., 3)
         ``R(q) @ v``, computed as ``v + 2 w (u x v) + 2 u x (u x v)`` with ``q = (w, u)``.
+
+    Examples
+    --------
+    >>> from invpose.rotations import quaternion_apply, quaternion_from_axis_angle
+    >>> q = quaternion_from_axis_angle([0.0, 0.0, 1.0], np.pi / 2)
+    >>> print(np.round(quaternion_apply(q, [1.0, 0.0, 0.0]), 12) + 0.0)  # x -> y about z
+    [0. 1. 0.]
     """
     q = as_quaternion(q)
     v = _as_array(v, (3,), "vectors")
@@ -127,7 +213,24 @@ def quaternion_apply(q: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 
 def quaternion_canonical(q: np.ndarray) -> np.ndarray:
-    """The representative of ``+-q`` with ``w > 0`` (or the first non-zero entry positive), unit."""
+    """The representative of ``+-q`` with ``w > 0`` (or the first non-zero entry positive), unit.
+
+    Parameters
+    ----------
+    q : array_like of shape (..., 4)
+        Non-zero quaternions, scalar first.
+
+    Returns
+    -------
+    ndarray of shape (..., 4)
+        Unit quaternions, the first non-zero entry positive.
+
+    Examples
+    --------
+    >>> from invpose.rotations import quaternion_canonical
+    >>> print(quaternion_canonical([0.0, -2.0, 0.0, 0.0]) + 0.0)
+    [0. 1. 0. 0.]
+    """
     q = as_quaternion(q)
     nz = np.abs(q) > 1e-15
     first = np.take_along_axis(q, np.argmax(nz, axis=-1)[..., None], axis=-1)
@@ -135,12 +238,49 @@ def quaternion_canonical(q: np.ndarray) -> np.ndarray:
 
 
 def matrix_from_quaternion(q: np.ndarray) -> np.ndarray:
-    """Rotation matrices (..., 3, 3) of quaternions (..., 4), scalar first (scipy, 003 (2.16)-(2.25))."""
+    """Rotation matrices (..., 3, 3) of quaternions (..., 4), scalar first (scipy, 003 (2.16)-(2.25)).
+
+    Parameters
+    ----------
+    q : array_like of shape (..., 4)
+        Quaternions, scalar first (scaled to unit length here).
+
+    Returns
+    -------
+    ndarray of shape (..., 3, 3)
+
+    Examples
+    --------
+    >>> from invpose.rotations import matrix_from_quaternion, quaternion_from_matrix
+    >>> q = np.array([0.5, 0.5, 0.5, 0.5])  # 120 degrees about (1, 1, 1)
+    >>> print(np.round(matrix_from_quaternion(q), 12) + 0.0)
+    [[0. 0. 1.]
+     [1. 0. 0.]
+     [0. 1. 0.]]
+    >>> bool(np.allclose(quaternion_from_matrix(matrix_from_quaternion(q)), q))
+    True
+    """
     return _rotation(as_quaternion(q)).as_matrix()
 
 
 def quaternion_from_matrix(m: np.ndarray) -> np.ndarray:
-    """Unit quaternions (..., 4), scalar first, canonical ``w >= 0``, of rotation matrices (..., 3, 3)."""
+    """Unit quaternions (..., 4), scalar first, canonical ``w >= 0``, of rotation matrices (..., 3, 3).
+
+    Parameters
+    ----------
+    m : array_like of shape (..., 3, 3)
+        Rotation matrices (``det > 0``).
+
+    Returns
+    -------
+    ndarray of shape (..., 4)
+
+    Examples
+    --------
+    >>> from invpose.rotations import quaternion_from_matrix
+    >>> print(quaternion_from_matrix(np.eye(3)))
+    [1. 0. 0. 0.]
+    """
     return _scipy_rotation().from_matrix(as_rotation_matrix(m)).as_quat(canonical=True, scalar_first=True)
 
 
@@ -157,6 +297,12 @@ def quaternion_from_axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarra
     Returns
     -------
     ndarray of shape (..., 4)
+
+    Examples
+    --------
+    >>> from invpose.rotations import quaternion_from_axis_angle
+    >>> print(np.round(quaternion_from_axis_angle([0.0, 0.0, 2.0], np.pi), 12) + 0.0)
+    [0. 0. 0. 1.]
     """
     axis = _as_array(axis, (3,), "axes")
     n = np.linalg.norm(axis, axis=-1, keepdims=True)
@@ -171,6 +317,24 @@ def axis_angle_from_quaternion(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Inverse of :func:`quaternion_from_axis_angle`: unit axes (..., 3), angles (...) in [0, pi].
 
     The identity gives the axis (1, 0, 0) and angle 0.
+
+    Parameters
+    ----------
+    q : array_like of shape (..., 4)
+        Quaternions, scalar first.
+
+    Returns
+    -------
+    axis : ndarray of shape (..., 3)
+    angle : ndarray of shape (...)
+        Radians.
+
+    Examples
+    --------
+    >>> from invpose.rotations import axis_angle_from_quaternion, quaternion_from_axis_angle
+    >>> axis, angle = axis_angle_from_quaternion(quaternion_from_axis_angle([0.0, 3.0, 0.0], 0.5))
+    >>> print(np.round(axis, 12) + 0.0, round(float(angle), 12))
+    [0. 1. 0.] 0.5
     """
     rv = rotvec_from_quaternion(q)
     ang = np.linalg.norm(rv, axis=-1)
@@ -179,23 +343,90 @@ def axis_angle_from_quaternion(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def matrix_from_rotvec(r: np.ndarray) -> np.ndarray:
-    """Rotation matrices (..., 3, 3) of rotation vectors ``theta n`` (..., 3), radians (scipy)."""
+    """Rotation matrices (..., 3, 3) of rotation vectors ``theta n`` (..., 3), radians (scipy).
+
+    Parameters
+    ----------
+    r : array_like of shape (..., 3)
+        Rotation vectors (axis times angle in radians).
+
+    Returns
+    -------
+    ndarray of shape (..., 3, 3)
+
+    Examples
+    --------
+    >>> from invpose.rotations import matrix_from_rotvec, rotvec_from_matrix
+    >>> r = np.array([0.1, -0.2, 0.3])
+    >>> bool(np.allclose(rotvec_from_matrix(matrix_from_rotvec(r)), r))
+    True
+    """
     return _scipy_rotation().from_rotvec(_as_array(r, (3,), "rotation vectors")).as_matrix()
 
 
 def rotvec_from_matrix(m: np.ndarray) -> np.ndarray:
-    """Rotation vectors ``theta n`` (..., 3), ``theta`` in [0, pi], of rotation matrices (scipy)."""
+    """Rotation vectors ``theta n`` (..., 3), ``theta`` in [0, pi], of rotation matrices (scipy).
+
+    Parameters
+    ----------
+    m : array_like of shape (..., 3, 3)
+        Rotation matrices (``det > 0``).
+
+    Returns
+    -------
+    ndarray of shape (..., 3)
+
+    Examples
+    --------
+    >>> from invpose.rotations import rotvec_from_matrix
+    >>> Rz = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    >>> print(np.round(rotvec_from_matrix(Rz) / np.pi, 12) + 0.0)
+    [0.  0.  0.5]
+    """
     return _scipy_rotation().from_matrix(as_rotation_matrix(m)).as_rotvec()
 
 
 def quaternion_from_rotvec(r: np.ndarray) -> np.ndarray:
-    """Unit quaternions (..., 4), scalar first, ``w >= 0``, of rotation vectors (..., 3)."""
+    """Unit quaternions (..., 4), scalar first, ``w >= 0``, of rotation vectors (..., 3).
+
+    Parameters
+    ----------
+    r : array_like of shape (..., 3)
+        Rotation vectors (axis times angle in radians).
+
+    Returns
+    -------
+    ndarray of shape (..., 4)
+
+    Examples
+    --------
+    >>> from invpose.rotations import quaternion_from_rotvec
+    >>> print(np.round(quaternion_from_rotvec([np.pi, 0.0, 0.0]), 12) + 0.0)
+    [0. 1. 0. 0.]
+    """
     rotation = _scipy_rotation().from_rotvec(_as_array(r, (3,), "rotation vectors"))
     return rotation.as_quat(canonical=True, scalar_first=True)
 
 
 def rotvec_from_quaternion(q: np.ndarray) -> np.ndarray:
-    """Rotation vectors (..., 3), ``theta`` in [0, pi], of quaternions (..., 4), scalar first."""
+    """Rotation vectors (..., 3), ``theta`` in [0, pi], of quaternions (..., 4), scalar first.
+
+    Parameters
+    ----------
+    q : array_like of shape (..., 4)
+        Quaternions, scalar first (scaled to unit length here).
+
+    Returns
+    -------
+    ndarray of shape (..., 3)
+
+    Examples
+    --------
+    >>> from invpose.rotations import quaternion_from_rotvec, rotvec_from_quaternion
+    >>> r = np.array([0.3, 0.2, -0.1])
+    >>> bool(np.allclose(rotvec_from_quaternion(quaternion_from_rotvec(r)), r))
+    True
+    """
     return _rotation(as_quaternion(q)).as_rotvec()
 
 
@@ -229,6 +460,13 @@ def matrix_from_euler(angles: np.ndarray, seq: str = "zxz", *, degrees: bool = F
     Returns
     -------
     ndarray of shape (..., 3, 3)
+
+    Examples
+    --------
+    >>> from invpose.rotations import euler_from_matrix, matrix_from_euler
+    >>> R = matrix_from_euler([30.0, 45.0, 60.0], "zxz", degrees=True)
+    >>> print(np.round(euler_from_matrix(R, "zxz", degrees=True), 9) + 0.0)
+    [30. 45. 60.]
     """
     angles = _as_array(angles, (3,), "Euler angles")
     return _scipy_rotation().from_euler(_check_seq(seq), angles, degrees=degrees).as_matrix()
@@ -251,6 +489,13 @@ def euler_from_matrix(m: np.ndarray, seq: str = "zxz", *, degrees: bool = False)
     Returns
     -------
     ndarray of shape (..., 3)
+
+    Examples
+    --------
+    >>> from invpose.rotations import euler_from_matrix
+    >>> Rx = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
+    >>> print(np.round(euler_from_matrix(Rx, "xyz", degrees=True), 9) + 0.0)
+    [90.  0.  0.]
     """
     r = _scipy_rotation().from_matrix(as_rotation_matrix(m))
     with warnings.catch_warnings():

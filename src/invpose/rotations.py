@@ -97,6 +97,15 @@ def matrix_from_cayley_klein(a: np.ndarray | complex, b: np.ndarray | complex) -
     ndarray of shape (..., 3, 3)
         ``[[Re(a^2+b^2), -Im(a^2-b^2), 2 Im(ab)], [Im(a^2+b^2), Re(a^2-b^2), -2 Re(ab)],
         [2 Im(a b*), 2 Re(a b*), |a|^2-|b|^2]]``. ``P(a*, -b)`` is its inverse; ``P(1, 0) = I``.
+
+    Examples
+    --------
+    >>> from invpose.rotations import matrix_from_cayley_klein
+    >>> a = b = np.sqrt(0.5)  # 90 degrees about the x axis
+    >>> print(np.round(matrix_from_cayley_klein(a, b), 12) + 0.0)
+    [[ 1.  0.  0.]
+     [ 0.  0. -1.]
+     [ 0.  1.  0.]]
     """
     a = np.asarray(a, dtype=complex)
     b = np.asarray(b, dtype=complex)
@@ -121,13 +130,44 @@ def cayley_klein_from_quaternion(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     Returns
     -------
     a, b : complex ndarray of shape (...)
+
+    Parameters
+    ----------
+    q : array_like of shape (..., 4)
+        Quaternions, scalar first.
+
+    Examples
+    --------
+    >>> from invpose.rotations import (cayley_klein_from_quaternion, matrix_from_cayley_klein,
+    ...                                matrix_from_quaternion)
+    >>> q = np.array([0.5, 0.5, -0.5, 0.5])
+    >>> a, b = cayley_klein_from_quaternion(q)
+    >>> bool(np.allclose(matrix_from_cayley_klein(a, b), matrix_from_quaternion(q)))
+    True
     """
     q = as_quaternion(q)
     return q[..., 0] + 1j * q[..., 3], q[..., 1] + 1j * q[..., 2]
 
 
 def quaternion_from_cayley_klein(a: np.ndarray | complex, b: np.ndarray | complex) -> np.ndarray:
-    """Unit quaternion (..., 4), scalar first, from Cayley-Klein ``(a, b)``; inverse of the above."""
+    """Unit quaternion (..., 4), scalar first, from Cayley-Klein ``(a, b)``; inverse of the above.
+
+    Parameters
+    ----------
+    a, b : complex or complex ndarray of shape (...)
+        Cayley-Klein parameters with ``|a|^2 + |b|^2 = 1``; broadcast against each other.
+
+    Returns
+    -------
+    ndarray of shape (..., 4)
+
+    Examples
+    --------
+    >>> from invpose.rotations import cayley_klein_from_quaternion, quaternion_from_cayley_klein
+    >>> q = np.array([0.5, 0.5, -0.5, 0.5])
+    >>> print(quaternion_from_cayley_klein(*cayley_klein_from_quaternion(q)))
+    [ 0.5  0.5 -0.5  0.5]
+    """
     a = np.asarray(a, dtype=complex)
     b = np.asarray(b, dtype=complex)
     a, b = np.broadcast_arrays(a, b)
@@ -138,6 +178,22 @@ def cayley_klein_from_matrix(matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray
     """Cayley-Klein ``(a, b)`` with ``P(a, b) = matrix`` (proper rotations, (..., 3, 3)).
 
     The sign is fixed so that the quaternion has ``w >= 0`` (scipy's canonical form).
+
+    Parameters
+    ----------
+    matrix : array_like of shape (..., 3, 3)
+        Rotation matrices (``det > 0``).
+
+    Returns
+    -------
+    a, b : complex ndarray of shape (...)
+
+    Examples
+    --------
+    >>> from invpose.rotations import cayley_klein_from_matrix, matrix_from_cayley_klein, matrix_from_rotvec
+    >>> R = matrix_from_rotvec([0.3, -0.4, 1.2])
+    >>> bool(np.allclose(matrix_from_cayley_klein(*cayley_klein_from_matrix(R)), R))
+    True
     """
     return cayley_klein_from_quaternion(quaternion_from_matrix(matrix))
 
@@ -145,7 +201,24 @@ def cayley_klein_from_matrix(matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray
 def su2_from_cayley_klein(a: np.ndarray | complex, b: np.ndarray | complex) -> np.ndarray:
     """The SU(2) matrix ``U(a, b) = [[a, b], [-b*, a*]]`` (..., 2, 2) (000 Sec. 4.2, "Homomorphismus
     von SO(3) zu SU(2)"); ``U(q) U(p) = U(q p)`` with ``(a, b)`` from :func:`cayley_klein_from_quaternion`,
-    and ``U`` and ``-U`` give the same rotation."""
+    and ``U`` and ``-U`` give the same rotation.
+
+    Parameters
+    ----------
+    a, b : complex or complex ndarray of shape (...)
+        Cayley-Klein parameters; broadcast against each other.
+
+    Returns
+    -------
+    complex ndarray of shape (..., 2, 2)
+
+    Examples
+    --------
+    >>> from invpose.rotations import su2_from_cayley_klein
+    >>> U = su2_from_cayley_klein(0.6, 0.8j)
+    >>> bool(np.allclose(U @ U.conj().T, np.eye(2))), round(float(np.linalg.det(U).real), 12)
+    (True, 1.0)
+    """
     a = np.asarray(a, dtype=complex)
     b = np.asarray(b, dtype=complex)
     a, b = np.broadcast_arrays(a, b)
@@ -163,13 +236,41 @@ def compose_cayley_klein(a1, b1, a2, b2) -> tuple[np.ndarray, np.ndarray]:
     Returns
     -------
     a, b : complex ndarray of shape (...)
+
+    Examples
+    --------
+    >>> from invpose.rotations import cayley_klein_from_matrix, compose_cayley_klein, matrix_from_cayley_klein
+    >>> from invpose.rotations import matrix_from_rotvec
+    >>> R1, R2 = matrix_from_rotvec([0.2, 0.0, 0.5]), matrix_from_rotvec([0.0, -0.7, 0.1])
+    >>> a, b = compose_cayley_klein(*cayley_klein_from_matrix(R1), *cayley_klein_from_matrix(R2))
+    >>> bool(np.allclose(matrix_from_cayley_klein(a, b), R1 @ R2))
+    True
     """
     a1, b1, a2, b2 = (np.asarray(x, dtype=complex) for x in (a1, b1, a2, b2))
     return a1 * a2 - b1 * np.conj(b2), a1 * b2 + b1 * np.conj(a2)
 
 
 def random_rotoreflection(rng: np.random.Generator, reflection: bool | None = None) -> np.ndarray:
-    """A uniformly random rotation, times ``diag(1, 1, -1)`` when ``reflection`` (random if None)."""
+    """A uniformly random rotation, times ``diag(1, 1, -1)`` when ``reflection`` (random if None).
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+    reflection : bool, optional
+        ``True``: ``det = -1``; ``False``: a proper rotation; ``None``: either, with probability 1/2.
+
+    Returns
+    -------
+    ndarray of shape (3, 3)
+        Orthogonal; Haar-uniform on its component of O(3).
+
+    Examples
+    --------
+    >>> from invpose.rotations import random_rotoreflection
+    >>> R = random_rotoreflection(np.random.default_rng(0), reflection=True)
+    >>> bool(np.allclose(R.T @ R, np.eye(3))), round(float(np.linalg.det(R)), 9)
+    (True, -1.0)
+    """
     from scipy.spatial.transform import Rotation  # lazy: scipy.spatial is slow to import
 
     r = Rotation.random(random_state=rng).as_matrix()
@@ -181,7 +282,24 @@ def random_rotoreflection(rng: np.random.Generator, reflection: bool | None = No
 
 
 def angle_between(r1: np.ndarray, r2: np.ndarray) -> float:
-    """Angle in degrees of the rotation ``r1^T r2`` (both proper, or both improper)."""
+    """Angle in degrees of the rotation ``r1^T r2`` (both proper, or both improper).
+
+    Parameters
+    ----------
+    r1, r2 : array_like of shape (3, 3)
+        Orthogonal matrices.
+
+    Returns
+    -------
+    float
+        Degrees in [0, 180]; 180 where the determinants differ, NaN for a non-finite input.
+
+    Examples
+    --------
+    >>> from invpose.rotations import angle_between, matrix_from_rotvec
+    >>> round(angle_between(np.eye(3), matrix_from_rotvec([0.0, 0.0, np.radians(30.0)])), 9)
+    30.0
+    """
     d = np.asarray(r1).T @ np.asarray(r2)
     if not np.all(np.isfinite(d)):
         return float("nan")
