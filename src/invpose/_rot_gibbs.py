@@ -138,12 +138,58 @@ def compose_gibbs(g_q: np.ndarray, g_p: np.ndarray) -> np.ndarray:
         return (g_p + g_q + np.cross(g_q, g_p)) / den
 
 
-def _unit_vectors(v: np.ndarray, name: str) -> np.ndarray:
-    v = _as_array(v, (3,), name)
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    if np.any(n == 0):
-        raise InputError(f"{name} must be non-zero")
-    return v / n
+def unit_vectors(
+    v: np.ndarray, name: str = "vectors", *, dim: int | None = None, allow_zero: bool = False
+) -> np.ndarray:
+    """Vectors scaled to unit length along the last axis: the one check of invpose's directions.
+
+    One rule for every caller: a non-finite entry is an error, a zero vector is an error unless
+    ``allow_zero`` (homogeneous coordinates, where zero is the undetermined point or line: it stays
+    zero). Complex vectors keep their dtype and are divided by ``sqrt(sum |v_i|^2)``.
+
+    Parameters
+    ----------
+    v : array_like of shape (..., n), real or complex
+    name : str
+        What the vectors are, for the error message.
+    dim : int, optional
+        Required length ``n`` of the last axis (any length when None).
+    allow_zero : bool
+        Return zero vectors as zero instead of raising.
+
+    Returns
+    -------
+    ndarray of shape (..., n)
+        Float (complex for complex input).
+
+    Raises
+    ------
+    InputError
+        ``"<name> must have shape (..., dim), got ..."``, ``"<name> must be numeric, ..."``,
+        ``"<name> is not finite"`` (NaN or infinite entry) or ``"<name> has zero length"``.
+
+    Examples
+    --------
+    >>> from invpose.rotations import unit_vectors
+    >>> unit_vectors([3.0, 0.0, 4.0])
+    array([0.6, 0. , 0.8])
+    >>> unit_vectors([0.0, 0.0, 0.0], "axis")
+    Traceback (most recent call last):
+        ...
+    invpose.errors.InputError: axis has zero length
+    """
+    a = np.asarray(v)
+    if not (np.issubdtype(a.dtype, np.number) or a.dtype == bool):
+        raise InputError(f"{name} must be numeric, got dtype {a.dtype}")
+    a = a.astype(complex if np.iscomplexobj(a) else float, copy=False)
+    if a.ndim == 0 or (dim is not None and a.shape[-1] != dim):
+        raise InputError(f"{name} must have shape (..., {dim or 'n'}), got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise InputError(f"{name} is not finite")
+    n = np.linalg.norm(a, axis=-1, keepdims=True)
+    if not allow_zero and np.any(n == 0):
+        raise InputError(f"{name} has zero length")
+    return np.divide(a, n, out=np.zeros_like(a), where=n > 0)
 
 
 def rotor_between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -174,8 +220,8 @@ def rotor_between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     >>> print(np.round(quaternion_apply(q, [1.0, 0.0, 0.0]), 12) + 0.0)
     [0. 1. 0.]
     """
-    u = _unit_vectors(u, "u")
-    v = _unit_vectors(v, "v")
+    u = unit_vectors(u, "u", dim=3)
+    v = unit_vectors(v, "v", dim=3)
     u, v = np.broadcast_arrays(u, v)
     w = 1.0 + np.sum(u * v, axis=-1, keepdims=True)
     q = np.concatenate([w, np.cross(u, v)], axis=-1)

@@ -29,6 +29,7 @@ from ._rot_gibbs import (
     matrix_from_gibbs,
     quaternion_from_gibbs,
     rotor_between,
+    unit_vectors,
 )
 from ._rot_quaternion import (
     as_quaternion,
@@ -73,6 +74,7 @@ __all__ = [
     "gibbs_from_matrix",
     "compose_gibbs",
     "rotor_between",
+    "unit_vectors",
     "matrix_from_cayley_klein",
     "cayley_klein_from_quaternion",
     "quaternion_from_cayley_klein",

@@ -18,6 +18,7 @@ from ..rotations import (
     quaternion_from_axis_angle,
     quaternion_product,
     rotor_between,
+    unit_vectors,
 )
 
 #: The reference gaze direction in the eye frame: the thesis' start position ``c_s = (1, 0, 0)``.
@@ -62,11 +63,5 @@ def geodesic(c: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def unit(v: np.ndarray, name: str = "direction") -> np.ndarray:
-    """Unit vectors (..., 3); a zero or non-finite vector raises :class:`InputError`."""
-    v = np.asarray(v, dtype=float)
-    if v.shape[-1:] != (3,):
-        raise InputError(f"{name} must have shape (..., 3), got {v.shape}")
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    if not np.all(np.isfinite(n)) or np.any(n == 0):
-        raise InputError(f"{name} must be finite and non-zero")
-    return v / n
+    """Unit vectors (..., 3): :func:`invpose.rotations.unit_vectors` (zero or non-finite: InputError)."""
+    return unit_vectors(v, name, dim=3)

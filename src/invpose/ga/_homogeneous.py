@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InputError
+from ..rotations import unit_vectors
 
 
 def as_points(p: np.ndarray, n: int = 3, name: str = "points") -> np.ndarray:
@@ -27,9 +28,9 @@ def as_points(p: np.ndarray, n: int = 3, name: str = "points") -> np.ndarray:
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
-    """``v / |v|`` along the last axis (complex-safe); zero vectors stay zero."""
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
+    """``v / |v|`` along the last axis (complex-safe); zero vectors (undetermined points or lines) stay
+    zero: :func:`invpose.rotations.unit_vectors` with ``allow_zero=True``."""
+    return unit_vectors(v, "homogeneous vectors", allow_zero=True)
 
 
 def bracket(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:

@@ -6,7 +6,8 @@ from functools import cache
 
 import numpy as np
 
-from ..errors import InputError, MissingExtraError
+from ..errors import MissingExtraError
+from ..rotations import unit_vectors
 from ._homogeneous import as_points
 
 #: The one error for a missing kingdon (it brings sympy and anywidget: the [ga] extra).
@@ -31,12 +32,8 @@ def vec(x: np.ndarray, n: int = 3, name: str = "vectors") -> np.ndarray:
 
 
 def unit(x: np.ndarray, name: str = "vectors") -> np.ndarray:
-    """Checked vectors (..., n) scaled to unit length; a zero vector is an InputError."""
-    x = vec(x, name=name)
-    n = np.linalg.norm(x, axis=-1, keepdims=True)
-    if np.any(n == 0):
-        raise InputError(f"{name} must be non-zero")
-    return x / n
+    """3-vectors (..., 3) scaled to unit length: :func:`invpose.rotations.unit_vectors`."""
+    return unit_vectors(x, name, dim=3)
 
 
 def mv(alg: Algebra, parts: dict[str, np.ndarray | float]) -> MultiVector:
