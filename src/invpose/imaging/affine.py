@@ -41,19 +41,70 @@ __all__ = [
 
 
 def rot_z(t: float) -> np.ndarray:
-    """Rotation about z by ``t`` (002: "Drehung um z-Achse"), shape (3, 3)."""
+    """Rotation about z by ``t`` (002: "Drehung um z-Achse"), shape (3, 3).
+
+    Parameters
+    ----------
+    t : float
+        Angle, radians.
+
+    Returns
+    -------
+    ndarray of shape (3, 3)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.imaging.affine import rot_z
+    >>> np.allclose(rot_z(np.pi / 2) @ [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+    True
+    """
     c, s = np.cos(t), np.sin(t)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def rot_x(t: float) -> np.ndarray:
-    """Rotation about x by ``t`` (002: "Drehung um x-Achse"), shape (3, 3)."""
+    """Rotation about x by ``t`` (002: "Drehung um x-Achse"), shape (3, 3).
+
+    Parameters
+    ----------
+    t : float
+        Angle, radians.
+
+    Returns
+    -------
+    ndarray of shape (3, 3)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.imaging.affine import rot_x
+    >>> np.allclose(rot_x(np.pi / 2) @ [0.0, 1.0, 0.0], [0.0, 0.0, 1.0])
+    True
+    """
     c, s = np.cos(t), np.sin(t)
     return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
 
 
 def rot2(t: float) -> np.ndarray:
-    """2-D rotation ``[[cos, -sin], [sin, cos]]``."""
+    """2-D rotation ``[[cos, -sin], [sin, cos]]``.
+
+    Parameters
+    ----------
+    t : float
+        Angle, radians.
+
+    Returns
+    -------
+    ndarray of shape (2, 2)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.imaging.affine import rot2
+    >>> np.allclose(rot2(np.pi / 2) @ [1.0, 0.0], [0.0, 1.0])
+    True
+    """
     c, s = np.cos(t), np.sin(t)
     return np.array([[c, -s], [s, c]])
 
@@ -63,12 +114,49 @@ def euler_zxz_matrix(psi: float, theta: float, phi: float) -> np.ndarray:
 
     ``A11 = c2 c3 - c1 s2 s3``, ``A12 = -c2 s3 - c1 s2 c3``, ``A13 = s1 s2``, ``A21 = s2 c3 + c1 c2 s3``,
     ``A22 = -s2 s3 + c1 c2 c3``, ``A23 = -s1 c2``, ``A31 = s1 s3``, ``A32 = s1 c3``, ``A33 = c1``.
+
+    Parameters
+    ----------
+    psi, theta, phi : float
+        Precession, nutation and spin, radians.
+
+    Returns
+    -------
+    ndarray of shape (3, 3)
+        The rotation matrix ``A``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.spatial.transform import Rotation
+    >>> from invpose.imaging import euler_zxz_matrix
+    >>> A = euler_zxz_matrix(0.3, 0.5, -0.2)
+    >>> np.allclose(A, Rotation.from_euler("ZXZ", [0.3, 0.5, -0.2]).as_matrix())
+    True
     """
     return rot_z(psi) @ rot_x(theta) @ rot_z(phi)
 
 
 def euler_zxz_inverse(psi: float, theta: float, phi: float) -> np.ndarray:
-    """002: ``A^-1 = A^T = R_z(-phi) R_x(-theta) R_z(-psi)`` (turn back in reverse order)."""
+    """002: ``A^-1 = A^T = R_z(-phi) R_x(-theta) R_z(-psi)`` (turn back in reverse order).
+
+    Parameters
+    ----------
+    psi, theta, phi : float
+        Precession, nutation and spin of ``A``, radians.
+
+    Returns
+    -------
+    ndarray of shape (3, 3)
+        ``A^-1``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.imaging import euler_zxz_inverse, euler_zxz_matrix
+    >>> np.allclose(euler_zxz_inverse(0.3, 0.5, -0.2) @ euler_zxz_matrix(0.3, 0.5, -0.2), np.eye(3))
+    True
+    """
     return rot_z(-phi) @ rot_x(-theta) @ rot_z(-psi)
 
 
@@ -78,6 +166,22 @@ def euler_zxz_from_matrix(A: np.ndarray) -> tuple[float, float, float]:
     From the printed entries: ``theta = atan2(|(A13, A23)|, A33)``, ``psi = atan2(A13, -A23)``,
     ``phi = atan2(A31, A32)``. For ``sin theta = 0`` (gimbal lock) only ``psi +- phi`` is determined;
     ``phi = 0`` is returned then.
+
+    Parameters
+    ----------
+    A : ndarray of shape (3, 3)
+        A rotation matrix.
+
+    Returns
+    -------
+    psi, theta, phi : float
+        Radians; ``theta`` in ``[0, pi]``.
+
+    Examples
+    --------
+    >>> from invpose.imaging import euler_zxz_from_matrix, euler_zxz_matrix
+    >>> [round(a, 6) for a in euler_zxz_from_matrix(euler_zxz_matrix(0.3, 0.5, -0.2))]
+    [0.3, 0.5, -0.2]
     """
     A = np.asarray(A, dtype=float)
     if A.shape != (3, 3):
@@ -94,6 +198,24 @@ def planar_motion(psi: float, theta: float, phi: float, k: float = 1.0) -> np.nd
     """002: the 2 x 2 map of a moved planar object, ``k R(psi) diag(1, cos theta) R(phi)``.
 
     Equal to ``k`` times the upper-left 2 x 2 block of :func:`euler_zxz_matrix`.
+
+    Parameters
+    ----------
+    psi, theta, phi : float
+        Euler z-x-z angles of the motion, radians.
+    k : float
+        Scale.
+
+    Returns
+    -------
+    ndarray of shape (2, 2)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.imaging import euler_zxz_matrix, planar_motion
+    >>> np.allclose(planar_motion(0.3, 0.5, -0.2), euler_zxz_matrix(0.3, 0.5, -0.2)[:2, :2])
+    True
     """
     return float(k) * rot2(psi) @ np.diag([1.0, np.cos(theta)]) @ rot2(phi)
 
@@ -132,6 +254,28 @@ def decompose_planar(M: np.ndarray, *, tol: float = 1e-12) -> PlanarDecompositio
 
     From the SVD ``M = U diag(s1, s2) V^T``: ``k = s1``, ``c = det(M) / s1^2`` (so ``|c| = s2 / s1`` and
     its sign is that of det M), ``R(psi) = U diag(1, det U)``, ``R(phi) = (V diag(1, det V))^T``.
+
+    Parameters
+    ----------
+    M : ndarray of shape (2, 2)
+        A finite real matrix.
+    tol : float
+        Relative size below which ``M`` counts as zero.
+
+    Returns
+    -------
+    PlanarDecomposition
+        ``k, psi, theta, phi, c``, with ``degenerate`` and a ``reason`` where the angles are not unique.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.imaging import decompose_planar, planar_motion
+    >>> d = decompose_planar(planar_motion(0.3, 0.5, -0.2, k=2.0))
+    >>> round(d.k, 6), round(d.theta, 6), d.reflection, d.degenerate
+    (2.0, 0.5, False, False)
+    >>> np.allclose(d.matrix(), planar_motion(0.3, 0.5, -0.2, k=2.0))  # (psi, phi) up to (psi + pi, phi + pi)
+    True
     """
     M = np.asarray(M, dtype=float)
     if M.shape != (2, 2) or not np.all(np.isfinite(M)):
@@ -160,13 +304,49 @@ def decompose_planar(M: np.ndarray, *, tol: float = 1e-12) -> PlanarDecompositio
 
 
 def is_congruent(A: np.ndarray, tol: float = 1e-10) -> bool:
-    """``A^T A = I``: a congruence, which keeps lengths (002)."""
+    """``A^T A = I``: a congruence, which keeps lengths (002).
+
+    Parameters
+    ----------
+    A : ndarray of shape (m, n)
+        Linear map.
+    tol : float
+        Absolute tolerance on ``A^T A - I``.
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> from invpose.imaging import is_congruent, planar_motion
+    >>> is_congruent(planar_motion(0.3, 0.0, 0.2)), is_congruent(planar_motion(0.3, 0.5, 0.2))
+    (True, False)
+    """
     A = np.asarray(A, dtype=float)
     return bool(np.allclose(A.T @ A, np.eye(A.shape[1]), atol=tol, rtol=0))
 
 
 def is_similarity(A: np.ndarray, tol: float = 1e-10) -> bool:
-    """``A^T A = mu I`` with ``mu > 0``: a similarity, which keeps angles (002)."""
+    """``A^T A = mu I`` with ``mu > 0``: a similarity, which keeps angles (002).
+
+    Parameters
+    ----------
+    A : ndarray of shape (m, n)
+        Linear map.
+    tol : float
+        Tolerance on ``A^T A - mu I``, relative to ``mu``.
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> from invpose.imaging import is_similarity, planar_motion
+    >>> is_similarity(planar_motion(0.3, 0.0, 0.2, k=3.0)), is_similarity(planar_motion(0.3, 0.5, 0.2))
+    (True, False)
+    """
     A = np.asarray(A, dtype=float)
     G = A.T @ A
     mu = np.trace(G) / G.shape[0]
@@ -174,12 +354,46 @@ def is_similarity(A: np.ndarray, tol: float = 1e-10) -> bool:
 
 
 def lengths(x: np.ndarray) -> np.ndarray:
-    """Euclidean lengths of vectors (..., d) -> (...); kept by congruences."""
+    """Euclidean lengths of vectors (..., d) -> (...); kept by congruences.
+
+    Parameters
+    ----------
+    x : ndarray of shape (..., d)
+        Vectors.
+
+    Returns
+    -------
+    ndarray of shape (...)
+
+    Examples
+    --------
+    >>> from invpose.imaging import lengths
+    >>> lengths([[3.0, 4.0], [0.0, 2.0]]).tolist()
+    [5.0, 2.0]
+    """
     return np.linalg.norm(np.asarray(x, dtype=float), axis=-1)
 
 
 def angle_between(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Angle (radians) between vectors (..., d): ``acos(<x, y> / (|x| |y|))``; kept by similarities (002)."""
+    """Angle (radians) between vectors (..., d): ``acos(<x, y> / (|x| |y|))``; kept by similarities (002).
+
+    Parameters
+    ----------
+    x, y : ndarray of shape (..., d)
+        Non-zero vectors.
+
+    Returns
+    -------
+    ndarray of shape (...)
+        Angles in ``[0, pi]``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.imaging import angle_between
+    >>> round(float(np.degrees(angle_between([1.0, 0.0], [1.0, 1.0]))), 6)
+    45.0
+    """
     x = np.asarray(x, dtype=float)
     y = np.asarray(y, dtype=float)
     c = np.sum(x * y, axis=-1) / (lengths(x) * lengths(y))
@@ -187,7 +401,27 @@ def angle_between(x: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 
 def are_parallel(u: np.ndarray, v: np.ndarray, tol: float = 1e-9) -> np.ndarray:
-    """2-D direction vectors (..., 2) parallel (cross product ~ 0); kept by affine maps (002)."""
+    """2-D direction vectors (..., 2) parallel (cross product ~ 0); kept by affine maps (002).
+
+    Parameters
+    ----------
+    u, v : ndarray of shape (..., 2)
+        Direction vectors.
+    tol : float
+        Tolerance on ``|u x v| / (|u| |v|)``.
+
+    Returns
+    -------
+    ndarray of shape (...), bool
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.imaging import are_parallel, planar_motion
+    >>> A = planar_motion(0.3, 0.5, 0.2, k=2.0)
+    >>> bool(are_parallel(A @ [1.0, 2.0], A @ [-2.0, -4.0]))  # an affine map keeps parallels
+    True
+    """
     u = np.asarray(u, dtype=float)
     v = np.asarray(v, dtype=float)
     cross = u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
@@ -195,7 +429,25 @@ def are_parallel(u: np.ndarray, v: np.ndarray, tol: float = 1e-9) -> np.ndarray:
 
 
 def parallel_ratio(u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Signed ratio ``alpha`` with ``v = alpha u`` for parallel vectors; kept by affine maps (002)."""
+    """Signed ratio ``alpha`` with ``v = alpha u`` for parallel vectors; kept by affine maps (002).
+
+    Parameters
+    ----------
+    u, v : ndarray of shape (..., d)
+        Parallel vectors, ``u`` non-zero.
+
+    Returns
+    -------
+    ndarray of shape (...)
+        ``alpha`` with ``v = alpha u`` (least squares where not exactly parallel).
+
+    Examples
+    --------
+    >>> from invpose.imaging import parallel_ratio, planar_motion
+    >>> A = planar_motion(0.3, 0.5, 0.2, k=2.0)
+    >>> round(float(parallel_ratio(A @ [1.0, 2.0], A @ [-2.0, -4.0])), 6)  # an affine map keeps the ratio
+    -2.0
+    """
     u = np.asarray(u, dtype=float)
     v = np.asarray(v, dtype=float)
     return np.sum(u * v, axis=-1) / np.sum(u * u, axis=-1)

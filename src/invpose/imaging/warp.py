@@ -69,6 +69,15 @@ def sample(
     -------
     values : ndarray of shape x.shape (+ (C,)), float64
     valid : ndarray of bool, shape x.shape
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.imaging import sample
+    >>> image = np.array([[0.0, 1.0], [2.0, 3.0]])
+    >>> values, valid = sample(image, np.array([0.5, 5.0]), np.array([0.5, 0.0]))
+    >>> values.tolist(), valid.tolist()  # bilinear at the centre; (5, 0) is outside
+    ([1.5, 0.0], [True, False])
     """
     img = _check(image)
     H, W = img.shape[:2]
@@ -126,6 +135,16 @@ def warp_projective(
     -------
     ndarray of shape output_shape (+ (C,)), float64 [, mask]
         A colour input (H, W, C) gives (H_out, W_out, C): every channel is warped.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.imaging import warp_projective
+    >>> image = np.arange(12.0).reshape(3, 4)
+    >>> shift = np.array([[1.0, 0.0, 1.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])  # one pixel to the right
+    >>> out, mask = warp_projective(image, shift, interp="nearest", return_mask=True)
+    >>> out[0].tolist(), mask[0].tolist()
+    ([0.0, 0.0, 1.0, 2.0], [False, True, True, True])
     """
     img = _check(image)
     Hm = np.asarray(H, dtype=float)
@@ -163,6 +182,20 @@ def warp_affine(
     t : ndarray of shape (2,), optional
         Translation in pixels (default zero).
     Other parameters as :func:`warp_projective`.
+
+    Returns
+    -------
+    ndarray of shape output_shape (+ (C,)), float64 [, mask]
+        As :func:`warp_projective`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.imaging import warp_affine
+    >>> image = np.arange(12.0).reshape(3, 4)
+    >>> out = warp_affine(image, np.eye(2), [0.0, 1.0], interp="nearest")  # one pixel down
+    >>> out[:, 0].tolist()
+    [0.0, 0.0, 4.0]
     """
     A = np.asarray(A, dtype=float)
     t = np.zeros(2) if t is None else np.asarray(t, dtype=float).reshape(-1)
