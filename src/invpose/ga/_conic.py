@@ -35,6 +35,18 @@ def conic_six_point_condition(a, b, a2, b2, c2, c) -> np.ndarray:
     ndarray of shape (...)
         A quadratic form in ``c`` (and in each other point); its matrix is
         :func:`conic_through_five_points` up to a factor.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(6.0)  # six points on the unit circle
+    >>> hexagon = np.stack([np.cos(t), np.sin(t), np.ones(6)], axis=-1)
+    >>> from invpose.ga.projective import conic_six_point_condition
+    >>> a, b, a2, b2, c2, c = hexagon
+    >>> round(abs(float(conic_six_point_condition(a, b, a2, b2, c2, c))), 12)
+    0.0
+    >>> abs(float(conic_six_point_condition(a, b, a2, b2, c2, [0.0, 0.0, 1.0]))) > 1e-3  # the centre
+    True
     """
     br = bracket
     return br(a, b, c) * br(a, b2, c2) * br(a2, b, c2) * br(a2, b2, c) - br(a2, b2, c2) * br(
@@ -60,6 +72,16 @@ def conic_through_five_points(points: np.ndarray) -> np.ndarray:
     ndarray of shape (..., 3, 3)
         Symmetric, scaled to unit Frobenius norm; zero where the conic is undetermined (four of the
         five points collinear, or two equal).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(6.0)  # six points on the unit circle
+    >>> hexagon = np.stack([np.cos(t), np.sin(t), np.ones(6)], axis=-1)
+    >>> from invpose.ga.projective import conic_through_five_points
+    >>> C = conic_through_five_points(hexagon[:5])
+    >>> np.allclose(C / C[0, 0], np.diag([1.0, 1.0, -1.0]))  # x^2 + y^2 - 1 = 0
+    True
     """
     p = _five(points)
     a, b, a2, b2, c2 = (p[..., i, :] for i in range(5))
@@ -80,7 +102,28 @@ def conic_through_five_points(points: np.ndarray) -> np.ndarray:
 def conic_through_five_points_lstsq(points: np.ndarray) -> np.ndarray:
     """The same conic as :func:`conic_through_five_points`, as the null vector of the 5x6 system
     ``a x^2 + b xy + c y^2 + d xz + e yz + f z^2 = 0`` (003 eq. (2.125)); a plain linear-algebra
-    reference, scaled to unit Frobenius norm."""
+    reference, scaled to unit Frobenius norm.
+
+    Parameters
+    ----------
+    points : ndarray of shape (..., 5, 3), real or complex
+        Five homogeneous points.
+
+    Returns
+    -------
+    ndarray of shape (..., 3, 3)
+        Symmetric, unit Frobenius norm (the sign is arbitrary).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(6.0)  # six points on the unit circle
+    >>> hexagon = np.stack([np.cos(t), np.sin(t), np.ones(6)], axis=-1)
+    >>> from invpose.ga.projective import conic_through_five_points, conic_through_five_points_lstsq
+    >>> C, D = conic_through_five_points(hexagon[:5]), conic_through_five_points_lstsq(hexagon[:5])
+    >>> np.allclose(C / C[0, 0], D / D[0, 0])
+    True
+    """
     p = _five(points)
     x, y, z = p[..., 0], p[..., 1], p[..., 2]
     a = np.stack([x * x, x * y, y * y, x * z, y * z, z * z], axis=-1)
@@ -105,6 +148,16 @@ def on_conic(conic: np.ndarray, x: np.ndarray, tol: float = 1e-10) -> np.ndarray
     Returns
     -------
     ndarray of bool, shape (...)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(6.0)  # six points on the unit circle
+    >>> hexagon = np.stack([np.cos(t), np.sin(t), np.ones(6)], axis=-1)
+    >>> from invpose.ga.projective import on_conic
+    >>> circle = np.diag([1.0, 1.0, -1.0])
+    >>> bool(on_conic(circle, hexagon).all()), bool(on_conic(circle, [0.0, 0.0, 1.0]))
+    (True, False)
     """
     c = np.asarray(conic)
     x = as_points(x, name="x")
@@ -136,6 +189,16 @@ def pascal_points(points: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (..., 3, 3)
         ``[..., k, :]`` is ``alpha_k``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(6.0)  # six points on the unit circle
+    >>> hexagon = np.stack([np.cos(t), np.sin(t), np.ones(6)], axis=-1)
+    >>> from invpose.ga.projective import collinear, pascal_points
+    >>> alpha = pascal_points(hexagon)
+    >>> alpha.shape, bool(collinear(*alpha))  # Pascal's theorem
+    ((3, 3), True)
     """
     p = _six(points)
     out = []
@@ -162,6 +225,15 @@ def pascal_bracket(points: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray of shape (...)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(6.0)  # six points on the unit circle
+    >>> hexagon = np.stack([np.cos(t), np.sin(t), np.ones(6)], axis=-1)
+    >>> from invpose.ga.projective import pascal_bracket
+    >>> round(abs(float(pascal_bracket(hexagon))), 12)
+    0.0
     """
     p = _six(points)
     al = [
@@ -176,7 +248,27 @@ def pascal_bracket(points: np.ndarray) -> np.ndarray:
 
 def pascal_line(points: np.ndarray) -> np.ndarray:
     """The Pascal line of a hexagon inscribed in a conic: the join of its three points
-    (:func:`pascal_points`), fitted as the least-singular direction, unit length, shape (..., 3)."""
+    (:func:`pascal_points`), fitted as the least-singular direction, unit length, shape (..., 3).
+
+    Parameters
+    ----------
+    points : ndarray of shape (..., 6, 3), real or complex
+        Hexagon vertices in order.
+
+    Returns
+    -------
+    ndarray of shape (..., 3)
+        Unit line coordinates.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(6.0)  # six points on the unit circle
+    >>> hexagon = np.stack([np.cos(t), np.sin(t), np.ones(6)], axis=-1)
+    >>> from invpose.ga.projective import incident, pascal_line, pascal_points
+    >>> bool(incident(pascal_points(hexagon), pascal_line(hexagon), tol=1e-9).all())
+    True
+    """
     al = pascal_points(points)
     _, _, vh = np.linalg.svd(al)
     return np.conj(vh[..., -1, :])
@@ -195,6 +287,17 @@ def pascal_collinear(points: np.ndarray, tol: float = 1e-9) -> np.ndarray:
     -------
     ndarray of bool, shape (...)
         True iff the six points lie on a conic (for hexagons without three collinear vertices).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(6.0)  # six points on the unit circle
+    >>> hexagon = np.stack([np.cos(t), np.sin(t), np.ones(6)], axis=-1)
+    >>> from invpose.ga.projective import pascal_collinear
+    >>> moved = hexagon.copy()
+    >>> moved[5] = [0.5, -0.5, 1.0]  # off the circle
+    >>> bool(pascal_collinear(hexagon)), bool(pascal_collinear(moved))
+    (True, False)
     """
     al = pascal_points(_unit(_six(points)))
     return np.abs(bracket(al[..., 0, :], al[..., 1, :], al[..., 2, :])) <= tol

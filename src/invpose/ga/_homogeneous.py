@@ -15,6 +15,26 @@ def as_points(p: np.ndarray, n: int = 3, name: str = "points") -> np.ndarray:
     ------
     InputError
         If the last axis is not ``n`` long or an entry is not finite.
+
+    Parameters
+    ----------
+    p : array_like of shape (..., n)
+        Homogeneous vectors, real or complex.
+    n : int
+        Required length of the last axis.
+    name : str
+        Name used in the error message.
+
+    Returns
+    -------
+    ndarray of shape (..., n)
+        float64 or complex128.
+
+    Examples
+    --------
+    >>> from invpose.ga.projective import as_points
+    >>> as_points([1, 2, 1]).dtype.name, as_points([1j, 0, 1]).dtype.name
+    ('float64', 'complex128')
     """
     a = np.asarray(p)
     if not (np.issubdtype(a.dtype, np.number) or a.dtype == bool):
@@ -46,6 +66,14 @@ def bracket(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     ndarray of shape (...)
         The triple product ``a . (b x c)``, equal to the determinant of the matrix with columns
         ``a, b, c``; zero iff the three points are collinear (the three lines concurrent).
+
+    Examples
+    --------
+    >>> from invpose.ga.projective import bracket
+    >>> float(bracket([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]))
+    1.0
+    >>> float(bracket([0.0, 0.0, 1.0], [1.0, 1.0, 1.0], [2.0, 2.0, 1.0]))  # collinear on y = x
+    0.0
     """
     a, b, c = (as_points(x, name=n) for x, n in ((a, "a"), (b, "b"), (c, "c")))
     return np.einsum("...i,...i->...", a, np.cross(b, c))

@@ -71,6 +71,12 @@ def join(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (..., 3)
         Line coordinates ``u`` with ``u . p = u . q = 0``; zero when ``p ~ q``.
+
+    Examples
+    --------
+    >>> from invpose.ga.projective import join
+    >>> join([0.0, 0.0, 1.0], [1.0, 1.0, 1.0]).tolist()  # the line y = x: -x + y = 0
+    [-1.0, 1.0, 0.0]
     """
     return np.cross(as_points(p, name="p"), as_points(q, name="q"))
 
@@ -86,6 +92,12 @@ def meet(l: np.ndarray, m: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (..., 3)
         Homogeneous point on both lines (third coordinate 0 for parallel lines); zero when ``l ~ m``.
+
+    Examples
+    --------
+    >>> from invpose.ga.projective import dehomogenize, meet
+    >>> dehomogenize(meet([1.0, 0.0, -2.0], [0.0, 1.0, -3.0])).tolist()  # x = 2 and y = 3
+    [2.0, 3.0]
     """
     return np.cross(as_points(l, name="l"), as_points(m, name="m"))
 
@@ -103,6 +115,14 @@ def meet_of_joins(a: np.ndarray, a2: np.ndarray, b: np.ndarray, b2: np.ndarray) 
     Returns
     -------
     ndarray of shape (..., 3)
+
+    Examples
+    --------
+    >>> from invpose.ga.projective import dehomogenize, meet_of_joins
+    >>> a, a2 = [0.0, 0.0, 1.0], [1.0, 1.0, 1.0]  # the diagonal y = x
+    >>> b, b2 = [2.0, 0.0, 1.0], [0.0, 2.0, 1.0]  # the line x + y = 2
+    >>> dehomogenize(meet_of_joins(a, a2, b, b2)).tolist()
+    [1.0, 1.0]
     """
     a, a2, b, b2 = np.broadcast_arrays(*(as_points(x) for x in (a, a2, b, b2)))
     return bracket(a, a2, b)[..., None] * b2 - bracket(a, a2, b2)[..., None] * b
@@ -114,6 +134,21 @@ def incident(p: np.ndarray, l: np.ndarray, tol: float = 1e-10) -> np.ndarray:
     Returns
     -------
     ndarray of bool, shape (...)
+
+    Parameters
+    ----------
+    p : ndarray of shape (..., 3), real or complex
+        Homogeneous points.
+    l : ndarray of shape (..., 3), real or complex
+        Homogeneous lines.
+    tol : float
+        Tolerance on ``|l . p|`` for unit ``l`` and ``p``.
+
+    Examples
+    --------
+    >>> from invpose.ga.projective import incident
+    >>> bool(incident([2.0, 2.0, 1.0], [-1.0, 1.0, 0.0])), bool(incident([2.0, 1.0, 1.0], [-1.0, 1.0, 0.0]))
+    (True, False)
     """
     p, l = as_points(p, name="p"), as_points(l, name="l")
     return np.abs(np.einsum("...i,...i->...", _unit(l), _unit(p))) <= tol
@@ -125,12 +160,44 @@ def collinear(a: np.ndarray, b: np.ndarray, c: np.ndarray, tol: float = 1e-10) -
     Returns
     -------
     ndarray of bool, shape (...)
+
+    Parameters
+    ----------
+    a, b, c : ndarray of shape (..., 3), real or complex
+        Homogeneous points.
+    tol : float
+        Tolerance on the bracket of the unit-length points.
+
+    Examples
+    --------
+    >>> from invpose.ga.projective import collinear
+    >>> bool(collinear([0.0, 0.0, 1.0], [1.0, 1.0, 1.0], [5.0, 5.0, 2.0]))
+    True
     """
     return np.abs(bracket(_unit(as_points(a)), _unit(as_points(b)), _unit(as_points(c)))) <= tol
 
 
 def concurrent(l: np.ndarray, m: np.ndarray, n: np.ndarray, tol: float = 1e-10) -> np.ndarray:
-    """Whether three lines pass through one point (003 Sec. 2.6.2, item 4: ``<ABC> = 0`` in P^2)."""
+    """Whether three lines pass through one point (003 Sec. 2.6.2, item 4: ``<ABC> = 0`` in P^2).
+
+    Parameters
+    ----------
+    l, m, n : ndarray of shape (..., 3), real or complex
+        Homogeneous lines.
+    tol : float
+        Tolerance on the bracket of the unit-length lines.
+
+    Returns
+    -------
+    ndarray of bool, shape (...)
+
+    Examples
+    --------
+    >>> from invpose.ga.projective import concurrent
+    >>> # x = 0, y = 0 and y = x all pass through the origin
+    >>> bool(concurrent([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-1.0, 1.0, 0.0]))
+    True
+    """
     return collinear(l, m, n, tol)
 
 
@@ -138,6 +205,21 @@ def dehomogenize(p: np.ndarray) -> np.ndarray:
     """Cartesian coordinates ``(x1/x3, x2/x3)`` of homogeneous points (..., 3) (003 Sec. 2.6.1).
 
     Points at infinity (``x3 == 0``) give ``inf`` or ``nan`` entries.
+
+    Parameters
+    ----------
+    p : ndarray of shape (..., 3), real or complex
+        Homogeneous points.
+
+    Returns
+    -------
+    ndarray of shape (..., 2)
+
+    Examples
+    --------
+    >>> from invpose.ga.projective import dehomogenize
+    >>> dehomogenize([[2.0, 4.0, 2.0], [3.0, 0.0, 1.0]]).tolist()
+    [[1.0, 2.0], [3.0, 0.0]]
     """
     p = as_points(p)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -186,6 +268,17 @@ def cross_ratio(p1: np.ndarray, p2: np.ndarray, p3: np.ndarray, p4: np.ndarray) 
     -------
     ndarray of shape (...)
         Real or complex; ``inf`` where ``P3 = P2`` or ``P4 = P1``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.ga.projective import cross_ratio
+    >>> pts = [np.array([x, 0.0, 1.0]) for x in (0.0, 1.0, 2.0, 4.0)]
+    >>> round(float(cross_ratio(*pts)), 6)  # (2 - 0)(4 - 1) / ((2 - 1)(4 - 0))
+    1.5
+    >>> T = np.array([[2.0, 1.0, 0.0], [0.0, 1.0, 1.0], [1.0, 0.0, 3.0]])  # any projective map
+    >>> round(float(cross_ratio(*(T @ p for p in pts))), 6)
+    1.5
     """
     n = np.shape(p1)[-1] if np.ndim(p1) else 0
     if n not in (2, 3):
@@ -211,6 +304,16 @@ def cross_ratio_pencil(l1: np.ndarray, l2: np.ndarray, l3: np.ndarray, l4: np.nd
     Returns
     -------
     ndarray of shape (...)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.ga.projective import cross_ratio, cross_ratio_pencil, join
+    >>> o = np.array([0.0, 0.0, 1.0])
+    >>> pts = [np.array([x, 1.0, 1.0]) for x in (0.0, 1.0, 2.0, 4.0)]  # on the line y = 1
+    >>> lines = [join(o, p) for p in pts]
+    >>> bool(np.isclose(cross_ratio_pencil(*lines), cross_ratio(*pts)))
+    True
     """
     return cross_ratio(*(as_points(x, name="lines") for x in (l1, l2, l3, l4)))
 
@@ -228,6 +331,12 @@ def point_from_cross_ratio(x1: np.ndarray, x2: np.ndarray, x3: np.ndarray, tau: 
     Returns
     -------
     ndarray of shape (...)
+
+    Examples
+    --------
+    >>> from invpose.ga.projective import point_from_cross_ratio
+    >>> float(point_from_cross_ratio(0.0, 1.0, 2.0, 1.5))  # inverts the cross-ratio example
+    4.0
     """
     x1, x2, x3, tau = (np.asarray(v) for v in (x1, x2, x3, tau))
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -280,6 +389,16 @@ def homography_from_four_points(src: np.ndarray, dst: np.ndarray) -> Homography:
     Returns
     -------
     Homography
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.ga.projective import apply_homography, homography_from_four_points
+    >>> src = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    >>> dst = np.array([[1.0, 1.0], [3.0, 1.0], [2.5, 2.0], [1.5, 2.0]])
+    >>> h = homography_from_four_points(src, dst)
+    >>> bool(h.degenerate), np.allclose(apply_homography(h.matrix, src), dst)
+    (False, True)
     """
     src, dst = np.asarray(src), np.asarray(dst)
     if src.shape[-2:] != dst.shape[-2:] or src.ndim < 2 or src.shape[-2] != 4 or src.shape[-1] not in (2, 3):
@@ -318,7 +437,28 @@ def homography_from_four_points(src: np.ndarray, dst: np.ndarray) -> Homography:
 
 
 def apply_homography(t: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """``T p`` for homogeneous points p (..., 3), or Cartesian (..., 2) mapped as (2.100)/(2.101)."""
+    """``T p`` for homogeneous points p (..., 3), or Cartesian (..., 2) mapped as (2.100)/(2.101).
+
+    Parameters
+    ----------
+    t : ndarray of shape (..., 3, 3)
+        The map ``T``.
+    p : ndarray of shape (..., 3) or (..., 2)
+        Homogeneous points, or Cartesian points (mapped and dehomogenized).
+
+    Returns
+    -------
+    ndarray of shape (..., 3) or (..., 2)
+        Homogeneous (not rescaled) or Cartesian images, matching ``p``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.ga.projective import apply_homography
+    >>> T = np.array([[2.0, 0.0, 1.0], [0.0, 2.0, 0.0], [0.0, 0.0, 1.0]])  # scale 2, shift x by 1
+    >>> apply_homography(T, [[1.0, 1.0]]).tolist()
+    [[3.0, 2.0]]
+    """
     t = np.asarray(t)
     p = np.asarray(p)
     if p.shape[-1] == 2:
