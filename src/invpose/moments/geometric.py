@@ -69,6 +69,21 @@ def translate_moments(M: Any, t: Any) -> np.ndarray:
     Returns
     -------
     ndarray of shape (N + 1, N + 1, N + 1), float64, zero where p + q + r > N
+
+    Notes
+    -----
+    The spherical moments of 000_9b22defe6574d790.txt eq. (6) are taken of moments about the centroid:
+    000 Sec. 2 assumes the first-order moments normalized to zero (the translation invariance), which
+    ``translate_moments(M, -centroid(M))`` achieves exactly.
+
+    Examples
+    --------
+    >>> from invpose.moments import translate_moments
+    >>> M = invpose.geometric_moments(np.array([[1.0, 0.0, 0.0], [0.0, 2.0, 0.0]]), 2)
+    >>> bool(np.allclose(translate_moments(translate_moments(M, [1.0, 2.0, 3.0]), [-1.0, -2.0, -3.0]), M))
+    True
+    >>> print(translate_moments(M, [1.0, 0.0, 0.0])[1, 0, 0])  # sum of x + 1 over the two points
+    3.0
     """
     M = _check_moments(M)
     t = np.asarray(t, dtype=float).reshape(3)
@@ -127,6 +142,24 @@ def linear_transform_moments(M: Any, A: Any) -> np.ndarray:
     Returns
     -------
     ndarray of shape (N + 1, N + 1, N + 1), float64, zero where p + q + r > N
+
+    Notes
+    -----
+    For an orthogonal ``A = R`` this is the moved object ``f_R(x) = f(R^-1 x)`` of
+    000_9b22defe6574d790.txt Sec. 5, on whose spherical moments (eq. (6)) ``R`` acts by eq. (23)
+    (:func:`~invpose.moments.spherical.action_matrix`); the example checks the two against each other.
+
+    Examples
+    --------
+    >>> from invpose.moments import (action_matrix, decompose_rotoreflection, linear_transform_moments,
+    ...                              spherical_moments_from_geometric)
+    >>> from invpose.rotations import matrix_from_rotvec
+    >>> M = invpose.geometric_moments(np.array([[1.0, 0, 0], [0, 2, 0], [0, 0, 3], [1, 1, 1]]), 3)
+    >>> R = matrix_from_rotvec([0.3, -0.2, 0.5]) @ np.diag([1.0, 1.0, -1.0])
+    >>> F_R = spherical_moments_from_geometric(linear_transform_moments(M, R), 3, 3)
+    >>> D = action_matrix(3, *decompose_rotoreflection(R))
+    >>> bool(np.allclose(F_R, D @ spherical_moments_from_geometric(M, 3, 3)))
+    True
     """
     M = _check_moments(M)
     A = np.asarray(A, dtype=float)
@@ -221,6 +254,16 @@ def geometric_moments(
     ------
     InputError
         Bad order, or anything :func:`~invpose.density.as_density` rejects.
+
+    Examples
+    --------
+    >>> pts = np.array([[1.0, 0, 0], [0, 2, 0], [0, 0, 3], [1, 1, 1]])
+    >>> M = invpose.geometric_moments(pts, order=2)
+    >>> M.shape, float(M[0, 0, 0]), float(M[0, 0, 2])  # count, sum of z^2
+    ((3, 3, 3), 4.0, 10.0)
+    >>> vol = np.zeros((3, 3, 3)); vol[2, 1, 1] = 1.0
+    >>> float(invpose.geometric_moments(vol, 1, spacing=(2.0, 1.0, 1.0))[1, 0, 0])  # voxel volume 2 at x = 4
+    8.0
     """
     order = _check_order(order)
     obj = as_density(
@@ -246,6 +289,12 @@ def centroid(moments: Any) -> np.ndarray:
     ------
     InputError
         If ``N < 1`` or the mass ``M000`` is zero (possible only for signed densities).
+
+    Examples
+    --------
+    >>> M = invpose.geometric_moments(np.array([[1.0, 0, 0], [0, 2, 0], [0, 0, 3], [1, 1, 1]]), 1)
+    >>> print(invpose.centroid(M))
+    [0.5  0.75 1.  ]
     """
     M = _check_moments(moments)
     if M.shape[0] < 2:
@@ -263,6 +312,21 @@ def central_moments(data: Any, order: int = 3, **kwargs: Any) -> np.ndarray:
     -------
     ndarray of shape (order + 1, order + 1, order + 1), float64
         ``[0, 0, 0]`` is the mass; the first-order entries are zero up to rounding.
+
+    Parameters
+    ----------
+    data : object
+        Anything :func:`geometric_moments` takes.
+    order : int
+        Highest total order (0..64).
+    **kwargs
+        The keyword arguments of :func:`geometric_moments` (``spacing``, ``affine``, ``mode``, ...).
+
+    Examples
+    --------
+    >>> C = invpose.central_moments(np.array([[1.0, 0, 0], [0, 2, 0], [0, 0, 3], [1, 1, 1]]), 2)
+    >>> float(C[0, 0, 0]), abs(float(C[1, 0, 0])) < 1e-12, float(C[2, 0, 0])
+    (4.0, True, 1.0)
     """
     order = _check_order(order)
     out, _ = moments_about_centroid(data, max(order, 1), **kwargs)
@@ -280,6 +344,22 @@ def moments_about_centroid(data: Any, order: int = 3, **kwargs: Any) -> tuple[np
     central : ndarray of shape (order + 1, order + 1, order + 1), float64
     centroid : ndarray of shape (3,)
         World coordinates.
+
+    Parameters
+    ----------
+    data : object
+        Anything :func:`geometric_moments` takes.
+    order : int
+        Highest total order (0..64).
+    **kwargs
+        The keyword arguments of :func:`geometric_moments` (``spacing``, ``affine``, ``mode``, ...).
+
+    Examples
+    --------
+    >>> pts = np.array([[1.0, 0, 0], [0, 2, 0], [0, 0, 3], [1, 1, 1]]) + 1e6  # far from the origin
+    >>> C, c = invpose.moments_about_centroid(pts, 2)
+    >>> print(np.round(c - 1e6, 9), float(np.round(C[2, 0, 0], 9)))
+    [0.5  0.75 1.  ] 1.0
     """
     order = _check_order(order)
     exact = bool(kwargs.pop("exact", False))
@@ -306,6 +386,13 @@ def image_moments(image: Any, order: int = 3, *, exact: bool = False, signed: bo
     Returns
     -------
     ndarray of shape (order + 1, order + 1), float64, zero where p + q > order
+
+    Examples
+    --------
+    >>> img = np.zeros((4, 5)); img[1, 3] = 2.0  # row 1, column 3
+    >>> print(invpose.image_moments(img, 1))  # [[m00, m01], [m10, m11]]: m10 = 2 * x = 6, m01 = 2 * y = 2
+    [[2. 2.]
+     [6. 0.]]
     """
     img = np.asarray(image)
     if img.ndim != 2:

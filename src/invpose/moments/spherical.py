@@ -43,7 +43,23 @@ __all__ = [
 
 
 def normalization(l: int, m: int) -> float:
-    """``c_l^m = sqrt((2l+1)(l+m)!(l-m)!) / l!`` of 000 eq. (8); ``F = c_l^m hat F`` (eq. 9)."""
+    """``c_l^m = sqrt((2l+1)(l+m)!(l-m)!) / l!`` of 000 eq. (8); ``F = c_l^m hat F`` (eq. 9).
+
+    Parameters
+    ----------
+    l, m : int
+        Degree and order, ``|m| <= l``.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> from invpose.moments import normalization
+    >>> round(normalization(1, 1) ** 2, 12), round(normalization(1, 0) ** 2, 12)  # c_1^1 = sqrt 6, c_1^0 = sqrt 3
+    (6.0, 3.0)
+    """
     if abs(m) > l:
         raise ValueError(f"|m| = {abs(m)} > l = {l}")
     return sqrt((2 * l + 1) * factorial(l + m) * factorial(l - m)) / factorial(l)
@@ -52,7 +68,23 @@ def normalization(l: int, m: int) -> float:
 @lru_cache(maxsize=None)
 def norm_weights(l: int) -> np.ndarray:
     """``c_l^m`` for ``m = l..-l`` (000 eq. 8): ``c * hat F`` are the coordinates in which the action of
-    a rotation (eq. 23) is unitary, so Euclidean norms there are rotation invariant. Read-only, (2l+1,)."""
+    a rotation (eq. 23) is unitary, so Euclidean norms there are rotation invariant. Read-only, (2l+1,).
+
+    Parameters
+    ----------
+    l : int
+        Degree, ``l >= 0``.
+
+    Returns
+    -------
+    ndarray of shape (2l+1,), read-only
+
+    Examples
+    --------
+    >>> from invpose.moments import norm_weights
+    >>> print(np.round(norm_weights(1) ** 2, 12))
+    [6. 3. 6.]
+    """
     w = np.array([normalization(l, m) for m in range(l, -l - 1, -1)])
     w.setflags(write=False)
     return w
@@ -63,6 +95,25 @@ def invariant_norm(F_hat: np.ndarray) -> float:
 
     The plain norm of ``hat F`` is not invariant (``hat e_l^m`` are not orthonormal); weighted by
     :func:`norm_weights` it is (000 eq. 9: ``F = c hat F`` transform by a unitary matrix).
+
+    Parameters
+    ----------
+    F_hat : complex ndarray of shape (2l+1,)
+        ``hat F_nl^m``, ``m = l..-l``.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> from invpose.moments import invariant_norm, spherical_moment_set, transform_moment_set
+    >>> from invpose.rotations import matrix_from_rotvec
+    >>> M = invpose.central_moments(np.array([[1.0, 0, 0], [0, 2, 0], [0, 0, 3], [1, 1, 1]]), 3)
+    >>> Fs = spherical_moment_set(M, 3)
+    >>> Gs = transform_moment_set(Fs, matrix_from_rotvec([0.3, -0.2, 0.5]))
+    >>> round(invariant_norm(Fs[3, 3]), 9) == round(invariant_norm(Gs[3, 3]), 9)
+    True
     """
     F_hat = np.asarray(F_hat)
     l = (F_hat.shape[0] - 1) // 2
@@ -94,6 +145,18 @@ def harmonic_polynomials(l: int) -> np.ndarray:
         ``out[k, p, q, r]`` is the coefficient of ``x^p y^q z^r`` in ``hat e_l^m``, ``m = l - k``.
         Built as the coefficient of ``zeta^m`` in ``(hat e_1^1 zeta + hat e_1^0 + hat e_1^-1 / zeta)^l``
         with ``hat e_1 = S x``, ``S = [[j/2, -1/2, 0], [0, 0, 1], [j/2, 1/2, 0]]`` (eq. 15, 17).
+
+    Parameters
+    ----------
+    l : int
+        Degree, ``l >= 0``.
+
+    Examples
+    --------
+    >>> from invpose.moments import harmonic_polynomials
+    >>> e1 = harmonic_polynomials(1)  # hat e_1^1 = j (x + j y) / 2, hat e_1^0 = z
+    >>> complex(e1[0, 1, 0, 0]), complex(e1[0, 0, 1, 0]), complex(e1[1, 0, 0, 1])
+    (0.5j, (-0.5+0j), (1+0j))
     """
     if l < 0:
         raise ValueError("l must be >= 0")
@@ -130,7 +193,23 @@ def _moment_weights(n: int, l: int) -> np.ndarray:
 
 
 def moment_indices(order: int) -> list[tuple[int, int]]:
-    """All ``(n, l)`` with ``1 <= n <= order``, ``l = n, n-2, ... >= 0`` (the subspaces M_nl of 000 Sec. 3.1)."""
+    """All ``(n, l)`` with ``1 <= n <= order``, ``l = n, n-2, ... >= 0`` (the subspaces M_nl of 000 Sec. 3.1).
+
+    Parameters
+    ----------
+    order : int
+        Highest order ``n``.
+
+    Returns
+    -------
+    list of (int, int)
+
+    Examples
+    --------
+    >>> from invpose.moments import moment_indices
+    >>> moment_indices(3)
+    [(1, 1), (2, 2), (2, 0), (3, 3), (3, 1)]
+    """
     return [(n, l) for n in range(1, order + 1) for l in range(n, -1, -2)]
 
 
@@ -155,6 +234,13 @@ def spherical_moments_from_geometric(M: np.ndarray, n: int, l: int, normalized: 
     -------
     complex ndarray of shape (2l+1,)
         ``m = l, ..., -l``.
+
+    Examples
+    --------
+    >>> from invpose.moments import spherical_moments_from_geometric
+    >>> M = invpose.geometric_moments(np.array([[0.0, 0.0, 2.0]]), 1)  # a unit mass on the z axis
+    >>> print(spherical_moments_from_geometric(M, 1, 1))  # hat F_11^0 = z
+    [0.+0.j 2.+0.j 0.+0.j]
     """
     M = _as_geometric(M, n)
     w = _moment_weights(n, l)
@@ -182,6 +268,31 @@ def spherical_moments(data_or_moments: Any, n: int, l: int, *, normalized: bool 
     and is passed with ``opts`` to :func:`invpose.geometric_moments`. Use
     :func:`spherical_moments_from_geometric` to be explicit. Moments are about the world origin
     (pass central moments for translation invariance). See 000 eq. (5), (6).
+
+    Parameters
+    ----------
+    data_or_moments : object or ndarray of shape (N+1, N+1, N+1)
+        Geometric moments, or anything :func:`invpose.geometric_moments` takes.
+    n, l : int
+        Order and degree, ``n >= l``, ``n - l`` even.
+    normalized : bool, keyword-only
+        Return ``F_nl = c_l^m hat F_nl`` (000 eq. (9)) instead of ``hat F_nl``.
+    **opts
+        Passed to :func:`invpose.geometric_moments` when an object is given.
+
+    Returns
+    -------
+    complex ndarray of shape (2l+1,)
+        ``m = l, ..., -l``.
+
+    Examples
+    --------
+    >>> pts = np.array([[1.0, 0, 0], [0, 2, 0], [0, 0, 3], [1, 1, 1]])
+    >>> F = invpose.spherical_moments(pts, 1, 1)
+    >>> bool(np.allclose(F, invpose.spherical_moments(invpose.geometric_moments(pts, 1), 1, 1)))
+    True
+    >>> print(F)  # hat F_11^0 is the sum of z
+    [-1.5-1.j  4. +0.j  1.5-1.j]
     """
     if _looks_like_moments(data_or_moments, n):
         M = data_or_moments
@@ -193,7 +304,29 @@ def spherical_moments(data_or_moments: Any, n: int, l: int, *, normalized: bool 
 
 
 def spherical_moment_set(M: np.ndarray, order: int) -> dict[tuple[int, int], np.ndarray]:
-    """``{(n, l): hat F_nl}`` for all subspaces with ``1 <= n <= order`` (:func:`moment_indices`)."""
+    """``{(n, l): hat F_nl}`` for all subspaces with ``1 <= n <= order`` (:func:`moment_indices`).
+
+    The subspaces ``M_nl`` (000_9b22defe6574d790.txt eq. (21)), each by eq. (6) from the geometric moments.
+
+    Parameters
+    ----------
+    M : ndarray of shape (N+1, N+1, N+1), N >= order
+        Geometric moments (central ones for translation invariance).
+    order : int
+        Highest order ``n``.
+
+    Returns
+    -------
+    dict of (n, l) -> complex ndarray of shape (2l+1,)
+        ``hat F_nl^m``, ``m = l..-l``.
+
+    Examples
+    --------
+    >>> from invpose.moments import spherical_moment_set
+    >>> Fs = spherical_moment_set(invpose.central_moments(np.array([[1.0, 0, 0], [0, 2, 0], [0, 0, 3]]), 3), 3)
+    >>> sorted(Fs), Fs[3, 3].shape
+    ([(1, 1), (2, 0), (2, 2), (3, 1), (3, 3)], (7,))
+    """
     return {(n, l): spherical_moments_from_geometric(M, n, l) for n, l in moment_indices(order)}
 
 
@@ -214,6 +347,15 @@ def mobius_transform(
     Returns
     -------
     complex ndarray of the same shape, ``m = l..-l``.
+
+    Examples
+    --------
+    >>> from invpose.moments import mobius_transform
+    >>> F = np.array([1.0, 2.0, 3.0])
+    >>> print(mobius_transform(F, 1.0, 0.0, 0.0, 1.0).real)  # the identity substitution
+    [1. 2. 3.]
+    >>> print(mobius_transform(F, 0.0, 1.0, 1.0, 0.0).real)  # zeta -> 1 / zeta reverses m
+    [3. 2. 1.]
     """
     F = np.asarray(F, dtype=complex)
     l = (F.shape[0] - 1) // 2
@@ -240,6 +382,30 @@ def action_matrix(l: int, a: complex, b: complex, eps: int = 1) -> np.ndarray:
     """Matrix ``D`` with ``hat F_R,nl = D hat F_nl`` for ``R = diag(1, 1, eps) P(a, b)`` (000 eq. 23).
 
     ``f_R(x) = f(R^-1 x)`` is the object moved (actively) by ``R``. Shape (2l+1, 2l+1).
+
+    Parameters
+    ----------
+    l : int
+        Degree.
+    a, b : complex
+        Cayley-Klein parameters of ``P``.
+    eps : {1, -1}
+        ``-1`` for the mirror ``diag(1, 1, -1)`` after ``P``.
+
+    Returns
+    -------
+    complex ndarray of shape (2l+1, 2l+1)
+
+    Examples
+    --------
+    >>> from invpose.moments import action_matrix, decompose_rotoreflection, linear_transform_moments
+    >>> from invpose.moments import spherical_moments_from_geometric as sph
+    >>> from invpose.rotations import matrix_from_rotvec
+    >>> M = invpose.geometric_moments(np.array([[1.0, 0, 0], [0, 2, 0], [0, 0, 3], [1, 1, 1]]), 3)
+    >>> R = matrix_from_rotvec([0.3, -0.2, 0.5])
+    >>> D = action_matrix(3, *decompose_rotoreflection(R))
+    >>> bool(np.allclose(sph(linear_transform_moments(M, R), 3, 3), D @ sph(M, 3, 3)))
+    True
     """
     eye = np.eye(2 * l + 1, dtype=complex)
     ac, bc = np.conj(a), np.conj(b)
@@ -247,7 +413,26 @@ def action_matrix(l: int, a: complex, b: complex, eps: int = 1) -> np.ndarray:
 
 
 def decompose_rotoreflection(R: np.ndarray) -> tuple[complex, complex, int]:
-    """``(a, b, eps)`` with ``R = diag(1, 1, eps) P(a, b)`` for an orthogonal 3x3 ``R`` (000 Sec. 4.2)."""
+    """``(a, b, eps)`` with ``R = diag(1, 1, eps) P(a, b)`` for an orthogonal 3x3 ``R`` (000 Sec. 4.2).
+
+    Parameters
+    ----------
+    R : array_like of shape (3, 3)
+        Orthogonal.
+
+    Returns
+    -------
+    a, b : complex
+        Cayley-Klein parameters of the proper part ``P``.
+    eps : int
+        ``sign(det R)``.
+
+    Examples
+    --------
+    >>> from invpose.moments import decompose_rotoreflection
+    >>> decompose_rotoreflection(np.diag([1.0, 1.0, -1.0]))
+    ((1+0j), 0j, -1)
+    """
     R = np.asarray(R, dtype=float)
     if R.shape != (3, 3):
         raise InputError(f"expected a 3x3 matrix, got {R.shape}")
@@ -260,7 +445,30 @@ def decompose_rotoreflection(R: np.ndarray) -> tuple[complex, complex, int]:
 def transform_moment_set(
     Fs: dict[tuple[int, int], np.ndarray], R: np.ndarray
 ) -> dict[tuple[int, int], np.ndarray]:
-    """Spherical moments of the object moved by the orthogonal ``R`` (000 eq. 23), for every (n, l)."""
+    """Spherical moments of the object moved by the orthogonal ``R`` (000 eq. 23), for every (n, l).
+
+    Parameters
+    ----------
+    Fs : dict of (n, l) -> complex ndarray of shape (2l+1,)
+        Spherical moments, as :func:`spherical_moment_set` returns them.
+    R : array_like of shape (3, 3)
+        Orthogonal.
+
+    Returns
+    -------
+    dict of (n, l) -> complex ndarray of shape (2l+1,)
+        The moments of ``f_R(x) = f(R^-1 x)``.
+
+    Examples
+    --------
+    >>> from invpose.moments import linear_transform_moments, spherical_moment_set, transform_moment_set
+    >>> from invpose.rotations import matrix_from_rotvec
+    >>> M = invpose.geometric_moments(np.array([[1.0, 0, 0], [0, 2, 0], [0, 0, 3], [1, 1, 1]]), 3)
+    >>> R = matrix_from_rotvec([0.3, -0.2, 0.5])
+    >>> moved = spherical_moment_set(linear_transform_moments(M, R), 3)
+    >>> all(np.allclose(F, moved[key]) for key, F in transform_moment_set(spherical_moment_set(M, 3), R).items())
+    True
+    """
     a, b, eps = decompose_rotoreflection(R)
     cache: dict[int, np.ndarray] = {}
     out = {}

@@ -63,6 +63,22 @@ def action_block(l: int, a: complex, b: complex, eps: int = 1) -> np.ndarray:
     Returns
     -------
     complex ndarray of shape (2l+1, 2l+1)
+
+    Parameters
+    ----------
+    l : int
+        Degree.
+    a, b : complex
+        Cayley-Klein parameters of ``P``.
+    eps : {1, -1}
+
+    Examples
+    --------
+    >>> from invpose.moments import action_block, action_matrix, decompose_rotoreflection
+    >>> from invpose.rotations import matrix_from_rotvec
+    >>> abe = decompose_rotoreflection(matrix_from_rotvec([0.3, -0.2, 0.5]) @ np.diag([1.0, 1.0, -1.0]))
+    >>> bool(np.allclose(action_block(3, *abe), action_matrix(3, *abe)))
+    True
     """
     coef, ea, eb, eg, ed = _monomial_table(l)
     k = np.arange(2 * l + 1)
@@ -73,7 +89,28 @@ def action_block(l: int, a: complex, b: complex, eps: int = 1) -> np.ndarray:
 
 def unitary_block(l: int, a: complex, b: complex, eps: int = 1) -> np.ndarray:
     """``U = C D C^-1`` with ``C = diag(c_l^m)`` (000 eq. 8): the action in the coordinates
-    ``c_l^m hat F`` where it is unitary. Shape (2l+1, 2l+1)."""
+    ``c_l^m hat F`` where it is unitary. Shape (2l+1, 2l+1).
+
+    Parameters
+    ----------
+    l : int
+        Degree.
+    a, b : complex
+        Cayley-Klein parameters of ``P``.
+    eps : {1, -1}
+
+    Returns
+    -------
+    complex ndarray of shape (2l+1, 2l+1)
+
+    Examples
+    --------
+    >>> from invpose.moments import decompose_rotoreflection, unitary_block
+    >>> from invpose.rotations import matrix_from_rotvec
+    >>> U = unitary_block(2, *decompose_rotoreflection(matrix_from_rotvec([0.3, -0.2, 0.5])))
+    >>> bool(np.allclose(U.conj().T @ U, np.eye(5)))
+    True
+    """
     c = norm_weights(l)
     return c[:, None] * action_block(l, a, b, eps) / c[None, :]
 
@@ -87,6 +124,20 @@ def generators(l: int) -> np.ndarray:
     Returns
     -------
     complex ndarray of shape (3, 2l+1, 2l+1), read-only
+
+    Parameters
+    ----------
+    l : int
+        Degree.
+
+    Examples
+    --------
+    >>> from invpose.moments import decompose_rotoreflection, generators, unitary_block
+    >>> from invpose.rotations import matrix_from_rotvec
+    >>> t = 1e-6
+    >>> U = unitary_block(2, *decompose_rotoreflection(matrix_from_rotvec([0.0, 0.0, t])))
+    >>> bool(np.allclose((U - np.eye(5)) / t, generators(2)[2], atol=1e-5))
+    True
     """
     n = 2 * l + 1
     c = norm_weights(l)
