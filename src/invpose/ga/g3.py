@@ -49,30 +49,110 @@ _BIV_SIGN = (1.0, -1.0, 1.0)  # sigma2 sigma3 = e23, sigma3 sigma1 = -e13, sigma
 
 
 def algebra():
-    """kingdon's ``Algebra(3, 0, 0)`` (cached)."""
+    """kingdon's ``Algebra(3, 0, 0)`` (cached).
+
+    Returns
+    -------
+    kingdon.Algebra
+        The same object on every call.
+
+    Examples
+    --------
+    >>> from invpose.ga import g3
+    >>> g3.algebra() is g3.algebra(), g3.algebra().d
+    (True, 3)
+    """
     return _algebra(3, 0, 0)
 
 
 def vector(v: np.ndarray) -> MultiVector:
-    """The vector ``v1 sigma_1 + v2 sigma_2 + v3 sigma_3`` for v of shape (..., 3), real or complex."""
+    """The vector ``v1 sigma_1 + v2 sigma_2 + v3 sigma_3`` for v of shape (..., 3), real or complex.
+
+    Parameters
+    ----------
+    v : ndarray of shape (..., 3), real or complex
+        Coordinates on ``sigma_1, sigma_2, sigma_3``.
+
+    Returns
+    -------
+    kingdon MultiVector
+        Grade 1, batched over (...).
+
+    Examples
+    --------
+    >>> from invpose.ga import g3
+    >>> x = g3.vector([1.0, 2.0, 2.0])
+    >>> float((x * x).e)  # the geometric square of a vector is its squared length
+    9.0
+    """
     v = vec(v)
     return mv(algebra(), {"e1": v[..., 0], "e2": v[..., 1], "e3": v[..., 2]})
 
 
 def vector_coordinates(x: MultiVector) -> np.ndarray:
-    """The grade-1 coefficients ``(x1, x2, x3)`` of a multivector, shape (..., 3)."""
+    """The grade-1 coefficients ``(x1, x2, x3)`` of a multivector, shape (..., 3).
+
+    Parameters
+    ----------
+    x : kingdon MultiVector
+        Any multivector of G(3,0,0).
+
+    Returns
+    -------
+    ndarray of shape (..., 3)
+
+    Examples
+    --------
+    >>> from invpose.ga import g3
+    >>> g3.vector_coordinates(g3.vector([1.0, 2.0, 3.0])).tolist()
+    [1.0, 2.0, 3.0]
+    """
     return stack(x, ("e1", "e2", "e3"))
 
 
 def bivector_from_vector(v: np.ndarray) -> MultiVector:
-    """``I v = v1 sigma_2 sigma_3 + v2 sigma_3 sigma_1 + v3 sigma_1 sigma_2`` (003 eq. (2.39)-(2.43))."""
+    """``I v = v1 sigma_2 sigma_3 + v2 sigma_3 sigma_1 + v3 sigma_1 sigma_2`` (003 eq. (2.39)-(2.43)).
+
+    Parameters
+    ----------
+    v : ndarray of shape (..., 3), real or complex
+        The vector whose dual is wanted.
+
+    Returns
+    -------
+    kingdon MultiVector
+        Grade 2, batched over (...).
+
+    Examples
+    --------
+    >>> from invpose.ga import g3
+    >>> b = g3.bivector_from_vector([0.0, 0.0, 1.0])
+    >>> float(b.e12), g3.vector_from_bivector(b).tolist()
+    (1.0, [0.0, 0.0, 1.0])
+    """
     v = vec(v)
     return mv(algebra(), {b: s * v[..., k] for k, (b, s) in enumerate(zip(_BIV, _BIV_SIGN))})
 
 
 def vector_from_bivector(b: MultiVector) -> np.ndarray:
     """Inverse of :func:`bivector_from_vector`: the coefficients on ``sigma_2 sigma_3, sigma_3 sigma_1,
-    sigma_1 sigma_2``, shape (..., 3)."""
+    sigma_1 sigma_2``, shape (..., 3).
+
+    Parameters
+    ----------
+    b : kingdon MultiVector
+        A bivector (other grades are ignored).
+
+    Returns
+    -------
+    ndarray of shape (..., 3)
+
+    Examples
+    --------
+    >>> from invpose.ga import g3
+    >>> g3.vector_from_bivector(g3.bivector_from_vector([1.0, -2.0, 3.0])).tolist()
+    [1.0, -2.0, 3.0]
+    """
     return stack(b, _BIV, _BIV_SIGN)
 
 
@@ -91,6 +171,16 @@ def rotor_from_quaternion(q: np.ndarray) -> MultiVector:
     -------
     kingdon MultiVector
         Even: scalar and bivector parts, batched over (...).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.spatial.transform import Rotation
+    >>> from invpose.ga import g3
+    >>> q = np.array([np.cos(0.4), 0.0, 0.0, np.sin(0.4)])  # 0.8 rad about z
+    >>> R = g3.rotor_from_quaternion(q)
+    >>> np.allclose(g3.rotate(R, [1.0, 0.0, 0.0]), Rotation.from_rotvec([0.0, 0.0, 0.8]).apply([1.0, 0.0, 0.0]))
+    True
     """
     q = _rot.as_quaternion(q)
     parts = {"e": q[..., 0]}
@@ -99,7 +189,26 @@ def rotor_from_quaternion(q: np.ndarray) -> MultiVector:
 
 
 def quaternion_from_rotor(r: MultiVector) -> np.ndarray:
-    """Inverse of :func:`rotor_from_quaternion`: (..., 4), scalar first (not re-normalised)."""
+    """Inverse of :func:`rotor_from_quaternion`: (..., 4), scalar first (not re-normalised).
+
+    Parameters
+    ----------
+    r : kingdon MultiVector
+        An even multivector (scalar + bivector).
+
+    Returns
+    -------
+    ndarray of shape (..., 4)
+        ``(w, x, y, z)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.ga import g3
+    >>> q = np.array([0.5, 0.5, -0.5, 0.5])
+    >>> np.allclose(g3.quaternion_from_rotor(g3.rotor_from_quaternion(q)), q)
+    True
+    """
     w = coeff(r, "e")
     u = -vector_from_bivector(r)
     w = np.broadcast_to(w, u.shape[:-1])[..., None]
@@ -107,12 +216,53 @@ def quaternion_from_rotor(r: MultiVector) -> np.ndarray:
 
 
 def sandwich(r: MultiVector, x: MultiVector) -> MultiVector:
-    """The sandwich product ``R x R~`` (003 eq. (2.55), (2.75)); kingdon's ``R >> x``."""
+    """The sandwich product ``R x R~`` (003 eq. (2.55), (2.75)); kingdon's ``R >> x``.
+
+    Parameters
+    ----------
+    r : kingdon MultiVector
+        A rotor (or any versor).
+    x : kingdon MultiVector
+        The multivector to transform.
+
+    Returns
+    -------
+    kingdon MultiVector
+        ``R x R~``, of the grade of ``x``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.ga import g3
+    >>> R = g3.rotor_between([1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+    >>> np.allclose(g3.vector_coordinates(g3.sandwich(R, g3.vector([1.0, 0.0, 0.0]))), [0.0, 1.0, 0.0])
+    True
+    """
     return r >> x
 
 
 def rotate(r: MultiVector, v: np.ndarray) -> np.ndarray:
-    """Vectors (..., 3) turned by the rotor: the coordinates of ``R v R~``."""
+    """Vectors (..., 3) turned by the rotor: the coordinates of ``R v R~``.
+
+    Parameters
+    ----------
+    r : kingdon MultiVector
+        A rotor.
+    v : ndarray of shape (..., 3)
+        Vectors.
+
+    Returns
+    -------
+    ndarray of shape (..., 3)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.ga import g3
+    >>> R = g3.rotor_from_quaternion([np.sqrt(0.5), np.sqrt(0.5), 0.0, 0.0])  # 90 degrees about x
+    >>> np.allclose(g3.rotate(R, [0.0, 1.0, 0.0]), [0.0, 0.0, 1.0])
+    True
+    """
     return vector_coordinates(sandwich(r, vector(v)))
 
 
@@ -132,6 +282,14 @@ def rotor_between(u: np.ndarray, v: np.ndarray) -> MultiVector:
     -------
     kingdon MultiVector
         Even (scalar + bivector), batched over (...).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.ga import g3
+    >>> u, v = np.array([1.0, 2.0, 2.0]) / 3.0, np.array([0.0, 0.6, 0.8])
+    >>> np.allclose(g3.rotate(g3.rotor_between(u, v), u), v)
+    True
     """
     u, v = np.broadcast_arrays(_unit(u, "u"), _unit(v, "v"))
     s = 1.0 + vector(v) * vector(u)  # (2.44): 1 + b c
@@ -143,7 +301,26 @@ def rotor_between(u: np.ndarray, v: np.ndarray) -> MultiVector:
 
 
 def dual(a: MultiVector) -> MultiVector:
-    """The dual ``A~ = A I^-1`` (003 eq. (2.133)); for a bivector ``a ^ b`` it is the vector ``a x b``."""
+    """The dual ``A~ = A I^-1`` (003 eq. (2.133)); for a bivector ``a ^ b`` it is the vector ``a x b``.
+
+    Parameters
+    ----------
+    a : kingdon MultiVector
+        Any multivector of G(3,0,0).
+
+    Returns
+    -------
+    kingdon MultiVector
+        ``a I^-1`` (grade ``3 - k`` for a k-vector).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.ga import g3
+    >>> a, b = np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
+    >>> np.allclose(g3.vector_coordinates(g3.dual(g3.vector(a) ^ g3.vector(b))), np.cross(a, b))
+    True
+    """
     i_inv = algebra().blades["e123"].inv()
     return a * i_inv
 
@@ -160,6 +337,14 @@ def join(a: np.ndarray, b: np.ndarray) -> MultiVector:
     -------
     kingdon MultiVector
         The line as a 2-blade; ``dual(join(a, b))`` is :func:`invpose.ga.projective.join`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.ga import g3, projective
+    >>> a, b = np.array([0.0, 0.0, 1.0]), np.array([1.0, 1.0, 1.0])
+    >>> np.allclose(g3.vector_coordinates(g3.dual(g3.join(a, b))), projective.join(a, b))
+    True
     """
     return vector(a) ^ vector(b)
 
@@ -172,10 +357,41 @@ def meet(a: MultiVector, b: MultiVector) -> np.ndarray:
     ndarray of shape (..., 3)
         The intersection point; for ``A = a ^ a'``, ``B = b ^ b'`` it is
         ``[a a' b] b' - [a a' b'] b`` (2.147).
+
+    Parameters
+    ----------
+    a, b : kingdon MultiVector
+        Two lines of P^2 as 2-blades (e.g. from :func:`join`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.ga import g3, projective
+    >>> l1 = g3.join([0.0, 0.0, 1.0], [1.0, 1.0, 1.0])  # y = x
+    >>> l2 = g3.join([2.0, 0.0, 1.0], [0.0, 2.0, 1.0])  # x + y = 2
+    >>> projective.dehomogenize(g3.meet(l1, l2)).tolist()
+    [1.0, 1.0]
     """
     return vector_coordinates(dual(a).lc(b))
 
 
 def bracket(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """The bracket ``[abc] = (a ^ b ^ c) I^-1`` (003 eq. (2.136), Lemma 2.7), shape (...)."""
+    """The bracket ``[abc] = (a ^ b ^ c) I^-1`` (003 eq. (2.136), Lemma 2.7), shape (...).
+
+    Parameters
+    ----------
+    a, b, c : ndarray of shape (..., 3), real or complex
+        Homogeneous points.
+
+    Returns
+    -------
+    ndarray of shape (...)
+        Equal to :func:`invpose.ga.projective.bracket`.
+
+    Examples
+    --------
+    >>> from invpose.ga import g3
+    >>> float(g3.bracket([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]))
+    1.0
+    """
     return coeff(dual(vector(a) ^ vector(b) ^ vector(c)), "e")
