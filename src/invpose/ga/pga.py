@@ -61,7 +61,19 @@ _IDEAL = ("e01", "e02", "e03")
 
 
 def algebra():
-    """kingdon's ``Algebra(3, 0, 1)`` (cached); ``e0`` is the seed's ``sigma_4``."""
+    """kingdon's ``Algebra(3, 0, 1)`` (cached); ``e0`` is the seed's ``sigma_4``.
+
+    Returns
+    -------
+    kingdon.Algebra
+        The same object on every call.
+
+    Examples
+    --------
+    >>> from invpose.ga import pga
+    >>> pga.algebra() is pga.algebra(), pga.algebra().d
+    (True, 4)
+    """
     return _algebra(3, 0, 1)
 
 
@@ -81,7 +93,24 @@ def _ideal(m: MultiVector) -> np.ndarray:
 
 
 def bar(m: MultiVector) -> MultiVector:
-    """``M = q1 + I q2 -> q1 - I q2``: the sign of every blade with ``e0`` flipped (an automorphism)."""
+    """``M = q1 + I q2 -> q1 - I q2``: the sign of every blade with ``e0`` flipped (an automorphism).
+
+    Parameters
+    ----------
+    m : kingdon MultiVector
+        Any multivector of G(3,0,1).
+
+    Returns
+    -------
+    kingdon MultiVector
+
+    Examples
+    --------
+    >>> from invpose.ga import pga
+    >>> p = pga.point([1.0, 2.0, 3.0])
+    >>> pga.point_coordinates(pga.bar(p)).tolist()  # bar negates the I part of a point
+    [-1.0, -2.0, -3.0]
+    """
     vals = [(-v if k & 1 else v) for k, v in m.items()]
     return MultiVector.fromkeysvalues(m.algebra, keys=m.keys(), values=vals)
 
@@ -96,13 +125,35 @@ def point(x: np.ndarray) -> MultiVector:
     Returns
     -------
     kingdon MultiVector, batched over (...)
+
+    Examples
+    --------
+    >>> from invpose.ga import pga
+    >>> pga.point_coordinates(pga.point([1.0, 2.0, 3.0])).tolist()
+    [1.0, 2.0, 3.0]
     """
     x = vec(x, name="points")
     return mv(algebra(), {"e": np.ones(x.shape[:-1]), **_parts(x, ideal=True)})
 
 
 def point_coordinates(p: MultiVector) -> np.ndarray:
-    """Cartesian coordinates (..., 3) of a point ``s + I x_B`` (divided by its scalar ``s``)."""
+    """Cartesian coordinates (..., 3) of a point ``s + I x_B`` (divided by its scalar ``s``).
+
+    Parameters
+    ----------
+    p : kingdon MultiVector
+        A point ``s + I x_B`` with ``s != 0``.
+
+    Returns
+    -------
+    ndarray of shape (..., 3)
+
+    Examples
+    --------
+    >>> from invpose.ga import pga
+    >>> pga.point_coordinates(2.0 * pga.point([1.0, 2.0, 3.0])).tolist()
+    [1.0, 2.0, 3.0]
+    """
     s = coeff(p, "e")
     x = _ideal(p)
     return x / np.broadcast_to(s, x.shape[:-1])[..., None]
@@ -121,6 +172,13 @@ def line(direction: np.ndarray, through: np.ndarray) -> MultiVector:
     Returns
     -------
     kingdon MultiVector (bivector), batched over (...)
+
+    Examples
+    --------
+    >>> from invpose.ga import pga
+    >>> n, m = pga.line_plucker(pga.line([0.0, 0.0, 2.0], [1.0, 0.0, 0.0]))  # the vertical through (1, 0, 0)
+    >>> n.tolist(), m.tolist()
+    ([0.0, 0.0, 1.0], [0.0, 1.0, 0.0])
     """
     n = _unit(direction, "directions")
     c = vec(through, name="points")
@@ -129,7 +187,26 @@ def line(direction: np.ndarray, through: np.ndarray) -> MultiVector:
 
 
 def line_through_points(x: np.ndarray, y: np.ndarray) -> MultiVector:
-    """``L(x, y)``, the line through two points, directed from x to y (003 eq. (2.68)/(2.69))."""
+    """``L(x, y)``, the line through two points, directed from x to y (003 eq. (2.68)/(2.69)).
+
+    Parameters
+    ----------
+    x, y : ndarray of shape (..., 3)
+        Two distinct points.
+
+    Returns
+    -------
+    kingdon MultiVector
+        The line ``n + I m`` with unit ``n`` along ``y - x``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.ga import pga
+    >>> n, m = pga.line_plucker(pga.line_through_points([1.0, 0.0, 0.0], [1.0, 0.0, 5.0]))
+    >>> np.allclose(n, [0.0, 0.0, 1.0]), np.allclose(m, np.cross(n, [1.0, 0.0, 0.0]))
+    (True, True)
+    """
     x, y = vec(x, name="x"), vec(y, name="y")
     return line(y - x, x)
 
@@ -140,6 +217,25 @@ def outer_product_line(x: np.ndarray, y: np.ndarray) -> MultiVector:
     Its six coefficients are the same Plucker numbers as :func:`line_through_points` (unnormalised) in
     swapped roles: ``p1 ^ p2 = -(m_B) + I (y - x)_B``, i.e. the direction sits in the ``I`` part. The
     tests check this; transform lines in the ``n + I m`` form of (2.69).
+
+    Parameters
+    ----------
+    x, y : ndarray of shape (..., 3)
+        Two points.
+
+    Returns
+    -------
+    kingdon MultiVector
+        A bivector of G(3,0,1), batched over (...).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.ga import pga
+    >>> x, y = np.array([1.0, 0.0, 0.0]), np.array([1.0, 0.0, 5.0])
+    >>> n, m = pga.line_plucker(pga.outer_product_line(x, y))
+    >>> np.allclose(m, y - x), np.allclose(n, -np.cross(y - x, x))  # roles of n and m swapped
+    (True, True)
     """
     x, y = vec(x, name="x"), vec(y, name="y")
     alg = algebra()
@@ -151,7 +247,24 @@ def outer_product_line(x: np.ndarray, y: np.ndarray) -> MultiVector:
 
 
 def line_plucker(l: MultiVector) -> tuple[np.ndarray, np.ndarray]:
-    """Direction ``n`` and moment ``m`` (each (..., 3)) of a line ``n_B + I m_B``."""
+    """Direction ``n`` and moment ``m`` (each (..., 3)) of a line ``n_B + I m_B``.
+
+    Parameters
+    ----------
+    l : kingdon MultiVector
+        A line ``n_B + I m_B``.
+
+    Returns
+    -------
+    n, m : ndarray of shape (..., 3)
+
+    Examples
+    --------
+    >>> from invpose.ga import pga
+    >>> n, m = pga.line_plucker(pga.line([1.0, 0.0, 0.0], [0.0, 1.0, 0.0]))
+    >>> n.tolist(), m.tolist()
+    ([1.0, 0.0, 0.0], [0.0, 0.0, 1.0])
+    """
     return _spatial(l), _ideal(l)
 
 
@@ -168,6 +281,13 @@ def plane(normal: np.ndarray, distance: np.ndarray) -> MultiVector:
     Returns
     -------
     kingdon MultiVector, batched over (...)
+
+    Examples
+    --------
+    >>> from invpose.ga import pga
+    >>> n, d = pga.plane_normal_distance(pga.plane([0.0, 0.0, 2.0], 6.0))  # 2 z = 6
+    >>> n.tolist(), float(d)
+    ([0.0, 0.0, 1.0], 3.0)
     """
     nn = vec(normal, name="normals")
     length = np.linalg.norm(nn, axis=-1)
@@ -177,7 +297,27 @@ def plane(normal: np.ndarray, distance: np.ndarray) -> MultiVector:
 
 
 def plane_normal_distance(e: MultiVector) -> tuple[np.ndarray, np.ndarray]:
-    """Unit normal (..., 3) and distance ``d`` (...) of a plane ``n_B + I s`` (``n . x = d``)."""
+    """Unit normal (..., 3) and distance ``d`` (...) of a plane ``n_B + I s`` (``n . x = d``).
+
+    Parameters
+    ----------
+    e : kingdon MultiVector
+        A plane ``n_B + I s``.
+
+    Returns
+    -------
+    normal : ndarray of shape (..., 3)
+        Unit normal.
+    distance : ndarray of shape (...)
+        ``d`` with ``normal . x = d``.
+
+    Examples
+    --------
+    >>> from invpose.ga import pga
+    >>> n, d = pga.plane_normal_distance(pga.plane([1.0, 0.0, 0.0], 4.0))
+    >>> n.tolist(), float(d)
+    ([1.0, 0.0, 0.0], 4.0)
+    """
     n = _spatial(e)
     length = np.linalg.norm(n, axis=-1)
     d = np.broadcast_to(coeff(e, "e0123"), length.shape)
@@ -188,13 +328,48 @@ def rotor(q: np.ndarray) -> MultiVector:
     """The rotor ``R = w - u_B`` of the unit quaternion ``(w, u)`` (003 eq. (2.72)-(2.74), (2.41)-(2.43)).
 
     ``R P(x) R~ = P(R(q) x)`` (2.75).
+
+    Parameters
+    ----------
+    q : ndarray of shape (..., 4)
+        Quaternions ``(w, x, y, z)``, scalar first (scaled to unit length here).
+
+    Returns
+    -------
+    kingdon MultiVector
+        Even (scalar + bivector), batched over (...).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.ga import pga
+    >>> R = pga.rotor([np.sqrt(0.5), 0.0, 0.0, np.sqrt(0.5)])  # 90 degrees about z
+    >>> np.allclose(pga.apply_motor(R, [1.0, 0.0, 0.0]), [0.0, 1.0, 0.0])
+    True
     """
     q = _rot.as_quaternion(q)
     return mv(algebra(), {"e": q[..., 0], **_parts(-q[..., 1:], ideal=False)})
 
 
 def translator(t: np.ndarray) -> MultiVector:
-    """``T = 1 + I t_B / 2`` (003 eq. (2.78)); ``T P(x) T = P(x + t)`` (2.79), (2.82)-(2.87)."""
+    """``T = 1 + I t_B / 2`` (003 eq. (2.78)); ``T P(x) T = P(x + t)`` (2.79), (2.82)-(2.87).
+
+    Parameters
+    ----------
+    t : ndarray of shape (..., 3)
+        Translations.
+
+    Returns
+    -------
+    kingdon MultiVector
+        Even, batched over (...).
+
+    Examples
+    --------
+    >>> from invpose.ga import pga
+    >>> pga.apply_motor(pga.translator([1.0, 2.0, 3.0]), [1.0, 1.0, 1.0]).tolist()
+    [2.0, 3.0, 4.0]
+    """
     t = vec(t, name="translations")
     return mv(algebra(), {"e": np.ones(t.shape[:-1]), **_parts(t / 2.0, ideal=True)})
 
@@ -215,6 +390,14 @@ def rotor_about_line(direction: np.ndarray, through: np.ndarray, angle: np.ndarr
     Returns
     -------
     kingdon MultiVector (motor), batched over (...)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.ga import pga
+    >>> M = pga.rotor_about_line([0.0, 0.0, 1.0], [1.0, 0.0, 0.0], np.pi / 2)  # about x = 1, y = 0
+    >>> np.allclose(pga.apply_motor(M, [0.0, 0.0, 0.0]), [1.0, -1.0, 0.0])
+    True
     """
     n = _unit(direction, "directions")
     half = 0.5 * np.asarray(angle, dtype=float)[..., None]
@@ -231,6 +414,29 @@ def motor_from_screw(theta: np.ndarray, d: np.ndarray, l: MultiVector) -> MultiV
     ``sin(a + I b) = sin a + I b cos a``. ``l`` is a unit line (:func:`line`); ``theta`` is in the
     seed's sense (a turn by ``-theta`` about the direction of ``l``, see the module notes) and ``d``
     the shift along that direction.
+
+    Parameters
+    ----------
+    theta : ndarray of shape (...)
+        The seed's angle, radians (a turn by ``-theta`` about the line's direction).
+    d : ndarray of shape (...)
+        Shift along the line's direction.
+    l : kingdon MultiVector
+        Unit line, e.g. from :func:`line`.
+
+    Returns
+    -------
+    kingdon MultiVector
+        The motor, batched over (...).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.ga import pga
+    >>> axis, c = [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]
+    >>> M = pga.motor_from_screw(-0.7, 2.0, pga.line(axis, c))
+    >>> np.allclose(pga.matrix_from_motor(M), pga.matrix_from_motor(pga.screw_motor(axis, c, 0.7, 2.0)))
+    True
     """
     alg = algebra()
     theta = np.asarray(theta, dtype=float)
@@ -248,6 +454,28 @@ def screw_motor(direction: np.ndarray, through: np.ndarray, angle: np.ndarray, s
     ``M = T_s R_s`` (003 eq. (2.93)) with ``R_s`` from :func:`rotor_about_line` and
     ``T_s = translator(shift * n)``; equal to the seed's (2.94), :func:`motor_from_screw`, with
     ``theta = -angle``, ``d = shift`` (the tests check both forms and the 4x4 matrix).
+
+    Parameters
+    ----------
+    direction, through : ndarray of shape (..., 3)
+        The screw axis: direction (scaled to unit length here) and a point on it.
+    angle : ndarray of shape (...)
+        Radians, right-handed about ``direction``.
+    shift : ndarray of shape (...)
+        Shift along the unit direction.
+
+    Returns
+    -------
+    kingdon MultiVector
+        The motor, batched over (...).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.ga import pga
+    >>> M = pga.screw_motor([0.0, 0.0, 1.0], [0.0, 0.0, 0.0], np.pi, 3.0)
+    >>> np.allclose(pga.apply_motor(M, [1.0, 0.0, 0.0]), [-1.0, 0.0, 3.0])
+    True
     """
     n = _unit(direction, "directions")
     shift = np.asarray(shift, dtype=float)
@@ -255,7 +483,28 @@ def screw_motor(direction: np.ndarray, through: np.ndarray, angle: np.ndarray, s
 
 
 def motor_from_matrix(h: np.ndarray) -> MultiVector:
-    """The motor ``M = T R`` of a rigid motion ``[[R, t], [0, 1]]`` (..., 4, 4) (003 eq. (2.66))."""
+    """The motor ``M = T R`` of a rigid motion ``[[R, t], [0, 1]]`` (..., 4, 4) (003 eq. (2.66)).
+
+    Parameters
+    ----------
+    h : ndarray of shape (..., 4, 4)
+        Rigid motions (rotation block orthonormal, last row ``(0, 0, 0, 1)``).
+
+    Returns
+    -------
+    kingdon MultiVector
+        Unit motors, batched over (...).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.spatial.transform import Rotation
+    >>> from invpose.ga import pga
+    >>> h = np.eye(4)
+    >>> h[:3, :3], h[:3, 3] = Rotation.from_rotvec([0.1, 0.2, 0.3]).as_matrix(), [1.0, 2.0, 3.0]
+    >>> np.allclose(pga.matrix_from_motor(pga.motor_from_matrix(h)), h)
+    True
+    """
     h = np.asarray(h, dtype=float)
     if h.ndim < 2 or h.shape[-2:] != (4, 4):
         from ..errors import InputError
@@ -266,7 +515,26 @@ def motor_from_matrix(h: np.ndarray) -> MultiVector:
 
 
 def matrix_from_motor(m: MultiVector) -> np.ndarray:
-    """The 4x4 matrix (..., 4, 4) of a unit motor, from its action on the origin and its rotor part."""
+    """The 4x4 matrix (..., 4, 4) of a unit motor, from its action on the origin and its rotor part.
+
+    Parameters
+    ----------
+    m : kingdon MultiVector
+        A unit motor.
+
+    Returns
+    -------
+    ndarray of shape (..., 4, 4)
+        ``[[R, t], [0, 1]]``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.ga import pga
+    >>> h = pga.matrix_from_motor(pga.translator([1.0, 2.0, 3.0]))
+    >>> np.allclose(h[:3, :3], np.eye(3)), h[:3, 3].tolist()
+    (True, [1.0, 2.0, 3.0])
+    """
     u = -_spatial(m)
     q = np.concatenate([np.broadcast_to(coeff(m, "e"), u.shape[:-1])[..., None], u], axis=-1)
     r = _rot.matrix_from_quaternion(q)
@@ -279,20 +547,102 @@ def matrix_from_motor(m: MultiVector) -> np.ndarray:
 
 
 def transform_point(m: MultiVector, p: MultiVector) -> MultiVector:
-    """``M P bar(M~)`` (003 eq. (2.75), (2.79))."""
+    """``M P bar(M~)`` (003 eq. (2.75), (2.79)).
+
+    Parameters
+    ----------
+    m : kingdon MultiVector
+        A motor.
+    p : kingdon MultiVector
+        A point (:func:`point`).
+
+    Returns
+    -------
+    kingdon MultiVector
+        The moved point.
+
+    Examples
+    --------
+    >>> from invpose.ga import pga
+    >>> moved = pga.transform_point(pga.translator([0.0, 0.0, 1.0]), pga.point([1.0, 2.0, 3.0]))
+    >>> pga.point_coordinates(moved).tolist()
+    [1.0, 2.0, 4.0]
+    """
     return m * p * bar(~m)
 
 
 def transform_plane(m: MultiVector, e: MultiVector) -> MultiVector:
-    """``M E bar(M~)`` (003 eq. (2.77), (2.81))."""
+    """``M E bar(M~)`` (003 eq. (2.77), (2.81)).
+
+    Parameters
+    ----------
+    m : kingdon MultiVector
+        A motor.
+    e : kingdon MultiVector
+        A plane (:func:`plane`).
+
+    Returns
+    -------
+    kingdon MultiVector
+        The moved plane.
+
+    Examples
+    --------
+    >>> from invpose.ga import pga
+    >>> moved = pga.transform_plane(pga.translator([0.0, 0.0, 2.0]), pga.plane([0.0, 0.0, 1.0], 1.0))
+    >>> float(pga.plane_normal_distance(moved)[1])  # z = 1 shifted up by 2
+    3.0
+    """
     return m * e * bar(~m)
 
 
 def transform_line(m: MultiVector, l: MultiVector) -> MultiVector:
-    """``M L M~`` (003 eq. (2.76), (2.80))."""
+    """``M L M~`` (003 eq. (2.76), (2.80)).
+
+    Parameters
+    ----------
+    m : kingdon MultiVector
+        A motor.
+    l : kingdon MultiVector
+        A line (:func:`line`).
+
+    Returns
+    -------
+    kingdon MultiVector
+        The moved line.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.ga import pga
+    >>> moved = pga.transform_line(pga.translator([1.0, 0.0, 0.0]), pga.line([0.0, 0.0, 1.0], [0.0, 0.0, 0.0]))
+    >>> n, m = pga.line_plucker(moved)
+    >>> np.allclose(n, [0.0, 0.0, 1.0]), np.allclose(m, np.cross(n, [1.0, 0.0, 0.0]))
+    (True, True)
+    """
     return m * l * ~m
 
 
 def apply_motor(m: MultiVector, x: np.ndarray) -> np.ndarray:
-    """Points (..., 3) moved by the motor: the coordinates of ``M P(x) bar(M~)``."""
+    """Points (..., 3) moved by the motor: the coordinates of ``M P(x) bar(M~)``.
+
+    Parameters
+    ----------
+    m : kingdon MultiVector
+        A motor.
+    x : ndarray of shape (..., 3)
+        Points.
+
+    Returns
+    -------
+    ndarray of shape (..., 3)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.ga import pga
+    >>> M = pga.translator([0.0, 1.0, 0.0]) * pga.rotor([0.0, 0.0, 0.0, 1.0])  # half-turn about z, then shift
+    >>> np.allclose(pga.apply_motor(M, [[1.0, 0.0, 0.0], [0.0, 0.0, 2.0]]), [[-1.0, 1.0, 0.0], [0.0, 1.0, 2.0]])
+    True
+    """
     return point_coordinates(transform_point(m, point(x)))
