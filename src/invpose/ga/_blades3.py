@@ -36,7 +36,19 @@ PLANE_SIGN = np.array([-1.0, -1.0, -1.0, 1.0])
 
 
 def algebra():
-    """kingdon's ``Algebra(1, 3, 0)`` (cached), signature (+, -, -, -)."""
+    """kingdon's ``Algebra(1, 3, 0)`` (cached), signature (+, -, -, -).
+
+    Returns
+    -------
+    kingdon.Algebra
+        The same object on every call.
+
+    Examples
+    --------
+    >>> from invpose.ga import projective3 as p3
+    >>> p3.algebra() is p3.algebra(), p3.algebra().d
+    (True, 4)
+    """
     return _algebra(1, 3, 0)
 
 

@@ -86,12 +86,44 @@ def point(X: np.ndarray) -> MultiVector:
 
     003_2abb75e2e728e145.txt Sec. 2.6.2 ("Projektive Interpretation von Blades"): a point of P^3 is
     a ray of R^4; ``sigma_4`` is the projective split. Real or complex; returns a grade-1 MultiVector.
+
+    Parameters
+    ----------
+    X : ndarray of shape (..., 4), real or complex
+        Homogeneous coordinates ``(X, Y, Z, W)``.
+
+    Returns
+    -------
+    kingdon MultiVector
+        Grade 1, batched over (...).
+
+    Examples
+    --------
+    >>> from invpose.ga import projective3 as p3
+    >>> p3.point_coordinates(p3.point([1.0, 2.0, 3.0, 1.0])).tolist()
+    [1.0, 2.0, 3.0, 1.0]
     """
     return blade(X, 1)
 
 
 def point_coordinates(p: MultiVector) -> np.ndarray:
-    """Homogeneous coordinates (..., 4) ``(X, Y, Z, W)`` of a grade-1 blade (not rescaled)."""
+    """Homogeneous coordinates (..., 4) ``(X, Y, Z, W)`` of a grade-1 blade (not rescaled).
+
+    Parameters
+    ----------
+    p : kingdon MultiVector
+        A grade-1 blade.
+
+    Returns
+    -------
+    ndarray of shape (..., 4)
+
+    Examples
+    --------
+    >>> from invpose.ga import projective3 as p3
+    >>> p3.point_coordinates(p3.point([0.0, 0.0, 1.0, 0.0])).tolist()  # a point at infinity
+    [0.0, 0.0, 1.0, 0.0]
+    """
     c, g = as_blade(p, "p")
     if g != 1:
         raise InputError(f"p must be a point (grade 1), got grade {g}")
@@ -102,6 +134,24 @@ def plane(u: np.ndarray) -> MultiVector:
     """The plane ``{X : u . X = 0}`` as a 3-blade, for plane coordinates ``u`` (..., 4).
 
     Inverse of :func:`plane_coordinates`: ``[plane(u) X] = u . X`` (Lemma 2.7).
+
+    Parameters
+    ----------
+    u : ndarray of shape (..., 4), real or complex
+        Plane coordinates.
+
+    Returns
+    -------
+    kingdon MultiVector
+        Grade 3, batched over (...).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.ga import projective3 as p3
+    >>> z1 = p3.plane([0.0, 0.0, 1.0, -1.0])  # z = 1
+    >>> bool(np.isclose(p3.bracket(z1, [5.0, 7.0, 1.0, 1.0]), 0.0)), float(p3.bracket(z1, [0.0, 0.0, 3.0, 1.0]))
+    (True, 2.0)
     """
     c, _ = as_blade(u, "u")
     return blade(PLANE_SIGN * c, 3)
@@ -112,6 +162,24 @@ def plane_coordinates(phi: MultiVector) -> np.ndarray:
 
     For ``Phi = x1 ^ x2 ^ x3`` this is the vector of cofactors ``det[x1 x2 x3 e_k]``, the null vector
     of the 3x4 matrix with rows ``x_i``.
+
+    Parameters
+    ----------
+    phi : kingdon MultiVector
+        A grade-3 blade.
+
+    Returns
+    -------
+    ndarray of shape (..., 4)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.ga import projective3 as p3
+    >>> phi = p3.join([0.0, 0.0, 1.0, 1.0], [1.0, 0.0, 1.0, 1.0], [0.0, 1.0, 1.0, 1.0])  # z = 1
+    >>> u = p3.plane_coordinates(phi)
+    >>> np.allclose(u / u[2], [0.0, 0.0, 1.0, -1.0])
+    True
     """
     c, g = as_blade(phi, "phi")
     if g != 3:
@@ -126,6 +194,20 @@ def line_from_plucker(direction: np.ndarray, moment: np.ndarray) -> MultiVector:
     ----------
     direction, moment : ndarray of shape (..., 3)
         Should satisfy ``d . m = 0`` (the Pluecker condition, ``L ^ L = 0``); not enforced.
+
+    Returns
+    -------
+    kingdon MultiVector
+        Grade 2, batched over (...).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.ga import projective3 as p3
+    >>> d, c = np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0])
+    >>> L = p3.line_from_plucker(d, np.cross(d, c))
+    >>> bool(p3.incident([1.0, 0.0, 5.0, 1.0], L))
+    True
     """
     d, m = np.broadcast_arrays(vec(direction, 3, "direction"), vec(moment, 3, "moment"))
     return blade(np.concatenate([-m, d], axis=-1), 2)
@@ -137,6 +219,22 @@ def line_plucker(L: MultiVector) -> tuple[np.ndarray, np.ndarray]:
     For ``L = join(X1, X2)`` of points with ``W = 1``: ``d = X2 - X1`` and ``m = d x X1``; this is
     :func:`invpose.ga.pga.line_plucker` of ``pga.line_through_points(X1, X2)`` times ``|X2 - X1|``.
     A line at infinity has ``d = 0``.
+
+    Parameters
+    ----------
+    L : kingdon MultiVector
+        A 2-blade.
+
+    Returns
+    -------
+    d, m : ndarray of shape (..., 3)
+
+    Examples
+    --------
+    >>> from invpose.ga import projective3 as p3
+    >>> d, m = p3.line_plucker(p3.join([1.0, 0.0, 0.0, 1.0], [1.0, 0.0, 2.0, 1.0]))
+    >>> d.tolist(), (m + 0.0).tolist()  # + 0.0 turns -0.0 into 0.0
+    ([0.0, 0.0, 2.0], [0.0, 2.0, 0.0])
     """
     c, g = as_blade(L, "L")
     if g != 2:
@@ -153,6 +251,18 @@ def bracket(*blades) -> np.ndarray:
         ``bracket(x1, x2, x3, x4)`` is ``det`` of the 4x4 matrix with columns ``x_i``; also
         ``bracket(L, M) = [x1 x2 y1 y2]`` for ``L = x1 ^ x2``, ``M = y1 ^ y2``, or
         ``bracket(Phi, x)`` = ``u . x``.
+
+    Returns
+    -------
+    ndarray of shape (...)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.ga import projective3 as p3
+    >>> X = np.array([[1.0, 2.0, 0.0, 1.0], [0.0, 1.0, 3.0, 1.0], [2.0, 0.0, 1.0, 1.0], [1.0, 1.0, 1.0, 2.0]])
+    >>> bool(np.isclose(p3.bracket(*X), np.linalg.det(X.T)))
+    True
     """
     items = [as_blade(b, f"blade {i}") for i, b in enumerate(blades)]
     if sum(g for _, g in items) != 4:
@@ -162,7 +272,24 @@ def bracket(*blades) -> np.ndarray:
 
 
 def dual(a: MultiVector) -> MultiVector:
-    """``A~ = A I^-1`` (003 eq. (2.133)); a point's dual is a plane, a line's dual a line."""
+    """``A~ = A I^-1`` (003 eq. (2.133)); a point's dual is a plane, a line's dual a line.
+
+    Parameters
+    ----------
+    a : kingdon MultiVector
+        A blade of G(1,3,0).
+
+    Returns
+    -------
+    kingdon MultiVector
+        Grade ``4 - k`` for a k-blade.
+
+    Examples
+    --------
+    >>> from invpose.ga import projective3 as p3
+    >>> (p3.plane_coordinates(p3.dual(p3.point([1.0, 2.0, 3.0, 1.0]))) + 0.0).tolist()  # diag(-1, -1, -1, 1) X
+    [-1.0, -2.0, -3.0, 1.0]
+    """
     c, g = as_blade(a, "a")
     return blade(*_dual(c, g))
 
@@ -223,6 +350,13 @@ def join_checked(*items, tol: float = 1e-10) -> Subspace:
     Returns
     -------
     Subspace
+
+    Examples
+    --------
+    >>> from invpose.ga import projective3 as p3
+    >>> s = p3.join_checked([0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 1.0], [2.0, 0.0, 0.0, 1.0])
+    >>> s.grade, bool(s.degenerate), s.reason
+    (3, True, 'dependent inputs in the join point + point + point')
     """
     if not items:
         raise InputError("join needs at least one point or blade")
@@ -240,6 +374,23 @@ def join(*items) -> MultiVector:
     """``x1 ^ x2 (^ x3)``: the line or plane through points (arrays (..., 4) or blades).
 
     See :func:`join_checked` for the flags; the zero blade marks dependent inputs.
+
+    Parameters
+    ----------
+    *items : ndarray of shape (..., 4) or kingdon MultiVector
+        Points (real or complex) or blades; total grade at most 4.
+
+    Returns
+    -------
+    kingdon MultiVector
+        The blade of the summed grade (zero where the inputs are dependent).
+
+    Examples
+    --------
+    >>> from invpose.ga import projective3 as p3
+    >>> L = p3.join([0.0, 0.0, 0.0, 1.0], [1.0, 1.0, 1.0, 1.0])
+    >>> bool(p3.incident([2.0, 2.0, 2.0, 1.0], L)), bool(p3.incident([2.0, 2.0, 1.0, 1.0], L))
+    (True, False)
     """
     return join_checked(*items).blade
 
@@ -268,6 +419,14 @@ def meet_checked(a: MultiVector, b: MultiVector, tol: float = 1e-10) -> Subspace
     Returns
     -------
     Subspace
+
+    Examples
+    --------
+    >>> from invpose.ga import projective3 as p3
+    >>> L = p3.join([0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 1.0])  # the x axis
+    >>> s = p3.meet_checked(L, p3.plane([0.0, 1.0, 0.0, -1.0]))  # the plane y = 1 is parallel to it
+    >>> s.grade, bool(s.degenerate), bool(s.at_infinity)
+    (1, False, True)
     """
     (ca, ga), (cb, gb) = as_blade(a, "a"), as_blade(b, "b")
     if ga not in (2, 3) or gb not in (2, 3):
@@ -298,6 +457,25 @@ def meet(a: MultiVector, b: MultiVector) -> MultiVector:
     """``A v B``: point of a line and a plane, line of two planes, point of two coplanar lines.
 
     See :func:`meet_checked` for the formulas, the flags and the degenerate (zero) results.
+
+    Parameters
+    ----------
+    a, b : kingdon MultiVector
+        Lines or planes (grades 2 or 3), batched over (...), real or complex.
+
+    Returns
+    -------
+    kingdon MultiVector
+        A point (line v plane, line v line) or a line (plane v plane); zero where undetermined.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.ga import projective3 as p3
+    >>> L = p3.join([0.0, 0.0, 0.0, 1.0], [1.0, 1.0, 1.0, 1.0])
+    >>> X = p3.point_coordinates(p3.meet(L, p3.plane([0.0, 0.0, 1.0, -2.0])))  # with z = 2
+    >>> np.allclose(X / X[3], [2.0, 2.0, 2.0, 1.0])
+    True
     """
     return meet_checked(a, b).blade
 
@@ -312,6 +490,21 @@ def incident(a, b, tol: float = 1e-10) -> np.ndarray:
     Returns
     -------
     ndarray of bool, shape (...)
+
+    Parameters
+    ----------
+    a, b : ndarray of shape (..., 4) or kingdon MultiVector
+        Points, lines or planes, in either order.
+    tol : float
+        Threshold for unit-norm coordinates.
+
+    Examples
+    --------
+    >>> from invpose.ga import projective3 as p3
+    >>> z0 = p3.plane([0.0, 0.0, 1.0, 0.0])
+    >>> L = p3.join([0.0, 0.0, 0.0, 1.0], [1.0, 2.0, 0.0, 1.0])  # a line in z = 0
+    >>> bool(p3.incident(L, z0)), bool(p3.incident([0.0, 0.0, 1.0, 1.0], z0))
+    (True, False)
     """
     (ca, ga), (cb, gb) = as_blade(a, "a"), as_blade(b, "b")
     if ga > gb:
@@ -333,6 +526,26 @@ def coplanar(L: MultiVector, M: MultiVector, tol: float = 1e-10) -> np.ndarray:
     """Whether two lines lie in one plane (meet in a point, possibly at infinity): ``[L M] = 0``.
 
     003 Sec. 2.6.2 item 6; ``[L M] = [x1 x2 y1 y2]`` for unit-norm coordinates, shape (...).
+
+    Parameters
+    ----------
+    L, M : kingdon MultiVector
+        Two lines (2-blades).
+    tol : float
+        Threshold on ``|[L M]|`` for unit-norm coordinates.
+
+    Returns
+    -------
+    ndarray of bool, shape (...)
+
+    Examples
+    --------
+    >>> from invpose.ga import projective3 as p3
+    >>> x_axis = p3.join([0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 1.0])
+    >>> through_origin = p3.join([0.0, 0.0, 0.0, 1.0], [0.0, 1.0, 1.0, 1.0])
+    >>> skew = p3.join([0.0, 0.0, 1.0, 1.0], [0.0, 1.0, 1.0, 1.0])
+    >>> bool(p3.coplanar(x_axis, through_origin)), bool(p3.coplanar(x_axis, skew))
+    (True, False)
     """
     (ca, ga), (cb, gb) = as_blade(L, "L"), as_blade(M, "M")
     if ga != 2 or gb != 2:
@@ -390,6 +603,28 @@ def optical_centre(P: np.ndarray) -> np.ndarray:
 
     ``C = p1 v p2 v p3`` (003 Lemma 2.9) with ``p_i = plane(P[i])``; the zero vector if the rows
     are dependent (rank P < 3).
+
+    Parameters
+    ----------
+    P : ndarray of shape (3, 4)
+        Camera matrix.
+
+    Returns
+    -------
+    ndarray of shape (4,)
+        Homogeneous centre (not rescaled).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.spatial.transform import Rotation
+    >>> from invpose.ga import projective3 as p3
+    >>> K = np.array([[800.0, 0.0, 320.0], [0.0, 800.0, 240.0], [0.0, 0.0, 1.0]])
+    >>> R = Rotation.from_rotvec([0.1, -0.2, 0.05]).as_matrix()
+    >>> cam = p3.pinhole_camera(K, R, [0.5, 0.0, 4.0])
+    >>> C = p3.optical_centre(cam.matrix)
+    >>> np.allclose(cam.matrix @ (C / C[3]), 0.0, atol=1e-9), np.allclose(C[:3] / C[3], -R.T @ [0.5, 0.0, 4.0])
+    (True, True)
     """
     P = np.asarray(P)
     if P.shape != (3, 4):
@@ -402,6 +637,30 @@ def pinhole_camera(K: np.ndarray, R: np.ndarray | None = None, t: np.ndarray | N
 
     ``K`` is checked by :func:`invpose.camera.absolute_conic.check_intrinsics` (scaled to
     ``K[2, 2] = 1``); ``R`` may be any invertible 3x3 matrix (a rotation in practice).
+
+    Parameters
+    ----------
+    K : ndarray of shape (3, 3)
+        Intrinsics (upper triangular, positive focal lengths).
+    R : ndarray of shape (3, 3), optional
+        World -> camera rotation (default identity).
+    t : ndarray of shape (3,), optional
+        Translation (default zero).
+
+    Returns
+    -------
+    PinholeCamera
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.spatial.transform import Rotation
+    >>> from invpose.ga import projective3 as p3
+    >>> K = np.array([[800.0, 0.0, 320.0], [0.0, 800.0, 240.0], [0.0, 0.0, 1.0]])
+    >>> R = Rotation.from_rotvec([0.1, -0.2, 0.05]).as_matrix()
+    >>> cam = p3.pinhole_camera(K, R, [0.5, 0.0, 4.0])
+    >>> np.allclose(cam.matrix @ cam.frame.T, np.eye(3))  # P b_i = e_i
+    True
     """
     K = check_intrinsics(K)
     P = projection_matrix(K, R, t)  # validates the shapes
@@ -420,6 +679,29 @@ def image_coordinates(cam: PinholeCamera, Y) -> np.ndarray:
 
     ``Y = y1 b1 + y2 b2 + y3 b3``, so ``y1 = [C Y b2 b3] / [C b1 b2 b3]`` (and cyclically): the
     plane's own 3-brackets, taken as 4-brackets with the centre ``C`` off the plane (Lemma 2.7).
+
+    Parameters
+    ----------
+    cam : PinholeCamera
+        The camera.
+    Y : ndarray of shape (..., 4) or kingdon MultiVector
+        Points of the image plane.
+
+    Returns
+    -------
+    ndarray of shape (..., 3)
+        Homogeneous pixels ``y`` with ``Y = y1 b1 + y2 b2 + y3 b3``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.spatial.transform import Rotation
+    >>> from invpose.ga import projective3 as p3
+    >>> K = np.array([[800.0, 0.0, 320.0], [0.0, 800.0, 240.0], [0.0, 0.0, 1.0]])
+    >>> R = Rotation.from_rotvec([0.1, -0.2, 0.05]).as_matrix()
+    >>> cam = p3.pinhole_camera(K, R, [0.5, 0.0, 4.0])
+    >>> np.allclose(p3.image_coordinates(cam, 2.0 * cam.frame[0] + 3.0 * cam.frame[2]), [2.0, 0.0, 3.0])
+    True
     """
     C, b = cam.centre, cam.frame
     den = bracket(C, b[0], b[1], b[2])
@@ -433,6 +715,31 @@ def project(cam: PinholeCamera, X: np.ndarray) -> np.ndarray:
     Returns homogeneous pixels (..., 3), equal to ``P X`` up to a factor (real or complex X). A point
     on the principal plane (depth 0) has a ray parallel to the image plane: its image is at infinity
     (``w = 0``). The centre itself has no image: the zero vector.
+
+    Parameters
+    ----------
+    cam : PinholeCamera
+        The camera.
+    X : ndarray of shape (..., 4), real or complex
+        Homogeneous points.
+
+    Returns
+    -------
+    ndarray of shape (..., 3)
+        Homogeneous pixels.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.spatial.transform import Rotation
+    >>> from invpose.ga import projective3 as p3
+    >>> K = np.array([[800.0, 0.0, 320.0], [0.0, 800.0, 240.0], [0.0, 0.0, 1.0]])
+    >>> R = Rotation.from_rotvec([0.1, -0.2, 0.05]).as_matrix()
+    >>> cam = p3.pinhole_camera(K, R, [0.5, 0.0, 4.0])
+    >>> X = np.array([0.3, -0.2, 1.0, 1.0])
+    >>> x, Px = p3.project(cam, X), cam.matrix @ X
+    >>> np.allclose(x / x[2], Px / Px[2])
+    True
     """
     ray = join(cam.centre, X)
     return image_coordinates(cam, point_coordinates(meet(ray, cam.image_plane)))
@@ -442,6 +749,29 @@ def epipole(cam: PinholeCamera, other: PinholeCamera) -> np.ndarray:
     """The epipole (3,) in ``cam``'s image: the meet of the baseline ``C ^ C'`` with its image plane.
 
     003 Sec. 4.2, eq. (4.13): ``e = P C'``. Zero if the two centres coincide.
+
+    Parameters
+    ----------
+    cam, other : PinholeCamera
+        The camera whose image holds the epipole, and the second camera.
+
+    Returns
+    -------
+    ndarray of shape (3,)
+        Homogeneous pixel.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.spatial.transform import Rotation
+    >>> from invpose.ga import projective3 as p3
+    >>> K = np.array([[800.0, 0.0, 320.0], [0.0, 800.0, 240.0], [0.0, 0.0, 1.0]])
+    >>> R = Rotation.from_rotvec([0.1, -0.2, 0.05]).as_matrix()
+    >>> cam = p3.pinhole_camera(K, R, [0.5, 0.0, 4.0])
+    >>> other = p3.pinhole_camera(K, np.eye(3), [-1.0, 0.0, 4.0])
+    >>> e, PC = p3.epipole(cam, other), cam.matrix @ other.centre
+    >>> np.allclose(e / e[2], PC / PC[2])
+    True
     """
     return image_coordinates(cam, point_coordinates(meet(join(cam.centre, other.centre), cam.image_plane)))
 
@@ -459,6 +789,26 @@ def absolute_conic_image(cam: PinholeCamera, points: np.ndarray = ABSOLUTE_CONIC
     ndarray of shape (..., 3, 3), complex
         Scaled so that the entry of largest modulus is 1 (imaginary parts at rounding level for a
         real camera).
+
+    Parameters
+    ----------
+    cam : PinholeCamera
+        The camera.
+    points : ndarray of shape (..., 5, 4), complex
+        Five points of the absolute conic, default the seed's (4.58).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.spatial.transform import Rotation
+    >>> from invpose.ga import projective3 as p3
+    >>> K = np.array([[800.0, 0.0, 320.0], [0.0, 800.0, 240.0], [0.0, 0.0, 1.0]])
+    >>> R = Rotation.from_rotvec([0.1, -0.2, 0.05]).as_matrix()
+    >>> cam = p3.pinhole_camera(K, R, [0.5, 0.0, 4.0])
+    >>> omega = p3.absolute_conic_image(cam)
+    >>> w = np.linalg.inv(K @ K.T)
+    >>> np.allclose(omega.real / omega.real[2, 2], w / w[2, 2]), bool(np.abs(omega.imag).max() < 1e-9)
+    (True, True)
     """
     images = _unit(project(cam, np.asarray(points)))  # unit rows: the conic's threshold is not scale-free
     c = conic_through_five_points(images)
