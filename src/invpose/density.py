@@ -333,6 +333,24 @@ def as_density(
         Allow ``mode="solid"`` on a non-watertight mesh (its moments then depend on the origin).
     check_values : bool
         False: an ndarray volume's value checks wait for the moment pass (see :class:`Volume`).
+
+    Returns
+    -------
+    Volume, Mesh or PointSet
+        The object itself when it already is one.
+
+    Raises
+    ------
+    InputError
+        Anything else, with what is accepted.
+
+    Examples
+    --------
+    >>> vol = invpose.as_density(np.ones((4, 5, 6)), spacing=(2.0, 1.0, 1.0))
+    >>> type(vol).__name__, vol.shape, float(vol.affine[0, 0])
+    ('Volume', (4, 5, 6), 2.0)
+    >>> type(invpose.as_density(np.zeros((10, 3)))).__name__
+    'PointSet'
     """
     if isinstance(obj, (Volume, PointSet)):
         return obj

@@ -1,4 +1,4 @@
-"""Canterakis' normalization with third-order moments only (000 Sec. 5-6).
+"""Canterakis' normalization with third-order moments only (000_9b22defe6574d790.txt Sec. 5-6).
 
 From the spherical moments ``hat F_31`` and ``hat F_33`` of a centred object, the chain of
 intermediate variables ``C, mu, lambda -> G -> H -> nu -> I -> eps -> s -> (a, b)`` gives the unique
@@ -6,7 +6,7 @@ rotoreflection ``R = diag(1, 1, eps) P(a, b)`` with ``object = R . normal object
 zeta-coded Moebius substitution (:func:`invpose.moments.spherical.mobius_transform`):
 
 * Sec. 5.1: ``C = sqrt(|F_31^1|^2 + (F_31^0 / 2)^2)``, ``mu = F_31^1 / C``, ``lambda = F_31^0 / (2C)``;
-* eq. (26): ``G(zeta) = ((zeta - lambda)/zeta)^l F((zeta - lambda)/mu)``;
+* 000_9b22defe6574d790.txt eq. (26): ``G(zeta) = ((zeta - lambda)/zeta)^l F((zeta - lambda)/mu)``;
 * eq. (28): ``H(zeta) = ((zeta^2 - 1)/(4 zeta))^l G((zeta + 1)/(zeta - 1))``;
 * eq. (30)-(32): ``|s| = |mu| / (1 - lambda)``, ``nu = sgn H_33^-1``, ``I^m = H^m (nu |s|)^m``;
 * Sec. 5.2 end: ``eps = sgn Im I_33^2``; Sec. 6: ``s = eps nu |s|``,
@@ -97,6 +97,28 @@ def canterakis_normalization(
         ``m0 r^3``, the size against which ``C`` is judged.
     proper_only : bool
         Force ``eps = +1`` (no reflection); ``Im I_33^2`` then need not be non-zero.
+    tol : float
+        Relative size below which a divisor counts as zero (degenerate).
+    allow_prerotation : bool
+        Use the fixed pre-rotation where ``|lambda| > LAMBDA_MAX`` (near the singular ``lambda = +-1``).
+
+    Returns
+    -------
+    CanterakisResult
+        ``rotation = diag(1, 1, eps) P(a, b)`` of 000_9b22defe6574d790.txt Sec. 6 (``a, b`` from ``s``
+        and ``mu``, ``s`` by eq. (32)), ``degenerate`` with a ``reason`` where a divisor vanishes.
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_points
+    >>> from invpose.moments import spherical_moment_set
+    >>> from invpose.objects3d import canterakis_normalization
+    >>> pts, w = sample_points(n=500)
+    >>> M = invpose.central_moments(pts, 3, weights=w)
+    >>> F = spherical_moment_set(M, 3)
+    >>> res = canterakis_normalization(F[3, 1], F[3, 3], float(M[0, 0, 0]))
+    >>> res.degenerate, res.eps, bool(np.allclose(res.rotation.T @ res.rotation, np.eye(3)))
+    (False, 1, True)
     """
     F31 = np.asarray(F31, dtype=complex)
     F33 = np.asarray(F33, dtype=complex)
@@ -158,7 +180,33 @@ def canterakis_normalization(
 
 
 def canterakis_from_moments(M: np.ndarray, *, proper_only: bool = False, tol: float = DEGENERATE_TOL) -> CanterakisResult:
-    """:func:`canterakis_normalization` from central geometric moments ``M`` (order >= 3)."""
+    """:func:`canterakis_normalization` from central geometric moments ``M`` (order >= 3).
+
+    Parameters
+    ----------
+    M : ndarray of shape (N+1, N+1, N+1), N >= 3
+        Central geometric moments.
+    proper_only : bool, keyword-only
+        Force ``eps = +1``.
+    tol : float, keyword-only
+        As :func:`canterakis_normalization`.
+
+    Returns
+    -------
+    CanterakisResult
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_points
+    >>> from invpose.objects3d import canterakis_from_moments
+    >>> from invpose.rotations import angle_between, matrix_from_rotvec
+    >>> pts, w = sample_points(n=500)
+    >>> M = invpose.central_moments(pts, 3, weights=w)
+    >>> R = matrix_from_rotvec([0.2, 0.4, -0.3])
+    >>> a, b = canterakis_from_moments(M), canterakis_from_moments(invpose.linear_transform_moments(M, R))
+    >>> round(angle_between(b.rotation @ a.rotation.T, R), 6)  # the normal form is the same
+    0.0
+    """
     F31 = spherical_moments_from_geometric(M, 3, 1)
     F33 = spherical_moments_from_geometric(M, 3, 3)
     return canterakis_normalization(F31, F33, _scale3(M), proper_only=proper_only, tol=tol)

@@ -9,7 +9,8 @@
 Convention throughout: ``x_b = R @ x_a + t`` in world coordinates. ITK's registration transform
 maps points of the fixed image's space to the moving image's space (the ITK Software Guide,
 "Registration framework"; SimpleITK's ``ImageRegistrationMethod``), which with A fixed and B moving
-is exactly that map.
+is exactly that map. The start is the moment pose (:func:`invpose.align`: closed forms and the
+refinement over spherical moments moved by 000_9b22defe6574d790.txt eq. (23)); the finish uses the intensities only.
 """
 
 from __future__ import annotations
@@ -230,6 +231,20 @@ def refine_intensity(
     ------
     InputError
         SimpleITK missing (names ``pip install invpose[medical]``), a sheared affine, bad arguments.
+
+    Examples
+    --------
+    Two seconds (SimpleITK's start-up and three pyramid levels), so not run as a doctest:
+
+    >>> from invpose.datasets import sample_blobs, sample_volume, rotoreflected_volume, volume_center
+    >>> from invpose.objects3d import refine_intensity
+    >>> from invpose.rotations import matrix_from_rotvec
+    >>> a = sample_volume(shape=(32, 32, 32))
+    >>> R = matrix_from_rotvec([0.0, 0.0, 0.3]); t = volume_center(a.shape) - R @ volume_center(a.shape)
+    >>> b = rotoreflected_volume(sample_blobs(shape=(32, 32, 32)), R, t, (32, 32, 32))
+    >>> res = refine_intensity(a, b, matrix_from_rotvec([0.0, 0.0, 0.25]), t)  # doctest: +SKIP
+    >>> res.moved_deg > 1.0  # doctest: +SKIP
+    True
     """
     sitk = require_sitk()
     _check_finish_args(a, b, shrink_factors, smoothing_sigmas, sampling, seed)
@@ -356,6 +371,15 @@ def save_transform(
     -------
     Path
         The written file.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from invpose.objects3d import save_transform
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = save_transform(os.path.join(tmp, "pose.tfm"), np.eye(3), [1.0, 2.0, 3.0], lps=False)
+    ...     print(path.name, open(path).read().splitlines()[2])
+    pose.tfm Transform: AffineTransform_double_3_3
     """
     r, t = check_motion(rotation, translation)
     out = _check_output(path, inputs, ITK_SUFFIXES + (".mat",))
@@ -393,6 +417,15 @@ def resample_into(b: Volume, a: Volume, rotation: Any, translation: Any, *, orde
     -------
     ndarray of shape a.shape
         float32 when B is float32, else float64.
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_volume
+    >>> from invpose.objects3d import resample_into
+    >>> vol = sample_volume(shape=(16, 16, 16))
+    >>> out = resample_into(vol, vol, np.eye(3), np.zeros(3))
+    >>> out.shape, bool(np.allclose(out, vol.data))
+    ((16, 16, 16), True)
     """
     r, t = check_motion(rotation, translation)
     m = np.linalg.inv(b.affine) @ matrix4(r, t) @ a.affine  # A index -> B index

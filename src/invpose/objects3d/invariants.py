@@ -1,13 +1,14 @@
-"""Complete O(3) (or SO(3)) invariants: the spherical moments of the normal form (000 Sec. 6).
+"""Complete O(3) (or SO(3)) invariants: the spherical moments of the normal form (000_9b22defe6574d790.txt Sec. 6).
 
 Once the pose ``R`` of an object is known (Canterakis' third-order normalization), the spherical
 moments of its normal form ``R^-1 . f`` are invariant, and together they determine the object's
 moments up to the group action: a complete system (000 Sec. 6; they are computed here through the
-action (23) with ``R^-1``, which is the same as the coefficient comparison with (24)).
+action 000_9b22defe6574d790.txt eq. (23) with ``R^-1``, which is the same as the coefficient comparison with
+eq. (24)).
 
 Layout of the invariant vector: the mass ``F_00`` first, then for ``n = 2..order``,
 ``l = n, n-2, ..``: the real parts of ``hat F_nl^m`` for ``m = l..0``, then the imaginary parts for
-``m = l..1`` (``m < 0`` follow from eq. 7, and ``hat F_nl^0`` is real). ``labels`` names each entry.
+``m = l..1`` (``m < 0`` follow from eq. (7), and ``hat F_nl^0`` is real). ``labels`` names each entry.
 
 * ``reflection_invariant=False`` (default): the SO(3) normal form (``eps = +1``); the imaginary parts
   then tell an object from its mirror image ("diskriminant", 000 end of Sec. 5.2);
@@ -61,7 +62,30 @@ def _layout(order: int) -> list[tuple[int, int]]:
 def invariants_from_moments(
     moms: ObjectMoments, order: int | None = None, *, reflection_invariant: bool = False, scale_invariant: bool = False
 ) -> Invariants:
-    """:class:`Invariants` from precomputed :class:`ObjectMoments` (order >= 3)."""
+    """:class:`Invariants` from precomputed :class:`ObjectMoments` (order >= 3).
+
+    Parameters
+    ----------
+    moms : ObjectMoments
+        From :func:`~invpose.objects3d.moments_of.object_moments`.
+    order : int, optional
+        Highest order ``n`` (>= 3); the order of ``moms`` by default.
+    reflection_invariant, scale_invariant : bool, keyword-only
+        As :func:`invariants`.
+
+    Returns
+    -------
+    Invariants
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_points
+    >>> from invpose.objects3d import invariants_from_moments, object_moments
+    >>> pts, w = sample_points(n=500)
+    >>> inv = invariants_from_moments(object_moments(pts, 4, weights=w))
+    >>> bool(np.allclose(inv.values, invpose.invariants(pts, 4, weights=w)))
+    True
+    """
     order = moms.order if order is None else order
     keys = _layout(order)
     labels = ["F_0,0^0 re"]
@@ -85,7 +109,33 @@ def invariants_from_moments(
 def compute_invariants(
     obj: Any, order: int = 4, *, reflection_invariant: bool = False, scale_invariant: bool = False, **opts: Any
 ) -> Invariants:
-    """Complete invariants of an object up to ``order`` (>= 3) with their degeneracy report."""
+    """Complete invariants of an object up to ``order`` (>= 3) with their degeneracy report.
+
+    Parameters
+    ----------
+    obj : volume, points, mesh or density (see :func:`invpose.as_density`)
+    order : int
+        Highest moment order ``n`` (>= 3).
+    reflection_invariant, scale_invariant : bool, keyword-only
+        As :func:`invariants`.
+    **opts
+        How the object is measured (``weights``, ``spacing``, ``mode``, ``background``, ...; see
+        :func:`~invpose.objects3d.moments_of.object_moments`).
+
+    Returns
+    -------
+    Invariants
+        ``values`` and ``labels``; ``degenerate`` with a ``reason`` (and the classical norms) where the
+        normal form is undetermined, instead of raising.
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_points
+    >>> pts, w = sample_points(n=500)
+    >>> inv = invpose.compute_invariants(pts, 3, weights=w)
+    >>> inv.degenerate, len(inv.values) == len(inv.labels)
+    (False, True)
+    """
     moms = object_moments(obj, order=max(order, 3), **opts)
     return invariants_from_moments(moms, order, reflection_invariant=reflection_invariant, scale_invariant=scale_invariant)
 
@@ -115,6 +165,16 @@ def invariants(
     DegenerateError
         When the object's symmetry leaves the normal form undetermined (use
         :func:`compute_invariants` to get the classical norms instead).
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_points
+    >>> from invpose.rotations import matrix_from_rotvec
+    >>> pts, w = sample_points(n=500)
+    >>> moved = pts @ matrix_from_rotvec([0.2, 0.4, -0.3]).T + [1.0, 2.0, 3.0]
+    >>> a, b = invpose.invariants(pts, 4, weights=w), invpose.invariants(moved, 4, weights=w)
+    >>> a.shape, bool(np.allclose(a, b))
+    ((32,), True)
     """
     inv = compute_invariants(obj, order, reflection_invariant=reflection_invariant, scale_invariant=scale_invariant, **opts)
     if inv.degenerate:
@@ -135,6 +195,30 @@ def invariant_distance(a: Any, b: Any, order: int = 4, *, reflection_invariant: 
     """Distance between the scale-invariant complete invariants of two objects (0 for congruent copies).
 
     Falls back to the classical norms ``|hat F_nl|`` when either object is degenerate.
+
+    Parameters
+    ----------
+    a, b : volume, points, mesh or density (see :func:`invpose.as_density`)
+    order : int
+        Highest moment order ``n`` (>= 3).
+    reflection_invariant : bool, keyword-only
+        Mirror images at distance 0 (default) or not.
+    **opts
+        How both objects are measured (see :func:`compute_invariants`).
+
+    Returns
+    -------
+    float
+        Euclidean distance of the scale-invariant invariants (>= 0).
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_points
+    >>> from invpose.rotations import matrix_from_rotvec
+    >>> pts, _ = sample_points(n=500)
+    >>> moved = 2.0 * pts @ matrix_from_rotvec([0.2, 0.4, -0.3]).T  # rotated and scaled
+    >>> invpose.invariant_distance(pts, moved) < 1e-9, invpose.invariant_distance(pts, pts ** 2) > 0.1
+    (True, True)
     """
     ia = compute_invariants(a, order, reflection_invariant=reflection_invariant, scale_invariant=True, **opts)
     ib = compute_invariants(b, order, reflection_invariant=reflection_invariant, scale_invariant=True, **opts)
@@ -153,6 +237,18 @@ def block_layout(order: int) -> tuple[tuple[tuple[int, int], ...], np.ndarray]:
         0 for the mass: with them the entries of subspace ``(n, l)`` have the Euclidean norm ``|F_nl|``
         (:func:`~invpose.moments.spherical.invariant_norm`), so that ``weights * values`` are
         coordinates in which noise on the moments is measured alike for every ``m``.
+
+    Parameters
+    ----------
+    order : int
+        Highest moment order ``n`` (>= 3).
+
+    Examples
+    --------
+    >>> from invpose.objects3d import block_layout
+    >>> keys, weights = block_layout(3)
+    >>> keys, weights.shape  # the mass, then n = 2 (l = 2, 0) and n = 3 (l = 3, 1)
+    (((2, 2), (2, 0), (3, 3), (3, 1)), (17,))
     """
     keys = tuple(_layout(order))
     w = [np.zeros(1)]

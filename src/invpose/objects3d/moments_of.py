@@ -3,7 +3,9 @@
 :func:`prepare_density` turns what a user holds (a path, an array, a mesh, an image) into the density
 that is measured: a scanner volume goes through the background model (:mod:`invpose.background`) by
 default, a computed array does not; a mask restricts a volume; meshes get a density mode.
-:func:`object_moments` measures it.
+:func:`object_moments` measures it: the moments about the centroid (the first-order moments
+normalized to zero, as 000 Sec. 2 assumes) and their spherical moments ``hat F_nl`` by
+000_9b22defe6574d790.txt eq. (6), one vector per subspace (eq. (21)).
 """
 
 from __future__ import annotations
@@ -125,7 +127,33 @@ def object_moments(
     background: Any = "default",
     mask: Any = None,
 ) -> ObjectMoments:
-    """Central moments up to ``order`` (>= 3) of any accepted object (see :func:`prepare_density`)."""
+    """Central moments up to ``order`` (>= 3) of any accepted object (see :func:`prepare_density`).
+
+    Parameters
+    ----------
+    obj : path, ndarray volume (I, J, K), ndarray points (N, 3), trimesh mesh, or an invpose density
+    order : int
+        Highest moment order (>= 3).
+    mode, spacing, affine, weights, signed, force, exact
+        As :func:`invpose.geometric_moments`.
+    background, mask
+        Scanner volumes: the background model and a mask (:func:`prepare_density`).
+
+    Returns
+    -------
+    ObjectMoments
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_points
+    >>> from invpose.objects3d import object_moments
+    >>> pts, w = sample_points(n=500)
+    >>> moms = object_moments(pts + [5.0, 0.0, 0.0], 4, weights=w)
+    >>> moms.order, sorted(moms.spherical)[:3]
+    (4, [(2, 0), (2, 2), (3, 1)])
+    >>> print(np.round(moms.centroid, 9) + 0.0)
+    [5. 0. 0.]
+    """
     if isinstance(obj, ObjectMoments):
         return obj
     if order < 3:
@@ -141,6 +169,24 @@ def object_moments_from_geometric(M: np.ndarray) -> ObjectMoments:
 
     Centring far from the origin loses digits at high order (cancellation); objects passed to
     :func:`object_moments` are centred from moments about a point of their own instead.
+
+    Parameters
+    ----------
+    M : ndarray of shape (N+1, N+1, N+1), N >= 3
+        Geometric moments about the world origin.
+
+    Returns
+    -------
+    ObjectMoments
+
+    Examples
+    --------
+    >>> from invpose.objects3d import object_moments_from_geometric
+    >>> from invpose.datasets import sample_points
+    >>> pts, w = sample_points(n=500)
+    >>> moms = object_moments_from_geometric(invpose.geometric_moments(pts + [5.0, 0.0, 0.0], 4, weights=w))
+    >>> print(np.round(moms.centroid, 9) + 0.0)
+    [5. 0. 0.]
     """
     if not float(M[0, 0, 0]) > 0:
         raise InputError("the object has no positive mass")

@@ -10,6 +10,10 @@ Sign rule for axis ``e_i`` (eigenvalues descending): the sign of the skewness ``
 not small, else the sign of the dipole component ``sum_j T_ijj`` (both flip with ``e_i`` only).
 With ``proper_only`` the third axis is ``e_1 x e_2``; otherwise its sign is fixed the same way and
 ``det = -1`` reports a reflection.
+
+The dipole ``sum_j T_ijj`` is the third-order spherical moment ``hat F_31`` of 000_9b22defe6574d790.txt eq. (6) in
+Cartesian form (Sec. 5.1: ``2C`` is its length, ``2C lambda`` its z component), the vector Canterakis'
+normalization starts from.
 """
 
 from __future__ import annotations
@@ -63,7 +67,34 @@ def eigen_gap(eigenvalues: np.ndarray) -> float:
 
 
 def principal_axes_from_moments(M: np.ndarray, *, proper_only: bool = False, tol: float = DEGENERATE_TOL) -> PrincipalResult:
-    """Principal axes frame with third-order sign fixing, from central moments ``M`` (order >= 3)."""
+    """Principal axes frame with third-order sign fixing, from central moments ``M`` (order >= 3).
+
+    Parameters
+    ----------
+    M : ndarray of shape (N+1, N+1, N+1), N >= 3
+        Central geometric moments.
+    proper_only : bool, keyword-only
+        Third axis ``e_1 x e_2`` (``det = +1``).
+    tol : float, keyword-only
+        Relative eigenvalue gap below which the axes count as undetermined.
+
+    Returns
+    -------
+    PrincipalResult
+        ``rotation`` with the axes as columns (eigenvalues descending).
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_points
+    >>> from invpose.objects3d import principal_axes_from_moments
+    >>> from invpose.rotations import angle_between, matrix_from_rotvec
+    >>> pts, w = sample_points(n=500)
+    >>> M = invpose.central_moments(pts, 3, weights=w)
+    >>> R = matrix_from_rotvec([0.2, 0.4, -0.3])
+    >>> a, b = principal_axes_from_moments(M), principal_axes_from_moments(invpose.linear_transform_moments(M, R))
+    >>> a.degenerate, round(angle_between(b.rotation @ a.rotation.T, R), 6)
+    (False, 0.0)
+    """
     cov = covariance_from_moments(M)
     w, V = np.linalg.eigh(cov)
     w, V = w[::-1], V[:, ::-1]

@@ -4,7 +4,7 @@ Given the spherical moments of two centred objects ``a`` and ``b`` and a startin
 ``b ~ R0 . a``, minimize ``sum_(n,l) w_nl || C_l (D_l(R) Fa_nl - Fb_nl) ||^2`` over
 ``R = R0 expm([w]_x)`` (the determinant is kept), where ``D_l(R)`` is the action of
 000_9b22defe6574d790.txt eq. (23) (:func:`invpose.moments.spherical.action_matrix`) and ``C_l`` the
-diagonal of ``c_l^m`` (eq. 8), in which the action is unitary (so the residual is rotation invariant).
+diagonal of ``c_l^m`` (eq. (8)), in which the action is unitary (so the residual is rotation invariant).
 
 Scale-free: each object's order-``n`` moments are divided by *its own* ``m0 r^n`` (mass and rms
 radius), so an intensity scale between two scans (mass x1000) or a slightly different size changes
