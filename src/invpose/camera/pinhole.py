@@ -45,6 +45,12 @@ def intrinsics(
     -------
     ndarray of shape (3, 3)
         ``[[f, skew, cx], [0, aspect f, cy], [0, 0, 1]]``.
+
+    Examples
+    --------
+    >>> from invpose.camera import intrinsics
+    >>> intrinsics(800.0, 319.5, 239.5).tolist()
+    [[800.0, 0.0, 319.5], [0.0, 800.0, 239.5], [0.0, 0.0, 1.0]]
     """
     f = float(f)
     aspect = float(aspect)
@@ -59,13 +65,51 @@ def intrinsics(
 
 
 def default_principal_point(shape: tuple[int, ...]) -> tuple[float, float]:
-    """Image centre ``((W-1)/2, (H-1)/2)`` for an image of shape (H, W, ...)."""
+    """Image centre ``((W-1)/2, (H-1)/2)`` for an image of shape (H, W, ...).
+
+    Parameters
+    ----------
+    shape : tuple of int
+        Image shape ``(H, W, ...)``.
+
+    Returns
+    -------
+    cx, cy : float
+
+    Examples
+    --------
+    >>> from invpose.camera.pinhole import default_principal_point
+    >>> default_principal_point((480, 640, 3))
+    (319.5, 239.5)
+    """
     h, w = int(shape[0]), int(shape[1])
     return (w - 1) / 2.0, (h - 1) / 2.0
 
 
 def projection_matrix(K: np.ndarray, R: np.ndarray | None = None, t: np.ndarray | None = None) -> np.ndarray:
-    """``P = K [R | t]`` of shape (3, 4); ``R`` defaults to ``I``, ``t`` to zero."""
+    """``P = K [R | t]`` of shape (3, 4); ``R`` defaults to ``I``, ``t`` to zero.
+
+    Parameters
+    ----------
+    K : ndarray of shape (3, 3)
+        Intrinsics.
+    R : ndarray of shape (3, 3), optional
+        Rotation (world -> camera).
+    t : ndarray of shape (3,), optional
+        Translation: ``X_cam = R X + t``.
+
+    Returns
+    -------
+    ndarray of shape (3, 4)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera import intrinsics, projection_matrix
+    >>> P = projection_matrix(intrinsics(800.0, 320.0, 240.0), t=[0.0, 0.0, 2.0])
+    >>> P[:, 3].tolist()
+    [640.0, 480.0, 2.0]
+    """
     K = np.asarray(K, dtype=float)
     if K.shape != (3, 3):
         raise InputError(f"K must have shape (3, 3), got {K.shape}")
@@ -83,6 +127,20 @@ def project(P: np.ndarray, X: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (..., 2)
         Pixel coordinates ``(x, y)``; points on the camera plane (depth 0) give inf/nan.
+
+    Parameters
+    ----------
+    P : ndarray of shape (3, 4)
+        Camera matrix.
+    X : ndarray of shape (..., 3) or (..., 4)
+        Points, Cartesian or homogeneous.
+
+    Examples
+    --------
+    >>> from invpose.camera import intrinsics, project, projection_matrix
+    >>> P = projection_matrix(intrinsics(800.0, 320.0, 240.0))
+    >>> project(P, [[0.1, -0.05, 2.0]]).tolist()
+    [[360.0, 220.0]]
     """
     P = np.asarray(P, dtype=float)
     X = np.asarray(X, dtype=float)
@@ -100,8 +158,32 @@ def project(P: np.ndarray, X: np.ndarray) -> np.ndarray:
 def rotation_homography(K: np.ndarray, R: np.ndarray) -> np.ndarray:
     """Pixel homography of a camera rotation, ``H = K R^T K^-1`` (3, 3).
 
-    001_5f55b09f299bd8cb.txt Thm 1 (eq. 2.2): the camera turns by ``R``; a ray ``v`` becomes ``R^T v``.
+    001_5f55b09f299bd8cb.txt Thm 1, eq. (2.2): the camera turns by ``R``; a ray ``v`` becomes ``R^T v``.
     A pixel ``p = (x, y, 1)`` of the first view is seen at ``H p`` (up to scale) in the second.
+
+    Parameters
+    ----------
+    K : ndarray of shape (3, 3)
+        Intrinsics.
+    R : ndarray of shape (3, 3)
+        Camera rotation.
+
+    Returns
+    -------
+    ndarray of shape (3, 3)
+        ``H = K R^T K^-1``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.spatial.transform import Rotation
+    >>> from invpose.camera import intrinsics, project, projection_matrix, rotation_homography
+    >>> K, R = intrinsics(800.0, 320.0, 240.0), Rotation.from_rotvec([0.02, -0.05, 0.1]).as_matrix()
+    >>> X = np.array([0.1, -0.05, 2.0])
+    >>> p1, p2 = project(projection_matrix(K), X), project(projection_matrix(K, R.T), X)  # axes turned by R
+    >>> q = rotation_homography(K, R) @ np.append(p1, 1.0)
+    >>> np.allclose(q[:2] / q[2], p2)
+    True
     """
     K = np.asarray(K, dtype=float)
     R = np.asarray(R, dtype=float)

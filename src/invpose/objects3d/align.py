@@ -5,8 +5,9 @@ Steps (each its own function):
 1. :func:`prepare_pair`: both inputs as densities measured alike: one mesh density mode decided
    jointly, the background model for scanner volumes (:mod:`invpose.background`), masks.
 2. Closed forms: both objects into normal position by the same closed form (the one both are well
-   conditioned for, :func:`~invpose.objects3d.pose.choose_method`), ``R0 = R_b R_a^T``, plus the other
-   candidates of :mod:`~invpose.objects3d.hypotheses`.
+   conditioned for, :func:`~invpose.objects3d.methods.choose_method`), ``R0 = R_b R_a^T``, plus the
+   candidates of every method in :data:`~invpose.objects3d.methods.METHODS`
+   (:mod:`~invpose.objects3d.hypotheses`).
 3. ``refine="moments"`` (default): scale-free, consistency-weighted least squares over the spherical
    moments of orders 2 and 3 (:mod:`~invpose.objects3d.refine`); ``"intensity"`` adds a rigid
    mutual-information finish with SimpleITK (:mod:`~invpose.objects3d.intensity`); ``"none"``.
@@ -30,7 +31,8 @@ from ..moments.spherical import invariant_norm
 from .hypotheses import best_hypothesis, candidates
 from .invariants import distance_between, invariants_from_moments
 from .moments_of import ObjectMoments, _from_central, density_mode, prepare_density
-from .pose import Method, Pose, choose_method, pose_from_moments
+from .methods import check_method, choose_method, fallback_order
+from .pose import Method, Pose, pose_from_moments
 from .refine import MomentMismatch
 
 #: Residual ratio (best / best distinct alternative) above which align warns, and above which it
@@ -191,7 +193,7 @@ def align(
     refine : {"moments", "intensity", "none"} or bool
         ``True`` is ``"moments"``, ``False`` is ``"none"``; ``"intensity"`` needs two volumes and
         SimpleITK (extra ``[medical]``).
-    method : {"auto", "principal", "canterakis"}
+    method : {"auto", "principal", "canterakis"} or another key of :data:`~invpose.objects3d.methods.METHODS`
         Closed form for the start.
     order : int
         Highest moment order computed (>= 3); the invariant distance uses all of them.
@@ -217,6 +219,7 @@ def align(
         raise InputError(f"refine must be one of {', '.join(REFINE_METHODS)}, got {refine!r}")
     if order < 3:
         raise InputError("align needs moments of order >= 3")
+    check_method(method)
     (da, db), infos = prepare_pair(a, b, mode=mode, background=background, mask=mask, spacing=spacing,
                                    affine=affine, weights=weights, signed=signed, force=force)
     if refine_method == "intensity" and not (isinstance(da, Volume) and isinstance(db, Volume)):
@@ -244,7 +247,8 @@ def finish_by_intensity(res: Alignment, a: Volume, b: Volume, ma: ObjectMoments)
 
     fin = refine_intensity(a, b, res.rotation, res.translation, centre=ma.centroid)
     voxel = float(np.mean([abs(np.linalg.det(v.affine[:3, :3])) ** (1 / 3) for v in (a, b)]))
-    unc = {"rotation_deg": float(np.degrees(INTENSITY_K_ROT * voxel / ma.radius)), "translation": INTENSITY_K_MM * voxel}
+    unc = {"rotation_deg": float(np.degrees(INTENSITY_K_ROT * voxel / ma.radius)),
+           "translation": INTENSITY_K_MM * voxel}
     info = {"method": "intensity", "metric_before": fin.metric_before, "metric_after": fin.metric_after,
             "moved_deg": fin.moved_deg, "moved_mm": fin.moved_mm, "moments": res.refine}
     warnings = res.warnings
@@ -263,17 +267,18 @@ def align_moments(ma: ObjectMoments, mb: ObjectMoments, *, allow_reflection: boo
     """:func:`align` from precomputed :class:`ObjectMoments` (the moment part only)."""
     proper = not allow_reflection
     order = min(ma.order, mb.order)
-    chosen = choose_method([ma, mb]) if method == "auto" else method
+    chosen = choose_method([ma, mb]) if check_method(method) == "auto" else method
     pa = pose_from_moments(ma, method=chosen, proper_only=proper)
     pb = pose_from_moments(mb, method=chosen, proper_only=proper)
     warnings: list[str] = [n for m in (ma, mb) for n in m.info.get("notes", [])]
     if (pa.degenerate or pb.degenerate) and method == "auto":
-        other = "canterakis" if chosen == "principal" else "principal"
-        qa = pose_from_moments(ma, method=other, proper_only=proper)
-        qb = pose_from_moments(mb, method=other, proper_only=proper)
-        if not (qa.degenerate or qb.degenerate):
-            warnings.append(f"{chosen} was degenerate ({(pa if pa.degenerate else pb).reason}); used {other}")
-            pa, pb, chosen = qa, qb, other
+        for other in fallback_order(chosen):
+            qa = pose_from_moments(ma, method=other, proper_only=proper)
+            qb = pose_from_moments(mb, method=other, proper_only=proper)
+            if not (qa.degenerate or qb.degenerate):
+                warnings.append(f"{chosen} was degenerate ({(pa if pa.degenerate else pb).reason}); used {other}")
+                pa, pb, chosen = qa, qb, other
+                break
     ia = invariants_from_moments(ma, order, reflection_invariant=allow_reflection, scale_invariant=True)
     ib = invariants_from_moments(mb, order, reflection_invariant=allow_reflection, scale_invariant=True)
     inv_dist = distance_between(ia, ib)
@@ -292,11 +297,13 @@ def align_moments(ma: ObjectMoments, mb: ObjectMoments, *, allow_reflection: boo
     step, ambiguity, sigma = 0.0, 0.0, float("nan")
     if refine:
         label, ref, ambiguity = best_hypothesis(fit, candidates(ma, mb, chosen, R, True if proper else None))
-        R, residual, step, chosen, sigma = ref.rotation, ref.residual_after, ref.step_deg, label + "+refined", ref.sigma_deg
+        R, residual, step, sigma = ref.rotation, ref.residual_after, ref.step_deg, ref.sigma_deg
+        chosen = label + "+refined"
         if ambiguity > AMBIGUITY_WARN:
             why = ("the object is nearly symmetric and the answer may be one of its symmetric twins"
                    if inv_dist <= CONGRUENT_TOL else "the best fit between these different objects is not unique")
-            warnings.append(f"another alignment explains the moments almost as well (residual ratio {ambiguity:.2f}): {why}")
+            warnings.append("another alignment explains the moments almost as well "
+                            f"(residual ratio {ambiguity:.2f}): {why}")
         if proper:
             warnings += _mirror_warning(fit, ma, mb, chosen, residual)
     else:
@@ -349,10 +356,12 @@ def uncertainty_from(sigma_deg: float, radius_a: float, radius_b: float) -> dict
     """Standard uncertainty of the pose: the calibrated rotation sigma, and the displacement that a
     rotation error of that size makes at the objects' rms radius (the translation follows the centroids)."""
     rot = UNCERTAINTY_GAIN * sigma_deg
-    return {"rotation_deg": float(rot), "translation": float(TRANSLATION_GAIN * np.radians(rot) * 0.5 * (radius_a + radius_b))}
+    shift = TRANSLATION_GAIN * np.radians(rot) * 0.5 * (radius_a + radius_b)
+    return {"rotation_deg": float(rot), "translation": float(shift)}
 
 
-def _mirror_warning(fit: MomentMismatch, ma: ObjectMoments, mb: ObjectMoments, chosen: str, residual: float) -> list[str]:
+def _mirror_warning(fit: MomentMismatch, ma: ObjectMoments, mb: ObjectMoments, chosen: str,
+                    residual: float) -> list[str]:
     """A warning when the best rotoreflection fits the moments much better than the best rotation."""
     if residual < MIRROR_FLOOR:
         return []  # an exact fit: no rotoreflection can fit much better

@@ -9,53 +9,30 @@ congruent copy of a symmetric object).
 
 from __future__ import annotations
 
-import itertools
-
 import numpy as np
 
 from ..rotations import angle_between
+from .methods import METHODS, Hypothesis
 from .moments_of import ObjectMoments
-from .pose import pose_from_moments, principal_axes_of
 from .refine import MomentMismatch, Refinement
 
-#: Principal axes count as defined (for sign hypotheses) above this relative eigenvalue gap.
-AXES_TOL = 1e-3
 #: A candidate whose starting residual exceeds this multiple of the best start is not refined
 #: (the best distinct alternative always is: the ambiguity needs it).
 PRUNE_RATIO = 4.0
 #: Rotations closer than this (degrees, same parity) are the same hypothesis.
 DISTINCT_DEG = 1.0
 
-Hypothesis = tuple[str, np.ndarray]
 
-
-def candidates(ma: ObjectMoments, mb: ObjectMoments, chosen: str, R0: np.ndarray, proper: bool | None) -> list[Hypothesis]:
-    """The chosen closed form ``R0``, Canterakis' proper normal form, and every sign choice of the
-    principal axes (where both objects' axes are defined).
+def candidates(ma: ObjectMoments, mb: ObjectMoments, chosen: str, R0: np.ndarray,
+               proper: bool | None) -> list[Hypothesis]:
+    """The chosen closed form ``R0`` first, then the hypotheses of every method in
+    :data:`~invpose.objects3d.methods.METHODS` (Canterakis' proper normal form and its mirror image,
+    every sign choice of the principal axes where both objects' axes are defined, ...).
 
     ``proper``: True keeps rotations only, False rotoreflections only, None both.
     """
-    out: list[Hypothesis] = []
-
-    def keep(label: str, R: np.ndarray) -> None:
-        det = np.linalg.det(R)
-        if proper is None or (det > 0) == proper:
-            out.append((label, R))
-
-    keep(chosen, R0)
-    qa = pose_from_moments(ma, method="canterakis", proper_only=True)
-    qb = pose_from_moments(mb, method="canterakis", proper_only=True)
-    if not (qa.degenerate or qb.degenerate):
-        Rc = qb.rotation @ qa.rotation.T
-        keep("canterakis-proper", Rc)
-        # the mirror image through b's centre in Canterakis' frame: the rotoreflection candidate
-        keep("canterakis-mirrored", qb.rotation @ np.diag([1.0, 1.0, -1.0]) @ qa.rotation.T)
-    va, vb = principal_axes_of(ma), principal_axes_of(mb)
-    if min(va.conditioning["gap"], vb.conditioning["gap"]) > AXES_TOL:
-        for d in itertools.product((1.0, -1.0), repeat=3):
-            label = "principal" if d == (1.0, 1.0, 1.0) else "principal (signs %+d%+d%+d)" % d
-            keep(label, vb.rotation @ np.diag(d) @ va.rotation.T)
-    return out
+    hyps = [(chosen, R0)] + [h for m in METHODS.values() for h in m.hypotheses(ma, mb)]
+    return [(label, R) for label, R in hyps if proper is None or (np.linalg.det(R) > 0) == proper]
 
 
 def _distinct(R1: np.ndarray, R2: np.ndarray) -> bool:
