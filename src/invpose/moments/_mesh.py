@@ -20,7 +20,7 @@ inner products with polynomials); it is verified numerically in tests/test_geome
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 from math import factorial
 
 import numpy as np
@@ -29,7 +29,7 @@ import numpy as np
 _FACE_CHUNK = 8192
 
 
-@lru_cache(maxsize=None)
+@cache
 def monomials(order: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """All exponents (p, q, r) with p + q + r <= order, sorted by degree.
 
@@ -72,7 +72,7 @@ def to_tensor(flat: np.ndarray, order: int) -> np.ndarray:
     return out
 
 
-@lru_cache(maxsize=None)
+@cache
 def _simplex_factors(order: int, d: int) -> np.ndarray:
     """a! / (|a| + d)! for every exponent of :func:`monomials` (order)."""
     exps, _, _ = monomials(order)
@@ -82,7 +82,7 @@ def _simplex_factors(order: int, d: int) -> np.ndarray:
     return np.array(f)
 
 
-@lru_cache(maxsize=None)
+@cache
 def _update_plan(order: int) -> tuple[tuple[int, int, int, int, int], ...]:
     """Contiguous row ranges for ``G[alpha] += v_i G[alpha - e_i]``, degree by degree.
 

@@ -10,8 +10,10 @@ coordinates through the affine exactly.
 The contraction is separable (as ``skimage.measure.moments``): the last axis is contracted with a
 Vandermonde matrix by BLAS matrix products over chunks of about 64 K voxels, in the block's own
 floating type (float32 stays float32: no float64 copy of the volume), and the two remaining, small,
-contractions are done in float64. The Vandermonde matrices use coordinates scaled to [-1, 1]; the
-scale is undone exactly per block (a diagonal factor), so summing blocks is in plain voxel units.
+contractions are done in float64 (with numba installed, a compiled kernel does the first two
+contractions row by row and the value checks in the same read: :mod:`._volume_numba`). The
+Vandermonde matrices use coordinates scaled to [-1, 1]; the scale is undone exactly per block (a
+diagonal factor), so summing blocks is in plain voxel units.
 """
 
 from __future__ import annotations
@@ -31,6 +33,8 @@ _BLOCK_ELEMENTS = 1 << 16
 _THREADED_ELEMENTS = 1 << 21
 #: elements per slab when a volume is not one contiguous ndarray (bounds the extra memory)
 _SLAB_ELEMENTS = 1 << 22
+#: dtypes the numba kernel contracts as they are (one compilation each; bool is viewed as uint8)
+_KERNEL_DTYPES = frozenset(np.dtype(t) for t in (np.float32, np.float64, np.uint8, np.uint16, np.int16, bool))
 
 
 @lru_cache(maxsize=1)
@@ -83,7 +87,7 @@ def _full_axis_weights(n: int, order: int, exact: bool, dtype: np.dtype) -> np.n
 
 def _work_dtype(dtype: np.dtype) -> np.dtype:
     """float32 for float32 and exactly representable small types, float64 otherwise."""
-    if dtype == np.float32 or dtype == np.float16 or dtype == bool:
+    if dtype in (np.dtype(np.float32), np.dtype(np.float16), np.dtype(bool)):
         return np.dtype(np.float32)
     if np.issubdtype(dtype, np.integer) and dtype.itemsize <= 2:
         return np.dtype(np.float32)
@@ -92,9 +96,13 @@ def _work_dtype(dtype: np.dtype) -> np.dtype:
 
 @dataclass(frozen=True)
 class ValueRange:
-    """What the moment pass saw of the raw values: their minimum and maximum (NaN if any is NaN).
+    """What the moment pass saw of the raw values: bounds ``vmin <= min``, ``vmax >= max``, exact where
+    the value checks look (NaN if any value is NaN; ``vmin < 0`` iff a value is negative; both 0 iff
+    all values are 0).
 
-    Found chunk by chunk while each chunk is in cache for its BLAS product (no pass of its own).
+    The BLAS path finds the exact min and max chunk by chunk while each chunk is in cache; the numba
+    kernel gives ``(0, sum)`` for a volume with no sign bit set and finite sums, and re-reads a block
+    for its exact min and max otherwise (no pass of its own for the common, valid volume).
     """
 
     vmin: float
@@ -159,9 +167,12 @@ def checked_block_moments(
 ) -> tuple[np.ndarray, ValueRange]:
     """:func:`block_index_moments` and, with ``value_range``, the block's raw value range (in the mask).
 
-    One pass over the block: each chunk of about :data:`_BLOCK_ELEMENTS` voxels is reduced (min, max)
-    and weighted (level, mask, conversion to the work type) while it is in cache, then contracted by
-    one BLAS product. ``work`` forces the work dtype (the dask path contracts in float64).
+    One pass over the block. With numba (extra ``[fast]``; not with a level or a mask, nor for dtypes
+    outside :data:`_KERNEL_DTYPES`), the kernel of :mod:`._volume_numba` contracts axes 2 and 1 row
+    by row and gathers the sign bits for the checks. Otherwise (the pure-numpy path, or
+    ``INVPOSE_NO_NUMBA=1``) each chunk of about :data:`_BLOCK_ELEMENTS` voxels is reduced (min,
+    max) and weighted (level, mask, conversion to the work type) while it is in cache, then
+    contracted by one BLAS product. ``work`` forces the work dtype (the dask path contracts in float64).
 
     Returns
     -------
@@ -182,6 +193,73 @@ def checked_block_moments(
          for a in range(2)]
     Wz = axis_weights(offset[2], offset[2] + b2, shape[2], order, exact, wd)
     n1 = order + 1
+    kernel = _compiled_kernel() if level is None and mask is None and block.dtype in _KERNEL_DTYPES else None
+    if kernel is not None and block.size:
+        h, lo, hi = _kernel_planes(kernel, block, Wz, W[1], value_range)
+        m = _last_stage(W[0], h[:, :n1, :n1], shape)
+    else:
+        g, lo, hi = _blas_rows(block, Wz, wd, level, mask, value_range)
+        m = _second_stage(g, W, shape, (b0, b1, n1))
+    return m, (ValueRange(lo, hi) if value_range else EMPTY_RANGE)
+
+
+@lru_cache(maxsize=1)
+def _compiled_kernel() -> Any:
+    """The numba row kernel (:mod:`._volume_numba`), or None without numba or with ``INVPOSE_NO_NUMBA=1``."""
+    if os.environ.get("INVPOSE_NO_NUMBA", "") not in ("", "0"):
+        return None
+    try:
+        from ._volume_numba import rows_moments
+    except ImportError:
+        return None
+    return rows_moments
+
+
+def _row_parts(nrows: int, size: int, rows: int = 1) -> list[tuple[int, int]]:
+    """Contiguous runs of rows, one per thread for large blocks (multiples of ``rows``)."""
+    nt = _threads() if size >= _THREADED_ELEMENTS else 1
+    edges = [round(k * nrows / nt / rows) * rows for k in range(nt)] + [nrows]
+    return list(zip(edges[:-1], edges[1:]))
+
+
+def _run_parts(fn: Any, parts: list[tuple[int, int]]) -> list[Any]:
+    return [fn(*parts[0])] if len(parts) == 1 else list(_pool().map(lambda e: fn(*e), parts))
+
+
+def _kernel_planes(kernel: Any, block: np.ndarray, Wz: np.ndarray, W1: np.ndarray,
+                   value_range: bool) -> tuple[np.ndarray, float, float]:
+    """The axis-2 and axis-1 contractions by the numba kernel; the value bounds from its row sums and
+    sign bits.
+
+    Returns ``h`` of shape (b0, m, m), float64 (``h[i, q, r]``, m >= order + 1: zero padding), and
+    (lo, hi): bounds of the values, exact where the checks look (:class:`ValueRange`).
+    """
+    b0, b1, b2 = block.shape
+    flat = (block.view(np.uint8) if block.dtype == bool else block).reshape(b0 * b1, b2)
+    n1 = Wz.shape[1]
+    m = -(-n1 // 4) * 4
+    wT = np.zeros((m, b2), dtype=Wz.dtype)
+    wT[:n1] = Wz.T
+    w1 = np.zeros((b1, m))
+    w1[:, :n1] = W1
+    bits = flat.view(f"i{flat.dtype.itemsize}")  # the same memory: its sign bits
+    check = value_range and flat.dtype.kind in "fi"
+    h = np.empty((b0, m, m))
+    ors = _run_parts(lambda r0, r1: kernel(flat, bits, check, wT, w1, h, r0, r1),
+                     _row_parts(b0 * b1, block.size, b1))
+    if not value_range:
+        return h, np.inf, -np.inf
+    total = float(h[:, 0, 0].sum())  # the weights of order 0 are 1
+    if not np.isfinite(total) or min(ors) < 0:  # NaN/inf, or a sign bit: the exact range (a second read)
+        return h, float(block.min()), float(block.max())
+    return h, 0.0, total  # no value below 0; all zero iff the sum is 0
+
+
+def _blas_rows(block: np.ndarray, Wz: np.ndarray, wd: np.dtype, level: float | None, mask: np.ndarray | None,
+               value_range: bool) -> tuple[np.ndarray, float, float]:
+    """The last-axis contraction by BLAS, chunk by chunk, with each chunk's min/max (pure numpy path)."""
+    b0, b1, b2 = block.shape
+    n1 = Wz.shape[1]
     rows = max(1, _BLOCK_ELEMENTS // max(b2, 1))
     flat = block.reshape(b0 * b1, b2)
     fmask = None if mask is None else np.ascontiguousarray(mask, dtype=bool).reshape(b0 * b1, b2)
@@ -201,21 +279,36 @@ def checked_block_moments(
                 np.matmul(chunk, Wz, out=g[r0:r1])
         return lo, hi
 
-    nt = _threads() if block.size >= _THREADED_ELEMENTS else 1
     # contiguous runs of rows, one per thread (numpy releases the GIL in reductions and matmul)
-    edges = [round(k * b0 * b1 / nt / rows) * rows for k in range(nt)] + [b0 * b1]
-    parts = list(zip(edges[:-1], edges[1:]))
-    found = [rows_pass(*parts[0])] if nt == 1 else list(_pool().map(lambda e: rows_pass(*e), parts))
+    found = _run_parts(rows_pass, _row_parts(b0 * b1, block.size, rows))
     lo, hi = min(f[0] for f in found), max(f[1] for f in found)
     if any(np.isnan(f[0]) or np.isnan(f[1]) for f in found):
         lo = hi = np.nan
+    return g, float(lo), float(hi)
+
+
+def _second_stage(g: np.ndarray, W: list[np.ndarray], shape: tuple[int, ...], dims: tuple[int, int, int]) -> np.ndarray:
+    """The two small contractions (axes 1 and 0) of ``g`` (b0 * b1, n1) and the undoing of the scale."""
+    b0, b1, n1 = dims
     # small per-plane products (batched, below BLAS's threading threshold: steadier on a busy machine)
     with np.errstate(invalid="ignore", over="ignore"):
         h = np.matmul(W[1].T, g.astype(float, copy=False).reshape(b0, b1, n1))  # (i, q, r)
         m = np.tensordot(W[0], h, axes=(0, 0))  # (p, q, r)
+    return _unscale(m, shape)
+
+
+def _last_stage(W0: np.ndarray, h: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    """The axis-0 contraction of ``h`` (b0, n1, n1) by the weights ``W0`` (b0, n1), and the scale undone."""
+    with np.errstate(invalid="ignore", over="ignore"):
+        m = np.tensordot(W0, h, axes=(0, 0))  # (p, q, r)
+    return _unscale(m, shape)
+
+
+def _unscale(m: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    """Undo the [-1, 1] scaling of the weights: ``m[p, q, r] * h0^p h1^q h2^r``."""
+    n1 = m.shape[0]
     scale = [_half_width(n) ** np.arange(n1) for n in shape]
-    m = m * scale[0][:, None, None] * scale[1][None, :, None] * scale[2][None, None, :]
-    return m, (ValueRange(float(lo), float(hi)) if value_range else EMPTY_RANGE)
+    return m * scale[0][:, None, None] * scale[1][None, :, None] * scale[2][None, None, :]
 
 
 def _weighted(chunk: np.ndarray, wd: np.dtype, level: float | None, mask: np.ndarray | None) -> np.ndarray:

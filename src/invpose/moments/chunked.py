@@ -105,7 +105,7 @@ def chunked_index_moments(data: Any, order: int, exact: bool = False, *, signed:
     if getattr(data, "ndim", None) != 3:
         raise InputError(f"a volume must be a 3-D array, got shape {getattr(data, 'shape', None)}")
     dtype = np.dtype(data.dtype)
-    if not (np.issubdtype(dtype, np.number) or dtype == bool) or np.issubdtype(dtype, np.complexfloating):
+    if not (np.issubdtype(dtype, np.number) or dtype == np.dtype(bool)) or np.issubdtype(dtype, np.complexfloating):
         raise InputError(f"volume dtype {dtype} is not real numeric")
     shape = tuple(int(s) for s in data.shape)
     if 0 in shape:

@@ -13,7 +13,7 @@ never goes through the (possibly far-away) world origin.
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 from math import comb
 from typing import Any
 
@@ -96,7 +96,7 @@ def translate_moments(M: Any, t: Any) -> np.ndarray:
     return _truncate(out)
 
 
-@lru_cache(maxsize=None)
+@cache
 def _shift_maps(order: int) -> tuple[tuple[np.ndarray, ...], ...]:
     """Per degree n >= 1: (parent row in degree n-1, axis removed, up_j for j = 0..2).
 
@@ -397,6 +397,8 @@ def image_moments(image: Any, order: int = 3, *, exact: bool = False, signed: bo
     img = np.asarray(image)
     if img.ndim != 2:
         raise InputError(f"an image must be a 2-D array, got shape {img.shape}")
-    swap = np.array([[0.0, 1, 0, 0], [1, 0, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])  # (row, col) -> (x, y)
-    M = geometric_moments(img[:, :, None], order, affine=swap, exact=exact, signed=signed)
+    # the image as a (H, 1, W) volume, index (row, 0, col) -> (x, y, z) = (col, row, 0): rows are the
+    # contiguous last axis (the moment kernel contracts whole rows)
+    swap = np.array([[0.0, 0, 1, 0], [1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 0, 1]])
+    M = geometric_moments(img[:, None, :], order, affine=swap, exact=exact, signed=signed)
     return M[:, :, 0].copy()
