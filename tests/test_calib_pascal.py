@@ -10,10 +10,8 @@ from invpose.camera.calibsim import synthetic_pair
 from invpose.camera.epipolar import epipoles, fundamental_from_motion
 from invpose.camera.pascal import (
     PASCAL_POINTS,
-    bracket,
     conic_invariant,
     epipole_invariants,
-    meet,
     motion_invariants,
     pascal_residuals,
     pencil_invariants,
@@ -24,6 +22,7 @@ from invpose.camera.pascal import (
 )
 from invpose.camera.epipolar import skew
 from invpose.camera.selfcalib import calibrate
+from invpose.ga.projective import bracket, meet_of_joins
 
 K = np.array([[500.0, 0, 256], [0, 500, 256], [0, 0, 1]])
 
@@ -55,7 +54,7 @@ def test_pascal_theorem_holds_for_the_tangent_point(rng):
         c = W @ l
         assert abs(l @ p) < 1e-9 * np.linalg.norm(l)
         assert abs(c @ np.linalg.inv(W) @ c) < 1e-9 * np.linalg.norm(c) ** 2 / np.linalg.norm(W)
-        al = [meet(a2, b, c2, c), meet(b2, c, a2, a), meet(a, c2, b2, b)]
+        al = [meet_of_joins(a2, b, c2, c), meet_of_joins(b2, c, a2, a), meet_of_joins(a, c2, b2, b)]
         assert abs(bracket(*al)) < 1e-9 * np.prod([np.linalg.norm(x) for x in al])
 
 
@@ -107,7 +106,13 @@ def test_epipole_invariants_do_not_depend_on_the_scale_of_p(rng):
 @pytest.mark.parametrize("seed", range(3))
 def test_pascal_calibrates_from_one_exact_pair(seed):
     rng = np.random.default_rng(seed)
-    Kr = np.array([[rng.uniform(400, 700), 0, rng.uniform(220, 290)], [0, rng.uniform(400, 700), rng.uniform(220, 290)], [0, 0, 1]])
+    Kr = np.array(
+        [
+            [rng.uniform(400, 700), 0, rng.uniform(220, 290)],
+            [0, rng.uniform(400, 700), rng.uniform(220, 290)],
+            [0, 0, 1],
+        ]
+    )
     R, t = _motion(rng)
     pair = synthetic_pair(Kr, R, t, 20, rng=rng)
     c = calibrate([pair], "pascal", (512, 512), refine=False)

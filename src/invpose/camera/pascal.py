@@ -37,21 +37,20 @@ the normalised epipole (``v_3 = -|E_1 x E_2|^2``). The remaining five degrees of
 enter. :func:`transfer_residuals` is *not* the thesis' method: a variant that also carries the tangents
 through ``F`` to the other image (Kruppa's condition, written with the Pascal points).
 
-The projective-geometry helpers here (brackets, meet) are small numpy functions: ``invpose.ga.projective``
-had not landed when this was written.
+The brackets and the Pascal points of the hexagon are those of :mod:`invpose.ga.projective`
+(:func:`~invpose.ga.projective.bracket`, :func:`~invpose.ga.projective.pascal_points`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..ga.projective import bracket, pascal_points
+
 __all__ = [
     "PASCAL_POINTS",
-    "bracket",
-    "meet",
     "conic_invariant",
     "tangent_lines",
-    "pascal_points",
     "motion_invariants",
     "epipole_invariants",
     "pascal_residuals",
@@ -70,19 +69,6 @@ PASCAL_POINTS = {
     "C'": np.array([0, 1j, 1]),
 }
 _A, _B, _A2, _B2, _C2 = (PASCAL_POINTS[k] for k in ("A", "B", "A'", "B'", "C'"))
-
-
-def bracket(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
-    """``[x y z] = det(x, y, z)`` for (complex) homogeneous 3-vectors, batched over leading axes."""
-    return np.einsum("...i,...i->...", x, np.cross(y, z))
-
-
-def meet(x: np.ndarray, y: np.ndarray, z: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """Intersection of the lines ``x y`` and ``z w``: ``(x ^ y) v (z ^ w) = [x y z] w - [x y w] z``.
-
-    003_2abb75e2e728e145.txt, as used in section 4.5 (``alpha'_2 = [b'ca']a - [b'ca]a'``).
-    """
-    return bracket(x, y, z)[..., None] * w - bracket(x, y, w)[..., None] * z
 
 
 def conic_invariant() -> complex:
@@ -125,8 +111,13 @@ def tangent_lines(p: np.ndarray, W: np.ndarray) -> np.ndarray:
     return np.array(lines)
 
 
-def pascal_points(m: np.ndarray) -> np.ndarray:
+def _alphas(m: np.ndarray) -> np.ndarray:
     """``alpha_1, alpha_2`` (eq. 4.117, 4.125, 4.128) for normalised tangent lines ``m = K^T l_c``.
+
+    ``m`` is the pulled-back point of contact ``K^-1 c`` on ``x.x = 0``; the alphas are the meets
+    ``(a' ^ b) v (c ^ c')`` and ``(b' ^ c) v (a ^ a')`` of the hexagon ``a', b, b', c, c', a`` (4.106):
+    :func:`invpose.ga.projective.pascal_points` of that hexagon, its points 0 and 2 (unit length; the
+    bracket form printed in (4.117) gives the same projective points, checked on random conics).
 
     Parameters
     ----------
@@ -135,13 +126,14 @@ def pascal_points(m: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray of shape (..., 2, 3), complex
-        The two K-free Pascal points (homogeneous). The third, ``alpha_3 = (A ^ C') v (B' ^ B)``, is
-        fixed by (4.58) alone.
+        The two K-free Pascal points (homogeneous; NaN where ``m`` is not finite). The third,
+        ``alpha_3 = (A ^ C') v (B' ^ B)``, is fixed by (4.58) alone.
     """
     m = np.asarray(m)
-    a1 = bracket(_A2, _B, _C2) * m - bracket(_A2, _B, m)[..., None] * _C2
-    a2 = bracket(_B2, m, _A2)[..., None] * _A - bracket(_B2, m, _A)[..., None] * _A2
-    return np.stack([a1, a2], axis=-2)
+    if not np.all(np.isfinite(m)):  # a diverging solver step: NaN residuals, as before, not an error
+        return np.full(m.shape[:-1] + (2, 3), np.nan, dtype=complex)
+    hexagon = np.stack(np.broadcast_arrays(_A2, _B, _B2, m, _C2, _A), axis=-2)
+    return pascal_points(hexagon)[..., ::2, :]
 
 
 def motion_invariants(direction: np.ndarray) -> np.ndarray:
@@ -158,19 +150,19 @@ def motion_invariants(direction: np.ndarray) -> np.ndarray:
     """
     s = np.asarray(direction, dtype=float)
     s = -s if s[2] < 0 else s
-    return pascal_points(tangent_lines(s, np.eye(3)))
+    return _alphas(tangent_lines(s, np.eye(3)))
 
 
 def epipole_invariants(p: np.ndarray, K: np.ndarray) -> np.ndarray:
     """The alpha's from a measured epipole ``p`` (3,) and a candidate ``K``: shape (2, 2, 3) complex.
 
     Tangents from ``p`` to the image of the absolute conic (``W = K K^T``), ``m = K^T l_c``, then
-    :func:`pascal_points` (section 4.5, step 2).
+    :func:`_alphas` (section 4.5, step 2).
     """
     p = np.asarray(p, dtype=float)
     p = -p if p[2] < 0 else p
     lines = tangent_lines(p, K @ K.T)
-    return pascal_points(lines @ K)  # rows: (K^T l)^T = l^T K
+    return _alphas(lines @ K)  # rows: (K^T l)^T = l^T K
 
 
 def _cross_sine(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -199,7 +191,7 @@ def pencil_invariants(F: np.ndarray, K: np.ndarray) -> np.ndarray:
     003_2abb75e2e728e145.txt eqs. (4.144)-(4.148) (Lemma 4.4) and step 4 after (4.167). The thesis writes
     ``m^T F m' = 0`` (its ``F`` is the transpose of ours, ``x2^T F x1 = 0``), so its ``F (1, tau', 0)^T``
     is ``F^T (1, tau', 0)^T`` here: the epipolar line in image 1 of the point ``(1, tau', 0)`` of image 2.
-    ``tau'`` solves the tangency ``l^T K K^T l = 0`` (a quadratic), then :func:`pascal_points` of
+    ``tau'`` solves the tangency ``l^T K K^T l = 0`` (a quadratic), then :func:`_alphas` of
     ``K^T l``. Equal to :func:`epipole_invariants` of the epipole ``e1`` (``F e1 = 0``): the lines
     ``F^T x`` form the pencil through ``e1``.
 
@@ -221,7 +213,7 @@ def pencil_invariants(F: np.ndarray, K: np.ndarray) -> np.ndarray:
     k0, k1, k2 = d0 @ W @ d0, 2 * d0 @ W @ d1, d1 @ W @ d1
     disc = np.sqrt(complex(k1 * k1 - 4 * k2 * k0))
     lines = np.array([d0 + (-k1 + sg * disc) / (2 * k2) * d1 for sg in (1, -1)])
-    return pascal_points(lines @ K)
+    return _alphas(lines @ K)
 
 
 def transfer_residuals(F: np.ndarray, K: np.ndarray, invariants2: np.ndarray) -> np.ndarray:
@@ -251,7 +243,7 @@ def transfer_residuals(F: np.ndarray, K: np.ndarray, invariants2: np.ndarray) ->
     e1 = np.linalg.svd(F)[2][-1]
     e1 = -e1 if e1[2] < 0 else e1
     x1 = np.cross(tangent_lines(e1, K @ K.T), [0.0, 0.0, 1.0])
-    meas = pascal_points((F @ x1.T).T @ K)
+    meas = _alphas((F @ x1.T).T @ K)
     r_same = _cross_sine(meas, invariants2)
     r_swap = _cross_sine(meas, invariants2[::-1])
     r = r_same if np.linalg.norm(r_same) <= np.linalg.norm(r_swap) else r_swap

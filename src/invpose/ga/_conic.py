@@ -200,13 +200,13 @@ def pascal_points(points: np.ndarray) -> np.ndarray:
     >>> alpha.shape, bool(collinear(*alpha))  # Pascal's theorem
     ((3, 3), True)
     """
-    p = _six(points)
-    out = []
-    for k in range(3):
-        l1 = np.cross(p[..., k, :], p[..., (k + 1) % 6, :])
-        l2 = np.cross(p[..., (k + 3) % 6, :], p[..., (k + 4) % 6, :])
-        out.append(_unit(np.cross(l1, l2)))
-    return np.stack(out, axis=-2)
+    return _unit(_meets(_six(points)))
+
+
+def _meets(p: np.ndarray) -> np.ndarray:
+    """Unscaled ``alpha_k = l_k x l_{k+3}`` (..., 3, 3) of the sides ``l_k = p_k x p_{k+1}`` (mod 6)."""
+    sides = np.cross(p, p[..., [1, 2, 3, 4, 5, 0], :])
+    return np.cross(sides[..., :3, :], sides[..., 3:, :])
 
 
 def pascal_bracket(points: np.ndarray) -> np.ndarray:
@@ -235,15 +235,8 @@ def pascal_bracket(points: np.ndarray) -> np.ndarray:
     >>> round(abs(float(pascal_bracket(hexagon))), 12)
     0.0
     """
-    p = _six(points)
-    al = [
-        np.cross(
-            np.cross(p[..., k, :], p[..., (k + 1) % 6, :]),
-            np.cross(p[..., (k + 3) % 6, :], p[..., (k + 4) % 6, :]),
-        )
-        for k in range(3)
-    ]
-    return bracket(*al)
+    al = _meets(_six(points))
+    return bracket(al[..., 0, :], al[..., 1, :], al[..., 2, :])
 
 
 def pascal_line(points: np.ndarray) -> np.ndarray:
