@@ -63,7 +63,26 @@ class BackgroundModel:
 
 
 def subsample(data: Any, mask: np.ndarray | None = None, n_max: int = SAMPLE_VOXELS) -> np.ndarray:
-    """A strided subsample (float64, 1-D) of at most about ``n_max`` voxels, inside ``mask`` if given."""
+    """A strided subsample (float64, 1-D) of at most about ``n_max`` voxels, inside ``mask`` if given.
+
+    Parameters
+    ----------
+    data : ndarray (or sliceable array) of shape (I, J, K)
+    mask : ndarray of bool, shape (I, J, K), optional
+    n_max : int
+        About the most voxels returned.
+
+    Returns
+    -------
+    ndarray of shape (N,), float64
+
+    Examples
+    --------
+    >>> from invpose.background import subsample
+    >>> s = subsample(np.ones((100, 100, 100)), n_max=1000)
+    >>> s.ndim, s.size <= 1000 * 2, float(s.mean())
+    (1, True, 1.0)
+    """
     shape = np.array(data.shape)
     step = max(1, int(np.ceil((shape.prod() / n_max) ** (1 / 3))))
     sl = (slice(None, None, step),) * 3
@@ -94,6 +113,13 @@ def otsu_level(values: np.ndarray, bins: int = BINS) -> float:
     -------
     float
         A bin edge between the two classes (the minimum when all values are equal).
+
+    Examples
+    --------
+    >>> from invpose.background import otsu_level
+    >>> values = np.concatenate([np.zeros(1000), np.full(500, 100.0)])
+    >>> 0.0 < otsu_level(values) < 100.0
+    True
     """
     lo, hi = float(values.min()), float(values.max())
     if not hi > lo:
@@ -118,6 +144,28 @@ def noise_level(values: np.ndarray, bins: int = BINS, k: float = 3.0, otsu: floa
     first falls to half the mode's count. For Rayleigh (Rician background) noise of scale ``s`` the
     ceiling is ``~4.5 s``, for Gaussian noise about 0 ``~3.5 s``: a fraction ``~1e-4`` of the noise
     stays above it.
+
+    Parameters
+    ----------
+    values : ndarray of shape (N,)
+    bins : int
+    k : float
+        Half-widths above the mode.
+    otsu : float, optional
+        Otsu's threshold of ``values`` (computed when None).
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> vol = np.abs(rng.normal(0.0, 10.0, (32, 32, 32)))  # Rayleigh-like background noise
+    >>> vol[8:24, 8:24, 8:24] += 200.0  # the object
+    >>> from invpose.background import noise_level
+    >>> 20.0 < noise_level(vol.ravel()) < 60.0  # above the noise, far below the object
+    True
     """
     t = otsu_level(values, bins) if otsu is None else otsu
     lo, hi = float(values.min()), float(np.percentile(values, 99.9))
@@ -149,6 +197,16 @@ def estimate_background(data: Any, *, mask: np.ndarray | None = None, method: st
     Returns
     -------
     BackgroundModel
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> vol = np.abs(rng.normal(0.0, 10.0, (32, 32, 32)))  # Rayleigh-like background noise
+    >>> vol[8:24, 8:24, 8:24] += 200.0  # the object
+    >>> from invpose.background import estimate_background
+    >>> model = estimate_background(vol)
+    >>> model.method, 20.0 < model.level < 200.0
+    ('auto', True)
     """
     name = method
     if name not in ("auto", *METHODS):
@@ -172,6 +230,17 @@ def parse_background(spec: Any) -> list[Any]:
     Returns
     -------
     list of 1 or 2 items, each ``"auto"``, ``None``, a method name or a float
+
+    Parameters
+    ----------
+    spec : str, float or None
+        As the CLI's ``--background``.
+
+    Examples
+    --------
+    >>> from invpose.background import parse_background
+    >>> parse_background("auto"), parse_background("none"), parse_background("5,otsu")
+    (['auto'], [None], [5.0, 'otsu'])
     """
     if spec is None or isinstance(spec, (int, float)) and not isinstance(spec, bool):
         return [None if spec is None else float(spec)]
@@ -212,6 +281,16 @@ def with_background(vol: Volume, background: Any = "default", mask: Any = None) 
     Returns
     -------
     (Volume, BackgroundModel or None)
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> vol = np.abs(rng.normal(0.0, 10.0, (32, 32, 32)))  # Rayleigh-like background noise
+    >>> vol[8:24, 8:24, 8:24] += 200.0  # the object
+    >>> from invpose.background import with_background
+    >>> seen, model = with_background(invpose.as_density(vol), "auto")
+    >>> float(seen.background) == model.level, model.kept_fraction < 0.2
+    (True, True)
     """
     if isinstance(background, str) and background == "default":
         if vol.background is not None:  # already seen through a level: keep it

@@ -38,7 +38,39 @@ class Index:
 
 
 def load_index(path: str | os.PathLike[str]) -> Index:
-    """Read a batch table as an :class:`Index` (rows with ``ok`` and invariants only)."""
+    """Read a batch table as an :class:`Index` (rows with ``ok`` and invariants only).
+
+    Parameters
+    ----------
+    path : str or path-like
+        A table written by ``invpose batch`` (or :func:`invpose.batch.run_batch`) with invariants.
+
+    Returns
+    -------
+    Index
+
+    Raises
+    ------
+    InputError
+        No rows with invariants, mixed or impossible orders, missing columns.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from invpose.batch import BatchOptions, columns, process_file, write_table
+    >>> from invpose.datasets import sample_points
+    >>> tmp = tempfile.mkdtemp()
+    >>> pts, _ = sample_points(n=300)
+    >>> for name, p in [("a.xyz", pts), ("b.xyz", pts ** 2), ("c.xyz", 2 * pts)]:
+    ...     np.savetxt(os.path.join(tmp, name), p)
+    >>> opts = BatchOptions(invariants=3)
+    >>> rows = [process_file(os.path.join(tmp, n), opts) for n in ("a.xyz", "b.xyz", "c.xyz")]
+    >>> write_table(rows, os.path.join(tmp, "table.csv"), columns(opts))
+    >>> from invpose.search import load_index
+    >>> index = load_index(os.path.join(tmp, "table.csv"))
+    >>> len(index.files), index.order, index.values.shape
+    (3, 3, (3, 17))
+    """
     rows = [r for r in read_table(path) if r.get("ok")]
     orders = {int(r.get("inv_order") or 0) for r in rows}
     if not rows or orders == {0}:
@@ -121,7 +153,37 @@ class Metric:
 
 
 def distances_to(qv: np.ndarray, qn: np.ndarray, qdeg: bool, index: Index, metric: Metric = Metric()) -> np.ndarray:
-    """Distances (F,) of one query, invariants ``qv`` (K,) and norms ``qn`` (B,), to every row of ``index``."""
+    """Distances (F,) of one query, invariants ``qv`` (K,) and norms ``qn`` (B,), to every row of ``index``.
+
+    Parameters
+    ----------
+    qv : ndarray of shape (K,)
+        The query's invariants (as the index's rows: O(3), scale-invariant).
+    qn : ndarray of shape (B,)
+        The query's classical norms.
+    qdeg : bool
+        The query has no normal form (compare norms only).
+    index : Index
+    metric : Metric
+
+    Returns
+    -------
+    ndarray of shape (F,)
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_points
+    >>> from invpose.search import Index
+    >>> pts, _ = sample_points(n=300)
+    >>> invs = [invpose.compute_invariants(p, 3, reflection_invariant=True, scale_invariant=True)
+    ...         for p in (pts, 2 * pts, pts ** 2)]
+    >>> index = Index(("a", "2a", "b"), np.array([i.values for i in invs]), np.array([i.norms for i in invs]),
+    ...               np.zeros(3, bool), 3, "auto")
+    >>> from invpose.search import distances_to
+    >>> d = distances_to(index.values[0], index.norms[0], False, index)
+    >>> bool(d[1] < 1e-9), bool(d[2] > 1.0)  # a scaled copy is at distance 0
+    (True, True)
+    """
     if metric.kind == "euclidean":
         return _distances(qv, qn, qdeg, index)
     if metric.kind == "norms":
@@ -139,6 +201,29 @@ def robust_distances(qv: np.ndarray, qn: np.ndarray, qdeg: bool, index: Index, m
     O(3)-invariant); for the complete invariants ``x_b`` are the subspace's normal-form coefficients in
     unitary coordinates (``|x_b| = |F_nl|``), divided by ``sqrt(2l+1)`` per coordinate. A row or query
     without a normal form (degenerate) is compared by its norms. Symmetric in the two objects.
+
+    Parameters
+    ----------
+    qv, qn, qdeg, index, metric
+        As :func:`distances_to` (``metric.kind`` is ignored: this is the robust distance).
+
+    Returns
+    -------
+    ndarray of shape (F,)
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_points
+    >>> from invpose.search import Index
+    >>> pts, _ = sample_points(n=300)
+    >>> invs = [invpose.compute_invariants(p, 3, reflection_invariant=True, scale_invariant=True)
+    ...         for p in (pts, 2 * pts, pts ** 2)]
+    >>> index = Index(("a", "2a", "b"), np.array([i.values for i in invs]), np.array([i.norms for i in invs]),
+    ...               np.zeros(3, bool), 3, "auto")
+    >>> from invpose.search import Metric, robust_distances
+    >>> d = robust_distances(index.values[0], index.norms[0], False, index, Metric(terms="both"))
+    >>> bool(d[1] < 1e-9), bool(d[2] > 1.0)
+    (True, True)
     """
     keys, w = block_layout(index.order)
     bi = block_index(index.order)
@@ -199,6 +284,23 @@ def search(query: str | os.PathLike[str], index: str | os.PathLike[str] | Index,
     Returns
     -------
     SearchResult
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from invpose.batch import BatchOptions, columns, process_file, write_table
+    >>> from invpose.datasets import sample_points
+    >>> tmp = tempfile.mkdtemp()
+    >>> pts, _ = sample_points(n=300)
+    >>> for name, p in [("a.xyz", pts), ("b.xyz", pts ** 2), ("c.xyz", 2 * pts)]:
+    ...     np.savetxt(os.path.join(tmp, name), p)
+    >>> opts = BatchOptions(invariants=3)
+    >>> rows = [process_file(os.path.join(tmp, n), opts) for n in ("a.xyz", "b.xyz", "c.xyz")]
+    >>> write_table(rows, os.path.join(tmp, "table.csv"), columns(opts))
+    >>> from invpose.search import search
+    >>> res = search(os.path.join(tmp, "a.xyz"), os.path.join(tmp, "table.csv"), k=3)
+    >>> [(os.path.basename(h.file), h.distance < 1e-6) for h in res.hits]  # the scaled copy ties with itself
+    [('a.xyz', True), ('c.xyz', True), ('b.xyz', False)]
     """
     if isinstance(k, bool) or not isinstance(k, int) or k < 1:
         raise InputError(f"-k must be a positive integer, got {k!r}")
@@ -216,7 +318,33 @@ def search(query: str | os.PathLike[str], index: str | os.PathLike[str] | Index,
 
 
 def distance_matrix(index: str | os.PathLike[str] | Index, metric: Metric = Metric()) -> tuple[tuple[str, ...], np.ndarray]:
-    """Pairwise invariant distances of the objects of a batch table, shape (F, F), symmetric."""
+    """Pairwise invariant distances of the objects of a batch table, shape (F, F), symmetric.
+
+    Parameters
+    ----------
+    index : path or Index
+        A batch table with invariants.
+    metric : Metric
+
+    Returns
+    -------
+    files : tuple of str
+    distances : ndarray of shape (F, F)
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_points
+    >>> from invpose.search import Index
+    >>> pts, _ = sample_points(n=300)
+    >>> invs = [invpose.compute_invariants(p, 3, reflection_invariant=True, scale_invariant=True)
+    ...         for p in (pts, 2 * pts, pts ** 2)]
+    >>> index = Index(("a", "2a", "b"), np.array([i.values for i in invs]), np.array([i.norms for i in invs]),
+    ...               np.zeros(3, bool), 3, "auto")
+    >>> from invpose.search import distance_matrix
+    >>> files, D = distance_matrix(index)
+    >>> files, bool(np.allclose(D, D.T)), bool(D[0, 1] < 1e-9), bool(D[0, 2] > 1.0)
+    (('a', '2a', 'b'), True, True, True)
+    """
     idx = index if isinstance(index, Index) else load_index(index)
     D = np.array([distances_to(idx.values[i], idx.norms[i], bool(idx.degenerate[i]), idx, metric)
                   for i in range(len(idx.files))])
