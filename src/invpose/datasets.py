@@ -86,6 +86,14 @@ def whitening_map(covariance: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (3, 3)
         Symmetric, ``det(A) = 1`` and ``A S A^T = det(S)^(1/3) I`` (isotropic).
+
+    Examples
+    --------
+    >>> from invpose.datasets import whitening_map
+    >>> S = np.diag([4.0, 1.0, 0.25])
+    >>> A = whitening_map(S)
+    >>> round(float(np.linalg.det(A)), 12), bool(np.allclose(A @ S @ A.T, np.eye(3)))
+    (1.0, True)
     """
     s = 0.5 * (np.asarray(covariance, dtype=float) + np.asarray(covariance, dtype=float).T)
     evals, evecs = np.linalg.eigh(s)
@@ -131,6 +139,15 @@ def sample_mesh(kind: Kind = "asymmetric") -> trimesh.Trimesh:
     -------
     trimesh.Trimesh
         2562 vertices, 5120 faces, about unit size; watertight, outward oriented; a new object each call.
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_mesh
+    >>> mesh = sample_mesh()
+    >>> len(mesh.vertices), len(mesh.faces), bool(mesh.is_watertight)
+    (2562, 5120, True)
+    >>> print(np.round(mesh.center_mass, 9) + 0.0)
+    [0. 0. 0.]
     """
     _check_kind(kind)
     mesh = _bumpy_sphere()
@@ -161,6 +178,13 @@ def sample_points(kind: Kind = "asymmetric", n: int = 2000, seed: int = 0) -> tu
     points : ndarray of shape (n, 3)
     weights : ndarray of shape (n,)
         Positive, in [0.5, 1.5).
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_points
+    >>> pts, w = sample_points(n=500)
+    >>> pts.shape, bool(np.allclose(w @ pts, 0.0)), bool(np.array_equal(pts, sample_points(n=500)[0]))
+    ((500, 3), True, True)
     """
     _check_kind(kind)
     if int(n) < 10:
@@ -269,7 +293,24 @@ def _evaluate_on_grid(
 
 
 def volume_center(shape: tuple[int, int, int], affine: np.ndarray | None = None) -> np.ndarray:
-    """World coordinates (3,) of the centre of a grid: the image of the index ``(shape - 1) / 2``."""
+    """World coordinates (3,) of the centre of a grid: the image of the index ``(shape - 1) / 2``.
+
+    Parameters
+    ----------
+    shape : tuple of 3 ints
+    affine : ndarray of shape (4, 4), optional
+        Index -> world; the identity by default.
+
+    Returns
+    -------
+    ndarray of shape (3,)
+
+    Examples
+    --------
+    >>> from invpose.datasets import volume_center
+    >>> print(volume_center((10, 20, 31), np.diag([2.0, 1.0, 1.0, 1.0])))
+    [ 9.   9.5 15. ]
+    """
     aff = _affine_or_identity(affine)
     return aff[:3, :3] @ ((np.asarray(_check_shape(shape), dtype=float) - 1.0) / 2.0) + aff[:3, 3]
 
@@ -290,6 +331,19 @@ def sample_blobs(
     shape : tuple of 3 ints
     spacing : float or (3,) floats
         Voxel size in world units along axes 0, 1, 2 (the grid's affine is ``diag(spacing, 1)``).
+
+    Returns
+    -------
+    GaussianBlobs
+        Callable on world points (..., 3); its centre of mass is the grid centre.
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_blobs, volume_center
+    >>> blobs = sample_blobs(shape=(32, 32, 32))
+    >>> centre = volume_center((32, 32, 32))
+    >>> bool(blobs(centre[None])[0] > 0), float(blobs(np.array([[-100.0, 0.0, 0.0]]))[0])
+    (True, 0.0)
     """
     _check_kind(kind)
     aff = affine_from_spacing(spacing)
@@ -315,6 +369,22 @@ def sample_volume(
     -------
     Volume
         ``data`` of ``shape`` and ``dtype``, ``affine = diag(spacing, 1)``.
+
+    Parameters
+    ----------
+    kind : {"asymmetric", "isotropic"}
+        As :func:`sample_blobs`.
+    shape : tuple of 3 ints
+    spacing : float or (3,) floats
+        Voxel size along axes 0, 1, 2.
+    dtype : numpy dtype
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_volume
+    >>> vol = sample_volume(shape=(16, 20, 24), spacing=(1.0, 1.0, 2.0), dtype=np.float32)
+    >>> vol.shape, vol.data.dtype, float(vol.affine[2, 2])
+    ((16, 20, 24), dtype('float32'), 2.0)
     """
     aff = affine_from_spacing(spacing)
     return sample_blobs(kind, shape, spacing).sample(shape, aff, dtype)
@@ -354,6 +424,23 @@ def rotoreflected_volume(
         Spline order for resampling a sampled volume (0 to 5; 1 = trilinear, 3 = cubic).
     dtype : numpy dtype
         Output dtype for a callable source (a resampled volume keeps the source's float dtype).
+
+    Returns
+    -------
+    Volume
+        The moved copy on the output grid (``scan=False``).
+
+    Examples
+    --------
+    >>> from invpose.datasets import rotoreflected_volume, sample_blobs, volume_center
+    >>> from invpose.rotations import angle_between, matrix_from_rotvec
+    >>> shape = (24, 24, 24)
+    >>> blobs, c = sample_blobs(shape=shape), volume_center(shape)
+    >>> R = matrix_from_rotvec([0.0, 0.0, 0.4])
+    >>> a = rotoreflected_volume(blobs, np.eye(3), np.zeros(3), shape)
+    >>> b = rotoreflected_volume(blobs, R, c - R @ c, shape)
+    >>> bool(angle_between(invpose.align(a, b).rotation, R) < 0.5)  # degrees; sampling limits it
+    True
     """
     r = np.asarray(rotation, dtype=float)
     t = np.asarray(translation, dtype=float).reshape(3)
