@@ -130,7 +130,29 @@ class Features:
 
 
 def rotate_tensor(t: np.ndarray, R: np.ndarray) -> np.ndarray:
-    """Camera-rotation law of a rank-l tensor: ``t'_{i..} = R_{a i} ... t_{a..}`` (``a' = R^T a``)."""
+    """Camera-rotation law of a rank-l tensor: ``t'_{i..} = R_{a i} ... t_{a..}`` (``a' = R^T a``).
+
+    Parameters
+    ----------
+    t : ndarray of shape (3,) * l
+        A rank-l tensor.
+    R : ndarray of shape (3, 3)
+        Camera rotation.
+
+    Returns
+    -------
+    ndarray of shape (3,) * l
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.spatial.transform import Rotation
+    >>> from invpose.camera import rotate_tensor
+    >>> R = Rotation.from_rotvec([0.1, 0.2, -0.3]).as_matrix()
+    >>> a, B = np.array([1.0, 2.0, 3.0]), np.diag([3.0, 2.0, 1.0])
+    >>> np.allclose(rotate_tensor(a, R), R.T @ a), np.allclose(rotate_tensor(B, R), R.T @ B @ R)
+    (True, True)
+    """
     t = np.asarray(t, dtype=float)
     for axis in range(t.ndim):
         t = np.moveaxis(np.tensordot(R.T, t, axes=([1], [axis])), 0, axis)
@@ -142,6 +164,23 @@ def harmonic_part(t: np.ndarray) -> np.ndarray:
 
     Rank 2: ``t - tr(t) I / 3``. Rank 3: ``t_ijk - (d_ij u_k + d_ik u_j + d_jk u_i) / 5`` with
     ``u_k = t_iik``. Ranks 0 and 1 are returned unchanged.
+
+    Parameters
+    ----------
+    t : ndarray of shape (), (3,), (3, 3) or (3, 3, 3)
+        Symmetric tensor.
+
+    Returns
+    -------
+    ndarray of the shape of ``t``
+        Its traceless part.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera import harmonic_part
+    >>> harmonic_part(np.diag([3.0, 2.0, 1.0])).tolist()
+    [[1.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, -1.0]]
     """
     t = np.asarray(t, dtype=float)
     eye = np.eye(3)
@@ -158,12 +197,31 @@ def harmonic_part(t: np.ndarray) -> np.ndarray:
 
 
 def invariants(features: Features) -> np.ndarray:
-    """Kanatani's seven invariants (001_5f55b09f299bd8cb.txt Thm 5, eq. 7.4).
+    """Kanatani's seven invariants (001_5f55b09f299bd8cb.txt Thm 5, eq. (7.4)).
 
     Returns
     -------
     ndarray of shape (7,)
         ``C, a^T a, Tr(B), Tr(B^2), Tr(B^3), a^T B a, a^T B^2 a``. (``Tr B = C / f^3`` always.)
+
+    Parameters
+    ----------
+    features : Features
+        From :func:`rotation_features`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.spatial.transform import Rotation
+    >>> from invpose.camera import rotation_features
+    >>> from invpose.camera.synthetic import polygon_region, render
+    >>> region = polygon_region(np.array([[-20.0, -10.0], [25.0, -15.0], [15.0, 20.0], [-10.0, 18.0]]) + 47.5)
+    >>> R = Rotation.from_rotvec(np.radians([4.0, -3.0, 20.0])).as_matrix()  # the camera turns by R
+    >>> view_a, view_b = render(region, (96, 96), 120.0), render(region, (96, 96), 120.0, R)
+    >>> fa, fb = rotation_features(view_a, 120.0), rotation_features(view_b, 120.0)
+    >>> from invpose.camera import invariants
+    >>> invariants(fa).shape, np.allclose(invariants(fa), invariants(fb), rtol=2e-3)
+    ((7,), True)
     """
     a, B = features.a, features.B
     B2 = B @ B
@@ -322,6 +380,21 @@ def rotation_features(
     ------
     InputError
         Not 2-D, NaN/inf, negative values, non-positive focal length, or an all-zero image.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.spatial.transform import Rotation
+    >>> from invpose.camera import rotation_features
+    >>> from invpose.camera.synthetic import polygon_region, render
+    >>> region = polygon_region(np.array([[-20.0, -10.0], [25.0, -15.0], [15.0, 20.0], [-10.0, 18.0]]) + 47.5)
+    >>> R = Rotation.from_rotvec(np.radians([4.0, -3.0, 20.0])).as_matrix()  # the camera turns by R
+    >>> view_a, view_b = render(region, (96, 96), 120.0), render(region, (96, 96), 120.0, R)
+    >>> fa, fb = rotation_features(view_a, 120.0), rotation_features(view_b, 120.0)
+    >>> round(fb.C / fa.C, 3)  # the invariant area (6.3) does not change
+    1.0
+    >>> np.allclose(fb.a, R.T @ fa.a, rtol=1e-3), np.allclose(fb.B, R.T @ fa.B @ R, rtol=1e-3, atol=1e-9)
+    (True, True)
     """
     imaging_noise = 0.0
     if background is not None:

@@ -244,6 +244,25 @@ def estimate_region_model(
     ------
     InputError
         Not 2-D, not finite, or no pixel stands out of the background noise.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.spatial.transform import Rotation
+    >>> from invpose.camera import rotation_features
+    >>> from invpose.camera.synthetic import polygon_region, render
+    >>> region = polygon_region(np.array([[-20.0, -10.0], [25.0, -15.0], [15.0, 20.0], [-10.0, 18.0]]) + 47.5)
+    >>> R = Rotation.from_rotvec(np.radians([4.0, -3.0, 20.0])).as_matrix()  # the camera turns by R
+    >>> view_a, view_b = render(region, (96, 96), 120.0), render(region, (96, 96), 120.0, R)
+    >>> fa, fb = rotation_features(view_a, 120.0), rotation_features(view_b, 120.0)
+    >>> rng = np.random.default_rng(0)
+    >>> def photo(coverage):  # 8-bit: background 20, region 220, noise 2
+    ...     return np.clip(np.round(20 + 200 * coverage + rng.normal(0, 2, coverage.shape)), 0, 255).astype(np.uint8)
+    >>> photo_a, photo_b = photo(view_a), photo(view_b)
+    >>> from invpose.camera import estimate_region_model
+    >>> model = estimate_region_model(photo_a)
+    >>> model.level, bool(1.5 < model.noise < 2.5), bool(185.0 < model.scale < 205.0)
+    (20.0, True, True)
     """
     return _estimate(np.asarray(image, dtype=np.float64), level, border, focal, principal_point)[0]
 
@@ -311,6 +330,28 @@ def pair_models(
     Returns
     -------
     (RegionModel or None, RegionModel or None)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.spatial.transform import Rotation
+    >>> from invpose.camera import rotation_features
+    >>> from invpose.camera.synthetic import polygon_region, render
+    >>> region = polygon_region(np.array([[-20.0, -10.0], [25.0, -15.0], [15.0, 20.0], [-10.0, 18.0]]) + 47.5)
+    >>> R = Rotation.from_rotvec(np.radians([4.0, -3.0, 20.0])).as_matrix()  # the camera turns by R
+    >>> view_a, view_b = render(region, (96, 96), 120.0), render(region, (96, 96), 120.0, R)
+    >>> fa, fb = rotation_features(view_a, 120.0), rotation_features(view_b, 120.0)
+    >>> rng = np.random.default_rng(0)
+    >>> def photo(coverage):  # 8-bit: background 20, region 220, noise 2
+    ...     return np.clip(np.round(20 + 200 * coverage + rng.normal(0, 2, coverage.shape)), 0, 255).astype(np.uint8)
+    >>> photo_a, photo_b = photo(view_a), photo(view_b)
+    >>> from invpose.camera import estimate_camera_rotation, pair_models
+    >>> model_a, model_b = pair_models(photo_a, photo_b, 120.0)
+    >>> ga = rotation_features(photo_a, 120.0, background=model_a)
+    >>> gb = rotation_features(photo_b, 120.0, background=model_b)
+    >>> est = estimate_camera_rotation(ga, gb)
+    >>> bool(np.degrees(Rotation.from_matrix(est.rotation.T @ R).magnitude()) < 0.5)
+    True
     """
     return _pair_models(image_a, image_b, focal, principal_point, background)[0]
 
@@ -431,6 +472,37 @@ def pair_weights(
     -------
     weights_a, weights_b : ndarray of shape (H, W)
     models : (RegionModel or None, RegionModel or None)
+
+    Parameters
+    ----------
+    image_a, image_b : ndarray of shape (H, W)
+        The two views (gray images or two-valued masks).
+    focal : float
+        Focal length in pixels.
+    principal_point : (cx, cy), optional
+        Default the image centre.
+    background : "auto", float, (a, b) or None
+        As in :func:`pair_models`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.spatial.transform import Rotation
+    >>> from invpose.camera import rotation_features
+    >>> from invpose.camera.synthetic import polygon_region, render
+    >>> region = polygon_region(np.array([[-20.0, -10.0], [25.0, -15.0], [15.0, 20.0], [-10.0, 18.0]]) + 47.5)
+    >>> R = Rotation.from_rotvec(np.radians([4.0, -3.0, 20.0])).as_matrix()  # the camera turns by R
+    >>> view_a, view_b = render(region, (96, 96), 120.0), render(region, (96, 96), 120.0, R)
+    >>> fa, fb = rotation_features(view_a, 120.0), rotation_features(view_b, 120.0)
+    >>> rng = np.random.default_rng(0)
+    >>> def photo(coverage):  # 8-bit: background 20, region 220, noise 2
+    ...     return np.clip(np.round(20 + 200 * coverage + rng.normal(0, 2, coverage.shape)), 0, 255).astype(np.uint8)
+    >>> photo_a, photo_b = photo(view_a), photo(view_b)
+    >>> from invpose.camera import pair_weights
+    >>> mask_a = np.where(view_a > 0.5, 255, 0).astype(np.uint8)  # a 0/255 mask: 0/1 weights, no model
+    >>> wa, wb, (model_a, model_b) = pair_weights(mask_a, photo_b, 120.0)
+    >>> model_a is None, float(wa.max()), bool(abs(model_b.level - 20.0) < 1.0)
+    (True, 1.0, True)
     """
     levels = background if isinstance(background, tuple) else (background, background)
     masks = [None if lv is None else _two_valued(im) for im, lv in zip((image_a, image_b), levels)]
