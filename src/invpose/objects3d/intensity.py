@@ -378,7 +378,7 @@ def save_transform(
     >>> from invpose.objects3d import save_transform
     >>> with tempfile.TemporaryDirectory() as tmp:
     ...     path = save_transform(os.path.join(tmp, "pose.tfm"), np.eye(3), [1.0, 2.0, 3.0], lps=False)
-    ...     print(path.name, open(path).read().splitlines()[2])
+    ...     print(path.name, path.read_text().splitlines()[2])
     pose.tfm Transform: AffineTransform_double_3_3
     """
     r, t = check_motion(rotation, translation)
