@@ -1,8 +1,8 @@
 """Figures for Listing's law (needs matplotlib, the ``[plot]`` extra; imported lazily, Agg canvas).
 
 * :func:`plot_displacement_planes` -- the plane of rotation vectors at the start position and after a
-  gaze change (003_2abb75e2e728e145.txt Abb. 15/16: 64 degrees, the plane turns by 32);
-* :func:`plot_curved_plane` -- the curved plane from segments (Abb. 14, example (3.49)-(3.50));
+  gaze change (003_2abb75e2e728e145.txt Figs. 15-16: 64 degrees, the plane turns by 32);
+* :func:`plot_curved_plane` -- the curved plane from segments (Fig. 14, example (3.49)-(3.50));
 * :func:`plot_fit` -- a fitted Listing plane with the data's rotation vectors and torsions.
 
 Each writes one PNG and returns its path. No pyplot state is touched (``matplotlib.figure.Figure``
@@ -40,12 +40,12 @@ def plot_displacement_planes(
     extent_deg: float = 40.0,
     n: int = 13,
 ) -> Path:
-    """Rotation vectors of the saccades ``S(b, a)`` from gaze ``a`` (003 (3.20), Abb. 15/16).
+    """Rotation vectors of the saccades ``S(b, a)`` from gaze ``a`` (003_2abb75e2e728e145.txt eq. (3.20), Figs. 15-16).
 
     For each angle, ``a`` is the start position turned about the head's z axis; ``b`` runs over a grid
-    of gazes about ``a`` (Fick angles up to ``extent_deg`` from ``a``). Drawn: the rotation (Gibbs) vectors, the gaze ``a``
-    (solid), the start position (dashed) and the plane normal ``a + c_s`` (dotted), which lies at half
-    the gaze angle.
+    of gazes about ``a`` (Fick angles up to ``extent_deg`` from ``a``). Drawn: the rotation (Gibbs)
+    vectors, the gaze ``a`` (solid), the start position (dashed) and the plane normal ``a + c_s``
+    (dotted), which lies at half the gaze angle.
     """
     fig = _figure(5.0 * len(gaze_angles_deg), 5.0)
     b = _gaze_grid(extent_deg, n)
@@ -82,7 +82,7 @@ def plot_curved_plane(
     width: float = 1.0,
     angles_deg: tuple[float, float] = (17.0, 13.0),
 ) -> Path:
-    """The curved plane from five segments: ``Phi_1`` and its neighbours (003 (3.49)-(3.50), Abb. 14).
+    """The curved plane from five segments: ``Phi_1`` and its neighbours (003 eqs. (3.49)-(3.50), Fig. 14).
 
     ``Phi_1 = (1, 0, 0) + distance I`` covers ``|y|, |z| <= width``; the segments towards +-z are bent by
     ``angles_deg[0]`` (rotation axis y), those towards +-y by ``angles_deg[1]`` (axis z).
