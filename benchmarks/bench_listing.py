@@ -1,7 +1,7 @@
 """Repeated-simulation study of ``invpose.eye.listing_plane`` (the fit's accuracy target).
 
-Setting (the issue's target): 1000 fixations uniform over a 25-degree cap about a primary position
-drawn up to 15 degrees from the reference gaze, 0.5 degrees of torsional noise. Target: median
+Setting (the accuracy target of the Listing-plane fit): 1000 fixations uniform over a 25-degree cap
+about a primary position drawn up to 15 degrees from the reference gaze, 0.5 degrees of torsional noise. Target: median
 primary-position error <= 0.3 deg, thickness within 10 % of 0.5 deg. Real recordings have a Listing
 plane 0.5-1 deg thick, as in real recordings: every scenario is run at each ``--noise`` level (default 0.5
 and 1.0 deg), thickness errors relative to that level.
