@@ -9,7 +9,8 @@ Steps (each its own function):
    candidates of every method in :data:`~invpose.objects3d.methods.METHODS`
    (:mod:`~invpose.objects3d.hypotheses`).
 3. ``refine="moments"`` (default): scale-free, consistency-weighted least squares over the spherical
-   moments of orders 2 and 3 (:mod:`~invpose.objects3d.refine`); ``"intensity"`` adds a rigid
+   moments of orders 2 and 3, moved by the action of 000_9b22defe6574d790.txt eq. (23)
+   (:mod:`~invpose.objects3d.refine`); ``"intensity"`` adds a rigid
    mutual-information finish with SimpleITK (:mod:`~invpose.objects3d.intensity`); ``"none"``.
 4. ``t = c_b - R c_a`` from the centroids; an uncertainty from the residual and its conditioning.
 
@@ -211,6 +212,16 @@ def align(
     Returns
     -------
     Alignment
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_points
+    >>> from invpose.rotations import angle_between, matrix_from_rotvec
+    >>> pts, _ = sample_points(n=500)
+    >>> R = matrix_from_rotvec([0.2, 0.4, -0.3])
+    >>> res = invpose.align(pts, pts @ R.T + [1.0, 2.0, 3.0])
+    >>> round(angle_between(res.rotation, R), 6), bool(np.allclose(res.translation, [1.0, 2.0, 3.0]))
+    (0.0, True)
     """
     if proper_only and allow_reflection:
         raise InputError("proper_only and allow_reflection contradict each other")
@@ -264,7 +275,32 @@ def finish_by_intensity(res: Alignment, a: Volume, b: Volume, ma: ObjectMoments)
 
 def align_moments(ma: ObjectMoments, mb: ObjectMoments, *, allow_reflection: bool = False, refine: bool = True,
                   method: Method = "auto", refine_orders: tuple[int, ...] = (2, 3)) -> Alignment:
-    """:func:`align` from precomputed :class:`ObjectMoments` (the moment part only)."""
+    """:func:`align` from precomputed :class:`ObjectMoments` (the moment part only).
+
+    Parameters
+    ----------
+    ma, mb : ObjectMoments
+        From :func:`~invpose.objects3d.moments_of.object_moments`.
+    allow_reflection, method, refine_orders
+        As :func:`align`.
+    refine : bool, keyword-only
+        Refine the closed form by least squares over the moments.
+
+    Returns
+    -------
+    Alignment
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_points
+    >>> from invpose.objects3d import align_moments, object_moments
+    >>> from invpose.rotations import angle_between, matrix_from_rotvec
+    >>> pts, _ = sample_points(n=500)
+    >>> R = matrix_from_rotvec([0.2, 0.4, -0.3])
+    >>> res = align_moments(object_moments(pts), object_moments(pts @ R.T))
+    >>> round(angle_between(res.rotation, R), 6)
+    0.0
+    """
     proper = not allow_reflection
     order = min(ma.order, mb.order)
     chosen = choose_method([ma, mb]) if check_method(method) == "auto" else method

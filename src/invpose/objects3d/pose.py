@@ -1,7 +1,8 @@
 """Pose: the rotoreflection and translation that carry an object's normal form onto it.
 
 ``pose(obj)`` returns ``Pose(rotation, translation, ...)`` with ``x_world = rotation @ x_normal +
-translation``; the translation is the centroid. The closed forms are the entries of
+translation`` (the object is its normal form moved by the rotoreflection, whose action on the moments
+is 000_9b22defe6574d790.txt eq. (23)); the translation is the centroid. The closed forms are the entries of
 :data:`~invpose.objects3d.methods.METHODS` (``"principal"``: principal axes with third-order signs;
 ``"canterakis"``: the third-order normal form of ``000_9b22defe6574d790.txt`` Sec. 5-6), combined by
 their conditioning (measured in ``docs/objects3d.md``): ``method="auto"`` picks the first that applies
@@ -61,7 +62,30 @@ class Pose:
 
 
 def pose_from_moments(moms: ObjectMoments, *, method: Method = "auto", proper_only: bool = False) -> Pose:
-    """:func:`pose` from precomputed :class:`ObjectMoments`."""
+    """:func:`pose` from precomputed :class:`ObjectMoments`.
+
+    Parameters
+    ----------
+    moms : ObjectMoments
+        From :func:`~invpose.objects3d.moments_of.object_moments` (order >= 3).
+    method : str, keyword-only
+        As :func:`pose`.
+    proper_only : bool, keyword-only
+        A proper rotation only (``det = +1``).
+
+    Returns
+    -------
+    Pose
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_points
+    >>> from invpose.objects3d import object_moments, pose_from_moments
+    >>> pts, w = sample_points(n=500)
+    >>> moms = object_moments(pts, 4, weights=w)
+    >>> bool(np.allclose(pose_from_moments(moms).rotation, invpose.pose(pts, weights=w).rotation))
+    True
+    """
     chosen = choose_method([moms]) if check_method(method) == "auto" else method
     order = [chosen] + (fallback_order(chosen) if method == "auto" else [])
     first = None
@@ -115,6 +139,18 @@ def pose(
     Pose
         ``x_world = rotation @ x_normal + translation``; ``degenerate`` with a ``reason`` when the
         object's symmetry leaves the pose undetermined.
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_points
+    >>> from invpose.rotations import angle_between, matrix_from_rotvec
+    >>> pts, w = sample_points(n=500)
+    >>> R = matrix_from_rotvec([0.2, 0.4, -0.3])
+    >>> pa, pb = invpose.pose(pts, weights=w), invpose.pose(pts @ R.T + [1.0, 2.0, 3.0], weights=w)
+    >>> pa.method, pa.degenerate, round(angle_between(pb.rotation @ pa.rotation.T, R), 6)
+    ('principal', False, 0.0)
+    >>> print(np.round(pb.translation - pa.translation, 6) + 0.0)
+    [1. 2. 3.]
     """
     if proper_only and allow_reflection:
         raise InputError("proper_only and allow_reflection contradict each other")
