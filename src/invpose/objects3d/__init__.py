@@ -26,6 +26,7 @@ from .invariants import (
     invariants,
     invariants_from_moments,
 )
+from .methods import METHODS, NormalizationMethod
 from .moments_of import ObjectMoments, object_moments, object_moments_from_geometric
 from .pose import Pose, pose, pose_from_moments
 from .principal import PrincipalResult, principal_axes_from_moments
@@ -38,6 +39,8 @@ __all__ = [
     "Pose",
     "pose",
     "pose_from_moments",
+    "METHODS",
+    "NormalizationMethod",
     "Invariants",
     "invariants",
     "compute_invariants",
