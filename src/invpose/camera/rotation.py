@@ -5,14 +5,6 @@ Sec. 8 (standard position). The features (eqs. 6.3-6.7, C.22) are in :mod:`invpo
 
 Convention: ``camera_rotation(fa, fb)`` returns the ``R`` by which the camera turned from view a to
 view b, so that ``a_b = R^T a_a``, ``B_b = R^T B_a R`` (Thm 1: a ray ``v`` is seen as ``R^T v``).
-
-Well-conditioned derived quantities (all functions of C, a, B, T, so still invariant/equivariant):
-with ``beta = Tr B`` (``= C / f^3``), the mean direction ``abar = a / beta`` (length just below 1), the
-*centred* tensor ``K = B / beta - abar abar^T`` (the covariance of the ray directions: two eigenvalues
-``~ (angular extent)^2`` and one ``~ (angular extent)^4``) and the centred third moment ``kappa`` of
-the directions. Kanatani's (7.4) invariants are dominated by the solid angle when the region is small
-(at f = 1000 px a 2000 px region spans ~0.05 rad and its shape enters ``Tr B^2`` at the 1e-4 level),
-so the equivalence score and the refinement use these centred quantities instead.
 """
 
 from __future__ import annotations
@@ -21,10 +13,20 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import least_squares
-from scipy.spatial.transform import Rotation
 
 from ..errors import DegenerateError, InputError
 from ..imaging.warp import warp_projective
+from ..rotations import matrix_from_quaternion, matrix_from_rotvec, rotor_between
+from ._equivalence import (
+    DEFAULT_EQUIVALENCE_FLOOR,
+    DEFAULT_NOISE_FACTOR,
+    Equivalence,
+    _Centred,
+    _centred,
+    _noise,
+    equivalence,
+    shape_invariants,
+)
 from ._features import Features, rotate_tensor, rotation_features
 from .pinhole import intrinsics, rotation_homography
 
@@ -42,135 +44,6 @@ __all__ = [
     "DEFAULT_EQUIVALENCE_FLOOR",
     "DEFAULT_NOISE_FACTOR",
 ]
-
-#: Smallest equivalence threshold on the score (relative units), see docs/camera.md.
-DEFAULT_EQUIVALENCE_FLOOR = 5e-3
-#: The threshold is ``max(floor, DEFAULT_NOISE_FACTOR * noise)``, noise from the region perimeters.
-DEFAULT_NOISE_FACTOR = 4.0
-
-
-# --------------------------------------------------------------------------------------------------
-# centred quantities
-
-
-@dataclass(frozen=True)
-class _Centred:
-    beta: float  # Tr B = C / f^3
-    abar: np.ndarray  # (3,) mean direction
-    K: np.ndarray  # (3, 3) covariance of directions
-    kappa: np.ndarray  # (3, 3, 3) centred third moment of directions
-    lam: np.ndarray  # eigenvalues of K, descending
-    vec: np.ndarray  # eigenvectors of K (columns), matching lam
-    size2: float  # lam[0] + lam[1], the squared angular extent
-
-
-def _centred(F: Features) -> _Centred:
-    beta = float(np.trace(F.B))
-    m1 = F.a / beta
-    m2 = F.B / beta
-    m3 = F.T / beta
-    K = m2 - np.outer(m1, m1)
-    sym = np.einsum("ij,k->ijk", m2, m1)
-    kappa = m3 - (sym + np.einsum("ijk->ikj", sym) + np.einsum("ijk->kij", sym)) + 2 * np.einsum(
-        "i,j,k->ijk", m1, m1, m1
-    )
-    lam, vec = np.linalg.eigh(K)
-    lam, vec = lam[::-1], vec[:, ::-1]
-    return _Centred(beta, m1, K, kappa, lam, vec, float(lam[0] + lam[1]))
-
-
-def shape_invariants(features: Features) -> np.ndarray:
-    """Well-conditioned invariants used by :func:`equivalence`, shape (6,).
-
-    ``[beta, lam1, lam2, lam3, |abar . k1|, |abar . k2|]`` with ``beta = Tr B = C / f^3`` (the solid
-    angle over f), ``lam`` the eigenvalues of the centred tensor ``K = B / beta - abar abar^T``
-    (descending) and ``k1, k2`` its eigenvectors. They are functions of Kanatani's invariants (7.4)
-    (``lam1 + lam2 + lam3 = 1 - |abar|^2``), computed without their cancellation.
-    """
-    c = _centred(features)
-    return np.array([c.beta, *c.lam, abs(c.abar @ c.vec[:, 0]), abs(c.abar @ c.vec[:, 1])])
-
-
-# --------------------------------------------------------------------------------------------------
-# equivalence
-
-
-@dataclass(frozen=True)
-class Equivalence:
-    """Result of :func:`equivalence`.
-
-    Attributes
-    ----------
-    score : float
-        Largest normalized difference of the shape invariants (relative units; 0 for equal regions).
-    equivalent : bool
-        ``score <= threshold``.
-    threshold : float
-        The decision threshold used.
-    components : dict
-        The normalized differences: ``area`` (relative solid angle), ``lam1``, ``lam2`` (eigenvalues of
-        the centred tensor over their sum), ``skew1``, ``skew2`` (mean-direction offsets over the
-        extent, weight 1/10).
-    noise : float
-        Estimated relative noise of the pair (region perimeters and, for real images, imaging).
-    """
-
-    score: float
-    equivalent: bool
-    threshold: float
-    components: dict
-    noise: float
-
-
-def _noise(F: Features) -> float:
-    """Relative noise of a region's features from pixelization: 0.3 sqrt(perimeter) / area (pixels).
-
-    A boundary pixel's coverage is uncertain by about +-1/2 (uniform: sd 0.29) for a hard mask; the
-    errors of the ~perimeter boundary pixels add up like a random walk.
-    """
-    return 0.3 * np.sqrt(max(F.boundary, 1.0)) / max(F.support, 1.0)
-
-
-def equivalence(
-    features_a: Features, features_b: Features, threshold: float | None = None
-) -> Equivalence:
-    """Can the two regions be one stationary object seen after a camera rotation? (Sec. 7, Thm 5).
-
-    The score compares the solid angle and the eigenvalues of the centred tensor (the invariant
-    principal values of Sec. 6) and, with a tenth of the weight, the mean-direction offsets (the
-    relation of a to B, Kanatani's ``a^T B a``, ``a^T B^2 a``):
-    ``score = max(|d beta| / beta, |d lam1| / S, |d lam2| / S, |d s1| / 10, |d s2| / 10)`` with
-    ``S = lam1 + lam2`` and ``s_i = |abar . k_i| / sqrt(S)`` averaged over the two views.
-
-    Parameters
-    ----------
-    features_a, features_b : Features
-    threshold : float, optional
-        Default ``max(DEFAULT_EQUIVALENCE_FLOOR, DEFAULT_NOISE_FACTOR * noise)`` where noise combines
-        the perimeter-based discretization noise of the two regions and their ``imaging_noise`` (real
-        images through a background model; see docs/camera.md).
-
-    Returns
-    -------
-    Equivalence
-    """
-    ca, cb = _centred(features_a), _centred(features_b)
-    S = 0.5 * (ca.size2 + cb.size2)
-    sa = np.abs(ca.abar @ ca.vec[:, :2]) / np.sqrt(ca.size2)
-    sb = np.abs(cb.abar @ cb.vec[:, :2]) / np.sqrt(cb.size2)
-    comps = {
-        "area": abs(ca.beta - cb.beta) / (0.5 * (ca.beta + cb.beta)),
-        "lam1": abs(ca.lam[0] - cb.lam[0]) / S,
-        "lam2": abs(ca.lam[1] - cb.lam[1]) / S,
-        "skew1": abs(sa[0] - sb[0]) / 10.0,
-        "skew2": abs(sa[1] - sb[1]) / 10.0,
-    }
-    noise = float(np.linalg.norm([_noise(features_a), _noise(features_b),
-                                  features_a.imaging_noise, features_b.imaging_noise]))
-    thr = max(DEFAULT_EQUIVALENCE_FLOOR, DEFAULT_NOISE_FACTOR * noise) if threshold is None else float(threshold)
-    score = float(max(comps.values()))
-    return Equivalence(score, bool(score <= thr), thr, {k: float(v) for k, v in comps.items()}, noise)
-
 
 # --------------------------------------------------------------------------------------------------
 # camera rotation (Sec. 7)
@@ -232,14 +105,8 @@ def _proper(E: np.ndarray) -> np.ndarray:
 
 
 def _rotation_between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Smallest rotation R with ``R^T u`` parallel to ``v`` (i.e. ``R v || u``)."""
-    u = u / np.linalg.norm(u)
-    v = v / np.linalg.norm(v)
-    axis = np.cross(v, u)
-    s, c = np.linalg.norm(axis), float(v @ u)
-    if s < 1e-15:
-        return np.eye(3) if c > 0 else Rotation.from_rotvec(np.pi * _any_perp(u)).as_matrix()
-    return Rotation.from_rotvec(axis / s * np.arctan2(s, c)).as_matrix()
+    """Smallest rotation R with ``R^T u`` parallel to ``v`` (i.e. ``R v || u``): the rotor from v to u."""
+    return matrix_from_quaternion(rotor_between(v, u))
 
 
 def _any_perp(u: np.ndarray) -> np.ndarray:
@@ -261,6 +128,119 @@ def _overlap(image_a, image_b, R, fa: Features) -> float:
     b = np.asarray(image_b, dtype=float)
     den = np.maximum(warped, b).sum()
     return float(np.minimum(warped, b).sum() / den) if den > 0 else 0.0
+
+
+@dataclass(frozen=True)
+class _Views:
+    """What :func:`estimate_camera_rotation` compares: both views' features, centred quantities and
+    eigenvector frames of ``B`` (eigenvalues ascending), the relative gaps of the view-averaged
+    normalised eigenvalues, the equal-eigenvalue tolerance and the discretization noise."""
+
+    fa: Features
+    fb: Features
+    ca: _Centred
+    cb: _Centred
+    S: float  # mean squared angular extent of the two views
+    Ea: np.ndarray
+    Eb: np.ndarray
+    gap12: float
+    gap23: float
+    tol: float
+    noise: float
+
+    def cost(self, R: np.ndarray) -> float:
+        return float(np.sum(_residuals(R, self.ca, self.cb, self.S) ** 2))
+
+
+def _views(fa: Features, fb: Features, eig_tol: float | None) -> _Views:
+    if abs(fa.focal - fb.focal) > 1e-9 * fa.focal:
+        raise InputError("the two views must have the same focal length")
+    ca, cb = _centred(fa), _centred(fb)
+    noise = float(np.hypot(_noise(fa), _noise(fb)))
+    tol = max(2e-3, 4 * noise) if eig_tol is None else float(eig_tol)
+    sa, Ea = np.linalg.eigh(fa.B)
+    sb, Eb = np.linalg.eigh(fb.B)
+    s = 0.5 * (sa / sa.sum() + sb / sb.sum())
+    gap12 = (s[1] - s[0]) / (s[1] + s[0])
+    gap23 = (s[2] - s[1]) / (s[2] + s[1])
+    return _Views(fa, fb, ca, cb, 0.5 * (ca.size2 + cb.size2), Ea, Eb, gap12, gap23, tol, noise)
+
+
+#: Sign changes of the eigenvector frame of view b that keep it right-handed (case "distinct").
+_SIGN_FLIPS = ([1, 1, 1], [-1, -1, 1], [-1, 1, -1], [1, -1, -1])
+
+
+def _candidates(v: _Views, parallel_tol: float) -> tuple[str, list[np.ndarray]]:
+    """The eigenvalue case and its candidate rotations, unranked (see :func:`estimate_camera_rotation`)."""
+    if v.gap12 > v.tol and v.gap23 > v.tol:  # (7.3): R = R1 R2^T over the sign choices of R2
+        R1 = _proper(v.Ea)
+        return "distinct", [R1 @ (_proper(v.Eb) @ np.diag(signs)).T for signs in _SIGN_FLIPS]
+    single = 2 if v.gap12 <= v.tol else 0  # index of the eigenvalue that is not repeated
+    ea, eb = v.Ea[:, single], v.Eb[:, single]
+    ua = v.ca.abar - (v.ca.abar @ ea) * ea
+    ub = v.cb.abar - (v.cb.abar @ eb) * eb
+    off = 0.5 * (np.linalg.norm(ua) + np.linalg.norm(ub)) / v.S**1.5
+    if off <= parallel_tol:
+        return "two-equal-higher", _free_angle_candidates(v, ea, eb)
+    cands = [_frame_with_a(ea, v.fa.a) @ _frame_with_a(eb, v.fb.a).T]
+    if abs(ea @ v.ca.abar) < 1e-3 * np.linalg.norm(v.ca.abar):  # a perpendicular to e1: two solutions
+        cands.append(_frame_with_a(-ea, v.fa.a) @ _frame_with_a(-eb, v.fb.a).T)
+    return "two-equal", cands
+
+
+def _free_angle_candidates(v: _Views, ea: np.ndarray, eb: np.ndarray) -> list[np.ndarray]:
+    """``a`` along the single axis: the local minima of the cost over the free angle (1 degree steps)."""
+    Fa = _frame_with_a(ea, ea + _any_perp(ea))
+    Fb0 = _frame_with_a(eb, eb + _any_perp(eb))
+    sgn = 1.0 if (ea @ v.fa.a) * (eb @ v.fb.a) >= 0 else -1.0
+    Fb0 = Fb0 @ np.diag([sgn, 1.0, sgn])
+    ang = np.linspace(0, 2 * np.pi, 360, endpoint=False)
+    turns = matrix_from_rotvec(np.stack([ang, np.zeros_like(ang), np.zeros_like(ang)], axis=-1))
+    rots = [Fa @ (Fb0 @ T).T for T in turns]
+    costs = np.array([v.cost(R) for R in rots])
+    local = np.flatnonzero((costs <= np.roll(costs, 1)) & (costs <= np.roll(costs, -1)))
+    return [rots[i] for i in local[np.argsort(costs[local])]]
+
+
+def _ranked(v: _Views, cands: list[np.ndarray]) -> tuple[list[np.ndarray], float]:
+    """Candidates by cost, best first, and the margin ``(|r_2| - |r_1|) / noise`` (inf for one)."""
+    costs = [v.cost(R) for R in cands]
+    order = np.argsort(costs)
+    cands = [cands[i] for i in order]
+    costs = [costs[i] for i in order]
+    margin = (np.sqrt(costs[1]) - np.sqrt(costs[0])) / v.noise if len(costs) > 1 else float("inf")
+    return cands, margin
+
+
+_FREE_ANGLE = (
+    "B has two equal eigenvalues and a is parallel to the single axis: the rotation about "
+    "that axis is undetermined (the weight-3 features do not fix it either)"
+)
+_HALF_TURN = (
+    "two candidate rotations fit about equally (the region is nearly symmetric under a "
+    "half-turn about its axis); pass the images for Kanatani's overlap test"
+)
+
+
+def _break_tie(
+    case: str, cands: list[np.ndarray], images, fa: Features
+) -> tuple[list[np.ndarray], bool, str, tuple | None]:
+    """The best two candidates fit about equally: Kanatani's overlap test decides when it can.
+
+    Returns the candidates (reordered by overlap), whether the choice stays degenerate, why, and the
+    overlaps (None without images).
+    """
+    if case == "two-equal-higher":
+        return cands, True, _FREE_ANGLE, None
+    if images is None:
+        return cands, True, _HALF_TURN, None
+    overlap = [_overlap(images[0], images[1], R, fa) for R in cands]
+    best = int(np.argmax(overlap))
+    cands = [cands[best]] + [c for i, c in enumerate(cands) if i != best]
+    overlap = [overlap[best]] + [o for i, o in enumerate(overlap) if i != best]
+    if overlap[0] - max(overlap[1:]) < 1e-3:
+        return cands, True, "two candidate rotations fit equally well, also by the overlap test", tuple(overlap)
+    return cands, False, "", tuple(overlap)
 
 
 def estimate_camera_rotation(
@@ -310,95 +290,28 @@ def estimate_camera_rotation(
     -------
     CameraRotation
     """
-    fa, fb = features_a, features_b
-    if abs(fa.focal - fb.focal) > 1e-9 * fa.focal:
-        raise InputError("the two views must have the same focal length")
-    ca, cb = _centred(fa), _centred(fb)
-    S = 0.5 * (ca.size2 + cb.size2)
-    noise = float(np.hypot(_noise(fa), _noise(fb)))
-    tol = max(2e-3, 4 * noise) if eig_tol is None else float(eig_tol)
-    sa, Ea = np.linalg.eigh(fa.B)
-    sb, Eb = np.linalg.eigh(fb.B)
-    s = 0.5 * (sa / sa.sum() + sb / sb.sum())
-    gap12 = (s[1] - s[0]) / (s[1] + s[0])
-    gap23 = (s[2] - s[1]) / (s[2] + s[1])
-    cost = lambda R: float(np.sum(_residuals(R, ca, cb, S) ** 2))  # noqa: E731
+    v = _views(features_a, features_b, eig_tol)
+    if v.gap12 <= v.tol and v.gap23 <= v.tol:
+        R = _rotation_between(features_a.a, features_b.a)
+        return CameraRotation(R, True, "B is proportional to I: any rotation about a fits", "undetermined",
+                              float(np.sqrt(v.cost(R) / 33)), 1.0, (R,))
+    case, cands = _candidates(v, parallel_tol)
+    cands, margin = _ranked(v, cands)
     degenerate, reason, overlap = False, "", None
-    fallback = _rotation_between(fa.a, fb.a)
-
-    if gap12 <= tol and gap23 <= tol:
-        return CameraRotation(fallback, True, "B is proportional to I: any rotation about a fits", "undetermined",
-                              float(np.sqrt(cost(fallback) / 33)), 1.0, (fallback,))
-    if gap12 > tol and gap23 > tol:
-        case = "distinct"
-        R1 = _proper(Ea)
-        cands = []
-        for signs in ([1, 1, 1], [-1, -1, 1], [-1, 1, -1], [1, -1, -1]):
-            R2 = _proper(Eb) @ np.diag(signs)
-            cands.append(R1 @ R2.T)
-    else:
-        single = 2 if gap12 <= tol else 0  # index of the eigenvalue that is not repeated
-        ea, eb = Ea[:, single], Eb[:, single]
-        ua = ca.abar - (ca.abar @ ea) * ea
-        ub = cb.abar - (cb.abar @ eb) * eb
-        off = 0.5 * (np.linalg.norm(ua) + np.linalg.norm(ub)) / S**1.5
-        if off > parallel_tol:
-            case = "two-equal"
-            cands = [_frame_with_a(ea, fa.a) @ _frame_with_a(eb, fb.a).T]
-            if abs(ea @ ca.abar) < 1e-3 * np.linalg.norm(ca.abar):  # a perpendicular to e1: two solutions
-                cands.append(_frame_with_a(-ea, fa.a) @ _frame_with_a(-eb, fb.a).T)
-        else:
-            case = "two-equal-higher"
-            Fa = _frame_with_a(ea, ea + _any_perp(ea))
-            Fb0 = _frame_with_a(eb, eb + _any_perp(eb))
-            sgn = 1.0 if (ea @ fa.a) * (eb @ fb.a) >= 0 else -1.0
-            Fb0 = Fb0 @ np.diag([sgn, 1.0, sgn])
-            ang = np.linspace(0, 2 * np.pi, 360, endpoint=False)
-            rots = [Fa @ (Fb0 @ Rotation.from_rotvec([t, 0, 0]).as_matrix()).T for t in ang]
-            costs = np.array([cost(R) for R in rots])
-            local = np.flatnonzero((costs <= np.roll(costs, 1)) & (costs <= np.roll(costs, -1)))
-            local = local[np.argsort(costs[local])]
-            cands = [rots[i] for i in local]
-
-    costs = [cost(R) for R in cands]
-    order = np.argsort(costs)
-    cands = [cands[i] for i in order]
-    costs = [costs[i] for i in order]
-    # separation of the best two candidates in units of the discretization noise
-    margin = (np.sqrt(costs[1]) - np.sqrt(costs[0])) / noise if len(costs) > 1 else float("inf")
     if margin < margin_tol:
-        if case == "two-equal-higher":
-            degenerate = True
-            reason = (
-                "B has two equal eigenvalues and a is parallel to the single axis: the rotation about "
-                "that axis is undetermined (the weight-3 features do not fix it either)"
-            )
-        elif images is not None:
-            overlap = tuple(_overlap(images[0], images[1], R, fa) for R in cands)
-            best = int(np.argmax(overlap))
-            cands = [cands[best]] + [c for i, c in enumerate(cands) if i != best]
-            overlap = (overlap[best],) + tuple(o for i, o in enumerate(overlap) if i != best)
-            if overlap[0] - max(overlap[1:]) < 1e-3:
-                degenerate = True
-                reason = "two candidate rotations fit equally well, also by the overlap test"
-        else:
-            degenerate = True
-            reason = (
-                "two candidate rotations fit about equally (the region is nearly symmetric under a "
-                "half-turn about its axis); pass the images for Kanatani's overlap test"
-            )
+        cands, degenerate, reason, overlap = _break_tie(case, cands, images, features_a)
     R = cands[0]
     if refine and not (degenerate and case != "distinct"):
-        R = _refine(R, ca, cb, S)
-    res = float(np.sqrt(np.mean(_residuals(R, ca, cb, S) ** 2)))
+        R = _refine(R, v.ca, v.cb, v.S)
+    res = float(np.sqrt(np.mean(_residuals(R, v.ca, v.cb, v.S) ** 2)))
     return CameraRotation(R, degenerate, reason, case, res, float(margin), tuple(cands), overlap)
 
 
 def _refine(R0: np.ndarray, ca: _Centred, cb: _Centred, S: float) -> np.ndarray:
     """Least squares over the rotation vector of a correction ``R = R0 exp([w]x)``."""
-    fun = lambda w: _residuals(R0 @ Rotation.from_rotvec(w).as_matrix(), ca, cb, S)  # noqa: E731
+    fun = lambda w: _residuals(R0 @ matrix_from_rotvec(w), ca, cb, S)  # noqa: E731
     sol = least_squares(fun, np.zeros(3), method="lm", xtol=1e-14, ftol=1e-14)
-    return R0 @ Rotation.from_rotvec(sol.x).as_matrix()
+    return R0 @ matrix_from_rotvec(sol.x)
 
 
 def camera_rotation(features_a: Features, features_b: Features, *, strict: bool = False) -> np.ndarray:
