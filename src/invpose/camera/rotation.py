@@ -253,7 +253,7 @@ def estimate_camera_rotation(
     parallel_tol: float = 0.05,
     margin_tol: float = 3.0,
 ) -> CameraRotation:
-    """Camera rotation between two views of one region (001_5f55b09f299bd8cb.txt Sec. 7, eq. 7.3).
+    """Camera rotation between two views of one region (001_5f55b09f299bd8cb.txt Sec. 7, eq. (7.3)).
 
     Cases (with the eigenvalues of B ascending, ``sigma_3`` the largest):
 
@@ -289,6 +289,23 @@ def estimate_camera_rotation(
     Returns
     -------
     CameraRotation
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.spatial.transform import Rotation
+    >>> from invpose.camera import rotation_features
+    >>> from invpose.camera.synthetic import polygon_region, render
+    >>> region = polygon_region(np.array([[-20.0, -10.0], [25.0, -15.0], [15.0, 20.0], [-10.0, 18.0]]) + 47.5)
+    >>> R = Rotation.from_rotvec(np.radians([4.0, -3.0, 20.0])).as_matrix()  # the camera turns by R
+    >>> view_a, view_b = render(region, (96, 96), 120.0), render(region, (96, 96), 120.0, R)
+    >>> fa, fb = rotation_features(view_a, 120.0), rotation_features(view_b, 120.0)
+    >>> from invpose.camera import estimate_camera_rotation
+    >>> def angle_deg(R1, R2):  # angle of R1^T R2, degrees
+    ...     return float(np.degrees(Rotation.from_matrix(R1.T @ R2).magnitude()))
+    >>> est = estimate_camera_rotation(fa, fb)
+    >>> est.case, est.degenerate, angle_deg(est.rotation, R) < 0.5
+    ('distinct', False, True)
     """
     v = _views(features_a, features_b, eig_tol)
     if v.gap12 <= v.tol and v.gap23 <= v.tol:
@@ -319,6 +336,38 @@ def camera_rotation(features_a: Features, features_b: Features, *, strict: bool 
 
     See :func:`estimate_camera_rotation` for the cases, the degenerate flag and the residual; with
     ``strict=True`` an undetermined rotation raises :class:`~invpose.errors.DegenerateError`.
+
+    Parameters
+    ----------
+    features_a, features_b : Features
+        From :func:`rotation_features` of the two views (same focal length).
+    strict : bool
+        Raise instead of returning an undetermined rotation.
+
+    Returns
+    -------
+    ndarray of shape (3, 3)
+
+    Raises
+    ------
+    DegenerateError
+        With ``strict=True``, when the rotation is undetermined.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.spatial.transform import Rotation
+    >>> from invpose.camera import rotation_features
+    >>> from invpose.camera.synthetic import polygon_region, render
+    >>> region = polygon_region(np.array([[-20.0, -10.0], [25.0, -15.0], [15.0, 20.0], [-10.0, 18.0]]) + 47.5)
+    >>> R = Rotation.from_rotvec(np.radians([4.0, -3.0, 20.0])).as_matrix()  # the camera turns by R
+    >>> view_a, view_b = render(region, (96, 96), 120.0), render(region, (96, 96), 120.0, R)
+    >>> fa, fb = rotation_features(view_a, 120.0), rotation_features(view_b, 120.0)
+    >>> from invpose.camera import camera_rotation
+    >>> def angle_deg(R1, R2):  # angle of R1^T R2, degrees
+    ...     return float(np.degrees(Rotation.from_matrix(R1.T @ R2).magnitude()))
+    >>> angle_deg(camera_rotation(fa, fb), R) < 0.5
+    True
     """
     est = estimate_camera_rotation(features_a, features_b)
     if strict and est.degenerate:
@@ -336,7 +385,46 @@ def warp_camera_rotation(
     output_shape: tuple[int, int] | None = None,
     fill: float = 0.0,
 ) -> np.ndarray:
-    """The image seen after the camera turns by ``rotation`` (Thm 1, eq. 2.2): warp by ``K R^T K^-1``."""
+    """The image seen after the camera turns by ``rotation``: warp by ``K R^T K^-1``.
+
+    001_5f55b09f299bd8cb.txt Thm 1, eq. (2.2).
+
+    Parameters
+    ----------
+    image : ndarray of shape (H, W) or (H, W, C)
+        The view before the turn.
+    rotation : ndarray of shape (3, 3)
+        Camera rotation.
+    focal : float
+        Focal length in pixels.
+    principal_point : (cx, cy), optional
+        Default the image centre.
+    interp : {"nearest", "bilinear"}
+        Interpolation.
+    output_shape : (H_out, W_out), optional
+        Default the input's.
+    fill : float
+        Value of pixels that see nothing of the input.
+
+    Returns
+    -------
+    ndarray of shape output_shape (+ (C,)), float64
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.spatial.transform import Rotation
+    >>> from invpose.camera import rotation_features
+    >>> from invpose.camera.synthetic import polygon_region, render
+    >>> region = polygon_region(np.array([[-20.0, -10.0], [25.0, -15.0], [15.0, 20.0], [-10.0, 18.0]]) + 47.5)
+    >>> R = Rotation.from_rotvec(np.radians([4.0, -3.0, 20.0])).as_matrix()  # the camera turns by R
+    >>> view_a, view_b = render(region, (96, 96), 120.0), render(region, (96, 96), 120.0, R)
+    >>> fa, fb = rotation_features(view_a, 120.0), rotation_features(view_b, 120.0)
+    >>> from invpose.camera import warp_camera_rotation
+    >>> warped = warp_camera_rotation(view_a, R, 120.0)
+    >>> bool(np.abs(warped - view_b).mean() < 0.01)  # the rendered view b, up to interpolation
+    True
+    """
     img = np.asarray(image)
     H, W = img.shape[:2]
     cx, cy = ((W - 1) / 2.0, (H - 1) / 2.0) if principal_point is None else principal_point
@@ -375,7 +463,36 @@ class StandardPosition:
 
 
 def standard_position(features: Features, *, eig_tol: float = 2e-3) -> StandardPosition:
-    """The camera rotation to Kanatani's standard position (001_5f55b09f299bd8cb.txt Sec. 8)."""
+    """The camera rotation to Kanatani's standard position (001_5f55b09f299bd8cb.txt Sec. 8).
+
+    Parameters
+    ----------
+    features : Features
+        From :func:`rotation_features`.
+    eig_tol : float
+        Relative gap of the two smaller principal values below which the axes count as undetermined.
+
+    Returns
+    -------
+    StandardPosition
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.spatial.transform import Rotation
+    >>> from invpose.camera import rotation_features
+    >>> from invpose.camera.synthetic import polygon_region, render
+    >>> region = polygon_region(np.array([[-20.0, -10.0], [25.0, -15.0], [15.0, 20.0], [-10.0, 18.0]]) + 47.5)
+    >>> R = Rotation.from_rotvec(np.radians([4.0, -3.0, 20.0])).as_matrix()  # the camera turns by R
+    >>> view_a, view_b = render(region, (96, 96), 120.0), render(region, (96, 96), 120.0, R)
+    >>> fa, fb = rotation_features(view_a, 120.0), rotation_features(view_b, 120.0)
+    >>> from invpose.camera import standard_position
+    >>> sa, sb = standard_position(fa), standard_position(fb)
+    >>> R_ab = sa.rotation @ sb.rotation.T  # both reach one standard position: R = R_a R_b^T
+    >>> error_deg = float(np.degrees(Rotation.from_matrix(R_ab.T @ R).magnitude()))
+    >>> np.allclose(sa.sigma, sb.sigma, rtol=2e-3), error_deg < 0.5
+    (True, True)
+    """
     s, E = np.linalg.eigh(features.B)
     E = E[:, [1, 0, 2]]  # sigma_1 >= sigma_2 (x along the major invariant axis), sigma_3 largest
     s = s[[1, 0, 2]]
@@ -406,7 +523,41 @@ def standard_position_image(
     *,
     interp: str = "bilinear",
 ) -> tuple[np.ndarray, StandardPosition]:
-    """The image warped to the standard position (Sec. 8), and the :class:`StandardPosition`."""
+    """The image warped to the standard position (Sec. 8), and the :class:`StandardPosition`.
+
+    Parameters
+    ----------
+    image : ndarray of shape (H, W)
+        Mask or non-negative gray image.
+    focal : float
+        Focal length in pixels.
+    principal_point : (cx, cy), optional
+        Default the image centre.
+    interp : {"nearest", "bilinear"}
+        Interpolation of the warp.
+
+    Returns
+    -------
+    warped : ndarray of shape (H, W)
+        The image after the camera turned by ``position.rotation``.
+    position : StandardPosition
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.spatial.transform import Rotation
+    >>> from invpose.camera import rotation_features
+    >>> from invpose.camera.synthetic import polygon_region, render
+    >>> region = polygon_region(np.array([[-20.0, -10.0], [25.0, -15.0], [15.0, 20.0], [-10.0, 18.0]]) + 47.5)
+    >>> R = Rotation.from_rotvec(np.radians([4.0, -3.0, 20.0])).as_matrix()  # the camera turns by R
+    >>> view_a, view_b = render(region, (96, 96), 120.0), render(region, (96, 96), 120.0, R)
+    >>> fa, fb = rotation_features(view_a, 120.0), rotation_features(view_b, 120.0)
+    >>> from invpose.camera import standard_position_image
+    >>> warped_a, pos_a = standard_position_image(view_a, 120.0)
+    >>> warped_b, pos_b = standard_position_image(view_b, 120.0)
+    >>> bool(np.abs(warped_a - warped_b).mean() < 0.01)  # both views land in one standard position
+    True
+    """
     feats = rotation_features(image, focal, principal_point)
     sp = standard_position(feats)
     warped = warp_camera_rotation(image, sp.rotation, focal, feats.principal_point, interp=interp)
