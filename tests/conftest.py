@@ -28,7 +28,7 @@ def rng() -> np.random.Generator:
 @pytest.fixture(scope="session")
 def data_dir() -> Path:
     if not DATA_DIR.is_dir():
-        pytest.skip(f"shared test data not found at {DATA_DIR}")
+        pytest.skip(f"shared test data not found at {DATA_DIR} (set INVPOSE_DATA to the data folder)")
     return DATA_DIR
 
 

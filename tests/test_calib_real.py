@@ -22,7 +22,7 @@ cv2 = pytest.importorskip("cv2")
 def ring(data_dir):
     d = data_dir / "middlebury" / "templeSparseRing"
     if not d.is_dir():
-        pytest.skip("templeSparseRing not found")
+        pytest.skip(f"templeSparseRing not found in {data_dir} (INVPOSE_DATA names the shared data folder)")
     cams = {}
     for line in (d / "templeSR_par.txt").read_text().splitlines()[1:]:
         parts = line.split()

@@ -4,10 +4,12 @@ Each topic registers its subcommands in a module of :mod:`invpose.commands` (``o
 ``camera``, ``eye``, ``calib``, ``batch``); this file only builds the parser, runs the chosen handler
 and turns its :class:`~invpose.commands.common.CommandResult` into output and an exit code:
 
-* 0 success; 1 internal error (a bug: one line, ``INVPOSE_DEBUG=1`` shows the traceback);
-  2 bad input or usage (one line on stderr, nothing on stdout; also numbers so large that arithmetic
-  overflows, data nested too deeply, out of memory); 3 undetermined answer
-  (degenerate): the JSON object is still printed, with ``"degenerate": true`` and a ``"reason"``.
+* exit codes (:mod:`invpose.commands.common`): 0 success; 1 internal error (a bug: one line,
+  ``INVPOSE_DEBUG=1`` shows the traceback); 2 bad input or usage (one line on stderr, nothing on
+  stdout; also numbers so large that arithmetic overflows, data nested too deeply, out of memory); 3
+  undetermined answer (degenerate): the JSON object is still printed, with ``"degenerate": true`` and
+  a ``"reason"``.
+* every error line names the subcommand: ``invpose camrot: --focal must be ...``.
 * ``--json``: exactly one JSON object on stdout; otherwise readable text.
 """
 
@@ -20,46 +22,43 @@ import logging
 import os
 import sys
 import warnings
-from typing import Sequence
+from collections.abc import Sequence
 
-import numpy as np
-
-from .errors import InputError
+from .commands.common import EXIT_BAD_INPUT, EXIT_INTERNAL, Parser, fail
+from .errors import InputError, one_line
 
 #: Topic modules that register subcommands (imported plainly: a broken module is an error, not a missing command).
 COMMAND_MODULES = ("objects3d", "camera", "eye", "calib", "batch")
 
 
-class _Parser(argparse.ArgumentParser):
-    """argparse with a one-line usage error and exit code 2."""
-
-    def error(self, message: str) -> None:  # type: ignore[override]
-        sys.stderr.write(f"invpose: error: {message}\n")
-        raise SystemExit(2)
-
-
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="invpose", description="pose and invariants under rotation groups, without point correspondences")
+    """The ``invpose`` parser with every topic's subcommands (``invpose COMMAND --help`` for each)."""
+    parser = Parser(prog="invpose", description="pose and invariants under rotation groups, without point "
+                    "correspondences", epilog="exit codes: 0 success, 1 internal error, 2 bad input or usage, "
+                    "3 undetermined answer (degenerate); docs/cli.md")
     from . import __version__
 
     parser.add_argument("--version", action="version", version=f"invpose {__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
     for name in COMMAND_MODULES:
         importlib.import_module(f"invpose.commands.{name}").register(sub)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``invpose argv``; returns the exit code (usage errors raise ``SystemExit(2)``)."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, extra = parser.parse_known_args(argv)
+    prog = getattr(args, "command_prog", None)
     if not getattr(args, "handler", None):
-        where = " ".join(n for n in (getattr(args, "command", None), getattr(args, "listing_command", None)) if n)
-        sys.stderr.write(f"invpose{' ' + where if where else ''}: error: a subcommand is required "
-                         f"(invpose {where + ' ' if where else ''}--help lists them)\n")
-        return 2
+        where = " ".join(["invpose"] + [n for n in (getattr(args, "command", None),
+                                                     getattr(args, "listing_command", None)) if n])
+        fail(where, f"a subcommand is required ({where} --help lists them)")
+    if extra:  # the subcommand's own message, not the top parser's "invpose: ..."
+        fail(prog, f"unrecognized arguments: {' '.join(extra)}")
     code, out, notes, err = _run(args)
     if err is not None:
-        sys.stderr.write(f"invpose {args.command}: {err}\n")
+        sys.stderr.write(f"{prog}: {err}\n")
         return code
     sys.stdout.write(out)
     for w in notes:
@@ -78,11 +77,11 @@ def _run(args: argparse.Namespace) -> tuple[int, str, list[str], str | None]:
     """Run the handler with the boundary's guards: the voxel limit (``--max-voxels``), overflow as an
     error, third-party warnings and log records kept off stderr. Returns ``(exit code, stdout text,
     warning lines, error line or None)``."""
+    import numpy as np
+
     from ._files import limits
 
-    max_voxels = getattr(args, "max_voxels", None)
-    if max_voxels is not None and max_voxels < 1:
-        return 2, "", [], f"error: --max-voxels must be a positive integer, got {max_voxels}"
+    max_voxels = getattr(args, "max_voxels", None)  # >= 1: its argparse type checks
     previous_log = logging.root.manager.disable
     logging.disable(logging.CRITICAL)  # tifffile, nibabel, distributed: no log lines before our one line
     try:
@@ -90,14 +89,14 @@ def _run(args: argparse.Namespace) -> tuple[int, str, list[str], str | None]:
             warnings.simplefilter("always")
             result = args.handler(args)
     except _BAD_INPUT as exc:
-        return 2, "", [], f"error: {_one_line(str(exc))}"
+        return EXIT_BAD_INPUT, "", [], _message(exc)
     except tuple(_TOO_LARGE) as exc:
-        detail = _one_line(str(exc))
-        return 2, "", [], f"error: {_TOO_LARGE[type(exc)]}{': ' + detail if detail != 'invalid input' else ''}"
+        detail = _message(exc)
+        return EXIT_BAD_INPUT, "", [], f"{_TOO_LARGE[type(exc)]}{': ' + detail if detail != _NO_MESSAGE else ''}"
     except Exception as exc:  # a bug, not the user's fault: one line, exit 1 (INVPOSE_DEBUG=1 re-raises)
         if os.environ.get("INVPOSE_DEBUG"):
             raise
-        return 1, "", [], f"internal error: {type(exc).__name__}: {_one_line(str(exc))}"
+        return EXIT_INTERNAL, "", [], f"internal error: {type(exc).__name__}: {_message(exc)}"
     finally:
         logging.disable(previous_log)
     as_json = getattr(args, "json", False)
@@ -120,8 +119,13 @@ def _cli_words(msg: str) -> str:
     return msg.replace("force=True", "--force").replace("lazy=True", "--lazy")
 
 
-def _one_line(msg: str) -> str:
-    return _cli_words(" ".join(msg.split())) or "invalid input"
+#: The line of an exception without a message.
+_NO_MESSAGE = "invalid input"
+
+
+def _message(exc: BaseException) -> str:
+    """An exception's message as one line in command-line words."""
+    return _cli_words(one_line(exc, default=_NO_MESSAGE))
 
 
 if __name__ == "__main__":  # pragma: no cover

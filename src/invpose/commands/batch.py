@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError
-from .common import CommandResult, add_command, degenerate_exit, jsonable
+from .common import CommandResult, add_command, bounded_int, degenerate_exit, jsonable
 
 
 def register(sub: Any) -> None:
@@ -15,24 +15,30 @@ def register(sub: Any) -> None:
     p.add_argument("inputs", nargs="+", metavar="INPUT_DIR_OR_GLOB", help="directories, globs (quote them) or files")
     p.add_argument("--out", required=True, metavar="RESULTS.csv|.parquet",
                    help="the table; rows already in it are skipped (resume)")
-    p.add_argument("--invariants", type=int, default=4, metavar="N",
-                   help="order of the scale-invariant O(3) invariants (3..12; 0: none; default 4)")
+    p.add_argument("--invariants", type=bounded_int(3, 12, also=(0,)), default=4, metavar="N",
+                   help="order of the scale-invariant O(3) invariants (0: none)")
     p.add_argument("--pose", action="store_true", help="add the pose columns (rotation R_ij, translation, ...)")
     p.add_argument("--scheduler", default=None, metavar="ADDR",
                    help="dask.distributed scheduler address (tcp://host:port), or 'threads' / 'processes' "
                         "for a local pool; default: one file after another in this process")
-    p.add_argument("--workers", type=int, default=None, help="pool size for --scheduler threads/processes")
+    p.add_argument("--workers", type=bounded_int(1), default=None, metavar="N",
+                   help="pool size for --scheduler threads/processes (default: Python's, the number of CPUs for "
+                        "processes, CPUs + 4 up to 32 for threads)")
     p.add_argument("--mode", choices=("auto", "solid", "surface", "points"), default="auto",
-                   help="mesh density (mesh files only)")
-    p.add_argument("--exact", action="store_true", help="integrate voxels as cubes")
-    p.add_argument("--retry-failed", action="store_true", help="measure again the files whose rows failed")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
-    p.add_argument("--plot", metavar="OUT.png", default=None, help="also draw the invariant-distance matrix")
+                   help="mesh density (mesh files only): solid, surface, points; auto: solid for a watertight "
+                        "mesh, else surface")
+    p.add_argument("--exact", action="store_true",
+                   help="integrate voxels as cubes (default: each voxel a point sample at its centre)")
+    p.add_argument("--retry-failed", action="store_true",
+                   help="measure again the files whose rows failed (default: keep them)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr (default: one)")
+    p.add_argument("--plot", metavar="OUT.png", default=None,
+                   help="also draw the invariant-distance matrix (default: no figure)")
 
     p = add_command(sub, "search", _search, "nearest objects of a batch table by invariant distance")
-    p.add_argument("query", metavar="QUERY_FILE")
+    p.add_argument("query", metavar="QUERY_FILE", help="the object to look up (any format 'invpose batch' reads)")
     p.add_argument("--index", required=True, metavar="RESULTS.csv|.parquet", help="a table made by 'invpose batch'")
-    p.add_argument("-k", type=int, default=5, help="how many results (default 5)")
+    p.add_argument("-k", type=bounded_int(1), default=5, metavar="K", help="how many results")
     p.add_argument("--mode", choices=("auto", "solid", "surface", "points"), default=None,
                    help="mesh density of the query (default: the index's; a point-set file is its points)")
     p.add_argument("--metric", choices=("robust", "euclidean", "norms"), default="robust",
@@ -47,8 +53,6 @@ def register(sub: Any) -> None:
 def _batch(args: argparse.Namespace) -> CommandResult:
     from ..batch import BatchOptions, run_batch
 
-    if args.workers is not None and args.workers < 1:
-        raise InputError(f"--workers must be >= 1, got {args.workers}")
     out = Path(args.out)
     if args.plot and Path(args.plot).resolve() == out.resolve():
         raise InputError("--plot and --out must be different files")

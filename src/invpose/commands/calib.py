@@ -12,9 +12,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .._files import csv_rows, number_type, read_text
+from .._files import csv_rows, read_text
 from ..errors import InputError
-from .common import CommandResult, add_command, degenerate_exit, format_matrix, jsonable
+from .common import CommandResult, add_command, bounded_number, degenerate_exit, format_matrix, jsonable
 
 
 #: A pose file is a few numbers: anything larger is not one.
@@ -101,16 +101,24 @@ def _handler(args: argparse.Namespace) -> CommandResult:
 def register(sub) -> None:
     p = add_command(sub, "calibrate", _handler, "self-calibrate K from image pairs (Kruppa or Pascal)")
     p.add_argument("--pair", action="append", required=True, metavar="MATCHES.csv[,POSE.json]",
-                   help="correspondences (header x1,y1,x2,y2) and, for pascal, the motion X2 = R X1 + t")
-    p.add_argument("--method", choices=["kruppa", "pascal"], default="pascal")
+                   help="one image pair, repeat for more: MATCHES.csv has the header x1,y1,x2,y2 (pixels, one "
+                        "correspondence a row, >= 8); POSE.json (needed by pascal) is the motion "
+                        '{"R": [[r11,r12,r13],[r21,r22,r23],[r31,r32,r33]], "t": [tx,ty,tz]} with X2 = R X1 + t: '
+                        "R a rotation (det +1), t non-zero, any scale")
+    p.add_argument("--method", choices=["kruppa", "pascal"], default="pascal",
+                   help="pascal: Pascal's theorem with the known motions (one pair can suffice); kruppa: "
+                        "Kruppa's equations, no motion needed (>= 3 pairs)")
     p.add_argument("--image-size", nargs=2, required=True, metavar=("W", "H"),
-                   type=number_type("--image-size", low=2, high=MAX_PIXEL_COORD),
-                   help=f"image width and height in pixels (2..{MAX_PIXEL_COORD:g})")
-    p.add_argument("--aspect", type=number_type("--aspect", positive=True, low=1e-3, high=1e3), default=None,
-                   help="known k22/k11 (1e-3..1e3)")
+                   type=bounded_number("--image-size", low=2, high=MAX_PIXEL_COORD),
+                   help="image width and height in pixels (the default principal point is ((W-1)/2, (H-1)/2))")
+    p.add_argument("--aspect", type=bounded_number("--aspect", positive=True, low=1e-3, high=1e3), default=None,
+                   help="known aspect ratio k22/k11 (default: estimated)")
     p.add_argument("--skew", action="store_true", help="estimate k12 too (default: zero skew)")
     p.add_argument("--different-intrinsics", action="store_true",
-                   help="the second image of each pair has its own K (the first camera is calibrated)")
-    p.add_argument("--no-refine", action="store_true", help="skip the maximum-likelihood refinement")
+                   help="the second image of each pair has its own K, the first camera is calibrated "
+                        "(default: one K for all images)")
+    p.add_argument("--no-refine", action="store_true",
+                   help="skip the maximum-likelihood refinement (default: refine K over all pairs)")
     p.add_argument("--pascal-transfer", action="store_true",
-                   help="pascal: also use the tangents carried through F (not the thesis' method; see docs)")
+                   help="pascal: also use the tangents carried through F (a variant, not the thesis' method; "
+                        "docs/selfcalib.md)")

@@ -9,20 +9,21 @@ from typing import Any
 
 import numpy as np
 
-from .._files import number_type
 from ..errors import InputError
-from .common import CommandResult, add_command, degenerate_exit, format_matrix, jsonable
+from .common import CommandResult, add_command, bounded_number, degenerate_exit, format_matrix, jsonable
 
-
-_PP = number_type("--principal-point", low=-1e7, high=1e7)
+#: Focal lengths and principal points beyond this many pixels are not a camera (and overflow K's algebra).
+MAX_PIXELS_FOCAL = 1e7
+_PP = bounded_number("--principal-point", low=-MAX_PIXELS_FOCAL, high=MAX_PIXELS_FOCAL)
+_FOCAL = bounded_number("--focal", positive=True, high=MAX_PIXELS_FOCAL)
 
 
 def register(sub: Any) -> None:
     p = add_command(sub, "camrot", _camrot,
                     "camera rotation between two views of one region (Kanatani), without correspondences")
-    p.add_argument("image_a", metavar="IMG_A")
-    p.add_argument("image_b", metavar="IMG_B")
-    p.add_argument("--focal", type=float, required=True, help="focal length in pixels")
+    p.add_argument("image_a", metavar="IMG_A", help="first view (.png/.jpg/.tif/.npy; colour is made grey)")
+    p.add_argument("image_b", metavar="IMG_B", help="second view, same camera after a rotation")
+    p.add_argument("--focal", type=_FOCAL, required=True, help="focal length in pixels")
     p.add_argument("--principal-point", type=_PP, nargs="+", metavar="C", default=None,
                    help="CX CY (both views) or CX CY CX_B CY_B (one per view); default: the image centre "
                         "((W-1)/2, (H-1)/2), which needs both images of one size")
@@ -30,21 +31,26 @@ def register(sub: Any) -> None:
                    help="background model (default auto: level and noise from each image's border, "
                         "gain- and offset-free weights, common cap where a view is clipped); none: the raw "
                         "pixel values are the weights; VALUE: that level (for both, or VALUE_A,VALUE_B)")
-    p.add_argument("--threshold", type=float, default=None,
+    p.add_argument("--threshold", type=bounded_number("--threshold"), default=None, metavar="T",
                    help="region = a hard mask of the pixels brighter than T (a level set of the texture, "
-                        "which gain moves: not recommended)")
-    p.add_argument("--equivalence-threshold", type=number_type("--equivalence-threshold", positive=True), default=None,
+                        "which gain moves: not recommended; default: the background model of --background)")
+    p.add_argument("--equivalence-threshold", type=bounded_number("--equivalence-threshold", positive=True),
+                   default=None, metavar="S",
                    help="score threshold of the equivalence test (default: noise-scaled, see docs/camera.md)")
-    p.add_argument("--no-refine", action="store_true", help="skip the least-squares refinement")
+    p.add_argument("--no-refine", action="store_true",
+                   help="skip the least-squares refinement (default: refine the closed-form rotation)")
 
     p = add_command(sub, "warp", _warp, "render the view after the camera turns by a rotation vector")
-    p.add_argument("image", metavar="IMG")
-    p.add_argument("--rotation-vector", type=float, nargs=3, metavar=("RX", "RY", "RZ"), required=True,
-                   help="camera rotation as a rotation vector (radians unless --degrees)")
-    p.add_argument("--degrees", action="store_true", help="the rotation vector is in degrees")
-    p.add_argument("--focal", type=float, required=True, help="focal length in pixels")
-    p.add_argument("--principal-point", type=_PP, nargs=2, metavar=("CX", "CY"), default=None)
-    p.add_argument("--interp", choices=("nearest", "bilinear"), default="bilinear")
+    p.add_argument("image", metavar="IMG", help="the view before the turn (.png/.jpg/.tif/.npy, grey or colour)")
+    p.add_argument("--rotation-vector", type=bounded_number("--rotation-vector"), nargs=3,
+                   metavar=("RX", "RY", "RZ"), required=True,
+                   help="camera rotation as a rotation vector: axis times angle (radians unless --degrees)")
+    p.add_argument("--degrees", action="store_true", help="the rotation vector is in degrees (default: radians)")
+    p.add_argument("--focal", type=_FOCAL, required=True, help="focal length in pixels")
+    p.add_argument("--principal-point", type=_PP, nargs=2, metavar=("CX", "CY"), default=None,
+                   help="principal point in pixels (default: the image centre ((W-1)/2, (H-1)/2))")
+    p.add_argument("--interp", choices=("nearest", "bilinear"), default="bilinear",
+                   help="pixel interpolation: nearest (keeps the values, e.g. labels) or bilinear")
     p.add_argument("-o", "--output", required=True, metavar="OUT", help=".png/.tif/.npy output (never the input)")
 
 
@@ -76,23 +82,12 @@ def _background(spec: str) -> str | float | tuple | None:
 
 def _weights(imgs: list, args: argparse.Namespace, pp) -> tuple[list, tuple]:
     """The two views' weights: a hard threshold mask, or the background model (default)."""
-    if args.threshold is not None:
-        if not np.isfinite(args.threshold):
-            raise InputError("--threshold must be finite")
+    if args.threshold is not None:  # finite: its argparse type checks
         return [(im > args.threshold).astype(float) for im in imgs], (None, None)
     from ..camera._region import pair_weights
 
     wa, wb, models = pair_weights(imgs[0], imgs[1], args.focal, pp, background=_background(args.background))
     return [wa, wb], models
-
-
-#: Focal lengths and principal points beyond this many pixels are not a camera (and overflow K's algebra).
-MAX_PIXELS_FOCAL = 1e7
-
-
-def _check_focal(f: float) -> None:
-    if not np.isfinite(f) or f <= 0 or f > MAX_PIXELS_FOCAL:
-        raise InputError(f"--focal must be a positive number up to {MAX_PIXELS_FOCAL:g} pixels, got {f}")
 
 
 def _principal_points(values: list[float] | None, images: list[np.ndarray]) -> list[tuple[float, float] | None]:
@@ -113,7 +108,6 @@ def _principal_points(values: list[float] | None, images: list[np.ndarray]) -> l
 def _camrot(args: argparse.Namespace) -> CommandResult:
     from ..camera import equivalence, estimate_camera_rotation, invariants, rotation_features
 
-    _check_focal(args.focal)
     raw = [_load(p) for p in (args.image_a, args.image_b)]
     pps = _principal_points(args.principal_point, raw)
     imgs, models = _weights(raw, args, None if pps[0] is None else (pps[0], pps[1]))
@@ -212,16 +206,13 @@ def _warp(args: argparse.Namespace) -> CommandResult:
     from ..camera.pinhole import intrinsics, rotation_homography
     from ..imaging.warp import warp_projective
 
-    _check_focal(args.focal)
     src, out = Path(args.image), Path(args.output)
     if src.resolve() == out.resolve() or _same_file(src, out):
         raise InputError(f"refusing to overwrite the input file {src}")
     from ..io import load_image
 
     img = load_image(args.image, colour=True)  # a colour image is warped channel by channel
-    rv = np.asarray(args.rotation_vector, dtype=float)
-    if not np.all(np.isfinite(rv)):
-        raise InputError("--rotation-vector must be finite")
+    rv = np.asarray(args.rotation_vector, dtype=float)  # finite: its argparse type checks
     R = Rotation.from_rotvec(rv, degrees=args.degrees).as_matrix()
     H, W = img.shape[:2]
     cx, cy = args.principal_point if args.principal_point else ((W - 1) / 2.0, (H - 1) / 2.0)

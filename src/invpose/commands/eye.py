@@ -9,7 +9,8 @@ the samples into fixations (:mod:`invpose.eye.fixations`). Prints the primary po
 normal and the thickness (ARCHITECTURE.md); exit 3 with ``"degenerate": true`` when the plane is
 undetermined (too few orientations, or gazes that do not spread in two directions).
 
-``listing figure --out DIR``: the thesis' figures as PNG (Abb. 14, 15/16 of 003).
+``listing figure --out DIR``: the thesis' figures as PNG (003, figures 14 and 15/16: the curved
+Listing plane of a camera head, and the displacement planes of saccades from two gazes).
 """
 
 from __future__ import annotations
@@ -18,17 +19,16 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from .._files import number_type
 from ..errors import InputError
-from .common import CommandResult, add_command, degenerate_exit, jsonable
+from .common import CommandResult, add_command, bounded_number, degenerate_exit, jsonable
 
 
 def register(sub: Any) -> None:
     """Add the ``listing`` group with its ``fit`` and ``figure`` subcommands."""
     group = sub.add_parser(
-        "listing", help="Listing's law for eyes and camera heads", description=__doc__.splitlines()[0]
+        "listing", help="Listing's law for eyes and camera heads",
+        description="Listing's law from the command line: fit Listing's plane to eye orientations (listing fit), "
+                    "draw the thesis' figures (listing figure)",
     )
     lsub = group.add_subparsers(dest="listing_command", metavar="SUBCOMMAND", parser_class=type(group))
     fit = add_command(
@@ -50,15 +50,17 @@ def register(sub: Any) -> None:
         help="average samples into fixations by gaze velocity (needs a time column in seconds)",
     )
     fit.add_argument(
-        "--velocity-threshold", type=number_type("--velocity-threshold", positive=True), default=30.0,
-        metavar="DEG_PER_S", help="with --fixations: largest gaze velocity in a fixation (default 30)",
+        "--velocity-threshold", type=bounded_number("--velocity-threshold", positive=True), default=30.0,
+        metavar="DEG_PER_S", help="with --fixations: largest gaze velocity in a fixation, degrees per second",
     )
     fit.add_argument(
-        "--min-duration", type=number_type("--min-duration", low=0.0), default=0.1, metavar="S",
-        help="with --fixations: shortest fixation in seconds (default 0.1)",
+        "--min-duration", type=bounded_number("--min-duration", low=0.0), default=0.1, metavar="S",
+        help="with --fixations: shortest fixation in seconds",
     )
-    fit.add_argument("--plot", metavar="OUT.png", help="also draw the fit (needs matplotlib)")
-    fig = add_command(lsub, "figure", _figure, "draw Listing's plane (Abb. 15/16) and the curved plane (Abb. 14)")
+    fit.add_argument("--plot", metavar="OUT.png", help="also draw the fit (needs matplotlib; default: no figure)")
+    fig = add_command(lsub, "figure", _figure,
+                      "draw the displacement planes of saccades from two gazes (thesis figures 15/16) and the "
+                      "curved Listing plane of a camera head (figure 14)")
     fig.add_argument("--out", metavar="DIR", required=True, help="folder for the PNG files")
 
 
@@ -113,8 +115,10 @@ def _fit_text(p: dict[str, Any]) -> str:
         lines.append(f"DEGENERATE:        {p['reason']}")
     else:
         lines += [
-            f"primary position:  {vec(p['primary_position'])}  +- {num(p['primary_position_uncertainty_deg'], '.3f')} deg",
-            f"plane normal:      {vec(p['plane_normal'])}  (Gibbs vectors: normal . g = {num(p['plane_offset'], '.6f')})",
+            f"primary position:  {vec(p['primary_position'])}  "
+            f"+- {num(p['primary_position_uncertainty_deg'], '.3f')} deg",
+            f"plane normal:      {vec(p['plane_normal'])}  "
+            f"(Gibbs vectors: normal . g = {num(p['plane_offset'], '.6f')})",
             f"thickness:         {num(p['thickness_deg'])} deg  +- {num(p['thickness_uncertainty_deg'])}",
         ]
     if "plot" in p:

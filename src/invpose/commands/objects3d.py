@@ -7,56 +7,72 @@ from typing import Any
 
 import numpy as np
 
-from .._files import number_type
 from ..errors import InputError
-from .common import CommandResult, add_command, degenerate_exit, format_matrix, jsonable
+from .common import (CommandResult, add_command, bounded_int, bounded_number, degenerate_exit, format_matrix,
+                     jsonable)
+
+#: Highest moment order of ``invariants`` and ``moments`` (the spherical harmonics and the moment
+#: tensors grow as order^3; beyond this the invariants are dominated by rounding).
+MAX_ORDER = 20
 
 
 def register(sub: Any) -> None:
     p = add_command(sub, "align", _align, "align two objects (x_b = R x_a + t) without correspondences")
-    p.add_argument("files", nargs="*", metavar="A B", help="two object files; none: the built-in demo")
+    p.add_argument("files", nargs="*", metavar="A B",
+                   help="two object files (meshes, point sets, volumes); none: the built-in demo")
     _object_options(p)
     _density_options(p, pair=True)
     p.add_argument("--allow-reflection", action="store_true",
                    help="allow a rotoreflection (det R = -1); default: a rigid motion (proper rotation)")
-    p.add_argument("--proper-only", action="store_true", help="accepted no-op alias of the default (rigid)")
-    from ..objects3d.methods import METHODS, method_help  # the one table of closed forms
-    p.add_argument("--method", choices=("auto", *METHODS), default="auto", help=method_help())
+    p.add_argument("--proper-only", action="store_true",
+                   help="a proper rotation only: the default, accepted for old scripts")
+    p.add_argument("--method", choices=("auto", "principal", "canterakis"), default="auto",
+                   help="closed form for the start (default auto: by conditioning)")
     p.add_argument("--refine", choices=("moments", "intensity", "none"), default=None,
                    help="finish: moments (default; least squares over spherical moments), intensity (rigid "
-                        "Mattes mutual information with SimpleITK from the moment pose; volumes; extra [medical]), none")
+                        "Mattes mutual information with SimpleITK from the moment pose; volumes; extra [medical]), "
+                        "none")
     p.add_argument("--no-refine", action="store_true", help="same as --refine none")
     p.add_argument("--save-transform", metavar="OUT.tfm", default=None,
-                   help="write an ITK transform (.tfm/.txt; A fixed, B moving; LPS for NIfTI/DICOM) or FSL .mat")
-    p.add_argument("--resample", metavar="OUT.nii.gz", default=None, help="write B resampled into A's grid (volumes)")
+                   help="write an ITK transform (.tfm/.txt; A fixed, B moving; LPS for NIfTI/DICOM) or FSL .mat "
+                        "(default: none written)")
+    p.add_argument("--resample", metavar="OUT.nii.gz", default=None,
+                   help="write B resampled into A's grid (two volumes; default: none written)")
     p.add_argument("--sample", choices=("asymmetric", "isotropic"), default="asymmetric",
                    help="built-in object for the demo (isotropic: inertia ellipsoid is a sphere)")
-    p.add_argument("--seed", type=int, default=None, help="seed of the demo's random motion")
-    p.add_argument("--plot", metavar="OUT.png", default=None, help="draw both objects before and after alignment")
+    p.add_argument("--seed", type=bounded_int(0), default=None,
+                   help="seed of the demo's random motion (default: a fresh one, printed)")
+    p.add_argument("--plot", metavar="OUT.png", default=None,
+                   help="draw both objects before and after alignment (default: no figure)")
 
     p = add_command(sub, "invariants", _invariants, "complete O(3) / SO(3) invariants of an object")
-    p.add_argument("file")
+    p.add_argument("file", metavar="FILE", help="an object file (mesh, point set or volume)")
     _object_options(p)
     _density_options(p)
-    p.add_argument("--order", type=int, default=4, help="highest moment order (>= 3)")
+    p.add_argument("--order", type=bounded_int(3, MAX_ORDER), default=4, help="highest moment order")
     p.add_argument("--reflection-invariant", action="store_true", help="O(3) instead of SO(3) invariants")
-    p.add_argument("--scale-invariant", action="store_true", help="divide order n by m0 r^n")
-    p.add_argument("--plot", metavar="OUT.png", default=None, help="draw the invariants as bar charts by (n, l)")
+    p.add_argument("--scale-invariant", action="store_true",
+                   help="divide order n by m0 r^n (m0 the mass, r the radius of gyration)")
+    p.add_argument("--plot", metavar="OUT.png", default=None,
+                   help="draw the invariants as bar charts by (n, l) (default: no figure)")
 
     p = add_command(sub, "moments", _moments, "geometric moments M[p][q][r] of an object")
-    p.add_argument("file")
+    p.add_argument("file", metavar="FILE", help="an object file (mesh, point set or volume)")
     _object_options(p)
-    p.add_argument("--order", type=int, default=3)
-    p.add_argument("--central", action="store_true", help="about the centroid")
+    p.add_argument("--order", type=bounded_int(0, MAX_ORDER), default=3, help="highest total order p + q + r")
+    p.add_argument("--central", action="store_true", help="about the centroid (default: about the origin)")
 
 
 def _object_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--mode", choices=("auto", "solid", "surface", "points"), default="auto",
-                   help="mesh density: solid (watertight only), surface (area), points (vertices)")
+                   help="mesh density: solid (watertight only), surface (area), points (vertices); "
+                        "auto: solid for a watertight mesh, else surface")
     p.add_argument("--force", action="store_true", help="allow --mode solid on an open mesh")
-    p.add_argument("--spacing", type=number_type("--spacing", positive=True, low=1e-9, high=1e9), nargs=3,
-                   metavar=("SX", "SY", "SZ"), default=None, help="voxel spacing for .npy/.tif volumes (1e-9..1e9)")
-    p.add_argument("--exact", action="store_true", help="integrate voxels as cubes instead of centre samples")
+    p.add_argument("--spacing", type=bounded_number("--spacing", positive=True, low=1e-9, high=1e9), nargs=3,
+                   metavar=("SX", "SY", "SZ"), default=None,
+                   help="voxel spacing for .npy/.tif volumes (default: 1 1 1, or the file's own)")
+    p.add_argument("--exact", action="store_true",
+                   help="integrate voxels as cubes (default: each voxel a point sample at its centre)")
     p.add_argument("--format", choices=("auto", "freesurfer", "gifti", "dicom"), default="auto",
                    help="reader for the input files (auto: by name; freesurfer: a surface not named lh.*/rh.*)")
 
@@ -69,8 +85,11 @@ def _density_options(p: argparse.ArgumentParser, pair: bool = False) -> None:
                         "histogram, voxels weighted by max(v - level, 0)), none (raw values; default for .npy/.npz), "
                         f"otsu, noise, or a level{' (one for both, or A,B)' if pair else ''}")
     p.add_argument("--mask", default=None, metavar="MASK_A[,MASK_B]" if pair else "MASK",
-                   help="binary mask volume(s), each on its own input's grid" + (" (one: for A)" if pair else ""))
-    p.add_argument("--signed", action="store_true", help="negative voxel values are real signed weights")
+                   help="binary mask volume(s), each on its own input's grid" + (" (one: for A)" if pair else "")
+                        + "; default: no mask")
+    p.add_argument("--signed", action="store_true",
+                   help="negative voxel values are real signed weights (default: a small negative mass is kept "
+                        "with a warning, a large one is refused unless --background removes it)")
 
 
 def _density_kwargs(args: argparse.Namespace, pair: bool = False) -> dict[str, Any]:
@@ -167,23 +186,45 @@ def alignment_payload(res: Any, a: Any, b: Any) -> dict[str, Any]:
 
 
 def alignment_text(res: Any) -> list[str]:
-    """The readable report of ``invpose align``."""
+    """The readable report of ``invpose align``: the matrix named by its determinant (a rotoreflection
+    for det -1, and then ``reflection: yes``), and one line each on what conditioning and ambiguity mean."""
     if res.degenerate:
         return [f"DEGENERATE: {res.reason} (conditioning {res.conditioning:.3g})"]
-    kind = "rotoreflection (det -1)" if res.reflection else "rotation"
-    modes = ", ".join(f"{x}: {i.get('mode')}" + (f" (background {i['background']['level']:.4g}, kept "
-                                                   f"{100 * i['background']['kept_fraction']:.1f}%)" if i.get("background") else "")
-                      for x, i in zip("ab", res.inputs))
+    mirrored = bool(np.linalg.det(res.rotation) < 0)
+    kind = "rotoreflection" if mirrored else "rotation"
+    modes = ", ".join(f"{x}: {_input_text(i)}" for x, i in zip("ab", res.inputs))
     unc = res.uncertainty or {}
+    shown = np.isfinite(unc.get("rotation_deg", np.nan))
     out = [f"recovered {kind} R (x_b = R x_a + t):", format_matrix(res.rotation),
+           f"reflection: {'yes (det R = -1)' if mirrored else 'no (det R = +1)'}",
            f"translation t: {np.round(res.translation, 6).tolist()}",
            f"inputs: {modes}",
            f"method: {res.method}   refine: {res.refine.get('method')}"
-           + (f"   uncertainty: {unc['rotation_deg']:.2g} deg, {unc['translation']:.2g}" if np.isfinite(unc.get("rotation_deg", np.nan)) else ""),
-           f"conditioning {res.conditioning:.3g} (how well the closed form is determined: 0 = undetermined, ~0.1 = well)",
-           f"ambiguity {res.ambiguity:.2g} (residual of the best fit over the best distinct alternative: near 1 = a twin fits as well)",
-           f"invariant distance {res.invariant_distance:.3g} (0 for congruent copies)   moment residual {res.residual:.3g}"]
+           + (f"   uncertainty: {unc['rotation_deg']:.2g} deg, {unc['translation']:.2g}" if shown else ""),
+           *_quality_lines(res),
+           f"invariant distance {res.invariant_distance:.3g} (0 for congruent copies)   "
+           f"moment residual {res.residual:.3g}"]
     return out
+
+
+def _input_text(info: dict[str, Any]) -> str:
+    """``solid`` or ``volume (background 12.5, kept 31.0%)``."""
+    bg = info.get("background")
+    return str(info.get("mode")) + (f" (background {bg['level']:.4g}, kept {100 * bg['kept_fraction']:.1f}%)"
+                                    if bg else "")
+
+
+def _quality_lines(res: Any) -> list[str]:
+    """One line each: conditioning (how far the closed form is from dividing by zero) and ambiguity
+    (how close the runner-up alignment comes), with the thresholds the library applies."""
+    from ..objects3d.align import AMBIGUITY_DEGENERATE, AMBIGUITY_WARN
+    from ..objects3d.pose import WEAK_TOL
+
+    return [f"conditioning {res.conditioning:.3g} (scale-free size of the smallest quantity the closed form divides "
+            f"by: 0 = undetermined, below {WEAK_TOL:g} sensitive to noise)",
+            f"ambiguity {res.ambiguity:.2g} (residual of this fit over that of the best different alignment: "
+            f"above {AMBIGUITY_WARN:g} a warning, above {AMBIGUITY_DEGENERATE:g} undetermined, "
+            "e.g. a symmetric object)"]
 
 
 def _demo_lines(payload: dict[str, Any], res: Any, truth: tuple[np.ndarray, np.ndarray, int], sample: str) -> list[str]:
@@ -218,7 +259,8 @@ def _write_outputs(args: argparse.Namespace, res: Any, a: Any, b: Any, payload: 
 
         if not (isinstance(a, Volume) and isinstance(b, Volume)):
             raise InputError("--resample needs two volumes")
-        write_nifti(args.resample, resample_into(b, a, res.rotation, res.translation), a.affine, inputs=list(args.files))
+        moved = resample_into(b, a, res.rotation, res.translation)
+        write_nifti(args.resample, moved, a.affine, inputs=list(args.files))
         payload["resampled_file"] = args.resample
         lines.append(f"B resampled into A's grid: {args.resample}")
     return lines
@@ -231,7 +273,8 @@ def _check_plot_path(plot: str, inputs: list[str]) -> None:
         raise InputError(f"--plot {plot} would write over an input file")
 
 
-def _demo_pair(kind: str, seed: int | None, reflect: bool = False) -> tuple[Any, Any, tuple[np.ndarray, np.ndarray, int]]:
+def _demo_pair(kind: str, seed: int | None,
+               reflect: bool = False) -> tuple[Any, Any, tuple[np.ndarray, np.ndarray, int]]:
     """The built-in sample mesh and a copy moved by a random rotation (a random rotoreflection with
     ``reflect``) and translation."""
     from ..datasets import sample_mesh
@@ -250,15 +293,9 @@ def _demo_pair(kind: str, seed: int | None, reflect: bool = False) -> tuple[Any,
     return mesh_a, mesh_b, (R, t, seed)
 
 
-def _check_order(order: int, lo: int) -> None:
-    if order < lo or order > 20:
-        raise InputError(f"--order must be between {lo} and 20, got {order}")
-
-
 def _invariants(args: argparse.Namespace) -> CommandResult:
     from ..objects3d.invariants import compute_invariants
 
-    _check_order(args.order, 3)
     obj = _load(args.file, args)
     inv = compute_invariants(obj, args.order, reflection_invariant=args.reflection_invariant,
                              scale_invariant=args.scale_invariant, **_density_kwargs(args), **_opts(args))
@@ -266,7 +303,8 @@ def _invariants(args: argparse.Namespace) -> CommandResult:
                "degenerate": inv.degenerate, "reason": inv.reason,
                "group": "O(3)" if args.reflection_invariant else "SO(3)"}
     if inv.degenerate:
-        text = f"DEGENERATE: {inv.reason}\nclassical invariants |F_nl| (incomplete): {np.array2string(inv.norms, precision=6)}"
+        text = (f"DEGENERATE: {inv.reason}\n"
+                f"classical invariants |F_nl| (incomplete): {np.array2string(inv.norms, precision=6)}")
     else:
         text = "\n".join(f"{lab:>16s} {v: .10g}" for lab, v in zip(inv.labels, inv.values))
     if args.plot:
@@ -275,8 +313,8 @@ def _invariants(args: argparse.Namespace) -> CommandResult:
         from ..plot import plot_invariants
 
         _check_plot_path(args.plot, [args.file])
-        group = "O(3)" if args.reflection_invariant else "SO(3)"
-        title = f"{Path(args.file).name}: {group} invariants up to order {args.order}" + (", scale-invariant" if args.scale_invariant else "")
+        title = (f"{Path(args.file).name}: {payload['group']} invariants up to order {args.order}"
+                 + (", scale-invariant" if args.scale_invariant else ""))
         payload["plot"] = str(plot_invariants(inv, args.plot, title=title))
         text += f"\nfigure: {payload['plot']}"
     return CommandResult(jsonable(payload), text, degenerate_exit(inv.degenerate))
@@ -285,7 +323,6 @@ def _invariants(args: argparse.Namespace) -> CommandResult:
 def _moments(args: argparse.Namespace) -> CommandResult:
     from ..moments.geometric import central_moments, geometric_moments
 
-    _check_order(args.order, 0)
     obj = _load(args.file, args)
     fn = central_moments if args.central else geometric_moments
     M = fn(obj, order=args.order, **_opts(args))
