@@ -56,7 +56,7 @@ def load_index(path: str | os.PathLike[str]) -> Index:
 
     Examples
     --------
-    >>> import os, tempfile
+    >>> import os, shutil, tempfile
     >>> from invpose.batch import BatchOptions, columns, process_file, write_table
     >>> from invpose.datasets import sample_points
     >>> tmp = tempfile.mkdtemp()
@@ -70,6 +70,7 @@ def load_index(path: str | os.PathLike[str]) -> Index:
     >>> index = load_index(os.path.join(tmp, "table.csv"))
     >>> len(index.files), index.order, index.values.shape
     (3, 3, (3, 17))
+    >>> shutil.rmtree(tmp)
     """
     rows = [r for r in read_table(path) if r.get("ok")]
     orders = {int(r.get("inv_order") or 0) for r in rows}
@@ -287,7 +288,7 @@ def search(query: str | os.PathLike[str], index: str | os.PathLike[str] | Index,
 
     Examples
     --------
-    >>> import os, tempfile
+    >>> import os, shutil, tempfile
     >>> from invpose.batch import BatchOptions, columns, process_file, write_table
     >>> from invpose.datasets import sample_points
     >>> tmp = tempfile.mkdtemp()
@@ -301,6 +302,7 @@ def search(query: str | os.PathLike[str], index: str | os.PathLike[str] | Index,
     >>> res = search(os.path.join(tmp, "a.xyz"), os.path.join(tmp, "table.csv"), k=3)
     >>> [(os.path.basename(h.file), h.distance < 1e-6) for h in res.hits]  # the scaled copy ties with itself
     [('a.xyz', True), ('c.xyz', True), ('b.xyz', False)]
+    >>> shutil.rmtree(tmp)
     """
     if isinstance(k, bool) or not isinstance(k, int) or k < 1:
         raise InputError(f"-k must be a positive integer, got {k!r}")
