@@ -38,7 +38,7 @@ CORE_MODULES = (
 )
 OTHER_MODULES = ("invpose.camera", "invpose.eye", "invpose.imaging", "invpose.ga")
 #: Modules of OTHER_MODULES whose docstrings are complete: the numpydoc check (b) runs on these.
-NUMPYDOC_READY: tuple[str, ...] = ("invpose.eye", "invpose.imaging", "invpose.ga")
+NUMPYDOC_READY: tuple[str, ...] = ("invpose.camera", "invpose.eye", "invpose.imaging", "invpose.ga")
 
 # Submodules that need an optional extra: left out where it is not installed (the [ga] extra).
 _EXTRA = {"invpose.ga.g3": "kingdon", "invpose.ga.pga": "kingdon", "invpose.ga.projective3": "kingdon"}
