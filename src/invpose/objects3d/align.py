@@ -332,7 +332,10 @@ def align_moments(ma: ObjectMoments, mb: ObjectMoments, *, allow_reflection: boo
                          {n: mb.scale(n) for n in range(order + 1)}, orders)
     step, ambiguity, sigma = 0.0, 0.0, float("nan")
     if refine:
-        label, ref, ambiguity = best_hypothesis(fit, candidates(ma, mb, chosen, R, True if proper else None))
+        hyps = candidates(ma, mb, chosen, R, True if proper else None)
+        choice = best_hypothesis(fit, hyps)
+        label, ref, ambiguity = choice.label, choice.refinement, choice.ambiguity
+        before = choice.start_residuals[0] if hyps[0][1] is R0 else fit.residual(R0)
         R, residual, step, sigma = ref.rotation, ref.residual_after, ref.step_deg, ref.sigma_deg
         chosen = label + "+refined"
         if ambiguity > AMBIGUITY_WARN:
@@ -343,7 +346,7 @@ def align_moments(ma: ObjectMoments, mb: ObjectMoments, *, allow_reflection: boo
         if proper:
             warnings += _mirror_warning(fit, ma, mb, chosen, residual)
     else:
-        residual = fit.residual(R)
+        residual = before = fit.residual(R)
     if inv_dist > CONGRUENT_TOL:
         warnings.append(f"invariant distance {inv_dist:.3g}: the objects may not be congruent")
     t = mb.centroid - R @ ma.centroid
@@ -361,7 +364,7 @@ def align_moments(ma: ObjectMoments, mb: ObjectMoments, *, allow_reflection: boo
         reason = (f"the moments determine the rotation only to ~{unc['rotation_deg']:.2g} deg: the object is "
                   "nearly isotropic and its rotation-dependent moments are at the level of the sampling noise")
     degenerate = bool(reason)
-    info = {"method": "moments" if refine else "none", "metric_before": fit.residual(R0),
+    info = {"method": "moments" if refine else "none", "metric_before": before,
             "metric_after": residual, "moved_deg": step, "moved_mm": None}
     return Alignment(R, t, bool(np.linalg.det(R) < 0), cond, degenerate, reason, chosen, inv_dist, residual, step,
                      tuple(warnings), pa, pb, ambiguity, inputs, info, unc)
@@ -404,7 +407,7 @@ def _mirror_warning(fit: MomentMismatch, ma: ObjectMoments, mb: ObjectMoments, c
     hyps = candidates(ma, mb, chosen.split("+")[0], np.eye(3), proper=False)  # the identity start is dropped
     if not hyps:
         return []
-    _, mirrored, _ = best_hypothesis(fit, hyps, n_refine=2, alternative=False)  # no ambiguity needed here
+    mirrored = best_hypothesis(fit, hyps, n_refine=2, alternative=False).refinement  # no ambiguity needed
     if mirrored.residual_after < MIRROR_WARN * residual:
         return [f"a mirrored alignment fits much better (moment residual {mirrored.residual_after:.3g} vs "
                 f"{residual:.3g}): check for a left-right flip in a header; --allow-reflection permits it"]

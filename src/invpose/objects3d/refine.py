@@ -27,6 +27,8 @@ from ..moments.wigner import generators, unitary_block
 from ..rotations import cayley_klein_from_matrix, compose_cayley_klein, matrix_from_cayley_klein
 
 Moments = dict[tuple[int, int], np.ndarray]
+#: A rotoreflection ``diag(1, 1, eps) P(a, b)`` as ``(a, b, eps)`` (Cayley-Klein parameters of ``P``).
+Start = tuple[complex, complex, int]
 #: Norm mismatch (relative) at which a subspace's weight has fallen to a half.
 CONSISTENCY_SCALE = 0.05
 #: Levenberg-Marquardt: at most this many accepted steps; stop below this step (radians) or when
@@ -53,7 +55,8 @@ class Refinement:
     sigma_deg: float = float("nan")
 
 
-def consistency_weights(Fa: Moments, Fb: Moments, keys: list[tuple[int, int]], scale: float = CONSISTENCY_SCALE) -> dict[tuple[int, int], float]:
+def consistency_weights(Fa: Moments, Fb: Moments, keys: list[tuple[int, int]],
+                        scale: float = CONSISTENCY_SCALE) -> dict[tuple[int, int], float]:
     """Weight per subspace from the relative mismatch ``d`` of its invariant norms: ``1 / (1 + (d/s)^2)``.
 
     ``d = ||Fa| - |Fb|| / ((|Fa| + |Fb|) / 2)`` for the scale-normalized moments; 1 for congruent copies.
@@ -131,25 +134,36 @@ class MomentMismatch:
         """Derivative (m, 3) of :meth:`vector` at ``R expm([w]_x)`` with respect to ``w`` at ``w = 0``."""
         return self._parts(*decompose_rotoreflection(R), jacobian=True)[1][:, :3]  # type: ignore[index]
 
-    def residuals(self, Rs: list[np.ndarray]) -> list[float]:
-        """:meth:`residual` of several rotoreflections (one decomposition for all)."""
+    @staticmethod
+    def starts(Rs: list[np.ndarray]) -> list[Start]:
+        """``(a, b, eps)`` with ``R = diag(1, 1, eps) P(a, b)`` of several rotoreflections (3, 3), as
+        :func:`~invpose.moments.spherical.decompose_rotoreflection` gives them, in one decomposition."""
         if not Rs:
             return []
         R = np.asarray(Rs, dtype=float)
         eps = np.where(np.linalg.det(R) > 0, 1, -1)
         P = R.copy()
-        P[:, 2, :] *= eps[:, None]  # R = diag(1, 1, eps) P (as decompose_rotoreflection)
+        P[:, 2, :] *= eps[:, None]  # R = diag(1, 1, eps) P
         a, b = cayley_klein_from_matrix(P)
-        return [float(np.linalg.norm(self._parts(complex(x), complex(y), int(e), False)[0])) for x, y, e in zip(a, b, eps)]
+        return [(complex(x), complex(y), int(e)) for x, y, e in zip(a, b, eps)]
+
+    def residual_at(self, start: Start) -> float:
+        """:meth:`residual` of the rotoreflection ``(a, b, eps)`` (:meth:`starts`)."""
+        return float(np.linalg.norm(self._parts(*start, False)[0]))
+
+    def residuals(self, Rs: list[np.ndarray]) -> list[float]:
+        """:meth:`residual` of several rotoreflections (one decomposition for all)."""
+        return [self.residual_at(s) for s in self.starts(Rs)]
 
     def residual(self, R: np.ndarray) -> float:
         """Relative residual ``|C (D(R) F_a - F_b)| / |C F_b|`` (0 for an exact alignment)."""
         return float(np.linalg.norm(self.vector(R)))
 
-    def refine(self, R0: np.ndarray) -> Refinement:
+    def refine(self, R0: np.ndarray, start: Start | None = None) -> Refinement:
         """Levenberg-Marquardt over ``R = R0 expm([w]_x)`` (determinant kept) with the analytic
-        Jacobian (:meth:`jacobian`), steps composed on the right; never worse than ``R0``."""
-        a0, b0, eps = decompose_rotoreflection(R0)
+        Jacobian (:meth:`jacobian`), steps composed on the right; never worse than ``R0``.
+        ``start``: ``R0``'s ``(a, b, eps)`` where :meth:`starts` has it already."""
+        a0, b0, eps = decompose_rotoreflection(R0) if start is None else start
         aq, bq = 1.0 + 0j, 0j  # Cayley-Klein parameters of R0^T R
         r, D = self._parts(a0, b0, eps, True)
         cost0 = cost = float(r @ r)
@@ -179,7 +193,8 @@ class MomentMismatch:
         nq = np.hypot(abs(aq), abs(bq))
         aq, bq = aq / nq, bq / nq
         R = R0 @ matrix_from_cayley_klein(aq, bq) if cost < cost0 else R0
-        step_deg = float(np.degrees(2.0 * np.arctan2(np.hypot(aq.imag, abs(bq)), abs(aq.real)))) if cost < cost0 else 0.0
+        turned = float(np.degrees(2.0 * np.arctan2(np.hypot(aq.imag, abs(bq)), abs(aq.real))))
+        step_deg = turned if cost < cost0 else 0.0
         r1 = float(np.sqrt(min(cost, cost0)))
         return Refinement(R, float(np.sqrt(cost0)), r1, step_deg, _sigma_deg(J, r1))
 
