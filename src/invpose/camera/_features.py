@@ -132,6 +132,9 @@ class Features:
 def rotate_tensor(t: np.ndarray, R: np.ndarray) -> np.ndarray:
     """Camera-rotation law of a rank-l tensor: ``t'_{i..} = R_{a i} ... t_{a..}`` (``a' = R^T a``).
 
+    001_5f55b09f299bd8cb.txt eq. (3.2) for rank 2 (``B' = R^T B R``); the same law on every index for
+    any rank.
+
     Parameters
     ----------
     t : ndarray of shape (3,) * l
@@ -160,7 +163,9 @@ def rotate_tensor(t: np.ndarray, R: np.ndarray) -> np.ndarray:
 
 
 def harmonic_part(t: np.ndarray) -> np.ndarray:
-    """Traceless part of a symmetric tensor of rank 0-3 (the weight-l irreducible part, C.22).
+    """Traceless part of a symmetric tensor of rank 0-3 (the weight-l irreducible part).
+
+    001_5f55b09f299bd8cb.txt eq. (C.22).
 
     Rank 2: ``t - tr(t) I / 3``. Rank 3: ``t_ijk - (d_ij u_k + d_ik u_j + d_jk u_i) / 5`` with
     ``u_k = t_iik``. Ranks 0 and 1 are returned unchanged.

@@ -209,7 +209,8 @@ def rotate_lines(lines: np.ndarray, R: np.ndarray, f: float) -> np.ndarray:
 def dual_point(line: np.ndarray, f: float) -> np.ndarray:
     """App. A (A.2): the point dual to the line ``A x + B y + C = 0`` (..., 3): the point of its vector.
 
-    For ``x cos t + y sin t = d`` this is ``(-(f^2/d) cos t, -(f^2/d) sin t)``.
+    001_5f55b09f299bd8cb.txt App. A, eq. (A.2). For ``x cos t + y sin t = d``
+    this is ``(-(f^2/d) cos t, -(f^2/d) sin t)``.
 
     Parameters
     ----------
@@ -233,6 +234,8 @@ def dual_point(line: np.ndarray, f: float) -> np.ndarray:
 
 def dual_line(points: np.ndarray, f: float) -> np.ndarray:
     """App. A: the line (..., 3) dual to a point: the line of its vector, ``x X + y Y + f^2 = 0``.
+
+    001_5f55b09f299bd8cb.txt App. A.
 
     Parameters
     ----------
@@ -259,6 +262,8 @@ def dual_line(points: np.ndarray, f: float) -> np.ndarray:
 
 def conjugate_point(point: np.ndarray, line: np.ndarray, f: float) -> np.ndarray:
     """App. A: the point Q on ``line`` conjugate to ``point`` P (on the line): vectors orthogonal.
+
+    001_5f55b09f299bd8cb.txt App. A.
 
     Q = the intersection of ``line`` with the dual line of P. With H the foot of the perpendicular from
     the origin, Q is on the other side of H at distance ``(f^2 + |OH|^2) / |PH|``.

@@ -30,6 +30,9 @@ def intrinsics(
 ) -> np.ndarray:
     """Calibration matrix ``K`` (3, 3).
 
+    The form of 003_2abb75e2e728e145.txt eqs. (4.3)-(4.4), written with positive focal lengths (image y
+    down, as in the module's conventions).
+
     Parameters
     ----------
     f : float
@@ -89,6 +92,8 @@ def default_principal_point(shape: tuple[int, ...]) -> tuple[float, float]:
 def projection_matrix(K: np.ndarray, R: np.ndarray | None = None, t: np.ndarray | None = None) -> np.ndarray:
     """``P = K [R | t]`` of shape (3, 4); ``R`` defaults to ``I``, ``t`` to zero.
 
+    003_2abb75e2e728e145.txt eq. (4.6).
+
     Parameters
     ----------
     K : ndarray of shape (3, 3)
@@ -122,6 +127,8 @@ def projection_matrix(K: np.ndarray, R: np.ndarray | None = None, t: np.ndarray 
 
 def project(P: np.ndarray, X: np.ndarray) -> np.ndarray:
     """Project points ``X`` of shape (..., 3) (or homogeneous (..., 4)) with ``P`` (3, 4).
+
+    003_2abb75e2e728e145.txt eq. (4.7): ``x = P X``, then ``(x1 / x3, x2 / x3)``.
 
     Returns
     -------

@@ -332,7 +332,9 @@ def _refine(R0: np.ndarray, ca: _Centred, cb: _Centred, S: float) -> np.ndarray:
 
 
 def camera_rotation(features_a: Features, features_b: Features, *, strict: bool = False) -> np.ndarray:
-    """Rotation matrix (3, 3) by which the camera turned from view a to view b (Sec. 7).
+    """Rotation matrix (3, 3) by which the camera turned from view a to view b.
+
+    001_5f55b09f299bd8cb.txt Sec. 7.
 
     See :func:`estimate_camera_rotation` for the cases, the degenerate flag and the residual; with
     ``strict=True`` an undetermined rotation raises :class:`~invpose.errors.DegenerateError`.
@@ -523,7 +525,7 @@ def standard_position_image(
     *,
     interp: str = "bilinear",
 ) -> tuple[np.ndarray, StandardPosition]:
-    """The image warped to the standard position (Sec. 8), and the :class:`StandardPosition`.
+    """The image warped to the standard position (001_5f55b09f299bd8cb.txt Sec. 8), and the :class:`StandardPosition`.
 
     Parameters
     ----------
