@@ -185,6 +185,8 @@ def common_tilt_head_pose(
 ) -> HeadPose:
     """Pose of a classic stereo head: camera ``i`` has orientation ``Ry(tilt) Rz(vergence_i)``.
 
+    The classic stereo head of 003_2abb75e2e728e145.txt Sec. 3.2.2 (one tilt unit, two vergence units).
+
     Parameters
     ----------
     tilt : float

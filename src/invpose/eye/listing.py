@@ -169,6 +169,8 @@ def displacement_plane_normal(a: np.ndarray, c_s: np.ndarray = C_S) -> np.ndarra
 def gaze_direction(q: np.ndarray) -> np.ndarray:
     """Gaze directions (..., 3) in the head frame: ``q (1, 0, 0) q^-1`` for orientations (..., 4).
 
+    The start position ``c_s = (1, 0, 0)`` turned by ``q`` (003_2abb75e2e728e145.txt Sec. 3.2.1).
+
     Parameters
     ----------
     q : ndarray of shape (..., 4)

@@ -163,7 +163,8 @@ def euler_zxz_inverse(psi: float, theta: float, phi: float) -> np.ndarray:
 def euler_zxz_from_matrix(A: np.ndarray) -> tuple[float, float, float]:
     """``(psi, theta, phi)`` with ``theta`` in [0, pi] such that ``euler_zxz_matrix(...) = A``.
 
-    From the printed entries: ``theta = atan2(|(A13, A23)|, A33)``, ``psi = atan2(A13, -A23)``,
+    002_b1031b989e1267fc.txt, inverted from the printed entries (:func:`euler_zxz_matrix`):
+    ``theta = atan2(|(A13, A23)|, A33)``, ``psi = atan2(A13, -A23)``,
     ``phi = atan2(A31, A32)``. For ``sin theta = 0`` (gimbal lock) only ``psi +- phi`` is determined;
     ``phi = 0`` is returned then.
 
@@ -355,6 +356,8 @@ def is_similarity(A: np.ndarray, tol: float = 1e-10) -> bool:
 
 def lengths(x: np.ndarray) -> np.ndarray:
     """Euclidean lengths of vectors (..., d) -> (...); kept by congruences.
+
+    002_b1031b989e1267fc.txt, section "Invarianten geometrischer Abbildungen" (invariants of maps).
 
     Parameters
     ----------

@@ -56,6 +56,9 @@ def sample(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Sample ``image`` at points ``(x, y)`` (any equal shapes).
 
+    Nearest neighbour or the bilinear formula of 002_b1031b989e1267fc.txt ("Interpolation"), edge pixels
+    replicated inside the pixel area (module docstring).
+
     Parameters
     ----------
     image : ndarray of shape (H, W) or (H, W, C)
@@ -116,6 +119,8 @@ def warp_projective(
     return_mask: bool = False,
 ):
     """Warp by the homography ``H`` (3, 3) that maps input pixels to output pixels.
+
+    Interpolation as in 002_b1031b989e1267fc.txt ("Interpolation"), see :func:`sample`.
 
     Output pixel ``p' = (x', y', 1)`` takes the input value at ``q = H^-1 p'`` (dehomogenised); the
     sample is invalid (``fill``) when ``q_3 <= 0`` or it falls outside the input's pixel area.
