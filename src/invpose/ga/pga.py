@@ -139,6 +139,8 @@ def point(x: np.ndarray) -> MultiVector:
 def point_coordinates(p: MultiVector) -> np.ndarray:
     """Cartesian coordinates (..., 3) of a point ``s + I x_B`` (divided by its scalar ``s``).
 
+    Inverse of :func:`point`, 003_2abb75e2e728e145.txt eq. (2.67).
+
     Parameters
     ----------
     p : kingdon MultiVector
@@ -249,6 +251,8 @@ def outer_product_line(x: np.ndarray, y: np.ndarray) -> MultiVector:
 def line_plucker(l: MultiVector) -> tuple[np.ndarray, np.ndarray]:
     """Direction ``n`` and moment ``m`` (each (..., 3)) of a line ``n_B + I m_B``.
 
+    The Plucker form of 003_2abb75e2e728e145.txt eq. (2.69).
+
     Parameters
     ----------
     l : kingdon MultiVector
@@ -298,6 +302,8 @@ def plane(normal: np.ndarray, distance: np.ndarray) -> MultiVector:
 
 def plane_normal_distance(e: MultiVector) -> tuple[np.ndarray, np.ndarray]:
     """Unit normal (..., 3) and distance ``d`` (...) of a plane ``n_B + I s`` (``n . x = d``).
+
+    Inverse of :func:`plane`, 003_2abb75e2e728e145.txt eqs. (2.70)/(2.71).
 
     Parameters
     ----------
@@ -517,6 +523,8 @@ def motor_from_matrix(h: np.ndarray) -> MultiVector:
 def matrix_from_motor(m: MultiVector) -> np.ndarray:
     """The 4x4 matrix (..., 4, 4) of a unit motor, from its action on the origin and its rotor part.
 
+    Inverse of :func:`motor_from_matrix` (003_2abb75e2e728e145.txt eq. (2.66)).
+
     Parameters
     ----------
     m : kingdon MultiVector
@@ -625,6 +633,8 @@ def transform_line(m: MultiVector, l: MultiVector) -> MultiVector:
 
 def apply_motor(m: MultiVector, x: np.ndarray) -> np.ndarray:
     """Points (..., 3) moved by the motor: the coordinates of ``M P(x) bar(M~)``.
+
+    003_2abb75e2e728e145.txt eqs. (2.75), (2.79).
 
     Parameters
     ----------

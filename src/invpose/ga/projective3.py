@@ -160,6 +160,8 @@ def plane(u: np.ndarray) -> MultiVector:
 def plane_coordinates(phi: MultiVector) -> np.ndarray:
     """Plane coordinates ``u`` (..., 4) of a 3-blade: ``u_k = [Phi sigma_k]``, so ``u . X = [Phi X]``.
 
+    The bracket of 003_2abb75e2e728e145.txt Lemma 2.7.
+
     For ``Phi = x1 ^ x2 ^ x3`` this is the vector of cofactors ``det[x1 x2 x3 e_k]``, the null vector
     of the 3x4 matrix with rows ``x_i``.
 
@@ -373,6 +375,8 @@ def join_checked(*items, tol: float = 1e-10) -> Subspace:
 def join(*items) -> MultiVector:
     """``x1 ^ x2 (^ x3)``: the line or plane through points (arrays (..., 4) or blades).
 
+    003_2abb75e2e728e145.txt Sec. 2.6.2 (``L12 = x1 ^ x2``, ``Phi_123 = x1 ^ x2 ^ x3``).
+
     See :func:`join_checked` for the flags; the zero blade marks dependent inputs.
 
     Parameters
@@ -455,6 +459,8 @@ def meet_checked(a: MultiVector, b: MultiVector, tol: float = 1e-10) -> Subspace
 
 def meet(a: MultiVector, b: MultiVector) -> MultiVector:
     """``A v B``: point of a line and a plane, line of two planes, point of two coplanar lines.
+
+    003_2abb75e2e728e145.txt eq. (2.145); (2.170) and (2.171) for line-plane and line-line.
 
     See :func:`meet_checked` for the formulas, the flags and the degenerate (zero) results.
 
@@ -634,6 +640,8 @@ def optical_centre(P: np.ndarray) -> np.ndarray:
 
 def pinhole_camera(K: np.ndarray, R: np.ndarray | None = None, t: np.ndarray | None = None) -> PinholeCamera:
     """The :class:`PinholeCamera` of ``P = K [R | t]`` (``X_cam = R X + t``; R defaults to I, t to 0).
+
+    003_2abb75e2e728e145.txt Sec. 4.1, eq. (4.6).
 
     ``K`` is checked by :func:`invpose.camera.absolute_conic.check_intrinsics` (scaled to
     ``K[2, 2] = 1``); ``R`` may be any invertible 3x3 matrix (a rotation in practice).
