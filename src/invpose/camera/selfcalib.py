@@ -317,6 +317,37 @@ def calibrate(
     InputError
         Unknown method, missing motions, too few pairs or correspondences, malformed arrays.
     """
+    pb = _problem(pairs, method, image_size, zero_skew=zero_skew, aspect=aspect, ransac=ransac, threshold=threshold)
+    if method == "pascal":
+        fun, starts = _pascal_equations(pb, same_intrinsics, pascal_transfer)
+    else:
+        fun, starts = _kruppa_equations(pb)
+    fit = _method_fit(pb, fun, starts)
+    if not refine:
+        und = tuple(fit.undetermined)
+        return Calibration(K=fit.K, residual=float("nan"), degenerate=bool(und), reason=_reason(und, method),
+                           undetermined=und, K2=[fit.K] * len(pb.prep), **_method_fields(pb, fit))
+    best = _ml_fit(pb, fit, same_intrinsics=same_intrinsics, noise_floor=noise_floor, max_rel_std=max_rel_std)
+    return _report(pb, fit, best, noise_floor)
+
+
+@dataclass(frozen=True)
+class _Problem:
+    """The checked input of :func:`calibrate`: prepared pairs, the model of ``K`` and the pixel
+    normalisation ``N`` (``x_n = N x``, image size ``s`` and centre ``c`` of the model)."""
+
+    prep: list[_Prepared]
+    model: KModel
+    N: np.ndarray
+    method: str
+
+    @property
+    def known_motion(self) -> bool:
+        return self.method == "pascal"
+
+
+def _problem(pairs, method, image_size, *, zero_skew, aspect, ransac, threshold) -> _Problem:
+    """Step 1: check the arguments, estimate ``F`` per pair (RANSAC), build the ``K`` model."""
     if method not in METHODS:
         raise InputError(f"method must be one of {METHODS}, got {method!r}")
     if image_size is None or len(image_size) != 2 or min(image_size) <= 0:
@@ -331,106 +362,116 @@ def calibrate(
     prep = [_prepare(p, method == "pascal", ransac, threshold) for p in pairs]
     model = KModel(image_size, zero_skew=zero_skew, aspect=aspect)
     N = np.array([[1 / model.s, 0, -model.c[0] / model.s], [0, 1 / model.s, -model.c[1] / model.s], [0, 0, 1.0]])
-    Ni = np.linalg.inv(N)
+    return _Problem(prep, model, N, method)
 
-    def Kn(p: np.ndarray) -> np.ndarray:
-        return N @ model.to_K(p)
 
-    if method == "pascal":
-        both = same_intrinsics
-        inv = [(motion_invariants(-pr.R.T @ pr.t), motion_invariants(pr.t)) for pr in prep]
-        eps = [tuple(N @ e for e in epipoles(pr.F)) for pr in prep]
-        Fs = [Ni.T @ pr.F @ Ni for pr in prep]
-        transfer = pascal_transfer and both
+def _pascal_equations(pb: _Problem, both: bool, transfer: bool):
+    """Step 2 (Pascal): the residual function of the model's parameters and its starts (the closed-form
+    solution of the equivalent linear equations, :func:`_pascal_linear`, then a focal sweep)."""
+    Ni = np.linalg.inv(pb.N)
+    inv = [(motion_invariants(-pr.R.T @ pr.t), motion_invariants(pr.t)) for pr in pb.prep]
+    eps = [tuple(pb.N @ e for e in epipoles(pr.F)) for pr in pb.prep]
+    Fs = [Ni.T @ pr.F @ Ni for pr in pb.prep]
+    transfer = transfer and both
 
-        def fun(p: np.ndarray) -> np.ndarray:
-            K = Kn(p)
-            out = []
-            for (e1, e2), (i1, i2), F in zip(eps, inv, Fs):
-                out.append(pascal_residuals(e1, K, i1))
-                if both:
-                    out.append(pascal_residuals(e2, K, i2))
-                if transfer:
-                    out += [transfer_residuals(F, K, i2), transfer_residuals(F.T, K, i1)]
-            return np.concatenate(out)
+    def fun(p: np.ndarray) -> np.ndarray:
+        K = pb.N @ pb.model.to_K(p)
+        out = []
+        for (e1, e2), (i1, i2), F in zip(eps, inv, Fs):
+            out.append(pascal_residuals(e1, K, i1))
+            if both:
+                out.append(pascal_residuals(e2, K, i2))
+            if transfer:
+                out += [transfer_residuals(F, K, i2), transfer_residuals(F.T, K, i1)]
+        return np.concatenate(out)
 
-        lin = _pascal_linear(prep, model, both, N)
-        starts = _focal_starts(model, [lin] if lin is not None else [])
-    else:
-        Fn = [Ni.T @ pr.F @ Ni for pr in prep]
+    lin = _pascal_linear(pb.prep, pb.model, both, pb.N)
+    return fun, _focal_starts(pb.model, [lin] if lin is not None else [])
 
-        def fun(p: np.ndarray) -> np.ndarray:
-            K = Kn(p)
-            W = K @ K.T
-            return np.concatenate([kruppa_hartley_residuals(F, W) for F in Fn])
 
-        fb = [bougnoux_focal(pr.F, model.c, model.c) for pr in prep]
-        fb = [f for f in fb if np.isfinite(f) and 0.05 * model.s < f < 50 * model.s]
-        extra = [model.from_K(model.default_K(float(np.median(fb))))] if fb else []
-        starts = _focal_starts(model, extra)
+def _kruppa_equations(pb: _Problem):
+    """Step 2 (Kruppa): Hartley's residuals in normalised units; starts from Bougnoux's focal length."""
+    Ni = np.linalg.inv(pb.N)
+    Fn = [Ni.T @ pr.F @ Ni for pr in pb.prep]
 
+    def fun(p: np.ndarray) -> np.ndarray:
+        K = pb.N @ pb.model.to_K(p)
+        W = K @ K.T
+        return np.concatenate([kruppa_hartley_residuals(F, W) for F in Fn])
+
+    model = pb.model
+    fb = [bougnoux_focal(pr.F, model.c, model.c) for pr in pb.prep]
+    fb = [f for f in fb if np.isfinite(f) and 0.05 * model.s < f < 50 * model.s]
+    extra = [model.from_K(model.default_K(float(np.median(fb))))] if fb else []
+    return fun, _focal_starts(model, extra)
+
+
+@dataclass(frozen=True)
+class _MethodFit:
+    K: np.ndarray  # the method's own estimate (K_method)
+    residual: float  # RMS of its residuals (dimensionless)
+    undetermined: tuple  # entries in the null space of its Jacobian
+
+
+def _method_fit(pb: _Problem, fun, starts: list[np.ndarray]) -> _MethodFit:
+    """Step 2, solved: Levenberg-Marquardt from the best starts; undetermined entries are put back to
+    the neutral start's value and checked again there."""
+    model = pb.model
     res = _lm_from_starts(fun, starts)
-    known = method == "pascal"
     if res is None:
-        K_method = _best_default(prep, model, known)
-        m_res, m_und = float("nan"), model.names
-    else:
-        m_res = float(np.sqrt(np.mean(res.fun**2)))
-        m_und = weak_parameters(res.jac, model.names)
-        x = res.x
-        if m_und:
-            # undetermined entries drift anywhere: put them back to a neutral value and re-check there
-            x = x.copy()
-            x0 = model.from_K(_best_default(prep, model, known))
-            for i, n in enumerate(model.names):
-                if n in m_und:
-                    x[i] = x0[i]
-            m_und = weak_parameters(_num_jac(fun, x), model.names)
-        K_method = model.to_K(x)
-        if not _plausible(K_method, model):
-            m_und = tuple(model.names)
-    n_matches = sum(pr.n_matches for pr in prep)
-    if not refine:
-        und = tuple(m_und)
-        return Calibration(
-            K=K_method, residual=float("nan"), degenerate=bool(und), reason=_reason(und, method),
-            method=method, undetermined=und, K_method=K_method, method_residual=m_res,
-            method_undetermined=tuple(m_und), K2=[K_method] * len(prep), n_pairs=len(prep), n_matches=n_matches,
-        )
-    cands = [K_method] if _plausible(K_method, model) else []
-    cands.append(_best_default(prep, model, known))  # a second start: guards against a wrong minimum
+        return _MethodFit(_best_default(pb.prep, model, pb.known_motion), float("nan"), model.names)
+    m_und = weak_parameters(res.jac, model.names)
+    x = res.x
+    if m_und:  # undetermined entries drift anywhere: a neutral value, and re-check there
+        x0 = model.from_K(_best_default(pb.prep, model, pb.known_motion))
+        x = np.array([x0[i] if n in m_und else x[i] for i, n in enumerate(model.names)])
+        m_und = weak_parameters(_num_jac(fun, x), model.names)
+    K = model.to_K(x)
+    return _MethodFit(K, float(np.sqrt(np.mean(res.fun**2))), m_und if _plausible(K, model) else tuple(model.names))
+
+
+def _ml_fit(pb: _Problem, fit: _MethodFit, *, same_intrinsics: bool, noise_floor: float, max_rel_std: float):
+    """Step 3: maximum-likelihood refinement from the method's ``K`` (when plausible) and from the best
+    default ``K`` (a second start against a wrong minimum); the plausible result of lower RMS, or None."""
+    model = pb.model
+    cands = [fit.K] if _plausible(fit.K, model) else []
+    cands.append(_best_default(pb.prep, model, pb.known_motion))
     best = None
     for K0 in cands:
         try:
-            r = ml_refine(prep, K0, model, same_intrinsics=same_intrinsics, known_motion=known,
+            r = ml_refine(pb.prep, K0, model, same_intrinsics=same_intrinsics, known_motion=pb.known_motion,
                           noise_floor=noise_floor, max_rel_std=max_rel_std)
         except (np.linalg.LinAlgError, ValueError):
             continue
-        if not _plausible(r.K, model):
-            continue
-        if best is None or r.rms < best.rms:
+        if _plausible(r.K, model) and (best is None or r.rms < best.rms):
             best = r
+    return best
+
+
+def _method_fields(pb: _Problem, fit: _MethodFit) -> dict[str, Any]:
+    return dict(method=pb.method, K_method=fit.K, method_residual=fit.residual,
+                method_undetermined=tuple(fit.undetermined), n_pairs=len(pb.prep),
+                n_matches=sum(pr.n_matches for pr in pb.prep))
+
+
+def _report(pb: _Problem, fit: _MethodFit, best, noise_floor: float) -> Calibration:
+    """Step 4: the :class:`Calibration`, degenerate where the ML Hessian leaves entries undetermined or
+    the Sampson RMS is far above that of the free fundamental-matrix fit (a wrong minimum, or poses
+    that do not fit the matches)."""
     if best is None:
-        und = model.names
-        return Calibration(K=K_method, residual=float("nan"), degenerate=True, reason=_reason(und, method),
-                           method=method, undetermined=und, K_method=K_method, method_residual=m_res,
-                           method_undetermined=tuple(m_und), n_pairs=len(prep), n_matches=n_matches)
+        und = pb.model.names
+        return Calibration(K=fit.K, residual=float("nan"), degenerate=True, reason=_reason(und, pb.method),
+                           undetermined=und, **_method_fields(pb, fit))
     und = best.undetermined
-    reason = _reason(und, method)
-    # residual check: with the right K (and motion) the Sampson rms is at the noise level of the
-    # free fundamental-matrix fit; much more means a wrong minimum or poses that do not fit the matches
+    reason = _reason(und, pb.method)
     f_rms = float(np.sqrt(np.mean(np.concatenate(
-        [sampson_residuals(pr.F, pr.x1, pr.x2) ** 2 for pr in prep]))))
+        [sampson_residuals(pr.F, pr.x1, pr.x2) ** 2 for pr in pb.prep]))))
     if best.rms > 3.0 * max(f_rms, noise_floor):
-        und = und or tuple(model.names)
+        und = und or tuple(pb.model.names)
         reason = (f"residual {best.rms:.3g} px is far above the fundamental-matrix fit ({f_rms:.3g} px): "
                   "no consistent K (wrong motions, outliers, or no convergence)")
-    return Calibration(
-        K=best.K, residual=best.rms, degenerate=bool(und), reason=reason, method=method,
-        undetermined=und, std=best.std, conditioning=best.conditioning, K_method=K_method,
-        method_residual=m_res, method_undetermined=tuple(m_und), K2=best.K2, n_pairs=len(prep),
-        n_matches=n_matches,
-    )
+    return Calibration(K=best.K, residual=best.rms, degenerate=bool(und), reason=reason, undetermined=und,
+                       std=best.std, conditioning=best.conditioning, K2=best.K2, **_method_fields(pb, fit))
 
 
 def _best_default(prep, model: KModel, known: bool) -> np.ndarray:
