@@ -24,7 +24,7 @@ import sys
 import warnings
 from collections.abc import Sequence
 
-from .commands.common import EXIT_BAD_INPUT, EXIT_INTERNAL, Parser, fail
+from .commands.common import EXIT_BAD_INPUT, EXIT_DEGENERATE, EXIT_INTERNAL, EXIT_OK, Parser, fail
 from .errors import InputError, one_line
 
 #: Topic modules that register subcommands (imported plainly: a broken module is an error, not a missing command).
@@ -34,8 +34,9 @@ COMMAND_MODULES = ("objects3d", "camera", "eye", "calib", "batch")
 def build_parser() -> argparse.ArgumentParser:
     """The ``invpose`` parser with every topic's subcommands (``invpose COMMAND --help`` for each)."""
     parser = Parser(prog="invpose", description="pose and invariants under rotation groups, without point "
-                    "correspondences", epilog="exit codes: 0 success, 1 internal error, 2 bad input or usage, "
-                    "3 undetermined answer (degenerate); docs/cli.md")
+                    "correspondences", epilog=f"exit codes: {EXIT_OK} success, {EXIT_INTERNAL} internal error, "
+                    f"{EXIT_BAD_INPUT} bad input or usage, {EXIT_DEGENERATE} undetermined answer (degenerate); "
+                    "docs/cli.md")
     from . import __version__
 
     parser.add_argument("--version", action="version", version=f"invpose {__version__}")
@@ -49,7 +50,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run ``invpose argv``; returns the exit code (usage errors raise ``SystemExit(2)``)."""
     parser = build_parser()
     args, extra = parser.parse_known_args(argv)
-    prog = getattr(args, "command_prog", None)
+    prog = getattr(args, "command_prog", None) or f"invpose {getattr(args, 'command', '')}".strip()
     if not getattr(args, "handler", None):
         where = " ".join(["invpose"] + [n for n in (getattr(args, "command", None),
                                                      getattr(args, "listing_command", None)) if n])
