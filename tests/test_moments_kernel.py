@@ -79,3 +79,22 @@ def test_threaded_planes_equal_one_thread(monkeypatch):
     many = volume_index_moments(data, 4)
     monkeypatch.setattr(_volume, "_threads", lambda: 1)
     np.testing.assert_array_equal(many, volume_index_moments(data, 4))
+
+
+@pytest.mark.parametrize("mode", ["solid", "surface"])
+def test_mesh_kernel_equals_the_numpy_path(mode, monkeypatch):
+    from invpose.datasets import sample_mesh
+    from invpose.moments import _accel, _mesh
+
+    mesh = sample_mesh()
+    v = np.asarray(mesh.vertices) + [0.3, -0.2, 0.1]
+    f = np.asarray(mesh.faces)[:-5]  # not a multiple of the lanes: a padded last step
+    fast = _mesh.mesh_moment_sums(v, f, mode, 12)
+    monkeypatch.setenv("INVPOSE_NO_NUMBA", "1")
+    _accel.compiled.cache_clear()
+    try:
+        slow = _mesh.mesh_moment_sums(v, f, mode, 12)
+    finally:
+        monkeypatch.delenv("INVPOSE_NO_NUMBA")
+        _accel.compiled.cache_clear()
+    _close(fast, slow, 1e-12)

@@ -25,6 +25,9 @@ from math import factorial
 
 import numpy as np
 
+from ._accel import compiled
+from ._volume import _row_parts, _run_parts
+
 #: faces per chunk: the recurrence array (number of monomials x chunk) should stay in cache
 _FACE_CHUNK = 8192
 
@@ -125,6 +128,10 @@ def mesh_moment_sums(vertices: np.ndarray, faces: np.ndarray, mode: str, order: 
     L = int(starts[-1])
     plan = _update_plan(order)
     vt = np.ascontiguousarray(vertices.T)
+    kernel = compiled("._mesh_numba", "face_sums")
+    if kernel is not None:
+        total = _kernel_sums(kernel, vt, np.ascontiguousarray(faces, dtype=np.int64), mode == "solid", plan, L)
+        return total * _simplex_factors(order, 3 if mode == "solid" else 2)
     total = np.zeros(L)
     for c0 in range(0, len(faces), _FACE_CHUNK):
         f = faces[c0 : c0 + _FACE_CHUNK]
@@ -150,6 +157,19 @@ def mesh_moment_sums(vertices: np.ndarray, faces: np.ndarray, mode: str, order: 
                 G[dst : dst + k] += b
         total += G @ w
     return total * _simplex_factors(order, 3 if mode == "solid" else 2)
+
+
+def _kernel_sums(kernel, vt: np.ndarray, faces: np.ndarray, solid: bool, plan: tuple, L: int) -> np.ndarray:
+    """The face sums by the numba kernel (:mod:`._mesh_numba`), runs of faces on the thread pool."""
+    rows = np.array([p[:4] for p in plan], dtype=np.int64).reshape(-1, 4)
+    parts = _row_parts(len(faces), len(faces) * L * 4)  # threaded when the work is a few million updates
+
+    def run(f0: int, f1: int) -> np.ndarray:
+        total = np.zeros(L)
+        kernel(vt, faces, solid, rows, total, f0, f1)
+        return total
+
+    return np.sum(_run_parts(run, parts), axis=0)
 
 
 def mesh_local_moments(

@@ -27,6 +27,8 @@ from typing import Any
 
 import numpy as np
 
+from ._accel import compiled
+
 #: elements per BLAS call: measured fastest for 256^3 float32 on the development machine (about 256 KB)
 _BLOCK_ELEMENTS = 1 << 16
 #: blocks from this many elements are contracted by one thread per core (runs of rows)
@@ -203,16 +205,9 @@ def checked_block_moments(
     return m, (ValueRange(lo, hi) if value_range else EMPTY_RANGE)
 
 
-@lru_cache(maxsize=1)
 def _compiled_kernel() -> Any:
     """The numba row kernel (:mod:`._volume_numba`), or None without numba or with ``INVPOSE_NO_NUMBA=1``."""
-    if os.environ.get("INVPOSE_NO_NUMBA", "") not in ("", "0"):
-        return None
-    try:
-        from ._volume_numba import rows_moments
-    except ImportError:
-        return None
-    return rows_moments
+    return compiled("._volume_numba", "rows_moments")
 
 
 def _row_parts(nrows: int, size: int, rows: int = 1) -> list[tuple[int, int]]:
