@@ -11,8 +11,7 @@ from ..errors import InputError
 from .common import (CommandResult, add_command, bounded_int, bounded_number, degenerate_exit, format_matrix,
                      jsonable)
 
-#: Highest moment order of ``invariants`` and ``moments`` (the spherical harmonics and the moment
-#: tensors grow as order^3; beyond this the invariants are dominated by rounding).
+#: Highest moment order that ``invariants`` and ``moments`` accept on the command line.
 MAX_ORDER = 20
 
 
