@@ -19,6 +19,7 @@ subspaces are invariant and left out.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 
@@ -105,11 +106,8 @@ class MomentMismatch:
         for l in sorted({k[1] for k in self.keys}):
             A = np.stack([self.wa[k] for k in self.keys if k[1] == l], axis=1)
             B = np.stack([self.wb[k] for k in self.keys if k[1] == l], axis=1)
-            J = generators(l)
-            # U(expm(w)) = expm(sum_k w_k J_k): second derivatives S_ij = (J_i J_j + J_j J_i) / 2
-            S = [0.5 * (J[i] @ J[j] + J[j] @ J[i]) for i, j in _PAIRS]
             # c * hat F^-m = (-1)^m conj(c * hat F^m) (eq. 7): rows m = l..0 carry all the information
-            self._blocks.append((l, np.concatenate([A, *(J @ A), *(Sij @ A for Sij in S)], axis=1), B[: l + 1]))
+            self._blocks.append((l, np.concatenate([A, *(derivative_generators(l) @ A)], axis=1), B[: l + 1]))
 
     def _parts(self, a: complex, b: complex, eps: int, jacobian: bool) -> tuple[np.ndarray, np.ndarray | None]:
         """Residual (m,) and, with ``jacobian``, its first (m, 3) and second (m, 6; pairs :data:`_PAIRS`)
@@ -197,6 +195,18 @@ class MomentMismatch:
         step_deg = turned if cost < cost0 else 0.0
         r1 = float(np.sqrt(min(cost, cost0)))
         return Refinement(R, float(np.sqrt(cost0)), r1, step_deg, _sigma_deg(J, r1))
+
+
+@cache
+def derivative_generators(l: int) -> np.ndarray:
+    """The first and second derivatives of ``U(expm([w]_x))`` at ``w = 0`` in the unitary coordinates:
+    the generators ``J_x, J_y, J_z`` (:func:`~invpose.moments.wigner.generators`), then, since
+    ``U(expm(w)) = expm(sum_k w_k J_k)``, ``S_ij = (J_i J_j + J_j J_i) / 2`` for the pairs
+    :data:`_PAIRS`. Complex, shape (9, 2l+1, 2l+1), read-only; computed once per degree ``l``."""
+    J = generators(l)
+    G = np.concatenate([J, np.array([0.5 * (J[i] @ J[j] + J[j] @ J[i]) for i, j in _PAIRS])])
+    G.setflags(write=False)
+    return G
 
 
 def _solve3(H: np.ndarray, g: np.ndarray) -> np.ndarray:
