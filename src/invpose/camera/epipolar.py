@@ -43,7 +43,24 @@ __all__ = [
 
 
 def skew(v: np.ndarray) -> np.ndarray:
-    """Cross-product matrix ``[v]_x`` (3, 3): ``[v]_x w = v x w``."""
+    """Cross-product matrix ``[v]_x`` (3, 3): ``[v]_x w = v x w``.
+
+    Parameters
+    ----------
+    v : ndarray of shape (3,)
+
+    Returns
+    -------
+    ndarray of shape (3, 3)
+        Antisymmetric.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.epipolar import skew
+    >>> (skew([1.0, 2.0, 3.0]) @ [4.0, 5.0, 6.0]).tolist()
+    [-3.0, 6.0, -3.0]
+    """
     v = np.asarray(v)
     return np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]], dtype=v.dtype)
 
@@ -65,7 +82,30 @@ def _h(x: np.ndarray) -> np.ndarray:
 
 
 def normalization_matrix(x: np.ndarray) -> np.ndarray:
-    """Hartley's normalisation ``T`` (3, 3): centroid to the origin, mean distance ``sqrt(2)``."""
+    """Hartley's normalisation ``T`` (3, 3): centroid to the origin, mean distance ``sqrt(2)``.
+
+    Parameters
+    ----------
+    x : ndarray of shape (N, 2)
+        Pixels.
+
+    Returns
+    -------
+    ndarray of shape (3, 3)
+        ``T`` acting on homogeneous pixels.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
+    >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))
+    >>> from invpose.camera.epipolar import normalization_matrix
+    >>> h = np.c_[pair.x1, np.ones(len(pair.x1))] @ normalization_matrix(pair.x1).T
+    >>> np.allclose(h[:, :2].mean(axis=0), 0.0), round(float(np.linalg.norm(h[:, :2], axis=1).mean()), 6)
+    (True, 1.414214)
+    """
     x = np.asarray(x, dtype=float)
     c = x.mean(axis=0)
     d = np.sqrt(((x - c) ** 2).sum(axis=1)).mean()
@@ -74,7 +114,25 @@ def normalization_matrix(x: np.ndarray) -> np.ndarray:
 
 
 def enforce_rank2(F: np.ndarray) -> np.ndarray:
-    """Closest rank-2 matrix in the Frobenius norm (smallest singular value set to zero), unit norm."""
+    """Closest rank-2 matrix in the Frobenius norm (smallest singular value set to zero), unit norm.
+
+    Parameters
+    ----------
+    F : ndarray of shape (3, 3)
+
+    Returns
+    -------
+    ndarray of shape (3, 3)
+        Rank 2, unit Frobenius norm.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.epipolar import enforce_rank2
+    >>> F = enforce_rank2(np.arange(9.0).reshape(3, 3) + np.eye(3))
+    >>> int(np.linalg.matrix_rank(F)), round(float(np.linalg.norm(F)), 6)
+    (2, 1.0)
+    """
     U, S, Vt = np.linalg.svd(F)
     F2 = U @ np.diag([S[0], S[1], 0.0]) @ Vt
     return F2 / np.linalg.norm(F2)
@@ -92,6 +150,20 @@ def eight_point(x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (3, 3)
         ``F`` with ``x2^T F x1 = 0``, rank 2, unit Frobenius norm.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
+    >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))
+    >>> from invpose.camera.epipolar import fundamental_from_motion
+    >>> F = fundamental_from_motion(K, K, R, t)
+    >>> from invpose.camera.epipolar import eight_point
+    >>> F8 = eight_point(pair.x1, pair.x2)  # noise-free: the true F up to sign
+    >>> bool(min(np.abs(F8 - F).max(), np.abs(F8 + F).max()) < 1e-8)
+    True
     """
     x1, x2 = _check_points(x1, x2, 8)
     T1, T2 = normalization_matrix(x1), normalization_matrix(x2)
@@ -107,7 +179,33 @@ def eight_point(x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
 
 
 def epipolar_distances(F: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Signed point-line distances (pixels): of ``x2`` to ``F x1`` and of ``x1`` to ``F^T x2``, each (N,)."""
+    """Signed point-line distances (pixels): of ``x2`` to ``F x1`` and of ``x1`` to ``F^T x2``, each (N,).
+
+    Parameters
+    ----------
+    F : ndarray of shape (3, 3)
+        ``x2^T F x1 = 0``.
+    x1, x2 : ndarray of shape (N, 2)
+        Corresponding pixels.
+
+    Returns
+    -------
+    d2, d1 : ndarray of shape (N,)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
+    >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))
+    >>> from invpose.camera.epipolar import fundamental_from_motion
+    >>> F = fundamental_from_motion(K, K, R, t)
+    >>> from invpose.camera.epipolar import epipolar_distances
+    >>> d2, d1 = epipolar_distances(F, pair.x1, pair.x2)
+    >>> bool(np.abs(d2).max() < 1e-9), bool(np.abs(d1).max() < 1e-9)
+    (True, True)
+    """
     p1, p2 = _h(np.asarray(x1, float)), _h(np.asarray(x2, float))
     l2 = p1 @ F.T  # F x1, lines in image 2
     l1 = p2 @ F  # F^T x2, lines in image 1
@@ -116,7 +214,34 @@ def epipolar_distances(F: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> tuple[n
 
 
 def symmetric_epipolar_distance(F: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
-    """``d(x2, F x1)^2 + d(x1, F^T x2)^2`` per correspondence (N,), 003_2abb75e2e728e145.txt eq. (5.3)."""
+    """``d(x2, F x1)^2 + d(x1, F^T x2)^2`` per correspondence (N,), 003_2abb75e2e728e145.txt eq. (5.3).
+
+    Parameters
+    ----------
+    F : ndarray of shape (3, 3)
+        ``x2^T F x1 = 0``.
+    x1, x2 : ndarray of shape (N, 2)
+        Corresponding pixels.
+
+    Returns
+    -------
+    ndarray of shape (N,)
+        Squared pixels.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
+    >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))
+    >>> from invpose.camera.epipolar import fundamental_from_motion
+    >>> F = fundamental_from_motion(K, K, R, t)
+    >>> from invpose.camera.epipolar import symmetric_epipolar_distance
+    >>> d = symmetric_epipolar_distance(F, pair.x1 + [0.0, 1.0], pair.x2)  # image-1 points moved 1 px down
+    >>> d.shape, bool(0.0 < d.mean() < 4.0)
+    ((50,), True)
+    """
     d2, d1 = epipolar_distances(F, x1, x2)
     return d2**2 + d1**2
 
@@ -126,6 +251,30 @@ def sampson_residuals(F: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarr
 
     ``r = x2^T F x1 / sqrt((F x1)_1^2 + (F x1)_2^2 + (F^T x2)_1^2 + (F^T x2)_2^2)``; ``sum r^2`` is the
     negative log-likelihood (up to constants) for isotropic Gaussian pixel noise, to first order.
+
+    Parameters
+    ----------
+    F : ndarray of shape (3, 3)
+        ``x2^T F x1 = 0``.
+    x1, x2 : ndarray of shape (N, 2)
+        Corresponding pixels.
+
+    Returns
+    -------
+    ndarray of shape (N,)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
+    >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))
+    >>> from invpose.camera.epipolar import fundamental_from_motion
+    >>> F = fundamental_from_motion(K, K, R, t)
+    >>> from invpose.camera.epipolar import sampson_residuals
+    >>> bool(np.abs(sampson_residuals(F, pair.x1, pair.x2)).max() < 1e-9)
+    True
     """
     p1, p2 = _h(np.asarray(x1, float)), _h(np.asarray(x2, float))
     l2 = p1 @ F.T
@@ -141,6 +290,8 @@ def _proper(U: np.ndarray) -> np.ndarray:
 def refine_fundamental(F0: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
     """Minimise the symmetric epipolar distance (eq. 5.3) over rank-2 matrices, starting from ``F0``.
 
+    The distance is 003_2abb75e2e728e145.txt eq. (5.3).
+
     Orthonormal parametrisation (Bartoli & Sturm): ``F = U diag(1, s, 0) V^T`` with ``U, V`` in SO(3)
     updated by rotation vectors; 7 parameters, rank 2 at every step. Levenberg-Marquardt (scipy).
 
@@ -148,6 +299,28 @@ def refine_fundamental(F0: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.nda
     -------
     ndarray of shape (3, 3)
         Refined ``F`` (unit norm).
+
+    Parameters
+    ----------
+    F0 : ndarray of shape (3, 3)
+        Start (e.g. from :func:`eight_point`).
+    x1, x2 : ndarray of shape (N, 2), N >= 8
+        Corresponding pixels.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
+    >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))
+    >>> from invpose.camera.epipolar import eight_point, refine_fundamental, symmetric_epipolar_distance
+    >>> noisy = synthetic_pair(K, R, t, 50, noise=0.5, rng=np.random.default_rng(1))
+    >>> F0 = eight_point(noisy.x1, noisy.x2)
+    >>> F1 = refine_fundamental(F0, noisy.x1, noisy.x2)
+    >>> cost = lambda F: float(symmetric_epipolar_distance(F, noisy.x1, noisy.x2).sum())
+    >>> cost(F1) <= cost(F0), int(np.linalg.matrix_rank(F1))
+    (True, 2)
     """
     x1, x2 = _check_points(x1, x2, 8)
     T1, T2 = normalization_matrix(x1), normalization_matrix(x2)
@@ -213,6 +386,24 @@ def estimate_fundamental(
         RANSAC confidence.
     refine : bool
         Minimise the symmetric epipolar distance after the linear estimate.
+
+    Returns
+    -------
+    FundamentalEstimate
+        ``F`` (3, 3), the inlier mask (N,) and the RMS epipolar distance of the inliers (pixels).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
+    >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))
+    >>> from invpose.camera.epipolar import estimate_fundamental
+    >>> noisy = synthetic_pair(K, R, t, 50, noise=0.5, rng=np.random.default_rng(1))
+    >>> est = estimate_fundamental(noisy.x1, noisy.x2, ransac=False)
+    >>> int(est.inliers.sum()), bool(0.2 < est.rms < 1.0)
+    (50, True)
     """
     x1, x2 = _check_points(x1, x2, 8)
     inl = np.ones(len(x1), dtype=bool)
@@ -243,6 +434,30 @@ def epipoles(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
     003_2abb75e2e728e145.txt eq. (5.4): ``min ||F p||`` over ``||p|| = 1`` (the last right singular
     vector), likewise for ``F^T``. Unit norm, signed so that the third component is >= 0.
+
+    Parameters
+    ----------
+    F : ndarray of shape (3, 3)
+        ``x2^T F x1 = 0``.
+
+    Returns
+    -------
+    e1, e2 : ndarray of shape (3,)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
+    >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))
+    >>> from invpose.camera.epipolar import fundamental_from_motion
+    >>> F = fundamental_from_motion(K, K, R, t)
+    >>> from invpose.camera.epipolar import epipoles
+    >>> e1, e2 = epipoles(F)
+    >>> c2 = K @ (-R.T @ t)  # camera 2's centre seen in image 1
+    >>> np.allclose(F @ e1, 0.0), np.allclose(np.cross(e1, c2 / np.linalg.norm(c2)), 0.0)
+    (True, True)
     """
     U, _, Vt = np.linalg.svd(np.asarray(F, dtype=float))
     e1, e2 = Vt[-1], U[:, -1]
@@ -255,6 +470,32 @@ def fundamental_from_motion(K1: np.ndarray, K2: np.ndarray, R: np.ndarray, t: np
     """``F = K2^-T [t]_x R K1^-1`` (3, 3), unit norm; 003_2abb75e2e728e145.txt eq. (4.161), (5.2).
 
     ``X2 = R X1 + t``; the essential matrix is ``E = [t]_x R`` (section 4.2).
+
+    Parameters
+    ----------
+    K1, K2 : ndarray of shape (3, 3)
+        Calibrations of image 1 and image 2.
+    R : ndarray of shape (3, 3)
+        Rotation, ``X2 = R X1 + t``.
+    t : ndarray of shape (3,)
+        Translation.
+
+    Returns
+    -------
+    ndarray of shape (3, 3)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
+    >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))
+    >>> from invpose.camera.epipolar import fundamental_from_motion
+    >>> F = fundamental_from_motion(K, K, R, t)
+    >>> h1, h2 = np.c_[pair.x1, np.ones(50)], np.c_[pair.x2, np.ones(50)]
+    >>> bool(np.abs(np.einsum("ni,ij,nj->n", h2, F, h1)).max() < 1e-9)  # x2^T F x1 = 0
+    True
     """
     E = skew(np.asarray(t, dtype=float)) @ np.asarray(R, dtype=float)
     F = np.linalg.inv(K2).T @ E @ np.linalg.inv(K1)
@@ -265,6 +506,31 @@ def essential_from_fundamental(F: np.ndarray, K1: np.ndarray, K2: np.ndarray) ->
     """``E = K2^T F K1`` (3, 3), projected onto essential matrices (singular values (1, 1, 0)/sqrt 2).
 
     003_2abb75e2e728e145.txt eq. (5.1).
+
+    Parameters
+    ----------
+    F : ndarray of shape (3, 3)
+        ``x2^T F x1 = 0``.
+    K1, K2 : ndarray of shape (3, 3)
+        Calibrations.
+
+    Returns
+    -------
+    ndarray of shape (3, 3)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
+    >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))
+    >>> from invpose.camera.epipolar import fundamental_from_motion
+    >>> F = fundamental_from_motion(K, K, R, t)
+    >>> from invpose.camera.epipolar import essential_from_fundamental
+    >>> E = essential_from_fundamental(F, K, K)
+    >>> np.allclose(np.linalg.svd(E)[1] * np.sqrt(2.0), [1.0, 1.0, 0.0])
+    True
     """
     E = np.asarray(K2).T @ F @ np.asarray(K1)
     U, _, Vt = np.linalg.svd(E)
@@ -272,7 +538,33 @@ def essential_from_fundamental(F: np.ndarray, K1: np.ndarray, K2: np.ndarray) ->
 
 
 def triangulate(P1: np.ndarray, P2: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
-    """Linear (DLT) triangulation, (N, 3) points from pixels (N, 2) in two views with P1, P2 (3, 4)."""
+    """Linear (DLT) triangulation, (N, 3) points from pixels (N, 2) in two views with P1, P2 (3, 4).
+
+    Parameters
+    ----------
+    P1, P2 : ndarray of shape (3, 4)
+        Camera matrices.
+    x1, x2 : ndarray of shape (N, 2)
+        Corresponding pixels.
+
+    Returns
+    -------
+    ndarray of shape (N, 3)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
+    >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))
+    >>> from invpose.camera.epipolar import triangulate
+    >>> P1 = K @ np.hstack([np.eye(3), np.zeros((3, 1))])
+    >>> P2 = K @ np.hstack([R, t[:, None]])
+    >>> X = triangulate(P1, P2, pair.x1, pair.x2)
+    >>> X.shape, bool(np.all((X[:, 2] > 3.99) & (X[:, 2] < 8.01)))  # synthetic_pair's depths 4 to 8
+    ((50, 3), True)
+    """
     x1, x2 = np.asarray(x1, float), np.asarray(x2, float)
     A = np.stack(
         [
@@ -304,6 +596,28 @@ def decompose_essential(
         Unit translation, ``X2 = R X1 + t`` up to the scale of ``t``.
     n_front : int
         Number of correspondences in front of both cameras for the chosen candidate.
+
+    Parameters
+    ----------
+    E : ndarray of shape (3, 3)
+        Essential matrix.
+    x1, x2 : ndarray of shape (N, 2)
+        Corresponding pixels (for the cheirality check).
+    K1, K2 : ndarray of shape (3, 3)
+        Calibrations.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
+    >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))
+    >>> from invpose.camera.epipolar import decompose_essential, essential_from_fundamental, fundamental_from_motion
+    >>> E = essential_from_fundamental(fundamental_from_motion(K, K, R, t), K, K)
+    >>> R2, t2, n_front = decompose_essential(E, pair.x1, pair.x2, K, K)
+    >>> np.allclose(R2, R), np.allclose(t2, t / np.linalg.norm(t)), n_front
+    (True, True, 50)
     """
     U, _, Vt = np.linalg.svd(np.asarray(E, dtype=float))
     U, Vt = _proper(U), _proper(Vt.T).T
