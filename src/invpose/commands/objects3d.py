@@ -25,8 +25,8 @@ def register(sub: Any) -> None:
                    help="allow a rotoreflection (det R = -1); default: a rigid motion (proper rotation)")
     p.add_argument("--proper-only", action="store_true",
                    help="a proper rotation only: the default, accepted for old scripts")
-    p.add_argument("--method", choices=("auto", "principal", "canterakis"), default="auto",
-                   help="closed form for the start (default auto: by conditioning)")
+    from ..objects3d.methods import METHODS, method_help  # the one table of closed forms
+    p.add_argument("--method", choices=("auto", *METHODS), default="auto", help=method_help())
     p.add_argument("--refine", choices=("moments", "intensity", "none"), default=None,
                    help="finish: moments (default; least squares over spherical moments), intensity (rigid "
                         "Mattes mutual information with SimpleITK from the moment pose; volumes; extra [medical]), "
