@@ -29,6 +29,24 @@ def check_intrinsics(K: np.ndarray) -> np.ndarray:
     ------
     InputError
         Wrong shape, non-finite entries, non-zero lower triangle, or non-positive ``k11``/``k22``.
+
+    Parameters
+    ----------
+    K : ndarray of shape (3, 3)
+        Upper-triangular calibration matrix (any scale).
+
+    Returns
+    -------
+    ndarray of shape (3, 3)
+        ``K / K[2, 2]``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> K = np.array([[700.0, 0.5, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> from invpose.camera.absolute_conic import check_intrinsics
+    >>> check_intrinsics(2.0 * K)[0].tolist()
+    [700.0, 0.5, 256.0]
     """
     K = np.asarray(K, dtype=float)
     if K.shape != (3, 3) or not np.all(np.isfinite(K)):
@@ -48,6 +66,24 @@ def image_of_absolute_conic(K: np.ndarray) -> np.ndarray:
     """``omega = K^-T K^-1`` (3, 3), the image of the absolute conic.
 
     003_2abb75e2e728e145.txt Lemma 4.1, eq. (4.9) (there called ``B``).
+
+    Parameters
+    ----------
+    K : ndarray of shape (3, 3)
+        Calibration matrix.
+
+    Returns
+    -------
+    ndarray of shape (3, 3)
+        Symmetric, positive definite.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> K = np.array([[700.0, 0.5, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> from invpose.camera.absolute_conic import dual_image_of_absolute_conic, image_of_absolute_conic
+    >>> np.allclose(image_of_absolute_conic(K) @ dual_image_of_absolute_conic(K), np.eye(3))
+    True
     """
     Ki = np.linalg.inv(check_intrinsics(K))
     return Ki.T @ Ki
@@ -57,6 +93,24 @@ def dual_image_of_absolute_conic(K: np.ndarray) -> np.ndarray:
     """``W = K K^T`` (3, 3), the dual image of the absolute conic, scaled to ``W[2, 2] = 1``.
 
     003_2abb75e2e728e145.txt eq. (4.15)-(4.17).
+
+    Parameters
+    ----------
+    K : ndarray of shape (3, 3)
+        Calibration matrix.
+
+    Returns
+    -------
+    ndarray of shape (3, 3)
+        Symmetric, positive definite.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> K = np.array([[700.0, 0.5, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> from invpose.camera.absolute_conic import dual_image_of_absolute_conic
+    >>> np.allclose(dual_image_of_absolute_conic(K), K @ K.T)
+    True
     """
     K = check_intrinsics(K)
     return K @ K.T
@@ -88,6 +142,17 @@ def intrinsics_from_dual_conic(W: np.ndarray, *, zero_skew: bool = False, rtol: 
     ------
     InputError
         ``W`` not finite, not (3, 3), or not (close to) positive definite.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> K = np.array([[700.0, 0.5, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> from invpose.camera.absolute_conic import dual_image_of_absolute_conic, intrinsics_from_dual_conic
+    >>> W = dual_image_of_absolute_conic(K)
+    >>> np.allclose(intrinsics_from_dual_conic(5.0 * W), K)  # any scale of W
+    True
+    >>> round(float(intrinsics_from_dual_conic(W, zero_skew=True)[0, 1]), 6)
+    0.0
     """
     W = np.asarray(W, dtype=float)
     if W.shape != (3, 3) or not np.all(np.isfinite(W)):

@@ -44,6 +44,20 @@ def synthetic_pair(
     depth : (near, far)
         Depth range of the points in camera 1 (units of ``t``).
     rng : numpy Generator
+
+    Returns
+    -------
+    ImagePair
+        Pixels ``x1``, ``x2`` (n, 2) and the true ``R``, ``t``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> pair = synthetic_pair(K, *motion_about("y", 20.0, [1.0, 0.0, 0.0]), 30, rng=np.random.default_rng(0))
+    >>> pair.x1.shape, pair.x2.shape, bool(((pair.x2 >= 0) & (pair.x2 <= 511)).all())
+    ((30, 2), (30, 2), True)
     """
     rng = np.random.default_rng() if rng is None else rng
     K2 = K if K2 is None else K2
@@ -71,6 +85,29 @@ def synthetic_pair(
 
 
 def motion_about(axes: str, degrees, t) -> tuple[np.ndarray, np.ndarray]:
-    """``(R, t)`` with ``R`` the extrinsic rotation about ``axes`` ("x", "xy", "zyx" ...) by ``degrees``."""
+    """``(R, t)`` with ``R`` the extrinsic rotation about ``axes`` ("x", "xy", "zyx" ...) by ``degrees``.
+
+    Parameters
+    ----------
+    axes : str
+        scipy's extrinsic Euler sequence (lower case), e.g. ``"x"``, ``"xy"``, ``"zyx"``.
+    degrees : float or sequence of float
+        One angle per axis, degrees.
+    t : ndarray of shape (3,)
+        Translation.
+
+    Returns
+    -------
+    R : ndarray of shape (3, 3)
+    t : ndarray of shape (3,)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.calibsim import motion_about
+    >>> R, t = motion_about("z", 90.0, [1.0, 0.0, 0.0])
+    >>> np.allclose(R @ [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]), t.tolist()
+    (True, [1.0, 0.0, 0.0])
+    """
     R = Rotation.from_euler(axes, np.atleast_1d(degrees), degrees=True).as_matrix()
     return R, np.asarray(t, dtype=float)

@@ -34,6 +34,36 @@ def tangent_polynomial(e: np.ndarray, W: np.ndarray) -> np.ndarray:
 
     003_2abb75e2e728e145.txt eqs. (4.19)-(4.31) (there with ``W`` written through the ``delta``'s of
     4.18; the printed (4.29)-(4.31) are the special case ``W = K K^T`` with zero skew).
+
+    Parameters
+    ----------
+    e : ndarray of shape (3,)
+        The epipole (homogeneous).
+    W : ndarray of shape (3, 3)
+        Dual image of the absolute conic.
+
+    Returns
+    -------
+    ndarray of shape (3,)
+        ``(k0, k1, k2)`` of ``P(tau) = k0 + k1 tau + k2 tau^2``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
+    >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))
+    >>> from invpose.camera.absolute_conic import dual_image_of_absolute_conic
+    >>> from invpose.camera.epipolar import fundamental_from_motion
+    >>> F, W = fundamental_from_motion(K, K, R, t), dual_image_of_absolute_conic(K)
+    >>> from invpose.camera.epipolar import epipoles
+    >>> from invpose.camera.kruppa import tangent_polynomial
+    >>> e1 = epipoles(F)[0]
+    >>> tau = np.roots(tangent_polynomial(e1, W)[::-1])  # the two tangents from the epipole (complex)
+    >>> line = np.cross(e1, [1.0, tau[0], 0.0])
+    >>> bool(abs(line @ W @ line) < 1e-9)
+    True
     """
     d0 = np.cross(e, [1.0, 0.0, 0.0])
     d1 = np.cross(e, [0.0, 1.0, 0.0])
@@ -47,8 +77,42 @@ def _proportional(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def kruppa_classic_residuals(F: np.ndarray, W1: np.ndarray, W2: np.ndarray | None = None) -> np.ndarray:
     """Classic Kruppa equations (4.38)-(4.40) for one fundamental matrix, (3,) (rank 2).
 
+    003_2abb75e2e728e145.txt eqs. (4.38)-(4.40).
+
     ``P1`` from the epipole of image 1 (4.32), ``P3`` from the lines ``F (1, tau, 0)^T`` in image 2
     (4.37); zero iff their coefficient vectors are proportional.
+
+    Parameters
+    ----------
+    F : ndarray of shape (3, 3)
+        ``x2^T F x1 = 0``.
+    W1 : ndarray of shape (3, 3)
+        Dual image of the absolute conic in image 1.
+    W2 : ndarray of shape (3, 3), optional
+        In image 2 (default ``W1``).
+
+    Returns
+    -------
+    ndarray of shape (3,)
+        Zero iff the two tangent polynomials are proportional.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
+    >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))
+    >>> from invpose.camera.absolute_conic import dual_image_of_absolute_conic
+    >>> from invpose.camera.epipolar import fundamental_from_motion
+    >>> F, W = fundamental_from_motion(K, K, R, t), dual_image_of_absolute_conic(K)
+    >>> from invpose.camera.kruppa import kruppa_classic_residuals
+    >>> bool(np.abs(kruppa_classic_residuals(F, W)).max() < 1e-9)
+    True
+    >>> K_wrong = K.copy()
+    >>> K_wrong[0, 0] = 900.0
+    >>> bool(np.abs(kruppa_classic_residuals(F, dual_image_of_absolute_conic(K_wrong))).max() > 1e-3)
+    True
     """
     W2 = W1 if W2 is None else W2
     e1, _ = epipoles(F)
@@ -59,7 +123,38 @@ def kruppa_classic_residuals(F: np.ndarray, W1: np.ndarray, W2: np.ndarray | Non
 
 
 def kruppa_hartley_residuals(F: np.ndarray, W1: np.ndarray, W2: np.ndarray | None = None) -> np.ndarray:
-    """Hartley's form of the Kruppa equations (4.47) for one fundamental matrix, (3,) (rank 2)."""
+    """Hartley's form of the Kruppa equations (4.47) for one fundamental matrix, (3,) (rank 2).
+
+    003_2abb75e2e728e145.txt eq. (4.47).
+
+    Parameters
+    ----------
+    F : ndarray of shape (3, 3)
+        ``x2^T F x1 = 0``.
+    W1 : ndarray of shape (3, 3)
+        Dual image of the absolute conic in image 1.
+    W2 : ndarray of shape (3, 3), optional
+        In image 2 (default ``W1``).
+
+    Returns
+    -------
+    ndarray of shape (3,)
+        Zero iff the three ratios are equal.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
+    >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))
+    >>> from invpose.camera.absolute_conic import dual_image_of_absolute_conic
+    >>> from invpose.camera.epipolar import fundamental_from_motion
+    >>> F, W = fundamental_from_motion(K, K, R, t), dual_image_of_absolute_conic(K)
+    >>> from invpose.camera.kruppa import kruppa_hartley_residuals
+    >>> bool(np.abs(kruppa_hartley_residuals(F, W)).max() < 1e-9)
+    True
+    """
     W2 = W1 if W2 is None else W2
     U, S, Vt = np.linalg.svd(F)
     r, s = S[0], S[1]
@@ -78,6 +173,31 @@ def bougnoux_focal(F: np.ndarray, pp1: np.ndarray, pp2: np.ndarray) -> float:
     ``f1^2 = -(p2^T [e2]_x I~ F p1)(p1^T F^T p2) / (p2^T [e2]_x I~ F I~ F^T p2)``, ``I~ = diag(1, 1, 0)``
     (checked numerically); swap the images (``F^T``, ``pp2, pp1``) for ``f2``. Returns ``nan`` where
     ``f^2 <= 0`` (noise or a critical configuration, e.g. optical axes that meet).
+
+    Parameters
+    ----------
+    F : ndarray of shape (3, 3)
+        ``x2^T F x1 = 0``.
+    pp1, pp2 : ndarray of shape (2,)
+        Principal points of image 1 and image 2.
+
+    Returns
+    -------
+    float
+        ``f1`` in pixels, or ``nan``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
+    >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))
+    >>> from invpose.camera.epipolar import fundamental_from_motion
+    >>> from invpose.camera.kruppa import bougnoux_focal
+    >>> K1 = np.array([[700.0, 0.0, 256.0], [0.0, 700.0, 250.0], [0.0, 0.0, 1.0]])  # square pixels
+    >>> round(bougnoux_focal(fundamental_from_motion(K1, K1, R, t), (256.0, 250.0), (256.0, 250.0)), 6)
+    700.0
     """
     from .epipolar import skew
 

@@ -93,12 +93,51 @@ class PlaneRegion:
 
 
 def ellipse_region(center: tuple[float, float], semi_axes: tuple[float, float], angle: float = 0.0) -> PlaneRegion:
-    """Ellipse with centre, semi-axes (pixels) and angle (radians, x towards y) on the reference plane."""
+    """Ellipse with centre, semi-axes (pixels) and angle (radians, x towards y) on the reference plane.
+
+    Parameters
+    ----------
+    center : (float, float)
+        Centre in reference pixels (x right, y down).
+    semi_axes : (float, float)
+        Semi-axes along the (turned) x and y directions, pixels.
+    angle : float
+        Turn of the axes, radians.
+
+    Returns
+    -------
+    PlaneRegion
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.synthetic import ellipse_region, render
+    >>> image = render(ellipse_region((31.5, 31.5), (20.0, 10.0), 0.3), (64, 64), 100.0)
+    >>> round(float(image.sum() / (np.pi * 20.0 * 10.0)), 2)  # coverage sums to the area
+    1.0
+    """
     return PlaneRegion("ellipse", np.array([*center, *semi_axes, angle], dtype=float))
 
 
 def polygon_region(vertices: np.ndarray) -> PlaneRegion:
-    """Simple polygon with vertices (N, 2) in reference pixels."""
+    """Simple polygon with vertices (N, 2) in reference pixels.
+
+    Parameters
+    ----------
+    vertices : ndarray of shape (N, 2), N >= 3
+        Vertices in reference pixels, in order.
+
+    Returns
+    -------
+    PlaneRegion
+
+    Examples
+    --------
+    >>> from invpose.camera.synthetic import polygon_region, render
+    >>> square = polygon_region([[10.0, 10.0], [30.0, 10.0], [30.0, 30.0], [10.0, 30.0]])
+    >>> round(float(render(square, (40, 40), 100.0).sum()), 6)  # a 20 x 20 square
+    400.0
+    """
     v = np.asarray(vertices, dtype=float)
     if v.ndim != 2 or v.shape[1] != 2 or len(v) < 3:
         raise InputError("polygon vertices must have shape (N >= 3, 2)")
@@ -133,6 +172,18 @@ def render(
     -------
     ndarray of shape (H, W), float64
         Mean scene value over each pixel square (coverage for an untextured region).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.spatial.transform import Rotation
+    >>> from invpose.camera import rotation_features
+    >>> from invpose.camera.synthetic import ellipse_region, render
+    >>> region = ellipse_region((31.5, 31.5), (12.0, 6.0), 0.3)
+    >>> R = Rotation.from_rotvec([0.02, -0.03, 0.3]).as_matrix()
+    >>> a, b = render(region, (64, 64), 100.0), render(region, (64, 64), 100.0, R)
+    >>> round(rotation_features(b, 100.0).C / rotation_features(a, 100.0).C, 2)  # same region, turned camera
+    1.0
     """
     H, W = int(shape[0]), int(shape[1])
     cx, cy = default_principal_point((H, W)) if principal_point is None else principal_point
