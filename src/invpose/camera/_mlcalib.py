@@ -21,8 +21,8 @@ from collections.abc import Sequence
 
 import numpy as np
 from scipy.optimize import least_squares
-from scipy.spatial.transform import Rotation
 
+from ..rotations import matrix_from_rotvec
 from .epipolar import decompose_essential, essential_from_fundamental, sampson_residuals, skew
 
 __all__ = ["KModel", "MLResult", "ml_refine", "identifiability"]
@@ -186,11 +186,60 @@ def _pose_params(R0: np.ndarray, t0: np.ndarray):
     b2 = np.cross(t0, b1)
 
     def build(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        R = Rotation.from_rotvec(q[:3]).as_matrix() @ R0
+        R = matrix_from_rotvec(q[:3]) @ R0
         t = t0 + q[3] * b1 + q[4] * b2
         return R, t / np.linalg.norm(t)
 
     return build
+
+
+def _start(pairs: Sequence, K0: np.ndarray, K2_0: list, model: KModel, same_intrinsics: bool, known_motion: bool):
+    """The start ``[K, K'_i (different intrinsics), pose_i (motion unknown)]`` and the pose builders
+    (None with known motion; an unknown pose starts from ``E = K0^T F K0``)."""
+    p_parts = [model.from_K(K0)]
+    if not same_intrinsics:
+        p_parts += [model.from_K(k) for k in K2_0]
+    if known_motion:
+        return np.concatenate(p_parts), None
+    builders = []
+    for pr in pairs:
+        E = essential_from_fundamental(pr.F, K0, K0)
+        R0, t0, _ = decompose_essential(E, pr.x1, pr.x2, K0, K0)
+        builders.append(_pose_params(R0, t0))
+        p_parts.append(np.zeros(5))
+    return np.concatenate(p_parts), builders
+
+
+def _unpacker(pairs: Sequence, model: KModel, same_intrinsics: bool, builders: list | None):
+    """``p -> (K, [K'_i], [(R_i, t_i)])`` for the parameter layout of :func:`_start`."""
+    npairs, nk = len(pairs), model.n
+    off_m = nk * (1 if same_intrinsics else 1 + npairs)
+
+    def unpack(p: np.ndarray):
+        K = model.to_K(p[:nk])
+        K2 = [K] * npairs if same_intrinsics else [model.to_K(p[nk * (i + 1) : nk * (i + 2)]) for i in range(npairs)]
+        if builders is None:
+            mot = [(np.asarray(pr.R, float), np.asarray(pr.t, float)) for pr in pairs]
+        else:
+            mot = [builders[i](p[off_m + 5 * i : off_m + 5 * i + 5]) for i in range(npairs)]
+        return K, K2, mot
+
+    return unpack
+
+
+def _sampson(pairs: Sequence, unpack):
+    """The residual function: Sampson errors (pixels) of all pairs under ``F = K'^-T [t]x R K^-1``."""
+
+    def fun(p: np.ndarray) -> np.ndarray:
+        K, K2, mot = unpack(p)
+        Ki = np.linalg.inv(K)
+        out = []
+        for pr, k2, (R, t) in zip(pairs, K2, mot):
+            F = np.linalg.inv(k2).T @ skew(t) @ R @ Ki
+            out.append(sampson_residuals(F, pr.x1, pr.x2))
+        return np.concatenate(out)
+
+    return fun
 
 
 def ml_refine(
@@ -221,40 +270,10 @@ def ml_refine(
     known_motion : bool
         Motion given (fixed) or refined jointly (started from ``E = K^T F K``).
     """
-    npairs = len(pairs)
-    nk = model.n
-    K2_0 = list(K2_0) if K2_0 is not None else [K0] * npairs
-    p_parts = [model.from_K(K0)]
-    if not same_intrinsics:
-        p_parts += [model.from_K(k) for k in K2_0]
-    builders = []
-    if not known_motion:
-        for pr in pairs:
-            E = essential_from_fundamental(pr.F, K0, K0)
-            R0, t0, _ = decompose_essential(E, pr.x1, pr.x2, K0, K0)
-            builders.append(_pose_params(R0, t0))
-            p_parts.append(np.zeros(5))
-    p0 = np.concatenate(p_parts)
-    off_m = nk * (1 if same_intrinsics else 1 + npairs)
-
-    def unpack(p: np.ndarray):
-        K = model.to_K(p[:nk])
-        K2 = [K] * npairs if same_intrinsics else [model.to_K(p[nk * (i + 1) : nk * (i + 2)]) for i in range(npairs)]
-        if known_motion:
-            mot = [(np.asarray(pr.R, float), np.asarray(pr.t, float)) for pr in pairs]
-        else:
-            mot = [builders[i](p[off_m + 5 * i : off_m + 5 * i + 5]) for i in range(npairs)]
-        return K, K2, mot
-
-    def fun(p: np.ndarray) -> np.ndarray:
-        K, K2, mot = unpack(p)
-        Ki = np.linalg.inv(K)
-        out = []
-        for pr, k2, (R, t) in zip(pairs, K2, mot):
-            F = np.linalg.inv(k2).T @ skew(t) @ R @ Ki
-            out.append(sampson_residuals(F, pr.x1, pr.x2))
-        return np.concatenate(out)
-
+    K2_0 = list(K2_0) if K2_0 is not None else [K0] * len(pairs)
+    p0, builders = _start(pairs, K0, K2_0, model, same_intrinsics, known_motion)
+    unpack = _unpacker(pairs, model, same_intrinsics, builders)
+    fun = _sampson(pairs, unpack)
     nres = sum(len(pr.x1) for pr in pairs)
     method = "lm" if nres >= len(p0) else "trf"
     res = least_squares(fun, p0, method=method, x_scale="jac", max_nfev=100 * (len(p0) + 1))
@@ -264,7 +283,8 @@ def ml_refine(
     focal_ref = min(Kfit[0, 0], Kfit[1, 1])
     focal_ref = focal_ref if focal_ref > 0 else abs(float(K0[0, 0]))
     std, cond, und = identifiability(
-        res.jac, res.fun, range(nk), model.names, model.s, focal_ref, noise_floor=noise_floor, max_rel_std=max_rel_std
+        res.jac, res.fun, range(model.n), model.names, model.s, focal_ref,
+        noise_floor=noise_floor, max_rel_std=max_rel_std,
     )
     x = res.x.copy()
     for i, n in enumerate(model.names):

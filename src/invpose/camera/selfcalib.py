@@ -154,25 +154,31 @@ def _prepare(pair: ImagePair, need_motion: bool, ransac: bool, threshold: float)
         raise InputError("correspondences must be finite")
     if len(x1) < 8:
         raise InputError(f"a pair needs at least 8 correspondences, got {len(x1)}")
-    R = t = None
-    if pair.R is not None or pair.t is not None:
-        if pair.R is None or pair.t is None:
-            raise InputError("a motion needs both R and t")
-        R = np.asarray(pair.R, dtype=float)
-        t = np.asarray(pair.t, dtype=float).reshape(-1)
-        if R.shape != (3, 3) or t.shape != (3,) or not (np.all(np.isfinite(R)) and np.all(np.isfinite(t))):
-            raise InputError("R must be a finite (3, 3) matrix and t a finite 3-vector")
-        if np.abs(R.T @ R - np.eye(3)).max() > 1e-6 or np.linalg.det(R) < 0:
-            raise InputError("R must be a rotation matrix (orthonormal, det +1)")
-        if np.linalg.norm(t) == 0:
-            raise InputError("t must be non-zero: a pure rotation has no epipolar geometry")
-    elif need_motion:
-        raise InputError("the Pascal method needs the relative motion (R, t) of every pair")
+    R, t = _motion(pair, need_motion)
     est = estimate_fundamental(x1, x2, ransac=ransac, threshold=threshold)
     inl = est.inliers
     if inl.sum() < 8:
         raise InputError("fewer than 8 inlier correspondences")
     return _Prepared(x1[inl], x2[inl], est.F, R, t, int(inl.sum()))
+
+
+def _motion(pair: ImagePair, need_motion: bool) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """The pair's checked motion ``(R, t)``, or ``(None, None)`` where none is given (and none needed)."""
+    if pair.R is None and pair.t is None:
+        if need_motion:
+            raise InputError("the Pascal method needs the relative motion (R, t) of every pair")
+        return None, None
+    if pair.R is None or pair.t is None:
+        raise InputError("a motion needs both R and t")
+    R = np.asarray(pair.R, dtype=float)
+    t = np.asarray(pair.t, dtype=float).reshape(-1)
+    if R.shape != (3, 3) or t.shape != (3,) or not (np.all(np.isfinite(R)) and np.all(np.isfinite(t))):
+        raise InputError("R must be a finite (3, 3) matrix and t a finite 3-vector")
+    if np.abs(R.T @ R - np.eye(3)).max() > 1e-6 or np.linalg.det(R) < 0:
+        raise InputError("R must be a rotation matrix (orthonormal, det +1)")
+    if np.linalg.norm(t) == 0:
+        raise InputError("t must be non-zero: a pure rotation has no epipolar geometry")
+    return R, t
 
 
 def weak_parameters(jac: np.ndarray, names: Sequence[str], rtol: float = 1e-7) -> tuple[str, ...]:
