@@ -59,7 +59,10 @@ __all__ += [
     "align",
 ]
 
-_SUBMODULES = ("camera", "eye", "ga", "imaging", "rotations", "io", "datasets", "moments", "objects3d", "density", "background")
+#: Subpackages and modules loaded on first attribute access (``invpose.eye``), not by ``import invpose``.
+_SUBMODULES = (
+    "camera", "eye", "ga", "imaging", "rotations", "io", "datasets", "moments", "objects3d", "density", "background",
+)
 
 
 def __getattr__(name: str):  # lazy subpackages: `import invpose; invpose.eye.listing_plane(...)`
