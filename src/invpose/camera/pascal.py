@@ -72,7 +72,18 @@ _A, _B, _A2, _B2, _C2 = (PASCAL_POINTS[k] for k in ("A", "B", "A'", "B'", "C'"))
 
 
 def conic_invariant() -> complex:
-    """``Inv = [A'B'C'][ABC'] / ([AB'C'][A'BC'])`` of eq. (4.67) for the points (4.58) (the thesis: 2)."""
+    """``Inv = [A'B'C'][ABC'] / ([AB'C'][A'BC'])`` of eq. (4.67) for the points (4.58) (the thesis: 2).
+
+    Returns
+    -------
+    complex
+
+    Examples
+    --------
+    >>> from invpose.camera.pascal import conic_invariant
+    >>> conic_invariant()
+    (2+0j)
+    """
     return complex(
         bracket(_A2, _B2, _C2) * bracket(_A, _B, _C2) / (bracket(_A, _B2, _C2) * bracket(_A2, _B, _C2))
     )
@@ -95,6 +106,20 @@ def tangent_lines(p: np.ndarray, W: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray of shape (2, 3), complex
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.calibsim import motion_about
+    >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> R, t = motion_about("xy", [10.0, 20.0], [0.3, 0.2, 1.0])  # X2 = R X1 + t
+    >>> p = K @ (-R.T @ t)  # image 1's epipole
+    >>> from invpose.camera.pascal import tangent_lines
+    >>> W = K @ K.T
+    >>> L = tangent_lines(p, W)
+    >>> tangency = np.einsum("ni,ij,nj->n", L, W, L) / np.abs(W).max()  # l^T W l = 0
+    >>> L.shape, bool(np.abs(L @ p).max() < 1e-9), bool(np.abs(tangency).max() < 1e-9)
+    ((2, 3), True, True)
     """
     p = np.asarray(p, dtype=float)
     d0 = np.cross(p, [1.0, 0.0, 0.0])
@@ -147,6 +172,24 @@ def motion_invariants(direction: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (2, 2, 3), complex
         ``[branch, point, xyz]``; branch 0 is the tangent with ``Im(tau) >= 0``.
+
+    Parameters
+    ----------
+    direction : ndarray of shape (3,)
+        Normalised epipole direction (``-R^T t`` for image 1, ``t`` for image 2).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.calibsim import motion_about
+    >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> R, t = motion_about("xy", [10.0, 20.0], [0.3, 0.2, 1.0])  # X2 = R X1 + t
+    >>> p = K @ (-R.T @ t)  # image 1's epipole
+    >>> from invpose.camera.pascal import epipole_invariants, motion_invariants
+    >>> a, b = motion_invariants(-R.T @ t), epipole_invariants(p, K)  # K drops out
+    >>> gap = max(np.linalg.norm(np.cross(x, y)) for x, y in zip(a.reshape(-1, 3), b.reshape(-1, 3)))
+    >>> a.shape, bool(gap < 1e-9)
+    ((2, 2, 3), True)
     """
     s = np.asarray(direction, dtype=float)
     s = -s if s[2] < 0 else s
@@ -158,6 +201,30 @@ def epipole_invariants(p: np.ndarray, K: np.ndarray) -> np.ndarray:
 
     Tangents from ``p`` to the image of the absolute conic (``W = K K^T``), ``m = K^T l_c``, then
     :func:`_alphas` (section 4.5, step 2).
+
+    Parameters
+    ----------
+    p : ndarray of shape (3,)
+        Measured epipole (homogeneous pixels).
+    K : ndarray of shape (3, 3)
+        Candidate calibration.
+
+    Returns
+    -------
+    ndarray of shape (2, 2, 3), complex
+        ``[branch, point, xyz]``, as :func:`motion_invariants`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.calibsim import motion_about
+    >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> R, t = motion_about("xy", [10.0, 20.0], [0.3, 0.2, 1.0])  # X2 = R X1 + t
+    >>> p = K @ (-R.T @ t)  # image 1's epipole
+    >>> from invpose.camera.pascal import epipole_invariants
+    >>> a, b = epipole_invariants(p, K), epipole_invariants(-3.0 * p, K)  # the scale of p does not matter
+    >>> bool(max(np.linalg.norm(np.cross(x, y)) for x, y in zip(a.reshape(-1, 3), b.reshape(-1, 3))) < 1e-9)
+    True
     """
     p = np.asarray(p, dtype=float)
     p = -p if p[2] < 0 else p
@@ -176,6 +243,34 @@ def pascal_residuals(p: np.ndarray, K: np.ndarray, invariants: np.ndarray) -> np
     For each branch and Pascal point the normalised cross product of the measured and the motion's
     homogeneous complex point (zero iff they are the same projective point); real and imaginary
     parts. The branch pairing with the smaller norm is used.
+
+    Parameters
+    ----------
+    p : ndarray of shape (3,)
+        Measured epipole (homogeneous pixels).
+    K : ndarray of shape (3, 3)
+        Candidate calibration.
+    invariants : ndarray of shape (2, 2, 3), complex
+        :func:`motion_invariants` of the known motion.
+
+    Returns
+    -------
+    ndarray of shape (12,)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.calibsim import motion_about
+    >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> R, t = motion_about("xy", [10.0, 20.0], [0.3, 0.2, 1.0])  # X2 = R X1 + t
+    >>> p = K @ (-R.T @ t)  # image 1's epipole
+    >>> from invpose.camera.pascal import motion_invariants, pascal_residuals
+    >>> invariants = motion_invariants(-R.T @ t)
+    >>> K_wrong = K.copy()
+    >>> K_wrong[0, 0] = 800.0
+    >>> right, wrong = pascal_residuals(p, K, invariants), pascal_residuals(p, K_wrong, invariants)
+    >>> bool(np.abs(right).max() < 1e-12), bool(np.abs(wrong).max() > 1e-4)
+    (True, True)
     """
     meas = epipole_invariants(p, K)
     r_same = _cross_sine(meas, invariants)
@@ -206,6 +301,22 @@ def pencil_invariants(F: np.ndarray, K: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (2, 2, 3), complex
         ``[branch, point, xyz]``, branches in no particular order.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.calibsim import motion_about
+    >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> R, t = motion_about("xy", [10.0, 20.0], [0.3, 0.2, 1.0])  # X2 = R X1 + t
+    >>> p = K @ (-R.T @ t)  # image 1's epipole
+    >>> from invpose.camera.epipolar import fundamental_from_motion
+    >>> from invpose.camera.pascal import epipole_invariants, pencil_invariants
+    >>> a, b = pencil_invariants(fundamental_from_motion(K, K, R, t), K), epipole_invariants(p, K)
+    >>> def sine(x, y):
+    ...     return np.linalg.norm(np.cross(x, y)) / (np.linalg.norm(x) * np.linalg.norm(y))
+    >>> pairings = (a, a[::-1])  # the branches may come in either order
+    >>> bool(min(max(sine(x, y) for x, y in zip(c.reshape(-1, 3), b.reshape(-1, 3))) for c in pairings) < 1e-9)
+    True
     """
     F = np.asarray(F, dtype=float)
     d0, d1 = F.T[:, 0], F.T[:, 1]  # F^T (1, tau', 0) = d0 + tau' d1
@@ -239,6 +350,19 @@ def transfer_residuals(F: np.ndarray, K: np.ndarray, invariants2: np.ndarray) ->
     -------
     ndarray of shape (12,)
         As :func:`pascal_residuals`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.calibsim import motion_about
+    >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> R, t = motion_about("xy", [10.0, 20.0], [0.3, 0.2, 1.0])  # X2 = R X1 + t
+    >>> p = K @ (-R.T @ t)  # image 1's epipole
+    >>> from invpose.camera.epipolar import fundamental_from_motion
+    >>> from invpose.camera.pascal import motion_invariants, transfer_residuals
+    >>> F = fundamental_from_motion(K, K, R, t)
+    >>> bool(np.abs(transfer_residuals(F, K, motion_invariants(t))).max() < 1e-9)
+    True
     """
     e1 = np.linalg.svd(F)[2][-1]
     e1 = -e1 if e1[2] < 0 else e1
@@ -256,6 +380,25 @@ def thesis_invariants_4_140(s: np.ndarray) -> tuple[complex, complex]:
 
     Kept to check the printed formula: they are the inhomogeneous coordinates of ``alpha_2`` on the
     branch with ``Im(tau) < 0`` (``tests/test_calib_pascal.py``).
+
+    Parameters
+    ----------
+    s : ndarray of shape (3,)
+        The epipole direction (``s_3 > 0``).
+
+    Returns
+    -------
+    alpha_11, alpha_21 : complex
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.pascal import motion_invariants, thesis_invariants_4_140
+    >>> s = np.array([0.3, -0.2, 1.0])
+    >>> a = motion_invariants(s)[1, 1]  # alpha_2 on the Im(tau) < 0 branch
+    >>> a11, a21 = thesis_invariants_4_140(s)
+    >>> bool(abs(a11 - a[0] / a[2]) < 1e-12), bool(abs(a21 - a[1] / a[2]) < 1e-12)
+    (True, True)
     """
     s1, s2, s3 = (float(v) for v in s)
     q = np.sqrt(complex(s3**2 * (s1**2 + s2**2 + s3**2)))
@@ -278,6 +421,26 @@ def thesis_invariants_4_163(E: np.ndarray) -> tuple[complex, complex, complex, c
     inhomogeneous coordinates for that tangent, the last two the meet of the line ``A'B`` with the line
     through ``alpha_2`` and the printed ``alpha'_3 = (1 - i, 1 - i, 2)`` (the thesis' "alpha_1"); they
     reproduce the worked example (4.154)-(4.157). Only ``E_1, E_2`` enter: nothing but the epipole.
+
+    Parameters
+    ----------
+    E : ndarray of shape (3, 3)
+        Essential matrix in the thesis' convention.
+
+    Returns
+    -------
+    alpha_11, alpha_12, alpha_21, alpha_22 : complex
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.calibsim import motion_about
+    >>> from invpose.camera.epipolar import skew
+    >>> from invpose.camera.pascal import motion_invariants, thesis_invariants_4_163
+    >>> R, t = motion_about("xy", [10.0, 20.0], [0.3, 0.2, 1.0])
+    >>> a11, a12, _, _ = thesis_invariants_4_163(skew(t) @ R)
+    >>> bool(min(abs(a11 - a[0] / a[2]) + abs(a12 - a[1] / a[2]) for a in motion_invariants(t)[:, 1]) < 1e-12)
+    True
     """
     E = np.asarray(E, dtype=float)
     c0, c1 = E[:, 0], E[:, 1]
