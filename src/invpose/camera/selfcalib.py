@@ -182,7 +182,30 @@ def _motion(pair: ImagePair, need_motion: bool) -> tuple[np.ndarray | None, np.n
 
 def weak_parameters(jac: np.ndarray, names: Sequence[str], rtol: float = 1e-7) -> tuple[str, ...]:
     """Parameters in the (numerical) null space of a Jacobian (M, P): component > 0.3 in an eigenvector
-    of ``J^T J`` whose eigenvalue is below ``rtol`` times the largest."""
+    of ``J^T J`` whose eigenvalue is below ``rtol`` times the largest.
+
+    Parameters
+    ----------
+    jac : ndarray of shape (M, P)
+        Jacobian of the residuals.
+    names : sequence of str
+        The ``P`` parameter names.
+    rtol : float
+        Relative eigenvalue threshold.
+
+    Returns
+    -------
+    tuple of str
+        The names of the undetermined parameters.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.selfcalib import weak_parameters
+    >>> J = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]])  # nothing depends on k13
+    >>> weak_parameters(J, ["k11", "k22", "k13"])
+    ('k13',)
+    """
     H = jac.T @ jac
     ev, V = np.linalg.eigh(H)
     weak = V[:, ev <= rtol * max(ev[-1], 1e-300)]
@@ -279,6 +302,18 @@ def calibrate(
     ------
     InputError
         Unknown method, missing motions, too few pairs or correspondences, malformed arrays.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> from invpose.camera.selfcalib import calibrate
+    >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> R, t = motion_about("xy", [10.0, 20.0], [0.3, 0.2, 1.0])  # known motion, X2 = R X1 + t
+    >>> pair = synthetic_pair(K, R, t, 60, noise=0.2, rng=np.random.default_rng(0))
+    >>> cal = calibrate([pair], "pascal", (512, 512), ransac=False)
+    >>> cal.degenerate, bool(np.abs(cal.K - K).max() < 5.0)  # pixels
+    (False, True)
     """
     pb = _problem(pairs, method, image_size, zero_skew=zero_skew, aspect=aspect, ransac=ransac, threshold=threshold)
     if method == "pascal":
