@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
-from typing import Any
+import contextlib
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
 
 import numpy as np
 
 from .density import PointSet, Volume, affine_from_spacing
-from .errors import InputError
+from .errors import InputError, one_line
 
 
 def real_array(arr: Any, what: str) -> np.ndarray:
@@ -49,6 +53,78 @@ def tiff_affine(spacing: Any = None) -> np.ndarray:
     ----------
     spacing : float or (3,) floats, optional
         ``(sx, sy, sz)``: column, row and page pitch, in world (x, y, z) order. 1 by default.
+
+    Returns
+    -------
+    ndarray of shape (4, 4)
+
+    Examples
+    --------
+    >>> from invpose.io import tiff_affine
+    >>> print(tiff_affine((0.5, 0.5, 2.0)))
+    [[0.  0.  0.5 0. ]
+     [0.  0.5 0.  0. ]
+     [2.  0.  0.  0. ]
+     [0.  0.  0.  1. ]]
     """
     sx, sy, sz = np.diag(affine_from_spacing(spacing))[:3]
     return np.array([[0.0, 0.0, sx, 0.0], [0.0, sy, 0.0, 0.0], [sz, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+
+
+Kind = Literal["volume", "mesh", "surface", "points", "image"]
+
+
+@dataclass(frozen=True)
+class Reader:
+    """One row of :data:`READERS`: how files of one suffix (or name, or a directory) are read.
+
+    Attributes
+    ----------
+    key : str
+        The lower-case suffix (``".nii.gz"``); for ``by="name"`` / ``"directory"`` a label for the help.
+    kind : {"volume", "mesh", "surface", "points", "image"}
+        What the file holds (``"points"`` files give a PointSet; a mesh file may too: a ``.ply`` without
+        faces). ``"image"`` rows are 2-D images for :func:`load_image`, not objects.
+    read : callable
+        Objects: ``read(path, *, mode, spacing, force, signed) -> Density``; images: ``read(path) ->
+        ndarray`` (as stored).
+    lazy : callable or None
+        ``lazy(path, *, spacing, signed, chunk_bytes) -> Volume | None`` (dask-backed; None: the eager
+        reader decides), for volumes that can be read slab by slab.
+    description : str
+        One line for the help and ``docs/io.md``.
+    by : {"suffix", "name", "directory"}
+        How a path is matched.
+    single : bool
+        Whether one such file is one object (``invpose batch``); False for ``.dcm``, a slice of a series.
+    """
+
+    key: str
+    kind: Kind
+    read: Callable[..., Any]
+    lazy: Callable[..., Volume | None] | None
+    description: str
+    by: Literal["suffix", "name", "directory"] = "suffix"
+    single: bool = True
+
+    @property
+    def label(self) -> str:
+        """The format's name in error messages (``"cannot read as NII.GZ"``)."""
+        return self.key.lstrip(".").upper() if self.by == "suffix" else self.description.split(" (")[0]
+
+
+@contextlib.contextmanager
+def reading(path: Path, what: str) -> Iterator[None]:
+    """Turn every failure inside into ``InputError("<path>: ...")`` (one line)."""
+    try:
+        yield
+    except InputError as exc:
+        msg = one_line(exc)
+        raise InputError(msg if msg.startswith(str(path)) else f"{path}: {msg}") from None
+    except MemoryError:
+        raise InputError(f"{path}: not enough memory to read it as {what}") from None
+    except RecursionError:
+        raise InputError(f"{path}: cannot read as {what} (nested too deeply)") from None
+    except Exception as exc:  # third-party readers raise anything on a damaged file
+        detail = one_line(exc) or type(exc).__name__
+        raise InputError(f"{path}: cannot read as {what} ({detail[:200]})") from None

@@ -43,12 +43,11 @@ class SlabFile:
 
             pages = tifffile.imread(self.path, key=range(start, stop)) if n else np.empty((0, *self.shape[1:]))
             return np.asarray(pages, dtype=self.dtype).reshape(n, *self.shape[1:])
-        if self.axis == 0:  # C order: rows of axis 0 are contiguous
-            plane = self.shape[1] * self.shape[2]
-            flat = np.fromfile(self.path, self.dtype, n * plane, offset=self.offset + start * plane * self.dtype.itemsize)
-            return flat.reshape(n, *self.shape[1:])
-        plane = self.shape[0] * self.shape[1]  # Fortran order: slabs of axis 2 are contiguous
+        # C order: rows of axis 0 are contiguous; Fortran order: slabs of axis 2 are
+        plane = self.shape[1] * self.shape[2] if self.axis == 0 else self.shape[0] * self.shape[1]
         flat = np.fromfile(self.path, self.dtype, n * plane, offset=self.offset + start * plane * self.dtype.itemsize)
+        if self.axis == 0:
+            return flat.reshape(n, *self.shape[1:])
         return flat.reshape(n, self.shape[1], self.shape[0]).T
 
     def __getitem__(self, key: Any) -> np.ndarray:
@@ -74,59 +73,77 @@ def lazy_array(source: Any, shape: tuple[int, ...], dtype: np.dtype, axis: int, 
     return da.from_array(source, chunks=tuple(chunks), name=name, asarray=True, meta=np.empty((0, 0, 0), dtype=dtype))
 
 
-def read_lazy(p: Path, suffix: str, *, spacing: Any, signed: bool, chunk_bytes: int) -> Volume | None:
-    """A dask-backed Volume, or None when the file is not a lazily readable 3-D volume."""
+def want_lazy(p: Path, lazy: bool | None, limit: int) -> bool:
+    """``lazy`` itself when given; else whether the file is larger than ``limit`` bytes and dask is installed."""
+    if lazy is not None:
+        return bool(lazy)
+    if p.stat().st_size <= limit:
+        return False
+    try:
+        import dask.array  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def _dask_name(p: Path) -> str:
+    """A dask key for the file's array: the same file (path, size, mtime) gives the same graph."""
     try:
         from dask.base import tokenize
     except ImportError:
         raise InputError("lazy reading needs dask: pip install 'invpose[scale]'") from None
-
     st = p.stat()
-    name = "invpose-lazy-" + tokenize(str(p.resolve()), st.st_size, st.st_mtime_ns, suffix)
-    if suffix == ".npy":
-        from ._files import check_declared_bytes
-        from .io import npy_header
+    return "invpose-lazy-" + tokenize(str(p.resolve()), st.st_size, st.st_mtime_ns, p.suffix.lower())
 
-        with open(p, "rb") as f:
-            shape, fortran, dtype = npy_header(f)
-            offset = f.tell()
-        check_declared_bytes(int(np.prod(shape, dtype=object)) * dtype.itemsize, offset, p)
-        if len(shape) != 3:
-            return None
-        real_array(np.empty(0, dtype=dtype), "the volume")
-        src = SlabFile(p, "npy", tuple(shape), dtype, 2 if fortran else 0, offset)
-        data, affine = lazy_array(src, tuple(shape), dtype, src.axis, name, chunk_bytes), affine_from_spacing(spacing)
-    elif suffix == ".nii":
-        import nibabel
 
-        if spacing is not None:
-            raise InputError("a NIfTI file has its own affine; do not pass spacing")
-        from ._medio import check_nibabel_size
+def read_npy_lazy(p: Path, *, spacing: Any, signed: bool, chunk_bytes: int) -> Volume | None:
+    """A ``.npy`` 3-D array as a dask-backed Volume (computed data, ``scan`` False); None for other shapes."""
+    from ._arrayio import checked_npy_header
 
-        img = nibabel.load(p, mmap=False)
-        check_nibabel_size(img, p)
-        shape = tuple(img.shape)
-        if len(shape) > 3 and all(s == 1 for s in shape[3:]):
-            return None
-        if len(shape) != 3:
-            raise InputError(f"expected a 3-D NIfTI volume, got shape {shape}")
-        from ._medio import scaled_dtype
+    name = _dask_name(p)
+    shape, fortran, dtype, offset = checked_npy_header(p)
+    if len(shape) != 3:
+        return None
+    real_array(np.empty(0, dtype=dtype), "the volume")
+    src = SlabFile(p, "npy", tuple(shape), dtype, 2 if fortran else 0, offset)
+    data = lazy_array(src, tuple(shape), dtype, src.axis, name, chunk_bytes)
+    return Volume(data, affine=affine_from_spacing(spacing), signed=signed, scan=False)
 
-        raw = real_array(np.empty(0, dtype=img.get_data_dtype()), "the volume").dtype
-        scaled = scaled_dtype(img)  # as the eager reader: stored dtype, or float32 / float64 after scaling
-        dtype = raw if scaled is None else scaled
-        src = SlabFile(p, "nifti", shape, dtype, 2)
-        data, affine = lazy_array(src, shape, dtype, 2, name, chunk_bytes), np.asarray(img.affine, dtype=float)
-    else:
-        import tifffile
 
-        with tifffile.TiffFile(p) as tif:
-            series = tif.series[0]
-            shape, dtype, npages = tuple(series.shape), series.dtype, len(series.pages)
-        if len(shape) != 3 or npages != shape[0]:
-            return None  # multi-sample pages, odd layouts: the eager reader decides
-        real_array(np.empty(0, dtype=dtype), "the volume")
-        src = SlabFile(p, "tiff", shape, dtype, 0)
-        data, affine = lazy_array(src, shape, dtype, 0, name, chunk_bytes), tiff_affine(spacing)
-    scan = suffix != ".npy"  # NIfTI and TIFF are scanner images (background model on by default)
-    return Volume(data, affine=affine, signed=signed, scan=scan, units="mm" if suffix == ".nii" else None)
+def read_nifti_lazy(p: Path, *, spacing: Any, signed: bool, chunk_bytes: int) -> Volume | None:
+    """An uncompressed ``.nii`` as a dask-backed scanner Volume in mm, the dtype of the eager reader;
+    None for a 4-D file with trailing singleton axes (the eager reader decides)."""
+    import nibabel
+
+    from ._medio import check_nibabel_size, scaled_dtype
+
+    name = _dask_name(p)
+    if spacing is not None:
+        raise InputError("a NIfTI file has its own affine; do not pass spacing")
+    img = nibabel.load(p, mmap=False)
+    check_nibabel_size(img, p)
+    shape = tuple(img.shape)
+    if len(shape) > 3 and all(s == 1 for s in shape[3:]):
+        return None
+    if len(shape) != 3:
+        raise InputError(f"expected a 3-D NIfTI volume, got shape {shape}")
+    raw = real_array(np.empty(0, dtype=img.get_data_dtype()), "the volume").dtype
+    scaled = scaled_dtype(img)  # as the eager reader: stored dtype, or float32 / float64 after scaling
+    dtype = raw if scaled is None else scaled
+    data = lazy_array(SlabFile(p, "nifti", shape, dtype, 2), shape, dtype, 2, name, chunk_bytes)
+    return Volume(data, affine=np.asarray(img.affine, dtype=float), signed=signed, scan=True, units="mm")
+
+
+def read_tiff_lazy(p: Path, *, spacing: Any, signed: bool, chunk_bytes: int) -> Volume | None:
+    """A TIFF stack of one sample per page as a dask-backed scanner Volume; None for other layouts."""
+    import tifffile
+
+    name = _dask_name(p)
+    with tifffile.TiffFile(p) as tif:
+        series = tif.series[0]
+        shape, dtype, npages = tuple(series.shape), series.dtype, len(series.pages)
+    if len(shape) != 3 or npages != shape[0]:
+        return None  # multi-sample pages, odd layouts: the eager reader decides
+    real_array(np.empty(0, dtype=dtype), "the volume")
+    data = lazy_array(SlabFile(p, "tiff", shape, dtype, 0), shape, dtype, 0, name, chunk_bytes)
+    return Volume(data, affine=tiff_affine(spacing), signed=signed, scan=True)

@@ -23,7 +23,7 @@ import numpy as np
 
 from ._files import check_declared_bytes, check_voxels
 from ._iobase import points, real_array, volume
-from .density import Density, Mesh, Volume, as_density
+from .density import Density, Volume, as_density
 from .errors import InputError
 
 #: ``x_RAS = LPS_TO_RAS @ x_LPS`` (and the inverse: the flip is its own inverse).
@@ -32,7 +32,7 @@ LPS_TO_RAS = np.diag([-1.0, -1.0, 1.0])
 #: followed by ``.suffix`` or ``_suffix`` (``lh.sphere.reg``, ``lh.white.preaparc``, ``lh.orig.nofix``).
 FREESURFER_SURFACES = ("pial", "white", "inflated", "sphere", "smoothwm", "orig", "qsphere", "midthickness",
                        "graymid", "mid", "layer4", "pial-outer-smoothed", "pial_semi_inflated")
-_FS_NAME = re.compile(r"(lh|rh)\.(%s)([._-].*)?" % "|".join(re.escape(s) for s in FREESURFER_SURFACES), re.I)
+_FS_NAME = re.compile(r"(lh|rh)\.({})([._-].*)?".format("|".join(map(re.escape, FREESURFER_SURFACES))), re.I)
 _MEDICAL_EXTRA = "pip install 'invpose[medical]'"
 
 
@@ -83,6 +83,12 @@ def read_nibabel_volume(p: Path, *, spacing: Any, signed: bool, **_: Any) -> Vol
 
     if spacing is not None:
         raise InputError("the file has its own affine; do not pass spacing")
+    if p.name.lower().endswith((".mgh", ".mgz")):
+        # nibabel 5's MGHImage.from_file_map leaves the header's file open: read everything from our own
+        with nibabel.openers.ImageOpener(p, "rb") as f:
+            img = nibabel.MGHImage.from_file_map({"image": nibabel.FileHolder(fileobj=f)}, mmap=False)
+            check_nibabel_size(img, p)
+            return volume_from_nibabel(img, signed)  # read into memory (mmap=False) before the file closes
     img = nibabel.load(p)
     check_nibabel_size(img, p)
     return volume_from_nibabel(img, signed)  # an uncompressed .nii is memory-mapped (copy-on-write)
@@ -103,7 +109,8 @@ def check_nibabel_size(img: Any, p: Path) -> None:
 
 
 def itk_affine(origin: Any, direction: Any, spacing: Any) -> np.ndarray:
-    """The RAS 4x4 affine of an ITK/DICOM geometry (LPS ``origin`` (3,), ``direction`` (9,) row-major, ``spacing`` (3,))."""
+    """The RAS 4x4 affine of an ITK/DICOM geometry (LPS ``origin`` (3,), ``direction`` (9,) row-major,
+    ``spacing`` (3,))."""
     D = np.asarray(direction, dtype=float).reshape(3, 3)
     A = np.eye(4)
     A[:3, :3] = LPS_TO_RAS @ D @ np.diag(np.asarray(spacing, dtype=float))
@@ -148,7 +155,8 @@ def _pick_series(p: Path, series: dict[str, list[str]]) -> tuple[str, tuple[str,
     """The series with the most files (a note names the others); a tie is an error listing them."""
     if not series:
         files = [q for q in p.iterdir() if q.is_file()]
-        what = "it is empty" if not files else f"{len(files)} file{'s' * (len(files) != 1)}, none a readable DICOM image"
+        n = len(files)
+        what = f"{n} file{'s' * (n != 1)}, none a readable DICOM image" if files else "it is empty"
         raise InputError(f"no DICOM series in this directory ({what})")
     ranked = sorted(series.items(), key=lambda kv: -len(kv[1]))
     if len(ranked) == 1:

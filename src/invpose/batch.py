@@ -85,15 +85,13 @@ def invariant_labels(order: int) -> tuple[tuple[str, ...], tuple[str, ...]]:
     Returns
     -------
     (inv_labels, norm_labels) : tuple of str each
-        ``inv_i`` is :attr:`invpose.objects3d.invariants.Invariants.labels` ``[i]`` (e.g. ``"F_3,1^1 im"``);
-        ``norm_j`` is ``|F_n,l|`` for ``(n, l)`` in the order of the invariant vector.
+        ``inv_i`` is :func:`invpose.objects3d.invariant_labels` ``(order)[i]`` (e.g. ``"F_3,1^1 im"``);
+        ``norm_j`` is ``|F_n,l|`` for ``(n, l)`` in :func:`invpose.objects3d.invariant_layout` ``(order)``.
     """
-    from .datasets import sample_points
-    from .objects3d.invariants import _layout, compute_invariants
+    from .objects3d.invariants import invariant_labels as labels_of
+    from .objects3d.invariants import invariant_layout
 
-    pts, w = sample_points()
-    inv = compute_invariants(pts, order, weights=w)
-    return inv.labels, tuple(f"|F_{n},{l}|" for n, l in _layout(order))
+    return labels_of(order), tuple(f"|F_{n},{l}|" for n, l in invariant_layout(order))
 
 
 def columns(options: BatchOptions) -> list[str]:
@@ -138,8 +136,7 @@ def process_file(path: str | os.PathLike[str], options: BatchOptions) -> dict[st
     dict
         One row: every key of :func:`columns` ``(options)``; NaN / "" where a value does not apply.
     """
-    from ._medio import is_freesurfer_name
-    from .io import MESH_SUFFIXES, SURFACE_SUFFIXES
+    from .io import reader_for
     from .objects3d.invariants import invariants_from_moments
     from .objects3d.moments_of import object_moments
     from .objects3d.pose import pose_from_moments
@@ -148,8 +145,8 @@ def process_file(path: str | os.PathLike[str], options: BatchOptions) -> dict[st
     row = _empty_row(path, options)
     try:
         p = Path(path)
-        mesh = p.name.lower().endswith(MESH_SUFFIXES + SURFACE_SUFFIXES) or is_freesurfer_name(p.name)
-        obj = _load_object(p, options.mode if mesh else "auto")
+        row_of = reader_for(p)  # the --mode applies to the files of mesh and surface formats only
+        obj = _load_object(p, options.mode if row_of is not None and row_of.kind in ("mesh", "surface") else "auto")
         row["density"] = getattr(obj, "mode", None) or type(obj).__name__.lower()
         moms = object_moments(obj, order=max(options.invariants, 3), exact=options.exact)
         row.update(mass=moms.mass, radius=moms.radius)
@@ -184,7 +181,6 @@ def expand_inputs(specs: str | Iterable[str], exclude: Iterable[str | os.PathLik
     """Object files named by directories (their object files, not recursive) and globs (every match;
     ``**`` recurses), resolved, sorted, without duplicates and without ``exclude``. A directory of DICOM
     files is one object (:func:`invpose.io.is_object_path`)."""
-    from ._medio import is_dicom_dir
     from .io import is_object_path
 
     specs = [specs] if isinstance(specs, (str, os.PathLike)) else list(specs)
@@ -193,10 +189,10 @@ def expand_inputs(specs: str | Iterable[str], exclude: Iterable[str | os.PathLik
     for spec in specs:
         spec = os.fspath(spec)
         if os.path.isdir(spec):  # its object files and DICOM-series subdirectories; itself if it holds DICOM files
-            hits = [spec] if is_dicom_dir(spec) else []
+            hits = [spec] if is_object_path(spec) else []  # a DICOM series
             hits += [str(q) for q in Path(spec).iterdir() if is_object_path(q)]
         elif any(ch in spec for ch in "*?["):
-            hits = [h for h in glob.glob(spec, recursive=True) if os.path.isfile(h) or is_dicom_dir(h)]
+            hits = [h for h in glob.glob(spec, recursive=True) if os.path.isfile(h) or is_object_path(h)]
         else:
             hits = [spec]  # a single file (a missing one becomes a row with its error)
         for h in hits:

@@ -207,9 +207,9 @@ def plot_invariants(inv: Any, out: str | os.PathLike[str], title: str = "") -> P
     -------
     Path
     """
-    from .objects3d.invariants import _layout
+    from .objects3d.invariants import block_index, invariant_layout
 
-    keys = _layout(inv.order)
+    keys = invariant_layout(inv.order)
     fig = new_figure(min(14.0, max(7.0, 0.12 * len(inv.labels))), 6.5)
     top, bottom = fig.subplots(2, 1)
     cmap = _colours(len(keys))
@@ -224,21 +224,16 @@ def plot_invariants(inv: Any, out: str | os.PathLike[str], title: str = "") -> P
                     transform=bottom.transAxes, fontsize=9, wrap=True)
         bottom.set_axis_off()
         return save_png(fig, out)
-    group = [_group_of(lab) for lab in inv.labels]
-    colours = ["0.4" if g is None else cmap[keys.index(g)] for g in group]
+    group = block_index(inv.order)  # position in keys of each entry, -1 for the mass
+    colours = ["0.4" if g < 0 else cmap[g] for g in group]
     bottom.bar(range(len(inv.values)), inv.values, color=colours)
     bottom.axhline(0, color="0.3", lw=0.5)
     bottom.set_yscale("symlog", linthresh=1e-3)  # the entries span several decades, both signs
-    centres = [(np.mean([i for i, g in enumerate(group) if g == k]), k) for k in keys]
+    centres = [(np.flatnonzero(group == b).mean(), k) for b, k in enumerate(keys)]
     bottom.set_xticks([c for c, _ in centres], [f"{n},{l}" for _, (n, l) in centres], fontsize=8)
     bottom.set_xlabel("(n, l): real parts of F_nl^m for m = l..0, then imaginary parts for m = l..1 (first bar: mass)")
     bottom.set_ylabel("complete invariant (symlog)")
     return save_png(fig, out)
-
-
-def _group_of(label: str) -> tuple[int, int] | None:
-    n, l = label.split("^")[0][2:].split(",")
-    return None if (n, l) == ("0", "0") else (int(n), int(l))
 
 
 def _colours(k: int) -> list[Any]:

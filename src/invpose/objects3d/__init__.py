@@ -23,6 +23,8 @@ from .invariants import (
     block_layout,
     compute_invariants,
     invariant_distance,
+    invariant_labels,
+    invariant_layout,
     invariants,
     invariants_from_moments,
 )
@@ -47,6 +49,8 @@ __all__ = [
     "invariants_from_moments",
     "invariant_distance",
     "block_layout",
+    "invariant_layout",
+    "invariant_labels",
     "Alignment",
     "align",
     "align_moments",

@@ -8,7 +8,8 @@ eq. (24)).
 
 Layout of the invariant vector: the mass ``F_00`` first, then for ``n = 2..order``,
 ``l = n, n-2, ..``: the real parts of ``hat F_nl^m`` for ``m = l..0``, then the imaginary parts for
-``m = l..1`` (``m < 0`` follow from eq. (7), and ``hat F_nl^0`` is real). ``labels`` names each entry.
+``m = l..1`` (``m < 0`` follow from eq. (7), and ``hat F_nl^0`` is real): :func:`invariant_layout` and
+:func:`invariant_labels`, pure functions of the order.
 
 * ``reflection_invariant=False`` (default): the SO(3) normal form (``eps = +1``); the imaginary parts
   then tell an object from its mirror image ("diskriminant", 000 end of Sec. 5.2);
@@ -23,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import DegenerateError
+from ..errors import DegenerateError, InputError
 from ..moments.spherical import invariant_norm, norm_weights, transform_moment_set
 from .moments_of import ObjectMoments, object_moments
 from .pose import pose_from_moments
@@ -55,8 +56,65 @@ class Invariants:
     order: int
 
 
-def _layout(order: int) -> list[tuple[int, int]]:
-    return [(n, l) for n in range(2, order + 1) for l in range(n, -1, -2)]
+def invariant_layout(order: int) -> tuple[tuple[int, int], ...]:
+    """The subspaces ``(n, l)`` of the invariant vector, in its order (the mass ``F_00`` comes first, alone).
+
+    ``Q_n = M_nn + M_n,n-2 + ... + M_n0 (n even) or M_n1 (n odd)``
+    (``000_9b22defe6574d790.txt`` Sec. 3.1, the decomposition before eq. (1)): for ``n = 2..order``,
+    ``l = n, n-2, ..`` down to 0 or 1. Each ``(n, l)`` holds the spherical moments ``hat F_nl^m``
+    (``000_9b22defe6574d790.txt eq. (5)``), ``m = -l..l``; ``n = 1`` is absent (the centroid is the origin
+    of the normal form). A pure function of the order: nothing is measured.
+
+    Parameters
+    ----------
+    order : int
+        Highest moment order ``n`` (>= 3).
+
+    Returns
+    -------
+    tuple of (n, l)
+        Length ``sum_{n=2..order} (n // 2 + 1)``.
+
+    Examples
+    --------
+    >>> from invpose.objects3d import invariant_layout
+    >>> invariant_layout(4)
+    ((2, 2), (2, 0), (3, 3), (3, 1), (4, 4), (4, 2), (4, 0))
+    """
+    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order < 3:
+        raise InputError(f"the invariants need an integer order >= 3, got {order!r}")
+    return tuple((n, l) for n in range(2, int(order) + 1) for l in range(n, -1, -2))
+
+
+def invariant_labels(order: int) -> tuple[str, ...]:
+    """Names of the entries of the invariant vector (:attr:`Invariants.labels`), a pure function of the order.
+
+    ``"F_0,0^0 re"`` (the mass), then for each ``(n, l)`` of :func:`invariant_layout`: ``"F_n,l^m re"``
+    for ``m = l..0`` and ``"F_n,l^m im"`` for ``m = l..1``: the real and imaginary parts of ``hat F_nl^m``
+    (``000_9b22defe6574d790.txt eq. (5)``); ``m < 0`` follow from eq. (7), and ``hat F_nl^0`` is real.
+
+    Parameters
+    ----------
+    order : int
+        Highest moment order ``n`` (>= 3).
+
+    Returns
+    -------
+    tuple of str
+        Length ``1 + sum (2 l + 1)`` over :func:`invariant_layout` ``(order)``.
+
+    Examples
+    --------
+    >>> from invpose.objects3d import invariant_labels
+    >>> labels = invariant_labels(3)
+    >>> len(labels), labels[:3], labels[-1]
+    (17, ('F_0,0^0 re', 'F_2,2^2 re', 'F_2,2^1 re'), 'F_3,1^1 im')
+    """
+    labels = ["F_0,0^0 re"]
+    for n, l in invariant_layout(order):
+        labels += [f"F_{n},{l}^{m} re" for m in range(l, -1, -1)]
+        labels += [f"F_{n},{l}^{m} im" for m in range(l, 0, -1)]
+    return tuple(labels)
 
 
 def invariants_from_moments(
@@ -87,23 +145,19 @@ def invariants_from_moments(
     True
     """
     order = moms.order if order is None else order
-    keys = _layout(order)
-    labels = ["F_0,0^0 re"]
-    for n, l in keys:
-        labels += [f"F_{n},{l}^{m} re" for m in range(l, -1, -1)]
-        labels += [f"F_{n},{l}^{m} im" for m in range(l, 0, -1)]
+    keys, labels = invariant_layout(order), invariant_labels(order)
     sc = {n: (moms.scale(n) if scale_invariant else 1.0) for n in range(order + 1)}
     norms = np.array([invariant_norm(moms.spherical[k]) / sc[k[0]] for k in keys])
     p = pose_from_moments(moms, method="canterakis", proper_only=not reflection_invariant)
     if p.degenerate:
         vals = np.full(len(labels), np.nan)
-        return Invariants(vals, tuple(labels), norms, True, p.reason, order)
+        return Invariants(vals, labels, norms, True, p.reason, order)
     normal = transform_moment_set({k: moms.spherical[k] for k in keys}, p.rotation.T)
     parts = [np.array([moms.mass / sc[0]])]
     for n, l in keys:
         F = normal[(n, l)][: l + 1] / sc[n]  # m = l..0
         parts += [F.real, F.imag[:-1]]
-    return Invariants(np.concatenate(parts), tuple(labels), norms, False, "", order)
+    return Invariants(np.concatenate(parts), labels, norms, False, "", order)
 
 
 def compute_invariants(
@@ -137,7 +191,8 @@ def compute_invariants(
     (False, True)
     """
     moms = object_moments(obj, order=max(order, 3), **opts)
-    return invariants_from_moments(moms, order, reflection_invariant=reflection_invariant, scale_invariant=scale_invariant)
+    return invariants_from_moments(moms, order, reflection_invariant=reflection_invariant,
+                                   scale_invariant=scale_invariant)
 
 
 def invariants(
@@ -176,7 +231,8 @@ def invariants(
     >>> a.shape, bool(np.allclose(a, b))
     ((32,), True)
     """
-    inv = compute_invariants(obj, order, reflection_invariant=reflection_invariant, scale_invariant=scale_invariant, **opts)
+    inv = compute_invariants(obj, order, reflection_invariant=reflection_invariant, scale_invariant=scale_invariant,
+                             **opts)
     if inv.degenerate:
         raise DegenerateError(inv.reason)
     return inv.values
@@ -250,9 +306,9 @@ def block_layout(order: int) -> tuple[tuple[tuple[int, int], ...], np.ndarray]:
     >>> keys, weights.shape  # the mass, then n = 2 (l = 2, 0) and n = 3 (l = 3, 1)
     (((2, 2), (2, 0), (3, 3), (3, 1)), (17,))
     """
-    keys = tuple(_layout(order))
+    keys = invariant_layout(order)
     w = [np.zeros(1)]
-    for n, l in keys:
+    for _n, l in keys:
         c = norm_weights(l)[: l + 1]  # m = l..0
         c = c * np.where(np.arange(l, -1, -1) > 0, np.sqrt(2.0), 1.0)
         w += [c, c[:-1]]
@@ -261,8 +317,8 @@ def block_layout(order: int) -> tuple[tuple[tuple[int, int], ...], np.ndarray]:
 
 def block_index(order: int) -> np.ndarray:
     """Subspace number (position in :func:`block_layout` ``keys``) of each invariant entry, -1 for the mass."""
-    keys = _layout(order)
+    keys = invariant_layout(order)
     out = [-1]
-    for b, (n, l) in enumerate(keys):
+    for b, (_n, l) in enumerate(keys):
         out += [b] * (2 * l + 1)
     return np.array(out)
