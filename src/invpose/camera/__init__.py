@@ -32,16 +32,14 @@ from ._projective import (
 )
 from ._region import RegionModel, estimate_region_model, pair_models, pair_weights
 from .pinhole import intrinsics, project, projection_matrix, rotation_homography
+from ._standard import StandardPosition, standard_position, standard_position_image
 from .rotation import (
     CameraRotation,
     Equivalence,
-    StandardPosition,
     camera_rotation,
     equivalence,
     estimate_camera_rotation,
     shape_invariants,
-    standard_position,
-    standard_position_image,
     warp_camera_rotation,
 )
 

@@ -1,7 +1,9 @@
-"""Equivalence of two regions, the camera rotation between two views, and the standard position.
+"""The camera rotation between two views of one region, and the warp of a view by a camera rotation.
 
-Source: 001_5f55b09f299bd8cb.txt (Kanatani, CVGIP 1987) Sec. 7 (Thm 5, eq. 7.3, the overlap test),
-Sec. 8 (standard position). The features (eqs. 6.3-6.7, C.22) are in :mod:`invpose.camera._features`.
+Source: 001_5f55b09f299bd8cb.txt (Kanatani, CVGIP 1987) Sec. 7 (eq. 7.3, the overlap test). The
+features (eqs. 6.3-6.7, C.22) are in :mod:`invpose.camera._features`, the centred quantities and the
+equivalence test (Thm 5) in :mod:`invpose.camera._equivalence` (re-exported here), the standard
+position (Sec. 8) in :mod:`invpose.camera._standard`; :mod:`invpose.camera` exports them all.
 
 Convention: ``camera_rotation(fa, fb)`` returns the ``R`` by which the camera turned from view a to
 view b, so that ``a_b = R^T a_a``, ``B_b = R^T B_a R`` (Thm 1: a ray ``v`` is seen as ``R^T v``).
@@ -27,19 +29,16 @@ from ._equivalence import (
     equivalence,
     shape_invariants,
 )
-from ._features import Features, rotate_tensor, rotation_features
+from ._features import Features, rotate_tensor
 from .pinhole import intrinsics, rotation_homography
 
 __all__ = [
     "CameraRotation",
     "Equivalence",
-    "StandardPosition",
     "camera_rotation",
     "estimate_camera_rotation",
     "equivalence",
     "shape_invariants",
-    "standard_position",
-    "standard_position_image",
     "warp_camera_rotation",
     "DEFAULT_EQUIVALENCE_FLOOR",
     "DEFAULT_NOISE_FACTOR",
@@ -432,135 +431,3 @@ def warp_camera_rotation(
     cx, cy = ((W - 1) / 2.0, (H - 1) / 2.0) if principal_point is None else principal_point
     K = intrinsics(focal, cx, cy)
     return warp_projective(img, rotation_homography(K, rotation), output_shape, interp=interp, fill=fill)
-
-
-# --------------------------------------------------------------------------------------------------
-# standard position (Sec. 8)
-
-
-@dataclass(frozen=True)
-class StandardPosition:
-    """Result of :func:`standard_position`.
-
-    Attributes
-    ----------
-    rotation : ndarray of shape (3, 3)
-        Camera rotation that brings the region to the standard position: ``R^T B R`` diagonal with the
-        largest value last, ``(R^T a)_3 > 0``; x along the larger of the two other principal values;
-        the remaining half-turn about the optical axis fixed by the weight-3 tensor (skewness along x
-        made positive).
-    sigma : ndarray of shape (3,)
-        The principal values ``(sigma_1 >= sigma_2, sigma_3)`` (sigma_3 the largest).
-    features : Features
-        The features after that rotation.
-    degenerate : bool
-    reason : str
-    """
-
-    rotation: np.ndarray
-    sigma: np.ndarray
-    features: Features
-    degenerate: bool
-    reason: str
-
-
-def standard_position(features: Features, *, eig_tol: float = 2e-3) -> StandardPosition:
-    """The camera rotation to Kanatani's standard position (001_5f55b09f299bd8cb.txt Sec. 8).
-
-    Parameters
-    ----------
-    features : Features
-        From :func:`rotation_features`.
-    eig_tol : float
-        Relative gap of the two smaller principal values below which the axes count as undetermined.
-
-    Returns
-    -------
-    StandardPosition
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from scipy.spatial.transform import Rotation
-    >>> from invpose.camera import rotation_features
-    >>> from invpose.camera.synthetic import polygon_region, render
-    >>> region = polygon_region(np.array([[-20.0, -10.0], [25.0, -15.0], [15.0, 20.0], [-10.0, 18.0]]) + 47.5)
-    >>> R = Rotation.from_rotvec(np.radians([4.0, -3.0, 20.0])).as_matrix()  # the camera turns by R
-    >>> view_a, view_b = render(region, (96, 96), 120.0), render(region, (96, 96), 120.0, R)
-    >>> fa, fb = rotation_features(view_a, 120.0), rotation_features(view_b, 120.0)
-    >>> from invpose.camera import standard_position
-    >>> sa, sb = standard_position(fa), standard_position(fb)
-    >>> R_ab = sa.rotation @ sb.rotation.T  # both reach one standard position: R = R_a R_b^T
-    >>> error_deg = float(np.degrees(Rotation.from_matrix(R_ab.T @ R).magnitude()))
-    >>> np.allclose(sa.sigma, sb.sigma, rtol=2e-3), error_deg < 0.5
-    (True, True)
-    """
-    s, E = np.linalg.eigh(features.B)
-    E = E[:, [1, 0, 2]]  # sigma_1 >= sigma_2 (x along the major invariant axis), sigma_3 largest
-    s = s[[1, 0, 2]]
-    if features.a @ E[:, 2] < 0:
-        E[:, 2] *= -1
-    E = _proper(E @ np.diag([1.0, 1.0, 1.0]))
-    if np.linalg.det(E) < 0:
-        E[:, 1] *= -1
-    degenerate, reason = False, ""
-    moved = features.transformed(E)
-    c = _centred(moved)
-    skew = float(c.kappa[0, 0, 0])
-    if skew < 0:
-        E = E @ np.diag([-1.0, -1.0, 1.0])
-        moved = features.transformed(E)
-    gap = (s[0] - s[1]) / (s[0] + s[1])
-    if gap <= eig_tol:
-        degenerate, reason = True, "two equal invariant principal values: the axes in the image are undetermined"
-    elif abs(skew) / c.size2**1.5 < 1e-4:
-        degenerate, reason = True, "the region is symmetric: the half-turn about the optical axis is undetermined"
-    return StandardPosition(E, s, moved, degenerate, reason)
-
-
-def standard_position_image(
-    image: np.ndarray,
-    focal: float,
-    principal_point: tuple[float, float] | None = None,
-    *,
-    interp: str = "bilinear",
-) -> tuple[np.ndarray, StandardPosition]:
-    """The image warped to the standard position (001_5f55b09f299bd8cb.txt Sec. 8), and the :class:`StandardPosition`.
-
-    Parameters
-    ----------
-    image : ndarray of shape (H, W)
-        Mask or non-negative gray image.
-    focal : float
-        Focal length in pixels.
-    principal_point : (cx, cy), optional
-        Default the image centre.
-    interp : {"nearest", "bilinear"}
-        Interpolation of the warp.
-
-    Returns
-    -------
-    warped : ndarray of shape (H, W)
-        The image after the camera turned by ``position.rotation``.
-    position : StandardPosition
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from scipy.spatial.transform import Rotation
-    >>> from invpose.camera import rotation_features
-    >>> from invpose.camera.synthetic import polygon_region, render
-    >>> region = polygon_region(np.array([[-20.0, -10.0], [25.0, -15.0], [15.0, 20.0], [-10.0, 18.0]]) + 47.5)
-    >>> R = Rotation.from_rotvec(np.radians([4.0, -3.0, 20.0])).as_matrix()  # the camera turns by R
-    >>> view_a, view_b = render(region, (96, 96), 120.0), render(region, (96, 96), 120.0, R)
-    >>> fa, fb = rotation_features(view_a, 120.0), rotation_features(view_b, 120.0)
-    >>> from invpose.camera import standard_position_image
-    >>> warped_a, pos_a = standard_position_image(view_a, 120.0)
-    >>> warped_b, pos_b = standard_position_image(view_b, 120.0)
-    >>> bool(np.abs(warped_a - warped_b).mean() < 0.01)  # both views land in one standard position
-    True
-    """
-    feats = rotation_features(image, focal, principal_point)
-    sp = standard_position(feats)
-    warped = warp_camera_rotation(image, sp.rotation, focal, feats.principal_point, interp=interp)
-    return warped, sp
