@@ -16,6 +16,7 @@ import trimesh
 from invpose import io
 from invpose.batch import expand_inputs
 from invpose.batch import invariant_labels as batch_labels
+from invpose.cli import main
 from invpose.datasets import sample_points
 from invpose.density import Mesh, PointSet, Volume
 from invpose.errors import InputError
@@ -170,6 +171,14 @@ def test_help_text_lists_every_object_format():
     assert all(r.description in text for r in _rows("volume", "mesh", "surface", "points")) and ".png" not in text
     images = io.supported_formats("image")
     assert [line.split()[0] for line in images.splitlines()] == list(io.IMAGE_SUFFIXES)
+
+
+@pytest.mark.parametrize("command", ["batch", "search"])
+def test_batch_and_search_help_list_the_table(command, capsys):
+    with pytest.raises(SystemExit) as e:
+        main([command, "--help"])
+    out = capsys.readouterr().out
+    assert e.value.code == 0 and out.rstrip().endswith(io.supported_formats().rstrip())
 
 
 # ------------------------------------------------------------------------------- invariant layout

@@ -34,6 +34,7 @@ def register(sub: Any) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr (default: one)")
     p.add_argument("--plot", metavar="OUT.png", default=None,
                    help="also draw the invariant-distance matrix (default: no figure)")
+    _list_formats(p)
 
     p = add_command(sub, "search", _search, "nearest objects of a batch table by invariant distance")
     p.add_argument("query", metavar="QUERY_FILE", help="the object to look up (any format 'invpose batch' reads)")
@@ -48,6 +49,20 @@ def register(sub: Any) -> None:
                    help="robust metric: classical norms |F_nl| (default), complete invariants, or both")
     p.add_argument("--orders", default=None, metavar="N,N,..",
                    help="robust metric: the moment orders compared (default: all of the index's)")
+    _list_formats(p)
+
+
+def _list_formats(p: argparse.ArgumentParser) -> None:
+    """End ``p``'s help with the object formats of :data:`invpose.io.READERS`, one per line; the table is
+    imported when the help is shown, not when the CLI starts."""
+    plain = p.format_help
+
+    def format_help() -> str:
+        from ..io import supported_formats
+
+        return f"{plain()}\nobject files (invpose.io.READERS):\n{supported_formats()}\n"
+
+    p.format_help = format_help  # type: ignore[method-assign]
 
 
 def _batch(args: argparse.Namespace) -> CommandResult:
