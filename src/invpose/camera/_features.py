@@ -401,18 +401,7 @@ def rotation_features(
     >>> np.allclose(fb.a, R.T @ fa.a, rtol=1e-3), np.allclose(fb.B, R.T @ fa.B @ R, rtol=1e-3, atol=1e-9)
     (True, True)
     """
-    imaging_noise = 0.0
-    if background is not None:
-        from ._region import IMAGING_NOISE, RegionModel, region_weights
-
-        img = _check_image(image_or_mask)[0]
-        model = background if isinstance(background, RegionModel) else None
-        if model is None:
-            img, model = region_weights(img, background, focal, principal_point)
-        else:
-            img = model.weights(img)
-        image_or_mask = img
-        imaging_noise = IMAGING_NOISE if model is not None else 0.0
+    image_or_mask, imaging_noise = _weights(image_or_mask, background, focal, principal_point)
     F, total = _check_image(image_or_mask)
     f = float(focal)
     if not np.isfinite(f) or f <= 0:
@@ -427,17 +416,7 @@ def rotation_features(
     r0, r1, c0, c1 = _support_box(F)
     crop = F[r0:r1, c0:c1]
     Ly, table = _geometry(r1 - r0, c1 - c0, r0 - cy, c0 - cx, f, order)
-    sums = (Ly @ crop).reshape(-1) @ table
-    tensors: list[np.ndarray] = []
-    k = 0
-    for l in range(order + 1):
-        t = np.zeros((3,) * l)
-        for mono in combinations_with_replacement(range(3), l):
-            val = sums[k]
-            k += 1
-            for perm in set(_permutations(mono)):
-                t[perm] = val
-        tensors.append(t)
+    tensors = _symmetric_tensors((Ly @ crop).reshape(-1) @ table, order)
     boundary, support = _count_boundary(crop)
     return Features(
         C=float(f**3 * tensors[0]),
@@ -453,6 +432,38 @@ def rotation_features(
         higher=tuple(tensors[4:]),
         imaging_noise=imaging_noise,
     )
+
+
+def _weights(image, background, focal: float, principal_point) -> tuple[np.ndarray, float]:
+    """The weights the features integrate and their imaging noise: the image itself (``background``
+    None, noise 0) or a real image's background model (:mod:`invpose.camera._region`)."""
+    if background is None:
+        return image, 0.0
+    from ._region import IMAGING_NOISE, RegionModel, region_weights
+
+    img = _check_image(image)[0]
+    model = background if isinstance(background, RegionModel) else None
+    if model is None:
+        img, model = region_weights(img, background, focal, principal_point)
+    else:
+        img = model.weights(img)
+    return img, IMAGING_NOISE if model is not None else 0.0
+
+
+def _symmetric_tensors(sums: np.ndarray, order: int) -> list[np.ndarray]:
+    """Symmetric tensors of orders 0..order from their distinct entries (monomials in the order of
+    ``combinations_with_replacement``)."""
+    tensors: list[np.ndarray] = []
+    k = 0
+    for l in range(order + 1):
+        t = np.zeros((3,) * l)
+        for mono in combinations_with_replacement(range(3), l):
+            val = sums[k]
+            k += 1
+            for perm in set(_permutations(mono)):
+                t[perm] = val
+        tensors.append(t)
+    return tensors
 
 
 def _permutations(mono: tuple[int, ...]):
