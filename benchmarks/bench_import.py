@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -50,15 +51,20 @@ def _env(bytecode: bool, cache_dir: str, src: str | None = None) -> dict[str, st
     return env
 
 
-def _wall_times(code: str, env: dict[str, str], runs: int) -> list[float]:
-    """Wall times (s) of ``runs`` fresh ``python -c code`` processes, after one unmeasured warm-up."""
-    times = []
+def _times(code: str, env: dict[str, str], runs: int) -> tuple[list[float], list[float]]:
+    """Wall and CPU (user + system) times (s) of ``runs`` fresh ``python -c code`` processes, after one
+    unmeasured warm-up. CPU time is what a busy machine disturbs least (no waiting for a core)."""
+    wall, cpu = [], []
     for i in range(runs + 1):
+        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         subprocess.run([sys.executable, "-c", code], env=env, check=True, stdout=subprocess.DEVNULL)
+        t1 = time.perf_counter()
+        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
         if i:
-            times.append(time.perf_counter() - t0)
-    return times
+            wall.append(t1 - t0)
+            cpu.append(r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime)
+    return wall, cpu
 
 
 def _heavy_imported(code: str, env: dict[str, str]) -> list[str]:
@@ -89,20 +95,20 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as cache_dir:
         env = _env(not args.no_bytecode, cache_dir)
         mode = "no bytecode cache" if args.no_bytecode else "bytecode cached"
-        print(f"start-up, median (min) of {args.runs} fresh `{os.path.basename(sys.executable)}` runs, {mode}, "
-              f"{os.cpu_count()} CPUs\n")
+        print(f"start-up: median (min) wall time of {args.runs} fresh interpreters and their median CPU time, {mode}, "
+              f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f}\n")
         medians = {}
         cases = [(label, code, env) for label, code in CASES]
         if args.baseline:
             base = _env(not args.no_bytecode, cache_dir, args.baseline)
             cases += [(f"{label} (base)", code, base) for label, code in CASES if "invpose" in label]
-        print(f"{'command':<21} {'median s':>9} {'min s':>7} {'/ numpy':>8}  heavy libraries imported")
+        print(f"{'command':<21} {'median s':>9} {'min s':>7} {'/ numpy':>8} {'cpu s':>7}  heavy libraries imported")
         for label, code, case_env in cases:
-            t = _wall_times(code, case_env, args.runs)
+            t, cpu = _times(code, case_env, args.runs)
             medians[label] = statistics.median(t)
             ratio = f"{medians[label] / medians['import numpy']:8.2f}" if "import numpy" in medians else f"{'':8}"
             heavy = (" ".join(_heavy_imported(code, case_env)) or "none") if "invpose" in label else ""
-            print(f"{label:<21} {medians[label]:9.3f} {min(t):7.3f} {ratio}  {heavy}")
+            print(f"{label:<21} {medians[label]:9.3f} {min(t):7.3f} {ratio} {statistics.median(cpu):7.3f}  {heavy}")
         extra = medians["import invpose"] - medians["import numpy"]
         print(f"\nimport invpose costs {extra:.3f} s on top of import numpy (goal: import invpose < 0.3 s)\n")
         rows = _importtime("import invpose", env)
