@@ -19,9 +19,9 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import least_squares
-from scipy.spatial.transform import Rotation
 
 from ..errors import InputError
+from ..rotations import matrix_from_rotvec
 
 __all__ = [
     "skew",
@@ -330,8 +330,8 @@ def refine_fundamental(F0: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.nda
     s0 = S[1] / S[0]
 
     def build(p: np.ndarray) -> np.ndarray:
-        Uu = U0 @ Rotation.from_rotvec(p[:3]).as_matrix()
-        Vv = V0 @ Rotation.from_rotvec(p[3:6]).as_matrix()
+        Uu = U0 @ matrix_from_rotvec(p[:3])
+        Vv = V0 @ matrix_from_rotvec(p[3:6])
         return T2.T @ (Uu @ np.diag([1.0, p[6], 0.0]) @ Vv.T) @ T1
 
     def fun(p: np.ndarray) -> np.ndarray:
