@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -76,7 +77,8 @@ def density_mode(d: Density) -> str:
     return "points" if isinstance(d, PointSet) else "volume"
 
 
-def prepare_density(obj: Any, *, background: Any = "default", mask: Any = None, **opts: Any) -> tuple[Density, dict[str, Any]]:
+def prepare_density(obj: Any, *, background: Any = "default", mask: Any = None,
+                    **opts: Any) -> tuple[Density, dict[str, Any]]:
     """The density to measure and how it was made (the ``info`` of :class:`ObjectMoments`).
 
     Parameters
@@ -93,6 +95,12 @@ def prepare_density(obj: Any, *, background: Any = "default", mask: Any = None, 
     """
     from ..io import as_object, mask_array
 
+    if _raw_array_volume(obj, background, mask):
+        # a computed array seen as it is: its value checks ride on the moment pass (one read of the
+        # voxels); the notes are taken from the density when its moments are (:func:`_from_central`)
+        d: Density = as_density(obj, check_values=False, **opts)
+        return d, {"mode": "volume", "background": None, "mask": None, "notes": [], _PENDING: d,
+                   "voxel": float(abs(np.linalg.det(d.affine[:3, :3])) ** (1.0 / 3.0))}
     d = as_object(obj, **opts)
     info: dict[str, Any] = {"mode": density_mode(d), "background": None, "mask": None, "notes": []}
     if isinstance(d, Volume):
@@ -111,6 +119,17 @@ def prepare_density(obj: Any, *, background: Any = "default", mask: Any = None, 
     elif background not in ("default", None):
         raise InputError("a background level applies to volumes only")
     return d, info
+
+
+#: key of ``info`` holding a density whose value checks wait for its moment pass (removed by
+#: :func:`_from_central`, which copies the density's notes into ``info["notes"]``)
+_PENDING = "_pending_density"
+
+
+def _raw_array_volume(obj: Any, background: Any, mask: Any) -> bool:
+    """A plain 3-D numeric ndarray measured as it is (no background model, no mask)."""
+    return (isinstance(obj, np.ndarray) and obj.ndim == 3 and obj.dtype.kind in "biuf" and mask is None
+            and (background is None or (isinstance(background, str) and background == "default")))
 
 
 def object_moments(
@@ -203,4 +222,8 @@ def _from_central(Mc: np.ndarray, c: np.ndarray, info: dict[str, Any] | None = N
         raise InputError("the object has no extent (all mass at one point)")
     order = Mc.shape[0] - 1
     Fs = {k: v for k, v in spherical_moment_set(Mc, order).items() if k[0] >= 2}
-    return ObjectMoments(Mc, c, m0, float(np.sqrt(r2)), Fs, dict(info or {}))
+    info = dict(info or {})
+    pending = info.pop(_PENDING, None)
+    if pending is not None:  # its checks ran on the moment pass: their notes now
+        info["notes"] = list(pending.notes)
+    return ObjectMoments(Mc, c, m0, float(np.sqrt(r2)), Fs, info)

@@ -1,0 +1,53 @@
+"""A computed ndarray given to align/invariants is read once: its value checks ride on the moment pass
+(prepare_density defers them), with the same notes and errors as the eager checks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import invpose
+from invpose import density
+from invpose.errors import InputError
+from invpose.objects3d.moments_of import object_moments, prepare_density
+
+
+def _blob(seed=0):
+    rng = np.random.default_rng(seed)
+    v = np.zeros((20, 18, 16))
+    v[4:15, 3:12, 5:11] = 1.0 + rng.random((11, 9, 6))
+    return v
+
+
+def test_no_separate_check_pass_and_the_note_survives(monkeypatch):
+    v = _blob()
+    v[0, 0, :3] = -0.01  # a small negative mass: kept with a note
+    monkeypatch.setattr(density, "_check_volume_values", lambda *_: pytest.fail("a separate check pass ran"))
+    d, info = prepare_density(v)
+    assert d.values_pending and info["notes"] == []
+    m = object_moments(v, 4)
+    assert any("negative voxel values" in n for n in m.info["notes"]) and "_pending_density" not in m.info
+    res = invpose.align(v, v)
+    assert any("negative voxel values" in w for w in res.warnings)
+
+
+@pytest.mark.parametrize("bad", ["nan", "zero", "large negative"])
+def test_errors_as_before(bad):
+    v = _blob(1)
+    if bad == "nan":
+        v[3, 3, 3] = np.nan
+    elif bad == "zero":
+        v[:] = 0
+    else:
+        v[5:12, 4:10, 6:10] = -3.0
+    with pytest.raises(InputError) as deferred:
+        invpose.align(v, _blob(2))
+    with pytest.raises(InputError) as eager:
+        density.Volume(v).check_measurable()
+    assert str(deferred.value) == str(eager.value)
+
+
+def test_background_or_mask_keeps_the_eager_path():
+    v = _blob(3)
+    assert not prepare_density(v, background=0.5)[0].values_pending
+    assert not prepare_density(v, mask=v > 0)[0].values_pending
