@@ -39,11 +39,6 @@ def _as_array(x: np.ndarray, tail: tuple[int, ...], name: str) -> np.ndarray:
 def as_quaternion(q: np.ndarray, *, normalize: bool = True) -> np.ndarray:
     """Check quaternions (..., 4), scalar first, and scale them to unit length.
 
-    Raises
-    ------
-    InputError
-        On a wrong shape, a non-finite entry or a zero quaternion.
-
     Parameters
     ----------
     q : array_like of shape (..., 4)
@@ -55,6 +50,11 @@ def as_quaternion(q: np.ndarray, *, normalize: bool = True) -> np.ndarray:
     -------
     ndarray of shape (..., 4)
         Float quaternions, unit where ``normalize``.
+
+    Raises
+    ------
+    InputError
+        On a wrong shape, a non-finite entry or a zero quaternion.
 
     Examples
     --------

@@ -227,14 +227,14 @@ def estimate_background(data: Any, *, mask: np.ndarray | None = None, method: st
 def parse_background(spec: Any) -> list[Any]:
     """``"auto"``, ``"none"``, ``None``, a number, or ``"VALUE_A,VALUE_B"`` -> one spec per input.
 
-    Returns
-    -------
-    list of 1 or 2 items, each ``"auto"``, ``None``, a method name or a float
-
     Parameters
     ----------
     spec : str, float or None
         As the CLI's ``--background``.
+
+    Returns
+    -------
+    list of 1 or 2 items, each ``"auto"``, ``None``, a method name or a float
 
     Examples
     --------

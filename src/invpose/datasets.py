@@ -365,11 +365,6 @@ def sample_volume(
 ) -> Volume:
     """A smooth asymmetric density sampled at voxel centres: :func:`sample_blobs` on its grid.
 
-    Returns
-    -------
-    Volume
-        ``data`` of ``shape`` and ``dtype``, ``affine = diag(spacing, 1)``.
-
     Parameters
     ----------
     kind : {"asymmetric", "isotropic"}
@@ -378,6 +373,11 @@ def sample_volume(
     spacing : float or (3,) floats
         Voxel size along axes 0, 1, 2.
     dtype : numpy dtype
+
+    Returns
+    -------
+    Volume
+        ``data`` of ``shape`` and ``dtype``, ``affine = diag(spacing, 1)``.
 
     Examples
     --------

@@ -129,14 +129,14 @@ def cayley_klein_from_quaternion(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     The correspondence with 000 Sec. 4.2's ``P(a, b)`` is checked numerically against scipy (the seed
     gives ``P`` only). Quaternions are scaled to unit length.
 
-    Returns
-    -------
-    a, b : complex ndarray of shape (...)
-
     Parameters
     ----------
     q : array_like of shape (..., 4)
         Quaternions, scalar first.
+
+    Returns
+    -------
+    a, b : complex ndarray of shape (...)
 
     Examples
     --------

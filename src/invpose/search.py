@@ -57,19 +57,16 @@ def load_index(path: str | os.PathLike[str]) -> Index:
     Examples
     --------
     >>> import os, shutil, tempfile
-    >>> from invpose.batch import BatchOptions, columns, process_file, write_table
+    >>> from invpose.batch import BatchOptions, run_batch
     >>> from invpose.datasets import sample_points
     >>> tmp = tempfile.mkdtemp()
     >>> pts, _ = sample_points(n=300)
-    >>> for name, p in [("a.xyz", pts), ("b.xyz", pts ** 2), ("c.xyz", 2 * pts)]:
-    ...     np.savetxt(os.path.join(tmp, name), p)
-    >>> opts = BatchOptions(invariants=3)
-    >>> rows = [process_file(os.path.join(tmp, n), opts) for n in ("a.xyz", "b.xyz", "c.xyz")]
-    >>> write_table(rows, os.path.join(tmp, "table.csv"), columns(opts))
+    >>> np.savetxt(os.path.join(tmp, "cloud.xyz"), pts); np.savetxt(os.path.join(tmp, "squared.xyz"), pts ** 2)
+    >>> _ = run_batch(tmp, os.path.join(tmp, "table.csv"), BatchOptions(invariants=3), progress=False)
     >>> from invpose.search import load_index
     >>> index = load_index(os.path.join(tmp, "table.csv"))
-    >>> len(index.files), index.order, index.values.shape
-    (3, 3, (3, 17))
+    >>> [os.path.basename(f) for f in index.files], index.order, index.values.shape
+    (['cloud.xyz', 'squared.xyz'], 3, (2, 17))
     >>> shutil.rmtree(tmp)
     """
     rows = [r for r in read_table(path) if r.get("ok")]
@@ -173,17 +170,13 @@ def distances_to(qv: np.ndarray, qn: np.ndarray, qdeg: bool, index: Index, metri
 
     Examples
     --------
-    >>> from invpose.datasets import sample_points
-    >>> from invpose.search import Index
-    >>> pts, _ = sample_points(n=300)
-    >>> invs = [invpose.compute_invariants(p, 3, reflection_invariant=True, scale_invariant=True)
-    ...         for p in (pts, 2 * pts, pts ** 2)]
-    >>> index = Index(("a", "2a", "b"), np.array([i.values for i in invs]), np.array([i.norms for i in invs]),
-    ...               np.zeros(3, bool), 3, "auto")
-    >>> from invpose.search import distances_to
-    >>> d = distances_to(index.values[0], index.norms[0], False, index)
-    >>> bool(d[1] < 1e-9), bool(d[2] > 1.0)  # a scaled copy is at distance 0
-    (True, True)
+    >>> from invpose.search import Index, Metric, distances_to
+    >>> index = Index(files=("a", "b"), values=np.array([[0.0, 1.0], [3.0, 5.0]]), norms=np.array([[1.0], [2.0]]),
+    ...               degenerate=np.array([False, True]), order=3, mode="auto")
+    >>> print(distances_to(np.array([0.0, 1.0]), np.array([1.5]), False, index, Metric(kind="euclidean")))
+    [0.  0.5]
+
+    ``b`` has no normal form (degenerate), so it is compared by its norm: ``|2 - 1.5|``.
     """
     if metric.kind == "euclidean":
         return _distances(qv, qn, qdeg, index)
@@ -335,17 +328,12 @@ def distance_matrix(index: str | os.PathLike[str] | Index, metric: Metric = Metr
 
     Examples
     --------
-    >>> from invpose.datasets import sample_points
-    >>> from invpose.search import Index
-    >>> pts, _ = sample_points(n=300)
-    >>> invs = [invpose.compute_invariants(p, 3, reflection_invariant=True, scale_invariant=True)
-    ...         for p in (pts, 2 * pts, pts ** 2)]
-    >>> index = Index(("a", "2a", "b"), np.array([i.values for i in invs]), np.array([i.norms for i in invs]),
-    ...               np.zeros(3, bool), 3, "auto")
-    >>> from invpose.search import distance_matrix
-    >>> files, D = distance_matrix(index)
-    >>> files, bool(np.allclose(D, D.T)), bool(D[0, 1] < 1e-9), bool(D[0, 2] > 1.0)
-    (('a', '2a', 'b'), True, True, True)
+    >>> from invpose.search import Index, Metric, distance_matrix
+    >>> index = Index(files=("a", "b"), values=np.array([[0.0, 1.0], [3.0, 5.0]]), norms=np.array([[1.0], [2.0]]),
+    ...               degenerate=np.array([False, True]), order=3, mode="auto")
+    >>> files, D = distance_matrix(index, Metric(kind="euclidean"))
+    >>> print(files, D.tolist())  # b is degenerate: the distance of the norms
+    ('a', 'b') [[0.0, 1.0], [1.0, 0.0]]
     """
     idx = index if isinstance(index, Index) else load_index(index)
     D = np.array([distances_to(idx.values[i], idx.norms[i], bool(idx.degenerate[i]), idx, metric)

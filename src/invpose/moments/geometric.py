@@ -308,11 +308,6 @@ def central_moments(data: Any, order: int = 3, **kwargs: Any) -> np.ndarray:
     """Moments about the centroid, ``integral f(x) (x - c)^a dx``; same arguments as
     :func:`geometric_moments`.
 
-    Returns
-    -------
-    ndarray of shape (order + 1, order + 1, order + 1), float64
-        ``[0, 0, 0]`` is the mass; the first-order entries are zero up to rounding.
-
     Parameters
     ----------
     data : object
@@ -321,6 +316,11 @@ def central_moments(data: Any, order: int = 3, **kwargs: Any) -> np.ndarray:
         Highest total order (0..64).
     **kwargs
         The keyword arguments of :func:`geometric_moments` (``spacing``, ``affine``, ``mode``, ...).
+
+    Returns
+    -------
+    ndarray of shape (order + 1, order + 1, order + 1), float64
+        ``[0, 0, 0]`` is the mass; the first-order entries are zero up to rounding.
 
     Examples
     --------
@@ -339,20 +339,16 @@ def moments_about_centroid(data: Any, order: int = 3, **kwargs: Any) -> tuple[np
     The moments are taken about a point of the object's own and shifted straight to the centroid,
     never through the world origin (which would lose digits for objects far from it).
 
+    Parameters
+    ----------
+    data, order, **kwargs
+        As :func:`central_moments`.
+
     Returns
     -------
     central : ndarray of shape (order + 1, order + 1, order + 1), float64
     centroid : ndarray of shape (3,)
         World coordinates.
-
-    Parameters
-    ----------
-    data : object
-        Anything :func:`geometric_moments` takes.
-    order : int
-        Highest total order (0..64).
-    **kwargs
-        The keyword arguments of :func:`geometric_moments` (``spacing``, ``affine``, ``mode``, ...).
 
     Examples
     --------

@@ -139,17 +139,17 @@ def _pad(c: np.ndarray, n: int) -> np.ndarray:
 def harmonic_polynomials(l: int) -> np.ndarray:
     """Coefficients of the unnormalized solid harmonics ``hat e_l^m(x)`` (000 eq. 3, via eq. 15-17).
 
+    Parameters
+    ----------
+    l : int
+        Degree, ``l >= 0``.
+
     Returns
     -------
     complex ndarray of shape (2l+1, l+1, l+1, l+1)
         ``out[k, p, q, r]`` is the coefficient of ``x^p y^q z^r`` in ``hat e_l^m``, ``m = l - k``.
         Built as the coefficient of ``zeta^m`` in ``(hat e_1^1 zeta + hat e_1^0 + hat e_1^-1 / zeta)^l``
         with ``hat e_1 = S x``, ``S = [[j/2, -1/2, 0], [0, 0, 1], [j/2, 1/2, 0]]`` (eq. 15, 17).
-
-    Parameters
-    ----------
-    l : int
-        Degree, ``l >= 0``.
 
     Examples
     --------

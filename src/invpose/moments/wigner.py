@@ -60,17 +60,15 @@ def action_block(l: int, a: complex, b: complex, eps: int = 1) -> np.ndarray:
 
     The same matrix as :func:`invpose.moments.spherical.action_matrix`, from the monomial table.
 
+    Parameters
+    ----------
+    l, a, b, eps
+        As :func:`~invpose.moments.spherical.action_matrix`: the degree, the Cayley-Klein parameters of
+        ``P`` and the mirror sign.
+
     Returns
     -------
     complex ndarray of shape (2l+1, 2l+1)
-
-    Parameters
-    ----------
-    l : int
-        Degree.
-    a, b : complex
-        Cayley-Klein parameters of ``P``.
-    eps : {1, -1}
 
     Examples
     --------
@@ -93,11 +91,9 @@ def unitary_block(l: int, a: complex, b: complex, eps: int = 1) -> np.ndarray:
 
     Parameters
     ----------
-    l : int
-        Degree.
-    a, b : complex
-        Cayley-Klein parameters of ``P``.
-    eps : {1, -1}
+    l, a, b, eps
+        As :func:`~invpose.moments.spherical.action_matrix`: the degree, the Cayley-Klein parameters of
+        ``P`` and the mirror sign.
 
     Returns
     -------
@@ -121,14 +117,14 @@ def generators(l: int) -> np.ndarray:
 
     ``U(R expm([w]_x)) = U(R) (I + sum_k w_k J_k) + O(|w|^2)``; each ``J_k`` is anti-Hermitian.
 
-    Returns
-    -------
-    complex ndarray of shape (3, 2l+1, 2l+1), read-only
-
     Parameters
     ----------
     l : int
         Degree.
+
+    Returns
+    -------
+    complex ndarray of shape (3, 2l+1, 2l+1), read-only
 
     Examples
     --------
