@@ -284,6 +284,11 @@ def invariant_distance(a: Any, b: Any, order: int = 4, *, reflection_invariant: 
 def block_layout(order: int) -> tuple[tuple[tuple[int, int], ...], np.ndarray]:
     """Which subspace each entry of the invariant vector belongs to, and its unitary weight.
 
+    Parameters
+    ----------
+    order : int
+        Highest moment order ``n`` (>= 3).
+
     Returns
     -------
     keys : tuple of (n, l)
@@ -293,11 +298,6 @@ def block_layout(order: int) -> tuple[tuple[tuple[int, int], ...], np.ndarray]:
         0 for the mass: with them the entries of subspace ``(n, l)`` have the Euclidean norm ``|F_nl|``
         (:func:`~invpose.moments.spherical.invariant_norm`), so that ``weights * values`` are
         coordinates in which noise on the moments is measured alike for every ``m``.
-
-    Parameters
-    ----------
-    order : int
-        Highest moment order ``n`` (>= 3).
 
     Examples
     --------
