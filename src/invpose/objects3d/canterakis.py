@@ -24,7 +24,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..moments.spherical import action_matrix, decompose_rotoreflection, mobius_transform, spherical_moments_from_geometric
+from ..moments.spherical import (action_matrix, decompose_rotoreflection, mobius_transform,
+                                 spherical_moments_from_geometric)
 from ..rotations import matrix_from_cayley_klein
 
 #: Relative size below which C, H_33^-1 or Im I_33^2 count as zero (degenerate).
@@ -156,7 +157,8 @@ def canterakis_normalization(
     normI = float(np.linalg.norm(I_unit))
     kH = abs(I_unit[4]) / normI if normI > 0 else 0.0
     if not kH > tol:
-        return _degenerate({"C": kC, "H": kH, "I": 0.0}, "H_33^-1 vanishes: the rotation about the dipole axis is undetermined")
+        return _degenerate({"C": kC, "H": kH, "I": 0.0},
+                           "H_33^-1 vanishes: the rotation about the dipole axis is undetermined")
     nu = H[4] / abs(H[4])  # sgn H_33^-1 (index k = l - m = 4 for m = -1)
     I = H * (nu * s_abs) ** np.arange(3, -4, -1)  # eq. (32): I^m = H^m (nu |s|)^m
     kI = abs(I[1].imag) / normI
@@ -179,7 +181,8 @@ def canterakis_normalization(
     return CanterakisResult(R, a, b, eps, cond, False, "", False, lam, {"mu": mu, "nu": complex(nu), "s": complex(s)})
 
 
-def canterakis_from_moments(M: np.ndarray, *, proper_only: bool = False, tol: float = DEGENERATE_TOL) -> CanterakisResult:
+def canterakis_from_moments(M: np.ndarray, *, proper_only: bool = False,
+                            tol: float = DEGENERATE_TOL) -> CanterakisResult:
     """:func:`canterakis_normalization` from central geometric moments ``M`` (order >= 3).
 
     Parameters

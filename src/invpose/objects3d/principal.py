@@ -66,7 +66,8 @@ def eigen_gap(eigenvalues: np.ndarray) -> float:
     return float(min(l1 - l2, l2 - l3) / l1) if l1 > 0 else 0.0
 
 
-def principal_axes_from_moments(M: np.ndarray, *, proper_only: bool = False, tol: float = DEGENERATE_TOL) -> PrincipalResult:
+def principal_axes_from_moments(M: np.ndarray, *, proper_only: bool = False,
+                                tol: float = DEGENERATE_TOL) -> PrincipalResult:
     """Principal axes frame with third-order sign fixing, from central moments ``M`` (order >= 3).
 
     Parameters
