@@ -22,7 +22,8 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 #: name -> (script, arguments, quick arguments): what the benchmark compares
 BENCHMARKS: dict[str, tuple[str, list[str], list[str], str]] = {
-    "moments": ("bench_moments.py", [], ["--size", "192", "--repeat", "5"], "volume/mesh moments vs np.sum, scikit-image, trimesh"),
+    "moments": ("bench_moments.py", [], ["--size", "192", "--repeat", "5", "--subdivisions", "6"],
+                "volume/mesh/image moments vs np.sum, scikit-image, trimesh, OpenCV; order-20 invariants vs ZMPY3D"),
     "align": ("bench_align.py", ["--only-speed"], ["--only-speed"], "align vs two pose() calls and the moment passes"),
     "warp": ("bench_warp.py", [], ["--size", "1024"], "exact warps vs OpenCV and scipy"),
     "real": ("bench_real.py", [], ["--quick"], "align on realistic MNI152 pairs vs SimpleITK"),
@@ -35,6 +36,13 @@ BENCHMARKS: dict[str, tuple[str, list[str], list[str], str]] = {
     "calib_peers": ("bench_calib_peers.py", [], ["--skip-stacked"], "self-calibration vs PoseLib"),
     "outofcore": ("bench_outofcore.py", [], [], "out-of-core moments (dask)"),
 }
+
+
+def _load() -> str:
+    try:
+        return " / ".join(f"{x:.1f}" for x in os.getloadavg()) + " (1 / 5 / 15 min)"
+    except OSError:  # pragma: no cover - not available
+        return "unknown"
 
 
 def run_one(name: str, quick: bool, timeout: float) -> tuple[str, float, int, str]:
@@ -60,8 +68,11 @@ def main() -> None:
     parts = [f"# Performance\n\nWritten by `python benchmarks/run_all.py{' --quick' if args.quick else ''}"
              f"{' --only ' + ' '.join(names) if args.only else ''}` on {time.strftime('%Y-%m-%d')}: "
              f"{os.cpu_count()} CPUs, {platform.machine()}, Python {platform.python_version()}. "
-             "Figures are what each script printed; ratios within one script's run are the comparable ones "
-             "(the machine may be shared). Each benchmark's docstring says what it measures.\n"]
+             f"Load average when it started: {_load()}. "
+             "Figures are what each script printed. The development machine is shared by several sessions at "
+             "once: wall times are inflated (and multithreaded code gains little), so compare the ratios within "
+             "one script's run, whose figures are timed in turns, not absolute times across runs or pages. "
+             "Each benchmark's docstring says what it measures.\n"]
     for name in names:
         cmd, dt, rc, out = run_one(name, args.quick, args.timeout)
         status = "" if rc == 0 else f" (exit {rc})"
