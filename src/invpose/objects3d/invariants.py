@@ -161,7 +161,20 @@ def invariants_from_moments(
 
 
 def compute_invariants(
-    obj: Any, order: int = 4, *, reflection_invariant: bool = False, scale_invariant: bool = False, **opts: Any
+    obj: Any,
+    order: int = 4,
+    *,
+    reflection_invariant: bool = False,
+    scale_invariant: bool = False,
+    mode: str = "auto",
+    spacing: Any = None,
+    affine: Any = None,
+    weights: Any = None,
+    signed: bool = False,
+    force: bool = False,
+    exact: bool = False,
+    background: Any = "default",
+    mask: Any = None,
 ) -> Invariants:
     """Complete invariants of an object up to ``order`` (>= 3) with their degeneracy report.
 
@@ -172,9 +185,9 @@ def compute_invariants(
         Highest moment order ``n`` (>= 3).
     reflection_invariant, scale_invariant : bool, keyword-only
         As :func:`invariants`.
-    **opts
-        How the object is measured (``weights``, ``spacing``, ``mode``, ``background``, ...; see
-        :func:`~invpose.objects3d.moments_of.object_moments`).
+    mode, spacing, affine, weights, signed, force, exact, background, mask : keyword-only
+        How the object is measured (:func:`~invpose.objects3d.moments_of.object_moments`); a misspelt
+        keyword is a ``TypeError``.
 
     Returns
     -------
@@ -190,13 +203,27 @@ def compute_invariants(
     >>> inv.degenerate, len(inv.values) == len(inv.labels)
     (False, True)
     """
-    moms = object_moments(obj, order=max(order, 3), **opts)
+    moms = object_moments(obj, order=max(order, 3), mode=mode, spacing=spacing, affine=affine, weights=weights,
+                          signed=signed, force=force, exact=exact, background=background, mask=mask)
     return invariants_from_moments(moms, order, reflection_invariant=reflection_invariant,
                                    scale_invariant=scale_invariant)
 
 
 def invariants(
-    obj: Any, order: int = 4, *, reflection_invariant: bool = False, scale_invariant: bool = False, **opts: Any
+    obj: Any,
+    order: int = 4,
+    *,
+    reflection_invariant: bool = False,
+    scale_invariant: bool = False,
+    mode: str = "auto",
+    spacing: Any = None,
+    affine: Any = None,
+    weights: Any = None,
+    signed: bool = False,
+    force: bool = False,
+    exact: bool = False,
+    background: Any = "default",
+    mask: Any = None,
 ) -> np.ndarray:
     """Complete invariants of an object: the spherical moments of its normal form (000 Sec. 6).
 
@@ -209,6 +236,8 @@ def invariants(
         Invariant under O(3) (mirror images equal) instead of SO(3).
     scale_invariant : bool
         Divide order ``n`` by ``m0 r^n``.
+    mode, spacing, affine, weights, signed, force, exact, background, mask : keyword-only
+        How the object is measured (:func:`~invpose.objects3d.moments_of.object_moments`).
 
     Returns
     -------
@@ -231,6 +260,8 @@ def invariants(
     >>> a.shape, bool(np.allclose(a, b))
     ((32,), True)
     """
+    opts = dict(mode=mode, spacing=spacing, affine=affine, weights=weights, signed=signed, force=force, exact=exact,
+                background=background, mask=mask)
     inv = compute_invariants(obj, order, reflection_invariant=reflection_invariant, scale_invariant=scale_invariant,
                              **opts)
     if inv.degenerate:
@@ -247,7 +278,22 @@ def distance_between(a: Invariants, b: Invariants) -> float:
     return float(np.linalg.norm(a.values - b.values))
 
 
-def invariant_distance(a: Any, b: Any, order: int = 4, *, reflection_invariant: bool = True, **opts: Any) -> float:
+def invariant_distance(
+    a: Any,
+    b: Any,
+    order: int = 4,
+    *,
+    reflection_invariant: bool = True,
+    mode: str = "auto",
+    spacing: Any = None,
+    affine: Any = None,
+    weights: Any = None,
+    signed: bool = False,
+    force: bool = False,
+    exact: bool = False,
+    background: Any = "default",
+    mask: Any = None,
+) -> float:
     """Distance between the scale-invariant complete invariants of two objects (0 for congruent copies).
 
     Falls back to the classical norms ``|hat F_nl|`` when either object is degenerate.
@@ -259,8 +305,8 @@ def invariant_distance(a: Any, b: Any, order: int = 4, *, reflection_invariant: 
         Highest moment order ``n`` (>= 3).
     reflection_invariant : bool, keyword-only
         Mirror images at distance 0 (default) or not.
-    **opts
-        How both objects are measured (see :func:`compute_invariants`).
+    mode, spacing, affine, weights, signed, force, exact, background, mask : keyword-only
+        How both objects are measured (:func:`~invpose.objects3d.moments_of.object_moments`).
 
     Returns
     -------
@@ -276,6 +322,8 @@ def invariant_distance(a: Any, b: Any, order: int = 4, *, reflection_invariant: 
     >>> invpose.invariant_distance(pts, moved) < 1e-9, invpose.invariant_distance(pts, pts ** 2) > 0.1
     (True, True)
     """
+    opts = dict(mode=mode, spacing=spacing, affine=affine, weights=weights, signed=signed, force=force, exact=exact,
+                background=background, mask=mask)
     ia = compute_invariants(a, order, reflection_invariant=reflection_invariant, scale_invariant=True, **opts)
     ib = compute_invariants(b, order, reflection_invariant=reflection_invariant, scale_invariant=True, **opts)
     return distance_between(ia, ib)
