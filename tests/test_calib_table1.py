@@ -6,7 +6,8 @@ Two readings are checked:
 * the thesis' own setting (section 5.1 uses section 4.5.1: the first camera's epipole only, and its
   ``t`` is the displacement of the camera centre, eq. 4.122): rows 1-3 come out exactly as printed
   (R_y, t_y = 0 leaves k22 undetermined; R_y, t_x = 0 and R_x, t_x = 0 leave k11), row 5 (t_z = 0:
-  epipoles at infinity, section 4.4.2) leaves three of the four free (the thesis: all four); one epipole can never fix four unknowns,
+  epipoles at infinity, section 4.4.2) leaves three of the four free (the thesis: all four); one epipole can never fix
+  four unknowns,
   so single motions (rows 6-12) need the second epipole (same K), which then determines everything
   as printed;
 * the reported answer (same K, both epipoles, then the maximum-likelihood refinement): planar

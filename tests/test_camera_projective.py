@@ -76,7 +76,8 @@ def test_lemmas_2_and_3_and_duality():
     np.testing.assert_allclose(vector_from_line(l, F), v)
     # (A.2): the line x cos t + y sin t = d has the dual point -(f^2 / d)(cos t, sin t)
     t, d = 0.7, 120.0
-    np.testing.assert_allclose(dual_point(np.array([np.cos(t), np.sin(t), -d]), F), -(F * F / d) * np.array([np.cos(t), np.sin(t)]))
+    expected = -(F * F / d) * np.array([np.cos(t), np.sin(t)])
+    np.testing.assert_allclose(dual_point(np.array([np.cos(t), np.sin(t), -d]), F), expected)
     q = np.array([40.0, -25.0])
     np.testing.assert_allclose(dual_point(dual_line(q, F), F), q)
 

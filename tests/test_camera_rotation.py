@@ -42,7 +42,8 @@ def _random_turn(rng: np.random.Generator) -> np.ndarray:
 
 
 def _pair(region, R, shape=SHAPE, supersample=4):
-    i1, i2 = render(region, shape, F_PX, supersample=supersample), render(region, shape, F_PX, R, supersample=supersample)
+    i1 = render(region, shape, F_PX, supersample=supersample)
+    i2 = render(region, shape, F_PX, R, supersample=supersample)
     return i1, i2, rotation_features(i1, F_PX), rotation_features(i2, F_PX)
 
 

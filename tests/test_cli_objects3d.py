@@ -24,7 +24,8 @@ def test_align_demo_json(sample):
     p = run("align", "--json", "--seed", "7", "--sample", sample)
     assert p.returncode == 0, p.stderr
     out = json.loads(p.stdout)
-    for key in ("rotation", "translation", "reflection", "degenerate", "conditioning", "invariant_distance", "warnings"):
+    keys = ("rotation", "translation", "reflection", "degenerate", "conditioning", "invariant_distance", "warnings")
+    for key in keys:
         assert key in out
     assert out["degenerate"] is False
     assert out["demo"]["rotation_error_deg"] < 1e-6

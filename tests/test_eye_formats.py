@@ -53,7 +53,8 @@ def _files(tmp: Path, q: np.ndarray) -> dict[str, tuple[Path, list[str]]]:
         "rotvec": (_save(tmp / "g.csv", np.c_[rv, t], "rx,ry,rz,time"), []),
         "rotvec degrees": (_save(tmp / "h.csv", np.degrees(rv), "rx,ry,rz"), ["--degrees"]),
         "fick": (_save(tmp / "i.csv", fick, "horizontal,vertical,torsion"), ["--format", "fick"]),
-        "helmholtz": (_save(tmp / "j.csv", helm[:, [2, 0, 1]], "torsion,horizontal,vertical"), ["--format", "helmholtz"]),
+        "helmholtz": (_save(tmp / "j.csv", helm[:, [2, 0, 1]], "torsion,horizontal,vertical"),
+                      ["--format", "helmholtz"]),
     }
 
 

@@ -61,7 +61,6 @@ def test_identity_and_integer_shift_are_exact():
 
 
 def test_affine_warp_equals_the_projective_one_and_inverts():
-    rng = np.random.default_rng(2)
     yy, xx = np.mgrid[0:40, 0:50]
     img = np.sin(xx / 6.0) * np.cos(yy / 7.0)  # smooth: bilinear error small
     A = np.array([[0.95, 0.1], [-0.08, 1.02]])

@@ -34,12 +34,13 @@ def _phantom() -> GaussianBlobs:
     rng = np.random.default_rng(0)
     rots = Rotation.random(8, random_state=1).as_matrix()
     sig = rng.uniform(4.0, 10.0, (8, 3))
-    return GaussianBlobs(rng.uniform(-22, 22, (8, 3)), np.einsum("kij,kj,klj->kil", rots, sig**2, rots), rng.uniform(0.3, 1.0, 8))
+    cov = np.einsum("kij,kj,klj->kil", rots, sig**2, rots)
+    return GaussianBlobs(rng.uniform(-22, 22, (8, 3)), cov, rng.uniform(0.3, 1.0, 8))
 
 
-def _grid(spacing: float, origin, direction=np.eye(3)) -> np.ndarray:
+def _grid(spacing: float, origin, direction=None) -> np.ndarray:
     aff = np.eye(4)
-    aff[:3, :3] = np.asarray(direction) * spacing
+    aff[:3, :3] = np.asarray(np.eye(3) if direction is None else direction) * spacing
     aff[:3, 3] = origin
     return aff
 
@@ -58,7 +59,8 @@ def pair():
     """A on an axis-aligned 2 mm grid, B = A moved by 40 deg / 4 mm, sampled exactly on an oblique,
     mirrored 2.1 mm grid; and B' = A carried by a rotoreflection onto the same grid."""
     blobs = _phantom()
-    r_true = Rotation.from_rotvec(np.radians(40) * np.array([0.3, 0.5, 0.8]) / np.linalg.norm([0.3, 0.5, 0.8])).as_matrix()
+    axis = np.array([0.3, 0.5, 0.8]) / np.linalg.norm([0.3, 0.5, 0.8])
+    r_true = Rotation.from_rotvec(np.radians(40) * axis).as_matrix()
     t_true = np.array([3.0, -2.0, 1.0])
     aff_a = _grid(2.0, [-47.0, -47.0, -47.0])
     aff_b = _grid(2.1, OBLIQUE @ np.full(3, -49.35) + t_true, OBLIQUE)
@@ -113,7 +115,8 @@ def test_finish_is_reproducible(pair):
     r0 = Rotation.from_rotvec([0.03, 0.0, -0.02]).as_matrix() @ r_true
     one, two = (refine_intensity(a, b, r0, t_true, shrink_factors=(4,), smoothing_sigmas=(2.0,)) for _ in range(2))
     # equal up to the order of ITK's threaded sums (a wall-clock seed differs by ~0.05 deg here)
-    assert np.allclose(one.rotation, two.rotation, atol=1e-12) and np.allclose(one.translation, two.translation, atol=1e-9)
+    assert np.allclose(one.rotation, two.rotation, atol=1e-12)
+    assert np.allclose(one.translation, two.translation, atol=1e-9)
 
 
 def test_a_worse_finish_keeps_the_start(pair, monkeypatch):
@@ -257,7 +260,8 @@ def test_lps_file_resamples_like_resample_into(tmp_path):
     resample_into(b, a, R, t) (both trilinear)."""
     rng = np.random.default_rng(5)
     a = Volume(rng.random((16, 18, 14)).astype(np.float32), affine=_grid(2.0, [-16.0, -18.0, -14.0]))
-    b = Volume(ndimage.gaussian_filter(rng.random((20, 17, 19)), 1.0).astype(np.float32), affine=_grid(1.8, [-10.0, 12.0, -15.0], OBLIQUE))
+    data = ndimage.gaussian_filter(rng.random((20, 17, 19)), 1.0).astype(np.float32)
+    b = Volume(data, affine=_grid(1.8, [-10.0, 12.0, -15.0], OBLIQUE))
     r = Rotation.from_rotvec([0.15, -0.1, 0.25]).as_matrix()
     centre = [(v.affine @ [*((np.array(v.shape) - 1) / 2), 1.0])[:3] for v in (a, b)]
     t = centre[1] - r @ centre[0]

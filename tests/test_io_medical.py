@@ -43,7 +43,8 @@ def oblique_image(shape_kji=(16, 16, 16), seed=0) -> sitk.Image:
     return img
 
 
-def write_dicom_series(img: sitk.Image, folder: Path, uid: str = "1.2.826.0.1.3680043.2.1125.1.2", prefix: str = "") -> None:
+def write_dicom_series(img: sitk.Image, folder: Path, uid: str = "1.2.826.0.1.3680043.2.1125.1.2",
+                       prefix: str = "") -> None:
     """One file per slice, the tags of SimpleITK's DicomSeriesFromArray example (orientation, position)."""
     folder.mkdir(parents=True, exist_ok=True)
     d = img.GetDirection()

@@ -78,7 +78,8 @@ def test_cli_plot_options(tmp_path, mesh_dir):
     r = _cli("align", "--seed", "1", "--plot", str(tmp_path / "a.png"), "--json")
     assert r.returncode == 0, r.stderr
     assert Path(json.loads(r.stdout)["plot"]).stat().st_size > 10_000
-    r = _cli("invariants", str(mesh_dir / "bunny.ply"), "--mode", "surface", "--plot", str(tmp_path / "i.png"), "--json")
+    r = _cli("invariants", str(mesh_dir / "bunny.ply"), "--mode", "surface", "--plot", str(tmp_path / "i.png"),
+             "--json")
     assert r.returncode == 0 and Path(json.loads(r.stdout)["plot"]).exists()
     r = _cli("batch", str(mesh_dir), "--mode", "surface", "--out", str(tmp_path / "b.csv"), "--plot",
              str(tmp_path / "m.png"), "--json", "--no-progress")

@@ -101,7 +101,8 @@ def test_cli_json_reports_inputs_refine_uncertainty_and_matrix(scan_pair):
     assert out["refine"]["method"] == "moments" and out["refine"]["metric_after"] <= out["refine"]["metric_before"]
     assert out["uncertainty"]["rotation_deg"] > 0 and out["uncertainty"]["translation"] > 0
     M = np.array(out["matrix"])
-    assert np.allclose(M[:3, :3], out["rotation"]) and np.allclose(M[:3, 3], out["translation"]) and np.allclose(M[3], [0, 0, 0, 1])
+    assert np.allclose(M[:3, :3], out["rotation"]) and np.allclose(M[:3, 3], out["translation"])
+    assert np.allclose(M[3], [0, 0, 0, 1])
     assert np.linalg.det(M[:3, :3]) > 0 and out["reflection"] is False
 
 
@@ -126,7 +127,8 @@ def test_arrays_use_raw_values_and_scanner_volumes_the_background_model(scan_pai
     auto = invpose.pose(pa)
     raw = invpose.pose(data, affine=vol.affine)
     assert not np.allclose(auto.translation, raw.translation, atol=1e-3)
-    assert np.allclose(invpose.pose(data, affine=vol.affine, background="auto").translation, auto.translation, atol=1e-9)
+    moved = invpose.pose(data, affine=vol.affine, background="auto")
+    assert np.allclose(moved.translation, auto.translation, atol=1e-9)
 
 
 def test_small_negative_mass_is_kept_with_a_warning_large_is_refused(tmp_path):
@@ -142,7 +144,8 @@ def test_small_negative_mass_is_kept_with_a_warning_large_is_refused(tmp_path):
     assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1
     assert "--signed" in p.stderr and "--background" in p.stderr
     assert run("align", str(tmp_path / "large.npy"), str(tmp_path / "large.npy"), "--signed").returncode in (0, 3)
-    assert run("align", str(tmp_path / "large.npy"), str(tmp_path / "large.npy"), "--background", "auto").returncode in (0, 3)
+    large = str(tmp_path / "large.npy")
+    assert run("align", large, large, "--background", "auto").returncode in (0, 3)
 
 
 def test_spline_resampled_scanner_volume_with_negative_values_works_by_default(tmp_path):
@@ -226,7 +229,8 @@ def test_classical_norms_are_rotation_invariant(mesh_dir, rng):
 def test_demo_moves_by_a_proper_rotation_unless_reflections_are_allowed():
     out = json.loads(run("align", "--json", "--seed", "3").stdout)
     assert out["demo"]["true_reflection"] is False and out["reflection"] is False
-    flips = [json.loads(run("align", "--json", "--seed", str(s), "--allow-reflection").stdout)["demo"]["true_reflection"]
+    flips = [json.loads(run("align", "--json", "--seed", str(s), "--allow-reflection").stdout)["demo"][
+                 "true_reflection"]
              for s in range(6)]
     assert any(flips)
 

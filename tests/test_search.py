@@ -102,7 +102,8 @@ def test_search_bad_input(mesh_dir, index, tmp_path):
     with pytest.raises(InputError, match="-k"):
         search(mesh_dir / "bunny.ply", index, k=0)
     no_inv = tmp_path / "pose_only.csv"
-    run_batch(str(mesh_dir / "bunny.ply"), no_inv, BatchOptions(invariants=0, pose=True, mode="surface"), progress=False)
+    run_batch(str(mesh_dir / "bunny.ply"), no_inv, BatchOptions(invariants=0, pose=True, mode="surface"),
+              progress=False)
     r = _cli("search", str(mesh_dir / "bunny.ply"), "--index", str(no_inv))
     assert r.returncode == 2 and "no objects with invariants" in r.stderr
     r = _cli("search", str(tmp_path / "missing.stl"), "--index", str(index))

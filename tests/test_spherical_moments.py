@@ -79,7 +79,7 @@ def test_dipole_formula_of_section_5_1(rng):
 
 def test_reality_symmetry_eq7(rng):
     M = naive_point_moments(rng.normal(size=(30, 3)), None, 6)
-    for (n, l), F in spherical_moment_set(M, 6).items():
+    for (_n, l), F in spherical_moment_set(M, 6).items():
         for k in range(2 * l + 1):
             m = l - k
             assert np.isclose(F[2 * l - k], (-1) ** m * np.conj(F[k]), rtol=1e-12, atol=1e-12 * np.abs(F).max())
@@ -104,7 +104,7 @@ def test_action_is_a_homomorphism_and_identity(rng):
     for l in (1, 3, 5):
         assert np.allclose(action_matrix(l, 1.0, 0.0, 1), np.eye(2 * l + 1), atol=1e-15)
         R1, R2 = random_rotoreflection(rng), random_rotoreflection(rng)
-        D = lambda R: action_matrix(l, *decompose_rotoreflection(R))  # noqa: E731
+        D = lambda R, l=l: action_matrix(l, *decompose_rotoreflection(R))  # noqa: E731
         assert np.allclose(D(R1 @ R2), D(R1) @ D(R2), atol=1e-12)
 
 

@@ -15,7 +15,8 @@ b = a.copy()
 T = np.eye(4)
 T[:3, :3], T[:3, 3] = random_rotoreflection(np.random.default_rng(3)), [3.0, -1.0, 2.0]
 b.apply_transform(T)
-print(plot_alignment(a, b, "align_mesh.png", allow_reflection=True))                  # before / after with normal frames
+# before / after with normal frames
+print(plot_alignment(a, b, "align_mesh.png", allow_reflection=True))
 
 va = datasets.sample_volume(shape=(40, 40, 40))
 R = random_rotoreflection(np.random.default_rng(4))

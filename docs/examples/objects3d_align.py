@@ -40,4 +40,5 @@ ia = invpose.invariants(a, order=5, reflection_invariant=True)
 ib = invpose.invariants(b, order=5, reflection_invariant=True)
 ic = invpose.invariants(datasets.sample_mesh("isotropic"), order=5, reflection_invariant=True)
 assert np.allclose(ia, ib, rtol=1e-9, atol=1e-12) and not np.allclose(ia, ic, rtol=1e-3)
-print(f"invariants: {len(ia)} numbers, |a - b| = {np.linalg.norm(ia - ib):.1e}, |a - c| = {np.linalg.norm(ia - ic):.2f}")
+print(f"invariants: {len(ia)} numbers, |a - b| = {np.linalg.norm(ia - ib):.1e}, "
+      f"|a - c| = {np.linalg.norm(ia - ic):.2f}")

@@ -24,7 +24,7 @@ M_mem = invpose.geometric_moments(np.load("big.npy").astype(np.float64), order=4
 assert np.abs(M_lazy - M_mem).max() <= 1e-12 * np.abs(M_mem).max()
 
 # Any dask array works, with any chunking, and with whatever scheduler is active.
-import dask.array as da
+import dask.array as da  # noqa: E402 (the example introduces dask here)
 
 d = da.from_array(np.load("big.npy"), chunks=(17, 40, 33))
 assert np.abs(invpose.geometric_moments(d, order=4) - M_mem).max() <= 1e-12 * np.abs(M_mem).max()

@@ -28,8 +28,9 @@ assert np.allclose(g3.rotate(g3.rotor_from_quaternion(q), v), rotations.matrix_f
 # Self-calibration with known motion (Pascal's theorem) from synthetic correspondences.
 K = np.array([[800.0, 0, 320], [0, 780, 240], [0, 0, 1]])
 rng = np.random.default_rng(0)
-pairs = [synthetic_pair(K, *motion_about("xy", [10, -15], [1.0, 0.2, 0.1]), 60, noise=0.2, image_size=(640, 480), rng=rng),
-         synthetic_pair(K, *motion_about("yz", [12, 8], [-0.3, 1.0, 0.2]), 60, noise=0.2, image_size=(640, 480), rng=rng)]
+view = dict(noise=0.2, image_size=(640, 480), rng=rng)
+pairs = [synthetic_pair(K, *motion_about("xy", [10, -15], [1.0, 0.2, 0.1]), 60, **view),
+         synthetic_pair(K, *motion_about("yz", [12, 8], [-0.3, 1.0, 0.2]), 60, **view)]
 cal = calibrate(pairs, method="pascal", image_size=(640, 480))
 print("K =", np.round(cal.K, 1).tolist(), "degenerate:", cal.degenerate)
 assert not cal.degenerate and np.allclose(cal.K, K, rtol=0.02, atol=3.0)

@@ -15,7 +15,7 @@ one of the above) into one of these, with the checks that give :class:`~invpose.
 from __future__ import annotations
 
 from dataclasses import InitVar, dataclass, field, replace
-from typing import Any, Literal, Union
+from typing import Any, Literal
 
 import numpy as np
 
@@ -166,7 +166,8 @@ class Volume:
         if self.mask is not None:
             m = np.asarray(self.mask)
             if m.shape != tuple(data.shape):
-                raise InputError(f"the mask has shape {m.shape}, its volume {tuple(data.shape)}: a mask must be on its volume's grid")
+                raise InputError(f"the mask has shape {m.shape}, its volume {tuple(data.shape)}: "
+                                 "a mask must be on its volume's grid")
             object.__setattr__(self, "mask", m.astype(bool, copy=False))
         if self.background is not None:
             lv = float(self.background)
@@ -299,7 +300,7 @@ class PointSet:
             object.__setattr__(self, "weights", w)
 
 
-Density = Union[Volume, Mesh, PointSet]
+Density = Volume | Mesh | PointSet
 
 
 def as_density(

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
@@ -83,7 +82,8 @@ def load_index(path: str | os.PathLike[str]) -> Index:
         vals = np.array([[r[f"inv_{i}"] for i in range(len(inv_labels))] for r in rows], dtype=float)
         norms = np.array([[r[f"norm_{j}"] for j in range(len(norm_labels))] for r in rows], dtype=float)
     except KeyError as exc:
-        raise InputError(f"{path}: the table has no column {exc.args[0]!r} for order {order} (an edited table?)") from None
+        raise InputError(f"{path}: the table has no column {exc.args[0]!r} for order {order} "
+                         "(an edited table?)") from None
     modes = {r.get("mode", "auto") for r in rows}
     return Index(tuple(r["file"] for r in rows), vals, norms, np.array([bool(r["degenerate"]) for r in rows]),
                  order, modes.pop() if len(modes) == 1 else "auto")
@@ -146,7 +146,8 @@ class Metric:
             raise InputError(f"unknown terms {self.terms!r}: use {', '.join(TERMS)}")
         if self.orders is not None and (not self.orders or any(not 2 <= int(n) for n in self.orders)):
             raise InputError(f"--orders must be moment orders >= 2, got {self.orders}")
-        if not self.relative >= 0 or len(self.noise or (1,)) == 0 or (self.noise is not None and not all(v > 0 for v in self.noise)):
+        bad_noise = len(self.noise or (1,)) == 0 or (self.noise is not None and not all(v > 0 for v in self.noise))
+        if not self.relative >= 0 or bad_noise:
             raise InputError("noise levels must be positive")
 
 
@@ -312,7 +313,8 @@ def search(query: str | os.PathLike[str], index: str | os.PathLike[str] | Index,
     return SearchResult(str(query), hits, idx.order, bool(row["degenerate"]), row["reason"])
 
 
-def distance_matrix(index: str | os.PathLike[str] | Index, metric: Metric = Metric()) -> tuple[tuple[str, ...], np.ndarray]:
+def distance_matrix(index: str | os.PathLike[str] | Index,
+                    metric: Metric = Metric()) -> tuple[tuple[str, ...], np.ndarray]:
     """Pairwise invariant distances of the objects of a batch table, shape (F, F), symmetric.
 
     Parameters

@@ -12,7 +12,8 @@ with the Agg canvas), so this is safe inside other programs and tests.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
+from collections.abc import Sequence
 
 import numpy as np
 
