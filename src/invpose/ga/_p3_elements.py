@@ -229,4 +229,3 @@ def dual(a: MultiVector) -> MultiVector:
     """
     c, g = as_blade(a, "a")
     return blade(*_dual(c, g))
-
