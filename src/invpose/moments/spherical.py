@@ -17,7 +17,7 @@ copies to 1e-12 relative).
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 from math import factorial, sqrt
 from typing import Any
 
@@ -65,7 +65,7 @@ def normalization(l: int, m: int) -> float:
     return sqrt((2 * l + 1) * factorial(l + m) * factorial(l - m)) / factorial(l)
 
 
-@lru_cache(maxsize=None)
+@cache
 def norm_weights(l: int) -> np.ndarray:
     """``c_l^m`` for ``m = l..-l`` (000 eq. 8): ``c * hat F`` are the coordinates in which the action of
     a rotation (eq. 23) is unitary, so Euclidean norms there are rotation invariant. Read-only, (2l+1,).
@@ -120,22 +120,26 @@ def invariant_norm(F_hat: np.ndarray) -> float:
     return float(np.linalg.norm(norm_weights(l) * F_hat))
 
 
-def _poly_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Product of two polynomials in (x, y, z) given as dense coefficient arrays ``c[p, q, r]``."""
-    out = np.zeros(tuple(sa + sb - 1 for sa, sb in zip(a.shape, b.shape)), dtype=complex)
-    for idx in zip(*np.nonzero(a)):
-        p, q, r = idx
-        out[p : p + b.shape[0], q : q + b.shape[1], r : r + b.shape[2]] += a[idx] * b
-    return out
+#: The linear factors of eq. (15): ``hat e_1^m`` for ``m = 1, 0, -1`` as ((p, q, r), coefficient) terms,
+#: ``hat e_1 = S x`` with ``S = [[j/2, -1/2, 0], [0, 0, 1], [j/2, 1/2, 0]]``.
+_E1_TERMS = (
+    (((1, 0, 0), 0.5j), ((0, 1, 0), -0.5)),
+    (((0, 0, 1), 1.0),),
+    (((1, 0, 0), 0.5j), ((0, 1, 0), 0.5)),
+)
+#: ``r^2 = x^2 + y^2 + z^2`` as terms.
+_R2_TERMS = (((2, 0, 0), 1.0), ((0, 2, 0), 1.0), ((0, 0, 2), 1.0))
 
 
-def _pad(c: np.ndarray, n: int) -> np.ndarray:
-    out = np.zeros((n + 1,) * 3, dtype=complex)
-    out[: c.shape[0], : c.shape[1], : c.shape[2]] = c
-    return out
+def _times_terms(c: np.ndarray, terms: tuple, out: np.ndarray, lead: int = 0) -> None:
+    """``out += c * sum_t coef_t x^p y^q z^r`` for polynomials ``c[..., p, q, r]`` (coefficient arrays whose
+    last three axes are the exponents), the leading axis of ``out`` offset by ``lead``."""
+    k, (P, Q, R) = c.shape[0], c.shape[1:]
+    for (dp, dq, dr), coef in terms:
+        out[lead : lead + k, dp : dp + P, dq : dq + Q, dr : dr + R] += coef * c
 
 
-@lru_cache(maxsize=None)
+@cache
 def harmonic_polynomials(l: int) -> np.ndarray:
     """Coefficients of the unnormalized solid harmonics ``hat e_l^m(x)`` (000 eq. 3, via eq. 15-17).
 
@@ -160,36 +164,43 @@ def harmonic_polynomials(l: int) -> np.ndarray:
     """
     if l < 0:
         raise ValueError("l must be >= 0")
-    e1 = np.zeros((3, 2, 2, 2), dtype=complex)
-    e1[0, 1, 0, 0], e1[0, 0, 1, 0] = 0.5j, -0.5  # m = +1: (j/2)(x + j y)
-    e1[1, 0, 0, 1] = 1.0  # m = 0: z
-    e1[2, 1, 0, 0], e1[2, 0, 1, 0] = 0.5j, 0.5  # m = -1: (j/2)(x - j y)
-    cur = np.zeros((1, 1, 1, 1), dtype=complex)
-    cur[0, 0, 0, 0] = 1.0
-    for lev in range(1, l + 1):
+    cur = np.ones((1, 1, 1, 1), dtype=complex)
+    for lev in range(1, l + 1):  # the coefficient of zeta^m in (sum_m2 hat e_1^m2 zeta^m2)^lev (eq. 16-17)
         nxt = np.zeros((2 * lev + 1, lev + 1, lev + 1, lev + 1), dtype=complex)
-        for k1 in range(cur.shape[0]):  # m1 = (lev-1) - k1
-            for k2 in range(3):  # m2 = 1 - k2; m = m1 + m2 -> k = k1 + k2
-                nxt[k1 + k2] += _poly_mul(cur[k1], e1[k2])
+        for k2, terms in enumerate(_E1_TERMS):  # m = m1 + m2 -> k = k1 + k2
+            _times_terms(cur, terms, nxt, lead=k2)
         cur = nxt
     cur.setflags(write=False)
     return cur
 
 
-@lru_cache(maxsize=None)
-def _moment_weights(n: int, l: int) -> np.ndarray:
-    """Weights ``w[k, p, q, r]`` with ``hat F_nl^m = sum w * M[p, q, r]`` (000 eq. 6). (2l+1, n+1, n+1, n+1)."""
+def _degree_indices(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Exponents ``(p, q, r)`` with ``p + q + r = n``, each an int array of length (n+1)(n+2)/2."""
+    pq = [(p, q) for p in range(n, -1, -1) for q in range(n - p, -1, -1)]
+    p = np.array([a for a, _ in pq], dtype=np.intp)
+    q = np.array([b for _, b in pq], dtype=np.intp)
+    return p, q, n - p - q
+
+
+@cache
+def _moment_weights(n: int, l: int) -> tuple[tuple[np.ndarray, np.ndarray, np.ndarray], np.ndarray]:
+    """Weights of 000 eq. (6): ``hat F_nl^m = sum_K w[k, K] M[p_K, q_K, r_K]``, ``m = l - k``.
+
+    ``r^(n-l) conj(hat e_l^m)`` is homogeneous of degree ``n``, so only the (n+1)(n+2)/2 moments with
+    ``p + q + r = n`` enter: returns those exponents and ``w`` of shape (2l+1, (n+1)(n+2)/2).
+    """
     if l > n or (n - l) % 2:
         raise ValueError(f"spherical moments need n >= l and n - l even, got n={n}, l={l}")
-    r2 = np.zeros((3, 3, 3), dtype=complex)
-    r2[2, 0, 0] = r2[0, 2, 0] = r2[0, 0, 2] = 1.0
-    radial = np.ones((1, 1, 1), dtype=complex)
-    for _ in range((n - l) // 2):
-        radial = _poly_mul(radial, r2)
-    h = harmonic_polynomials(l)
-    w = np.stack([_pad(_poly_mul(radial, np.conj(h[k])), n) for k in range(2 * l + 1)])
-    w.setflags(write=False)
-    return w
+    poly = np.conj(harmonic_polynomials(l))
+    for _ in range((n - l) // 2):  # times r^2, (n - l) / 2 times
+        grown = np.zeros((poly.shape[0],) + tuple(s + 2 for s in poly.shape[1:]), dtype=complex)
+        _times_terms(poly, _R2_TERMS, grown)
+        poly = grown
+    idx = _degree_indices(n)
+    w = np.ascontiguousarray(poly[:, idx[0], idx[1], idx[2]])
+    for a in (*idx, w):
+        a.setflags(write=False)
+    return idx, w
 
 
 def moment_indices(order: int) -> list[tuple[int, int]]:
@@ -243,8 +254,8 @@ def spherical_moments_from_geometric(M: np.ndarray, n: int, l: int, normalized: 
     [0.+0.j 2.+0.j 0.+0.j]
     """
     M = _as_geometric(M, n)
-    w = _moment_weights(n, l)
-    F = np.tensordot(w, M[: n + 1, : n + 1, : n + 1].astype(float), axes=3)
+    (p, q, r), w = _moment_weights(n, l)
+    F = w @ M[p, q, r].astype(float)
     if normalized:
         F = F * np.array([normalization(l, l - k) for k in range(2 * l + 1)])
     return F
