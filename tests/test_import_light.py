@@ -128,3 +128,17 @@ def test_cli_without_kingdon_is_exit_2_naming_the_extra(monkeypatch, tmp_path, c
     assert cli.main(["listing", "figure", "--out", str(tmp_path / "figs")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and _KINGDON_MSG in err
+
+
+def test_parquet_without_pyarrow_names_the_extra(tmp_path, monkeypatch):
+    """A batch to .parquet without pyarrow fails before measuring anything, naming the extra."""
+    import numpy as np
+
+    from invpose.batch import BatchOptions, run_batch
+
+    np.save(tmp_path / "a.npy", np.ones((4, 4, 4), dtype=np.float32))
+    monkeypatch.setitem(sys.modules, "pyarrow", None)
+    monkeypatch.setitem(sys.modules, "pyarrow.parquet", None)
+    with pytest.raises(MissingExtraError, match=r"invpose\[scale\]"):
+        run_batch([str(tmp_path / "a.npy")], tmp_path / "t.parquet", BatchOptions(), progress=False)
+    assert not (tmp_path / "t.parquet").exists()

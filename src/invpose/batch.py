@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from ._files import atomic_write, check_output, csv_rows, existing_input
-from .errors import InputError, one_line
+from .errors import InputError, MissingExtraError, one_line
 
 __all__ = [
     "BatchOptions", "BatchSummary", "columns", "invariant_labels", "expand_inputs", "process_file", "run_batch",
@@ -225,8 +225,7 @@ def read_table(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
         raise InputError(f"{p}: no such file")
     existing_input(p, "file")  # a regular file (not a FIFO or device), not empty
     if p.suffix.lower() == ".parquet":
-        import pyarrow.parquet as pq
-
+        _, pq = _pyarrow()
         try:
             rows = pq.read_table(p).to_pylist()
         except Exception as exc:
@@ -259,8 +258,18 @@ def _parses(col: str, text: str) -> bool:
     return True
 
 
+def _pyarrow() -> tuple[Any, Any]:
+    """``(pyarrow, pyarrow.parquet)``, or one clear error naming the extra that brings them."""
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        raise MissingExtraError("Parquet tables need pyarrow: pip install 'invpose[scale]' (or write .csv)") from None
+    return pa, pq
+
+
 def _arrow_schema(cols: list[str]) -> Any:
-    import pyarrow as pa
+    pa, _ = _pyarrow()
 
     def kind(c: str) -> Any:
         return pa.string() if c in _TEXT else pa.bool_() if c in _BOOL else pa.int64() if c in _INT else pa.float64()
@@ -275,9 +284,7 @@ def write_table(rows: list[dict[str, Any]], path: str | os.PathLike[str], cols: 
 
     def write(tmp: str) -> None:
         if p.suffix.lower() == ".parquet":
-            import pyarrow as pa
-            import pyarrow.parquet as pq
-
+            pa, pq = _pyarrow()
             schema = _arrow_schema(cols).with_metadata({"invpose": json.dumps(metadata or {})})
             pq.write_table(pa.Table.from_pylist([{c: r.get(c) for c in cols} for r in rows], schema=schema), tmp)
         else:
@@ -375,8 +382,7 @@ def _check_existing(out: Path, cols: list[str]) -> list[dict[str, Any]]:
 
 def _header(out: Path) -> list[str]:
     if out.suffix.lower() == ".parquet":
-        import pyarrow.parquet as pq
-
+        _, pq = _pyarrow()
         return list(pq.read_schema(out).names)
     return next(iter(csv_rows(out)), [])
 
@@ -423,6 +429,8 @@ def run_batch(
     out = Path(out)
     if out.suffix.lower() not in (".csv", ".parquet"):
         raise InputError(f"--out must end in .csv or .parquet, got {out.name}")
+    if out.suffix.lower() == ".parquet":
+        _pyarrow()  # before any file is measured, not at the end
     check_output(out)  # not a FIFO, device or directory
     cols = columns(options)
     paths = expand_inputs(inputs, exclude=[out])
