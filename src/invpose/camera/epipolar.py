@@ -22,15 +22,8 @@ from scipy.optimize import least_squares
 
 from ..errors import InputError
 from ..rotations import matrix_from_rotvec
-from ._essential import (
-    _proper,
-    decompose_essential,
-    epipoles,
-    essential_from_fundamental,
-    fundamental_from_motion,
-    skew,
-    triangulate,
-)
+from ._essential import (_proper, decompose_essential, epipoles, essential_from_fundamental, fundamental_from_motion,
+                         skew, triangulate)
 
 __all__ = [
     "skew",

@@ -29,20 +29,8 @@ import numpy as np
 from .. import rotations as _rot
 from ._kingdon import MultiVector, coeff, mv, vec
 from ._kingdon import unit as _unit
-from ._pga_elements import (
-    _parts,
-    _spatial,
-    algebra,
-    bar,
-    line,
-    line_plucker,
-    line_through_points,
-    outer_product_line,
-    plane,
-    plane_normal_distance,
-    point,
-    point_coordinates,
-)
+from ._pga_elements import (_parts, _spatial, algebra, bar, line, line_plucker, line_through_points,
+                            outer_product_line, plane, plane_normal_distance, point, point_coordinates)
 
 __all__ = [
     "algebra",

@@ -43,16 +43,8 @@ from ..errors import InputError
 from ._blades3 import algebra as algebra
 from ._homogeneous import _unit
 from ._kingdon import MultiVector
-from ._p3_elements import (
-    bracket,
-    dual,
-    line_from_plucker,
-    line_plucker,
-    plane,
-    plane_coordinates,
-    point,
-    point_coordinates,
-)
+from ._p3_elements import (bracket, dual, line_from_plucker, line_plucker, plane, plane_coordinates, point,
+                           point_coordinates)
 from ._p3_incidence import Subspace, coplanar, incident, join, join_checked, meet, meet_checked
 from .projective import conic_through_five_points
 
