@@ -16,7 +16,6 @@ from pathlib import Path
 
 import nibabel as nib
 import numpy as np
-import trimesh
 
 import invpose
 from invpose import datasets
@@ -71,7 +70,8 @@ def speed(size: int) -> None:
     va = datasets.sample_volume("asymmetric", shape, dtype=np.float32)
     c = datasets.volume_center(shape)
     R = random_rotoreflection(rng, False)
-    vb = datasets.rotoreflected_volume(datasets.sample_blobs("asymmetric", shape), R, c - R @ c, shape, dtype=np.float32)
+    blobs = datasets.sample_blobs("asymmetric", shape)
+    vb = datasets.rotoreflected_volume(blobs, R, c - R @ c, shape, dtype=np.float32)
     with tempfile.TemporaryDirectory() as d:
         paths = [Path(d) / "a.nii", Path(d) / "b.nii"]
         for p, v in zip(paths, (va, vb)):
@@ -88,8 +88,14 @@ def speed(size: int) -> None:
         err = angle_between(R, invpose.align(a, b).rotation)
     print(f"\n## align of two {size}^3 float32 NIfTI volumes (target: align <= 3x reading both)")
     print(f"read both once (nibabel, uncompressed .nii, every voxel touched): {t_read:.3f} s")
-    print(f"invpose.align on the loaded volumes:                              {t_align:.3f} s  ratio {t_align / t_read:.2f}x")
-    print(f"load + align:                                                     {t_load_align:.3f} s  ratio {t_load_align / t_read:.2f}x")
+    print(
+        f"invpose.align on the loaded volumes:                              {t_align:.3f} s"
+        f"  ratio {t_align / t_read:.2f}x"
+    )
+    print(
+        f"load + align:                                                     {t_load_align:.3f} s"
+        f"  ratio {t_load_align / t_read:.2f}x"
+    )
     print(f"rotation error {err:.4f} deg")
 
 
@@ -128,7 +134,8 @@ def accuracy(trials: int, size: int) -> None:
                 errs["invpose"].append(angle_between(R, invpose.align(va, vb).rotation))
                 pa = invpose.align(va, vb, method="principal", refine=False)
                 errs["principal+signs"].append(angle_between(R, pa.rotation) if not pa.degenerate else np.nan)
-                errs["canterakis only"].append(angle_between(R, invpose.align(va, vb, method="canterakis", refine=False).rotation))
+                ca = invpose.align(va, vb, method="canterakis", refine=False)
+                errs["canterakis only"].append(angle_between(R, ca.rotation))
                 if have_sitk:
                     errs["sitk"].append(angle_between(R, _sitk_rotation(va, vb)))
             rows.append((f"{kind} {size}^3 {label}", errs))
@@ -143,7 +150,8 @@ def accuracy(trials: int, size: int) -> None:
         errs["invpose"].append(angle_between(R, invpose.align(mesh, mb).rotation))
         pa = invpose.align(mesh, mb, method="principal", refine=False)
         errs["principal+signs"].append(angle_between(R, pa.rotation) if not pa.degenerate else np.nan)
-        errs["canterakis only"].append(angle_between(R, invpose.align(mesh, mb, method="canterakis", refine=False).rotation))
+        ca = invpose.align(mesh, mb, method="canterakis", refine=False)
+        errs["canterakis only"].append(angle_between(R, ca.rotation))
     rows.append(("isotropic mesh (exact)", errs))
     print(f"\n## accuracy: median (max) rotation error in degrees over {trials} random rotations; nan = degenerate")
     print(f"{'data':32s} " + " ".join(f"{k:>22s}" for k in errs))
@@ -151,7 +159,11 @@ def accuracy(trials: int, size: int) -> None:
         cells = []
         for k in errs:
             v = np.array(e[k], dtype=float)
-            cells.append(f"{'-':>22s}" if v.size == 0 else f"{np.median(v):>12.2e} ({np.nanmax(v) if np.isfinite(v).any() else np.nan:.1e})")
+            if v.size == 0:
+                cells.append(f"{'-':>22s}")
+                continue
+            worst = np.nanmax(v) if np.isfinite(v).any() else np.nan
+            cells.append(f"{np.median(v):>12.2e} ({worst:.1e})")
         print(f"{name:32s} " + " ".join(cells))
 
 
@@ -160,7 +172,9 @@ def main() -> None:
     ap.add_argument("--size", type=int, default=256)
     ap.add_argument("--acc-size", type=int, default=64)
     ap.add_argument("--trials", type=int, default=6)
-    ap.add_argument("--only-speed", action="store_true", help="print only the two speed rows (align vs pose(), vs moment passes)")
+    ap.add_argument(
+        "--only-speed", action="store_true", help="print only the two speed rows (align vs pose(), vs moment passes)"
+    )
     args = ap.parse_args()
     speed_rows()
     if args.only_speed:

@@ -214,7 +214,9 @@ def synthetic(trials: int, points: list[int], noise: list[float], rng: np.random
     for n, s in itertools.product(points, noise):
         single, stack = Tally(500.0), Tally(500.0)
         for _ in range(trials):
-            pairs = [synthetic_pair(K_TRUE, *general_motion(rng), n, noise=s, image_size=SIZE, rng=rng) for _ in range(3)]
+            pairs = [
+                synthetic_pair(K_TRUE, *general_motion(rng), n, noise=s, image_size=SIZE, rng=rng) for _ in range(3)
+            ]
             Fs = [estimate_fundamental(p.x1, p.x2, ransac=False).F for p in pairs]
             per = [peers(p, F, SIZE, s) for p, F in zip(pairs, Fs)]
             for p, pe in zip(pairs, per):
@@ -336,7 +338,10 @@ def temple() -> None:
           f"true focal {f_true:.1f}; Kruppa+ML: k11 {c.K[0, 0]:.1f}, degenerate {c.degenerate} ({c.reason[:80]})")
     for k in PEERS:
         e = np.array(single.err[k])
-        print(f"  {k}: single-pair p90 error {100 * np.nanpercentile(e, 90):.0f}%" if np.isfinite(e).any() else f"  {k}: none")
+        if np.isfinite(e).any():
+            print(f"  {k}: single-pair p90 error {100 * np.nanpercentile(e, 90):.0f}%")
+        else:
+            print(f"  {k}: none")
     cols = ["bougnoux", "kocur", "6pt", "pascal"]
     _print_table("temple ring, single pairs", ["PoseLib Bougnoux", "PoseLib Kocur", "PoseLib 6-pt",
                  f"ours Pascal+ML ({n_deg} of {len(pairs)} degenerate)", "ours incl. degenerate"],

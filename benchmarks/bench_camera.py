@@ -47,7 +47,7 @@ def _row(name, ours, ref):
 
 
 def bench_features(repeat):
-    print("1. features of a 1024 x 1024 image vs cv2.moments (best of %d)" % repeat)
+    print(f"1. features of a 1024 x 1024 image vs cv2.moments (best of {repeat})")
     rng = np.random.default_rng(0)
     gray = rng.random((1024, 1024))
     mask = np.zeros((1024, 1024))
@@ -58,14 +58,14 @@ def bench_features(repeat):
         t = time.perf_counter()
         rotation_features(img, 1000.0)
         cold = (time.perf_counter() - t) * 1e3
-        ours = _times(lambda: rotation_features(img, 1000.0), repeat)
-        ref = _times(lambda: cv2.moments(img), repeat)
+        ours = _times(lambda img=img: rotation_features(img, 1000.0), repeat)
+        ref = _times(lambda img=img: cv2.moments(img), repeat)
         _row(name, ours, ref)
         print(f"  {'':<44s} first call (geometry not cached): {cold:.2f} ms")
 
 
 def bench_warps(repeat):
-    print("2. projective warp of a 1024 x 1024 image (best of %d)" % repeat)
+    print(f"2. projective warp of a 1024 x 1024 image (best of {repeat})")
     rng = np.random.default_rng(1)
     img = rng.random((1024, 1024))
     K = intrinsics(1000.0, 511.5, 511.5)
@@ -78,8 +78,8 @@ def bench_warps(repeat):
         return ndimage.map_coordinates(img, [q[..., 1] / q[..., 2], q[..., 0] / q[..., 2]], order=1, mode="nearest")
 
     for interp, flag in (("bilinear", cv2.INTER_LINEAR), ("nearest", cv2.INTER_NEAREST)):
-        ours = _times(lambda: warp_projective(img, Hm, interp=interp), repeat)
-        ref = _times(lambda: cv2.warpPerspective(img, Hm, (1024, 1024), flags=flag), repeat)
+        ours = _times(lambda interp=interp: warp_projective(img, Hm, interp=interp), repeat)
+        ref = _times(lambda flag=flag: cv2.warpPerspective(img, Hm, (1024, 1024), flags=flag), repeat)
         _row(f"{interp} vs cv2.warpPerspective", ours, ref)
     ours = _times(lambda: warp_projective(img, Hm), repeat)
     _row("bilinear vs bare map_coordinates", ours, _times(bare_scipy, repeat))

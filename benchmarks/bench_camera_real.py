@@ -205,7 +205,7 @@ def _cell(e: list) -> str:
 
 def table(title: str, res: dict, n: int) -> None:
     print(f"\n{title} ({n} pairs): rotation error median / p90 in degrees; eq = called equivalent")
-    print(f"| view B | ours | eq | old default | eq | Otsu | SIFT + rotation fit on inlier rays |")
+    print("| view B | ours | eq | old default | eq | Otsu | SIFT + rotation fit on inlier rays |")
     print("|---|---|---|---|---|---|---|")
     for name, r in res.items():
         print(f"| {name} | {_cell(r['ours'])} | {100 * np.mean(r['eq ours']):.0f}% | {_cell(r['old default'])} | "

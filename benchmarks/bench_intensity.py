@@ -186,9 +186,11 @@ def main() -> None:
         print(f"{angle:6.0f} " + " ".join(f"{c:>30s}" for c in cells), flush=True)
     print(f"{'ok<1deg':>6s} " + " ".join(
         f"{sum(1 for r in rows if r[0] < 1.0):>24d} of {len(rows):<3d}" for rows in table.values()))
-    print(f"{'worst':>6s} " + " ".join(
-        f"{np.nanmax([r[0] for r in rows]) if rows else np.nan:8.3f} / {np.nanmax([r[1] for r in rows]) if rows else np.nan:6.3f}{'':14s}"
-        for rows in table.values()))
+    worst = [
+        (np.nanmax([r[0] for r in rows]), np.nanmax([r[1] for r in rows])) if rows else (np.nan, np.nan)
+        for rows in table.values()
+    ]
+    print(f"{'worst':>6s} " + " ".join(f"{w0:8.3f} / {w1:6.3f}{'':14s}" for w0, w1 in worst))
 
 
 if __name__ == "__main__":

@@ -92,7 +92,8 @@ def main() -> None:
     for noise, (name, outl, tors, n) in ((s, c) for s in args.noise for c in scenarios):
         r = run(args.repeats, outl, tors, args.seed, n, noise)
         print(
-            f"{noise:>5.2f}° {name:<26}{r['median_err']:>10.3f}°{r['p95_err']:>8.3f}°{r['rms_err'] / r['mean_unc']:>9.2f}"
+            f"{noise:>5.2f}° {name:<26}{r['median_err']:>10.3f}°{r['p95_err']:>8.3f}°"
+            f"{r['rms_err'] / r['mean_unc']:>9.2f}"
             f"{r['median_err_tls']:>8.3f}°{r['median_err'] / r['median_err_tls']:>10.2f}"
             f"{r['thick_mean']:>8.3f}{100 * r['thick_worst_rel']:>6.1f}%{r['ms_fit']:>8.1f}"
             f"{r['ms_fit'] / r['ms_tls']:>11.0f}{r['outliers_caught']:>8.3f}"

@@ -89,7 +89,8 @@ def child(path: str, what: str, order: int) -> None:
     if what == "moments":
         vol = io.load(path, lazy=True)
         M = geometric_moments(vol, order)
-        out = {"mass": float(M[0, 0, 0]), "centroid": (np.array([M[1, 0, 0], M[0, 1, 0], M[0, 0, 1]]) / M[0, 0, 0]).tolist()}
+        centroid = np.array([M[1, 0, 0], M[0, 1, 0], M[0, 0, 1]]) / M[0, 0, 0]
+        out = {"mass": float(M[0, 0, 0]), "centroid": centroid.tolist()}
     elif what == "inmemory":
         arr = np.load(path)
         M = geometric_moments(arr, order)
@@ -97,14 +98,18 @@ def child(path: str, what: str, order: int) -> None:
     else:  # read+sum anchor
         with open(path, "rb") as f:
             version = np.lib.format.read_magic(f)
-            shape, _, dtype = np.lib.format.read_array_header_1_0(f) if version == (1, 0) else np.lib.format.read_array_header_2_0(f)
+            if version == (1, 0):
+                shape, _, dtype = np.lib.format.read_array_header_1_0(f)
+            else:
+                shape, _, dtype = np.lib.format.read_array_header_2_0(f)
             offset = f.tell()
         plane = shape[1] * shape[2]
         step = max(1, (64 << 20) // (plane * dtype.itemsize))
         total = 0.0
         for i0 in range(0, shape[0], step):
             n = min(step, shape[0] - i0)
-            total += float(np.fromfile(path, dtype, n * plane, offset=offset + i0 * plane * dtype.itemsize).sum(dtype=np.float64))
+            block = np.fromfile(path, dtype, n * plane, offset=offset + i0 * plane * dtype.itemsize)
+            total += float(block.sum(dtype=np.float64))
         out = {"mass": total}
     out.update({"seconds": time.perf_counter() - t0, "peak_rss_mib": _rss_mib(), "baseline_rss_mib": baseline})
     print(json.dumps(out))
@@ -137,7 +142,10 @@ def main() -> None:
     if shutil.disk_usage(workdir).free < need:
         raise SystemExit(f"need {need / 2**30:.1f} GiB free in {workdir}")
     print(f"out-of-core moments, order {args.order}, float32 .npy, {os.cpu_count()} CPUs, files in {workdir}")
-    print(f"{'size':>6} {'GiB':>6} {'what':>10} {'s':>8} {'ns/voxel':>9} {'peak RSS MiB':>13} {'(imports)':>10} {'ratio':>7}  check")
+    print(
+        f"{'size':>6} {'GiB':>6} {'what':>10} {'s':>8} {'ns/voxel':>9} {'peak RSS MiB':>13} {'(imports)':>10}"
+        f" {'ratio':>7}  check"
+    )
     try:
         for n in args.sizes:
             path = workdir / f"vol{n}.npy"
@@ -149,9 +157,13 @@ def main() -> None:
             for what, r in rows:
                 check = f"mass rel. err {abs(r['mass'] - truth['mass']) / truth['mass']:.1e}"
                 if "centroid" in r:
-                    check += f", centroid err {np.abs(np.subtract(r['centroid'], truth['centroid'])).max():.1e} voxels"
-                print(f"{n:>5}^3 {4 * n**3 / 2**30:6.3f} {what:>10} {r['seconds']:8.2f} {r['seconds'] / n**3 * 1e9:9.2f} "
-                      f"{r['peak_rss_mib']:13.0f} {r['baseline_rss_mib']:10.0f} {r['seconds'] / anchor['seconds']:7.2f}  {check}")
+                    centroid_err = np.abs(np.subtract(r['centroid'], truth['centroid'])).max()
+                    check += f", centroid err {centroid_err:.1e} voxels"
+                print(
+                    f"{n:>5}^3 {4 * n**3 / 2**30:6.3f} {what:>10} {r['seconds']:8.2f} {r['seconds'] / n**3 * 1e9:9.2f} "
+                    f"{r['peak_rss_mib']:13.0f} {r['baseline_rss_mib']:10.0f}"
+                    f" {r['seconds'] / anchor['seconds']:7.2f}  {check}"
+                )
             path.unlink()
     finally:
         if not args.keep:

@@ -58,7 +58,9 @@ def _timed(fn):  # type: ignore[no-untyped-def]
 def volume_pairs(pairs: list[Pair], with_sitk: bool) -> None:
     from bench_intensity import sitk_rigid
 
-    cols = ["invpose (defaults)", "invpose --refine intensity"] + (["SimpleITK MI (moments init)", "SimpleITK MI (versor init)"] if with_sitk else [])
+    cols = ["invpose (defaults)", "invpose --refine intensity"]
+    if with_sitk:
+        cols += ["SimpleITK MI (moments init)", "SimpleITK MI (versor init)"]
     print("\n## 1. Realistic MNI152 pairs: error deg / mm at the brain centre (time s)\n")
     print("| pair | " + " | ".join(cols) + " |")
     print("|---|" + "---|" * len(cols))
@@ -66,12 +68,17 @@ def volume_pairs(pairs: list[Pair], with_sitk: bool) -> None:
     calib: dict[str, list[tuple[float, float, float, float]]] = {"moments": [], "intensity": []}
     for p in pairs:
         cells = []
-        runs = [("invpose (defaults)", lambda: invpose.align(str(p.path_a), str(p.path_b))),
-                ("invpose --refine intensity", lambda: invpose.align(str(p.path_a), str(p.path_b), refine="intensity"))]
+        path_a, path_b = str(p.path_a), str(p.path_b)
+        runs = [
+            ("invpose (defaults)", lambda a=path_a, b=path_b: invpose.align(a, b)),
+            ("invpose --refine intensity", lambda a=path_a, b=path_b: invpose.align(a, b, refine="intensity")),
+        ]
         if with_sitk:
             pr = SimpleNamespace(a=_raw(p.path_a), b=_raw(p.path_b))
-            runs += [("SimpleITK MI (moments init)", lambda: sitk_rigid(pr, "moments")),
-                     ("SimpleITK MI (versor init)", lambda: sitk_rigid(pr, "versor"))]
+            runs += [
+                ("SimpleITK MI (moments init)", lambda pr=pr: sitk_rigid(pr, "moments")),
+                ("SimpleITK MI (versor init)", lambda pr=pr: sitk_rigid(pr, "versor")),
+            ]
         for name, fn in runs:
             out, dt, err = _timed(fn)
             if out is None:
@@ -90,7 +97,8 @@ def volume_pairs(pairs: list[Pair], with_sitk: bool) -> None:
     print("|---|---|---|---|---|")
     for c in cols:
         e = np.array(table[c])
-        print(f"| {c} | {e[:, 0].max():.3f} | {np.median(e[:, 0]):.3f} | {e[:, 1].max():.2f} | {int(np.sum(e[:, 0] <= 1))}/{len(e)} |")
+        within = int(np.sum(e[:, 0] <= 1))
+        print(f"| {c} | {e[:, 0].max():.3f} | {np.median(e[:, 0]):.3f} | {e[:, 1].max():.2f} | {within}/{len(e)} |")
     print(f"\nUncertainty calibration (true / reported; goal 0.5..2). Gains: moments {UNCERTAINTY_GAIN} "
           f"(translation {TRANSLATION_GAIN}), "
           f"intensity K_ROT {INTENSITY_K_ROT}, K_MM {INTENSITY_K_MM}")
@@ -98,8 +106,10 @@ def volume_pairs(pairs: list[Pair], with_sitk: bool) -> None:
         if rows:
             r = np.array(rows)
             rot, tr = r[:, 0] / r[:, 1], r[:, 2] / r[:, 3]
-            print(f"- {key}: rotation ratios {np.round(rot, 2).tolist()} (in range {int(np.sum((rot >= 0.5) & (rot <= 2)))}/{len(r)}); "
-                  f"translation ratios {np.round(tr, 2).tolist()} (in range {int(np.sum((tr >= 0.5) & (tr <= 2)))}/{len(r)})")
+            rot_ok = int(np.sum((rot >= 0.5) & (rot <= 2)))
+            tr_ok = int(np.sum((tr >= 0.5) & (tr <= 2)))
+            print(f"- {key}: rotation ratios {np.round(rot, 2).tolist()} (in range {rot_ok}/{len(r)}); "
+                  f"translation ratios {np.round(tr, 2).tolist()} (in range {tr_ok}/{len(r)})")
 
 
 def intensity_scale(pair: Pair, folder: Path) -> None:
@@ -109,12 +119,14 @@ def intensity_scale(pair: Pair, folder: Path) -> None:
     base = invpose.align(str(pair.path_a), str(pair.path_b))
     print("| B intensity | rotation change deg | translation change mm | error deg |")
     print("|---|---|---|---|")
-    for label, arr in [("x0.5", data * 0.5), ("x2", data * 2.0), ("x1000 int16", np.round(np.clip(data * 1000, -32768, 32767)).astype(np.int16))]:
+    as_int16 = np.round(np.clip(data * 1000, -32768, 32767)).astype(np.int16)
+    for label, arr in [("x0.5", data * 0.5), ("x2", data * 2.0), ("x1000 int16", as_int16)]:
         f = folder / f"scaled_{label.split()[0]}.nii.gz"
         nibabel.save(nibabel.Nifti1Image(arr, img.affine), f)
         r = invpose.align(str(pair.path_a), str(f))
-        print(f"| {label} | {angle_between(base.rotation, r.rotation):.2e} | {np.linalg.norm(base.translation - r.translation):.2e} | "
-              f"{errors(pair, r.rotation, r.translation)[0]:.3f} |")
+        d_rot = angle_between(base.rotation, r.rotation)
+        d_mm = np.linalg.norm(base.translation - r.translation)
+        print(f"| {label} | {d_rot:.2e} | {d_mm:.2e} | {errors(pair, r.rotation, r.translation)[0]:.3f} |")
 
 
 def surfaces(folder: Path) -> None:
@@ -129,8 +141,9 @@ def surfaces(folder: Path) -> None:
     mirror = np.diag([-1.0, 1.0, 1.0])
     r1 = invpose.align(L, Rt, allow_reflection=True)
     r0 = invpose.align(L, Rt)
+    from_mirror = angle_between(mirror, r1.rotation) if r1.reflection else float("nan")
     print(f"- fsaverage5 pial left vs right, allow_reflection: reflection {r1.reflection}, "
-          f"{angle_between(mirror, r1.rotation) if r1.reflection else float('nan'):.2f} deg from the mid-sagittal mirror")
+          f"{from_mirror:.2f} deg from the mid-sagittal mirror")
     print(f"- same, default: det R = {np.linalg.det(r0.rotation):+.0f}, warnings: {list(r0.warnings)}")
     rng = np.random.default_rng(5)
     R = random_rotoreflection(rng, False)
@@ -154,12 +167,16 @@ def surfaces(folder: Path) -> None:
         out = folder / "rabbit_reexported.ply"
         m2.export(out)
         r = invpose.align(str(data), str(out))
+        modes = [i["mode"] for i in r.inputs]
         print(f"- rabbit.obj (open: {not m.is_watertight}) vs re-exported copy (watertight: "
-              f"{trimesh.load(out).is_watertight}): {angle_between(R, r.rotation):.2e} deg, modes {[i['mode'] for i in r.inputs]}")
+              f"{trimesh.load(out).is_watertight}): {angle_between(R, r.rotation):.2e} deg, modes {modes}")
 
 
 def timing(n: int = 256, repeats: int = 5) -> None:
-    print(f"\n## 4. Time: align of two {n}^3 float32 scanner volumes vs the moment passes it needs (median of {repeats})\n")
+    print(
+        f"\n## 4. Time: align of two {n}^3 float32 scanner volumes vs the moment passes it needs"
+        f" (median of {repeats})\n"
+    )
     rng = np.random.default_rng(0)
     from invpose import datasets
 

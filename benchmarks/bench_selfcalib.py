@@ -121,8 +121,9 @@ def report(scenario: str, trials: int, rng, kruppa_trials: int, noise: list[floa
         if kruppa_trials and scenario == "xyz":
             e["kruppa"] = float(np.nanmedian(focal_err(run_kruppa(s, kruppa_trials, 12, rng))))
         ratio = {k: (e[k] / e["ml"] if e["ml"] > 0 else float("nan")) for k in ("pascal", "transfer", "refined")}
+        ratios = ", ".join(f"{k}/ml {ratio[k]:.2f}" for k in ("pascal", "transfer", "refined"))
         print("      median |f-500|/500: " + ", ".join(f"{k} {v:.4f}" for k, v in e.items())
-              + f"  (bougnoux undefined in {fail_b:.0%});  pascal/ml {ratio['pascal']:.2f}, transfer/ml {ratio['transfer']:.2f}, refined/ml {ratio['refined']:.2f}")
+              + f"  (bougnoux undefined in {fail_b:.0%});  {ratios}")
         rows.append({"noise": s, **e, **{f"ratio_{k}": v for k, v in ratio.items()}})
     return rows
 

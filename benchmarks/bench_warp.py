@@ -80,17 +80,18 @@ def main() -> None:
 
     rows = []
     for interp in ("bilinear", "nearest"):
-        fast = _median_ms(lambda: warp_projective(img, Hm, interp=interp), rep)
+        fast = _median_ms(lambda interp=interp: warp_projective(img, Hm, interp=interp), rep)
         row = {"interp": interp, "ours": fast}
         if cv2 is not None:
             flag = cv2.INTER_LINEAR if interp == "bilinear" else cv2.INTER_NEAREST
-            row["cv2"] = _median_ms(lambda: cv2.warpPerspective(img, Hm, (n, n), flags=flag), rep)
+            row["cv2"] = _median_ms(lambda flag=flag: cv2.warpPerspective(img, Hm, (n, n), flags=flag), rep)
         rows.append(row)
     saved = _warp_kernel.compiled_kernel
     _warp_kernel.compiled_kernel = lambda: None
     try:
         for row in rows:
-            row["numpy"] = _median_ms(lambda: warp_projective(img, Hm, interp=row["interp"]), max(3, rep // 2))
+            repeat = max(3, rep // 2)
+            row["numpy"] = _median_ms(lambda interp=row["interp"]: warp_projective(img, Hm, interp=interp), repeat)
     finally:
         _warp_kernel.compiled_kernel = saved
     x, y, _ = _positions(Hinv, (n, n))
@@ -107,7 +108,8 @@ def main() -> None:
 
     print("\nlargest |deviation| from the float64 bilinear reference over valid pixels (grey levels, 0..255):")
     ours, valid = warp_projective(img, Hm, return_mask=True)
-    print(f"  ours (numba):  {np.abs(ours - ref)[valid & rvalid].max():.2e}   masks equal: {np.array_equal(valid, rvalid)}")
+    deviation = np.abs(ours - ref)[valid & rvalid].max()
+    print(f"  ours (numba):  {deviation:.2e}   masks equal: {np.array_equal(valid, rvalid)}")
     _warp_kernel.compiled_kernel = lambda: None
     try:
         slow = warp_projective(img, Hm)

@@ -49,7 +49,8 @@ def _sample(src: tuple[np.ndarray, np.ndarray, np.ndarray], world: np.ndarray, o
     """Values of the template at world points (3, ...), spline ``order`` (1 or 3), 0 outside."""
     data, src_aff, coef = src
     idx = np.linalg.solve(src_aff[:3, :3], (world.reshape(3, -1) - src_aff[:3, 3:4]))
-    out = ndimage.map_coordinates(coef if order == 3 else data, idx, order=order, mode="constant", cval=0.0, prefilter=False)
+    values = coef if order == 3 else data
+    out = ndimage.map_coordinates(values, idx, order=order, mode="constant", cval=0.0, prefilter=False)
     return out.reshape(world.shape[1:]).astype(np.float32)
 
 
@@ -120,7 +121,9 @@ def _cached(folder: Path, key: str) -> list[Pair] | None:
     if not f.exists():
         return None
     meta = json.loads(f.read_text())
-    if meta.get("key") != key or not all(Path(p["path_a"]).exists() and Path(p["path_b"]).exists() for p in meta["pairs"]):
+    if meta.get("key") != key:
+        return None
+    if not all(Path(p["path_a"]).exists() and Path(p["path_b"]).exists() for p in meta["pairs"]):
         return None
     return [Pair(p["name"], Path(p["path_a"]), Path(p["path_b"]), np.array(p["rotation"]), np.array(p["translation"]),
                  np.array(p["centre"]), p["angle_deg"]) for p in meta["pairs"]]
@@ -136,18 +139,25 @@ def standard_pairs(folder: Path, seed: int = 0, angles=(0, 15, 30, 45, 60, 90, 1
     if cached is not None:
         return cached
     pairs = _make_standard(folder, seed, angles)
-    (folder / "pairs.json").write_text(json.dumps({"key": key, "pairs": [
+    records = [
         {"name": p.name, "path_a": str(p.path_a), "path_b": str(p.path_b), "rotation": p.rotation.tolist(),
-         "translation": p.translation.tolist(), "centre": p.centre.tolist(), "angle_deg": p.angle_deg} for p in pairs]}))
+         "translation": p.translation.tolist(), "centre": p.centre.tolist(), "angle_deg": p.angle_deg}
+        for p in pairs
+    ]
+    (folder / "pairs.json").write_text(json.dumps({"key": key, "pairs": records}))
     return pairs
 
 
 def _make_standard(folder: Path, seed: int, angles) -> list[Pair]:  # type: ignore[no-untyped-def]
     rng = np.random.default_rng(seed)
     src = template()
-    variants = [dict(voxel_b=(2.5, 2.5, 2.5), order_b=1), dict(voxel_b=(1.5, 1.5, 3.0), order_b=3, scale=0.7),
-                dict(voxel_b=(2.0, 2.0, 2.0), order_b=3, scale=1.3, int16=True), dict(voxel_b=(3.0, 3.0, 3.0), order_b=1, cut_mm=20.0),
-                dict(voxel_b=(2.5, 2.5, 2.5), order_b=1, noise=0.05, margin_mm=60.0, scale=3.0)]
+    variants = [
+        dict(voxel_b=(2.5, 2.5, 2.5), order_b=1),
+        dict(voxel_b=(1.5, 1.5, 3.0), order_b=3, scale=0.7),
+        dict(voxel_b=(2.0, 2.0, 2.0), order_b=3, scale=1.3, int16=True),
+        dict(voxel_b=(3.0, 3.0, 3.0), order_b=1, cut_mm=20.0),
+        dict(voxel_b=(2.5, 2.5, 2.5), order_b=1, noise=0.05, margin_mm=60.0, scale=3.0),
+    ]
     return [make_pair(folder, f"pair{k:02d}_{int(a):03d}deg", a, rng, src=src, **variants[k % len(variants)])
             for k, a in enumerate(angles)]
 

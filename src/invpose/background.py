@@ -266,7 +266,9 @@ def parse_background(spec: Any) -> list[Any]:
     return out
 
 
-def with_background(vol: Volume, background: Any = "default", mask: Any = None) -> tuple[Volume, BackgroundModel | None]:
+def with_background(
+    vol: Volume, background: Any = "default", mask: Any = None
+) -> tuple[Volume, BackgroundModel | None]:
     """The volume seen through a background model and/or a mask.
 
     Parameters
@@ -300,7 +302,9 @@ def with_background(vol: Volume, background: Any = "default", mask: Any = None) 
     if mask is not None:
         m = np.asarray(mask)
         if m.shape != vol.shape:
-            raise InputError(f"the mask has shape {m.shape} but its volume {vol.shape}: a mask must be on its volume's grid")
+            raise InputError(
+                f"the mask has shape {m.shape} but its volume {vol.shape}: a mask must be on its volume's grid"
+            )
         mask = m != 0
         if not mask.any():
             raise InputError("the mask is empty (no voxel inside)")
