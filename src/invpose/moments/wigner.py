@@ -23,7 +23,7 @@ for ``k = x, y, z``. Both are checked against finite differences in ``tests/test
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 from math import comb
 
 import numpy as np
@@ -33,7 +33,7 @@ from .spherical import norm_weights
 __all__ = ["action_block", "unitary_block", "generators"]
 
 
-@lru_cache(maxsize=None)
+@cache
 def _monomial_table(l: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Coefficients and exponents ``(coef, e_alpha, e_beta, e_gamma, e_delta)``, each (2l+1, 2l+1, 2l+1)
     (row ``m' = l - k'``, column ``m = l - k``, summation index ``i``) of the expansion in the module
@@ -111,7 +111,7 @@ def unitary_block(l: int, a: complex, b: complex, eps: int = 1) -> np.ndarray:
     return c[:, None] * action_block(l, a, b, eps) / c[None, :]
 
 
-@lru_cache(maxsize=None)
+@cache
 def generators(l: int) -> np.ndarray:
     """``J_k = d/dt U(expm(t [e_k]_x))`` at ``t = 0``, ``k = x, y, z``, in the unitary coordinates.
 
