@@ -120,3 +120,23 @@ def test_different_objects_are_aligned_with_warnings_not_called_symmetric(mesh_d
     res = invpose.align(a, b)
     assert not res.degenerate
     assert res.invariant_distance > 0.05 and any("congruent" in w for w in res.warnings)
+
+
+def test_mirror_check_refines_only_when_a_mirrored_start_is_close(rng, monkeypatch):
+    """A clear rigid fit of a chiral object (noisy points) skips refining the mirrored candidates; a
+    mirrored copy still refines them and warns (the gate is on the closed-form starts)."""
+    import importlib
+
+    align_mod = importlib.import_module("invpose.objects3d.align")
+    calls = []
+    real = align_mod.best_hypothesis
+    monkeypatch.setattr(align_mod, "best_hypothesis", lambda *a, **k: calls.append(k) or real(*a, **k))
+    X, _ = datasets.sample_points("asymmetric", 400, seed=3)
+    R = random_rotoreflection(rng, False)
+    noisy = X @ R.T + 1.0 + rng.normal(0, 0.01, X.shape)
+    res = invpose.align(X, noisy)
+    assert angle_between(res.rotation, R) < 1.0 and len(calls) == 1  # the rigid search only
+    calls.clear()
+    mirrored = (X * [-1.0, 1.0, 1.0]) @ R.T + rng.normal(0, 0.01, X.shape)
+    res = invpose.align(X, mirrored)
+    assert len(calls) == 2 and any("mirrored alignment fits much better" in w for w in res.warnings)

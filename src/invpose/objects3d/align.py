@@ -48,6 +48,12 @@ UNDETERMINED_DEG = 3.0
 MIRROR_WARN = 0.5
 #: Below this moment residual the rigid fit is exact (rounding) and the mirrored one is not tried.
 MIRROR_FLOOR = 1e-9
+#: The mirrored candidates are refined only when the best of their closed-form starts is within this
+#: multiple of the rigid fit's residual: a refinement would have to cut the start's residual 40-fold to
+#: reach MIRROR_WARN. Measured: on the MNI pairs (flipped or not) the starts are 0.98-1.5x the rigid
+#: residual and refining changes them by <= 1.4x; rigid fits of chiral objects (noisy points, a re-meshed
+#: bunny, resampled volumes) put the mirrored starts at 190-10^14x, a mirrored bunny at 2e-16x.
+MIRROR_GATE = 20.0
 #: Calibration of the reported uncertainty (true error / linearized sigma, measured on the realistic
 #: pairs of benchmarks/bench_real.py; see docs/objects3d.md).
 UNCERTAINTY_GAIN = 1.0
@@ -405,7 +411,7 @@ def _mirror_warning(fit: MomentMismatch, ma: ObjectMoments, mb: ObjectMoments, c
     if residual < MIRROR_FLOOR:
         return []  # an exact fit: no rotoreflection can fit much better
     hyps = candidates(ma, mb, chosen.split("+")[0], np.eye(3), proper=False)  # the identity start is dropped
-    if not hyps:
+    if not hyps or min(fit.residual_at(s) for s in fit.starts([R for _, R in hyps])) > MIRROR_GATE * residual:
         return []
     mirrored = best_hypothesis(fit, hyps, n_refine=2, alternative=False).refinement  # no ambiguity needed
     if mirrored.residual_after < MIRROR_WARN * residual:
