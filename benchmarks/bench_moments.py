@@ -63,27 +63,29 @@ def bench_volume(size: int, repeat: int) -> None:
     rng = np.random.default_rng(0)
     vol = rng.random((size,) * 3, dtype=np.float32)
     t_eager = median_race({"checks": lambda: Volume(vol)}, repeat)["checks"]
-    print(f"volume {size}^3 float32 ({vol.nbytes / 2**20:.0f} MiB), median of {repeat} runs in turns; "
+    print(f"volume {size}^3 float32 ({vol.nbytes / 2**20:.0f} MiB), median of {repeat} runs in turns, ours "
+          f"with np.sum and, separately, ours with scikit-image; "
           f"ours = invpose.geometric_moments(ndarray, order), value checks included (they ride on the "
           f"moment pass; a separate min+max pass, as Volume(ndarray) does, takes {t_eager * 1e3:.1f} ms)")
     print("| order | np.sum ms | ours ms | ours / np.sum | target | skimage ms | ours / skimage |")
     print("|---|---|---|---|---|---|---|")
     for order, target in ((3, 1.3), (10, 3.0)):
         invpose.geometric_moments(vol, order)  # compiles the kernel (numba) once: not timed
+        # two pairwise races (ours with np.sum, ours with scikit-image). In one three-way race our call
+        # measured 1.5-1.7x np.sum where the pairwise race gives 0.95-0.97x: scikit-image's BLAS calls
+        # leave OpenBLAS threads busy-waiting on the second core while our two kernel threads run (with
+        # OPENBLAS_NUM_THREADS=1 ours is 11 ms in both races). The skimage column keeps that interference.
+        t = median_race({"sum": lambda: np.sum(vol), "ours": lambda o=order: invpose.geometric_moments(vol, o)},
+                        repeat)
         with np.errstate(over="ignore", invalid="ignore"):  # scikit-image overflows float32 at order 10
-            t = median_race(
-                {
-                    "sum": lambda: np.sum(vol),
-                    "ours": lambda o=order: invpose.geometric_moments(vol, o),
-                    "skimage": lambda o=order: skimage.measure.moments(vol, o),
-                },
-                repeat,
-            )
+            t_sk = median_race({"ours": lambda o=order: invpose.geometric_moments(vol, o),
+                                "skimage": lambda o=order: skimage.measure.moments(vol, o)}, repeat)
+        t["skimage"], t["ours_sk"] = t_sk["skimage"], t_sk["ours"]
         ref = invpose.geometric_moments(vol.astype(np.float64), order)
         err = rel_error(invpose.geometric_moments(vol, order), ref)
         r = t["ours"] / t["sum"]
         print(f"| {order} | {t['sum'] * 1e3:.1f} | {t['ours'] * 1e3:.1f} | {r:.2f}x ({flag(r <= target)}) | "
-              f"<= {target}x | {t['skimage'] * 1e3:.1f} | {t['ours'] / t['skimage']:.2f}x | "
+              f"<= {target}x | {t['skimage'] * 1e3:.1f} | {t['ours_sk'] / t['skimage']:.2f}x | "
               f"float32 vs float64 input: rel. error {err:.1e}")
     t_exact = median_race({"exact": lambda: invpose.geometric_moments(vol, 3, exact=True),
                            "sum": lambda: np.sum(vol)}, repeat)

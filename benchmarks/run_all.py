@@ -35,6 +35,7 @@ BENCHMARKS: dict[str, tuple[str, list[str], list[str], str]] = {
     "selfcalib": ("bench_selfcalib.py", [], [], "self-calibration methods on synthetic trials"),
     "calib_peers": ("bench_calib_peers.py", [], ["--skip-stacked"], "self-calibration vs PoseLib"),
     "outofcore": ("bench_outofcore.py", [], [], "out-of-core moments (dask)"),
+    "import": ("bench_import.py", [], ["--runs", "5"], "start-up: import invpose and invpose --help vs import numpy"),
 }
 
 
