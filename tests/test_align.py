@@ -128,15 +128,18 @@ def test_mirror_check_refines_only_when_a_mirrored_start_is_close(rng, monkeypat
     import importlib
 
     align_mod = importlib.import_module("invpose.objects3d.align")
-    calls = []
+    refined = []  # per hypothesis search: did it refine anything (None: every start was above its bound)
     real = align_mod.best_hypothesis
-    monkeypatch.setattr(align_mod, "best_hypothesis", lambda *a, **k: calls.append(k) or real(*a, **k))
+    monkeypatch.setattr(align_mod, "best_hypothesis",
+                        lambda *a, **k: refined.append(real(*a, **k)) or refined[-1])
     X, _ = datasets.sample_points("asymmetric", 400, seed=3)
     R = random_rotoreflection(rng, False)
     noisy = X @ R.T + 1.0 + rng.normal(0, 0.01, X.shape)
     res = invpose.align(X, noisy)
-    assert angle_between(res.rotation, R) < 1.0 and len(calls) == 1  # the rigid search only
-    calls.clear()
+    assert angle_between(res.rotation, R) < 1.0
+    assert len(refined) == 2 and refined[0] is not None and refined[1] is None  # the rigid search only
+    refined.clear()
     mirrored = (X * [-1.0, 1.0, 1.0]) @ R.T + rng.normal(0, 0.01, X.shape)
     res = invpose.align(X, mirrored)
-    assert len(calls) == 2 and any("mirrored alignment fits much better" in w for w in res.warnings)
+    assert len(refined) == 2 and None not in refined
+    assert any("mirrored alignment fits much better" in w for w in res.warnings)

@@ -411,9 +411,12 @@ def _mirror_warning(fit: MomentMismatch, ma: ObjectMoments, mb: ObjectMoments, c
     if residual < MIRROR_FLOOR:
         return []  # an exact fit: no rotoreflection can fit much better
     hyps = candidates(ma, mb, chosen.split("+")[0], np.eye(3), proper=False)  # the identity start is dropped
-    if not hyps or min(fit.residual_at(s) for s in fit.starts([R for _, R in hyps])) > MIRROR_GATE * residual:
+    if not hyps:
         return []
-    mirrored = best_hypothesis(fit, hyps, n_refine=2, alternative=False).refinement  # no ambiguity needed
+    choice = best_hypothesis(fit, hyps, n_refine=2, alternative=False, start_bound=MIRROR_GATE * residual)
+    if choice is None:  # every mirrored start is far worse than the rigid fit: not refined
+        return []
+    mirrored = choice.refinement  # no ambiguity needed
     if mirrored.residual_after < MIRROR_WARN * residual:
         return [f"a mirrored alignment fits much better (moment residual {mirrored.residual_after:.3g} vs "
                 f"{residual:.3g}): check for a left-right flip in a header; --allow-reflection permits it"]

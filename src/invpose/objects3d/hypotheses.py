@@ -100,12 +100,15 @@ class Choice:
 
 
 def best_hypothesis(fit: MomentMismatch, hyps: list[Hypothesis], n_refine: int = 3,
-                    alternative: bool = True) -> Choice:
+                    alternative: bool = True, start_bound: float = np.inf) -> Choice | None:
     """Refine the candidates :func:`to_refine` keeps; return the best, with the ratio of its residual to
     that of the best *distinct* alternative (> 1 degree away, or of the other parity; 0 without one).
-    Each candidate is decomposed once (:meth:`MomentMismatch.starts`), for its score and its refinement."""
+    Each candidate is decomposed once (:meth:`MomentMismatch.starts`), for its score and its refinement.
+    None, with nothing refined, when every starting residual exceeds ``start_bound``."""
     starts = fit.starts([R for _, R in hyps])
     r0 = [fit.residual_at(s) for s in starts]
+    if min(r0) > start_bound:
+        return None
     keep = to_refine(hyps, r0, n_refine, alternative)
     refined = sorted(((fit.refine(hyps[k][1], starts[k]), hyps[k][0]) for k in keep), key=lambda x: x[0].residual_after)
     best, label = refined[0]
