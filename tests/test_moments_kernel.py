@@ -84,7 +84,8 @@ def test_threaded_planes_equal_one_thread(monkeypatch):
 @pytest.mark.parametrize("mode", ["solid", "surface"])
 def test_mesh_kernel_equals_the_numpy_path(mode, monkeypatch):
     from invpose.datasets import sample_mesh
-    from invpose.moments import _accel, _mesh
+    from invpose import _accel
+    from invpose.moments import _mesh
 
     mesh = sample_mesh()
     v = np.asarray(mesh.vertices) + [0.3, -0.2, 0.1]

@@ -23,14 +23,14 @@ Set ``INVPOSE_NO_NUMBA=1`` to force the numpy path.
 
 from __future__ import annotations
 
-import os
 from concurrent.futures import ThreadPoolExecutor
-from functools import lru_cache
 from typing import Any
 from collections.abc import Callable
 
 import numpy as np
 from scipy import ndimage
+
+from .._accel import compiled, worker_count, worker_pool
 
 #: output pixels below which the compiled kernel runs in the calling thread only
 SERIAL_PIXELS = 1 << 16
@@ -43,17 +43,10 @@ KERNEL_DTYPES = frozenset(np.dtype(t) for t in (
 ))
 
 
-@lru_cache(maxsize=1)
 def compiled_kernel() -> Callable[..., None] | None:
     """The numba kernel ``kernel(img (H, W, C), hinv (3, 3), fill, nearest, out (Ho, Wo, C) float64,
     valid (Ho, Wo) bool)``, or None without numba (or with ``INVPOSE_NO_NUMBA=1``)."""
-    if os.environ.get("INVPOSE_NO_NUMBA", "") not in ("", "0"):
-        return None
-    try:
-        from ._warp_numba import warp_kernel
-    except ImportError:
-        return None
-    return warp_kernel
+    return compiled("invpose.imaging._warp_numba", "warp_kernel")
 
 
 def numpy_tile(img: np.ndarray, hinv: np.ndarray, fill: float, nearest: bool, out: np.ndarray,
@@ -105,16 +98,12 @@ def kernel_input(img: np.ndarray) -> tuple[np.ndarray, bool]:
     return (np.ascontiguousarray(arr) if ok else arr), ok
 
 
-@lru_cache(maxsize=1)
 def _pool() -> ThreadPoolExecutor:
-    return ThreadPoolExecutor(max_workers=_threads(), thread_name_prefix="invpose-warp")
+    return worker_pool("invpose-warp")
 
 
 def _threads() -> int:
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # pragma: no cover - not on Linux
-        return max(1, os.cpu_count() or 1)
+    return worker_count()
 
 
 def run(img: np.ndarray, hinv: np.ndarray, out_shape: tuple[int, int], fill: float,

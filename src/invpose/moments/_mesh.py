@@ -25,7 +25,7 @@ from math import factorial
 
 import numpy as np
 
-from ._accel import compiled
+from .._accel import compiled
 from ._volume import _row_parts, _run_parts
 
 #: faces per chunk: the recurrence array (number of monomials x chunk) should stay in cache
@@ -128,7 +128,7 @@ def mesh_moment_sums(vertices: np.ndarray, faces: np.ndarray, mode: str, order: 
     L = int(starts[-1])
     plan = _update_plan(order)
     vt = np.ascontiguousarray(vertices.T)
-    kernel = compiled("._mesh_numba", "face_sums")
+    kernel = compiled("invpose.moments._mesh_numba", "face_sums")
     if kernel is not None:
         total = _kernel_sums(kernel, vt, np.ascontiguousarray(faces, dtype=np.int64), mode == "solid", plan, L)
         return total * _simplex_factors(order, 3 if mode == "solid" else 2)

@@ -18,7 +18,6 @@ diagonal factor), so summing blocks is in plain voxel units.
 
 from __future__ import annotations
 
-import os
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from functools import lru_cache
@@ -27,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from ._accel import compiled
+from .._accel import compiled, worker_count, worker_pool
 
 #: elements per BLAS call: measured fastest for 256^3 float32 on the development machine (about 256 KB)
 _BLOCK_ELEMENTS = 1 << 16
@@ -39,16 +38,16 @@ _SLAB_ELEMENTS = 1 << 22
 _KERNEL_DTYPES = frozenset(np.dtype(t) for t in (np.float32, np.float64, np.uint8, np.uint16, np.int16, bool))
 
 
-@lru_cache(maxsize=1)
+#: Most threads a moment pass uses.
+_MAX_THREADS = 8
+
+
 def _pool() -> ThreadPoolExecutor:
-    return ThreadPoolExecutor(max_workers=_threads(), thread_name_prefix="invpose-moments")
+    return worker_pool("invpose-moments", _MAX_THREADS)
 
 
 def _threads() -> int:
-    try:
-        return max(1, min(8, len(os.sched_getaffinity(0))))
-    except AttributeError:  # pragma: no cover - not on Linux
-        return max(1, min(8, os.cpu_count() or 1))
+    return worker_count(_MAX_THREADS)
 
 
 def _half_width(n: int) -> float:
@@ -207,7 +206,7 @@ def checked_block_moments(
 
 def _compiled_kernel() -> Any:
     """The numba row kernel (:mod:`._volume_numba`), or None without numba or with ``INVPOSE_NO_NUMBA=1``."""
-    return compiled("._volume_numba", "rows_moments")
+    return compiled("invpose.moments._volume_numba", "rows_moments")
 
 
 def _row_parts(nrows: int, size: int, rows: int = 1) -> list[tuple[int, int]]:
