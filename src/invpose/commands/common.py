@@ -66,10 +66,12 @@ def fail(prog: str, message: str) -> None:
 
 def _num(x: float) -> str:
     """A bound as a user types it, the shorter of ``1000`` / ``1e3`` (``0.001`` / ``1e-3``)."""
-    plain = str(int(x)) if float(x).is_integer() and abs(x) < 1e15 else f"{x:g}"
-    power = f"{x:.0e}".replace("e+0", "e").replace("e-0", "e-").replace("e+", "e")
-    return power if float(power) == x and len(power) < len(plain) else (
-        plain.replace("e+0", "e").replace("e-0", "e-").replace("e+", "e"))
+    def tidy(s: str) -> str:  # 1e+03 -> 1e3, 1e-05 -> 1e-5
+        return s.replace("e+0", "e").replace("e-0", "e-").replace("e+", "e")
+
+    plain = str(int(x)) if float(x).is_integer() and abs(x) < 1e15 else tidy(f"{x:g}")
+    power = tidy(f"{x:.0e}")
+    return power if float(power) == x and len(power) < len(plain) else plain
 
 
 def _span(low: float | None, high: float | None) -> str:
