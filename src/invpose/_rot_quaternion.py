@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import math
 import warnings
 from typing import TYPE_CHECKING
 
@@ -261,6 +262,60 @@ def quaternion_from_matrix(m: np.ndarray) -> np.ndarray:
     [1. 0. 0. 0.]
     """
     return _scipy_rotation().from_matrix(as_rotation_matrix(m)).as_quat(canonical=True, scalar_first=True)
+
+
+def quaternion_of_orthogonal(m: np.ndarray) -> np.ndarray:
+    """Canonical unit quaternions (..., 4), scalar first, of rotation matrices (..., 3, 3) that are
+    orthogonal to rounding, in closed form: of the four expressions ``(1 + tr, m21 - m12, ...) = 4 w q``,
+    ``(m21 - m12, 1 + 2 m00 - tr, ...) = 4 x q``, ... the one with the largest ``w^2, x^2, y^2, z^2``
+    (Markley's choice, as scipy's ``Rotation.from_matrix(assume_valid=True)``), normalized, then the
+    first non-zero component made positive (scipy's canonical form).
+
+    :func:`quaternion_from_matrix` (scipy) first orthogonalizes its input, for ~0.2 ms a call: this
+    is for the hot loops (alignment hypotheses, refinement starts) whose matrices are products and
+    decompositions of rotations. Not re-orthonormalized: no input check.
+
+    Parameters
+    ----------
+    m : ndarray of shape (..., 3, 3)
+        Proper rotations.
+
+    Returns
+    -------
+    ndarray of shape (..., 4)
+
+    Examples
+    --------
+    >>> from invpose.rotations import matrix_from_rotvec, quaternion_from_matrix, quaternion_of_orthogonal
+    >>> R = matrix_from_rotvec([[0.3, -2.0, 1.0], [np.pi, 0.0, 0.0]])
+    >>> bool(np.allclose(quaternion_of_orthogonal(R), quaternion_from_matrix(R), atol=1e-15))
+    True
+    """
+    m = np.asarray(m, dtype=float)
+    if m.shape == (3, 3):  # one matrix: Python floats, no array temporaries
+        return np.array(_quaternion_of_rows(*m.tolist()))
+    flat = m.reshape(-1, 9)
+    return np.array([_quaternion_of_rows(*r.reshape(3, 3).tolist()) for r in flat]).reshape(*m.shape[:-2], 4)
+
+
+def _quaternion_of_rows(r0: list[float], r1: list[float], r2: list[float]) -> tuple[float, ...]:
+    """:func:`quaternion_of_orthogonal` of one matrix given by its rows."""
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = r0, r1, r2
+    tr = m00 + m11 + m22
+    wx, wy, wz = m21 - m12, m02 - m20, m10 - m01
+    big = max(m00, m11, m22, tr)
+    if big == tr:
+        q = (1 + tr, wx, wy, wz)
+    elif big == m00:
+        q = (wx, 1 + 2 * m00 - tr, m01 + m10, m02 + m20)
+    elif big == m11:
+        q = (wy, m01 + m10, 1 + 2 * m11 - tr, m12 + m21)
+    else:
+        q = (wz, m02 + m20, m12 + m21, 1 + 2 * m22 - tr)
+    n = math.sqrt(sum(x * x for x in q))
+    first = next((x for x in q if x != 0.0), 1.0)
+    n = -n if first < 0 else n
+    return tuple(x / n + 0.0 for x in q)  # + 0.0: no negative zeros
 
 
 def quaternion_from_axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:

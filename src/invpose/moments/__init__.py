@@ -36,7 +36,7 @@ from .spherical import (
     spherical_moments_from_geometric,
     transform_moment_set,
 )
-from .wigner import action_block, generators, unitary_block
+from .wigner import action_block, action_blocks, block_offsets, generators, stacked_blocks, unitary_block
 
 __all__ = [
     "geometric_moments",
@@ -60,5 +60,8 @@ __all__ = [
     "transform_moment_set",
     "action_block",
     "unitary_block",
+    "stacked_blocks",
+    "action_blocks",
+    "block_offsets",
     "generators",
 ]

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from ..rotations import cayley_klein_from_matrix
+from ..rotations import quaternion_of_orthogonal
 
 __all__ = [
     "normalization",
@@ -447,10 +447,13 @@ def decompose_rotoreflection(R: np.ndarray) -> tuple[complex, complex, int]:
     R = np.asarray(R, dtype=float)
     if R.shape != (3, 3):
         raise InputError(f"expected a 3x3 matrix, got {R.shape}")
+    if not np.isfinite(R).all():
+        raise InputError("the rotoreflection has non-finite entries")
     eps = 1 if np.linalg.det(R) > 0 else -1
-    P = np.diag([1.0, 1.0, float(eps)]) @ R
-    a, b = cayley_klein_from_matrix(P)
-    return complex(a), complex(b), eps
+    P = R.copy()
+    P[2] *= eps  # diag(1, 1, eps) R: proper by construction
+    w, x, y, z = quaternion_of_orthogonal(P).tolist()
+    return complex(w, z), complex(x, y), eps
 
 
 def transform_moment_set(
@@ -480,11 +483,7 @@ def transform_moment_set(
     >>> all(np.allclose(F, moved[key]) for key, F in transform_moment_set(spherical_moment_set(M, 3), R).items())
     True
     """
-    a, b, eps = decompose_rotoreflection(R)
-    cache: dict[int, np.ndarray] = {}
-    out = {}
-    for (n, l), F in Fs.items():
-        if l not in cache:
-            cache[l] = action_matrix(l, a, b, eps)
-        out[(n, l)] = cache[l] @ F
-    return out
+    from .wigner import action_blocks  # wigner builds on this module
+
+    D = action_blocks(tuple({l for _, l in Fs}), *decompose_rotoreflection(R))
+    return {(n, l): D[l] @ F for (n, l), F in Fs.items()}

@@ -28,9 +28,10 @@ from math import comb
 
 import numpy as np
 
+from .._accel import compiled
 from .spherical import norm_weights
 
-__all__ = ["action_block", "unitary_block", "generators"]
+__all__ = ["action_block", "action_blocks", "unitary_block", "stacked_blocks", "block_offsets", "generators"]
 
 
 @cache
@@ -53,6 +54,162 @@ def _monomial_table(l: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndar
     for x in (coef, *exps):
         x.setflags(write=False)
     return (coef, *exps)  # type: ignore[return-value]
+
+
+@cache
+def block_offsets(ls: tuple[int, ...], top: bool = False) -> tuple[tuple[int, int], ...]:
+    """Row and column offsets of each block ``l`` of ``ls`` in :func:`stacked_blocks`.
+
+    Parameters
+    ----------
+    ls : tuple of int
+        Degrees, in the order stacked.
+    top : bool
+        Only rows ``m' = l..0`` of each block (``l + 1`` rows instead of ``2l + 1``).
+
+    Returns
+    -------
+    tuple of (row, column) offsets, one per degree, then the total (rows, columns)
+
+    Examples
+    --------
+    >>> from invpose.moments import block_offsets
+    >>> block_offsets((1, 2), top=True)
+    ((0, 0), (2, 3), (5, 8))
+    """
+    out, r, c = [], 0, 0
+    for l in ls:
+        out.append((r, c))
+        r, c = r + (l + 1 if top else 2 * l + 1), c + 2 * l + 1
+    return (*out, (r, c))
+
+
+@cache
+def _stacked_table(ls: tuple[int, ...], top: bool, unitary: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The monomial tables of the blocks ``ls`` flattened into one: coefficients (E, T), indices
+    (E, T, 2) into the ravelled tables of ``alpha^i beta^j`` and ``gamma^k delta^m`` (each
+    ``(2 max(ls) + 1)`` squared), and each entry's flat position in the block-diagonal stack (E,).
+    Unitary: times ``c_l^m' / c_l^m``."""
+    width = 2 * max(ls) + 1
+    offsets = block_offsets(ls, top)
+    cols = offsets[-1][1]
+    coefs, idxs, pos = [], [], []
+    for l, (r0, c0) in zip(ls, offsets):
+        coef, ea, eb, eg, ed = _monomial_table(l)
+        rows = l + 1 if top else 2 * l + 1
+        n = 2 * l + 1
+        c = np.asarray(coef[:rows]) * (norm_weights(l)[:rows, None, None] / norm_weights(l)[None, :, None]
+                                       if unitary else 1.0)
+        pad = ((0, 0), (0, 0), (0, width - n))
+        coefs.append(np.pad(c, pad).reshape(rows * n, width))
+        # alpha^i beta^j in the outer-product table (width, width), gamma^k delta^m likewise
+        idx = np.stack([ea[:rows] * width + eb[:rows], eg[:rows] * width + ed[:rows]], axis=-1)
+        idxs.append(np.pad(idx, (*pad, (0, 0))).reshape(rows * n, width, 2))
+        rr, cc = np.meshgrid(np.arange(rows), np.arange(n), indexing="ij")
+        pos.append(((r0 + rr) * cols + c0 + cc).ravel())
+    out = (np.concatenate(coefs), np.concatenate(idxs), np.concatenate(pos))
+    for x in out:
+        x.setflags(write=False)
+    return out
+
+
+def stacked_blocks(ls: tuple[int, ...], a: complex | np.ndarray, b: complex | np.ndarray, eps: int | np.ndarray = 1,
+                   *, top: bool = False, unitary: bool = False) -> np.ndarray:
+    """The blocks ``D_l`` (or ``U_l``, :func:`unitary_block`) of every degree in ``ls`` for
+    ``R = diag(1, 1, eps) P(a, b)`` (000_9b22defe6574d790.txt eq. 23), block-diagonally stacked, from
+    one evaluation of the flattened monomial tables (the expansion in the module docstring); for one
+    rotoreflection or for K at once.
+
+    Parameters
+    ----------
+    ls : tuple of int
+        Degrees ``l >= 0``, in the order stacked (offsets: :func:`block_offsets`).
+    a, b, eps : scalars, or arrays of shape (K,)
+        As :func:`~invpose.moments.spherical.action_matrix`.
+    top : bool, keyword-only
+        Only rows ``m' = l..0`` of each block (the rest follow from eq. 7 for real objects).
+    unitary : bool, keyword-only
+        The unitary blocks ``C D C^-1`` instead of ``D``.
+
+    Returns
+    -------
+    complex ndarray of shape :func:`block_offsets` ``(ls, top)[-1]``, or (K, rows, columns)
+
+    Examples
+    --------
+    >>> from invpose.moments import action_matrix, block_offsets, decompose_rotoreflection, stacked_blocks
+    >>> from invpose.rotations import matrix_from_rotvec
+    >>> abe = decompose_rotoreflection(matrix_from_rotvec([0.3, -0.2, 0.5]))
+    >>> S = stacked_blocks((1, 3), *abe)
+    >>> (r, c), _, shape = block_offsets((1, 3))
+    >>> shape, bool(np.allclose(S[3:, 3:], action_matrix(3, *abe))), bool(np.all(S[:3, 3:] == 0))
+    ((10, 10), True, True)
+    >>> stacked_blocks((1, 3), [abe[0]] * 4, [abe[1]] * 4, [1] * 4).shape
+    (4, 10, 10)
+    """
+    ls = tuple(int(l) for l in ls)
+    coef, idx, pos = _stacked_table(ls, bool(top), bool(unitary))
+    width = 2 * max(ls) + 1
+    batch = np.shape(a)
+    if batch:
+        a, b, eps = np.asarray(a, dtype=complex), np.asarray(b, dtype=complex), np.asarray(eps)
+        z = np.stack([np.conj(a) * eps, -b, np.conj(b) * eps, a], axis=-1)
+    else:  # one rotoreflection: Python complex arithmetic, no array temporaries
+        a, b = complex(a), complex(b)
+        z = np.array([[a.conjugate() * eps, -b, b.conjugate() * eps, a]])
+    shape = block_offsets(ls, bool(top))[-1]
+    out = np.zeros((z.shape[0], shape[0] * shape[1]), dtype=complex)
+    kernel = compiled("invpose.moments._wigner_numba", "stacked_values")
+    if kernel is not None:
+        kernel(coef, idx, pos, width, z, out)
+    else:
+        p = np.power(z[..., None], np.arange(width))  # (K, 4, width)
+        ab = (p[:, 0, :, None] * p[:, 1, None, :]).reshape(-1, width * width)  # alpha^i beta^j
+        gd = (p[:, 2, :, None] * p[:, 3, None, :]).reshape(-1, width * width)  # gamma^k delta^m
+        out[:, pos] = np.einsum("et,ket->ke", coef, ab[:, idx[..., 0]] * gd[:, idx[..., 1]])
+    return out.reshape(*batch, *shape)
+
+
+#: Highest degree computed from the monomial tables (:func:`action_blocks`); beyond it the
+#: polynomial products of :func:`~invpose.moments.spherical.action_matrix` are faster (l = 12: 0.45
+#: vs 0.41 ms, l = 20: 2 vs 0.75 ms; l = 3: 0.05 vs 0.3 ms).
+TABLE_MAX_L = 10
+
+
+def action_blocks(ls: tuple[int, ...], a: complex, b: complex, eps: int = 1) -> dict[int, np.ndarray]:
+    """``D_l`` of :func:`action_block` for each degree of ``ls`` (000 eq. 23): those up to
+    :data:`TABLE_MAX_L` in one :func:`stacked_blocks` evaluation, the others by
+    :func:`~invpose.moments.spherical.action_matrix`.
+
+    Parameters
+    ----------
+    ls : tuple of int
+        Degrees.
+    a, b, eps
+        As :func:`~invpose.moments.spherical.action_matrix`.
+
+    Returns
+    -------
+    dict of l -> complex ndarray of shape (2l+1, 2l+1)
+
+    Examples
+    --------
+    >>> from invpose.moments import action_blocks, action_matrix, decompose_rotoreflection
+    >>> from invpose.rotations import matrix_from_rotvec
+    >>> abe = decompose_rotoreflection(matrix_from_rotvec([0.3, -0.2, 0.5]))
+    >>> D = action_blocks((2, 12), *abe)
+    >>> all(np.allclose(D[l], action_matrix(l, *abe)) for l in (2, 12))
+    True
+    """
+    from .spherical import action_matrix
+
+    small = tuple(sorted({int(l) for l in ls if l <= TABLE_MAX_L}))
+    out = {l: action_matrix(l, a, b, eps) for l in ls if l > TABLE_MAX_L}
+    if small:
+        S = stacked_blocks(small, a, b, eps)
+        for l, (r, c) in zip(small, block_offsets(small)):
+            out[l] = S[r : r + 2 * l + 1, c : c + 2 * l + 1]
+    return out
 
 
 def action_block(l: int, a: complex, b: complex, eps: int = 1) -> np.ndarray:
@@ -78,11 +235,7 @@ def action_block(l: int, a: complex, b: complex, eps: int = 1) -> np.ndarray:
     >>> bool(np.allclose(action_block(3, *abe), action_matrix(3, *abe)))
     True
     """
-    coef, ea, eb, eg, ed = _monomial_table(l)
-    k = np.arange(2 * l + 1)
-    ac, bc = np.conj(a), np.conj(b)
-    pa, pb, pg, pd = (np.power(complex(z), k) for z in (ac * eps, -b, bc * eps, a))
-    return np.einsum("rci,rci->rc", coef * pa[ea] * pb[eb], pg[eg] * pd[ed])
+    return stacked_blocks((l,), a, b, eps)
 
 
 def unitary_block(l: int, a: complex, b: complex, eps: int = 1) -> np.ndarray:
@@ -107,8 +260,7 @@ def unitary_block(l: int, a: complex, b: complex, eps: int = 1) -> np.ndarray:
     >>> bool(np.allclose(U.conj().T @ U, np.eye(5)))
     True
     """
-    c = norm_weights(l)
-    return c[:, None] * action_block(l, a, b, eps) / c[None, :]
+    return stacked_blocks((l,), a, b, eps, unitary=True)
 
 
 @cache

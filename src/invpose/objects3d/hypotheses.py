@@ -106,7 +106,7 @@ def best_hypothesis(fit: MomentMismatch, hyps: list[Hypothesis], n_refine: int =
     Each candidate is decomposed once (:meth:`MomentMismatch.starts`), for its score and its refinement.
     None, with nothing refined, when every starting residual exceeds ``start_bound``."""
     starts = fit.starts([R for _, R in hyps])
-    r0 = [fit.residual_at(s) for s in starts]
+    r0 = fit.residuals_at(starts)
     if min(r0) > start_bound:
         return None
     keep = to_refine(hyps, r0, n_refine, alternative)

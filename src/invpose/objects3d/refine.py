@@ -18,14 +18,16 @@ subspaces are invariant and left out.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cache
 
 import numpy as np
 
 from ..moments.spherical import decompose_rotoreflection, invariant_norm, norm_weights
-from ..moments.wigner import generators, unitary_block
-from ..rotations import cayley_klein_from_matrix, compose_cayley_klein, matrix_from_cayley_klein
+from ..moments import wigner
+from ..moments.wigner import generators
+from ..rotations import cayley_klein_from_matrix, matrix_from_cayley_klein
 
 Moments = dict[tuple[int, int], np.ndarray]
 #: A rotoreflection ``diag(1, 1, eps) P(a, b)`` as ``(a, b, eps)`` (Cayley-Klein parameters of ``P``).
@@ -86,7 +88,8 @@ class MomentMismatch:
     Notes
     -----
     The subspaces of one degree ``l`` are stacked as columns (``A_l``, ``B_l``, each (2l+1, n_l)), so
-    one unitary block (:func:`invpose.moments.wigner.unitary_block`) acts on all of them at once, and
+    one unitary block (:func:`invpose.moments.wigner.unitary_block`, all degrees stacked in one
+    evaluation: :func:`~invpose.moments.wigner.stacked_blocks`) acts on all of them at once, and
     the Jacobian with respect to ``R expm([w]_x)`` at ``w = 0`` is ``U_l(R) J_k A_l`` with the
     constant products ``J_k A_l`` of the generators (:func:`invpose.moments.wigner.generators`).
     """
@@ -102,27 +105,49 @@ class MomentMismatch:
         self.wa = {k: wa[k] * norm_weights(k[1]) * np.sqrt(self.weights[k]) for k in self.keys}
         self.wb = {k: wb[k] * norm_weights(k[1]) * np.sqrt(self.weights[k]) for k in self.keys}
         self.norm = float(np.linalg.norm(np.concatenate([np.abs(self.wb[k]) for k in self.keys]))) or 1.0
-        self._blocks: list[tuple[int, np.ndarray, np.ndarray]] = []  # (l, [A, J_k A, S_ij A], B)
-        for l in sorted({k[1] for k in self.keys}):
+        self._stack(sorted({k[1] for k in self.keys}))
+
+    def _stack(self, ls: list[int]) -> None:
+        """The constant parts of :meth:`_parts`: per degree ``l`` the subspaces as columns ``A_l``
+        (2l+1, n_l) with their derivative products ``G A_l`` (:func:`derivative_generators`), placed
+        block-diagonally under the stacked unitary blocks (:func:`~invpose.moments.wigner.stacked_blocks`,
+        rows ``m = l..0``: ``c * hat F^-m = (-1)^m conj(c * hat F^m)``, eq. 7, so they carry all the
+        information), and the flat indices of the residual (real parts, then imaginary parts of
+        ``m > 0``, per degree) and of its 9 derivatives in the product's real view."""
+        self._ls = tuple(ls)
+        offsets = wigner.block_offsets(self._ls, top=True)
+        ns = [sum(1 for k in self.keys if k[1] == l) for l in ls]
+        cols = np.cumsum([0] + [10 * n for n in ns])
+        self._AJ = np.zeros((offsets[-1][1], cols[-1]), dtype=complex)
+        self._A = np.zeros((offsets[-1][1], sum(ns)), dtype=complex)
+        ridx, jidx, aidx, target = [], [], [], []
+        a0 = 0
+        for l, n, (r0, c0), k0 in zip(ls, ns, offsets, cols):
             A = np.stack([self.wa[k] for k in self.keys if k[1] == l], axis=1)
-            B = np.stack([self.wb[k] for k in self.keys if k[1] == l], axis=1)
-            # c * hat F^-m = (-1)^m conj(c * hat F^m) (eq. 7): rows m = l..0 carry all the information
-            self._blocks.append((l, np.concatenate([A, *(derivative_generators(l) @ A)], axis=1), B[: l + 1]))
+            B = np.stack([self.wb[k] for k in self.keys if k[1] == l], axis=1)[: l + 1]
+            rows = slice(c0, c0 + 2 * l + 1)
+            self._AJ[rows, k0 : k0 + 10 * n] = np.concatenate([A, *(derivative_generators(l) @ A)], axis=1)
+            self._A[rows, a0 : a0 + n] = A
+            for part, m_rows in ((0, range(l + 1)), (1, range(l))):  # real parts, then imag of m > 0
+                for r in m_rows:
+                    for j in range(n):
+                        ridx.append(2 * ((r0 + r) * cols[-1] + k0 + j) + part)
+                        aidx.append(2 * ((r0 + r) * self._A.shape[1] + a0 + j) + part)
+                        jidx.append([2 * ((r0 + r) * cols[-1] + k0 + n * (1 + g) + j) + part for g in range(9)])
+                        target.append(B[r, j].imag if part else B[r, j].real)
+            a0 += n
+        self._ridx, self._aidx, self._jidx = np.array(ridx), np.array(aidx), np.array(jidx).reshape(-1, 9)
+        self._target = np.array(target)
 
     def _parts(self, a: complex, b: complex, eps: int, jacobian: bool) -> tuple[np.ndarray, np.ndarray | None]:
         """Residual (m,) and, with ``jacobian``, its first (m, 3) and second (m, 6; pairs :data:`_PAIRS`)
         derivatives w.r.t. ``R expm([w]_x)`` at ``w = 0``, stacked as (m, 9)."""
-        res, jac = [], []
-        for l, AJ, B in self._blocks:
-            n = B.shape[1]
-            P = unitary_block(l, a, b, eps)[: l + 1] @ (AJ if jacobian else AJ[:, :n])
-            d = P[:, :n] - B
-            res += [d.real.ravel(), d.imag[:l].ravel()]
-            if jacobian:
-                Pk = P[:, n:].reshape(l + 1, 9, n)
-                jac += [Pk.real.transpose(0, 2, 1).reshape(-1, 9), Pk.imag[:l].transpose(0, 2, 1).reshape(-1, 9)]
-        r = np.concatenate(res) / self.norm
-        return r, (np.concatenate(jac) / self.norm if jacobian else None)
+        U = wigner.stacked_blocks(self._ls, a, b, eps, top=True, unitary=True)
+        if not jacobian:
+            v = (U @ self._A).view(float).ravel()
+            return (v[self._aidx] - self._target) / self.norm, None
+        v = (U @ self._AJ).view(float).ravel()
+        return (v[self._ridx] - self._target) / self.norm, v[self._jidx] / self.norm
 
     def vector(self, R: np.ndarray) -> np.ndarray:
         """Residual vector (real), relative to the size of b's weighted moments."""
@@ -149,9 +174,18 @@ class MomentMismatch:
         """:meth:`residual` of the rotoreflection ``(a, b, eps)`` (:meth:`starts`)."""
         return float(np.linalg.norm(self._parts(*start, False)[0]))
 
+    def residuals_at(self, starts: list[Start]) -> list[float]:
+        """:meth:`residual_at` of several rotoreflections ``(a, b, eps)`` in one batched evaluation."""
+        if not starts:
+            return []
+        a, b, eps = (np.array(x) for x in zip(*starts))
+        U = wigner.stacked_blocks(self._ls, a, b, eps, top=True, unitary=True)
+        v = (U @ self._A).view(float).reshape(len(starts), -1)
+        return [float(x) for x in np.linalg.norm(v[:, self._aidx] - self._target, axis=1) / self.norm]
+
     def residuals(self, Rs: list[np.ndarray]) -> list[float]:
-        """:meth:`residual` of several rotoreflections (one decomposition for all)."""
-        return [self.residual_at(s) for s in self.starts(Rs)]
+        """:meth:`residual` of several rotoreflections (one decomposition and one evaluation for all)."""
+        return self.residuals_at(self.starts(Rs))
 
     def residual(self, R: np.ndarray) -> float:
         """Relative residual ``|C (D(R) F_a - F_b)| / |C F_b|`` (0 for an exact alignment)."""
@@ -168,24 +202,26 @@ class MomentMismatch:
         lam = 0.0  # Marquardt's damping relative to diag(J^T J), used where a Newton step fails
         for _ in range(MAX_ITER):
             J = D[:, :3]
-            g, Hgn = J.T @ r, J.T @ J
-            if not np.all(np.isfinite(Hgn)):
+            Hgn, rD = J.T @ J, r @ D
+            if not math.isfinite(float(Hgn.sum())):
                 break
-            H = Hgn + (r @ D[:, 3:])[_SYM]  # the full Hessian of cost / 2
-            newton = lam == 0.0 and np.linalg.eigvalsh(H)[0] > 0
+            g = rD[:3]
+            H = Hgn + rD[3:][_SYM]  # the full Hessian of cost / 2
+            newton = lam == 0.0 and _positive_definite(H)
             while True:
                 step = _solve3(H if newton else Hgn + lam * np.diag(np.diag(Hgn)), -g)
-                if np.linalg.norm(step) < STEP_TOL:
+                size = math.sqrt(float(step @ step))
+                if size < STEP_TOL:
                     break
-                ta, tb = compose_cayley_klein(aq, bq, *_cayley_klein_of_rotvec(step))
-                r_new, D_new = self._parts(*compose_cayley_klein(a0, b0, ta, tb), eps, True)
+                ta, tb = _compose(aq, bq, *_cayley_klein_of_rotvec(step, size))
+                r_new, D_new = self._parts(*_compose(a0, b0, ta, tb), eps, True)
                 cost_new = float(r_new @ r_new)
-                if cost_new < cost or lam > LAMBDA_MAX or np.linalg.norm(step) < ROUNDING_STEP:
+                if cost_new < cost or lam > LAMBDA_MAX or size < ROUNDING_STEP:
                     break
                 newton, lam = False, max(1e-6, 10.0 * lam)
-            if np.linalg.norm(step) < STEP_TOL or not cost_new < cost:
+            if size < STEP_TOL or not cost_new < cost:
                 break
-            aq, bq, r, D, cost = complex(ta), complex(tb), r_new, D_new, cost_new
+            aq, bq, r, D, cost = ta, tb, r_new, D_new, cost_new
             lam = 0.1 * lam if lam > 1e-5 else 0.0
         J = D[:, :3]
         nq = np.hypot(abs(aq), abs(bq))
@@ -209,19 +245,44 @@ def derivative_generators(l: int) -> np.ndarray:
     return G
 
 
+#: Cramer's rule in :func:`_solve3` below this ``|det H| / |H|^3`` hands over to least squares.
+SINGULAR_DET = 1e-12
+
+
 def _solve3(H: np.ndarray, g: np.ndarray) -> np.ndarray:
-    """``H x = g`` for the 3x3 normal equations; least squares where ``H`` is singular."""
-    try:
-        return np.linalg.solve(H, g)
-    except np.linalg.LinAlgError:
+    """``H x = g`` for the 3x3 normal equations by Cramer's rule (Python floats: no LAPACK call per
+    iteration); least squares where ``H`` is singular or nearly so."""
+    (a, b, c), (d, e, f), (p, q, r) = H.tolist()
+    u, v, w = g.tolist()
+    c0, c1, c2 = e * r - f * q, f * p - d * r, d * q - e * p  # cofactors of the first row
+    det = a * c0 + b * c1 + c * c2
+    scale = max(abs(a), abs(b), abs(c), abs(d), abs(e), abs(f), abs(p), abs(q), abs(r))
+    if not abs(det) > SINGULAR_DET * scale**3:
         return np.linalg.lstsq(H, g, rcond=None)[0]
+    x = (u * c0 + b * (f * w - v * r) + c * (v * q - e * w)) / det
+    y = (a * (v * r - f * w) + u * c1 + c * (d * w - v * p)) / det
+    z = (a * (e * w - v * q) + b * (v * p - d * w) + u * c2) / det
+    return np.array([x, y, z])
 
 
-def _cayley_klein_of_rotvec(w: np.ndarray) -> tuple[complex, complex]:
-    """``(a, b) = (q_w + j q_z, q_x + j q_y)`` of ``expm([w]_x)``, ``q = (cos(t/2), sin(t/2) w/t)``."""
-    t = float(np.linalg.norm(w))
-    s = 0.5 if t < 1e-8 else np.sin(0.5 * t) / t  # sin(t/2)/t -> 1/2
-    return complex(np.cos(0.5 * t), s * w[2]), complex(s * w[0], s * w[1])
+def _positive_definite(H: np.ndarray) -> bool:
+    """Sylvester's criterion for a symmetric 3x3 ``H``: all leading principal minors positive."""
+    (a, b, c), (_, d, e), (_, _, f) = H.tolist()
+    m2 = a * d - b * b
+    return a > 0 and m2 > 0 and (m2 * f - a * e * e + 2 * b * c * e - d * c * c) > 0
+
+
+def _compose(a1: complex, b1: complex, a2: complex, b2: complex) -> tuple[complex, complex]:
+    """:func:`~invpose.rotations.compose_cayley_klein` of Python complex numbers (no arrays)."""
+    return a1 * a2 - b1 * b2.conjugate(), a1 * b2 + b1 * a2.conjugate()
+
+
+def _cayley_klein_of_rotvec(w: np.ndarray, t: float) -> tuple[complex, complex]:
+    """``(a, b) = (q_w + j q_z, q_x + j q_y)`` of ``expm([w]_x)``, ``t = |w|``,
+    ``q = (cos(t/2), sin(t/2) w/t)``."""
+    s = 0.5 if t < 1e-8 else math.sin(0.5 * t) / t  # sin(t/2)/t -> 1/2
+    x, y, z = w.tolist()
+    return complex(math.cos(0.5 * t), s * z), complex(s * x, s * y)
 
 
 def _sigma_deg(jac: np.ndarray, r: float) -> float:

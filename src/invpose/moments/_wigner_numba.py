@@ -1,0 +1,44 @@
+"""The numba kernel of :func:`invpose.moments.wigner.stacked_blocks` (imported only when numba is
+installed, extra ``[fast]``).
+
+The same sums as the numpy path: entry ``e`` of the stacked blocks is
+``sum_t coef[e, t] alpha^i beta^j gamma^k delta^m`` (000_9b22defe6574d790.txt eq. 23 expanded by the
+binomial theorem, :mod:`invpose.moments.wigner`), with ``(i, j)`` and ``(k, m)`` read from the flat
+indices ``idx[e, t] = (i width + j, k width + m)``. The refinement of :func:`invpose.align` evaluates
+a few blocks of degree <= 3 some twenty times per call, where numpy's per-call overhead (tens of
+microseconds) outweighs the arithmetic (a few hundred complex products).
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+__all__ = ["stacked_values"]
+
+
+def _stacked_values(coef, idx, pos, width, z, out):  # pragma: no cover - compiled by numba
+    """coef (E, T), idx (E, T, 2), pos (E,), z (K, 4) = (alpha, beta, gamma, delta), out (K, size)."""
+    p = np.empty((4, width), np.complex128)
+    for k in range(z.shape[0]):
+        for v in range(4):
+            p[v, 0] = 1.0
+            for i in range(1, width):
+                p[v, i] = p[v, i - 1] * z[k, v]
+        for e in range(coef.shape[0]):
+            acc = 0j
+            for t in range(coef.shape[1]):
+                c = coef[e, t]
+                if c != 0.0:
+                    ab = idx[e, t, 0]
+                    gd = idx[e, t, 1]
+                    acc += c * ((p[0, ab // width] * p[1, ab % width]) * (p[2, gd // width] * p[3, gd % width]))
+            out[k, pos[e]] = acc
+
+
+_OPTIONS = dict(nogil=True, error_model="numpy")
+try:
+    #: ``stacked_values(coef, idx, pos, width, z, out)``: see :func:`_stacked_values`
+    stacked_values = numba.njit(cache=True, **_OPTIONS)(_stacked_values)
+except RuntimeError:  # pragma: no cover - no writable cache location: compile in each process
+    stacked_values = numba.njit(**_OPTIONS)(_stacked_values)
