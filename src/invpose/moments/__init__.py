@@ -36,7 +36,7 @@ from .spherical import (
     spherical_moments_from_geometric,
     transform_moment_set,
 )
-from .wigner import action_block, action_blocks, block_offsets, generators, stacked_blocks, unitary_block
+from .wigner import action_block, action_blocks, block_offsets, generators, mobius_stack, stacked_blocks, unitary_block
 
 __all__ = [
     "geometric_moments",
@@ -61,6 +61,7 @@ __all__ = [
     "action_block",
     "unitary_block",
     "stacked_blocks",
+    "mobius_stack",
     "action_blocks",
     "block_offsets",
     "generators",

@@ -375,7 +375,19 @@ def mobius_transform(
 
 def _mobius_matrix(l: int, alpha: complex, beta: complex, gamma: complex, delta: complex) -> np.ndarray:
     """Column ``k`` (``m = l - k``): coefficients of ``zeta^-l (alpha zeta + beta)^(l+m) (gamma zeta + delta)^(l-m)``
-    for ``zeta^l .. zeta^-l``; shape (2l+1, 2l+1)."""
+    for ``zeta^l .. zeta^-l``; shape (2l+1, 2l+1). Up to ``wigner.TABLE_MAX_L`` from the binomial
+    expansion's monomial table (:func:`~invpose.moments.wigner.mobius_stack`), beyond by
+    :func:`_mobius_products` (faster there)."""
+    from . import wigner  # wigner builds on this module
+
+    if l > wigner.TABLE_MAX_L:
+        return _mobius_products(l, alpha, beta, gamma, delta)
+    n = 2 * l + 1
+    return wigner.mobius_stack((l,), np.array([[alpha, beta, gamma, delta]], dtype=complex)).reshape(n, n)
+
+
+def _mobius_products(l: int, alpha: complex, beta: complex, gamma: complex, delta: complex) -> np.ndarray:
+    """:func:`_mobius_matrix` by polynomial products (convolutions): the reference for the tables."""
     n = 2 * l
     P = [np.ones(1, dtype=complex)]  # P[k]: ascending coefficients of (beta + alpha zeta)^k
     Q = [np.ones(1, dtype=complex)]

@@ -31,7 +31,9 @@ import numpy as np
 from .._accel import compiled
 from .spherical import norm_weights
 
-__all__ = ["action_block", "action_blocks", "unitary_block", "stacked_blocks", "block_offsets", "generators"]
+__all__ = [
+    "action_block", "action_blocks", "unitary_block", "stacked_blocks", "mobius_stack", "block_offsets", "generators",
+]
 
 
 @cache
@@ -148,8 +150,6 @@ def stacked_blocks(ls: tuple[int, ...], a: complex | np.ndarray, b: complex | np
     (4, 10, 10)
     """
     ls = tuple(int(l) for l in ls)
-    coef, idx, pos = _stacked_table(ls, bool(top), bool(unitary))
-    width = 2 * max(ls) + 1
     batch = np.shape(a)
     if batch:
         a, b, eps = np.asarray(a, dtype=complex), np.asarray(b, dtype=complex), np.asarray(eps)
@@ -157,6 +157,41 @@ def stacked_blocks(ls: tuple[int, ...], a: complex | np.ndarray, b: complex | np
     else:  # one rotoreflection: Python complex arithmetic, no array temporaries
         a, b = complex(a), complex(b)
         z = np.array([[a.conjugate() * eps, -b, b.conjugate() * eps, a]])
+    return mobius_stack(ls, z, top=top, unitary=unitary).reshape(*batch, *block_offsets(ls, bool(top))[-1])
+
+
+def mobius_stack(ls: tuple[int, ...], z: np.ndarray, *, top: bool = False, unitary: bool = False) -> np.ndarray:
+    """The matrices of the zeta-coded Moebius substitution (:func:`~invpose.moments.spherical.mobius_transform`,
+    without ``kappa``) for ``(alpha, beta, gamma, delta)`` = each row of ``z``, degrees ``ls`` stacked
+    block-diagonally, from the flattened monomial tables; :func:`stacked_blocks` with
+    ``z = (a* eps, -b, b* eps, a)`` is the rotation action (000 eq. 23).
+
+    Parameters
+    ----------
+    ls : tuple of int
+        Degrees.
+    z : complex ndarray of shape (K, 4)
+        ``(alpha, beta, gamma, delta)`` per substitution.
+    top, unitary : bool, keyword-only
+        As :func:`stacked_blocks`.
+
+    Returns
+    -------
+    complex ndarray of shape (K, rows * columns)
+        Each row the ravelled block-diagonal stack (shape :func:`block_offsets` ``(ls, top)[-1]``).
+
+    Examples
+    --------
+    >>> from invpose.moments import mobius_stack, mobius_transform
+    >>> F = np.array([1.0, 2.0, 3.0, 4.0, 5.0])
+    >>> M = mobius_stack((2,), np.array([[1.0, 0.5, -0.25, 2.0]])).reshape(5, 5)
+    >>> bool(np.allclose(M @ F, mobius_transform(F, 1.0, 0.5, -0.25, 2.0)))
+    True
+    """
+    ls = tuple(int(l) for l in ls)
+    coef, idx, pos = _stacked_table(ls, bool(top), bool(unitary))
+    width = 2 * max(ls) + 1
+    z = np.asarray(z, dtype=complex)
     shape = block_offsets(ls, bool(top))[-1]
     out = np.zeros((z.shape[0], shape[0] * shape[1]), dtype=complex)
     kernel = compiled("invpose.moments._wigner_numba", "stacked_values")
@@ -167,7 +202,7 @@ def stacked_blocks(ls: tuple[int, ...], a: complex | np.ndarray, b: complex | np
         ab = (p[:, 0, :, None] * p[:, 1, None, :]).reshape(-1, width * width)  # alpha^i beta^j
         gd = (p[:, 2, :, None] * p[:, 3, None, :]).reshape(-1, width * width)  # gamma^k delta^m
         out[:, pos] = np.einsum("et,ket->ke", coef, ab[:, idx[..., 0]] * gd[:, idx[..., 1]])
-    return out.reshape(*batch, *shape)
+    return out
 
 
 #: Highest degree computed from the monomial tables (:func:`action_blocks`); beyond it the

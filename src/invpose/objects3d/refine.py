@@ -115,29 +115,20 @@ class MomentMismatch:
         information), and the flat indices of the residual (real parts, then imaginary parts of
         ``m > 0``, per degree) and of its 9 derivatives in the product's real view."""
         self._ls = tuple(ls)
+        ns = tuple(sum(1 for k in self.keys if k[1] == l) for l in ls)
         offsets = wigner.block_offsets(self._ls, top=True)
-        ns = [sum(1 for k in self.keys if k[1] == l) for l in ls]
-        cols = np.cumsum([0] + [10 * n for n in ns])
-        self._AJ = np.zeros((offsets[-1][1], cols[-1]), dtype=complex)
-        self._A = np.zeros((offsets[-1][1], sum(ns)), dtype=complex)
-        ridx, jidx, aidx, target = [], [], [], []
-        a0 = 0
-        for l, n, (r0, c0), k0 in zip(ls, ns, offsets, cols):
+        self._ridx, self._aidx, self._jidx = _layout(self._ls, ns)
+        ks, a0s = np.cumsum((0, *(10 * n for n in ns))), np.cumsum((0, *ns))
+        self._AJ = np.zeros((offsets[-1][1], ks[-1]), dtype=complex)
+        self._A = np.zeros((offsets[-1][1], a0s[-1]), dtype=complex)
+        B_stack = np.zeros((offsets[-1][0], a0s[-1]), dtype=complex)
+        for l, n, (r0, c0), k0, a0 in zip(ls, ns, offsets, ks, a0s):
             A = np.stack([self.wa[k] for k in self.keys if k[1] == l], axis=1)
-            B = np.stack([self.wb[k] for k in self.keys if k[1] == l], axis=1)[: l + 1]
             rows = slice(c0, c0 + 2 * l + 1)
             self._AJ[rows, k0 : k0 + 10 * n] = np.concatenate([A, *(derivative_generators(l) @ A)], axis=1)
             self._A[rows, a0 : a0 + n] = A
-            for part, m_rows in ((0, range(l + 1)), (1, range(l))):  # real parts, then imag of m > 0
-                for r in m_rows:
-                    for j in range(n):
-                        ridx.append(2 * ((r0 + r) * cols[-1] + k0 + j) + part)
-                        aidx.append(2 * ((r0 + r) * self._A.shape[1] + a0 + j) + part)
-                        jidx.append([2 * ((r0 + r) * cols[-1] + k0 + n * (1 + g) + j) + part for g in range(9)])
-                        target.append(B[r, j].imag if part else B[r, j].real)
-            a0 += n
-        self._ridx, self._aidx, self._jidx = np.array(ridx), np.array(aidx), np.array(jidx).reshape(-1, 9)
-        self._target = np.array(target)
+            B_stack[r0 : r0 + l + 1, a0 : a0 + n] = np.stack([self.wb[k] for k in self.keys if k[1] == l], 1)[: l + 1]
+        self._target = B_stack.view(float).ravel()[self._aidx]
 
     def _parts(self, a: complex, b: complex, eps: int, jacobian: bool) -> tuple[np.ndarray, np.ndarray | None]:
         """Residual (m,) and, with ``jacobian``, its first (m, 3) and second (m, 6; pairs :data:`_PAIRS`)
@@ -231,6 +222,30 @@ class MomentMismatch:
         step_deg = turned if cost < cost0 else 0.0
         r1 = float(np.sqrt(min(cost, cost0)))
         return Refinement(R, float(np.sqrt(cost0)), r1, step_deg, _sigma_deg(J, r1))
+
+
+@cache
+def _layout(ls: tuple[int, ...], ns: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Flat indices into the real views of the products of :meth:`MomentMismatch._parts` for degrees
+    ``ls`` with ``ns`` subspaces each: the residual entries in ``U @ AJ`` (m,) and in ``U @ A`` (m,)
+    (real parts of rows ``m = l..0``, then imaginary parts of ``m > 0``, degree after degree), and
+    their 9 derivatives in ``U @ AJ`` (m, 9); computed once per layout."""
+    offsets = wigner.block_offsets(ls, top=True)
+    kcols, acols = 10 * sum(ns), sum(ns)
+    ridx, aidx, jidx = [], [], []
+    k0 = a0 = 0
+    for l, n, (r0, _) in zip(ls, ns, offsets):
+        for part, m_rows in ((0, range(l + 1)), (1, range(l))):
+            for r in m_rows:
+                for j in range(n):
+                    ridx.append(2 * ((r0 + r) * kcols + k0 + j) + part)
+                    aidx.append(2 * ((r0 + r) * acols + a0 + j) + part)
+                    jidx.append([2 * ((r0 + r) * kcols + k0 + n * (1 + g) + j) + part for g in range(9)])
+        k0, a0 = k0 + 10 * n, a0 + n
+    out = (np.array(ridx), np.array(aidx), np.array(jidx).reshape(-1, 9))
+    for x in out:
+        x.setflags(write=False)
+    return out
 
 
 @cache
