@@ -38,7 +38,10 @@ def candidates(ma: ObjectMoments, mb: ObjectMoments, chosen: str, R0: np.ndarray
     ``proper``: True keeps rotations only, False rotoreflections only, None both.
     """
     hyps = [(chosen, R0)] + [h for m in METHODS.values() for h in m.hypotheses(ma, mb)]
-    return [(label, R) for label, R in hyps if proper is None or (np.linalg.det(R) > 0) == proper]
+    if proper is None:
+        return hyps
+    keep = (np.linalg.det(np.array([R for _, R in hyps])) > 0) == proper
+    return [h for h, k in zip(hyps, keep) if k]
 
 
 def _distinct(R1: np.ndarray, R2: np.ndarray) -> bool:

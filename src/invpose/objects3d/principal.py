@@ -51,13 +51,17 @@ def covariance_from_moments(M: np.ndarray) -> np.ndarray:
 
 def third_order_tensor(M: np.ndarray) -> np.ndarray:
     """Symmetric tensor ``T[i, j, k] = integral f x_i x_j x_k`` (3, 3, 3) from moments ``M``."""
-    T = np.empty((3, 3, 3))
-    for i in range(3):
-        for j in range(3):
-            for k in range(3):
-                e = np.bincount([i, j, k], minlength=3)
-                T[i, j, k] = M[e[0], e[1], e[2]]
-    return T
+    return M[_TENSOR_EXPONENTS]
+
+
+def _exponents() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """For each ``(i, j, k)`` the exponents ``(e_x, e_y, e_z)`` of ``x_i x_j x_k``, as index arrays (3, 3, 3)."""
+    ijk = np.indices((3, 3, 3)).reshape(3, -1).T
+    e = np.array([np.bincount(t, minlength=3) for t in ijk]).T.reshape(3, 3, 3, 3)
+    return e[0], e[1], e[2]
+
+
+_TENSOR_EXPONENTS = _exponents()
 
 
 def eigen_gap(eigenvalues: np.ndarray) -> float:
@@ -103,13 +107,16 @@ def principal_axes_from_moments(M: np.ndarray, *, proper_only: bool = False,
     T = third_order_tensor(M)
     m0 = M[0, 0, 0]
     sig = np.sqrt(np.maximum(w, 0)) + 1e-300
-    Tn = np.einsum("ijk,ia,jb,kc->abc", T, V, V, V) / m0  # third-order tensor in the eigenframe
+    # of the third-order tensor in the eigenframe, Tn = T(V, V, V) / m0, only Tn[i, i, i] and the traces
+    # sum_j Tn[i, j, j] = V^T (sum_q T[:, q, q]) / m0 (V orthogonal) are needed
+    diag3 = np.einsum("pqr,pi,qi,ri->i", T, V, V, V) / m0
+    traces = V.T @ np.einsum("pqq->p", T) / m0
     signs = np.ones(3)
     sizes = np.zeros(3)
     n_axes = 2 if proper_only else 3
     for i in range(n_axes):
-        skew = Tn[i, i, i] / sig[i] ** 3
-        dip = np.einsum("jj->", Tn[i]) / (sig[i] * np.sum(w))
+        skew = diag3[i] / sig[i] ** 3
+        dip = traces[i] / (sig[i] * np.sum(w))
         val = skew if abs(skew) > 0.05 else (dip if abs(dip) > abs(skew) else skew)
         sizes[i] = abs(val)
         signs[i] = 1.0 if val >= 0 else -1.0
