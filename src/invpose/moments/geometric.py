@@ -49,9 +49,28 @@ def _check_moments(M: Any) -> np.ndarray:
 
 
 def _truncate(M: np.ndarray) -> np.ndarray:
-    p, q, r = np.indices(M.shape)
-    M[p + q + r > M.shape[0] - 1] = 0.0
+    M[_beyond(M.shape[0])] = 0.0
     return M
+
+
+@cache
+def _beyond(n1: int) -> np.ndarray:
+    """Mask (n1, n1, n1) of the entries ``p + q + r > n1 - 1`` (read-only)."""
+    p, q, r = np.indices((n1,) * 3)
+    mask = p + q + r > n1 - 1
+    mask.setflags(write=False)
+    return mask
+
+
+@cache
+def _binomial_shift(n1: int) -> tuple[np.ndarray, np.ndarray]:
+    """``C(a, p)`` (0 where ``p > a``) and the exponents ``max(a - p, 0)``, each (n1, n1), read-only."""
+    a, p = np.indices((n1, n1))
+    coef = np.array([[comb(i, j) for j in range(n1)] for i in range(n1)], dtype=float)
+    expo = np.maximum(a - p, 0)
+    for x in (coef, expo):
+        x.setflags(write=False)
+    return coef, expo
 
 
 def translate_moments(M: Any, t: Any) -> np.ndarray:
@@ -87,13 +106,11 @@ def translate_moments(M: Any, t: Any) -> np.ndarray:
     """
     M = _check_moments(M)
     t = np.asarray(t, dtype=float).reshape(3)
-    n1 = M.shape[0]
-    B = np.zeros((3, n1, n1))
-    for a in range(n1):
-        for p in range(a + 1):
-            B[:, a, p] = comb(a, p) * t ** (a - p)
-    out = np.einsum("ap,bq,cr,pqr->abc", B[0], B[1], B[2], _truncate(M.copy()), optimize=True)
-    return _truncate(out)
+    coef, expo = _binomial_shift(M.shape[0])
+    B = coef * t[:, None, None] ** expo  # B[i, a, p] = C(a, p) t_i^(a-p)
+    out = np.einsum("ap,pqr->aqr", B[0], _truncate(M.copy()))  # one axis at a time (no path search)
+    out = np.einsum("bq,aqr->abr", B[1], out)
+    return _truncate(np.einsum("cr,abr->abc", B[2], out))
 
 
 @cache
@@ -166,6 +183,10 @@ def linear_transform_moments(M: Any, A: Any) -> np.ndarray:
     if A.shape != (3, 3) or not np.all(np.isfinite(A)):
         raise InputError(f"A must be a finite 3x3 matrix, got shape {A.shape}")
     order = M.shape[0] - 1
+    if not np.any(A - np.diag(np.diagonal(A))):  # axis-aligned (voxel spacing): M'[p, q, r] = A_xx^p A_yy^q A_zz^r M
+        k = np.arange(order + 1)
+        sx, sy, sz = (np.diagonal(A)[:, None] ** k).tolist() if order else ([1.0],) * 3
+        return _truncate(M * np.multiply.outer(np.multiply.outer(sx, sy), sz))
     exps, starts, _ = monomials(order)
     flat = M[exps[:, 0], exps[:, 1], exps[:, 2]]
     out = np.zeros_like(flat)
