@@ -6,7 +6,9 @@ The same sums as the numpy path: entry ``e`` of the stacked blocks is
 binomial theorem, :mod:`invpose.moments.wigner`), with ``(i, j)`` and ``(k, m)`` read from the flat
 indices ``idx[e, t] = (i width + j, k width + m)``. The refinement of :func:`invpose.align` evaluates
 a few blocks of degree <= 3 some twenty times per call, where numpy's per-call overhead (tens of
-microseconds) outweighs the arithmetic (a few hundred complex products).
+microseconds) outweighs the arithmetic (a few hundred complex products); :func:`acted_parts` also
+multiplies the blocks into the refinement's constant matrix and reads the residual and its derivatives
+out of the product (:meth:`invpose.objects3d.refine.MomentMismatch._parts`), in one call.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-__all__ = ["stacked_values"]
+__all__ = ["stacked_values", "acted_parts"]
 
 
 def _stacked_values(coef, idx, pos, width, z, out):  # pragma: no cover - compiled by numba
@@ -42,3 +44,29 @@ try:
     stacked_values = numba.njit(cache=True, **_OPTIONS)(_stacked_values)
 except RuntimeError:  # pragma: no cover - no writable cache location: compile in each process
     stacked_values = numba.njit(**_OPTIONS)(_stacked_values)
+
+
+def _acted_parts(coef, idx, pos, width, z, rows, M, sel, target, scale, out):  # pragma: no cover - numba
+    """``out[i] = (view(U @ M)[sel[i]] - target[i]) * scale``: the stacked blocks ``U`` (rows, cols) of the
+    one substitution ``z`` (4,) as in :func:`_stacked_values`, times ``M`` (cols, K), read at the flat
+    indices ``sel`` of the product's real view (``2 (r K + k) + (0 real | 1 imaginary)``)."""
+    cols, K = M.shape
+    U = np.zeros(rows * cols, np.complex128)
+    stacked_values(coef, idx, pos, width, z.reshape(1, 4), U.reshape(1, rows * cols))
+    for i in range(sel.shape[0]):
+        s = sel[i] >> 1
+        r = s // K
+        k = s - r * K
+        acc = 0j
+        for c in range(cols):
+            u = U[r * cols + c]
+            if u != 0:
+                acc += u * M[c, k]
+        out[i] = ((acc.imag if sel[i] & 1 else acc.real) - target[i]) * scale
+
+
+try:
+    #: ``acted_parts(coef, idx, pos, width, z, rows, M, sel, target, scale, out)``: see :func:`_acted_parts`
+    acted_parts = numba.njit(cache=True, **_OPTIONS)(_acted_parts)
+except RuntimeError:  # pragma: no cover - no writable cache location
+    acted_parts = numba.njit(**_OPTIONS)(_acted_parts)

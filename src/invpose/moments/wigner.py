@@ -115,6 +115,34 @@ def _stacked_table(ls: tuple[int, ...], top: bool, unitary: bool) -> tuple[np.nd
     return out
 
 
+def stacked_table(ls: tuple[int, ...], *, top: bool = False,
+                  unitary: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """The flattened monomial tables of :func:`mobius_stack` ``(coef (E, T), idx (E, T, 2), pos (E,),
+    width)``, cached per arguments: for callers that evaluate the same blocks many times.
+
+    Parameters
+    ----------
+    ls : tuple of int
+        Degrees.
+    top, unitary : bool, keyword-only
+        As :func:`stacked_blocks`.
+
+    Returns
+    -------
+    coef, idx, pos : read-only ndarrays
+    width : int
+        ``2 max(ls) + 1``, the length of each power table.
+
+    Examples
+    --------
+    >>> from invpose.moments.wigner import stacked_table
+    >>> coef, idx, pos, width = stacked_table((1, 2), top=True)
+    >>> coef.shape, idx.shape, pos.shape, width
+    ((21, 5), (21, 5, 2), (21,), 5)
+    """
+    return (*_stacked_table(tuple(int(l) for l in ls), bool(top), bool(unitary)), 2 * max(ls) + 1)
+
+
 def stacked_blocks(ls: tuple[int, ...], a: complex | np.ndarray, b: complex | np.ndarray, eps: int | np.ndarray = 1,
                    *, top: bool = False, unitary: bool = False) -> np.ndarray:
     """The blocks ``D_l`` (or ``U_l``, :func:`unitary_block`) of every degree in ``ls`` for
@@ -189,8 +217,7 @@ def mobius_stack(ls: tuple[int, ...], z: np.ndarray, *, top: bool = False, unita
     True
     """
     ls = tuple(int(l) for l in ls)
-    coef, idx, pos = _stacked_table(ls, bool(top), bool(unitary))
-    width = 2 * max(ls) + 1
+    coef, idx, pos, width = stacked_table(ls, top=top, unitary=unitary)
     z = np.asarray(z, dtype=complex)
     shape = block_offsets(ls, bool(top))[-1]
     out = np.zeros((z.shape[0], shape[0] * shape[1]), dtype=complex)

@@ -20,6 +20,7 @@ Layout of the invariant vector: the mass ``F_00`` first, then for ``n = 2..order
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 from typing import Any
 
 import numpy as np
@@ -110,8 +111,13 @@ def invariant_labels(order: int) -> tuple[str, ...]:
     >>> len(labels), labels[:3], labels[-1]
     (17, ('F_0,0^0 re', 'F_2,2^2 re', 'F_2,2^1 re'), 'F_3,1^1 im')
     """
+    return _labels(invariant_layout(order))
+
+
+@cache
+def _labels(layout: tuple[tuple[int, int], ...]) -> tuple[str, ...]:
     labels = ["F_0,0^0 re"]
-    for n, l in invariant_layout(order):
+    for n, l in layout:
         labels += [f"F_{n},{l}^{m} re" for m in range(l, -1, -1)]
         labels += [f"F_{n},{l}^{m} im" for m in range(l, 0, -1)]
     return tuple(labels)

@@ -25,6 +25,7 @@ from functools import cache
 import numpy as np
 
 from ..moments.spherical import decompose_rotoreflection, invariant_norm, norm_weights
+from .._accel import compiled
 from ..moments import wigner
 from ..moments.wigner import generators
 from ..rotations import cayley_klein_from_matrix, matrix_from_cayley_klein
@@ -119,6 +120,7 @@ class MomentMismatch:
         offsets = wigner.block_offsets(self._ls, top=True)
         self._ridx, self._aidx, self._jidx = _layout(self._ls, ns)
         ks, a0s = np.cumsum((0, *(10 * n for n in ns))), np.cumsum((0, *ns))
+        self._rows = offsets[-1][0]
         self._AJ = np.zeros((offsets[-1][1], ks[-1]), dtype=complex)
         self._A = np.zeros((offsets[-1][1], a0s[-1]), dtype=complex)
         B_stack = np.zeros((offsets[-1][0], a0s[-1]), dtype=complex)
@@ -129,10 +131,26 @@ class MomentMismatch:
             self._A[rows, a0 : a0 + n] = A
             B_stack[r0 : r0 + l + 1, a0 : a0 + n] = np.stack([self.wb[k] for k in self.keys if k[1] == l], 1)[: l + 1]
         self._target = B_stack.view(float).ravel()[self._aidx]
+        m = len(self._target)
+        # for the compiled path: residual and derivatives read in one pass (derivatives have no target)
+        self._sel = np.concatenate([self._ridx, self._jidx.ravel()])
+        self._sel_res = np.array(self._aidx)  # writable, as _sel: one compiled signature
+        self._sel_target = np.concatenate([self._target, np.zeros(9 * m)])
+        self._table = wigner.stacked_table(self._ls, top=True, unitary=True)
 
     def _parts(self, a: complex, b: complex, eps: int, jacobian: bool) -> tuple[np.ndarray, np.ndarray | None]:
         """Residual (m,) and, with ``jacobian``, its first (m, 3) and second (m, 6; pairs :data:`_PAIRS`)
         derivatives w.r.t. ``R expm([w]_x)`` at ``w = 0``, stacked as (m, 9)."""
+        kernel = compiled("invpose.moments._wigner_numba", "acted_parts")
+        if kernel is not None:
+            m = len(self._target)
+            z = np.array([a.conjugate() * eps, -b, b.conjugate() * eps, a])
+            n = len(self._sel) if jacobian else m
+            out = np.empty(n)
+            M = self._AJ if jacobian else self._A
+            sel = self._sel if jacobian else self._sel_res
+            kernel(*self._table, z, self._rows, M, sel, self._sel_target, 1.0 / self.norm, out)
+            return out[:m], (out[m:].reshape(m, 9) if jacobian else None)
         U = wigner.stacked_blocks(self._ls, a, b, eps, top=True, unitary=True)
         if not jacobian:
             v = (U @ self._A).view(float).ravel()
