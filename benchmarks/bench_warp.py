@@ -8,7 +8,9 @@ numba kernel (extra ``[fast]``) and with the pure-numpy fallback (``INVPOSE_NO_N
 against OpenCV (float32 output; its float32 path computes positions in float32, its float64 path
 rounds them to 1/32 px) and a bare scipy ``map_coordinates``
 (positions computed by numpy, no validity mask). Each figure is the median of ``--repeat`` runs in
-this process (the first, compiling call is reported apart). Accuracy: the largest deviation from a
+this process (the first, compiling call is reported apart); ours and OpenCV are timed in turns (one
+call each, repeated), so a load from other processes weighs on both alike, and the load average is
+printed. Accuracy: the largest deviation from a
 float64 bilinear reference (positions and the 002 formula in float64) over the valid pixels.
 """
 
@@ -17,6 +19,7 @@ from __future__ import annotations
 import argparse
 import os
 import time
+from functools import partial
 
 import numpy as np
 from scipy import ndimage
@@ -39,6 +42,17 @@ def _median_ms(fn, repeat):
         fn()
         out.append(time.perf_counter() - t)
     return 1e3 * float(np.median(out))
+
+
+def _paired_ms(fa, fb, repeat):
+    """Medians (ms) of ``fa`` and ``fb`` called in turns, ``repeat`` times each."""
+    ta, tb = [], []
+    for _ in range(repeat):
+        for fn, out in ((fa, ta), (fb, tb)):
+            t = time.perf_counter()
+            fn()
+            out.append(time.perf_counter() - t)
+    return 1e3 * float(np.median(ta)), 1e3 * float(np.median(tb))
 
 
 def _positions(Hinv, shape):
@@ -73,6 +87,7 @@ def main() -> None:
     Hinv = np.linalg.inv(Hm)
     ref, rvalid = _reference(img, Hinv)
     print(f"# warp_projective, {n}x{n} float32, camera rotation; {os.cpu_count()} CPUs; median of {rep} runs")
+    print("load average at start: " + " / ".join(f"{x:.2f}" for x in os.getloadavg()) + " (1 / 5 / 15 min)")
     print(f"numba kernel available: {_warp_kernel.compiled_kernel() is not None}")
     t = time.perf_counter()
     warp_projective(img, Hm)
@@ -80,12 +95,13 @@ def main() -> None:
 
     rows = []
     for interp in ("bilinear", "nearest"):
-        fast = _median_ms(lambda interp=interp: warp_projective(img, Hm, interp=interp), rep)
-        row = {"interp": interp, "ours": fast}
-        if cv2 is not None:
-            flag = cv2.INTER_LINEAR if interp == "bilinear" else cv2.INTER_NEAREST
-            row["cv2"] = _median_ms(lambda flag=flag: cv2.warpPerspective(img, Hm, (n, n), flags=flag), rep)
-        rows.append(row)
+        ours = partial(warp_projective, img, Hm, interp=interp)
+        if cv2 is None:
+            rows.append({"interp": interp, "ours": _median_ms(ours, rep)})
+            continue
+        flag = cv2.INTER_LINEAR if interp == "bilinear" else cv2.INTER_NEAREST
+        fast, cv = _paired_ms(ours, lambda flag=flag: cv2.warpPerspective(img, Hm, (n, n), flags=flag), rep)
+        rows.append({"interp": interp, "ours": fast, "cv2": cv})
     saved = _warp_kernel.compiled_kernel
     _warp_kernel.compiled_kernel = lambda: None
     try:

@@ -96,6 +96,39 @@ def test_colour_is_every_channel_warped_alike(path):
         np.testing.assert_array_equal(got[..., c], warp_projective(np.ascontiguousarray(img[..., c]), Hm))
 
 
+@pytest.mark.parametrize("interp", ["bilinear", "nearest"])
+@pytest.mark.parametrize("kind", ["grey-float32", "colour-uint8"])
+def test_tiles_and_thread_bands_match_the_reference(path, interp, kind):
+    """Outputs larger than one tile (128 x 128), with partial tiles at the right and bottom edges: one
+    run in the calling thread (tile seams inside a band) and one above SERIAL_PIXELS (bands on the
+    pool): every tile and band seam is exact."""
+    rng = np.random.default_rng(21)
+    shape = (211, 333, 3) if kind == "colour-uint8" else (211, 333)
+    img = (rng.random(shape) * 255).astype(np.uint8 if kind == "colour-uint8" else np.float32)
+    Hm = np.array([[0.96, -0.29, 40.0], [0.27, 0.95, -30.0], [2e-4, -3e-4, 1.0]])
+    serial, banded = (200, 300), (270, 301)
+    assert serial[0] * serial[1] < _warp_kernel.SERIAL_PIXELS <= banded[0] * banded[1]
+    for out_shape in (serial, banded):
+        got, valid = warp_projective(img, Hm, out_shape, interp=interp, fill=7.5, return_mask=True)
+        ref, rvalid = _reference(img, Hm, out_shape, interp, fill=7.5)
+        np.testing.assert_array_equal(valid, rvalid)
+        assert 0.3 < valid.mean() < 0.95  # both valid pixels and fill in the picture
+        np.testing.assert_allclose(got, ref, rtol=0, atol=1e-9 * 255)
+
+
+@pytest.mark.parametrize("interp", ["bilinear", "nearest"])
+@pytest.mark.parametrize("shape", [(1, 7), (9, 1), (1, 1), (2, 2)])
+def test_one_pixel_wide_or_high_images(path, interp, shape):
+    """A single row or column is its own edge: bilinear along it, replicated across it."""
+    img = np.arange(1.0, 1.0 + np.prod(shape)).reshape(shape) * 3.0
+    Hm = np.array([[1.1, 0.05, 0.2], [-0.04, 0.9, 0.3], [0.0, 0.0, 1.0]])
+    got, valid = warp_projective(img, Hm, (5, 8), interp=interp, fill=-1.0, return_mask=True)
+    ref, rvalid = _reference(img, Hm, (5, 8), interp, fill=-1.0)
+    np.testing.assert_array_equal(valid, rvalid)
+    assert valid.any()
+    np.testing.assert_allclose(got, ref, rtol=0, atol=1e-12)
+
+
 def test_kernel_and_fallback_agree_on_edges_and_strided_input(monkeypatch):
     pytest.importorskip("numba")
     rng = np.random.default_rng(8)

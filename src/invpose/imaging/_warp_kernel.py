@@ -11,7 +11,8 @@ with ``x_a, x_b`` the upper-left / upper-right and ``x_c, x_d`` the lower-left /
 neighbours, edge pixels replicated (``scipy.ndimage.map_coordinates(order=1, mode="nearest")``).
 
 * :func:`compiled_kernel`: a numba kernel (optional dependency, extra ``[fast]``) over bands of
-  output rows, run on a thread pool (one thread per available core; the kernel releases the GIL).
+  output rows, each band in 128 x 128 tiles (:mod:`._warp_numba` says why and what it measured), run
+  on a thread pool (one thread per available core; the kernel releases the GIL).
   Compiled on first use per input dtype and cached on disk (``cache=True``).
 * :func:`numpy_tile`: without numba, the same positions and validity in numpy and the bilinear
   formula by ``scipy.ndimage.map_coordinates(order=1, mode="nearest", prefilter=False)`` (the same

@@ -5,6 +5,22 @@ Arithmetic and conventions: see :mod:`invpose.imaging._warp_kernel` (002_b1031b9
 caller runs bands of rows on a thread pool (a ``parallel=True`` kernel measured 3x longer to compile,
 for no gain). Compiled on first use per input dtype (about 1 s), cached on disk where the package
 directory is writable.
+
+Layout of the work (measured on a 2-core Xeon, 2048^2 float32, ``benchmarks/bench_warp.py``):
+
+* **Tiles** of ``TILE_ROWS x TILE_COLS`` output pixels. Along one output row the samples of a
+  rotated image cross ~600 source rows, whose 8 KB stride maps them onto the same cache sets; a tile
+  keeps what it reads in L2 (the whole kernel on one thread: 70 ms in row order, 44 ms in 128 x 128
+  tiles; 64 x 64 and 256 x 256 tiles measured 5-20% slower than 128 x 128).
+* Per tile row, three short loops over L1-resident buffers of ``TILE_COLS`` entries: (1) positions,
+  weights, validity and flat indices, vectorized by LLVM (two float64 divisions a pixel are its floor);
+  (2) the gathers, scalar loads (LLVM emits no ``vgather`` for this CPU; the same loop compiled
+  with ``vgather`` by gcc measured slower here);
+  (3) the 002 formula in float64 and the fill, vectorized.
+* No array is passed to a non-inlined function inside the loops (each such call updates reference
+  counts: measured +25% here); the per-pixel helpers are inlined scalar functions. A reciprocal instead
+  of the two divisions, and fma contraction, measured no gain: the positions stay bit-identical to the
+  numpy path.
 """
 
 from __future__ import annotations
@@ -13,20 +29,34 @@ import numba
 import numpy as np
 
 
-__all__ = ["warp_kernel"]
+__all__ = ["warp_kernel", "TILE_ROWS", "TILE_COLS"]
+
+#: output rows of one tile
+TILE_ROWS = 128
+#: output columns of one tile (the length of the per-row buffers)
+TILE_COLS = 128
 
 
 @numba.njit(inline="always")
-def _coords(hinv, x, y, w, h):
-    """Sample position of output pixel (x, y), clamped into [0, W-1] x [0, H-1], and its validity."""
-    q2 = hinv[2, 0] * x + hinv[2, 1] * y + hinv[2, 2]
-    xs = (hinv[0, 0] * x + hinv[0, 1] * y + hinv[0, 2]) / q2
-    ys = (hinv[1, 0] * x + hinv[1, 1] * y + hinv[1, 2]) / q2
+def _sample(hinv, x, a1, b1, c1, w, h):  # pragma: no cover - compiled by numba
+    """Sample position ``H^-1 (x, y, 1)`` of output pixel x on the row y (row terms ``a1, b1, c1 =
+    hinv[:, 1] * y``) and its validity; (0, 0) where invalid. Same operation order as the numpy path."""
+    q2 = hinv[2, 0] * x + c1 + hinv[2, 2]
+    xs = (hinv[0, 0] * x + a1 + hinv[0, 2]) / q2
+    ys = (hinv[1, 0] * x + b1 + hinv[1, 2]) / q2
     ok = (q2 > 0.0) & (xs >= -0.5) & (xs <= w - 0.5) & (ys >= -0.5) & (ys <= h - 0.5)
-    # selects, not branches: the position loop vectorizes
-    xs = min(max(xs, 0.0), w - 1.0) if ok else 0.0
-    ys = min(max(ys, 0.0), h - 1.0) if ok else 0.0
-    return xs, ys, ok
+    # selects, not branches: the position loop vectorizes (and int() never sees NaN or inf)
+    return (xs if ok else 0.0), (ys if ok else 0.0), ok
+
+
+@numba.njit(inline="always")
+def _bilinear(a, b, c, d, e, f):  # pragma: no cover - compiled by numba
+    """002 "Interpolation": ``x_a + eps (x_b - x_a) + eta (x_c - x_a) + eps eta (x_a - x_b - x_c + x_d)``."""
+    xa = np.float64(a)
+    xb = np.float64(b)
+    xc = np.float64(c)
+    xd = np.float64(d)
+    return xa + e * (xb - xa) + f * (xc - xa) + e * f * (xa - xb - xc + xd)
 
 
 def _kernel(img, hinv, fill, nearest, out, valid, r0, r1):  # pragma: no cover - compiled by numba
@@ -35,55 +65,77 @@ def _kernel(img, hinv, fill, nearest, out, valid, r0, r1):  # pragma: no cover -
     ho, wo = valid.shape
     src = img.reshape(h * w * nc)
     dst = out.reshape(ho * wo * nc)
-    # per output row: (1) positions, weights and flat indices (unsigned: no wrap-around test),
-    # vectorized; (2) the gathers, one channel at a time, fill where invalid
-    ia = np.empty(wo, np.uintp)
-    ib = np.empty(wo, np.uintp)
-    ic = np.empty(wo, np.uintp)
-    id_ = np.empty(wo, np.uintp)
-    eps = np.empty(wo)
-    eta = np.empty(wo)
-    ok = np.empty(wo, np.bool_)
-    for i in range(r0, r1):
-        y = float(i)
-        if nearest:
-            for j in range(wo):
-                xs, ys, ok[j] = _coords(hinv, float(j), y, w, h)
-                # floor(x + 1/2) of the unclamped sample = round-half-up of the clamped one
-                ia[j] = (min(int(ys + 0.5), h - 1) * w + min(int(xs + 0.5), w - 1)) * nc
-        else:
-            for j in range(wo):
-                xs, ys, ok[j] = _coords(hinv, float(j), y, w, h)
-                # clamped into [0, W-1] x [0, H-1]: the edge replication (eps or eta is 0)
-                j0 = int(xs)
-                i0 = int(ys)
-                eps[j] = xs - j0
-                eta[j] = ys - i0
-                a = (i0 * w + j0) * nc
-                b = a + (nc if j0 < w - 1 else 0)
-                down = w * nc if i0 < h - 1 else 0
-                ia[j] = a
-                ib[j] = b
-                ic[j] = a + down
-                id_[j] = b + down
-        base = i * wo * nc
-        for c in range(nc):
-            cu = np.uintp(c)
-            if nearest:
-                for j in range(wo):
-                    v = np.float64(src[ia[j] + cu])
-                    dst[np.uintp(base + j * nc + c)] = v if ok[j] else fill
-            else:
-                for j in range(wo):
-                    xa = np.float64(src[ia[j] + cu])
-                    xb = np.float64(src[ib[j] + cu])
-                    xc = np.float64(src[ic[j] + cu])
-                    xd = np.float64(src[id_[j] + cu])
-                    e = eps[j]
-                    f = eta[j]
-                    v = xa + e * (xb - xa) + f * (xc - xa) + e * f * (xa - xb - xc + xd)
-                    dst[np.uintp(base + j * nc + c)] = v if ok[j] else fill
-        valid[i] = ok
+    # the four neighbours as one index into four views: right (b), below (c), below right (d);
+    # a one-pixel-wide or -high image replicates its only column or row (step 0)
+    sx = nc if w > 1 else 0
+    sy = w * nc if h > 1 else 0
+    src_b = src[sx:]
+    src_c = src[sy:]
+    src_d = src[sx + sy:]
+    # the upper-left neighbour at most (W-2, H-2): a sample on the last column or row takes weight 1
+    # on its right or lower neighbour, the same value as the clamped formula (edge replication)
+    jcap = max(w - 2, 0)
+    icap = max(h - 2, 0)
+    idx = np.empty(TILE_COLS, np.uintp)  # unsigned: no negative-index wrap-around test in the gathers
+    eps = np.empty(TILE_COLS)
+    eta = np.empty(TILE_COLS)
+    ga = np.empty(TILE_COLS, img.dtype)
+    gb = np.empty(TILE_COLS, img.dtype)
+    gc = np.empty(TILE_COLS, img.dtype)
+    gd = np.empty(TILE_COLS, img.dtype)
+    for t0 in range(r0, r1, TILE_ROWS):
+        for c0 in range(0, wo, TILE_COLS):
+            m = min(TILE_COLS, wo - c0)
+            for i in range(t0, min(t0 + TILE_ROWS, r1)):
+                y = float(i)
+                a1 = hinv[0, 1] * y
+                b1 = hinv[1, 1] * y
+                c1 = hinv[2, 1] * y
+                ok = valid[i, c0 : c0 + m]
+                seg = dst[(i * wo + c0) * nc : (i * wo + c0 + m) * nc]
+                # (1) positions, validity, weights and indices (vectorized)
+                if nearest:
+                    for k in range(m):
+                        xs, ys, ok[k] = _sample(hinv, float(c0 + k), a1, b1, c1, w, h)
+                        # floor(x + 1/2) of a valid sample (x >= -1/2), its last half-pixel clamped in
+                        idx[k] = (min(int(ys + 0.5), h - 1) * w + min(int(xs + 0.5), w - 1)) * nc
+                else:
+                    for k in range(m):
+                        xs, ys, ok[k] = _sample(hinv, float(c0 + k), a1, b1, c1, w, h)
+                        xs = min(max(xs, 0.0), w - 1.0)  # the outer half-pixel ring: edge replicated
+                        ys = min(max(ys, 0.0), h - 1.0)
+                        j0 = min(int(xs), jcap)
+                        i0 = min(int(ys), icap)
+                        eps[k] = xs - j0
+                        eta[k] = ys - i0
+                        idx[k] = (i0 * w + j0) * nc
+                for c in range(nc):
+                    cu = np.uintp(c)
+                    # (2) gathers (scalar loads), (3) float64 value and fill (vectorized where nc == 1)
+                    if nearest:
+                        for k in range(m):
+                            ga[k] = src[idx[k] + cu]
+                        if nc == 1:
+                            for k in range(m):
+                                seg[k] = np.float64(ga[k]) if ok[k] else fill
+                        else:
+                            for k in range(m):
+                                seg[k * nc + c] = np.float64(ga[k]) if ok[k] else fill
+                        continue
+                    for k in range(m):
+                        a = idx[k] + cu
+                        ga[k] = src[a]
+                        gb[k] = src_b[a]
+                        gc[k] = src_c[a]
+                        gd[k] = src_d[a]
+                    if nc == 1:
+                        for k in range(m):
+                            v = _bilinear(ga[k], gb[k], gc[k], gd[k], eps[k], eta[k])
+                            seg[k] = v if ok[k] else fill
+                    else:
+                        for k in range(m):
+                            v = _bilinear(ga[k], gb[k], gc[k], gd[k], eps[k], eta[k])
+                            seg[k * nc + c] = v if ok[k] else fill
 
 
 _OPTIONS = dict(nogil=True, error_model="numpy")

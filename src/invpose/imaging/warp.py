@@ -18,7 +18,8 @@ positive (a point behind the camera or beyond the horizon is not seen); invalid 
 Inside the pixel area bilinear interpolation replicates the edge pixels for the outer half-pixel ring.
 
 Speed: :func:`warp_projective` runs one pixel loop (:mod:`._warp_kernel`): a numba kernel
-when numba is installed (extra ``[fast]``; tiled, one thread per core, about OpenCV's speed), else
+when numba is installed (extra ``[fast]``; tiled, one thread per core, within 2x of
+``cv2.warpPerspective`` on a 2048^2 float32 image, ``benchmarks/bench_warp.py``), else
 the same arithmetic in numpy, band by band. Colour images keep their channels. :func:`sample` (scattered
 points) uses scipy: ``map_coordinates(order=1, mode="nearest", prefilter=False)`` is
 exactly that bilinear formula with edge replication. It is not used for the validity rule: its
