@@ -41,23 +41,36 @@ def _median(fn, repeat: int = 7) -> float:
     return float(np.median(times))
 
 
-def speed_rows(n_points: int = 400, size: int = 192, repeat: int = 7) -> None:
-    """The two speed rows: public calls on plain arrays, validation included, medians."""
+def _in_turns(fns, repeat: int) -> list[float]:
+    """Median time of each function, the functions timed in turns (one call of each per round), so that
+    a change of machine load hits them alike."""
+    times: list[list[float]] = [[] for _ in fns]
+    for _ in range(repeat):
+        for t, fn in zip(times, fns):
+            t0 = time.perf_counter()
+            fn()
+            t.append(time.perf_counter() - t0)
+    return [float(np.median(t)) for t in times]
+
+
+def speed_rows(n_points: int = 400, size: int = 192, repeat: int = 9) -> None:
+    """The two speed rows: public calls on plain arrays, validation included, medians of calls timed in
+    turns with their anchor."""
     rng = np.random.default_rng(0)
     X, _ = datasets.sample_points("asymmetric", n_points, seed=0)
     R = random_rotoreflection(rng, False)
     Y = X @ R.T + 1.0
     invpose.align(X, Y)  # warm caches (imports, lru tables)
-    t_pose = _median(lambda: (invpose.pose(X), invpose.pose(Y)), repeat)
-    t_pts = _median(lambda: invpose.align(X, Y), repeat)
+    t_pose, t_pts = _in_turns([lambda: (invpose.pose(X), invpose.pose(Y)), lambda: invpose.align(X, Y)], repeat)
     shape = (size,) * 3
     va = np.asarray(datasets.sample_volume("asymmetric", shape, dtype=np.float32).data)
     c = datasets.volume_center(shape)
     vb = np.asarray(datasets.rotoreflected_volume(datasets.sample_blobs("asymmetric", shape), R, c - R @ c, shape,
                                                   dtype=np.float32).data)
-    t_mom = _median(lambda: (invpose.geometric_moments(va, order=4), invpose.geometric_moments(vb, order=4)), repeat)
-    t_vol = _median(lambda: invpose.align(va, vb), repeat)
-    print(f"\n## speed rows (median of {repeat} runs, one process)")
+    invpose.align(va, vb)  # first call of the volume path (compiled kernels load from the disk cache)
+    t_mom, t_vol = _in_turns([lambda: (invpose.geometric_moments(va, order=4), invpose.geometric_moments(vb, order=4)),
+                              lambda: invpose.align(va, vb)], repeat)
+    print(f"\n## speed rows (median of {repeat} runs each, timed in turns with the anchor, one process)")
     print(f"align(X, Y), {n_points}-point sets: {1e3 * t_pts:.2f} ms; two pose() {1e3 * t_pose:.2f} ms; "
           f"ratio {t_pts / t_pose:.2f}x (goal <= 3x)")
     print(f"align(a, b), two {size}^3 float32 arrays: {1e3 * t_vol:.1f} ms; two order-4 geometric_moments "

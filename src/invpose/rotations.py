@@ -111,6 +111,11 @@ def matrix_from_cayley_klein(a: np.ndarray | complex, b: np.ndarray | complex) -
      [ 0.  0. -1.]
      [ 0.  1.  0.]]
     """
+    if np.isscalar(a) and np.isscalar(b):  # one rotation: Python complex arithmetic, one array
+        a, b = complex(a), complex(b)
+        s, d, ab, abc = a * a + b * b, a * a - b * b, a * b, a * b.conjugate()
+        return np.array([[s.real, -d.imag, 2 * ab.imag], [s.imag, d.real, -2 * ab.real],
+                         [2 * abc.imag, 2 * abc.real, abs(a) ** 2 - abs(b) ** 2]])
     a = np.asarray(a, dtype=complex)
     b = np.asarray(b, dtype=complex)
     s = a * a + b * b

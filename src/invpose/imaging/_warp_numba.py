@@ -109,32 +109,32 @@ def _kernel(img, hinv, fill, nearest, out, valid, r0, r1):  # pragma: no cover -
                         eps[k] = xs - j0
                         eta[k] = ys - i0
                         idx[k] = (i0 * w + j0) * nc
-                for c in range(nc):
-                    cu = np.uintp(c)
-                    # (2) gathers (scalar loads), (3) float64 value and fill (vectorized where nc == 1)
-                    if nearest:
-                        for k in range(m):
-                            ga[k] = src[idx[k] + cu]
-                        if nc == 1:
-                            for k in range(m):
-                                seg[k] = np.float64(ga[k]) if ok[k] else fill
-                        else:
-                            for k in range(m):
-                                seg[k * nc + c] = np.float64(ga[k]) if ok[k] else fill
-                        continue
+                # (2) gathers (scalar loads), (3) float64 value and fill: one channel in two loops (the
+                # second vectorized), several channels in one loop (a pixel's channels are adjacent)
+                if nearest and nc == 1:
                     for k in range(m):
-                        a = idx[k] + cu
+                        ga[k] = src[idx[k]]
+                    for k in range(m):
+                        seg[k] = np.float64(ga[k]) if ok[k] else fill
+                elif nearest:
+                    for k in range(m):
+                        for c in range(nc):
+                            seg[k * nc + c] = np.float64(src[idx[k] + np.uintp(c)]) if ok[k] else fill
+                elif nc == 1:
+                    for k in range(m):
+                        a = idx[k]
                         ga[k] = src[a]
                         gb[k] = src_b[a]
                         gc[k] = src_c[a]
                         gd[k] = src_d[a]
-                    if nc == 1:
-                        for k in range(m):
-                            v = _bilinear(ga[k], gb[k], gc[k], gd[k], eps[k], eta[k])
-                            seg[k] = v if ok[k] else fill
-                    else:
-                        for k in range(m):
-                            v = _bilinear(ga[k], gb[k], gc[k], gd[k], eps[k], eta[k])
+                    for k in range(m):
+                        v = _bilinear(ga[k], gb[k], gc[k], gd[k], eps[k], eta[k])
+                        seg[k] = v if ok[k] else fill
+                else:
+                    for k in range(m):
+                        for c in range(nc):
+                            a = idx[k] + np.uintp(c)
+                            v = _bilinear(src[a], src_b[a], src_c[a], src_d[a], eps[k], eta[k])
                             seg[k * nc + c] = v if ok[k] else fill
 
 

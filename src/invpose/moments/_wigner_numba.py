@@ -16,7 +16,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-__all__ = ["stacked_values", "acted_parts"]
+__all__ = ["stacked_values", "acted_parts", "normal_sums"]
 
 
 def _stacked_values(coef, idx, pos, width, z, out):  # pragma: no cover - compiled by numba
@@ -53,16 +53,41 @@ def _acted_parts(coef, idx, pos, width, z, rows, M, sel, target, scale, out):  #
     cols, K = M.shape
     U = np.zeros(rows * cols, np.complex128)
     stacked_values(coef, idx, pos, width, z.reshape(1, 4), U.reshape(1, rows * cols))
-    for i in range(sel.shape[0]):
-        s = sel[i] >> 1
-        r = s // K
-        k = s - r * K
-        acc = 0j
+    P = np.zeros(rows * K, np.complex128)  # U @ M, skipping U's zeros (its blocks are diagonal)
+    for r in range(rows):
         for c in range(cols):
             u = U[r * cols + c]
             if u != 0:
-                acc += u * M[c, k]
-        out[i] = ((acc.imag if sel[i] & 1 else acc.real) - target[i]) * scale
+                for k in range(K):
+                    P[r * K + k] += u * M[c, k]
+    for i in range(sel.shape[0]):
+        v = P[sel[i] >> 1]
+        out[i] = ((v.imag if sel[i] & 1 else v.real) - target[i]) * scale
+
+
+def _normal_sums(out, m, red):  # pragma: no cover - compiled by numba
+    """From ``out = (r (m,), D (m, 9) ravelled)``: ``red = (r.r, r @ D (9), J^T J (6: i <= j))``, ``J = D[:, :3]``."""
+    for k in range(red.shape[0]):
+        red[k] = 0.0
+    for i in range(m):
+        ri = out[i]
+        red[0] += ri * ri
+        d = out[m + 9 * i : m + 9 * i + 9]
+        for j in range(9):
+            red[1 + j] += ri * d[j]
+        red[10] += d[0] * d[0]
+        red[11] += d[0] * d[1]
+        red[12] += d[0] * d[2]
+        red[13] += d[1] * d[1]
+        red[14] += d[1] * d[2]
+        red[15] += d[2] * d[2]
+
+
+try:
+    #: ``normal_sums(out, m, red)``: see :func:`_normal_sums`
+    normal_sums = numba.njit(cache=True, **_OPTIONS)(_normal_sums)
+except RuntimeError:  # pragma: no cover - no writable cache location
+    normal_sums = numba.njit(**_OPTIONS)(_normal_sums)
 
 
 try:

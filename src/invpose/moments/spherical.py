@@ -370,7 +370,7 @@ def mobius_transform(
     """
     F = np.asarray(F, dtype=complex)
     l = (F.shape[0] - 1) // 2
-    return np.tensordot(_mobius_matrix(l, alpha, beta, gamma, delta), F, axes=(1, 0)) * complex(kappa) ** (-l)
+    return (_mobius_matrix(l, alpha, beta, gamma, delta) @ F) * complex(kappa) ** (-l)
 
 
 def _mobius_matrix(l: int, alpha: complex, beta: complex, gamma: complex, delta: complex) -> np.ndarray:

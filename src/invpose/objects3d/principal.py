@@ -122,7 +122,8 @@ def principal_axes_from_moments(M: np.ndarray, *, proper_only: bool = False,
         signs[i] = 1.0 if val >= 0 else -1.0
     R = V * signs
     if proper_only:
-        R[:, 2] = np.cross(R[:, 0], R[:, 1])
+        (x1, y1, z1), (x2, y2, z2) = R[:, 0].tolist(), R[:, 1].tolist()
+        R[:, 2] = (y1 * z2 - z1 * y2, z1 * x2 - x1 * z2, x1 * y2 - y1 * x2)  # e_1 x e_2
         sizes[2] = np.inf
     cond = {"gap": gap, "sign": float(sizes.min())}
     if not gap > tol:

@@ -45,6 +45,7 @@ ROUNDING_STEP = 1e-9
 #: Index pairs (i <= j) of the second derivatives, and the map of a 6-vector onto a symmetric 3x3.
 _PAIRS = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
 _SYM = np.array([[0, 1, 2], [1, 3, 4], [2, 4, 5]])
+_TRIU = np.triu_indices(3)  # the pairs _PAIRS of a symmetric 3x3, in order
 
 
 @dataclass(frozen=True)
@@ -146,7 +147,7 @@ class MomentMismatch:
             m = len(self._target)
             z = np.array([a.conjugate() * eps, -b, b.conjugate() * eps, a])
             n = len(self._sel) if jacobian else m
-            out = np.empty(n)
+            out = self._out = np.empty(n)
             M = self._AJ if jacobian else self._A
             sel = self._sel if jacobian else self._sel_res
             kernel(*self._table, z, self._rows, M, sel, self._sel_target, 1.0 / self.norm, out)
@@ -157,6 +158,18 @@ class MomentMismatch:
             return (v[self._aidx] - self._target) / self.norm, None
         v = (U @ self._AJ).view(float).ravel()
         return (v[self._ridx] - self._target) / self.norm, v[self._jidx] / self.norm
+
+    def _normal(self, a: complex, b: complex, eps: int) -> tuple[np.ndarray, list[float]]:
+        """The derivatives ``D`` (m, 9) of :meth:`_parts` and, as Python floats, the pieces of the normal
+        equations: ``[r.r, r @ D (9), J^T J (6, pairs _PAIRS)]`` with ``J = D[:, :3]``."""
+        r, D = self._parts(a, b, eps, True)
+        kernel = compiled("invpose.moments._wigner_numba", "normal_sums")
+        if kernel is not None:
+            red = np.empty(16)
+            kernel(self._out, len(r), red)
+            return D, red.tolist()
+        J = D[:, :3]
+        return D, [float(r @ r), *(r @ D).tolist(), *(J.T @ J)[_TRIU].tolist()]
 
     def vector(self, R: np.ndarray) -> np.ndarray:
         """Residual vector (real), relative to the size of b's weighted moments."""
@@ -206,31 +219,31 @@ class MomentMismatch:
         ``start``: ``R0``'s ``(a, b, eps)`` where :meth:`starts` has it already."""
         a0, b0, eps = decompose_rotoreflection(R0) if start is None else start
         aq, bq = 1.0 + 0j, 0j  # Cayley-Klein parameters of R0^T R
-        r, D = self._parts(a0, b0, eps, True)
-        cost0 = cost = float(r @ r)
+        D, red = self._normal(a0, b0, eps)
+        cost0 = cost = red[0]
         lam = 0.0  # Marquardt's damping relative to diag(J^T J), used where a Newton step fails
         for _ in range(MAX_ITER):
-            J = D[:, :3]
-            Hgn, rD = J.T @ J, r @ D
-            if not math.isfinite(float(Hgn.sum())):
+            jtj = red[10:]  # J^T J, pairs _PAIRS
+            if not all(map(math.isfinite, jtj)):
                 break
-            g = rD[:3]
-            H = Hgn + rD[3:][_SYM]  # the full Hessian of cost / 2
+            g = [-x for x in red[1:4]]
+            H = [x + y for x, y in zip(jtj, red[4:10])]  # the full Hessian of cost / 2
             newton = lam == 0.0 and _positive_definite(H)
             while True:
-                step = _solve3(H if newton else Hgn + lam * np.diag(np.diag(Hgn)), -g)
-                size = math.sqrt(float(step @ step))
+                damped = [x * (1.0 + lam) if k in (0, 3, 5) else x for k, x in enumerate(jtj)]
+                step = _solve3(H if newton else damped, g)
+                size = math.sqrt(sum(x * x for x in step))
                 if size < STEP_TOL:
                     break
                 ta, tb = _compose(aq, bq, *_cayley_klein_of_rotvec(step, size))
-                r_new, D_new = self._parts(*_compose(a0, b0, ta, tb), eps, True)
-                cost_new = float(r_new @ r_new)
+                D_new, red_new = self._normal(*_compose(a0, b0, ta, tb), eps)
+                cost_new = red_new[0]
                 if cost_new < cost or lam > LAMBDA_MAX or size < ROUNDING_STEP:
                     break
                 newton, lam = False, max(1e-6, 10.0 * lam)
             if size < STEP_TOL or not cost_new < cost:
                 break
-            aq, bq, r, D, cost = ta, tb, r_new, D_new, cost_new
+            aq, bq, D, red, cost = ta, tb, D_new, red_new, cost_new
             lam = 0.1 * lam if lam > 1e-5 else 0.0
         J = D[:, :3]
         nq = np.hypot(abs(aq), abs(bq))
@@ -282,25 +295,26 @@ def derivative_generators(l: int) -> np.ndarray:
 SINGULAR_DET = 1e-12
 
 
-def _solve3(H: np.ndarray, g: np.ndarray) -> np.ndarray:
-    """``H x = g`` for the 3x3 normal equations by Cramer's rule (Python floats: no LAPACK call per
-    iteration); least squares where ``H`` is singular or nearly so."""
-    (a, b, c), (d, e, f), (p, q, r) = H.tolist()
-    u, v, w = g.tolist()
-    c0, c1, c2 = e * r - f * q, f * p - d * r, d * q - e * p  # cofactors of the first row
+def _solve3(H: list[float], g: list[float]) -> list[float]:
+    """``H x = g`` for the symmetric 3x3 normal equations, ``H`` given by its pairs :data:`_PAIRS`, by
+    Cramer's rule (Python floats: no LAPACK call per iteration); least squares where ``H`` is
+    singular or nearly so."""
+    a, b, c, e, f, r = H
+    u, v, w = g
+    c0, c1, c2 = e * r - f * f, f * c - b * r, b * f - e * c  # cofactors of the first row
     det = a * c0 + b * c1 + c * c2
-    scale = max(abs(a), abs(b), abs(c), abs(d), abs(e), abs(f), abs(p), abs(q), abs(r))
-    if not abs(det) > SINGULAR_DET * scale**3:
-        return np.linalg.lstsq(H, g, rcond=None)[0]
-    x = (u * c0 + b * (f * w - v * r) + c * (v * q - e * w)) / det
-    y = (a * (v * r - f * w) + u * c1 + c * (d * w - v * p)) / det
-    z = (a * (e * w - v * q) + b * (v * p - d * w) + u * c2) / det
-    return np.array([x, y, z])
+    if not abs(det) > SINGULAR_DET * max(map(abs, H)) ** 3:
+        return np.linalg.lstsq(np.array(H)[_SYM], np.array(g), rcond=None)[0].tolist()
+    x = (u * c0 + b * (f * w - v * r) + c * (v * f - e * w)) / det
+    y = (a * (v * r - f * w) + u * c1 + c * (b * w - v * c)) / det
+    z = (a * (e * w - v * f) + b * (v * c - b * w) + u * c2) / det
+    return [x, y, z]
 
 
-def _positive_definite(H: np.ndarray) -> bool:
-    """Sylvester's criterion for a symmetric 3x3 ``H``: all leading principal minors positive."""
-    (a, b, c), (_, d, e), (_, _, f) = H.tolist()
+def _positive_definite(H: list[float]) -> bool:
+    """Sylvester's criterion for the symmetric 3x3 ``H`` given by its pairs :data:`_PAIRS`: all leading
+    principal minors positive."""
+    a, b, c, d, e, f = H
     m2 = a * d - b * b
     return a > 0 and m2 > 0 and (m2 * f - a * e * e + 2 * b * c * e - d * c * c) > 0
 
@@ -310,11 +324,11 @@ def _compose(a1: complex, b1: complex, a2: complex, b2: complex) -> tuple[comple
     return a1 * a2 - b1 * b2.conjugate(), a1 * b2 + b1 * a2.conjugate()
 
 
-def _cayley_klein_of_rotvec(w: np.ndarray, t: float) -> tuple[complex, complex]:
+def _cayley_klein_of_rotvec(w: list[float], t: float) -> tuple[complex, complex]:
     """``(a, b) = (q_w + j q_z, q_x + j q_y)`` of ``expm([w]_x)``, ``t = |w|``,
     ``q = (cos(t/2), sin(t/2) w/t)``."""
     s = 0.5 if t < 1e-8 else math.sin(0.5 * t) / t  # sin(t/2)/t -> 1/2
-    x, y, z = w.tolist()
+    x, y, z = w
     return complex(math.cos(0.5 * t), s * z), complex(s * x, s * y)
 
 
