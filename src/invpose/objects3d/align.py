@@ -29,10 +29,10 @@ from ..density import Density, Mesh, PointSet, Volume, as_density
 from ..errors import InputError
 from ..moments.geometric import moments_about_centroid
 from ..moments.spherical import invariant_norm
-from .hypotheses import best_hypothesis, candidates
+from .hypotheses import best_hypothesis, by_parity, candidates
 from .invariants import distance_between, invariants_from_moments
 from .moments_of import ObjectMoments, _from_central, density_mode, prepare_density
-from .methods import check_method, choose_method, fallback_order
+from .methods import Hypothesis, check_method, choose_method, fallback_order
 from .pose import Method, Pose, pose_from_moments
 from .refine import MomentMismatch
 
@@ -338,7 +338,9 @@ def align_moments(ma: ObjectMoments, mb: ObjectMoments, *, allow_reflection: boo
                          {n: mb.scale(n) for n in range(order + 1)}, orders)
     step, ambiguity, sigma = 0.0, 0.0, float("nan")
     if refine:
-        hyps = candidates(ma, mb, chosen, R, True if proper else None)
+        hyps = candidates(ma, mb, chosen, R, None)
+        if proper:  # the rotoreflections are the mirror check's candidates (R0, a rotation, is not one)
+            hyps, mirrored = by_parity(hyps)
         choice = best_hypothesis(fit, hyps)
         label, ref, ambiguity = choice.label, choice.refinement, choice.ambiguity
         before = choice.start_residuals[0] if hyps[0][1] is R0 else fit.residual(R0)
@@ -350,7 +352,7 @@ def align_moments(ma: ObjectMoments, mb: ObjectMoments, *, allow_reflection: boo
             warnings.append("another alignment explains the moments almost as well "
                             f"(residual ratio {ambiguity:.2f}): {why}")
         if proper:
-            warnings += _mirror_warning(fit, ma, mb, chosen, residual)
+            warnings += _mirror_warning(fit, mirrored, residual)
     else:
         residual = before = fit.residual(R)
     if inv_dist > CONGRUENT_TOL:
@@ -405,12 +407,11 @@ def uncertainty_from(sigma_deg: float, radius_a: float, radius_b: float) -> dict
     return {"rotation_deg": float(rot), "translation": float(shift)}
 
 
-def _mirror_warning(fit: MomentMismatch, ma: ObjectMoments, mb: ObjectMoments, chosen: str,
-                    residual: float) -> list[str]:
-    """A warning when the best rotoreflection fits the moments much better than the best rotation."""
+def _mirror_warning(fit: MomentMismatch, hyps: list[Hypothesis], residual: float) -> list[str]:
+    """A warning when the best rotoreflection (of the candidates ``hyps``) fits the moments much better
+    than the best rotation."""
     if residual < MIRROR_FLOOR:
         return []  # an exact fit: no rotoreflection can fit much better
-    hyps = candidates(ma, mb, chosen.split("+")[0], np.eye(3), proper=False)  # the identity start is dropped
     if not hyps:
         return []
     choice = best_hypothesis(fit, hyps, n_refine=2, alternative=False, start_bound=MIRROR_GATE * residual)

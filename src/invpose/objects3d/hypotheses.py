@@ -40,8 +40,13 @@ def candidates(ma: ObjectMoments, mb: ObjectMoments, chosen: str, R0: np.ndarray
     hyps = [(chosen, R0)] + [h for m in METHODS.values() for h in m.hypotheses(ma, mb)]
     if proper is None:
         return hyps
-    keep = (np.linalg.det(np.array([R for _, R in hyps])) > 0) == proper
-    return [h for h, k in zip(hyps, keep) if k]
+    return by_parity(hyps)[0 if proper else 1]
+
+
+def by_parity(hyps: list[Hypothesis]) -> tuple[list[Hypothesis], list[Hypothesis]]:
+    """The rotations and the rotoreflections among ``hyps``, each in the order given (one batched det)."""
+    proper = np.linalg.det(np.array([R for _, R in hyps])) > 0 if hyps else np.zeros(0, bool)
+    return [h for h, p in zip(hyps, proper) if p], [h for h, p in zip(hyps, proper) if not p]
 
 
 def _distinct(R1: np.ndarray, R2: np.ndarray) -> bool:

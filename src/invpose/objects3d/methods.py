@@ -31,7 +31,7 @@ import numpy as np
 
 from ..errors import InputError
 from .canterakis import canterakis_normalization
-from .principal import PrincipalResult, eigen_gap, principal_axes_from_moments
+from .principal import PrincipalResult, eigen_gap, principal_axes_pair
 
 if TYPE_CHECKING:
     from .moments_of import ObjectMoments
@@ -101,8 +101,7 @@ class NormalizationMethod:
 def principal_axes_of(moms: ObjectMoments, proper_only: bool = False) -> PrincipalResult:
     """:func:`~invpose.objects3d.principal.principal_axes_from_moments` of ``moms.central``, computed
     once per object (:meth:`ObjectMoments.cached`)."""
-    return moms.cached(("principal", proper_only),
-                       lambda: principal_axes_from_moments(moms.central, proper_only=proper_only))
+    return moms.cached(("principal",), lambda: principal_axes_pair(moms.central))[1 if proper_only else 0]
 
 
 def normal_form_of(moms: ObjectMoments, name: str, proper_only: bool) -> NormalForm:

@@ -100,6 +100,34 @@ def principal_axes_from_moments(M: np.ndarray, *, proper_only: bool = False,
     >>> a.degenerate, round(angle_between(b.rotation @ a.rotation.T, R), 6)
     (False, 0.0)
     """
+    return principal_axes_pair(M, tol=tol)[1 if proper_only else 0]
+
+
+def principal_axes_pair(M: np.ndarray, *, tol: float = DEGENERATE_TOL) -> tuple[PrincipalResult, PrincipalResult]:
+    """:func:`principal_axes_from_moments` of ``M`` without and with ``proper_only``, from one eigen
+    decomposition and one sign fixing (the first two axes' signs are the same in both).
+
+    Parameters
+    ----------
+    M : ndarray of shape (N+1, N+1, N+1), N >= 3
+        Central geometric moments.
+    tol : float, keyword-only
+        As :func:`principal_axes_from_moments`.
+
+    Returns
+    -------
+    tuple of PrincipalResult
+        ``(rotoreflection allowed, proper only)``.
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_points
+    >>> from invpose.objects3d.principal import principal_axes_pair
+    >>> pts, w = sample_points(n=500)
+    >>> free, proper = principal_axes_pair(invpose.central_moments(pts, 3, weights=w))
+    >>> bool(np.allclose(free.rotation[:, :2], proper.rotation[:, :2])), round(float(np.linalg.det(proper.rotation)), 9)
+    (True, 1.0)
+    """
     cov = covariance_from_moments(M)
     w, V = np.linalg.eigh(cov)
     w, V = w[::-1], V[:, ::-1]
@@ -113,21 +141,24 @@ def principal_axes_from_moments(M: np.ndarray, *, proper_only: bool = False,
     traces = V.T @ np.einsum("pqq->p", T) / m0
     signs = np.ones(3)
     sizes = np.zeros(3)
-    n_axes = 2 if proper_only else 3
-    for i in range(n_axes):
+    for i in range(3):
         skew = diag3[i] / sig[i] ** 3
         dip = traces[i] / (sig[i] * np.sum(w))
         val = skew if abs(skew) > 0.05 else (dip if abs(dip) > abs(skew) else skew)
         sizes[i] = abs(val)
         signs[i] = 1.0 if val >= 0 else -1.0
     R = V * signs
-    if proper_only:
-        (x1, y1, z1), (x2, y2, z2) = R[:, 0].tolist(), R[:, 1].tolist()
-        R[:, 2] = (y1 * z2 - z1 * y2, z1 * x2 - x1 * z2, x1 * y2 - y1 * x2)  # e_1 x e_2
-        sizes[2] = np.inf
-    cond = {"gap": gap, "sign": float(sizes.min())}
+    Rp = R.copy()
+    (x1, y1, z1), (x2, y2, z2) = R[:, 0].tolist(), R[:, 1].tolist()
+    Rp[:, 2] = (y1 * z2 - z1 * y2, z1 * x2 - x1 * z2, x1 * y2 - y1 * x2)  # e_1 x e_2
+    return (_principal_result(R, w, gap, float(sizes.min()), tol),
+            _principal_result(Rp, w, gap, float(sizes[:2].min()), tol))
+
+
+def _principal_result(R: np.ndarray, w: np.ndarray, gap: float, sign: float, tol: float) -> PrincipalResult:
+    cond = {"gap": gap, "sign": sign}
     if not gap > tol:
         return PrincipalResult(R, w, cond, True, "principal axes undefined: two second-moment eigenvalues coincide")
-    if not cond["sign"] > tol:
+    if not sign > tol:
         return PrincipalResult(R, w, cond, True, "an axis sign is undetermined: its third-order moments vanish")
     return PrincipalResult(R, w, cond, False)
