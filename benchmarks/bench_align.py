@@ -16,6 +16,7 @@ from pathlib import Path
 
 import nibabel as nib
 import numpy as np
+from _summary import met, summary
 
 import invpose
 from invpose import datasets
@@ -30,15 +31,6 @@ def _best(fn, repeat: int = 3) -> float:
         fn()
         times.append(time.perf_counter() - t0)
     return min(times)
-
-
-def _median(fn, repeat: int = 7) -> float:
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return float(np.median(times))
 
 
 def _in_turns(fns, repeat: int) -> list[float]:
@@ -75,6 +67,11 @@ def speed_rows(n_points: int = 400, size: int = 192, repeat: int = 9) -> None:
           f"ratio {t_pts / t_pose:.2f}x (goal <= 3x)")
     print(f"align(a, b), two {size}^3 float32 arrays: {1e3 * t_vol:.1f} ms; two order-4 geometric_moments "
           f"{1e3 * t_mom:.1f} ms; ratio {t_vol / t_mom:.2f}x (goal <= 1.5x)")
+    summary(f"align(X, Y), {n_points}-point sets", f"{1e3 * t_pts:.2f} ms", f"two pose() {1e3 * t_pose:.2f} ms",
+            f"{t_pts / t_pose:.2f}x", "<= 3x", met(t_pts / t_pose <= 3.0))
+    summary(f"align(a, b), two {size}^3 float32 arrays", f"{1e3 * t_vol:.1f} ms",
+            f"two order-4 geometric_moments {1e3 * t_mom:.1f} ms", f"{t_vol / t_mom:.2f}x", "<= 1.5x",
+            met(t_vol / t_mom <= 1.5))
 
 
 def speed(size: int) -> None:

@@ -27,6 +27,7 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+from _summary import met, summary
 
 
 def rel_error(a: np.ndarray, b: np.ndarray) -> float:
@@ -87,6 +88,12 @@ def bench_volume(size: int, repeat: int) -> None:
         print(f"| {order} | {t['sum'] * 1e3:.1f} | {t['ours'] * 1e3:.1f} | {r:.2f}x ({flag(r <= target)}) | "
               f"<= {target}x | {t['skimage'] * 1e3:.1f} | {t['ours_sk'] / t['skimage']:.2f}x | "
               f"float32 vs float64 input: rel. error {err:.1e}")
+        summary(f"geometric_moments(v, order={order}), {size}^3 float32 ndarray", f"{t['ours'] * 1e3:.1f} ms",
+                f"np.sum {t['sum'] * 1e3:.1f} ms", f"{r:.2f}x", f"<= {target}x np.sum", met(r <= target))
+        summary(f"geometric_moments(v, order={order}) in the race with scikit-image", f"{t['ours_sk'] * 1e3:.1f} ms",
+                f"skimage {t['skimage'] * 1e3:.1f} ms",
+                f"{t['ours_sk'] / t['skimage']:.2f}x", "never slower than skimage" if order == 3 else "-",
+                met(t["ours_sk"] <= t["skimage"]) if order == 3 else "-")
     t_exact = median_race({"exact": lambda: invpose.geometric_moments(vol, 3, exact=True),
                            "sum": lambda: np.sum(vol)}, repeat)
     print(f"exact=True, order 3: {t_exact['exact'] / t_exact['sum']:.2f}x np.sum")
@@ -144,6 +151,9 @@ def bench_mesh(subdivisions: int, repeat: int) -> None:
         err = _inertia_error(mesh, central_moments(as_density(mesh, mode="solid"), 2))
         print(f"| {name} | {len(mesh.faces)} | {t['o2'] * 1e3:.1f} | {t['o3'] * 1e3:.1f} | {t['o3 warm'] * 1e3:.1f} | "
               f"{t['trimesh'] * 1e3:.1f} | {t['trimesh'] / t['o2']:.1f}x | {err:.1e} |")
+        summary(f"geometric_moments(mesh, 2) as loaded, {name}, {len(mesh.faces)} faces", f"{t['o2'] * 1e3:.1f} ms",
+                f"trimesh mass_properties {t['trimesh'] * 1e3:.1f} ms", f"{t['o2'] / t['trimesh']:.2f}x", "-",
+                f"inertia rel. difference {err:.1e}")
         if mesh is big:
             print(f"order 3 of {len(big.faces)} faces: {t['o3']:.3f} s as loaded, {t['o3 warm']:.3f} s with trimesh's "
                   f"cache warm (target <= 0.3 s: {flag(t['o3'] <= 0.3)}; the watertight test is trimesh's)")
@@ -165,6 +175,9 @@ def bench_image(size: int, repeat: int) -> None:
     print(f"\nimage moments, {size}^2 float32, order 3, median of {repeat} runs in turns: ours (image_moments) "
           f"{t['ours'] * 1e3:.1f} ms, cv2.moments {t['cv2'] * 1e3:.1f} ms, ours / cv2 {t['ours'] / t['cv2']:.2f}x "
           f"(np.sum {t['sum'] * 1e3:.1f} ms); largest relative difference of the 10 moments {err:.1e}")
+    summary(f"image_moments(img, 3), {size}^2 float32", f"{t['ours'] * 1e3:.1f} ms",
+            f"cv2.moments {t['cv2'] * 1e3:.1f} ms", f"{t['ours'] / t['cv2']:.2f}x", "-",
+            f"max rel. difference {err:.1e}")
 
 
 def _rel_change(a: np.ndarray, b: np.ndarray) -> float:
@@ -220,6 +233,8 @@ def bench_invariants(repeat: int, zmpy: bool) -> None:
         tz = t["zm mesh grid" if key == "mesh" else "zm volume"]
         dz = _rel_change(zm.descriptor(np.asarray(g, float))[0], zm.descriptor(np.asarray(g_r, float))[0])
         print(f"| {name} | {t[key]:.2f} | {tz:.2f} | {t[key] / tz:.2f}x | {ch[key]:.1e} | {dz:.1e} |")
+        summary(f"invariants(order=20), {name}", f"{t[key]:.2f} s", f"ZMPY3D order 20 (100^3 grid) {tz:.2f} s",
+                f"{t[key] / tz:.2f}x", "-", f"rotation check ours {ch[key]:.1e}, ZMPY3D {dz:.1e}")
     print("(ours on the mesh is exact (polyhedral integrals, no grid); the volume rotation is a resampling, "
           "so both columns there include the interpolation error)")
 

@@ -19,6 +19,8 @@ import sys
 import time
 from pathlib import Path
 
+from _summary import PREFIX
+
 HERE = Path(__file__).resolve().parent
 #: name -> (script, arguments, quick arguments): what the benchmark compares
 BENCHMARKS: dict[str, tuple[str, list[str], list[str], str]] = {
@@ -74,11 +76,20 @@ def main() -> None:
              "once: wall times are inflated (and multithreaded code gains little), so compare the ratios within "
              "one script's run, whose figures are timed in turns, not absolute times across runs or pages. "
              "Each benchmark's docstring says what it measures.\n"]
+    rows: list[str] = []  # the SUMMARY lines of every benchmark, in order
     for name in names:
         cmd, dt, rc, out = run_one(name, args.quick, args.timeout)
         status = "" if rc == 0 else f" (exit {rc})"
         print(f"{name}: {dt:.0f} s{status}", file=sys.stderr, flush=True)
+        rows += [line[len(PREFIX):] for line in out.splitlines() if line.startswith(PREFIX)]
+        out = "\n".join(line for line in out.splitlines() if not line.startswith(PREFIX))
         parts.append(f"## {name}: {BENCHMARKS[name][3]}\n\n`{cmd}`, {dt:.0f} s{status}\n\n```\n{out.strip()}\n```\n")
+    if rows:
+        table = ["## Summary", "", "Every figure below that has a goal or a peer, in one table (each row is printed by "
+                 "its benchmark as a `SUMMARY` line; the sections below hold the full output).", "",
+                 "| work | ours | anchor | ratio | goal | status |", "|---|---|---|---|---|---|",
+                 *[f"| {r} |" for r in rows], ""]
+        parts.insert(1, "\n".join(table))
     Path(args.out).write_text("\n".join(parts), encoding="utf-8")
     print(f"wrote {args.out}", file=sys.stderr)
 
