@@ -10,6 +10,7 @@ Both paths (numba kernel and pure-numpy fallback) must match it to 1e-9 grey lev
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 
@@ -61,6 +62,8 @@ def _homographies():
 def path(request, monkeypatch):
     if request.param == "kernel":
         pytest.importorskip("numba")
+        if os.environ.get("INVPOSE_NO_NUMBA", "") not in ("", "0"):
+            pytest.skip("INVPOSE_NO_NUMBA is set: the numpy path only")
         assert _warp_kernel.compiled_kernel() is not None
     else:
         monkeypatch.setattr(_warp_kernel, "compiled_kernel", lambda: None)
