@@ -382,3 +382,19 @@ def test_image_moments(rng):
             assert abs(M[p, q] - ref) <= 1e-12 * max(abs(ref), 1), (p, q)
     with pytest.raises(InputError):
         image_moments(np.ones((2, 2, 2)))
+
+
+def test_axis_aligned_linear_map_equals_the_general_polynomial_map():
+    """linear_transform_moments takes axis-aligned maps (voxel spacing, flips) by scaling; the general
+    polynomial map (forced by an off-diagonal entry of 1e-300) gives the same moments."""
+    import invpose
+    from invpose.moments.geometric import linear_transform_moments
+
+    pts = np.random.default_rng(5).normal(size=(40, 3))
+    M = invpose.geometric_moments(pts, 5)
+    for diag in ([1.0, 1.0, 1.0], [0.5, -2.0, 1.5], [0.0, 1.0, 2.0]):
+        A = np.diag(diag)
+        general = A.copy()
+        general[0, 1] = 1e-300
+        assert np.allclose(linear_transform_moments(M, A), linear_transform_moments(M, general), rtol=0, atol=1e-12)
+        assert np.allclose(linear_transform_moments(M, A), invpose.geometric_moments(pts @ A.T, 5), atol=1e-10)

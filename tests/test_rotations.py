@@ -287,3 +287,20 @@ def test_random_rotoreflection_and_angle_between(rng):
     p = rot.random_rotoreflection(rng, reflection=False)
     d = rot.matrix_from_rotvec([0, 0, np.radians(37.0)])
     assert abs(rot.angle_between(p, p @ d) - 37.0) < 1e-9
+
+
+def test_quaternion_of_orthogonal_matches_scipy_on_random_and_half_turns(rng):
+    """The closed form (Markley's branch choice, scipy's canonical sign) equals scipy's from_matrix to
+    rounding on random rotations, on every half turn about an axis (w = 0) and on the identity; one
+    matrix and a batch give the same numbers."""
+    R = Rotation.random(2000, random_state=int(rng.integers(1 << 30))).as_matrix()
+    axes = [[1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 0], [0, -1, 1], [1, 1, 1]]
+    half = Rotation.from_rotvec(np.pi * np.array(axes, float) / np.linalg.norm(axes, axis=1)[:, None]).as_matrix()
+    R = np.concatenate([R, half, np.eye(3)[None]])
+    ours = rot.quaternion_of_orthogonal(R)
+    theirs = Rotation.from_matrix(R).as_quat(canonical=True, scalar_first=True)
+    assert np.abs(ours - theirs).max() < 1e-15
+    assert np.abs(rot.quaternion_of_orthogonal(R[7]) - ours[7]).max() == 0.0
+    assert rot.quaternion_of_orthogonal(R.reshape(-1, 1, 3, 3)).shape == (len(R), 1, 4)
+    a, b = rot.cayley_klein_from_matrix(R)
+    assert np.allclose(rot.matrix_from_cayley_klein(a, b), R, atol=1e-15)
