@@ -3,8 +3,8 @@
 Arithmetic and conventions: see :mod:`invpose.imaging._warp_kernel` (002_b1031b989e1267fc.txt,
 "Interpolation"). A serial kernel over a range of output rows that releases the GIL (``nogil``): the
 caller runs bands of rows on a thread pool (a ``parallel=True`` kernel measured 3x longer to compile,
-for no gain). Compiled on first use per input dtype (about 1 s), cached on disk where the package
-directory is writable.
+for no gain). Compiled on first use per input dtype (about 2.5 s here), cached on disk where the
+package directory is writable.
 
 Layout of the work (measured on a 2-core Xeon, 2048^2 float32, ``benchmarks/bench_warp.py``):
 
