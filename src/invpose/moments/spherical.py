@@ -116,8 +116,8 @@ def invariant_norm(F_hat: np.ndarray) -> float:
     True
     """
     F_hat = np.asarray(F_hat)
-    l = (F_hat.shape[0] - 1) // 2
-    return float(np.linalg.norm(norm_weights(l) * F_hat))
+    x = norm_weights((F_hat.shape[0] - 1) // 2) * F_hat
+    return sqrt(float(np.vdot(x, x).real))
 
 
 #: The linear factors of eq. (15): ``hat e_1^m`` for ``m = 1, 0, -1`` as ((p, q, r), coefficient) terms,

@@ -18,6 +18,7 @@ subspaces are invariant and left out.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from functools import cache
@@ -120,17 +121,20 @@ class MomentMismatch:
         ns = tuple(sum(1 for k in self.keys if k[1] == l) for l in ls)
         offsets = wigner.block_offsets(self._ls, top=True)
         self._ridx, self._aidx, self._jidx = _layout(self._ls, ns)
-        ks, a0s = np.cumsum((0, *(10 * n for n in ns))), np.cumsum((0, *ns))
+        ks, a0s = list(itertools.accumulate((10 * n for n in ns), initial=0)), list(itertools.accumulate(ns, initial=0))
         self._rows = offsets[-1][0]
         self._AJ = np.zeros((offsets[-1][1], ks[-1]), dtype=complex)
         self._A = np.zeros((offsets[-1][1], a0s[-1]), dtype=complex)
         B_stack = np.zeros((offsets[-1][0], a0s[-1]), dtype=complex)
         for l, n, (r0, c0), k0, a0 in zip(ls, ns, offsets, ks, a0s):
-            A = np.stack([self.wa[k] for k in self.keys if k[1] == l], axis=1)
-            rows = slice(c0, c0 + 2 * l + 1)
-            self._AJ[rows, k0 : k0 + 10 * n] = np.concatenate([A, *(derivative_generators(l) @ A)], axis=1)
-            self._A[rows, a0 : a0 + n] = A
-            B_stack[r0 : r0 + l + 1, a0 : a0 + n] = np.stack([self.wb[k] for k in self.keys if k[1] == l], 1)[: l + 1]
+            here = [k for k in self.keys if k[1] == l]
+            A = np.array([self.wa[k] for k in here]).T
+            d = 2 * l + 1
+            # columns [A, G_1 A, ..., G_9 A] (column g n + j) in one product with the stacked (I, G)
+            self._AJ[c0 : c0 + d, k0 : k0 + 10 * n] = (_with_identity(l) @ A).reshape(10, d, n).transpose(1, 0, 2) \
+                .reshape(d, 10 * n)
+            self._A[c0 : c0 + d, a0 : a0 + n] = A
+            B_stack[r0 : r0 + l + 1, a0 : a0 + n] = np.array([self.wb[k][: l + 1] for k in here]).T
         self._target = B_stack.view(float).ravel()[self._aidx]
         m = len(self._target)
         # for the compiled path: residual and derivatives read in one pass (derivatives have no target)
@@ -293,6 +297,15 @@ def derivative_generators(l: int) -> np.ndarray:
 
 #: Cramer's rule in :func:`_solve3` below this ``|det H| / |H|^3`` hands over to least squares.
 SINGULAR_DET = 1e-12
+
+
+@cache
+def _with_identity(l: int) -> np.ndarray:
+    """The identity and :func:`derivative_generators` ``(l)`` stacked as one (10 (2l+1), 2l+1) matrix."""
+    d = 2 * l + 1
+    G = np.concatenate([np.eye(d, dtype=complex)[None], derivative_generators(l)]).reshape(10 * d, d)
+    G.setflags(write=False)
+    return G
 
 
 def _solve3(H: list[float], g: list[float]) -> list[float]:
