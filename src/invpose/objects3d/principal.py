@@ -18,6 +18,8 @@ normalization starts from.
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -133,26 +135,25 @@ def principal_axes_pair(M: np.ndarray, *, tol: float = DEGENERATE_TOL) -> tuple[
     w, V = w[::-1], V[:, ::-1]
     gap = eigen_gap(w)
     T = third_order_tensor(M)
-    m0 = M[0, 0, 0]
-    sig = np.sqrt(np.maximum(w, 0)) + 1e-300
+    m0 = float(M[0, 0, 0])
     # of the third-order tensor in the eigenframe, Tn = T(V, V, V) / m0, only Tn[i, i, i] and the traces
-    # sum_j Tn[i, j, j] = V^T (sum_q T[:, q, q]) / m0 (V orthogonal) are needed
-    diag3 = np.einsum("pqr,pi,qi,ri->i", T, V, V, V) / m0
-    traces = V.T @ np.einsum("pqq->p", T) / m0
-    signs = np.ones(3)
-    sizes = np.zeros(3)
-    for i in range(3):
-        skew = diag3[i] / sig[i] ** 3
-        dip = traces[i] / (sig[i] * np.sum(w))
+    # sum_j Tn[i, j, j] = V^T (sum_q T[:, q, q]) / m0 (V orthogonal) are needed (as Python floats)
+    diag3 = np.einsum("pqr,pi,qi,ri->i", T, V, V, V).tolist()
+    traces = (V.T @ np.einsum("pqq->p", T)).tolist()
+    total = float(np.sum(w))
+    signs, sizes = [], []
+    for d3, tr, wi in zip(diag3, traces, w.tolist()):
+        sig = math.sqrt(max(wi, 0.0)) + 1e-300
+        skew = d3 / m0 / sig**3
+        dip = tr / m0 / (sig * total)
         val = skew if abs(skew) > 0.05 else (dip if abs(dip) > abs(skew) else skew)
-        sizes[i] = abs(val)
-        signs[i] = 1.0 if val >= 0 else -1.0
+        sizes.append(abs(val))
+        signs.append(1.0 if val >= 0 else -1.0)
     R = V * signs
     Rp = R.copy()
     (x1, y1, z1), (x2, y2, z2) = R[:, 0].tolist(), R[:, 1].tolist()
     Rp[:, 2] = (y1 * z2 - z1 * y2, z1 * x2 - x1 * z2, x1 * y2 - y1 * x2)  # e_1 x e_2
-    return (_principal_result(R, w, gap, float(sizes.min()), tol),
-            _principal_result(Rp, w, gap, float(sizes[:2].min()), tol))
+    return (_principal_result(R, w, gap, min(sizes), tol), _principal_result(Rp, w, gap, min(sizes[:2]), tol))
 
 
 def _principal_result(R: np.ndarray, w: np.ndarray, gap: float, sign: float, tol: float) -> PrincipalResult:
