@@ -22,6 +22,7 @@ import time
 from functools import partial
 
 import numpy as np
+from _summary import met, summary
 from scipy import ndimage
 from scipy.spatial.transform import Rotation
 
@@ -145,6 +146,16 @@ def main() -> None:
         print(f"  cv2, float32 input: {np.abs(cv - ref)[inner].max():.2e}   "
               f"float64 input: {np.abs(cv64 - ref)[inner].max():.2e} (OpenCV's float32 path computes in "
               "float32; other types round positions to 1/32 px)")
+    exact = bool(deviation <= 1e-4 and np.array_equal(valid, rvalid))
+    for r in rows:
+        if "cv2" in r:
+            ratio = r["ours"] / r["cv2"]
+            bilinear = r["interp"] == "bilinear"
+            summary(f"warp_projective, {r['interp']}, {n}^2 float32, camera rotation", f"{r['ours']:.1f} ms",
+                    f"cv2.warpPerspective {r['cv2']:.1f} ms", f"{ratio:.2f}x",
+                    "<= 2x OpenCV, exact to 1e-4 grey levels" if bilinear else "<= 2x OpenCV",
+                    met(ratio <= 2 and (exact or not bilinear))
+                    + (f" (deviation {deviation:.1e})" if bilinear else ""))
 
 
 if __name__ == "__main__":
