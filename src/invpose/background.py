@@ -93,10 +93,15 @@ def subsample(data: Any, mask: np.ndarray | None = None, n_max: int = SAMPLE_VOX
     return vals[np.isfinite(vals)]
 
 
-def _histogram(values: np.ndarray, lo: float, hi: float, bins: int) -> tuple[np.ndarray, np.ndarray]:
-    """Counts and edges of ``bins`` equal bins on ``[lo, hi]`` (values outside are dropped), by bincount."""
+def _histogram(values: np.ndarray, lo: float, hi: float, bins: int, *, below: bool = True,
+               above: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """Counts and edges of ``bins`` equal bins on ``[lo, hi]`` (values outside are dropped), by bincount.
+    ``below`` / ``above`` False: the caller knows no value lies below ``lo`` / above ``hi`` (no test)."""
     edges = np.linspace(lo, hi, bins + 1)
-    inside = values[(values >= lo) & (values <= hi)]
+    keep = (values >= lo) if below else None
+    if above:
+        keep = values <= hi if keep is None else keep & (values <= hi)
+    inside = values if keep is None else values[keep]
     k = np.minimum(((inside - lo) * (bins / (hi - lo))).astype(np.int64), bins - 1)
     return np.bincount(k, minlength=bins), edges
 
@@ -124,7 +129,7 @@ def otsu_level(values: np.ndarray, bins: int = BINS) -> float:
     lo, hi = float(values.min()), float(values.max())
     if not hi > lo:
         return lo
-    hist, edges = _histogram(values, lo, hi, bins)
+    hist, edges = _histogram(values, lo, hi, bins, below=False, above=False)  # lo, hi: the min and max
     centres = 0.5 * (edges[:-1] + edges[1:])
     w0 = np.cumsum(hist).astype(float)
     w1 = w0[-1] - w0
@@ -134,6 +139,49 @@ def otsu_level(values: np.ndarray, bins: int = BINS) -> float:
     between = w0 * w1 * (mu0 - mu1) ** 2
     k = int(np.argmax(between[:-1]))
     return float(edges[k + 1])
+
+
+def upper_percentile(values: np.ndarray, q: float, stride: int = 16) -> float:
+    """``np.percentile(values, q)`` (linear interpolation) for a high ``q``, without partitioning all values.
+
+    The order statistics it interpolates lie above a threshold read from every ``stride``-th value (at
+    a percentile below ``q``, lowered until it brackets them); only the values above it are
+    partitioned. Falls back to ``np.percentile`` where no threshold brackets them.
+
+    Parameters
+    ----------
+    values : ndarray of shape (N,)
+    q : float
+        Percentile, 0..100 (fastest near 100).
+    stride : int
+        Spacing of the values the threshold is read from.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> from invpose.background import upper_percentile
+    >>> v = np.random.default_rng(1).normal(size=100_000)
+    >>> upper_percentile(v, 99.9) == float(np.percentile(v, 99.9))
+    True
+    """
+    n = values.size
+    pos = q / 100.0 * (n - 1)
+    k = int(np.floor(pos))
+    if n < 16 * stride or k + 1 >= n:
+        return float(np.percentile(values, q))
+    coarse = np.sort(values[::stride])
+    for margin in (3.0, 10.0, 30.0):  # a strided sample of structured data can be unrepresentative
+        j = int(max(0.0, 100.0 - margin * (100.0 - q)) / 100.0 * (coarse.size - 1))
+        cand = values[values >= coarse[j]]
+        below = n - cand.size
+        if below <= k and k + 1 - below < cand.size:
+            a, b = np.partition(cand, [k - below, k + 1 - below])[[k - below, k + 1 - below]]
+            t = pos - k
+            return float(a + (b - a) * t if t < 0.5 else b - (b - a) * (1 - t))  # numpy's _lerp
+    return float(np.percentile(values, q))
 
 
 def noise_level(values: np.ndarray, bins: int = BINS, k: float = 3.0, otsu: float | None = None) -> float:
@@ -168,10 +216,10 @@ def noise_level(values: np.ndarray, bins: int = BINS, k: float = 3.0, otsu: floa
     True
     """
     t = otsu_level(values, bins) if otsu is None else otsu
-    lo, hi = float(values.min()), float(np.percentile(values, 99.9))
+    lo, hi = float(values.min()), upper_percentile(values, 99.9)
     if not hi > lo:
         return t
-    hist, edges = _histogram(values, lo, hi, bins)
+    hist, edges = _histogram(values, lo, hi, bins, below=False)
     centres = 0.5 * (edges[:-1] + edges[1:])
     below = np.nonzero(centres <= t)[0]
     if below.size == 0:

@@ -168,7 +168,7 @@ def checked_block_moments(
 ) -> tuple[np.ndarray, ValueRange]:
     """:func:`block_index_moments` and, with ``value_range``, the block's raw value range (in the mask).
 
-    One pass over the block. With numba (extra ``[fast]``; not with a level or a mask, nor for dtypes
+    One pass over the block. With numba (extra ``[fast]``; with a level but not with a mask, nor for dtypes
     outside :data:`_KERNEL_DTYPES`), the kernel of :mod:`._volume_numba` contracts axes 2 and 1 row
     by row and gathers the sign bits for the checks. Otherwise (the pure-numpy path, or
     ``INVPOSE_NO_NUMBA=1``) each chunk of about :data:`_BLOCK_ELEMENTS` voxels is reduced (min,
@@ -194,9 +194,12 @@ def checked_block_moments(
          for a in range(2)]
     Wz = axis_weights(offset[2], offset[2] + b2, shape[2], order, exact, wd)
     n1 = order + 1
-    kernel = _compiled_kernel() if level is None and mask is None and block.dtype in _KERNEL_DTYPES else None
+    # the kernel's checks read raw sign bits and the row sums of the density: with a level, the raw range
+    # it cannot give is left to the numpy path
+    use_kernel = mask is None and block.dtype in _KERNEL_DTYPES and not (value_range and level is not None)
+    kernel = _compiled_kernel() if use_kernel else None
     if kernel is not None and block.size:
-        h, lo, hi = _kernel_planes(kernel, block, Wz, W[1], value_range)
+        h, lo, hi = _kernel_planes(kernel, block, Wz, W[1], value_range, level)
         m = _last_stage(W[0], h[:, :n1, :n1], shape)
     else:
         g, lo, hi = _blas_rows(block, Wz, wd, level, mask, value_range)
@@ -221,7 +224,7 @@ def _run_parts(fn: Any, parts: list[tuple[int, int]]) -> list[Any]:
 
 
 def _kernel_planes(kernel: Any, block: np.ndarray, Wz: np.ndarray, W1: np.ndarray,
-                   value_range: bool) -> tuple[np.ndarray, float, float]:
+                   value_range: bool, level: float | None = None) -> tuple[np.ndarray, float, float]:
     """The axis-2 and axis-1 contractions by the numba kernel; the value bounds from its row sums and
     sign bits.
 
@@ -239,7 +242,8 @@ def _kernel_planes(kernel: Any, block: np.ndarray, Wz: np.ndarray, W1: np.ndarra
     bits = flat.view(f"i{flat.dtype.itemsize}")  # the same memory: its sign bits
     check = value_range and flat.dtype.kind in "fi"
     h = np.empty((b0, m, m))
-    ors = _run_parts(lambda r0, r1: kernel(flat, bits, check, wT, w1, h, r0, r1),
+    lev = Wz.dtype.type(0.0 if level is None else level)  # subtracted in the weights' type, as _weighted does
+    ors = _run_parts(lambda r0, r1: kernel(flat, bits, check, wT, w1, h, r0, r1, level is not None, lev),
                      _row_parts(b0 * b1, block.size, b1))
     if not value_range:
         return h, np.inf, -np.inf

@@ -49,14 +49,32 @@ def _row_dots4(row, w0, w1, w2, w3):  # pragma: no cover - compiled by numba
     return a0, a1, a2, a3
 
 
-def _rows_moments(flat, bits, check, wT, w1, h, r0, r1):  # pragma: no cover - compiled by numba
+def _row_dots4_level(row, level, w0, w1, w2, w3):  # pragma: no cover - compiled by numba
+    """:func:`_row_dots4` of ``max(row - level, 0)`` (``level`` in the weights' type; NaN stays NaN)."""
+    z = w0[0] - w0[0]
+    a0 = z
+    a1 = z
+    a2 = z
+    a3 = z
+    for k in range(row.shape[0]):
+        v = row[k] - level
+        v = z if v < z else v  # a select, not a branch; NaN < 0 is false: NaN propagates to the sums
+        a0 += v * w0[k]
+        a1 += v * w1[k]
+        a2 += v * w2[k]
+        a3 += v * w3[k]
+    return a0, a1, a2, a3
+
+
+def _rows_moments(flat, bits, check, wT, w1, h, r0, r1, use_level, level):  # pragma: no cover - numba
     """Rows ``r0 .. r1-1`` of a block (b0, b1, K) seen as flat (b0 * b1, K); ``r0`` and ``r1`` are
     multiples of b1 (each plane i is one thread's).
 
     bits (b0 * b1, K) is the same memory as signed integers (their OR is taken if ``check``), wT
     (m, K) the axis-2 weights transposed and padded (m a multiple of 4), w1 (b1, m) float64 the
     axis-1 weights padded; h (b0, m, m) float64 receives ``h[i, q, r] = sum_j w1[j, q] sum_k
-    f[i, j, k] wT[r, k]`` for the planes i of the rows.
+    f[i, j, k] wT[r, k]`` for the planes i of the rows; with ``use_level`` the density is
+    ``max(f - level, 0)`` (the background model), ``level`` of wT's type.
 
     Returns the OR of the rows' bit patterns (int64; negative iff a sign bit is set).
     """
@@ -71,7 +89,10 @@ def _rows_moments(flat, bits, check, wT, w1, h, r0, r1):  # pragma: no cover - c
             h[i] = 0.0
         f = flat[row]
         for b in range(0, m, 4):
-            a0, a1, a2, a3 = row_dots4(f, wT[b], wT[b + 1], wT[b + 2], wT[b + 3])
+            if use_level:
+                a0, a1, a2, a3 = row_dots4_level(f, level, wT[b], wT[b + 1], wT[b + 2], wT[b + 3])
+            else:
+                a0, a1, a2, a3 = row_dots4(f, wT[b], wT[b + 1], wT[b + 2], wT[b + 3])
             gr[b] = a0
             gr[b + 1] = a1
             gr[b + 2] = a2
@@ -89,8 +110,10 @@ def _rows_moments(flat, bits, check, wT, w1, h, r0, r1):  # pragma: no cover - c
 
 row_bits = numba.njit(nogil=True)(_row_bits)
 row_dots4 = numba.njit(**_DOT)(_row_dots4)
+row_dots4_level = numba.njit(**_DOT)(_row_dots4_level)
 try:
-    #: ``rows_moments(flat, bits, check, wT, w1, h, r0, r1) -> OR of the bit patterns``: see :func:`_rows_moments`
+    #: ``rows_moments(flat, bits, check, wT, w1, h, r0, r1, use_level, level) -> OR of the bit patterns``:
+    #: see :func:`_rows_moments`
     rows_moments = numba.njit(cache=True, **_DOT)(_rows_moments)
 except RuntimeError:  # pragma: no cover - no writable cache location: compile in each process
     rows_moments = numba.njit(**_DOT)(_rows_moments)
