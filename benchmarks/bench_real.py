@@ -14,7 +14,8 @@ Sections (each printed as a table):
    mid-sagittal mirror) and by default (a proper rotation); a rotated GIfTI copy; a mesh against its
    re-exported watertight copy.
 4. Time: ``align`` of two 256^3 float32 scanner volumes (background model on) against the two
-   order-4 moment passes it needs (``geometric_moments`` on the raw arrays), median of 5.
+   order-4 moment passes it needs (``geometric_moments`` on the raw arrays), medians of 9 calls timed in
+   turns.
 
 Run: ``python benchmarks/bench_real.py [--quick] [--folder /tmp/invpose_real]`` (needs nilearn and
 SimpleITK; the pairs are generated once into the folder and reused).
@@ -31,6 +32,7 @@ from types import SimpleNamespace
 
 import nibabel
 import numpy as np
+from _summary import met, summary
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
@@ -99,6 +101,13 @@ def volume_pairs(pairs: list[Pair], with_sitk: bool) -> None:
         e = np.array(table[c])
         within = int(np.sum(e[:, 0] <= 1))
         print(f"| {c} | {e[:, 0].max():.3f} | {np.median(e[:, 0]):.3f} | {e[:, 1].max():.2f} | {within}/{len(e)} |")
+        goal, ok = {"invpose (defaults)": ("every pair <= 3 deg / 3 mm, median <= 1.5 deg",
+                                           e[:, 0].max() <= 3 and e[:, 1].max() <= 3 and np.median(e[:, 0]) <= 1.5),
+                    "invpose --refine intensity": ("every pair <= 0.2 deg / 0.3 mm",
+                                                   e[:, 0].max() <= 0.2 and e[:, 1].max() <= 0.3)}.get(c, ("-", None))
+        summary(f"{len(e)} realistic MNI152 pairs: {c}", f"max {e[:, 0].max():.3f} deg, median "
+                f"{np.median(e[:, 0]):.3f} deg, max {e[:, 1].max():.2f} mm", "-", f"within 1 deg {within}/{len(e)}",
+                goal, "-" if ok is None else met(bool(ok)))
     print(f"\nUncertainty calibration (true / reported; goal 0.5..2). Gains: moments {UNCERTAINTY_GAIN} "
           f"(translation {TRANSLATION_GAIN}), "
           f"intensity K_ROT {INTENSITY_K_ROT}, K_MM {INTENSITY_K_MM}")
@@ -172,10 +181,10 @@ def surfaces(folder: Path) -> None:
               f"{trimesh.load(out).is_watertight}): {angle_between(R, r.rotation):.2e} deg, modes {modes}")
 
 
-def timing(n: int = 256, repeats: int = 5) -> None:
+def timing(n: int = 256, repeats: int = 9) -> None:
     print(
         f"\n## 4. Time: align of two {n}^3 float32 scanner volumes vs the moment passes it needs"
-        f" (median of {repeats})\n"
+        f" (median of {repeats}, in turns)\n"
     )
     rng = np.random.default_rng(0)
     from invpose import datasets
@@ -185,18 +194,21 @@ def timing(n: int = 256, repeats: int = 5) -> None:
     a = Volume(base + noise, scan=True)
     b = Volume(np.ascontiguousarray(np.flip(base, 0)) + noise, scan=True)
 
-    def med(fn) -> float:  # type: ignore[no-untyped-def]
-        ts = []
-        for _ in range(repeats):
+    invpose.align(a, b)  # first call: the compiled kernels load from the disk cache
+    times: dict[str, list[float]] = {"moments": [], "align": []}
+    fns = {"moments": lambda: (invpose.geometric_moments(a.data, 4), invpose.geometric_moments(b.data, 4)),
+           "align": lambda: invpose.align(a, b)}
+    for _ in range(repeats):  # in turns: a change of machine load hits both alike
+        for key, fn in fns.items():
             t0 = time.perf_counter()
             fn()
-            ts.append(time.perf_counter() - t0)
-        return float(np.median(ts))
-
-    t_mom = med(lambda: (invpose.geometric_moments(a.data, 4), invpose.geometric_moments(b.data, 4)))
-    t_align = med(lambda: invpose.align(a, b))
+            times[key].append(time.perf_counter() - t0)
+    t_mom, t_align = (float(np.median(times[k])) for k in ("moments", "align"))
     print(f"| two order-4 moment passes | align (background auto) | ratio (goal <= 1.5) |\n|---|---|---|\n"
           f"| {1e3 * t_mom:.0f} ms | {1e3 * t_align:.0f} ms | {t_align / t_mom:.2f} |")
+    summary(f"align(a, b), two {n}^3 float32 scanner volumes, background model on", f"{1e3 * t_align:.0f} ms",
+            f"two order-4 moment passes (raw arrays) {1e3 * t_mom:.0f} ms", f"{t_align / t_mom:.2f}x", "<= 1.5x",
+            met(t_align / t_mom <= 1.5))
 
 
 def main() -> None:
