@@ -242,9 +242,13 @@ def _kernel_planes(kernel: Any, block: np.ndarray, Wz: np.ndarray, W1: np.ndarra
     bits = flat.view(f"i{flat.dtype.itemsize}")  # the same memory: its sign bits
     check = value_range and flat.dtype.kind in "fi"
     h = np.empty((b0, m, m))
-    lev = Wz.dtype.type(0.0 if level is None else level)  # subtracted in the weights' type, as _weighted does
-    ors = _run_parts(lambda r0, r1: kernel(flat, bits, check, wT, w1, h, r0, r1, level is not None, lev),
-                     _row_parts(b0 * b1, block.size, b1))
+    if level is None:
+        ors = _run_parts(lambda r0, r1: kernel(flat, bits, check, wT, w1, h, r0, r1),
+                         _row_parts(b0 * b1, block.size, b1))
+    else:  # the background model: max(f - level, 0), level in the weights' type as _weighted does
+        leveled = compiled("invpose.moments._volume_numba", "rows_moments_level")
+        lev = Wz.dtype.type(level)
+        ors = _run_parts(lambda r0, r1: leveled(flat, lev, wT, w1, h, r0, r1), _row_parts(b0 * b1, block.size, b1))
     if not value_range:
         return h, np.inf, -np.inf
     total = float(h[:, 0, 0].sum())  # the weights of order 0 are 1

@@ -66,15 +66,23 @@ def _row_dots4_level(row, level, w0, w1, w2, w3):  # pragma: no cover - compiled
     return a0, a1, a2, a3
 
 
-def _rows_moments(flat, bits, check, wT, w1, h, r0, r1, use_level, level):  # pragma: no cover - numba
+def _add_row(hi, wj, gr):  # pragma: no cover - compiled by numba
+    """``hi[q, r] += wj[q] gr[r]``: one row's axis-2 sums into its plane's axis-1 contraction."""
+    m = gr.shape[0]
+    for q in range(m):
+        wq = wj[q]
+        for r in range(m):
+            hi[q, r] += wq * gr[r]
+
+
+def _rows_moments(flat, bits, check, wT, w1, h, r0, r1):  # pragma: no cover - compiled by numba
     """Rows ``r0 .. r1-1`` of a block (b0, b1, K) seen as flat (b0 * b1, K); ``r0`` and ``r1`` are
     multiples of b1 (each plane i is one thread's).
 
     bits (b0 * b1, K) is the same memory as signed integers (their OR is taken if ``check``), wT
     (m, K) the axis-2 weights transposed and padded (m a multiple of 4), w1 (b1, m) float64 the
     axis-1 weights padded; h (b0, m, m) float64 receives ``h[i, q, r] = sum_j w1[j, q] sum_k
-    f[i, j, k] wT[r, k]`` for the planes i of the rows; with ``use_level`` the density is
-    ``max(f - level, 0)`` (the background model), ``level`` of wT's type.
+    f[i, j, k] wT[r, k]`` for the planes i of the rows.
 
     Returns the OR of the rows' bit patterns (int64; negative iff a sign bit is set).
     """
@@ -89,31 +97,49 @@ def _rows_moments(flat, bits, check, wT, w1, h, r0, r1, use_level, level):  # pr
             h[i] = 0.0
         f = flat[row]
         for b in range(0, m, 4):
-            if use_level:
-                a0, a1, a2, a3 = row_dots4_level(f, level, wT[b], wT[b + 1], wT[b + 2], wT[b + 3])
-            else:
-                a0, a1, a2, a3 = row_dots4(f, wT[b], wT[b + 1], wT[b + 2], wT[b + 3])
+            a0, a1, a2, a3 = row_dots4(f, wT[b], wT[b + 1], wT[b + 2], wT[b + 3])
             gr[b] = a0
             gr[b + 1] = a1
             gr[b + 2] = a2
             gr[b + 3] = a3
-        hi = h[i]
-        wj = w1[j]
-        for q in range(m):
-            wq = wj[q]
-            for r in range(m):
-                hi[q, r] += wq * gr[r]
+        add_row(h[i], w1[j], gr)
         if check:
             acc |= np.int64(row_bits(bits[row]))
     return acc
 
 
+def _rows_moments_level(flat, level, wT, w1, h, r0, r1):  # pragma: no cover - compiled by numba
+    """:func:`_rows_moments` of the density ``max(f - level, 0)`` (the background model; ``level`` of
+    wT's type), without the value checks (a background model is applied to values already checked).
+    A kernel of its own: one branch per row in the plain kernel measured 20-40% slower."""
+    b1 = w1.shape[0]
+    m = wT.shape[0]
+    gr = np.empty(m)
+    for row in range(r0, r1):
+        i = row // b1
+        j = row - i * b1
+        if j == 0:
+            h[i] = 0.0
+        f = flat[row]
+        for b in range(0, m, 4):
+            a0, a1, a2, a3 = row_dots4_level(f, level, wT[b], wT[b + 1], wT[b + 2], wT[b + 3])
+            gr[b] = a0
+            gr[b + 1] = a1
+            gr[b + 2] = a2
+            gr[b + 3] = a3
+        add_row(h[i], w1[j], gr)
+    return 0
+
+
 row_bits = numba.njit(nogil=True)(_row_bits)
+add_row = numba.njit(inline="always", **_DOT)(_add_row)
 row_dots4 = numba.njit(**_DOT)(_row_dots4)
 row_dots4_level = numba.njit(**_DOT)(_row_dots4_level)
 try:
-    #: ``rows_moments(flat, bits, check, wT, w1, h, r0, r1, use_level, level) -> OR of the bit patterns``:
-    #: see :func:`_rows_moments`
+    #: ``rows_moments(flat, bits, check, wT, w1, h, r0, r1) -> OR of the bit patterns``: see :func:`_rows_moments`
     rows_moments = numba.njit(cache=True, **_DOT)(_rows_moments)
+    #: ``rows_moments_level(flat, level, wT, w1, h, r0, r1)``: see :func:`_rows_moments_level`
+    rows_moments_level = numba.njit(cache=True, **_DOT)(_rows_moments_level)
 except RuntimeError:  # pragma: no cover - no writable cache location: compile in each process
     rows_moments = numba.njit(**_DOT)(_rows_moments)
+    rows_moments_level = numba.njit(**_DOT)(_rows_moments_level)
