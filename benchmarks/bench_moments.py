@@ -13,7 +13,8 @@ Anchors and targets:
   3-D Zernike descriptor of order 20 on the same voxel grid (the mesh voxelized at 100^3), with a
   rotation check: the relative change of each descriptor when the object is rotated.
 
-Every figure is the median of ``--repeat`` runs (>= 5) in one process, each case run in turns with
+Every figure is the median of ``--repeat`` runs (>= 5; >= 9 for the volume races, whose 10-ms figures
+vary by +-20% from run to run on the shared machine) in one process, each case run in turns with
 its anchors (a busy machine slows all alike); "ours" is what users call (``invpose.geometric_moments``
 on the ndarray or mesh, value checks included: they ride on the moment pass). With numba installed
 (extra ``[fast]``) the compiled kernels run; ``INVPOSE_NO_NUMBA=1`` times the pure-numpy path.
@@ -258,7 +259,7 @@ def main() -> None:
     ap.add_argument("--no-zmpy", action="store_true", help="skip the ZMPY3D columns")
     args = ap.parse_args()
     repeat = max(5, args.repeat)
-    bench_volume(args.size, repeat)
+    bench_volume(args.size, max(repeat, 9))  # 10-ms figures: medians of more runs (they vary +-20% run to run)
     bench_image(args.image, repeat)
     bench_mesh(args.subdivisions, repeat)
     bench_invariants(repeat, not args.no_zmpy)
