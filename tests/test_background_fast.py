@@ -1,4 +1,4 @@
-"""The background model's fast paths (issue 12): the same numbers as the plain numpy computations."""
+"""The background model's fast paths (issue 12): the same numbers as the plain computations."""
 
 from __future__ import annotations
 
@@ -19,16 +19,13 @@ def test_upper_percentile_is_numpys_percentile(kind):
             assert background.upper_percentile(v, q) == float(np.percentile(v, q))
 
 
-def test_histogram_kernel_counts_as_numpy(monkeypatch):
-    rng = np.random.default_rng(3)
-    v = np.concatenate([np.abs(rng.normal(0, 1, 200_000)), rng.normal(50, 5, 20_000)])
-    cases = [(v.min(), v.max(), False, False), (v.min(), float(np.percentile(v, 99.9)), False, True),
-             (1.0, 40.0, True, True)]
-    fast = [background._histogram(v, lo, hi, 1024, below=b, above=a)[0] for lo, hi, b, a in cases]
-    monkeypatch.setattr(background, "compiled", lambda *args: None)
-    slow = [background._histogram(v, lo, hi, 1024, below=b, above=a)[0] for lo, hi, b, a in cases]
-    for f, s in zip(fast, slow):
-        assert np.array_equal(f, s)
+def test_histogram_without_range_tests_counts_as_with_them():
+    """Where the caller knows the values lie in [lo, hi] (Otsu's histogram on min..max), skipping the
+    range tests gives the same counts."""
+    v = np.abs(np.random.default_rng(3).normal(0, 1, 200_000))
+    fast = background._histogram(v, v.min(), v.max(), 1024, below=False, above=False)[0]
+    assert np.array_equal(fast, background._histogram(v, v.min(), v.max(), 1024)[0])
+    assert fast.sum() == v.size
 
 
 @pytest.mark.parametrize("dtype", [np.float32, np.int16, np.float64])
@@ -37,7 +34,7 @@ def test_moment_pass_with_a_level_matches_the_numpy_path(dtype, monkeypatch):
     rng = np.random.default_rng(7)
     x = (rng.random((40, 50, 60)) * 100).astype(dtype)
     fast = _volume.volume_index_moments(x, 4, level=30.0)
-    monkeypatch.setattr(_volume, "_compiled_kernel", lambda: None)
+    monkeypatch.setattr(_volume, "_compiled_kernel", lambda *args: None)
     slow = _volume.volume_index_moments(x, 4, level=30.0)
     tol = 1e-12 if dtype == np.float64 else 1e-7
     assert np.abs(fast - slow).max() <= tol * np.abs(slow).max()

@@ -97,7 +97,9 @@ def test_warp_writes_the_turned_view_and_never_the_input(views, tmp_path):
     assert r.returncode == 0, r.stderr
     got = np.load(out)
     src = imageio.imread(a).astype(float)
-    np.testing.assert_array_equal(got, warp_camera_rotation(src, R_TRUE, F_PX))
+    # the CLI (a one-shot process) may take the numpy path where the API took the compiled one: the
+    # same formula, rounded differently (the exactness goal is 1e-4 grey levels)
+    np.testing.assert_allclose(got, warp_camera_rotation(src, R_TRUE, F_PX), rtol=0, atol=1e-10)
     assert 0 < json.loads(r.stdout)["valid_fraction"] <= 1
     rn = _cli("warp", a, "--rotation-vector", "0", "0", "30", "--degrees", "--focal", "1000", "--interp", "nearest",
               "-o", str(tmp_path / "n.png"))

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import invpose
+from invpose import _accel
 from invpose.errors import InputError
 from invpose.moments import _volume
 from invpose.moments._volume import volume_index_moments
@@ -17,7 +18,7 @@ pytestmark = pytest.mark.skipif(_volume._compiled_kernel() is None, reason="numb
 def _numpy_path(data, order, **kw):
     kernel = _volume._compiled_kernel
     try:
-        _volume._compiled_kernel = lambda: None
+        _volume._compiled_kernel = lambda *args: None
         return volume_index_moments(data, order, value_range=True, **kw)
     finally:
         _volume._compiled_kernel = kernel
@@ -66,7 +67,7 @@ def test_kernel_reports_what_the_numpy_path_reports(bad):
         invpose.geometric_moments(data, 3)
     kernel = _volume._compiled_kernel
     try:
-        _volume._compiled_kernel = lambda: None
+        _volume._compiled_kernel = lambda *args: None
         with pytest.raises(InputError) as slow:
             invpose.geometric_moments(data, 3)
     finally:
@@ -84,7 +85,7 @@ def test_threaded_planes_equal_one_thread(monkeypatch):
 @pytest.mark.parametrize("mode", ["solid", "surface"])
 def test_mesh_kernel_equals_the_numpy_path(mode, monkeypatch):
     from invpose.datasets import sample_mesh
-    from invpose import _accel
+
     from invpose.moments import _mesh
 
     mesh = sample_mesh()
@@ -92,10 +93,26 @@ def test_mesh_kernel_equals_the_numpy_path(mode, monkeypatch):
     f = np.asarray(mesh.faces)[:-5]  # not a multiple of the lanes: a padded last step
     fast = _mesh.mesh_moment_sums(v, f, mode, 12)
     monkeypatch.setenv("INVPOSE_NO_NUMBA", "1")
-    _accel.compiled.cache_clear()
+    _accel._kernel.cache_clear()
     try:
         slow = _mesh.mesh_moment_sums(v, f, mode, 12)
     finally:
         monkeypatch.delenv("INVPOSE_NO_NUMBA")
-        _accel.compiled.cache_clear()
+        _accel._kernel.cache_clear()
     _close(fast, slow, 1e-12)
+
+
+def test_one_shot_processes_do_not_start_numba_for_small_work(monkeypatch):
+    """set_one_shot: while numba is not imported, a kernel is handed out only for a call that saves more
+    than numba's start-up; once numba is imported, always; the API (not one-shot) always."""
+    import sys
+
+    monkeypatch.setitem(_accel._ONE_SHOT, "on", True)
+    monkeypatch.delitem(sys.modules, "numba")  # as in a fresh CLI process (restored after the test)
+    assert _volume._compiled_kernel(256**3) is None  # saves ~50 ms: not worth ~1.5 s of start-up
+    assert _volume._compiled_kernel(2048**3) is not None  # saves ~26 s
+    monkeypatch.undo()
+    assert "numba" in sys.modules and _volume._compiled_kernel(10) is not None
+    monkeypatch.setitem(_accel._ONE_SHOT, "on", False)
+    monkeypatch.delitem(sys.modules, "numba")
+    assert _volume._compiled_kernel(10) is not None

@@ -66,7 +66,7 @@ def path(request, monkeypatch):
             pytest.skip("INVPOSE_NO_NUMBA is set: the numpy path only")
         assert _warp_kernel.compiled_kernel() is not None
     else:
-        monkeypatch.setattr(_warp_kernel, "compiled_kernel", lambda: None)
+        monkeypatch.setattr(_warp_kernel, "compiled_kernel", lambda *args: None)
     return request.param
 
 
@@ -139,7 +139,7 @@ def test_kernel_and_fallback_agree_on_edges_and_strided_input(monkeypatch):
     img = base[:, ::2]  # a strided view
     Hm = np.array([[1.0, 0.0, 0.5], [0.0, 1.0, -0.5], [0.0, 0.0, 1.0]])  # samples on the half-pixel ring
     fast = warp_projective(img, Hm, interp="bilinear", return_mask=True)
-    monkeypatch.setattr(_warp_kernel, "compiled_kernel", lambda: None)
+    monkeypatch.setattr(_warp_kernel, "compiled_kernel", lambda *args: None)
     slow = warp_projective(img, Hm, interp="bilinear", return_mask=True)
     np.testing.assert_array_equal(fast[1], slow[1])
     np.testing.assert_allclose(fast[0], slow[0], rtol=0, atol=1e-12)

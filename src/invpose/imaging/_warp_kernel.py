@@ -44,10 +44,15 @@ KERNEL_DTYPES = frozenset(np.dtype(t) for t in (
 ))
 
 
-def compiled_kernel() -> Callable[..., None] | None:
+#: What the compiled warp saves over the numpy fallback, seconds per output pixel and channel (2048^2
+#: bilinear: ~500 ms in numpy, ~45 ms compiled).
+KERNEL_SAVING_S = 1.1e-7
+
+
+def compiled_kernel(pixels: float = float("inf")) -> Callable[..., None] | None:
     """The numba kernel ``kernel(img (H, W, C), hinv (3, 3), fill, nearest, out (Ho, Wo, C) float64,
     valid (Ho, Wo) bool)``, or None without numba (or with ``INVPOSE_NO_NUMBA=1``)."""
-    return compiled("invpose.imaging._warp_numba", "warp_kernel")
+    return compiled("invpose.imaging._warp_numba", "warp_kernel", KERNEL_SAVING_S * pixels)
 
 
 def numpy_tile(img: np.ndarray, hinv: np.ndarray, fill: float, nearest: bool, out: np.ndarray,
@@ -115,7 +120,7 @@ def run(img: np.ndarray, hinv: np.ndarray, out_shape: tuple[int, int], fill: flo
     ho, wo = out_shape
     out = np.empty((ho, wo, chans.shape[2]), dtype=np.float64)
     valid = np.empty((ho, wo), dtype=bool)
-    kernel: Any = compiled_kernel() if takes else None
+    kernel: Any = compiled_kernel(ho * wo * chans.shape[2]) if takes else None
     if kernel is None:
         numpy_tile(chans, hinv, float(fill), nearest, out, valid)
     elif ho * wo > 0:

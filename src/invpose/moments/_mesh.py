@@ -32,6 +32,11 @@ from ._volume import _row_parts, _run_parts
 _FACE_CHUNK = 8192
 
 
+#: What the face kernel saves over the numpy path, seconds per face and monomial (order 20, 1771
+#: monomials, 35k faces: 2 s of CPU in numpy, 0.7 s compiled).
+MESH_SAVING_S = 2e-8
+
+
 @cache
 def monomials(order: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """All exponents (p, q, r) with p + q + r <= order, sorted by degree.
@@ -128,7 +133,7 @@ def mesh_moment_sums(vertices: np.ndarray, faces: np.ndarray, mode: str, order: 
     L = int(starts[-1])
     plan = _update_plan(order)
     vt = np.ascontiguousarray(vertices.T)
-    kernel = compiled("invpose.moments._mesh_numba", "face_sums")
+    kernel = compiled("invpose.moments._mesh_numba", "face_sums", MESH_SAVING_S * len(faces) * L)
     if kernel is not None:
         total = _kernel_sums(kernel, vt, np.ascontiguousarray(faces, dtype=np.int64), mode == "solid", plan, L)
         return total * _simplex_factors(order, 3 if mode == "solid" else 2)

@@ -197,7 +197,7 @@ def checked_block_moments(
     # the kernel's checks read raw sign bits and the row sums of the density: with a level, the raw range
     # it cannot give is left to the numpy path
     use_kernel = mask is None and block.dtype in _KERNEL_DTYPES and not (value_range and level is not None)
-    kernel = _compiled_kernel() if use_kernel else None
+    kernel = _compiled_kernel(block.size) if use_kernel else None
     if kernel is not None and block.size:
         h, lo, hi = _kernel_planes(kernel, block, Wz, W[1], value_range, level)
         m = _last_stage(W[0], h[:, :n1, :n1], shape)
@@ -207,9 +207,15 @@ def checked_block_moments(
     return m, (ValueRange(lo, hi) if value_range else EMPTY_RANGE)
 
 
-def _compiled_kernel() -> Any:
-    """The numba row kernel (:mod:`._volume_numba`), or None without numba or with ``INVPOSE_NO_NUMBA=1``."""
-    return compiled("invpose.moments._volume_numba", "rows_moments")
+#: What the row kernel saves over the numpy path, seconds per voxel (about 25 ms on a 256^3 float32
+#: volume, 1.5 ns a voxel, up to twice that where the numpy path also reads the values for its checks).
+KERNEL_SAVING_S = 3e-9
+
+
+def _compiled_kernel(voxels: float = float("inf")) -> Any:
+    """The numba row kernel (:mod:`._volume_numba`), or None without numba or with ``INVPOSE_NO_NUMBA=1``
+    (or in a one-shot process, for a block too small to pay for numba's start-up: ``_accel.compiled``)."""
+    return compiled("invpose.moments._volume_numba", "rows_moments", KERNEL_SAVING_S * voxels)
 
 
 def _row_parts(nrows: int, size: int, rows: int = 1) -> list[tuple[int, int]]:
@@ -246,7 +252,7 @@ def _kernel_planes(kernel: Any, block: np.ndarray, Wz: np.ndarray, W1: np.ndarra
         ors = _run_parts(lambda r0, r1: kernel(flat, bits, check, wT, w1, h, r0, r1),
                          _row_parts(b0 * b1, block.size, b1))
     else:  # the background model: max(f - level, 0), level in the weights' type as _weighted does
-        leveled = compiled("invpose.moments._volume_numba", "rows_moments_level")
+        leveled = compiled("invpose.moments._volume_numba", "rows_moments_level")  # numba is running
         lev = Wz.dtype.type(level)
         ors = _run_parts(lambda r0, r1: leveled(flat, lev, wT, w1, h, r0, r1), _row_parts(b0 * b1, block.size, b1))
     if not value_range:

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-__all__ = ["stacked_values", "acted_parts", "normal_sums"]
+__all__ = ["stacked_values", "acted_parts"]
 
 
 def _stacked_values(coef, idx, pos, width, z, out):  # pragma: no cover - compiled by numba
@@ -46,25 +46,6 @@ except RuntimeError:  # pragma: no cover - no writable cache location: compile i
     stacked_values = numba.njit(**_OPTIONS)(_stacked_values)
 
 
-def _acted_parts(coef, idx, pos, width, z, rows, M, sel, target, scale, out):  # pragma: no cover - numba
-    """``out[i] = (view(U @ M)[sel[i]] - target[i]) * scale``: the stacked blocks ``U`` (rows, cols) of the
-    one substitution ``z`` (4,) as in :func:`_stacked_values`, times ``M`` (cols, K), read at the flat
-    indices ``sel`` of the product's real view (``2 (r K + k) + (0 real | 1 imaginary)``)."""
-    cols, K = M.shape
-    U = np.zeros(rows * cols, np.complex128)
-    stacked_values(coef, idx, pos, width, z.reshape(1, 4), U.reshape(1, rows * cols))
-    P = np.zeros(rows * K, np.complex128)  # U @ M, skipping U's zeros (its blocks are diagonal)
-    for r in range(rows):
-        for c in range(cols):
-            u = U[r * cols + c]
-            if u != 0:
-                for k in range(K):
-                    P[r * K + k] += u * M[c, k]
-    for i in range(sel.shape[0]):
-        v = P[sel[i] >> 1]
-        out[i] = ((v.imag if sel[i] & 1 else v.real) - target[i]) * scale
-
-
 def _normal_sums(out, m, red):  # pragma: no cover - compiled by numba
     """From ``out = (r (m,), D (m, 9) ravelled)``: ``red = (r.r, r @ D (9), J^T J (6: i <= j))``, ``J = D[:, :3]``."""
     for k in range(red.shape[0]):
@@ -83,11 +64,29 @@ def _normal_sums(out, m, red):  # pragma: no cover - compiled by numba
         red[15] += d[2] * d[2]
 
 
-try:
-    #: ``normal_sums(out, m, red)``: see :func:`_normal_sums`
-    normal_sums = numba.njit(cache=True, **_OPTIONS)(_normal_sums)
-except RuntimeError:  # pragma: no cover - no writable cache location
-    normal_sums = numba.njit(**_OPTIONS)(_normal_sums)
+_normal_sums = numba.njit(nogil=True, error_model="numpy")(_normal_sums)
+
+
+def _acted_parts(coef, idx, pos, width, z, rows, M, sel, target, scale, out, red):  # pragma: no cover - numba
+    """``out[i] = (view(U @ M)[sel[i]] - target[i]) * scale``: the stacked blocks ``U`` (rows, cols) of the
+    one substitution ``z`` (4,) as in :func:`_stacked_values`, times ``M`` (cols, K), read at the flat
+    indices ``sel`` of the product's real view (``2 (r K + k) + (0 real | 1 imaginary)``). Where ``red``
+    has 16 entries, ``out`` is ``(r (m,), D (m, 9))`` and ``red`` receives :func:`_normal_sums`."""
+    cols, K = M.shape
+    U = np.zeros(rows * cols, np.complex128)
+    stacked_values(coef, idx, pos, width, z.reshape(1, 4), U.reshape(1, rows * cols))
+    P = np.zeros(rows * K, np.complex128)  # U @ M, skipping U's zeros (its blocks are diagonal)
+    for r in range(rows):
+        for c in range(cols):
+            u = U[r * cols + c]
+            if u != 0:
+                for k in range(K):
+                    P[r * K + k] += u * M[c, k]
+    for i in range(sel.shape[0]):
+        v = P[sel[i] >> 1]
+        out[i] = ((v.imag if sel[i] & 1 else v.real) - target[i]) * scale
+    if red.shape[0] == 16:
+        _normal_sums(out, sel.shape[0] // 10, red)
 
 
 try:

@@ -221,7 +221,7 @@ def mobius_stack(ls: tuple[int, ...], z: np.ndarray, *, top: bool = False, unita
     z = np.asarray(z, dtype=complex)
     shape = block_offsets(ls, bool(top))[-1]
     out = np.zeros((z.shape[0], shape[0] * shape[1]), dtype=complex)
-    kernel = compiled("invpose.moments._wigner_numba", "stacked_values")
+    kernel = compiled("invpose.moments._wigner_numba", "stacked_values", 0.0)  # microseconds: never starts numba
     if kernel is not None:
         kernel(coef, idx, pos, width, z, out)
     else:

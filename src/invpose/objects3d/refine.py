@@ -47,6 +47,7 @@ ROUNDING_STEP = 1e-9
 _PAIRS = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
 _SYM = np.array([[0, 1, 2], [1, 3, 4], [2, 4, 5]])
 _TRIU = np.triu_indices(3)  # the pairs _PAIRS of a symmetric 3x3, in order
+_NO_SUMS = np.empty(0)  # the compiled residual call without the normal-equation sums
 
 
 @dataclass(frozen=True)
@@ -143,18 +144,21 @@ class MomentMismatch:
         self._sel_target = np.concatenate([self._target, np.zeros(9 * m)])
         self._table = wigner.stacked_table(self._ls, top=True, unitary=True)
 
-    def _parts(self, a: complex, b: complex, eps: int, jacobian: bool) -> tuple[np.ndarray, np.ndarray | None]:
+    def _parts(self, a: complex, b: complex, eps: int, jacobian: bool,
+               red: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray | None]:
         """Residual (m,) and, with ``jacobian``, its first (m, 3) and second (m, 6; pairs :data:`_PAIRS`)
-        derivatives w.r.t. ``R expm([w]_x)`` at ``w = 0``, stacked as (m, 9)."""
-        kernel = compiled("invpose.moments._wigner_numba", "acted_parts")
+        derivatives w.r.t. ``R expm([w]_x)`` at ``w = 0``, stacked as (m, 9). ``red`` (16,): the compiled
+        path also writes the sums of :meth:`_normal` there."""
+        kernel = compiled("invpose.moments._wigner_numba", "acted_parts", 0.0)
         if kernel is not None:
             m = len(self._target)
             z = np.array([a.conjugate() * eps, -b, b.conjugate() * eps, a])
             n = len(self._sel) if jacobian else m
-            out = self._out = np.empty(n)
+            out = np.empty(n)
             M = self._AJ if jacobian else self._A
             sel = self._sel if jacobian else self._sel_res
-            kernel(*self._table, z, self._rows, M, sel, self._sel_target, 1.0 / self.norm, out)
+            kernel(*self._table, z, self._rows, M, sel, self._sel_target, 1.0 / self.norm, out,
+                   _NO_SUMS if red is None else red)
             return out[:m], (out[m:].reshape(m, 9) if jacobian else None)
         U = wigner.stacked_blocks(self._ls, a, b, eps, top=True, unitary=True)
         if not jacobian:
@@ -166,12 +170,11 @@ class MomentMismatch:
     def _normal(self, a: complex, b: complex, eps: int) -> tuple[np.ndarray, list[float]]:
         """The derivatives ``D`` (m, 9) of :meth:`_parts` and, as Python floats, the pieces of the normal
         equations: ``[r.r, r @ D (9), J^T J (6, pairs _PAIRS)]`` with ``J = D[:, :3]``."""
-        r, D = self._parts(a, b, eps, True)
-        kernel = compiled("invpose.moments._wigner_numba", "normal_sums")
-        if kernel is not None:
+        if compiled("invpose.moments._wigner_numba", "acted_parts", 0.0) is not None:
             red = np.empty(16)
-            kernel(self._out, len(r), red)
-            return D, red.tolist()
+            D = self._parts(a, b, eps, True, red)[1]
+            return D, red.tolist()  # type: ignore[return-value]
+        r, D = self._parts(a, b, eps, True)
         J = D[:, :3]
         return D, [float(r @ r), *(r @ D).tolist(), *(J.T @ J)[_TRIU].tolist()]
 
