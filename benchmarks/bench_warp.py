@@ -104,7 +104,7 @@ def main() -> None:
         fast, cv = _paired_ms(ours, lambda flag=flag: cv2.warpPerspective(img, Hm, (n, n), flags=flag), rep)
         rows.append({"interp": interp, "ours": fast, "cv2": cv})
     saved = _warp_kernel.compiled_kernel
-    _warp_kernel.compiled_kernel = lambda: None
+    _warp_kernel.compiled_kernel = lambda *args: None
     try:
         for row in rows:
             repeat = max(3, rep // 2)
@@ -127,7 +127,7 @@ def main() -> None:
     ours, valid = warp_projective(img, Hm, return_mask=True)
     deviation = np.abs(ours - ref)[valid & rvalid].max()
     print(f"  ours (numba):  {deviation:.2e}   masks equal: {np.array_equal(valid, rvalid)}")
-    _warp_kernel.compiled_kernel = lambda: None
+    _warp_kernel.compiled_kernel = lambda *args: None
     try:
         slow = warp_projective(img, Hm)
     finally:
