@@ -30,6 +30,7 @@ from typing import Any
 
 import numpy as np
 
+from ._accel import compiled
 from .density import Volume
 from .errors import InputError
 
@@ -86,11 +87,12 @@ def subsample(data: Any, mask: np.ndarray | None = None, n_max: int = SAMPLE_VOX
     shape = np.array(data.shape)
     step = max(1, int(np.ceil((shape.prod() / n_max) ** (1 / 3))))
     sl = (slice(None, None, step),) * 3
-    vals = np.asarray(data[sl], dtype=np.float64)
+    vals = np.array(data[sl], dtype=np.float64)  # a copy: never a view of the caller's volume
     if mask is not None:
         vals = vals[np.asarray(mask)[sl]]
     vals = vals.ravel()
-    return vals[np.isfinite(vals)]
+    finite = np.isfinite(vals)
+    return vals if finite.all() else vals[finite]
 
 
 def _histogram(values: np.ndarray, lo: float, hi: float, bins: int, *, below: bool = True,
@@ -98,6 +100,9 @@ def _histogram(values: np.ndarray, lo: float, hi: float, bins: int, *, below: bo
     """Counts and edges of ``bins`` equal bins on ``[lo, hi]`` (values outside are dropped), by bincount.
     ``below`` / ``above`` False: the caller knows no value lies below ``lo`` / above ``hi`` (no test)."""
     edges = np.linspace(lo, hi, bins + 1)
+    kernel = compiled("invpose._histogram_numba", "bin_counts", 0.0)  # ~1.5 ms: never starts numba itself
+    if kernel is not None and values.dtype == np.float64:
+        return kernel(values, float(lo), float(hi), int(bins), bool(below), bool(above)), edges
     keep = (values >= lo) if below else None
     if above:
         keep = values <= hi if keep is None else keep & (values <= hi)
@@ -269,7 +274,7 @@ def estimate_background(data: Any, *, mask: np.ndarray | None = None, method: st
     else:  # auto: Otsu, raised to the noise ceiling where the object is faint against its noise
         t = otsu_level(vals)
         level = max(t, noise_level(vals, otsu=t))
-    return BackgroundModel(level, float(np.mean(vals > level)), name)
+    return BackgroundModel(level, np.count_nonzero(vals > level) / vals.size, name)
 
 
 def parse_background(spec: Any) -> list[Any]:

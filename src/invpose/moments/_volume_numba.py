@@ -49,23 +49,6 @@ def _row_dots4(row, w0, w1, w2, w3):  # pragma: no cover - compiled by numba
     return a0, a1, a2, a3
 
 
-def _row_dots4_level(row, level, w0, w1, w2, w3):  # pragma: no cover - compiled by numba
-    """:func:`_row_dots4` of ``max(row - level, 0)`` (``level`` in the weights' type; NaN stays NaN)."""
-    z = w0[0] - w0[0]
-    a0 = z
-    a1 = z
-    a2 = z
-    a3 = z
-    for k in range(row.shape[0]):
-        v = row[k] - level
-        v = z if v < z else v  # a select, not a branch; NaN < 0 is false: NaN propagates to the sums
-        a0 += v * w0[k]
-        a1 += v * w1[k]
-        a2 += v * w2[k]
-        a3 += v * w3[k]
-    return a0, a1, a2, a3
-
-
 def _add_row(hi, wj, gr):  # pragma: no cover - compiled by numba
     """``hi[q, r] += wj[q] gr[r]``: one row's axis-2 sums into its plane's axis-1 contraction."""
     m = gr.shape[0]
@@ -111,18 +94,24 @@ def _rows_moments(flat, bits, check, wT, w1, h, r0, r1):  # pragma: no cover - c
 def _rows_moments_level(flat, level, wT, w1, h, r0, r1):  # pragma: no cover - compiled by numba
     """:func:`_rows_moments` of the density ``max(f - level, 0)`` (the background model; ``level`` of
     wT's type), without the value checks (a background model is applied to values already checked).
-    A kernel of its own: one branch per row in the plain kernel measured 20-40% slower."""
+    A kernel of its own (a branch per row in the plain kernel measured 20-40% slower); the row's density
+    is formed once in an L1 buffer, not once per block of 4 weights (that measured 2x the plain kernel)."""
     b1 = w1.shape[0]
     m = wT.shape[0]
     gr = np.empty(m)
+    buf = np.empty(flat.shape[1], wT.dtype)  # the row's density, in L1: formed once for all weight blocks
+    z = level - level  # zero of the weights' type
     for row in range(r0, r1):
         i = row // b1
         j = row - i * b1
         if j == 0:
             h[i] = 0.0
         f = flat[row]
+        for k in range(buf.shape[0]):
+            v = f[k] - level
+            buf[k] = v * (v >= z)  # max(v, 0) as arithmetic (it vectorizes); NaN >= 0 is false, NaN * 0 is NaN
         for b in range(0, m, 4):
-            a0, a1, a2, a3 = row_dots4_level(f, level, wT[b], wT[b + 1], wT[b + 2], wT[b + 3])
+            a0, a1, a2, a3 = row_dots4(buf, wT[b], wT[b + 1], wT[b + 2], wT[b + 3])
             gr[b] = a0
             gr[b + 1] = a1
             gr[b + 2] = a2
@@ -134,7 +123,6 @@ def _rows_moments_level(flat, level, wT, w1, h, r0, r1):  # pragma: no cover - c
 row_bits = numba.njit(nogil=True)(_row_bits)
 add_row = numba.njit(inline="always", **_DOT)(_add_row)
 row_dots4 = numba.njit(**_DOT)(_row_dots4)
-row_dots4_level = numba.njit(**_DOT)(_row_dots4_level)
 try:
     #: ``rows_moments(flat, bits, check, wT, w1, h, r0, r1) -> OR of the bit patterns``: see :func:`_rows_moments`
     rows_moments = numba.njit(cache=True, **_DOT)(_rows_moments)
