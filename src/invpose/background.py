@@ -274,7 +274,7 @@ def estimate_background(data: Any, *, mask: np.ndarray | None = None, method: st
     else:  # auto: Otsu, raised to the noise ceiling where the object is faint against its noise
         t = otsu_level(vals)
         level = max(t, noise_level(vals, otsu=t))
-    return BackgroundModel(level, np.count_nonzero(vals > level) / vals.size, name)
+    return BackgroundModel(level, int(np.count_nonzero(vals > level)) / vals.size, name)
 
 
 def parse_background(spec: Any) -> list[Any]:
