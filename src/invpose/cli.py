@@ -31,8 +31,6 @@ from .errors import InputError, one_line
 COMMAND_MODULES = ("objects3d", "camera", "eye", "calib", "batch")
 #: Subcommands that measure many objects in one process: they use the compiled kernels from the start.
 MANY_OBJECT_COMMANDS = ("batch", "search")
-#: Subcommands that measure many objects in one process: they use the compiled kernels from the start.
-MANY_OBJECT_COMMANDS = ("batch", "search")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -87,10 +85,6 @@ def _run(args: argparse.Namespace) -> tuple[int, str, list[str], str | None]:
     from ._files import limits
 
     max_voxels = getattr(args, "max_voxels", None)  # >= 1: its argparse type checks
-    from ._accel import set_one_shot
-
-    # one or two objects per process: numba starts (~1.5 s) only for work it speeds up by more than that
-    set_one_shot(getattr(args, "command", None) not in MANY_OBJECT_COMMANDS)
     from ._accel import set_one_shot
 
     # one or two objects per process: numba starts (~1.5 s) only for work it speeds up by more than that
