@@ -24,12 +24,13 @@ START_UP_S = 1.5
 _ONE_SHOT = {"on": False}
 
 
-def set_one_shot(on: bool = True) -> None:
+def set_one_shot(on: bool = True) -> bool:
     """Mark this process as one-shot (the CLI's single-object commands; ``invpose batch`` and the Python
     API are not): while numba is not imported yet, :func:`compiled` then hands out a kernel only for a
     call whose saving is worth numba's start-up (:data:`START_UP_S`). Once numba is imported (a large call
-    started it), every call uses the kernels."""
-    _ONE_SHOT["on"] = bool(on)
+    started it), every call uses the kernels. Returns the previous setting."""
+    previous, _ONE_SHOT["on"] = _ONE_SHOT["on"], bool(on)
+    return previous
 
 
 def compiled(module: str, name: str, saving_s: float = float("inf")) -> Any:

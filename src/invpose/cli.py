@@ -88,7 +88,7 @@ def _run(args: argparse.Namespace) -> tuple[int, str, list[str], str | None]:
     from ._accel import set_one_shot
 
     # one or two objects per process: numba starts (~1.5 s) only for work it speeds up by more than that
-    set_one_shot(getattr(args, "command", None) not in MANY_OBJECT_COMMANDS)
+    previous_one_shot = set_one_shot(getattr(args, "command", None) not in MANY_OBJECT_COMMANDS)
     previous_log = logging.root.manager.disable
     logging.disable(logging.CRITICAL)  # tifffile, nibabel, distributed: no log lines before our one line
     try:
@@ -106,6 +106,7 @@ def _run(args: argparse.Namespace) -> tuple[int, str, list[str], str | None]:
         return EXIT_INTERNAL, "", [], f"internal error: {type(exc).__name__}: {_message(exc)}"
     finally:
         logging.disable(previous_log)
+        set_one_shot(previous_one_shot)  # in-process callers (tests, scripts) keep their own setting
     as_json = getattr(args, "json", False)
     if as_json:
         out = json.dumps(result.payload, allow_nan=False) + "\n"
