@@ -49,9 +49,16 @@ def _row_dots4(row, w0, w1, w2, w3):  # pragma: no cover - compiled by numba
     return a0, a1, a2, a3
 
 
-def _add_row(hi, wj, gr):  # pragma: no cover - compiled by numba
-    """``hi[q, r] += wj[q] gr[r]``: one row's axis-2 sums into its plane's axis-1 contraction."""
+def _add_row(f, wT, hi, wj, gr):  # pragma: no cover - compiled by numba
+    """One row ``f`` (K,): its axis-2 sums ``gr[r] = sum_k f[k] wT[r, k]`` (four weight rows per read of
+    ``f``), then ``hi[q, r] += wj[q] gr[r]``, into its plane's axis-1 contraction."""
     m = gr.shape[0]
+    for b in range(0, m, 4):
+        a0, a1, a2, a3 = row_dots4(f, wT[b], wT[b + 1], wT[b + 2], wT[b + 3])
+        gr[b] = a0
+        gr[b + 1] = a1
+        gr[b + 2] = a2
+        gr[b + 3] = a3
     for q in range(m):
         wq = wj[q]
         for r in range(m):
@@ -70,22 +77,14 @@ def _rows_moments(flat, bits, check, wT, w1, h, r0, r1):  # pragma: no cover - c
     Returns the OR of the rows' bit patterns (int64; negative iff a sign bit is set).
     """
     b1 = w1.shape[0]
-    m = wT.shape[0]
-    gr = np.empty(m)
+    gr = np.empty(wT.shape[0])
     acc = 0
     for row in range(r0, r1):
         i = row // b1
         j = row - i * b1
         if j == 0:
             h[i] = 0.0
-        f = flat[row]
-        for b in range(0, m, 4):
-            a0, a1, a2, a3 = row_dots4(f, wT[b], wT[b + 1], wT[b + 2], wT[b + 3])
-            gr[b] = a0
-            gr[b + 1] = a1
-            gr[b + 2] = a2
-            gr[b + 3] = a3
-        add_row(h[i], w1[j], gr)
+        add_row(flat[row], wT, h[i], w1[j], gr)
         if check:
             acc |= np.int64(row_bits(bits[row]))
     return acc
@@ -97,8 +96,7 @@ def _rows_moments_level(flat, level, wT, w1, h, r0, r1):  # pragma: no cover - c
     A kernel of its own (a branch per row in the plain kernel measured 20-40% slower); the row's density
     is formed once in an L1 buffer, not once per block of 4 weights (that measured 2x the plain kernel)."""
     b1 = w1.shape[0]
-    m = wT.shape[0]
-    gr = np.empty(m)
+    gr = np.empty(wT.shape[0])
     buf = np.empty(flat.shape[1], wT.dtype)  # the row's density, in L1: formed once for all weight blocks
     z = level - level  # zero of the weights' type
     for row in range(r0, r1):
@@ -110,19 +108,13 @@ def _rows_moments_level(flat, level, wT, w1, h, r0, r1):  # pragma: no cover - c
         for k in range(buf.shape[0]):
             v = f[k] - level
             buf[k] = v * (v >= z)  # max(v, 0) as arithmetic (it vectorizes); NaN >= 0 is false, NaN * 0 is NaN
-        for b in range(0, m, 4):
-            a0, a1, a2, a3 = row_dots4(buf, wT[b], wT[b + 1], wT[b + 2], wT[b + 3])
-            gr[b] = a0
-            gr[b + 1] = a1
-            gr[b + 2] = a2
-            gr[b + 3] = a3
-        add_row(h[i], w1[j], gr)
+        add_row(buf, wT, h[i], w1[j], gr)
     return 0
 
 
 row_bits = numba.njit(nogil=True)(_row_bits)
-add_row = numba.njit(inline="always", **_DOT)(_add_row)
 row_dots4 = numba.njit(**_DOT)(_row_dots4)
+add_row = numba.njit(inline="always", **_DOT)(_add_row)
 try:
     #: ``rows_moments(flat, bits, check, wT, w1, h, r0, r1) -> OR of the bit patterns``: see :func:`_rows_moments`
     rows_moments = numba.njit(cache=True, **_DOT)(_rows_moments)
