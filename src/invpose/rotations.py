@@ -111,23 +111,15 @@ def matrix_from_cayley_klein(a: np.ndarray | complex, b: np.ndarray | complex) -
      [ 0.  0. -1.]
      [ 0.  1.  0.]]
     """
-    if np.isscalar(a) and np.isscalar(b):  # one rotation: Python complex arithmetic, one array
-        a, b = complex(a), complex(b)
-        s, d, ab, abc = a * a + b * b, a * a - b * b, a * b, a * b.conjugate()
-        return np.array([[s.real, -d.imag, 2 * ab.imag], [s.imag, d.real, -2 * ab.real],
-                         [2 * abc.imag, 2 * abc.real, abs(a) ** 2 - abs(b) ** 2]])
-    a = np.asarray(a, dtype=complex)
-    b = np.asarray(b, dtype=complex)
-    s = a * a + b * b
-    d = a * a - b * b
-    ab = a * b
-    abc = a * np.conj(b)
+    one = np.isscalar(a) and np.isscalar(b)  # one rotation: Python complex arithmetic, no array temporaries
+    a, b = (complex(a), complex(b)) if one else (np.asarray(a, dtype=complex), np.asarray(b, dtype=complex))
+    s, d, ab, abc = a * a + b * b, a * a - b * b, a * b, a * b.conjugate()
     rows = [
         [s.real, -d.imag, 2 * ab.imag],
         [s.imag, d.real, -2 * ab.real],
-        [2 * abc.imag, 2 * abc.real, (a * np.conj(a) - b * np.conj(b)).real],
+        [2 * abc.imag, 2 * abc.real, (a * a.conjugate() - b * b.conjugate()).real],
     ]
-    return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
+    return np.array(rows) if one else np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
 
 
 def cayley_klein_from_quaternion(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -248,6 +240,7 @@ def compose_cayley_klein(a1, b1, a2, b2) -> tuple[np.ndarray, np.ndarray]:
     Returns
     -------
     a, b : complex ndarray of shape (...)
+        Python complex numbers where all four inputs are Python numbers (the refinement's inner loop).
 
     Examples
     --------
@@ -258,8 +251,9 @@ def compose_cayley_klein(a1, b1, a2, b2) -> tuple[np.ndarray, np.ndarray]:
     >>> bool(np.allclose(matrix_from_cayley_klein(a, b), R1 @ R2))
     True
     """
-    a1, b1, a2, b2 = (np.asarray(x, dtype=complex) for x in (a1, b1, a2, b2))
-    return a1 * a2 - b1 * np.conj(b2), a1 * b2 + b1 * np.conj(a2)
+    if not all(isinstance(x, (complex, float, int)) for x in (a1, b1, a2, b2)):  # Python numbers stay so
+        a1, b1, a2, b2 = (np.asarray(x, dtype=complex) for x in (a1, b1, a2, b2))
+    return a1 * a2 - b1 * b2.conjugate(), a1 * b2 + b1 * a2.conjugate()
 
 
 def random_rotoreflection(rng: np.random.Generator, reflection: bool | None = None) -> np.ndarray:

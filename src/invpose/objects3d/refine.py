@@ -29,7 +29,7 @@ from ..moments.spherical import decompose_rotoreflection, invariant_norm, norm_w
 from .._accel import compiled
 from ..moments import wigner
 from ..moments.wigner import generators
-from ..rotations import cayley_klein_from_matrix, matrix_from_cayley_klein
+from ..rotations import cayley_klein_from_matrix, compose_cayley_klein, matrix_from_cayley_klein
 
 Moments = dict[tuple[int, int], np.ndarray]
 #: A rotoreflection ``diag(1, 1, eps) P(a, b)`` as ``(a, b, eps)`` (Cayley-Klein parameters of ``P``).
@@ -242,8 +242,8 @@ class MomentMismatch:
                 size = math.sqrt(sum(x * x for x in step))
                 if size < STEP_TOL:
                     break
-                ta, tb = _compose(aq, bq, *_cayley_klein_of_rotvec(step, size))
-                D_new, red_new = self._normal(*_compose(a0, b0, ta, tb), eps)
+                ta, tb = compose_cayley_klein(aq, bq, *_cayley_klein_of_rotvec(step, size))
+                D_new, red_new = self._normal(*compose_cayley_klein(a0, b0, ta, tb), eps)
                 cost_new = red_new[0]
                 if cost_new < cost or lam > LAMBDA_MAX or size < ROUNDING_STEP:
                     break
@@ -333,11 +333,6 @@ def _positive_definite(H: list[float]) -> bool:
     a, b, c, d, e, f = H
     m2 = a * d - b * b
     return a > 0 and m2 > 0 and (m2 * f - a * e * e + 2 * b * c * e - d * c * c) > 0
-
-
-def _compose(a1: complex, b1: complex, a2: complex, b2: complex) -> tuple[complex, complex]:
-    """:func:`~invpose.rotations.compose_cayley_klein` of Python complex numbers (no arrays)."""
-    return a1 * a2 - b1 * b2.conjugate(), a1 * b2 + b1 * a2.conjugate()
 
 
 def _cayley_klein_of_rotvec(w: list[float], t: float) -> tuple[complex, complex]:
