@@ -29,7 +29,7 @@ from ..moments.spherical import decompose_rotoreflection, invariant_norm, norm_w
 from .._accel import compiled
 from ..moments import wigner
 from ..moments.wigner import generators
-from ..rotations import cayley_klein_from_matrix, compose_cayley_klein, matrix_from_cayley_klein
+from ..rotations import compose_cayley_klein, matrix_from_cayley_klein
 
 Moments = dict[tuple[int, int], np.ndarray]
 #: A rotoreflection ``diag(1, 1, eps) P(a, b)`` as ``(a, b, eps)`` (Cayley-Klein parameters of ``P``).
@@ -188,16 +188,9 @@ class MomentMismatch:
 
     @staticmethod
     def starts(Rs: list[np.ndarray]) -> list[Start]:
-        """``(a, b, eps)`` with ``R = diag(1, 1, eps) P(a, b)`` of several rotoreflections (3, 3), as
-        :func:`~invpose.moments.spherical.decompose_rotoreflection` gives them, in one decomposition."""
-        if not Rs:
-            return []
-        R = np.asarray(Rs, dtype=float)
-        eps = np.where(np.linalg.det(R) > 0, 1, -1)
-        P = R.copy()
-        P[:, 2, :] *= eps[:, None]  # R = diag(1, 1, eps) P
-        a, b = cayley_klein_from_matrix(P)
-        return [(complex(x), complex(y), int(e)) for x, y, e in zip(a, b, eps)]
+        """``(a, b, eps)`` with ``R = diag(1, 1, eps) P(a, b)`` of several rotoreflections (3, 3)
+        (:func:`~invpose.moments.spherical.decompose_rotoreflection` of each)."""
+        return [decompose_rotoreflection(R) for R in Rs]
 
     def residual_at(self, start: Start) -> float:
         """:meth:`residual` of the rotoreflection ``(a, b, eps)`` (:meth:`starts`)."""
