@@ -147,8 +147,8 @@ class MomentMismatch:
     def _parts(self, a: complex, b: complex, eps: int, jacobian: bool,
                red: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray | None]:
         """Residual (m,) and, with ``jacobian``, its first (m, 3) and second (m, 6; pairs :data:`_PAIRS`)
-        derivatives w.r.t. ``R expm([w]_x)`` at ``w = 0``, stacked as (m, 9). ``red`` (16,): the compiled
-        path also writes the sums of :meth:`_normal` there."""
+        derivatives w.r.t. ``R expm([w]_x)`` at ``w = 0``, stacked as (m, 9). ``red`` (16,), with
+        ``jacobian``: receives the sums of :meth:`_normal`."""
         kernel = compiled("invpose.moments._wigner_numba", "acted_parts", 0.0)
         if kernel is not None:
             m = len(self._target)
@@ -165,18 +165,18 @@ class MomentMismatch:
             v = (U @ self._A).view(float).ravel()
             return (v[self._aidx] - self._target) / self.norm, None
         v = (U @ self._AJ).view(float).ravel()
-        return (v[self._ridx] - self._target) / self.norm, v[self._jidx] / self.norm
+        r, D = (v[self._ridx] - self._target) / self.norm, v[self._jidx] / self.norm
+        if red is not None:
+            J = D[:, :3]
+            red[:] = [r @ r, *(r @ D), *(J.T @ J)[_TRIU]]
+        return r, D
 
     def _normal(self, a: complex, b: complex, eps: int) -> tuple[np.ndarray, list[float]]:
         """The derivatives ``D`` (m, 9) of :meth:`_parts` and, as Python floats, the pieces of the normal
         equations: ``[r.r, r @ D (9), J^T J (6, pairs _PAIRS)]`` with ``J = D[:, :3]``."""
-        if compiled("invpose.moments._wigner_numba", "acted_parts", 0.0) is not None:
-            red = np.empty(16)
-            D = self._parts(a, b, eps, True, red)[1]
-            return D, red.tolist()  # type: ignore[return-value]
-        r, D = self._parts(a, b, eps, True)
-        J = D[:, :3]
-        return D, [float(r @ r), *(r @ D).tolist(), *(J.T @ J)[_TRIU].tolist()]
+        red = np.empty(16)
+        D = self._parts(a, b, eps, True, red)[1]
+        return D, red.tolist()  # type: ignore[return-value]
 
     def vector(self, R: np.ndarray) -> np.ndarray:
         """Residual vector (real), relative to the size of b's weighted moments."""
