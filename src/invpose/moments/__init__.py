@@ -36,7 +36,8 @@ from .spherical import (
     spherical_moments_from_geometric,
     transform_moment_set,
 )
-from .wigner import action_block, action_blocks, block_offsets, generators, mobius_stack, stacked_blocks, unitary_block
+from .wigner import (action_block, action_blocks, action_substitution, block_offsets, generators, mobius_stack,
+                     stacked_blocks, unitary_block)
 
 __all__ = [
     "geometric_moments",
@@ -63,6 +64,7 @@ __all__ = [
     "stacked_blocks",
     "mobius_stack",
     "action_blocks",
+    "action_substitution",
     "block_offsets",
     "generators",
 ]

@@ -33,6 +33,7 @@ from .spherical import norm_weights
 
 __all__ = [
     "action_block", "action_blocks", "unitary_block", "stacked_blocks", "mobius_stack", "block_offsets", "generators",
+    "action_substitution",
 ]
 
 
@@ -178,14 +179,34 @@ def stacked_blocks(ls: tuple[int, ...], a: complex | np.ndarray, b: complex | np
     (4, 10, 10)
     """
     ls = tuple(int(l) for l in ls)
-    batch = np.shape(a)
-    if batch:
+    z = action_substitution(a, b, eps).reshape(-1, 4)
+    return mobius_stack(ls, z, top=top, unitary=unitary).reshape(*np.shape(a), *block_offsets(ls, bool(top))[-1])
+
+
+def action_substitution(a: complex | np.ndarray, b: complex | np.ndarray, eps: int | np.ndarray = 1) -> np.ndarray:
+    """``(alpha, beta, gamma, delta) = (a* eps, -b, b* eps, a)``: the Moebius substitution by which
+    ``R = diag(1, 1, eps) P(a, b)`` acts (000_9b22defe6574d790.txt eq. 23, the module docstring).
+
+    Parameters
+    ----------
+    a, b, eps : scalars, or arrays of shape (K,)
+        As :func:`~invpose.moments.spherical.action_matrix`.
+
+    Returns
+    -------
+    complex ndarray of shape (4,) or (K, 4)
+
+    Examples
+    --------
+    >>> from invpose.moments import action_substitution
+    >>> print(action_substitution(1j, 0.0, -1))  # a half turn about z, then the mirror
+    [ 0.+1.j -0.-0.j  0.+0.j  0.+1.j]
+    """
+    if np.shape(a):
         a, b, eps = np.asarray(a, dtype=complex), np.asarray(b, dtype=complex), np.asarray(eps)
-        z = np.stack([np.conj(a) * eps, -b, np.conj(b) * eps, a], axis=-1)
-    else:  # one rotoreflection: Python complex arithmetic, no array temporaries
-        a, b = complex(a), complex(b)
-        z = np.array([[a.conjugate() * eps, -b, b.conjugate() * eps, a]])
-    return mobius_stack(ls, z, top=top, unitary=unitary).reshape(*batch, *block_offsets(ls, bool(top))[-1])
+        return np.stack([np.conj(a) * eps, -b, np.conj(b) * eps, a], axis=-1)
+    a, b = complex(a), complex(b)  # one rotoreflection: Python complex arithmetic, no array temporaries
+    return np.array([a.conjugate() * eps, -b, b.conjugate() * eps, a])
 
 
 def mobius_stack(ls: tuple[int, ...], z: np.ndarray, *, top: bool = False, unitary: bool = False) -> np.ndarray:

@@ -152,7 +152,7 @@ class MomentMismatch:
         kernel = compiled("invpose.moments._wigner_numba", "acted_parts", 0.0)
         if kernel is not None:
             m = len(self._target)
-            z = np.array([a.conjugate() * eps, -b, b.conjugate() * eps, a])
+            z = wigner.action_substitution(a, b, eps)
             n = len(self._sel) if jacobian else m
             out = np.empty(n)
             M = self._AJ if jacobian else self._A
