@@ -178,9 +178,7 @@ def quaternion_from_cayley_klein(a: np.ndarray | complex, b: np.ndarray | comple
 def cayley_klein_from_matrix(matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Cayley-Klein ``(a, b)`` with ``P(a, b) = matrix`` (proper rotations, (..., 3, 3)).
 
-    The sign is fixed so that the quaternion has ``w >= 0`` (scipy's canonical form). The matrices
-    are taken as orthogonal (:func:`quaternion_of_orthogonal`, closed form, no re-orthonormalization:
-    pass a noisy matrix through :func:`quaternion_from_matrix` first).
+    The sign is fixed so that the quaternion has ``w >= 0`` (scipy's canonical form).
 
     Parameters
     ----------
@@ -198,8 +196,7 @@ def cayley_klein_from_matrix(matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray
     >>> bool(np.allclose(matrix_from_cayley_klein(*cayley_klein_from_matrix(R)), R))
     True
     """
-    q = quaternion_of_orthogonal(as_rotation_matrix(matrix))  # unit: no second check
-    return q[..., 0] + 1j * q[..., 3], q[..., 1] + 1j * q[..., 2]
+    return cayley_klein_from_quaternion(quaternion_from_matrix(matrix))
 
 
 def su2_from_cayley_klein(a: np.ndarray | complex, b: np.ndarray | complex) -> np.ndarray:
