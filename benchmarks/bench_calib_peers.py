@@ -36,10 +36,10 @@ import numpy as np
 from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
-from invpose.camera._mlcalib import KModel, identifiability, ml_refine
-from invpose.camera.calibsim import synthetic_pair
+from invpose.camera.selfcalib._ml import KModel, identifiability, ml_refine
+from invpose.camera.selfcalib.simulate import synthetic_pair
 from invpose.camera.epipolar import estimate_fundamental, sampson_residuals, skew
-from invpose.camera.kruppa import bougnoux_focal, kruppa_classic_residuals, kruppa_hartley_residuals
+from invpose.camera.selfcalib.kruppa import bougnoux_focal, kruppa_classic_residuals, kruppa_hartley_residuals
 from invpose.camera.selfcalib import ImagePair, calibrate, weak_parameters
 
 try:

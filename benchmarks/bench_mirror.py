@@ -27,7 +27,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from realistic_pairs import standard_pairs  # noqa: E402
 
 import invpose  # noqa: E402
-from invpose.objects3d.hypotheses import best_hypothesis, candidates  # noqa: E402
+from invpose.objects3d._hypotheses import best_hypothesis, candidates  # noqa: E402
 
 ALIGN = importlib.import_module("invpose.objects3d.align")
 

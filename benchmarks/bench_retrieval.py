@@ -9,7 +9,7 @@ solid voxelization written as NIfTI with the voxel size in its affine (read as a
 against a solid index of the watertight shapes.
 
 Run: ``python benchmarks/bench_retrieval.py [--order 6] [--seed 1] [--no-zmpy]`` (a few minutes); it
-also prints the per-order sampling noise of the norms that :data:`invpose.search.SAMPLING_NOISE` was
+also prints the per-order sampling noise of the norms that :data:`invpose.retrieval.search.SAMPLING_NOISE` was
 set from (order 12, seed 1, generated shapes only), and the default's misses.
 """
 
@@ -27,9 +27,9 @@ import numpy as np
 import trimesh
 
 from invpose.objects3d.invariants import invariants_from_moments
-from invpose.objects3d.moments_of import object_moments
+from invpose.objects3d._moments_of import object_moments
 from invpose.rotations import random_rotoreflection
-from invpose.search import Index, Metric, distances_to
+from invpose.retrieval.search import Index, Metric, distances_to
 
 GENERATED = ("hull", "bumpy", "cone", "torus")
 KINDS = ("noise", "remesh", "decimated", "points", "voxels")

@@ -34,10 +34,10 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from invpose.camera._mlcalib import KModel, ml_refine
-from invpose.camera.calibsim import synthetic_pair
+from invpose.camera.selfcalib._ml import KModel, ml_refine
+from invpose.camera.selfcalib.simulate import synthetic_pair
 from invpose.camera.epipolar import estimate_fundamental, fundamental_from_motion
-from invpose.camera.kruppa import bougnoux_focal
+from invpose.camera.selfcalib.kruppa import bougnoux_focal
 from invpose.camera.selfcalib import ImagePair, calibrate
 
 K_TRUE = np.array([[500.0, 0, 256], [0, 500, 256], [0, 0, 1]])
@@ -135,7 +135,7 @@ def figures(outdir: Path, rng) -> None:
     import matplotlib.pyplot as plt
 
     from invpose.camera.epipolar import epipoles
-    from invpose.camera.pascal import motion_invariants, pascal_residuals
+    from invpose.camera.selfcalib.pascal import motion_invariants, pascal_residuals
 
     outdir.mkdir(parents=True, exist_ok=True)
     # Abb. 31: error surfaces over (k11, k22), k13 = k23 = 256 fixed; a general and a critical motion

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
+
+from invpose import _kernels
 import pytest
 
 from invpose import background
@@ -25,7 +27,7 @@ def test_histogram_kernel_counts_as_numpy(monkeypatch):
     cases = [(v.min(), v.max(), False, False), (v.min(), float(np.percentile(v, 99.9)), False, True),
              (1.0, 40.0, True, True)]
     fast = [background._histogram(v, lo, hi, 1024, below=b, above=a)[0] for lo, hi, b, a in cases]
-    monkeypatch.setattr(background, "compiled", lambda *args: None)
+    monkeypatch.setattr(_kernels, "kernel", lambda *args: None)
     slow = [background._histogram(v, lo, hi, 1024, below=b, above=a)[0] for lo, hi, b, a in cases]
     for f, s in zip(fast, slow):
         assert np.array_equal(f, s)

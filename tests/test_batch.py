@@ -13,13 +13,13 @@ import numpy as np
 import pytest
 
 from invpose import datasets
-from invpose.batch import BatchOptions, columns, invariant_labels, read_table, run_batch
+from invpose.retrieval.batch import BatchOptions, columns, invariant_labels, read_table, run_batch
 from invpose.errors import InputError
 from invpose.rotations import angle_between, random_rotoreflection
 
 
 def _cli(*args: str, timeout: float = 120) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "invpose.cli", *args], capture_output=True, text=True, timeout=timeout)
+    return subprocess.run([sys.executable, "-m", "invpose", *args], capture_output=True, text=True, timeout=timeout)
 
 
 def _rotation(row: dict) -> np.ndarray:

@@ -10,13 +10,13 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from invpose.camera.calibsim import synthetic_pair
+from invpose.camera.selfcalib.simulate import synthetic_pair
 
 K = np.array([[500.0, 0, 256], [0, 500, 256], [0, 0, 1]])
 
 
 def _run(*args):
-    return subprocess.run([sys.executable, "-m", "invpose.cli", "calibrate", *args], capture_output=True, text=True)
+    return subprocess.run([sys.executable, "-m", "invpose", "calibrate", *args], capture_output=True, text=True)
 
 
 def _write(tmp_path, name, pair, pose=True):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from invpose.camera.absolute_conic import (
+from invpose.camera.selfcalib.absolute_conic import (
     dual_image_of_absolute_conic,
     image_of_absolute_conic,
     intrinsics_from_dual_conic,

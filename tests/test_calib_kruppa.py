@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from invpose.camera.calibsim import synthetic_pair
+from invpose.camera.selfcalib.simulate import synthetic_pair
 from invpose.camera.epipolar import fundamental_from_motion
-from invpose.camera.kruppa import (
+from invpose.camera.selfcalib.kruppa import (
     bougnoux_focal,
     kruppa_classic_residuals,
     kruppa_hartley_residuals,

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from invpose.camera.calibsim import synthetic_pair
+from invpose.camera.selfcalib.simulate import synthetic_pair
 from invpose.camera.epipolar import epipoles, fundamental_from_motion
-from invpose.camera.pascal import (
+from invpose.camera.selfcalib.pascal import (
     PASCAL_POINTS,
     conic_invariant,
     epipole_invariants,

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from invpose.camera.calibsim import synthetic_pair
+from invpose.camera.selfcalib.simulate import synthetic_pair
 from invpose.camera.selfcalib import calibrate
 
 K = np.array([[500.0, 0, 256], [0, 500, 256], [0, 0, 1]])

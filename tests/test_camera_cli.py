@@ -22,7 +22,7 @@ R_TRUE = Rotation.from_rotvec([0.012, -0.018, 0.6]).as_matrix()
 
 
 def _cli(*args: str):
-    return subprocess.run([sys.executable, "-m", "invpose.cli", *args], capture_output=True, text=True, timeout=120)
+    return subprocess.run([sys.executable, "-m", "invpose", *args], capture_output=True, text=True, timeout=120)
 
 
 def _png(path, img):

@@ -151,7 +151,7 @@ def test_masks_stay_masks_and_blank_frames_are_refused():
 
 
 def _cli(*args: str):
-    return subprocess.run([sys.executable, "-m", "invpose.cli", *args], capture_output=True, text=True, timeout=120)
+    return subprocess.run([sys.executable, "-m", "invpose", *args], capture_output=True, text=True, timeout=120)
 
 
 def test_camrot_default_handles_a_lifted_jpeg_view(textured, tmp_path):

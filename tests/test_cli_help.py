@@ -11,7 +11,7 @@ import sys
 import pytest
 
 from invpose.cli import build_parser, main
-from invpose.commands.common import EXIT_BAD_INPUT, HelpFormatter
+from invpose.cli._common import EXIT_BAD_INPUT, HelpFormatter
 
 #: Raw reStructuredText or German figure names have no place in a terminal.
 FORBIDDEN = re.compile(r"``|:(func|mod|class|meth|data|attr):|`[^`]+`_|\bAbb\.")

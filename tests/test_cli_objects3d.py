@@ -16,7 +16,7 @@ from invpose.rotations import angle_between, random_rotoreflection
 
 
 def run(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "invpose.cli", *args], capture_output=True, text=True, timeout=120)
+    return subprocess.run([sys.executable, "-m", "invpose", *args], capture_output=True, text=True, timeout=120)
 
 
 @pytest.mark.parametrize("sample", ["asymmetric", "isotropic"])

@@ -31,7 +31,7 @@ CORE_MODULES = (
     "invpose.rotations",
     "invpose.io",
     "invpose.datasets",
-    "invpose.search",
+    "invpose.retrieval.search",
     "invpose.background",
     "invpose.moments",
     "invpose.objects3d",

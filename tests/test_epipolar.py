@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from invpose.camera.calibsim import synthetic_pair
+from invpose.camera.selfcalib.simulate import synthetic_pair
 from invpose.camera.epipolar import (
     decompose_essential,
     eight_point,

@@ -20,7 +20,7 @@ def _write(path: Path, q: np.ndarray, header: str = "w,x,y,z") -> Path:
 
 
 def _run(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "invpose.cli", *args], capture_output=True, text=True, timeout=120)
+    return subprocess.run([sys.executable, "-m", "invpose", *args], capture_output=True, text=True, timeout=120)
 
 
 def test_fit_json_through_a_subprocess(tmp_path):

@@ -18,7 +18,7 @@ import pytest
 
 from invpose import io
 from invpose._files import atomic_write, csv_rows, existing_input, finite_number, limits, read_text
-from invpose.batch import read_table, write_table
+from invpose.retrieval.batch import read_table, write_table
 from invpose.cli import main
 from invpose.errors import InputError
 

@@ -134,7 +134,7 @@ def test_parquet_without_pyarrow_names_the_extra(tmp_path, monkeypatch):
     """A batch to .parquet without pyarrow fails before measuring anything, naming the extra."""
     import numpy as np
 
-    from invpose.batch import BatchOptions, run_batch
+    from invpose.retrieval.batch import BatchOptions, run_batch
 
     np.save(tmp_path / "a.npy", np.ones((4, 4, 4), dtype=np.float32))
     monkeypatch.setitem(sys.modules, "pyarrow", None)

@@ -17,7 +17,7 @@ from nibabel.freesurfer import write_geometry
 from scipy.spatial.transform import Rotation
 
 from invpose import datasets, io
-from invpose.batch import BatchOptions, expand_inputs, process_file
+from invpose.retrieval.batch import BatchOptions, expand_inputs, process_file
 from invpose.cli import main
 from invpose.density import Mesh, PointSet, Volume
 from invpose.errors import InputError

@@ -14,8 +14,8 @@ import tifffile
 import trimesh
 
 from invpose import io
-from invpose.batch import expand_inputs
-from invpose.batch import invariant_labels as batch_labels
+from invpose.retrieval.batch import expand_inputs
+from invpose.retrieval.batch import invariant_labels as batch_labels
 from invpose.cli import main
 from invpose.datasets import sample_points
 from invpose.density import Mesh, PointSet, Volume

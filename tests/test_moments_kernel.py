@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import invpose
-from invpose import _accel
+from invpose import _accel, _kernels
 from invpose.errors import InputError
 from invpose.moments import _volume
 from invpose.moments._volume import volume_index_moments
@@ -93,12 +93,12 @@ def test_mesh_kernel_equals_the_numpy_path(mode, monkeypatch):
     f = np.asarray(mesh.faces)[:-5]  # not a multiple of the lanes: a padded last step
     fast = _mesh.mesh_moment_sums(v, f, mode, 12)
     monkeypatch.setenv("INVPOSE_NO_NUMBA", "1")
-    _accel._kernel.cache_clear()
+    _kernels._entry.cache_clear()
     try:
         slow = _mesh.mesh_moment_sums(v, f, mode, 12)
     finally:
         monkeypatch.delenv("INVPOSE_NO_NUMBA")
-        _accel._kernel.cache_clear()
+        _kernels._entry.cache_clear()
     _close(fast, slow, 1e-12)
 
 

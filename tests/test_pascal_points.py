@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from invpose.camera.pascal import PASCAL_POINTS, epipole_invariants, tangent_lines
+from invpose.camera.selfcalib.pascal import PASCAL_POINTS, epipole_invariants, tangent_lines
 from invpose.ga.projective import bracket, meet_of_joins, pascal_points
 
 A, B, A2, B2, C2 = (PASCAL_POINTS[k] for k in ("A", "B", "A'", "B'", "C'"))

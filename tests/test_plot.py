@@ -14,7 +14,7 @@ pytest.importorskip("matplotlib")
 from PIL import Image  # noqa: E402
 
 from invpose import datasets, io  # noqa: E402
-from invpose.batch import BatchOptions, run_batch  # noqa: E402
+from invpose.retrieval.batch import BatchOptions, run_batch  # noqa: E402
 from invpose.errors import InputError  # noqa: E402
 from invpose.objects3d.invariants import compute_invariants  # noqa: E402
 from invpose.plot import plot_alignment, plot_distance_matrix, plot_invariants  # noqa: E402
@@ -22,7 +22,7 @@ from invpose.rotations import random_rotoreflection  # noqa: E402
 
 
 def _cli(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "invpose.cli", *args], capture_output=True, text=True, timeout=120)
+    return subprocess.run([sys.executable, "-m", "invpose", *args], capture_output=True, text=True, timeout=120)
 
 
 def _rgb(path: Path) -> np.ndarray:

@@ -9,7 +9,7 @@ import pytest
 import invpose
 from invpose import density
 from invpose.errors import InputError
-from invpose.objects3d.moments_of import object_moments, prepare_density
+from invpose.objects3d._moments_of import object_moments, prepare_density
 
 
 def _blob(seed=0):

@@ -27,7 +27,7 @@ from helpers import moved_mesh
 
 
 def run(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "invpose.cli", *args], capture_output=True, text=True, timeout=300)
+    return subprocess.run([sys.executable, "-m", "invpose", *args], capture_output=True, text=True, timeout=300)
 
 
 def _rician(x: np.ndarray, sigma: float, rng: np.random.Generator) -> np.ndarray:

@@ -4,14 +4,17 @@ and the Newton/Levenberg-Marquardt refinement against scipy's least_squares with
 from __future__ import annotations
 
 import numpy as np
+
+from invpose import _kernels
 import pytest
 from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
 from invpose import datasets
-from invpose.moments.spherical import _mobius_products, action_matrix, decompose_rotoreflection, transform_moment_set
+from invpose.moments._normalization import mobius_products as _mobius_products
+from invpose.moments.spherical import action_matrix, decompose_rotoreflection, transform_moment_set
 from invpose.moments.wigner import action_block, generators, unitary_block
-from invpose.objects3d.moments_of import object_moments
+from invpose.objects3d._moments_of import object_moments
 from invpose.objects3d.refine import MomentMismatch
 from invpose.rotations import angle_between, random_rotoreflection
 
@@ -103,7 +106,6 @@ def test_refinement_from_a_far_start_is_never_worse(rng):
 
 def test_stacked_blocks_batched_and_without_numba_agree(rng, monkeypatch):
     """stacked_blocks of K rotoreflections at once = one at a time = the numpy path (no numba kernel)."""
-    from invpose.moments import wigner
     from invpose.moments.wigner import block_offsets, stacked_blocks
 
     ls = (1, 2, 3, 5)
@@ -115,7 +117,7 @@ def test_stacked_blocks_batched_and_without_numba_agree(rng, monkeypatch):
         assert np.abs(batched[k] - stacked_blocks(ls, *s, top=True, unitary=True)).max() < 1e-15
         (r, c) = block_offsets(ls, top=True)[3]
         assert np.allclose(batched[k, r:, c:], unitary_block(5, *s)[:6], atol=1e-13)
-    monkeypatch.setattr(wigner, "compiled", lambda *args: None)
+    monkeypatch.setattr(_kernels, "kernel", lambda *args: None)
     assert np.abs(stacked_blocks(ls, a, b, e, top=True, unitary=True) - batched).max() < 1e-14
 
 
@@ -123,15 +125,12 @@ def test_stacked_blocks_batched_and_without_numba_agree(rng, monkeypatch):
 def test_refinement_without_numba_is_the_same(rng, noise, monkeypatch):
     """The numpy path of the residual, derivatives and normal equations (core install, no numba) gives
     the refinement the compiled path gives: same rotation to 1e-12, same residuals and sigma."""
-    from invpose.moments import wigner
-    from invpose.objects3d import refine as refine_module
 
     fit, R = _problem(rng, noise)
     R0 = _turned(R, rng.normal(size=3) * 0.2)
     fast = fit.refine(R0)
     r_fast = fit.residuals([R0, R])
-    monkeypatch.setattr(refine_module, "compiled", lambda *args: None)
-    monkeypatch.setattr(wigner, "compiled", lambda *args: None)
+    monkeypatch.setattr(_kernels, "kernel", lambda *args: None)
     slow = fit.refine(R0)
     assert angle_between(fast.rotation, slow.rotation) < 1e-10
     assert abs(fast.residual_after - slow.residual_after) <= 1e-12 + 1e-9 * fast.residual_after

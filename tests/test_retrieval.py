@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 import trimesh
 
-from invpose.batch import BatchOptions, run_batch
+from invpose.retrieval.batch import BatchOptions, run_batch
 from invpose.errors import InputError
 from invpose.objects3d.invariants import block_index, block_layout, compute_invariants
 from invpose.rotations import random_rotoreflection
-from invpose.search import Index, Metric, distances_to, robust_distances, search
+from invpose.retrieval.search import Index, Metric, distances_to, robust_distances, search
 
 ORDER = 6
 
@@ -117,7 +117,7 @@ def test_point_cloud_query_against_surface_index_cli(shapes_index, tmp_path):
     rng = np.random.default_rng(2)
     q = tmp_path / "query_cloud.ply"
     trimesh.PointCloud(_query(shapes["bumpy2"], "points", rng)).export(q)
-    r = subprocess.run([sys.executable, "-m", "invpose.cli", "search", str(q), "--index", str(out), "--mode",
+    r = subprocess.run([sys.executable, "-m", "invpose", "search", str(q), "--index", str(out), "--mode",
                         "surface", "-k", "3", "--json"], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     res = json.loads(r.stdout)
@@ -125,6 +125,6 @@ def test_point_cloud_query_against_surface_index_cli(shapes_index, tmp_path):
     # the API gives the same answer; the old plain distance is still there on request
     assert Path(search(q, out, k=1).hits[0].file).name == "bumpy2.ply"
     assert search(q, out, k=1, metric=Metric("euclidean")).hits[0].distance > 0
-    r = subprocess.run([sys.executable, "-m", "invpose.cli", "search", str(q), "--index", str(out), "--orders", "x"],
+    r = subprocess.run([sys.executable, "-m", "invpose", "search", str(q), "--index", str(out), "--orders", "x"],
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "--orders" in r.stderr and "Traceback" not in r.stderr

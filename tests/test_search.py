@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 import trimesh
 
-from invpose.batch import BatchOptions, run_batch
-from invpose.search import distance_matrix, load_index, search
+from invpose.retrieval.batch import BatchOptions, run_batch
+from invpose.retrieval.search import distance_matrix, load_index, search
 from invpose.errors import InputError
 from invpose.rotations import random_rotoreflection
 
@@ -20,7 +20,7 @@ SYMMETRIC = "unit_sphere.STL"  # centrally symmetric: its normal form (odd momen
 
 
 def _cli(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "invpose.cli", *args], capture_output=True, text=True, timeout=120)
+    return subprocess.run([sys.executable, "-m", "invpose", *args], capture_output=True, text=True, timeout=120)
 
 
 def _meshes(mesh_dir: Path) -> list[Path]:

@@ -157,7 +157,7 @@ def test_cli_warp_keeps_colour(tmp_path):
     src, out = tmp_path / "rgb.png", tmp_path / "out.npy"
     imageio.imwrite(src, rgb)
     r = subprocess.run(
-        [sys.executable, "-m", "invpose.cli", "warp", str(src), "--rotation-vector", "0.01", "-0.02", "0.3",
+        [sys.executable, "-m", "invpose", "warp", str(src), "--rotation-vector", "0.01", "-0.02", "0.3",
          "--focal", "300", "-o", str(out), "--json"], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     got = np.load(out)

@@ -24,7 +24,7 @@ from collections import Counter
 from pathlib import Path
 
 PUBLIC = ("invpose", "invpose.rotations", "invpose.io", "invpose.datasets", "invpose.camera", "invpose.eye",
-          "invpose.ga", "invpose.imaging", "invpose.moments", "invpose.objects3d", "invpose.search",
+          "invpose.ga", "invpose.imaging", "invpose.moments", "invpose.objects3d", "invpose.retrieval.search",
           "invpose.background")
 HEAVY = {"scipy", "trimesh", "nibabel", "kingdon", "rich", "SimpleITK", "matplotlib", "dask", "cv2", "numba", "sympy"}
 

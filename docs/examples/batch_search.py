@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 
 from invpose import datasets
-from invpose.batch import BatchOptions, read_table, run_batch
-from invpose.search import search
+from invpose.retrieval.batch import BatchOptions, read_table, run_batch
+from invpose.retrieval.search import search
 from invpose.rotations import random_rotoreflection
 
 lib = Path("library")

@@ -12,8 +12,9 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from invpose.camera.absolute_conic import image_of_absolute_conic
+from invpose.camera.selfcalib.absolute_conic import image_of_absolute_conic
 from invpose.camera.pinhole import intrinsics
+from invpose.camera import p3camera
 from invpose.ga import projective3 as p3
 
 
@@ -41,9 +42,9 @@ assert parallel.at_infinity and not parallel.degenerate and in_plane.degenerate
 K = intrinsics(800.0, 320.0, 240.0, skew=1.5, aspect=0.98)
 R = Rotation.from_rotvec([0.1, -0.3, 0.2]).as_matrix()
 t = np.array([0.2, -0.1, 4.0])
-cam = p3.pinhole_camera(K, R, t)
+cam = p3camera.pinhole_camera(K, R, t)
 X = np.array([[0.5, -0.2, 1.0, 1.0], [-1.0, 0.7, 0.3, 1.0], [0.0, 0.0, 1.0, 0.0]])  # last: at infinity
-by_meets = p3.project(cam, X)
+by_meets = p3camera.project(cam, X)
 by_matrix = X @ cam.matrix.T
 for a, b in zip(by_meets, by_matrix):
     assert same_ray(a, b) < 1e-12
@@ -52,13 +53,13 @@ print("pixels by K[R|t]:", (by_matrix[:, :2] / by_matrix[:, 2:]).round(3).tolist
 print("optical centre", cam.centre.round(6), "= (-R^T t, 1):", np.allclose(cam.centre[:3], -R.T @ t))
 
 # 3. The epipole: the baseline C ^ C' meets the first image plane at P C' (seed (4.13)).
-cam2 = p3.pinhole_camera(K, Rotation.from_rotvec([0.0, 0.4, 0.0]).as_matrix(), [-1.0, 0.0, 4.5])
-e = p3.epipole(cam, cam2)
+cam2 = p3camera.pinhole_camera(K, Rotation.from_rotvec([0.0, 0.4, 0.0]).as_matrix(), [-1.0, 0.0, 4.5])
+e = p3camera.epipole(cam, cam2)
 assert same_ray(e, cam.matrix @ cam2.centre) < 1e-12
 print("epipole in image 1:", (e[:2] / e[2]).round(3).tolist())
 
 # 4. The absolute conic: its five complex points (4.58), projected by meets, span omega = (K K^T)^-1.
-omega = p3.absolute_conic_image(cam)
+omega = p3camera.absolute_conic_image(cam)
 reference = image_of_absolute_conic(K)
 err = same_ray(omega.ravel(), reference.ravel())
 print(f"conic through the five images vs (K K^T)^-1: distance {err:.1e}")

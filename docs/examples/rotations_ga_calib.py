@@ -6,7 +6,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from invpose import rotations
-from invpose.camera.calibsim import motion_about, synthetic_pair
+from invpose.camera.selfcalib.simulate import motion_about, synthetic_pair
 from invpose.camera.selfcalib import calibrate
 from invpose.ga import g3
 

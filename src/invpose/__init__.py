@@ -62,6 +62,7 @@ __all__ += [
 #: Subpackages and modules loaded on first attribute access (``invpose.eye``), not by ``import invpose``.
 _SUBMODULES = (
     "camera", "eye", "ga", "imaging", "rotations", "io", "datasets", "moments", "objects3d", "density", "background",
+    "retrieval",
 )
 
 

@@ -1,20 +1,15 @@
-"""The optional accelerators of invpose's hot loops (extra ``[fast]``) and the threads they run on.
+"""The threads of invpose's hot loops and the one-shot rule of its compiled kernels (:mod:`invpose._kernels`).
 
-One place for the volume and mesh moment passes (:mod:`invpose.moments`) and the warps
-(:mod:`invpose.imaging`): the numba kernels are found once each (None without numba; ``INVPOSE_NO_NUMBA=1``
-forces the pure-numpy paths, which the tests compare), and the kernels that release the GIL run in
-bands on one thread pool per caller. A one-shot CLI process does not start numba (~1.5 s) for a call
-that it would speed up by less (:func:`set_one_shot`).
+The kernels that release the GIL run in bands on one thread pool per caller (:func:`worker_pool`);
+:mod:`invpose._kernels` picks the compiled kernel or its numpy twin. A one-shot CLI process does
+not start numba (~1.5 s) for a call that it would speed up by less (:func:`set_one_shot`).
 """
 
 from __future__ import annotations
 
-import importlib
 import os
-import sys
 from concurrent.futures import ThreadPoolExecutor
 from functools import cache
-from typing import Any
 
 
 #: Seconds numba costs a process on its first use: its import (~0.5 s) and its code generator's set-up
@@ -26,31 +21,16 @@ _ONE_SHOT = {"on": False}
 
 def set_one_shot(on: bool = True) -> bool:
     """Mark this process as one-shot (the CLI's single-object commands; ``invpose batch`` and the Python
-    API are not): while numba is not imported yet, :func:`compiled` then hands out a kernel only for a
-    call whose saving is worth numba's start-up (:data:`START_UP_S`). Once numba is imported (a large call
-    started it), every call uses the kernels. Returns the previous setting."""
+    API are not): while numba is not imported yet, :func:`invpose._kernels.kernel` then hands out a
+    kernel only for a call whose saving is worth numba's start-up (:data:`START_UP_S`). Once numba is
+    imported (a large call started it), every call uses the kernels. Returns the previous setting."""
     previous, _ONE_SHOT["on"] = _ONE_SHOT["on"], bool(on)
     return previous
 
 
-def compiled(module: str, name: str, saving_s: float = float("inf")) -> Any:
-    """``module.name`` (a module of invpose that imports numba, e.g. ``"invpose.moments._volume_numba"``),
-    or None without numba or with ``INVPOSE_NO_NUMBA=1``; also None in a one-shot process
-    (:func:`set_one_shot`) when numba is not imported yet and ``saving_s`` (the caller's estimate of what
-    the kernel saves on this call, seconds) is below :data:`START_UP_S`."""
-    if _ONE_SHOT["on"] and saving_s < START_UP_S and "numba" not in sys.modules:
-        return None
-    return _kernel(module, name)
-
-
-@cache
-def _kernel(module: str, name: str) -> Any:
-    if os.environ.get("INVPOSE_NO_NUMBA", "") not in ("", "0"):
-        return None
-    try:
-        return getattr(importlib.import_module(module), name)
-    except ImportError:
-        return None
+def one_shot() -> bool:
+    """Whether this process is marked one-shot (:func:`set_one_shot`)."""
+    return _ONE_SHOT["on"]
 
 
 def worker_count(cap: int | None = None) -> int:

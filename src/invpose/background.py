@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from ._accel import compiled
+from . import _kernels
 from .density import Volume
 from .errors import InputError
 
@@ -100,7 +100,7 @@ def _histogram(values: np.ndarray, lo: float, hi: float, bins: int, *, below: bo
     """Counts and edges of ``bins`` equal bins on ``[lo, hi]`` (values outside are dropped), by bincount.
     ``below`` / ``above`` False: the caller knows no value lies below ``lo`` / above ``hi`` (no test)."""
     edges = np.linspace(lo, hi, bins + 1)
-    kernel = compiled("invpose._histogram_numba", "bin_counts", 0.0)  # ~1.5 ms: never starts numba itself
+    kernel = _kernels.kernel("histogram", "bin_counts", 0.0)  # ~1.5 ms: never starts numba itself
     if kernel is not None and values.dtype == np.float64:
         return kernel(values, float(lo), float(hi), int(bins), bool(below), bool(above)), edges
     keep = (values >= lo) if below else None

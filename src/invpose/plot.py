@@ -72,7 +72,7 @@ def plot_alignment(a: Any, b: Any, out: str | os.PathLike[str], alignment: Any =
     Path
     """
     from .objects3d.align import align
-    from .objects3d.moments_of import object_moments
+    from .objects3d._moments_of import object_moments
 
     dens_opts = {k: v for k, v in opts.items() if k in ("mode", "weights", "spacing", "affine", "signed", "force")}
     da, db = as_density(a, **dens_opts), as_density(b, **dens_opts)
@@ -253,7 +253,7 @@ def plot_distance_matrix(index: Any, out: str | os.PathLike[str]) -> Path:
     -------
     Path
     """
-    from .search import distance_matrix, load_index
+    from .retrieval.search import distance_matrix, load_index
 
     idx = index if not isinstance(index, (str, os.PathLike)) else load_index(index)
     files, D = distance_matrix(idx)

@@ -57,7 +57,7 @@ def epipoles(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     Examples
     --------
     >>> import numpy as np
-    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> from invpose.camera.selfcalib.simulate import motion_about, synthetic_pair
     >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
     >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
     >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))
@@ -97,7 +97,7 @@ def fundamental_from_motion(K1: np.ndarray, K2: np.ndarray, R: np.ndarray, t: np
     Examples
     --------
     >>> import numpy as np
-    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> from invpose.camera.selfcalib.simulate import motion_about, synthetic_pair
     >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
     >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
     >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))
@@ -131,7 +131,7 @@ def essential_from_fundamental(F: np.ndarray, K1: np.ndarray, K2: np.ndarray) ->
     Examples
     --------
     >>> import numpy as np
-    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> from invpose.camera.selfcalib.simulate import motion_about, synthetic_pair
     >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
     >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
     >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))
@@ -164,7 +164,7 @@ def triangulate(P1: np.ndarray, P2: np.ndarray, x1: np.ndarray, x2: np.ndarray) 
     Examples
     --------
     >>> import numpy as np
-    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> from invpose.camera.selfcalib.simulate import motion_about, synthetic_pair
     >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
     >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
     >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))
@@ -219,7 +219,7 @@ def decompose_essential(
     Examples
     --------
     >>> import numpy as np
-    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> from invpose.camera.selfcalib.simulate import motion_about, synthetic_pair
     >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
     >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
     >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))

@@ -76,7 +76,7 @@ def normalization_matrix(x: np.ndarray) -> np.ndarray:
     Examples
     --------
     >>> import numpy as np
-    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> from invpose.camera.selfcalib.simulate import motion_about, synthetic_pair
     >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
     >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
     >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))
@@ -133,7 +133,7 @@ def eight_point(x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
     Examples
     --------
     >>> import numpy as np
-    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> from invpose.camera.selfcalib.simulate import motion_about, synthetic_pair
     >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
     >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
     >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))
@@ -174,7 +174,7 @@ def epipolar_distances(F: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> tuple[n
     Examples
     --------
     >>> import numpy as np
-    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> from invpose.camera.selfcalib.simulate import motion_about, synthetic_pair
     >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
     >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
     >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))
@@ -210,7 +210,7 @@ def symmetric_epipolar_distance(F: np.ndarray, x1: np.ndarray, x2: np.ndarray) -
     Examples
     --------
     >>> import numpy as np
-    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> from invpose.camera.selfcalib.simulate import motion_about, synthetic_pair
     >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
     >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
     >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))
@@ -245,7 +245,7 @@ def sampson_residuals(F: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarr
     Examples
     --------
     >>> import numpy as np
-    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> from invpose.camera.selfcalib.simulate import motion_about, synthetic_pair
     >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
     >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
     >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))
@@ -285,7 +285,7 @@ def refine_fundamental(F0: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.nda
     Examples
     --------
     >>> import numpy as np
-    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> from invpose.camera.selfcalib.simulate import motion_about, synthetic_pair
     >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
     >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
     >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))
@@ -370,7 +370,7 @@ def estimate_fundamental(
     Examples
     --------
     >>> import numpy as np
-    >>> from invpose.camera.calibsim import motion_about, synthetic_pair
+    >>> from invpose.camera.selfcalib.simulate import motion_about, synthetic_pair
     >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
     >>> R, t = motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1])  # X2 = R X1 + t
     >>> pair = synthetic_pair(K, R, t, 50, rng=np.random.default_rng(0))

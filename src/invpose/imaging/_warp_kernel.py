@@ -31,7 +31,8 @@ from collections.abc import Callable
 import numpy as np
 from scipy import ndimage
 
-from .._accel import compiled, worker_count, worker_pool
+from .. import _kernels
+from .._accel import worker_count, worker_pool
 
 #: output pixels below which the compiled kernel runs in the calling thread only
 SERIAL_PIXELS = 1 << 16
@@ -52,7 +53,7 @@ KERNEL_SAVING_S = 1.1e-7
 def compiled_kernel(pixels: float = float("inf")) -> Callable[..., None] | None:
     """The numba kernel ``kernel(img (H, W, C), hinv (3, 3), fill, nearest, out (Ho, Wo, C) float64,
     valid (Ho, Wo) bool)``, or None without numba (or with ``INVPOSE_NO_NUMBA=1``)."""
-    return compiled("invpose.imaging._warp_numba", "warp_kernel", KERNEL_SAVING_S * pixels)
+    return _kernels.kernel("warp", "warp_kernel", KERNEL_SAVING_S * pixels)
 
 
 def numpy_tile(img: np.ndarray, hinv: np.ndarray, fill: float, nearest: bool, out: np.ndarray,

@@ -25,7 +25,7 @@ from math import factorial
 
 import numpy as np
 
-from .._accel import compiled
+from .. import _kernels
 from ._volume import _row_parts, _run_parts
 
 #: faces per chunk: the recurrence array (number of monomials x chunk) should stay in cache
@@ -133,7 +133,7 @@ def mesh_moment_sums(vertices: np.ndarray, faces: np.ndarray, mode: str, order: 
     L = int(starts[-1])
     plan = _update_plan(order)
     vt = np.ascontiguousarray(vertices.T)
-    kernel = compiled("invpose.moments._mesh_numba", "face_sums", MESH_SAVING_S * len(faces) * L)
+    kernel = _kernels.kernel("mesh", "face_sums", MESH_SAVING_S * len(faces) * L)
     if kernel is not None:
         total = _kernel_sums(kernel, vt, np.ascontiguousarray(faces, dtype=np.int64), mode == "solid", plan, L)
         return total * _simplex_factors(order, 3 if mode == "solid" else 2)

@@ -26,7 +26,8 @@ from typing import Any
 
 import numpy as np
 
-from .._accel import compiled, worker_count, worker_pool
+from .. import _kernels
+from .._accel import worker_count, worker_pool
 
 #: elements per BLAS call: measured fastest for 256^3 float32 on the development machine (about 256 KB)
 _BLOCK_ELEMENTS = 1 << 16
@@ -214,8 +215,8 @@ KERNEL_SAVING_S = 3e-9
 
 def _compiled_kernel(voxels: float = float("inf")) -> Any:
     """The numba row kernel (:mod:`._volume_numba`), or None without numba or with ``INVPOSE_NO_NUMBA=1``
-    (or in a one-shot process, for a block too small to pay for numba's start-up: ``_accel.compiled``)."""
-    return compiled("invpose.moments._volume_numba", "rows_moments", KERNEL_SAVING_S * voxels)
+    (or in a one-shot process, for a block too small to pay for numba's start-up: ``_kernels.kernel``)."""
+    return _kernels.kernel("volume", "rows_moments", KERNEL_SAVING_S * voxels)
 
 
 def _row_parts(nrows: int, size: int, rows: int = 1) -> list[tuple[int, int]]:
@@ -252,7 +253,7 @@ def _kernel_planes(kernel: Any, block: np.ndarray, Wz: np.ndarray, W1: np.ndarra
         ors = _run_parts(lambda r0, r1: kernel(flat, bits, check, wT, w1, h, r0, r1),
                          _row_parts(b0 * b1, block.size, b1))
     else:  # the background model: max(f - level, 0), level in the weights' type as _weighted does
-        leveled = compiled("invpose.moments._volume_numba", "rows_moments_level")  # numba is running
+        leveled = _kernels.kernel("volume", "rows_moments_level")  # numba is running
         lev = Wz.dtype.type(level)
         ors = _run_parts(lambda r0, r1: leveled(flat, lev, wT, w1, h, r0, r1), _row_parts(b0 * b1, block.size, b1))
     if not value_range:

@@ -18,13 +18,15 @@ copies to 1e-12 relative).
 from __future__ import annotations
 
 from functools import cache
-from math import factorial, sqrt
+from math import sqrt
 from typing import Any
 
 import numpy as np
 
 from ..errors import InputError
 from ..rotations import quaternion_of_orthogonal
+from ._normalization import mobius_products, norm_weights, normalization
+from .wigner import TABLE_MAX_L, action_blocks, mobius_stack
 
 __all__ = [
     "normalization",
@@ -40,54 +42,6 @@ __all__ = [
     "norm_weights",
     "invariant_norm",
 ]
-
-
-def normalization(l: int, m: int) -> float:
-    """``c_l^m = sqrt((2l+1)(l+m)!(l-m)!) / l!`` of 000 eq. (8); ``F = c_l^m hat F`` (eq. 9).
-
-    Parameters
-    ----------
-    l, m : int
-        Degree and order, ``|m| <= l``.
-
-    Returns
-    -------
-    float
-
-    Examples
-    --------
-    >>> from invpose.moments import normalization
-    >>> round(normalization(1, 1) ** 2, 12), round(normalization(1, 0) ** 2, 12)  # c_1^1 = sqrt 6, c_1^0 = sqrt 3
-    (6.0, 3.0)
-    """
-    if abs(m) > l:
-        raise ValueError(f"|m| = {abs(m)} > l = {l}")
-    return sqrt((2 * l + 1) * factorial(l + m) * factorial(l - m)) / factorial(l)
-
-
-@cache
-def norm_weights(l: int) -> np.ndarray:
-    """``c_l^m`` for ``m = l..-l`` (000 eq. 8): ``c * hat F`` are the coordinates in which the action of
-    a rotation (eq. 23) is unitary, so Euclidean norms there are rotation invariant. Read-only, (2l+1,).
-
-    Parameters
-    ----------
-    l : int
-        Degree, ``l >= 0``.
-
-    Returns
-    -------
-    ndarray of shape (2l+1,), read-only
-
-    Examples
-    --------
-    >>> from invpose.moments import norm_weights
-    >>> print(np.round(norm_weights(1) ** 2, 12))
-    [6. 3. 6.]
-    """
-    w = np.array([normalization(l, m) for m in range(l, -l - 1, -1)])
-    w.setflags(write=False)
-    return w
 
 
 def invariant_norm(F_hat: np.ndarray) -> float:
@@ -378,27 +332,10 @@ def _mobius_matrix(l: int, alpha: complex, beta: complex, gamma: complex, delta:
     for ``zeta^l .. zeta^-l``; shape (2l+1, 2l+1). Up to ``wigner.TABLE_MAX_L`` from the binomial
     expansion's monomial table (:func:`~invpose.moments.wigner.mobius_stack`), beyond by
     :func:`_mobius_products` (faster there)."""
-    from . import wigner  # wigner builds on this module
-
-    if l > wigner.TABLE_MAX_L:
-        return _mobius_products(l, alpha, beta, gamma, delta)
+    if l > TABLE_MAX_L:
+        return mobius_products(l, alpha, beta, gamma, delta)
     n = 2 * l + 1
-    return wigner.mobius_stack((l,), np.array([[alpha, beta, gamma, delta]], dtype=complex)).reshape(n, n)
-
-
-def _mobius_products(l: int, alpha: complex, beta: complex, gamma: complex, delta: complex) -> np.ndarray:
-    """:func:`_mobius_matrix` by polynomial products (convolutions): the reference for the tables."""
-    n = 2 * l
-    P = [np.ones(1, dtype=complex)]  # P[k]: ascending coefficients of (beta + alpha zeta)^k
-    Q = [np.ones(1, dtype=complex)]
-    for _ in range(n):
-        P.append(np.convolve(P[-1], [beta, alpha]))
-        Q.append(np.convolve(Q[-1], [delta, gamma]))
-    out = np.empty((n + 1, n + 1), dtype=complex)
-    for k in range(n + 1):
-        m = l - k
-        out[:, k] = np.convolve(P[l + m], Q[l - m])[::-1]  # descending: row k' holds m' = l - k'
-    return out
+    return mobius_stack((l,), np.array([[alpha, beta, gamma, delta]], dtype=complex)).reshape(n, n)
 
 
 def action_matrix(l: int, a: complex, b: complex, eps: int = 1) -> np.ndarray:
@@ -495,7 +432,6 @@ def transform_moment_set(
     >>> all(np.allclose(F, moved[key]) for key, F in transform_moment_set(spherical_moment_set(M, 3), R).items())
     True
     """
-    from .wigner import action_blocks  # wigner builds on this module
 
     D = action_blocks(tuple({l for _, l in Fs}), *decompose_rotoreflection(R))
     return {(n, l): D[l] @ F for (n, l), F in Fs.items()}

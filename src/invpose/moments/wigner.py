@@ -28,8 +28,8 @@ from math import comb
 
 import numpy as np
 
-from .._accel import compiled
-from .spherical import norm_weights
+from .. import _kernels
+from ._normalization import mobius_products, norm_weights
 
 __all__ = [
     "action_block", "action_blocks", "unitary_block", "stacked_blocks", "mobius_stack", "block_offsets", "generators",
@@ -242,7 +242,7 @@ def mobius_stack(ls: tuple[int, ...], z: np.ndarray, *, top: bool = False, unita
     z = np.asarray(z, dtype=complex)
     shape = block_offsets(ls, bool(top))[-1]
     out = np.zeros((z.shape[0], shape[0] * shape[1]), dtype=complex)
-    kernel = compiled("invpose.moments._wigner_numba", "stacked_values", 0.0)  # microseconds: never starts numba
+    kernel = _kernels.kernel("wigner", "stacked_values", 0.0)  # microseconds: never starts numba
     if kernel is not None:
         kernel(coef, idx, pos, width, z, out)
     else:
@@ -284,10 +284,8 @@ def action_blocks(ls: tuple[int, ...], a: complex, b: complex, eps: int = 1) -> 
     >>> all(np.allclose(D[l], action_matrix(l, *abe)) for l in (2, 12))
     True
     """
-    from .spherical import action_matrix
-
     small = tuple(sorted({int(l) for l in ls if l <= TABLE_MAX_L}))
-    out = {l: action_matrix(l, a, b, eps) for l in ls if l > TABLE_MAX_L}
+    out = {l: mobius_products(l, np.conj(a) * eps, -b, np.conj(b) * eps, a) for l in ls if l > TABLE_MAX_L}
     if small:
         S = stacked_blocks(small, a, b, eps)
         for l, (r, c) in zip(small, block_offsets(small)):

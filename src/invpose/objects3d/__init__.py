@@ -1,7 +1,7 @@
 """3-D objects: pose, complete invariants and alignment from moments (000_9b22defe6574d790.txt).
 
 * :func:`pose` -> :class:`Pose` (:mod:`~invpose.objects3d.pose`): the closed forms of
-  :data:`~invpose.objects3d.methods.METHODS`, principal axes (:mod:`~invpose.objects3d.principal`) or
+  :data:`~invpose.objects3d._methods.METHODS`, principal axes (:mod:`~invpose.objects3d.principal`) or
   the third-order normalization of 000 Sec. 5 (:mod:`~invpose.objects3d.canterakis`,
   000_9b22defe6574d790.txt eq. (25) to eq. (32))
 * :func:`invariants` -> :class:`Invariants`, :func:`invariant_distance`
@@ -28,8 +28,8 @@ from .invariants import (
     invariants,
     invariants_from_moments,
 )
-from .methods import METHODS, NormalizationMethod
-from .moments_of import ObjectMoments, object_moments, object_moments_from_geometric
+from ._methods import METHODS, NormalizationMethod
+from ._moments_of import ObjectMoments, object_moments, object_moments_from_geometric
 from .pose import Pose, pose, pose_from_moments
 from .principal import PrincipalResult, principal_axes_from_moments
 from .refine import MomentMismatch, Refinement

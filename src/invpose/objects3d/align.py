@@ -5,9 +5,9 @@ Steps (each its own function):
 1. :func:`prepare_pair`: both inputs as densities measured alike: one mesh density mode decided
    jointly, the background model for scanner volumes (:mod:`invpose.background`), masks.
 2. Closed forms: both objects into normal position by the same closed form (the one both are well
-   conditioned for, :func:`~invpose.objects3d.methods.choose_method`), ``R0 = R_b R_a^T``, plus the
-   candidates of every method in :data:`~invpose.objects3d.methods.METHODS`
-   (:mod:`~invpose.objects3d.hypotheses`).
+   conditioned for, :func:`~invpose.objects3d._methods.choose_method`), ``R0 = R_b R_a^T``, plus the
+   candidates of every method in :data:`~invpose.objects3d._methods.METHODS`
+   (:mod:`~invpose.objects3d._hypotheses`).
 3. ``refine="moments"`` (default): scale-free, consistency-weighted least squares over the spherical
    moments of orders 2 and 3, moved by the action of 000_9b22defe6574d790.txt eq. (23)
    (:mod:`~invpose.objects3d.refine`); ``"intensity"`` adds a rigid
@@ -29,10 +29,10 @@ from ..density import Density, Mesh, PointSet, Volume, as_density
 from ..errors import InputError
 from ..moments.geometric import moments_about_centroid
 from ..moments.spherical import invariant_norm
-from .hypotheses import best_hypothesis, by_parity, candidates
+from ._hypotheses import best_hypothesis, by_parity, candidates
 from .invariants import distance_between, invariants_from_moments
-from .moments_of import ObjectMoments, _from_central, density_mode, prepare_density
-from .methods import Hypothesis, check_method, choose_method, fallback_order
+from ._moments_of import ObjectMoments, _from_central, density_mode, prepare_density
+from ._methods import Hypothesis, check_method, choose_method, fallback_order
 from .pose import Method, Pose, pose_from_moments
 from .refine import MomentMismatch
 
@@ -200,7 +200,7 @@ def align(
     refine : {"moments", "intensity", "none"} or bool
         ``True`` is ``"moments"``, ``False`` is ``"none"``; ``"intensity"`` needs two volumes and
         SimpleITK (extra ``[medical]``).
-    method : {"auto", "principal", "canterakis"} or another key of :data:`~invpose.objects3d.methods.METHODS`
+    method : {"auto", "principal", "canterakis"} or another key of :data:`~invpose.objects3d._methods.METHODS`
         Closed form for the start.
     order : int
         Highest moment order computed (>= 3); the invariant distance uses all of them.
@@ -286,7 +286,7 @@ def align_moments(ma: ObjectMoments, mb: ObjectMoments, *, allow_reflection: boo
     Parameters
     ----------
     ma, mb : ObjectMoments
-        From :func:`~invpose.objects3d.moments_of.object_moments`.
+        From :func:`~invpose.objects3d._moments_of.object_moments`.
     allow_reflection, method, refine_orders
         As :func:`align`.
     refine : bool, keyword-only

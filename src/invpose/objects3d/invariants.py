@@ -27,7 +27,7 @@ import numpy as np
 
 from ..errors import DegenerateError, InputError
 from ..moments.spherical import invariant_norm, norm_weights, transform_moment_set
-from .moments_of import ObjectMoments, object_moments
+from ._moments_of import ObjectMoments, object_moments
 from .pose import pose_from_moments
 
 
@@ -131,7 +131,7 @@ def invariants_from_moments(
     Parameters
     ----------
     moms : ObjectMoments
-        From :func:`~invpose.objects3d.moments_of.object_moments`.
+        From :func:`~invpose.objects3d._moments_of.object_moments`.
     order : int, optional
         Highest order ``n`` (>= 3); the order of ``moms`` by default.
     reflection_invariant, scale_invariant : bool, keyword-only
@@ -192,7 +192,7 @@ def compute_invariants(
     reflection_invariant, scale_invariant : bool, keyword-only
         As :func:`invariants`.
     mode, spacing, affine, weights, signed, force, exact, background, mask : keyword-only
-        How the object is measured (:func:`~invpose.objects3d.moments_of.object_moments`); a misspelt
+        How the object is measured (:func:`~invpose.objects3d._moments_of.object_moments`); a misspelt
         keyword is a ``TypeError``.
 
     Returns
@@ -243,7 +243,7 @@ def invariants(
     scale_invariant : bool
         Divide order ``n`` by ``m0 r^n``.
     mode, spacing, affine, weights, signed, force, exact, background, mask : keyword-only
-        How the object is measured (:func:`~invpose.objects3d.moments_of.object_moments`).
+        How the object is measured (:func:`~invpose.objects3d._moments_of.object_moments`).
 
     Returns
     -------
@@ -312,7 +312,7 @@ def invariant_distance(
     reflection_invariant : bool, keyword-only
         Mirror images at distance 0 (default) or not.
     mode, spacing, affine, weights, signed, force, exact, background, mask : keyword-only
-        How both objects are measured (:func:`~invpose.objects3d.moments_of.object_moments`).
+        How both objects are measured (:func:`~invpose.objects3d._moments_of.object_moments`).
 
     Returns
     -------

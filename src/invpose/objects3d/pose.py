@@ -3,7 +3,7 @@
 ``pose(obj)`` returns ``Pose(rotation, translation, ...)`` with ``x_world = rotation @ x_normal +
 translation`` (the object is its normal form moved by the rotoreflection, whose action on the moments
 is 000_9b22defe6574d790.txt eq. (23)); the translation is the centroid. The closed forms are the entries of
-:data:`~invpose.objects3d.methods.METHODS` (``"principal"``: principal axes with third-order signs;
+:data:`~invpose.objects3d._methods.METHODS` (``"principal"``: principal axes with third-order signs;
 ``"canterakis"``: the third-order normal form of ``000_9b22defe6574d790.txt`` Sec. 5-6), combined by
 their conditioning (measured in ``docs/objects3d.md``): ``method="auto"`` picks the first that applies
 and falls back along the table when it is degenerate. :func:`invpose.align` refines the composed
@@ -18,10 +18,10 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from .methods import check_method, choose_method, fallback_order, normal_form_of
-from .moments_of import ObjectMoments, object_moments
+from ._methods import check_method, choose_method, fallback_order, normal_form_of
+from ._moments_of import ObjectMoments, object_moments
 
-#: A method name: ``"auto"`` or a key of :data:`~invpose.objects3d.methods.METHODS`.
+#: A method name: ``"auto"`` or a key of :data:`~invpose.objects3d._methods.METHODS`.
 Method = str
 #: Below this (but above the degenerate threshold) a warning says the answer is fragile.
 WEAK_TOL = 1e-3
@@ -44,7 +44,7 @@ class Pose:
     reason : str
         Why the pose is undetermined (empty when it is not).
     method : str
-        The path taken: a key of :data:`~invpose.objects3d.methods.METHODS`.
+        The path taken: a key of :data:`~invpose.objects3d._methods.METHODS`.
     details : dict
         Per-method conditioning numbers and intermediate values.
     warnings : tuple of str
@@ -67,7 +67,7 @@ def pose_from_moments(moms: ObjectMoments, *, method: Method = "auto", proper_on
     Parameters
     ----------
     moms : ObjectMoments
-        From :func:`~invpose.objects3d.moments_of.object_moments` (order >= 3).
+        From :func:`~invpose.objects3d._moments_of.object_moments` (order >= 3).
     method : str, keyword-only
         As :func:`pose`.
     proper_only : bool, keyword-only
@@ -126,12 +126,12 @@ def pose(
         Allow a mirrored normal form (``det(rotation) = -1``). Default: a proper rotation.
     proper_only : bool, optional
         Accepted for one release as a no-op alias of the default.
-    method : {"auto", "principal", "canterakis"} or another key of :data:`~invpose.objects3d.methods.METHODS`
+    method : {"auto", "principal", "canterakis"} or another key of :data:`~invpose.objects3d._methods.METHODS`
         The path (see the module docstring); ``"auto"`` decides by conditioning.
     order : int
         Moment order computed (>= 3).
     mode, background, mask, spacing, affine, weights, signed, force, exact
-        How the object is measured (:func:`~invpose.objects3d.moments_of.object_moments`): scanner
+        How the object is measured (:func:`~invpose.objects3d._moments_of.object_moments`): scanner
         volumes go through the background model by default.
 
     Returns

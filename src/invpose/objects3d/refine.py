@@ -26,7 +26,7 @@ from functools import cache
 import numpy as np
 
 from ..moments.spherical import decompose_rotoreflection, invariant_norm, norm_weights
-from .._accel import compiled
+from .. import _kernels
 from ..moments import wigner
 from ..moments.wigner import generators
 from ..rotations import compose_cayley_klein, matrix_from_cayley_klein
@@ -149,7 +149,7 @@ class MomentMismatch:
         """Residual (m,) and, with ``jacobian``, its first (m, 3) and second (m, 6; pairs :data:`_PAIRS`)
         derivatives w.r.t. ``R expm([w]_x)`` at ``w = 0``, stacked as (m, 9). ``red`` (16,), with
         ``jacobian``: receives the sums of :meth:`_normal`."""
-        kernel = compiled("invpose.moments._wigner_numba", "acted_parts", 0.0)
+        kernel = _kernels.kernel("wigner", "acted_parts", 0.0)
         if kernel is not None:
             m = len(self._target)
             z = wigner.action_substitution(a, b, eps)

@@ -1,0 +1,347 @@
+"""Medical-imaging readers (private helper of :mod:`invpose.io`): NIfTI/MGH, DICOM series, GIfTI and
+FreeSurfer surfaces, and nibabel / SimpleITK image objects, all in NIfTI world coordinates (RAS, mm).
+
+World convention (``docs/conventions.md``): invpose's world is the NIfTI/nibabel one, RAS millimetres
+(+x = patient's Right, +y = Anterior, +z = Superior). DICOM and ITK
+physical space is LPS (+x = Left, +y = Posterior, +z = Superior), so a point is
+``x_RAS = diag(-1, -1, 1) x_LPS``, and an ITK image (origin ``o``, direction ``D``, spacing ``s``,
+``x_LPS = D diag(s) index + o``) has the NIfTI affine ``[[F D diag(s), F o], [0, 1]]``, ``F =
+diag(-1, -1, 1)``: what SimpleITK's own NIfTI writer stores and nibabel reads (tested). Voxel index
+``(i, j, k)`` = ITK's ``(x, y, z)`` index = NIfTI array axes ``(0, 1, 2)``; SimpleITK's arrays are
+``(k, j, i)``, so they are transposed (a view, no copy).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._files import check_declared_bytes, check_voxels
+from ._base import points, real_array, volume
+from ..density import Density, Volume, as_density
+from ..errors import InputError
+
+#: ``x_RAS = LPS_TO_RAS @ x_LPS`` (and the inverse: the flip is its own inverse).
+LPS_TO_RAS = np.diag([-1.0, -1.0, 1.0])
+#: FreeSurfer surface names recognized without an extension: ``lh.<name>`` / ``rh.<name>``, optionally
+#: followed by ``.suffix`` or ``_suffix`` (``lh.sphere.reg``, ``lh.white.preaparc``, ``lh.orig.nofix``).
+FREESURFER_SURFACES = ("pial", "white", "inflated", "sphere", "smoothwm", "orig", "qsphere", "midthickness",
+                       "graymid", "mid", "layer4", "pial-outer-smoothed", "pial_semi_inflated")
+_FS_NAME = re.compile(r"(lh|rh)\.({})([._-].*)?".format("|".join(map(re.escape, FREESURFER_SURFACES))), re.I)
+_MEDICAL_EXTRA = "pip install 'invpose[medical]'"
+
+
+def is_freesurfer_name(name: str) -> bool:
+    """Whether a file name is a FreeSurfer surface by name (``lh.pial``, ``rh.white``, ``lh.sphere.reg``).
+
+    Morphometry files (``lh.thickness``, ``lh.curv``, ``lh.sulc``) are not surfaces and do not match.
+    """
+    return _FS_NAME.fullmatch(name) is not None
+
+
+# ------------------------------------------------------------------------------ NIfTI / nibabel images
+
+
+def volume_from_nibabel(img: Any, signed: bool) -> Volume:
+    """A scanner :class:`Volume` from a nibabel spatial image (NIfTI-1/2, MGH, ...): data + ``img.affine``.
+
+    The data keep their stored dtype (memory-mapped for an uncompressed ``.nii``); scaled integer data
+    come as float32 (<= 16-bit stored type, or float32) or float64 (wider).
+    """
+    shape = tuple(img.shape)
+    if len(shape) > 3 and all(s == 1 for s in shape[3:]):
+        shape = shape[:3]
+    elif len(shape) != 3:
+        raise InputError(f"expected a 3-D volume, got an image of shape {tuple(img.shape)}")
+    proxy = img.dataobj
+    dtype = scaled_dtype(img)
+    if dtype is None:
+        data = np.asanyarray(proxy)  # stored dtype, no float64 copy
+    else:
+        data = img.get_fdata(dtype=dtype, caching="unchanged")
+    return volume(data.reshape(shape), np.asarray(img.affine, dtype=float), signed, scan=True, units="mm")
+
+
+def scaled_dtype(img: Any) -> np.dtype | None:
+    """The float dtype nibabel's scaling gives (``scl_slope``/``scl_inter``), None when unscaled."""
+    raw, proxy = img.get_data_dtype(), img.dataobj
+    if float(getattr(proxy, "slope", 1.0)) == 1.0 and float(getattr(proxy, "inter", 0.0)) == 0.0:
+        return None
+    if raw.kind not in "biuf":
+        return None
+    return np.dtype(np.float32 if raw.itemsize <= 2 or raw == np.float32 else np.float64)
+
+
+def read_nibabel_volume(p: Path, *, spacing: Any, signed: bool, **_: Any) -> Volume:
+    """``.nii``, ``.nii.gz``, ``.mgz``, ``.mgh``: :func:`volume_from_nibabel` of ``nibabel.load``."""
+    import nibabel
+
+    if spacing is not None:
+        raise InputError("the file has its own affine; do not pass spacing")
+    if p.name.lower().endswith((".mgh", ".mgz")):
+        # nibabel 5's MGHImage.from_file_map leaves the header's file open: read everything from our own
+        with nibabel.openers.ImageOpener(p, "rb") as f:
+            img = nibabel.MGHImage.from_file_map({"image": nibabel.FileHolder(fileobj=f)}, mmap=False)
+            check_nibabel_size(img, p)
+            return volume_from_nibabel(img, signed)  # read into memory (mmap=False) before the file closes
+    img = nibabel.load(p)
+    check_nibabel_size(img, p)
+    return volume_from_nibabel(img, signed)  # an uncompressed .nii is memory-mapped (copy-on-write)
+
+
+def check_nibabel_size(img: Any, p: Path) -> None:
+    """What the header declares, before any data is read: within the file for an uncompressed image
+    (``vox_offset + voxels * itemsize <= size``), within the voxel limit for a compressed one."""
+    shape = tuple(int(s) for s in img.shape)
+    if p.name.lower().endswith((".gz", ".mgz")):
+        check_voxels(shape)
+        return
+    offset = int(getattr(img.dataobj, "offset", 0) or 0)
+    check_declared_bytes(math.prod(shape) * img.get_data_dtype().itemsize, offset, p)
+
+
+# ------------------------------------------------------------------------------------ SimpleITK images
+
+
+def itk_affine(origin: Any, direction: Any, spacing: Any) -> np.ndarray:
+    """The RAS 4x4 affine of an ITK/DICOM geometry (LPS ``origin`` (3,), ``direction`` (9,) row-major,
+    ``spacing`` (3,))."""
+    D = np.asarray(direction, dtype=float).reshape(3, 3)
+    A = np.eye(4)
+    A[:3, :3] = LPS_TO_RAS @ D @ np.diag(np.asarray(spacing, dtype=float))
+    A[:3, 3] = LPS_TO_RAS @ np.asarray(origin, dtype=float)
+    return A
+
+
+def volume_from_sitk(img: Any, signed: bool, notes: tuple[str, ...] = ()) -> Volume:
+    """A scanner :class:`Volume` from a 3-D scalar ``SimpleITK.Image`` (LPS -> RAS, index (i, j, k))."""
+    import SimpleITK as sitk
+
+    if img.GetDimension() != 3:
+        raise InputError(f"expected a 3-D image, got a {img.GetDimension()}-D SimpleITK image of size {img.GetSize()}")
+    if img.GetNumberOfComponentsPerPixel() != 1:
+        raise InputError(f"expected scalar voxels, got {img.GetNumberOfComponentsPerPixel()} components per voxel")
+    data = sitk.GetArrayFromImage(img).transpose(2, 1, 0)  # (k, j, i) -> (i, j, k), a view
+    return volume(data, itk_affine(img.GetOrigin(), img.GetDirection(), img.GetSpacing()), signed, scan=True,
+                  units="mm", notes=notes)
+
+
+# ------------------------------------------------------------------------------------------ DICOM
+
+
+def _has_dicom_preamble(p: Path) -> bool:
+    try:
+        with open(p, "rb") as f:
+            head = f.read(132)
+    except OSError:
+        return False
+    return head[128:132] == b"DICM"
+
+
+def is_dicom_dir(path: str | os.PathLike[str]) -> bool:
+    """Whether ``path`` is a directory holding at least one DICOM file (``.dcm``, or the ``DICM`` preamble)."""
+    p = Path(path)
+    if not p.is_dir():
+        return False
+    return any(q.is_file() and (q.suffix.lower() == ".dcm" or _has_dicom_preamble(q)) for q in p.iterdir())
+
+
+def _pick_series(p: Path, series: dict[str, list[str]]) -> tuple[str, tuple[str, ...]]:
+    """The series with the most files (a note names the others); a tie is an error listing them."""
+    if not series:
+        files = [q for q in p.iterdir() if q.is_file()]
+        n = len(files)
+        what = f"{n} file{'s' * (n != 1)}, none a readable DICOM image" if files else "it is empty"
+        raise InputError(f"no DICOM series in this directory ({what})")
+    ranked = sorted(series.items(), key=lambda kv: -len(kv[1]))
+    if len(ranked) == 1:
+        return ranked[0][0], ()
+    listing = ", ".join(f"{uid} ({len(f)} files)" for uid, f in ranked)
+    if len(ranked[0][1]) == len(ranked[1][1]):
+        raise InputError(f"the directory holds {len(ranked)} DICOM series and no single largest: {listing}; "
+                         "give a directory with one series")
+    note = f"the directory holds {len(ranked)} DICOM series: {listing}; read the largest, {ranked[0][0]}"
+    return ranked[0][0], (note,)
+
+
+def read_dicom_dir(p: Path, *, spacing: Any = None, signed: bool = False, **_: Any) -> Volume:
+    """A DICOM series (the files of one directory) as one scanner :class:`Volume` in RAS mm.
+
+    SimpleITK's series reader (GDCM sorts the slices and applies rescale slope/intercept); without
+    SimpleITK, pydicom (:func:`_read_dicom_pydicom`); without either an InputError naming the extra.
+    """
+    if spacing is not None:
+        raise InputError("a DICOM series has its own geometry; do not pass spacing")
+    try:
+        import SimpleITK as sitk
+    except ImportError:
+        return _read_dicom_pydicom(p, signed)
+    shown = sitk.ProcessObject.GetGlobalWarningDisplay()
+    sitk.ProcessObject.SetGlobalWarningDisplay(False)  # ITK/GDCM warnings on stderr: said here, in one line or a note
+    try:
+        ids = sitk.ImageSeriesReader.GetGDCMSeriesIDs(str(p))
+        series = {uid: list(sitk.ImageSeriesReader.GetGDCMSeriesFileNames(str(p), uid)) for uid in ids}
+        uid, notes = _pick_series(p, series)
+        first = sitk.ImageFileReader()
+        first.SetFileName(series[uid][0])
+        first.ReadImageInformation()  # one slice's header: the series' size is checked before it is read
+        w, h = first.GetSize()[:2]
+        check_voxels((w, h, len(series[uid]), first.GetNumberOfComponents()), "the DICOM series")
+        reader = sitk.ImageSeriesReader()
+        reader.SetFileNames(series[uid])
+        reader.MetaDataDictionaryArrayUpdateOn()
+        img = reader.Execute()
+    finally:
+        sitk.ProcessObject.SetGlobalWarningDisplay(shown)
+    if img.GetDimension() == 3 and img.GetSize()[2] == 1:
+        raise InputError("the DICOM series has a single slice, not a 3-D volume")
+    tag = "0020|0032"  # ImagePositionPatient of each slice, in the reader's (sorted) order
+    n = len(series[uid])
+    if all(reader.HasMetaDataKey(k, tag) for k in range(n)):
+        pos = np.array([[float(v) for v in reader.GetMetaData(k, tag).split("\\")] for k in range(n)])
+        notes += _spacing_notes(pos)
+    return volume_from_sitk(img, signed, notes)
+
+
+def _spacing_notes(pos: np.ndarray) -> tuple[str, ...]:
+    """A note when the slice positions (S, 3), in order, are not evenly spaced (the mean step is used, as ITK does)."""
+    steps = np.linalg.norm(np.diff(pos, axis=0), axis=1)
+    if len(steps) and np.ptp(steps) > 1e-3 * np.mean(steps):
+        return (f"DICOM slice spacing is not uniform ({steps.min():.4g} to {steps.max():.4g} mm; missing slices?): "
+                "the mean step is used",)
+    return ()
+
+
+def _read_dicom_pydicom(p: Path, signed: bool) -> Volume:
+    """The pydicom fallback: slices sorted along the slice normal, geometry from the patient tags (LPS).
+
+    Index ``i`` runs along a row (ImageOrientationPatient[:3], PixelSpacing[1]), ``j`` down the columns
+    (ImageOrientationPatient[3:], PixelSpacing[0]), ``k`` across slices (ImagePositionPatient steps).
+    """
+    try:
+        import pydicom
+    except ImportError:
+        raise InputError(f"reading a DICOM series needs SimpleITK or pydicom: {_MEDICAL_EXTRA}") from None
+    headers: dict[str, list[Any]] = {}
+    for q in sorted(q for q in p.iterdir() if q.is_file()):
+        try:
+            ds = pydicom.dcmread(q, stop_before_pixels=True)
+        except Exception:  # noqa: BLE001 - not a DICOM file: skipped, as GDCM does
+            continue
+        if "ImagePositionPatient" in ds and "PixelSpacing" in ds:
+            headers.setdefault(str(ds.get("SeriesInstanceUID", "")), []).append((q, ds))
+    uid, notes = _pick_series(p, {u: [str(q) for q, _ in h] for u, h in headers.items()})
+    rows = headers[uid]
+    iop = np.asarray(rows[0][1].ImageOrientationPatient, dtype=float)
+    normal = np.cross(iop[:3], iop[3:])
+    rows.sort(key=lambda r: float(np.dot(normal, np.asarray(r[1].ImagePositionPatient, dtype=float))))
+    if len(rows) < 2:
+        raise InputError("the DICOM series has a single slice, not a 3-D volume")
+    pos = np.array([np.asarray(ds.ImagePositionPatient, dtype=float) for _, ds in rows])
+    slices = []
+    for q, _ in rows:
+        ds = pydicom.dcmread(q)
+        slope, inter = float(ds.get("RescaleSlope", 1)), float(ds.get("RescaleIntercept", 0))
+        arr = ds.pixel_array
+        slices.append(arr if (slope, inter) == (1.0, 0.0) else arr * np.float32(slope) + np.float32(inter))
+    data = np.stack(slices).transpose(2, 1, 0)  # (k, row j, column i) -> (i, j, k)
+    dr, dc = (float(v) for v in rows[0][1].PixelSpacing)  # row spacing (along j), column spacing (along i)
+    A = np.eye(4)
+    A[:3, 0], A[:3, 1] = iop[:3] * dc, iop[3:] * dr
+    A[:3, 2] = (pos[-1] - pos[0]) / (len(pos) - 1)
+    A[:3, 3] = pos[0]
+    notes += _spacing_notes(pos)
+    A[:3] = LPS_TO_RAS @ A[:3]
+    return volume(data, A, signed, scan=True, units="mm", notes=notes)
+
+
+def read_itk_file(p: Path, *, spacing: Any = None, signed: bool = False, **_: Any) -> Volume:
+    """One file SimpleITK reads (``.dcm`` multi-frame, ``.mha``/``.mhd``, ``.nrrd``/``.nhdr``): LPS -> RAS.
+
+    A single DICOM slice is an error naming its directory (the series is the volume).
+    """
+    if spacing is not None:
+        raise InputError("the file has its own geometry; do not pass spacing")
+    try:
+        import SimpleITK as sitk
+    except ImportError:
+        raise InputError(f"reading {p.suffix or 'this file'} needs SimpleITK: {_MEDICAL_EXTRA}") from None
+    info = sitk.ImageFileReader()
+    info.SetFileName(str(p))
+    info.ReadImageInformation()  # the header only: its size is checked before the voxels are read
+    check_voxels(tuple(info.GetSize()) + (info.GetNumberOfComponents(),))
+    img = info.Execute()
+    if img.GetDimension() == 2 or (img.GetDimension() == 3 and img.GetSize()[2] == 1):
+        if p.suffix.lower() == ".dcm":
+            raise InputError(f"one DICOM slice is not a 3-D volume: give the series' directory {p.parent}")
+        raise InputError(f"a 2-D image of size {img.GetSize()[:2]} is not a 3-D volume")
+    return volume_from_sitk(img, signed)
+
+
+# ------------------------------------------------------------------------------------------ surfaces
+
+
+def surface(vertices: Any, faces: Any, *, mode: str, force: bool) -> Density:
+    """A surface in mm as :func:`invpose.density.as_density` makes a mesh (solid when watertight under
+    ``mode="auto"``); ``faces`` None: the vertices as a point set. Vertices are kept as stored (no merging)."""
+    import trimesh
+
+    v = real_array(np.asarray(vertices), "the surface vertices")
+    if faces is None:
+        if mode not in ("auto", "points"):
+            raise InputError(f"mode {mode!r} applies to meshes; this file holds only points")
+        return points(v.astype(float), None, False, units="mm")
+    f = real_array(np.asarray(faces), "the surface triangles")
+    if f.ndim != 2 or f.shape[1] != 3:
+        raise InputError(f"expected triangles of shape (F, 3), got {f.shape}")
+    if len(f) == 0 or len(v) == 0:
+        raise InputError(f"the surface is empty ({len(v)} vertices, {len(f)} triangles)")
+    if not np.isfinite(v).all():
+        raise InputError("the surface vertices contain NaN or infinite values")
+    if f.min() < 0 or f.max() >= len(v):
+        raise InputError("the surface triangles index vertices that do not exist")
+    tm = trimesh.Trimesh(v.astype(float), f.astype(np.int64), process=False)
+    out = as_density(tm, mode=mode, force=force)
+    return _with_mm(out)
+
+
+def _with_mm(obj: Density) -> Density:
+    from dataclasses import replace
+
+    return replace(obj, units="mm")
+
+
+def mesh_from_gifti(img: Any, *, mode: str = "auto", force: bool = False) -> Density:
+    """A :class:`Mesh` (or PointSet) from a ``nibabel.gifti.GiftiImage``: its NIFTI_INTENT_POINTSET and
+    NIFTI_INTENT_TRIANGLE arrays, coordinates as stored (the arrays' coordinate-system transform is not applied)."""
+    import nibabel
+
+    code = nibabel.nifti1.intent_codes.code
+    pts = [d for d in img.darrays if d.intent == code["pointset"]]
+    tri = [d for d in img.darrays if d.intent == code["triangle"]]
+    if len(pts) != 1 or len(tri) > 1:
+        kinds = sorted({nibabel.nifti1.intent_codes.label[d.intent] for d in img.darrays}) or ["no arrays"]
+        raise InputError(f"expected a surface (one NIFTI_INTENT_POINTSET array and at most one NIFTI_INTENT_TRIANGLE), "
+                         f"got {len(pts)} pointset and {len(tri)} triangle arrays ({', '.join(kinds)})")
+    return surface(pts[0].data, tri[0].data if tri else None, mode=mode, force=force)
+
+
+def read_gifti(p: Path, *, mode: str, force: bool, **_: Any) -> Density:
+    """``.gii`` / ``.gii.gz`` through ``nibabel.load``: :func:`mesh_from_gifti`."""
+    import nibabel
+
+    return mesh_from_gifti(nibabel.load(p), mode=mode, force=force)
+
+
+def read_freesurfer(p: Path, *, mode: str, force: bool, **_: Any) -> Density:
+    """A FreeSurfer surface (``lh.pial`` ...) through ``nibabel.freesurfer.read_geometry``: vertices in the
+    file's surface (tkregister) RAS mm, as stored."""
+    from nibabel.freesurfer import read_geometry
+
+    coords, faces = read_geometry(str(p))
+    return surface(coords, faces, mode=mode, force=force)
