@@ -36,7 +36,7 @@ from scipy.spatial.transform import Rotation
 from invpose.datasets import rotoreflected_volume
 from invpose.density import Volume
 from invpose.objects3d._itk import image_from_volume, motion_of, require_sitk
-from invpose.objects3d.intensity import intensity_centroid, refine_intensity
+from invpose.objects3d.intensity import _intensity_centroid as intensity_centroid, refine_intensity
 
 NOISE = 0.02  # Rician noise sigma, fraction of the template's maximum
 GRID_B = (88, 88, 88), 2.5  # shape, voxel size (mm) of the moving grid

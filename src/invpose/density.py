@@ -10,16 +10,21 @@ Three kinds, all frozen dataclasses (the ground floor: nothing here imports from
 
 :func:`as_density` turns anything the public API accepts (ndarray volume, (N, 3) points, trimesh mesh,
 one of the above) into one of these, with the checks that give :class:`~invpose.errors.InputError`.
+
+:class:`MeasureOptions` is the one bag of measuring options (``mode``, ``background``, ``mask``,
+``spacing``, ``affine``, ``weights``, ``signed``, ``force``, ``exact``) that :func:`invpose.pose`,
+:func:`invpose.align`, :func:`invpose.invariants`, :func:`invpose.invariant_distance` and
+:func:`invpose.objects3d.object_moments` share: each takes ``options=`` and the same names as keywords.
 """
 
 from __future__ import annotations
 
-from dataclasses import InitVar, dataclass, field, replace
+from dataclasses import InitVar, dataclass, field, fields, replace
 from typing import Any, Literal
 
 import numpy as np
 
-from .errors import InputError
+from .errors import InputError, UnknownOptionError
 
 MeshMode = Literal["solid", "surface"]
 
@@ -397,3 +402,170 @@ def _mesh_with_mode(vertices: Any, faces: Any, watertight: bool, mode: str, forc
     if mode not in ("solid", "surface"):
         raise InputError(f"unknown mode {mode!r}: use auto, solid, surface or points")
     return Mesh(vertices, faces, mode=mode, watertight=watertight)  # type: ignore[arg-type]
+
+
+#: The mesh density modes (``"auto"``: solid when watertight, else surface).
+MODES = ("auto", "solid", "surface", "points")
+
+
+@dataclass(frozen=True)
+class MeasureOptions:
+    """How an object is measured: the options that pose, invariants and alignment share.
+
+    Every public function that measures an object takes ``options=MeasureOptions(...)`` and the same
+    names as keywords (a keyword overrides the bag); :meth:`merged` checks them by name, so a wrong
+    name or type is an :class:`~invpose.errors.InputError` that names the option.
+
+    Parameters
+    ----------
+    mode : {"auto", "solid", "surface", "points"}
+        Mesh density: ``"solid"`` (unit density inside a watertight mesh), ``"surface"`` (unit area
+        density on the triangles), ``"points"`` (the vertices as points); ``"auto"``: solid when
+        watertight, else surface (for a pair, one mode for both inputs).
+    background : "default", "auto", "otsu", "noise", None, float, or a pair of these (a, b)
+        Volumes: the background model (:func:`invpose.background.with_background`). ``"default"`` is
+        ``"auto"`` for scanner files (NIfTI, DICOM, TIFF) and raw values for computed arrays.
+    mask : ndarray of shape (I, J, K), path, None, or a pair (mask_a, mask_b)
+        Volumes: a binary mask on the volume's own grid.
+    spacing : sequence of 3 floats, optional
+        Voxel size of an array volume (world = index x spacing); not with ``affine``.
+    affine : ndarray of shape (4, 4), optional
+        Voxel index -> world coordinates of an array volume.
+    weights : ndarray of shape (N,), optional
+        Point weights (point sets only).
+    signed : bool
+        Allow negative densities and weights.
+    force : bool
+        Allow ``mode="solid"`` on a mesh that is not watertight (its moments then depend on the origin).
+    exact : bool
+        Volumes: exact (float64 throughout, slower) moment sums.
+
+    Examples
+    --------
+    >>> from invpose.density import MeasureOptions
+    >>> opts = MeasureOptions(mode="surface")
+    >>> opts.merged(signed=True).signed, opts.merged(signed=True).mode
+    (True, 'surface')
+    >>> MeasureOptions().merged(colour=1)
+    Traceback (most recent call last):
+    ...
+    invpose.errors.UnknownOptionError: unknown measuring option 'colour'; the options are mode, background, ...
+    """
+
+    mode: str = "auto"
+    background: Any = "default"
+    mask: Any = None
+    spacing: Any = None
+    affine: Any = None
+    weights: Any = None
+    signed: bool = False
+    force: bool = False
+    exact: bool = False
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.mode, str) or self.mode not in MODES:
+            raise InputError(f"unknown mode {self.mode!r}: use auto, solid, surface or points")
+        for name in ("signed", "force", "exact"):
+            value = getattr(self, name)
+            if not isinstance(value, (bool, np.bool_)):
+                raise InputError(f"{name} must be True or False, got {value!r}")
+            object.__setattr__(self, name, bool(value))
+
+    @classmethod
+    def names(cls) -> tuple[str, ...]:
+        """The option names, in order.
+
+        Returns
+        -------
+        tuple of str
+
+        Examples
+        --------
+        >>> from invpose.density import MeasureOptions
+        >>> MeasureOptions.names()[:3]
+        ('mode', 'background', 'mask')
+        """
+        return tuple(f.name for f in fields(cls))
+
+    def merged(self, **keywords: Any) -> MeasureOptions:
+        """These options with some replaced by keyword, each checked by name.
+
+        Parameters
+        ----------
+        **keywords
+            Any of :meth:`names`.
+
+        Returns
+        -------
+        MeasureOptions
+
+        Raises
+        ------
+        InputError
+            A value of the wrong type, or an unknown name (then an
+            :class:`~invpose.errors.UnknownOptionError`, which is also a ``TypeError``).
+
+        Examples
+        --------
+        >>> from invpose.density import MeasureOptions
+        >>> opts = MeasureOptions(exact=True).merged(mode="points")
+        >>> opts.mode, opts.exact
+        ('points', True)
+        """
+        known = self.names()
+        for name in keywords:
+            if name not in known:
+                raise UnknownOptionError(f"unknown measuring option {name!r}; the options are {', '.join(known)}")
+        return replace(self, **keywords) if keywords else self
+
+    def pick(self, *names: str) -> dict[str, Any]:
+        """Some of the options as keywords for a lower-level call.
+
+        Parameters
+        ----------
+        *names : str
+            Option names.
+
+        Returns
+        -------
+        dict
+
+        Examples
+        --------
+        >>> from invpose.density import MeasureOptions
+        >>> MeasureOptions(signed=True).pick("mode", "signed")
+        {'mode': 'auto', 'signed': True}
+        """
+        return {name: getattr(self, name) for name in names}
+
+
+def measure_options(options: MeasureOptions | None = None, **keywords: Any) -> MeasureOptions:
+    """The options a measuring function was called with: the bag ``options`` with ``keywords`` over it.
+
+    Parameters
+    ----------
+    options : MeasureOptions, optional
+        The bag (default: all defaults).
+    **keywords
+        Option names (:meth:`MeasureOptions.names`) overriding the bag.
+
+    Returns
+    -------
+    MeasureOptions
+
+    Raises
+    ------
+    InputError
+        ``options`` is not a :class:`MeasureOptions`, or a keyword is unknown or of the wrong type.
+
+    Examples
+    --------
+    >>> from invpose.density import measure_options
+    >>> measure_options(None, mode="solid").mode
+    'solid'
+    """
+    if options is None:
+        options = MeasureOptions()
+    elif not isinstance(options, MeasureOptions):
+        raise InputError(f"options must be a MeasureOptions, got {type(options).__name__}")
+    return options.merged(**keywords)

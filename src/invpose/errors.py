@@ -18,6 +18,12 @@ class MissingExtraError(InputError, ImportError):
     prints the one line and exits 2) and an :class:`ImportError` (``except ImportError`` catches it)."""
 
 
+class UnknownOptionError(InputError, TypeError):
+    """A keyword that the function does not take (a misspelt option): an :class:`InputError` that
+    names the keyword and the known ones, and a :class:`TypeError` as Python raises for an unexpected
+    keyword argument."""
+
+
 class DegenerateError(RuntimeError):
     """Raised where a function must return a bare number but the answer is undetermined (e.g.
     :func:`invpose.invariants` of a symmetric object, ``camera_rotation(..., strict=True)``); the

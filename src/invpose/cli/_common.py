@@ -123,15 +123,18 @@ class CommandResult:
 
 
 def add_command(
-    sub: Any, name: str, handler: Callable[[argparse.Namespace], CommandResult], help: str
+    sub: Any, name: str, handler: Callable[[argparse.Namespace], CommandResult], help: str, *,
+    reads_volumes: bool = False,
 ) -> argparse.ArgumentParser:
-    """Add subcommand ``name`` with ``--json`` and ``--max-voxels``; ``handler(args)`` returns a
-    CommandResult. ``args.command_prog`` is the subcommand's name for messages (``invpose camrot``)."""
+    """Add subcommand ``name`` with ``--json`` (and ``--max-voxels`` where it ``reads_volumes``);
+    ``handler(args)`` returns a CommandResult. ``args.command_prog`` is the subcommand's name for
+    messages (``invpose camrot``)."""
     p = sub.add_parser(name, help=help, description=help)
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout (default: readable text)")
-    p.add_argument("--max-voxels", type=bounded_int(1), default=None, metavar="N",
-                   help="largest volume (voxels) read from a compressed or header-described file "
-                        "(default 134217728 = 512^3; docs/io.md)")
+    if reads_volumes:
+        p.add_argument("--max-voxels", type=bounded_int(1), default=None, metavar="N",
+                       help="largest volume (voxels) read from a compressed or header-described file "
+                            "(default 134217728 = 512^3; docs/io.md)")
     p.set_defaults(handler=handler, command_prog=p.prog)
     return p
 

@@ -11,7 +11,8 @@ from ._common import CommandResult, add_command, bounded_int, degenerate_exit, j
 
 
 def register(sub: Any) -> None:
-    p = add_command(sub, "batch", _batch, "measure every object file of a directory or glob into a CSV/Parquet table")
+    p = add_command(sub, "batch", _batch, "measure every object file of a directory or glob into a CSV/Parquet table",
+                    reads_volumes=True)
     p.add_argument("inputs", nargs="+", metavar="INPUT_DIR_OR_GLOB", help="directories, globs (quote them) or files")
     p.add_argument("--out", required=True, metavar="RESULTS.csv|.parquet",
                    help="the table; rows already in it are skipped (resume)")
@@ -36,7 +37,8 @@ def register(sub: Any) -> None:
                    help="also draw the invariant-distance matrix (default: no figure)")
     _list_formats(p)
 
-    p = add_command(sub, "search", _search, "nearest objects of a batch table by invariant distance")
+    p = add_command(sub, "search", _search, "nearest objects of a batch table by invariant distance",
+                    reads_volumes=True)
     p.add_argument("query", metavar="QUERY_FILE", help="the object to look up (any format 'invpose batch' reads)")
     p.add_argument("--index", required=True, metavar="RESULTS.csv|.parquet", help="a table made by 'invpose batch'")
     p.add_argument("-k", type=bounded_int(1), default=5, metavar="K", help="how many results")

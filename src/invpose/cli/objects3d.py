@@ -16,7 +16,8 @@ MAX_ORDER = 20
 
 
 def register(sub: Any) -> None:
-    p = add_command(sub, "align", _align, "align two objects (x_b = R x_a + t) without correspondences")
+    p = add_command(sub, "align", _align, "align two objects (x_b = R x_a + t) without correspondences",
+                    reads_volumes=True)
     p.add_argument("files", nargs="*", metavar="A B",
                    help="two object files (meshes, point sets, volumes); none: the built-in demo")
     _object_options(p)
@@ -44,7 +45,8 @@ def register(sub: Any) -> None:
     p.add_argument("--plot", metavar="OUT.png", default=None,
                    help="draw both objects before and after alignment (default: no figure)")
 
-    p = add_command(sub, "invariants", _invariants, "complete O(3) / SO(3) invariants of an object")
+    p = add_command(sub, "invariants", _invariants, "complete O(3) / SO(3) invariants of an object",
+                    reads_volumes=True)
     p.add_argument("file", metavar="FILE", help="an object file (mesh, point set or volume)")
     _object_options(p)
     _density_options(p)
@@ -55,7 +57,8 @@ def register(sub: Any) -> None:
     p.add_argument("--plot", metavar="OUT.png", default=None,
                    help="draw the invariants as bar charts by (n, l) (default: no figure)")
 
-    p = add_command(sub, "moments", _moments, "geometric moments M[p][q][r] of an object")
+    p = add_command(sub, "moments", _moments, "geometric moments M[p][q][r] of an object",
+                    reads_volumes=True)
     p.add_argument("file", metavar="FILE", help="an object file (mesh, point set or volume)")
     _object_options(p)
     p.add_argument("--order", type=bounded_int(0, MAX_ORDER), default=3, help="highest total order p + q + r")

@@ -31,7 +31,7 @@ import numpy as np
 
 from ..errors import InputError
 from .canterakis import canterakis_normalization
-from .principal import PrincipalResult, eigen_gap, principal_axes_pair
+from .principal import PrincipalResult, _eigen_gap, principal_axes_pair
 
 if TYPE_CHECKING:
     from ._moments_of import ObjectMoments
@@ -119,7 +119,7 @@ def _principal_form(moms: ObjectMoments, proper_only: bool) -> NormalForm:
 def _principal_applies(moms: list[ObjectMoments]) -> bool:
     for m in moms:
         pr = principal_axes_of(m)
-        if not (eigen_gap(pr.eigenvalues) > GAP_TOL and pr.conditioning["sign"] > SIGN_TOL):
+        if not (_eigen_gap(pr.eigenvalues) > GAP_TOL and pr.conditioning["sign"] > SIGN_TOL):
             return False
     return True
 

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from ..background import with_background
-from ..density import Density, Mesh, PointSet, Volume, as_density
+from ..density import Density, MeasureOptions, Mesh, PointSet, Volume, as_density, measure_options
 from ..errors import InputError
 from ..moments.geometric import centroid, moments_about_centroid, translate_moments
 from ..moments.spherical import spherical_moment_set
@@ -77,31 +77,40 @@ def density_mode(d: Density) -> str:
     return "points" if isinstance(d, PointSet) else "volume"
 
 
-def prepare_density(obj: Any, *, background: Any = "default", mask: Any = None,
-                    **opts: Any) -> tuple[Density, dict[str, Any]]:
+def prepare_density(obj: Any, options: MeasureOptions | None = None, **measure: Any
+                    ) -> tuple[Density, dict[str, Any]]:
     """The density to measure and how it was made (the ``info`` of :class:`ObjectMoments`).
 
     Parameters
     ----------
     obj : path, ndarray, trimesh mesh, density, ...
-    background : "default", "auto", "otsu", "noise", None or float
-        Volumes only (see :func:`invpose.background.with_background`): ``"default"`` is ``"auto"``
-        for scanner files (NIfTI, DICOM, TIFF) and raw values for computed arrays.
-    mask : ndarray of shape (I, J, K), path, or None
-        Volumes only: a binary mask on the volume's own grid.
-    **opts
-        ``mode``, ``spacing``, ``affine``, ``weights``, ``signed``, ``force`` (see
-        :func:`invpose.io.as_object`, which turns what a user holds into a density).
+    options : MeasureOptions, optional
+        ``background`` and ``mask`` apply to volumes only (see
+        :func:`invpose.background.with_background`; ``"default"`` is ``"auto"`` for scanner files and
+        raw values for computed arrays); ``mode``, ``spacing``, ``affine``, ``weights``, ``signed``,
+        ``force`` go to :func:`invpose.io.as_object`, which turns what a user holds into a density.
+        ``exact`` is not used here.
+    **measure
+        The same options as keywords, over ``options``.
+
+    Returns
+    -------
+    density : Volume, Mesh or PointSet
+    info : dict
+        ``mode``, ``background`` (the model as a dict, or None), ``mask``, ``notes``, ``voxel``.
     """
+    opts = measure_options(options, **measure)
+    background, mask = opts.background, opts.mask
+    kw = opts.pick("mode", "spacing", "affine", "weights", "signed", "force")
     from ..io import as_object, mask_array
 
     if _raw_array_volume(obj, background, mask):
         # a computed array seen as it is: its value checks ride on the moment pass (one read of the
         # voxels); the notes are taken from the density when its moments are (:func:`_from_central`)
-        d: Density = as_density(obj, check_values=False, **opts)
+        d: Density = as_density(obj, check_values=False, **kw)
         return d, {"mode": "volume", "background": None, "mask": None, "notes": [], _PENDING: d,
                    "voxel": float(abs(np.linalg.det(d.affine[:3, :3])) ** (1.0 / 3.0))}
-    d = as_object(obj, **opts)
+    d = as_object(obj, **kw)
     info: dict[str, Any] = {"mode": density_mode(d), "background": None, "mask": None, "notes": []}
     if isinstance(d, Volume):
         info["voxel"] = float(abs(np.linalg.det(d.affine[:3, :3])) ** (1.0 / 3.0))
@@ -109,7 +118,7 @@ def prepare_density(obj: Any, *, background: Any = "default", mask: Any = None,
         if mask is not None:
             mask_arr = mask_array(mask)
             info["mask"] = str(mask) if isinstance(mask, (str, os.PathLike)) else "array"
-        if opts.get("signed") and (background == "default" or background is None) and mask_arr is None:
+        if opts.signed and (background == "default" or background is None) and mask_arr is None:
             return d, info  # signed weights are the density as given
         d, model = with_background(d, background, mask_arr)
         info["background"] = None if model is None else model.as_dict()
@@ -136,15 +145,8 @@ def object_moments(
     obj: Any,
     order: int = 4,
     *,
-    mode: str = "auto",
-    spacing: Any = None,
-    affine: Any = None,
-    weights: Any = None,
-    signed: bool = False,
-    force: bool = False,
-    exact: bool = False,
-    background: Any = "default",
-    mask: Any = None,
+    options: MeasureOptions | None = None,
+    **measure: Any,
 ) -> ObjectMoments:
     """Central moments up to ``order`` (>= 3) of any accepted object (see :func:`prepare_density`).
 
@@ -153,10 +155,10 @@ def object_moments(
     obj : path, ndarray volume (I, J, K), ndarray points (N, 3), trimesh mesh, or an invpose density
     order : int
         Highest moment order (>= 3).
-    mode, spacing, affine, weights, signed, force, exact
-        As :func:`invpose.geometric_moments`.
-    background, mask
-        Scanner volumes: the background model and a mask (:func:`prepare_density`).
+    options : MeasureOptions, optional
+        How the object is measured (:class:`~invpose.density.MeasureOptions`).
+    **measure
+        The same options as keywords, over ``options`` (checked by name).
 
     Returns
     -------
@@ -177,9 +179,9 @@ def object_moments(
         return obj
     if order < 3:
         raise InputError("pose and invariants need moments of order >= 3")
-    dens, info = prepare_density(obj, background=background, mask=mask, mode=mode, spacing=spacing, affine=affine,
-                                 weights=weights, signed=signed, force=force)
-    Mc, c = moments_about_centroid(dens, order, exact=exact)
+    opts = measure_options(options, **measure)
+    dens, info = prepare_density(obj, opts)
+    Mc, c = moments_about_centroid(dens, order, exact=opts.exact)
     return _from_central(Mc, c, info)
 
 

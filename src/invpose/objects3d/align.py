@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from ..density import Density, Mesh, PointSet, Volume, as_density
+from ..density import Density, MeasureOptions, Mesh, PointSet, Volume, as_density, measure_options
 from ..errors import InputError
 from ..moments.geometric import moments_about_centroid
 from ..moments.spherical import invariant_norm
@@ -132,7 +132,7 @@ def _pair(value: Any, what: str) -> tuple[Any, Any]:
     return value, value
 
 
-def joint_mode(da: Density, db: Density) -> str | None:
+def _joint_mode(da: Density, db: Density) -> str | None:
     """The one mesh density mode both inputs are measured in (None: nothing to decide).
 
     Two meshes: solid only when both are watertight, else surface for both (a mesh and its re-exported
@@ -148,15 +148,15 @@ def joint_mode(da: Density, db: Density) -> str | None:
     return "solid" if all(m.watertight for m in meshes) else "surface"
 
 
-def prepare_pair(a: Any, b: Any, *, mode: str = "auto", background: Any = "default", mask: Any = None,
-                 **opts: Any) -> tuple[tuple[Density, Density], tuple[dict[str, Any], dict[str, Any]]]:
-    """Both inputs as densities measured alike, and how (see :func:`joint_mode`)."""
-    bg_a, bg_b = _pair(background, "background")
-    mask_a, mask_b = mask if isinstance(mask, (tuple, list)) else (mask, None)
-    da, ia = prepare_density(a, background=bg_a, mask=mask_a, mode=mode, **opts)
-    db, ib = prepare_density(b, background=bg_b, mask=mask_b, mode=mode, **opts)
-    if mode == "auto":
-        joint = joint_mode(da, db)
+def _prepare_pair(a: Any, b: Any, opts: MeasureOptions
+                  ) -> tuple[tuple[Density, Density], tuple[dict[str, Any], dict[str, Any]]]:
+    """Both inputs as densities measured alike, and how (see :func:`_joint_mode`)."""
+    bg_a, bg_b = _pair(opts.background, "background")
+    mask_a, mask_b = opts.mask if isinstance(opts.mask, (tuple, list)) else (opts.mask, None)
+    da, ia = prepare_density(a, opts.merged(background=bg_a, mask=mask_a))
+    db, ib = prepare_density(b, opts.merged(background=bg_b, mask=mask_b))
+    if opts.mode == "auto":
+        joint = _joint_mode(da, db)
         if joint is not None:
             da, db = (as_density(d, mode=joint) if isinstance(d, Mesh) else d for d in (da, db))
             ia["mode"], ib["mode"] = density_mode(da), density_mode(db)
@@ -178,15 +178,8 @@ def align(
     method: Method = "auto",
     order: int = 4,
     refine_orders: tuple[int, ...] = (2, 3),
-    mode: str = "auto",
-    background: Any = "default",
-    mask: Any = None,
-    spacing: Any = None,
-    affine: Any = None,
-    weights: Any = None,
-    signed: bool = False,
-    force: bool = False,
-    exact: bool = False,
+    options: MeasureOptions | None = None,
+    **measure: Any,
 ) -> Alignment:
     """The rigid motion ``x_b = R x_a + t`` between two objects, without correspondences.
 
@@ -207,13 +200,14 @@ def align(
     refine_orders : tuple of int
         Orders the moment refinement fits. Default (2, 3): the interpolation kernel of resampled
         volumes biases order 4 (``docs/objects3d.md``).
-    mode : {"auto", "solid", "surface", "points"}
-        Mesh density, the same for both inputs (``"auto"``: :func:`joint_mode`).
-    background : "default", "auto", "otsu", "noise", None, float, or a pair of these (a, b)
-        Volumes: ``"default"`` is ``"auto"`` for scanner files and raw values for arrays.
-    mask : array (I, J, K) or path, or a pair (mask_a, mask_b); one mask applies to ``a``.
-    spacing, affine, weights, signed, force, exact
-        As :func:`invpose.geometric_moments` / :func:`invpose.density.as_density`.
+    options : MeasureOptions, optional
+        How both inputs are measured (:class:`~invpose.density.MeasureOptions`). ``mode`` is one mesh
+        density for both (``"auto"``: solid only when both meshes are watertight, surface against a
+        point set); ``background`` may be a pair (a, b), ``mask`` a pair (mask_a, mask_b) (one mask
+        applies to ``a``).
+    **measure
+        The same options as keywords, over ``options``; an unknown name is an
+        :class:`~invpose.errors.UnknownOptionError` (an ``InputError`` and a ``TypeError``).
 
     Returns
     -------
@@ -237,15 +231,15 @@ def align(
     if order < 3:
         raise InputError("align needs moments of order >= 3")
     check_method(method)
-    (da, db), infos = prepare_pair(a, b, mode=mode, background=background, mask=mask, spacing=spacing,
-                                   affine=affine, weights=weights, signed=signed, force=force)
+    opts = measure_options(options, **measure)
+    (da, db), infos = _prepare_pair(a, b, opts)
     if refine_method == "intensity" and not (isinstance(da, Volume) and isinstance(db, Volume)):
         raise InputError("--refine intensity needs two volumes; meshes and point sets are aligned by their moments")
-    ma, mb = _moments(da, infos[0], order, exact), _moments(db, infos[1], order, exact)
+    ma, mb = _moments(da, infos[0], order, opts.exact), _moments(db, infos[1], order, opts.exact)
     res = align_moments(ma, mb, allow_reflection=allow_reflection, refine=refine_method != "none",
                         method=method, refine_orders=refine_orders)
     if refine_method == "intensity" and not res.degenerate:
-        res = finish_by_intensity(res, da, db, ma)  # type: ignore[arg-type]
+        res = _finish_by_intensity(res, da, db, ma)  # type: ignore[arg-type]
     return res
 
 
@@ -255,7 +249,7 @@ INTENSITY_K_ROT = 0.01
 INTENSITY_K_MM = 0.012
 
 
-def finish_by_intensity(res: Alignment, a: Volume, b: Volume, ma: ObjectMoments) -> Alignment:
+def _finish_by_intensity(res: Alignment, a: Volume, b: Volume, ma: ObjectMoments) -> Alignment:
     """The moment alignment finished by rigid Mattes mutual information (SimpleITK), rotation centre at
     a's centroid (:func:`invpose.objects3d.intensity.refine_intensity`)."""
     from dataclasses import replace
@@ -358,12 +352,12 @@ def align_moments(ma: ObjectMoments, mb: ObjectMoments, *, allow_reflection: boo
     if inv_dist > CONGRUENT_TOL:
         warnings.append(f"invariant distance {inv_dist:.3g}: the objects may not be congruent")
     t = mb.centroid - R @ ma.centroid
-    unc = uncertainty_from(sigma, ma.radius, mb.radius)
+    unc = _uncertainty_from(sigma, ma.radius, mb.radius)
     # undetermined for congruent copies: a symmetric twin fits as well, or the rotation-dependent moments
     # are at the level of their own misfit (a nearly isotropic object under sampling noise); different
     # objects (a template and a patient) keep their best fit, with warnings
     congruent = inv_dist <= CONGRUENT_TOL
-    reason = isotropic_within_sampling(ma) or isotropic_within_sampling(mb)
+    reason = _isotropic_within_sampling(ma) or _isotropic_within_sampling(mb)
     if reason:
         pass
     elif congruent and ambiguity > AMBIGUITY_DEGENERATE:
@@ -384,7 +378,7 @@ def align_moments(ma: ObjectMoments, mb: ObjectMoments, *, allow_reflection: boo
 SAMPLING_FLOOR = 0.5
 
 
-def isotropic_within_sampling(m: ObjectMoments) -> str:
+def _isotropic_within_sampling(m: ObjectMoments) -> str:
     """A reason when a volume's rotation-dependent moments (orders 2, 3, ``l > 0``, scale-free
     ``|F_nl| / (m0 r^n)``) are no larger than the sampling of a ball on its grid makes them; else ``""``."""
     voxel = m.info.get("voxel")
@@ -399,7 +393,7 @@ def isotropic_within_sampling(m: ObjectMoments) -> str:
             "a voxelized ball of its size reaches): its rotation is undetermined")
 
 
-def uncertainty_from(sigma_deg: float, radius_a: float, radius_b: float) -> dict[str, float]:
+def _uncertainty_from(sigma_deg: float, radius_a: float, radius_b: float) -> dict[str, float]:
     """Standard uncertainty of the pose: the calibrated rotation sigma, and the displacement that a
     rotation error of that size makes at the objects' rms radius (the translation follows the centroids)."""
     rot = UNCERTAINTY_GAIN * sigma_deg

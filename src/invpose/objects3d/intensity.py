@@ -84,7 +84,7 @@ class IntensityRefinement:
     stop: str
 
 
-def intensity_centroid(vol: Volume) -> np.ndarray:
+def _intensity_centroid(vol: Volume) -> np.ndarray:
     """Centre of mass (3,) of the volume's density in world coordinates (background and mask applied)."""
     m = geometric_moments(vol, order=1)
     if not m[0, 0, 0] > 0:
@@ -249,7 +249,7 @@ def refine_intensity(
     sitk = require_sitk()
     _check_finish_args(a, b, shrink_factors, smoothing_sigmas, sampling, seed)
     r0, t0 = check_motion(rotation, translation)
-    c = intensity_centroid(a) if centre is None else np.asarray(centre, dtype=float).reshape(3)
+    c = _intensity_centroid(a) if centre is None else np.asarray(centre, dtype=float).reshape(3)
     dens = density_array(a)
     fixed, moving = image_from_volume(a, dens), image_from_volume(b)
     mask, inside = _support_mask(sitk, fixed, dens)

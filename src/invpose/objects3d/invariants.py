@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from ..density import MeasureOptions, measure_options
 from ..errors import DegenerateError, InputError
 from ..moments.spherical import invariant_norm, norm_weights, transform_moment_set
 from ._moments_of import ObjectMoments, object_moments
@@ -172,15 +173,8 @@ def compute_invariants(
     *,
     reflection_invariant: bool = False,
     scale_invariant: bool = False,
-    mode: str = "auto",
-    spacing: Any = None,
-    affine: Any = None,
-    weights: Any = None,
-    signed: bool = False,
-    force: bool = False,
-    exact: bool = False,
-    background: Any = "default",
-    mask: Any = None,
+    options: MeasureOptions | None = None,
+    **measure: Any,
 ) -> Invariants:
     """Complete invariants of an object up to ``order`` (>= 3) with their degeneracy report.
 
@@ -191,9 +185,13 @@ def compute_invariants(
         Highest moment order ``n`` (>= 3).
     reflection_invariant, scale_invariant : bool, keyword-only
         As :func:`invariants`.
-    mode, spacing, affine, weights, signed, force, exact, background, mask : keyword-only
-        How the object is measured (:func:`~invpose.objects3d._moments_of.object_moments`); a misspelt
-        keyword is a ``TypeError``.
+    options : MeasureOptions, optional
+        How the object is measured (:class:`~invpose.density.MeasureOptions`: ``mode``, ``background``,
+        ``mask``, ``spacing``, ``affine``, ``weights``, ``signed``, ``force``, ``exact``); scanner
+        volumes go through the background model by default.
+    **measure
+        The same options as keywords, over ``options``; an unknown name is an
+        :class:`~invpose.errors.UnknownOptionError` (an ``InputError`` and a ``TypeError``).
 
     Returns
     -------
@@ -209,8 +207,7 @@ def compute_invariants(
     >>> inv.degenerate, len(inv.values) == len(inv.labels)
     (False, True)
     """
-    moms = object_moments(obj, order=max(order, 3), mode=mode, spacing=spacing, affine=affine, weights=weights,
-                          signed=signed, force=force, exact=exact, background=background, mask=mask)
+    moms = object_moments(obj, order=max(order, 3), options=measure_options(options, **measure))
     return invariants_from_moments(moms, order, reflection_invariant=reflection_invariant,
                                    scale_invariant=scale_invariant)
 
@@ -221,15 +218,8 @@ def invariants(
     *,
     reflection_invariant: bool = False,
     scale_invariant: bool = False,
-    mode: str = "auto",
-    spacing: Any = None,
-    affine: Any = None,
-    weights: Any = None,
-    signed: bool = False,
-    force: bool = False,
-    exact: bool = False,
-    background: Any = "default",
-    mask: Any = None,
+    options: MeasureOptions | None = None,
+    **measure: Any,
 ) -> np.ndarray:
     """Complete invariants of an object: the spherical moments of its normal form (000 Sec. 6).
 
@@ -266,10 +256,8 @@ def invariants(
     >>> a.shape, bool(np.allclose(a, b))
     ((32,), True)
     """
-    opts = dict(mode=mode, spacing=spacing, affine=affine, weights=weights, signed=signed, force=force, exact=exact,
-                background=background, mask=mask)
     inv = compute_invariants(obj, order, reflection_invariant=reflection_invariant, scale_invariant=scale_invariant,
-                             **opts)
+                             options=measure_options(options, **measure))
     if inv.degenerate:
         raise DegenerateError(inv.reason)
     return inv.values
@@ -290,15 +278,8 @@ def invariant_distance(
     order: int = 4,
     *,
     reflection_invariant: bool = True,
-    mode: str = "auto",
-    spacing: Any = None,
-    affine: Any = None,
-    weights: Any = None,
-    signed: bool = False,
-    force: bool = False,
-    exact: bool = False,
-    background: Any = "default",
-    mask: Any = None,
+    options: MeasureOptions | None = None,
+    **measure: Any,
 ) -> float:
     """Distance between the scale-invariant complete invariants of two objects (0 for congruent copies).
 
@@ -311,8 +292,13 @@ def invariant_distance(
         Highest moment order ``n`` (>= 3).
     reflection_invariant : bool, keyword-only
         Mirror images at distance 0 (default) or not.
-    mode, spacing, affine, weights, signed, force, exact, background, mask : keyword-only
-        How both objects are measured (:func:`~invpose.objects3d._moments_of.object_moments`).
+    options : MeasureOptions, optional
+        How both objects are measured (:class:`~invpose.density.MeasureOptions`: ``mode``, ``background``,
+        ``mask``, ``spacing``, ``affine``, ``weights``, ``signed``, ``force``, ``exact``); scanner
+        volumes go through the background model by default.
+    **measure
+        The same options as keywords, over ``options``; an unknown name is an
+        :class:`~invpose.errors.UnknownOptionError` (an ``InputError`` and a ``TypeError``).
 
     Returns
     -------
@@ -328,10 +314,9 @@ def invariant_distance(
     >>> invpose.invariant_distance(pts, moved) < 1e-9, invpose.invariant_distance(pts, pts ** 2) > 0.1
     (True, True)
     """
-    opts = dict(mode=mode, spacing=spacing, affine=affine, weights=weights, signed=signed, force=force, exact=exact,
-                background=background, mask=mask)
-    ia = compute_invariants(a, order, reflection_invariant=reflection_invariant, scale_invariant=True, **opts)
-    ib = compute_invariants(b, order, reflection_invariant=reflection_invariant, scale_invariant=True, **opts)
+    opts = measure_options(options, **measure)
+    ia = compute_invariants(a, order, reflection_invariant=reflection_invariant, scale_invariant=True, options=opts)
+    ib = compute_invariants(b, order, reflection_invariant=reflection_invariant, scale_invariant=True, options=opts)
     return distance_between(ia, ib)
 
 

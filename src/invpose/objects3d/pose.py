@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from ..density import MeasureOptions, measure_options
 from ..errors import InputError
 from ._methods import check_method, choose_method, fallback_order, normal_form_of
 from ._moments_of import ObjectMoments, object_moments
@@ -106,15 +107,8 @@ def pose(
     proper_only: bool | None = None,
     method: Method = "auto",
     order: int = 4,
-    mode: str = "auto",
-    background: Any = "default",
-    mask: Any = None,
-    spacing: Any = None,
-    affine: Any = None,
-    weights: Any = None,
-    signed: bool = False,
-    force: bool = False,
-    exact: bool = False,
+    options: MeasureOptions | None = None,
+    **measure: Any,
 ) -> Pose:
     """The rotation (or, with ``allow_reflection``, rotoreflection) and translation carrying the
     object's normal form onto it.
@@ -130,9 +124,13 @@ def pose(
         The path (see the module docstring); ``"auto"`` decides by conditioning.
     order : int
         Moment order computed (>= 3).
-    mode, background, mask, spacing, affine, weights, signed, force, exact
-        How the object is measured (:func:`~invpose.objects3d._moments_of.object_moments`): scanner
+    options : MeasureOptions, optional
+        How the object is measured (:class:`~invpose.density.MeasureOptions`: ``mode``, ``background``,
+        ``mask``, ``spacing``, ``affine``, ``weights``, ``signed``, ``force``, ``exact``); scanner
         volumes go through the background model by default.
+    **measure
+        The same options as keywords, over ``options``; an unknown name is an
+        :class:`~invpose.errors.UnknownOptionError` (an ``InputError`` and a ``TypeError``).
 
     Returns
     -------
@@ -155,8 +153,7 @@ def pose(
     if proper_only and allow_reflection:
         raise InputError("proper_only and allow_reflection contradict each other")
     check_method(method)
-    moms = object_moments(obj, order=order, mode=mode, background=background, mask=mask, spacing=spacing,
-                          affine=affine, weights=weights, signed=signed, force=force, exact=exact)
+    moms = object_moments(obj, order=order, options=measure_options(options, **measure))
     return pose_from_moments(moms, method=method, proper_only=not allow_reflection)
 
 

@@ -38,7 +38,7 @@ class PrincipalResult:
     reason: str = ""
 
 
-def covariance_from_moments(M: np.ndarray) -> np.ndarray:
+def _covariance_from_moments(M: np.ndarray) -> np.ndarray:
     """Second central moments divided by the mass, (3, 3), from central moments ``M``."""
     m0 = M[0, 0, 0]
     S = np.array(
@@ -51,7 +51,7 @@ def covariance_from_moments(M: np.ndarray) -> np.ndarray:
     return S / m0
 
 
-def third_order_tensor(M: np.ndarray) -> np.ndarray:
+def _third_order_tensor(M: np.ndarray) -> np.ndarray:
     """Symmetric tensor ``T[i, j, k] = integral f x_i x_j x_k`` (3, 3, 3) from moments ``M``."""
     return M[_TENSOR_EXPONENTS]
 
@@ -66,7 +66,7 @@ def _exponents() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 _TENSOR_EXPONENTS = _exponents()
 
 
-def eigen_gap(eigenvalues: np.ndarray) -> float:
+def _eigen_gap(eigenvalues: np.ndarray) -> float:
     """Smallest relative gap ``min(l1 - l2, l2 - l3) / l1`` of descending eigenvalues."""
     l1, l2, l3 = eigenvalues
     return float(min(l1 - l2, l2 - l3) / l1) if l1 > 0 else 0.0
@@ -130,11 +130,11 @@ def principal_axes_pair(M: np.ndarray, *, tol: float = DEGENERATE_TOL) -> tuple[
     >>> bool(np.allclose(free.rotation[:, :2], proper.rotation[:, :2])), round(float(np.linalg.det(proper.rotation)), 9)
     (True, 1.0)
     """
-    cov = covariance_from_moments(M)
+    cov = _covariance_from_moments(M)
     w, V = np.linalg.eigh(cov)
     w, V = w[::-1], V[:, ::-1]
-    gap = eigen_gap(w)
-    T = third_order_tensor(M)
+    gap = _eigen_gap(w)
+    T = _third_order_tensor(M)
     m0 = float(M[0, 0, 0])
     # of the third-order tensor in the eigenframe, Tn = T(V, V, V) / m0, only Tn[i, i, i] and the traces
     # sum_j Tn[i, j, j] = V^T (sum_q T[:, q, q]) / m0 (V orthogonal) are needed (as Python floats)

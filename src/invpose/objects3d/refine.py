@@ -10,7 +10,7 @@ Scale-free: each object's order-``n`` moments are divided by *its own* ``m0 r^n`
 radius), so an intensity scale between two scans (mass x1000) or a slightly different size changes
 nothing (before, both were divided by the first object's scale and the fit was biased by the mass
 ratio). Robust: each subspace ``(n, l)`` is weighted by how consistent its rotation-invariant norm
-``|F_nl|`` is between the two objects (:func:`consistency_weights`): a subspace whose norms differ by
+``|F_nl|`` is between the two objects (:func:`_consistency_weights`): a subspace whose norms differ by
 a fraction ``d`` can at best be fitted to within ``d``, and a cropped field of view or noise that
 moves one subspace must not pull the rotation degrees away from what the others agree on. ``l = 0``
 subspaces are invariant and left out.
@@ -62,7 +62,7 @@ class Refinement:
     sigma_deg: float = float("nan")
 
 
-def consistency_weights(Fa: Moments, Fb: Moments, keys: list[tuple[int, int]],
+def _consistency_weights(Fa: Moments, Fb: Moments, keys: list[tuple[int, int]],
                         scale: float = CONSISTENCY_SCALE) -> dict[tuple[int, int], float]:
     """Weight per subspace from the relative mismatch ``d`` of its invariant norms: ``1 / (1 + (d/s)^2)``.
 
@@ -87,7 +87,7 @@ class MomentMismatch:
         ``m0 r^n`` per order of each object: each object's moments are divided by its own.
     orders : tuple of int
     robust : bool
-        Weight subspaces by :func:`consistency_weights` (else all weigh 1).
+        Weight subspaces by :func:`_consistency_weights` (else all weigh 1).
 
     Notes
     -----
@@ -104,7 +104,7 @@ class MomentMismatch:
         self.keys = [k for k in Fa if k[0] in orders and k[1] > 0 and k in Fb]
         wa = {k: Fa[k] / scale_a[k[0]] for k in self.keys}
         wb = {k: Fb[k] / scale_b[k[0]] for k in self.keys}
-        self.weights = consistency_weights(wa, wb, self.keys) if robust else {k: 1.0 for k in self.keys}
+        self.weights = _consistency_weights(wa, wb, self.keys) if robust else {k: 1.0 for k in self.keys}
         # unitary coordinates (c_l^m) times the subspace's weight (on the residual: sqrt)
         self.wa = {k: wa[k] * norm_weights(k[1]) * np.sqrt(self.weights[k]) for k in self.keys}
         self.wb = {k: wb[k] * norm_weights(k[1]) * np.sqrt(self.weights[k]) for k in self.keys}
@@ -113,7 +113,7 @@ class MomentMismatch:
 
     def _stack(self, ls: list[int]) -> None:
         """The constant parts of :meth:`_parts`: per degree ``l`` the subspaces as columns ``A_l``
-        (2l+1, n_l) with their derivative products ``G A_l`` (:func:`derivative_generators`), placed
+        (2l+1, n_l) with their derivative products ``G A_l`` (:func:`_derivative_generators`), placed
         block-diagonally under the stacked unitary blocks (:func:`~invpose.moments.wigner.stacked_blocks`,
         rows ``m = l..0``: ``c * hat F^-m = (-1)^m conj(c * hat F^m)``, eq. 7, so they carry all the
         information), and the flat indices of the residual (real parts, then imaginary parts of
@@ -280,7 +280,7 @@ def _layout(ls: tuple[int, ...], ns: tuple[int, ...]) -> tuple[np.ndarray, np.nd
 
 
 @cache
-def derivative_generators(l: int) -> np.ndarray:
+def _derivative_generators(l: int) -> np.ndarray:
     """The first and second derivatives of ``U(expm([w]_x))`` at ``w = 0`` in the unitary coordinates:
     the generators ``J_x, J_y, J_z`` (:func:`~invpose.moments.wigner.generators`), then, since
     ``U(expm(w)) = expm(sum_k w_k J_k)``, ``S_ij = (J_i J_j + J_j J_i) / 2`` for the pairs
@@ -297,9 +297,9 @@ SINGULAR_DET = 1e-12
 
 @cache
 def _with_identity(l: int) -> np.ndarray:
-    """The identity and :func:`derivative_generators` ``(l)`` stacked as one (10 (2l+1), 2l+1) matrix."""
+    """The identity and :func:`_derivative_generators` ``(l)`` stacked as one (10 (2l+1), 2l+1) matrix."""
     d = 2 * l + 1
-    G = np.concatenate([np.eye(d, dtype=complex)[None], derivative_generators(l)]).reshape(10 * d, d)
+    G = np.concatenate([np.eye(d, dtype=complex)[None], _derivative_generators(l)]).reshape(10 * d, d)
     G.setflags(write=False)
     return G
 
