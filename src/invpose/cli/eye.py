@@ -9,7 +9,7 @@ the samples into fixations (:mod:`invpose.eye.fixations`). Prints the primary po
 normal and the thickness (ARCHITECTURE.md); exit 3 with ``"degenerate": true`` when the plane is
 undetermined (too few orientations, or gazes that do not spread in two directions).
 
-``listing figure --out DIR``: the thesis' figures as PNG (003, figures 14 and 15/16: the curved
+``listing figure --out DIR``: the thesis' figures as PNG (Rosenhahn (1999), figures 14 and 15/16: the curved
 Listing plane of a camera head, and the displacement planes of saccades from two gazes).
 """
 

@@ -1,11 +1,11 @@
-"""3-D objects: pose, complete invariants and alignment from moments (000_9b22defe6574d790.txt).
+"""3-D objects: pose, complete invariants and alignment from moments (Canterakis 1995).
 
 * :func:`pose` -> :class:`Pose` (:mod:`~invpose.objects3d.pose`): the closed forms of
   :data:`~invpose.objects3d._methods.METHODS`, principal axes (:mod:`~invpose.objects3d.principal`) or
-  the third-order normalization of 000 Sec. 5 (:mod:`~invpose.objects3d.canterakis`,
-  000_9b22defe6574d790.txt eq. (25) to eq. (32))
+  the third-order normalization of Canterakis (1995), Sec. 5 (:mod:`~invpose.objects3d.canterakis`,
+  Canterakis (1995), eq. (25) to eq. (32))
 * :func:`invariants` -> :class:`Invariants`, :func:`invariant_distance`
-  (:mod:`~invpose.objects3d.invariants`, 000 Sec. 6: the normal form's moments by eq. (24))
+  (:mod:`~invpose.objects3d.invariants`, Canterakis (1995), Sec. 6: the normal form's moments by eq. (24))
 * :func:`align` -> :class:`Alignment` (:mod:`~invpose.objects3d.align`), refined in the moments
   (:mod:`~invpose.objects3d.refine`) and optionally by intensity (:mod:`~invpose.objects3d.intensity`,
   SimpleITK, imported on first use)

@@ -6,7 +6,7 @@ form, decides between the candidates. The ratio of the best residual to that of 
 alternative is the ambiguity that :func:`invpose.align` reports (and turns into "degenerate" for a
 congruent copy of a symmetric object).
 
-Each candidate is a rotoreflection ``R = diag(1, 1, eps) P(a, b)`` (000_9b22defe6574d790.txt eq. (19)/(20): the mirror
+Each candidate is a rotoreflection ``R = diag(1, 1, eps) P(a, b)`` (Canterakis (1995), eq. (19)/(20): the mirror
 and the rotation acting on the zeta-coded harmonics), scored by how well the action eq. (23) carries
 ``a``'s spherical moments onto ``b``'s.
 """

@@ -11,7 +11,7 @@ orthogonal matrix, determinant -1 included) and ``origin = affine[:3, 3]``. The 
 space is then *our* world frame (RAS for NIfTI): no LPS flip inside a registration, since both
 images share the frame. SimpleITK's array view is ``array[k, j, i]`` (index reversed), hence the
 transpose. The motion converted is the moment pose ``x_b = R x_a + t`` (``R`` acting on the moments
-by 000_9b22defe6574d790.txt eq. (23)); nothing here depends on how it was found.
+by Canterakis (1995), eq. (23)); nothing here depends on how it was found.
 """
 
 from __future__ import annotations

@@ -15,7 +15,7 @@ Adding a method means adding one entry here (``docs/extending.md``). The entries
   (:mod:`~invpose.objects3d.principal`), used where the second-moment eigenvalues are well
   separated (relative gap > :data:`GAP_TOL`) and the axis signs well determined (> :data:`SIGN_TOL`):
   the more robust choice on resampled real data (measured in ``docs/objects3d.md``);
-* ``"canterakis"``: the third-order normalization of 000_9b22defe6574d790.txt Sec. 5-6, eq. (25) to
+* ``"canterakis"``: the third-order normalization of Canterakis (1995), Sec. 5-6, eq. (25) to
   eq. (32) (:mod:`~invpose.objects3d.canterakis`), exact on exact data and the only closed form where
   the inertia ellipsoid is (nearly) a sphere; it applies to every object (the last resort of ``"auto"``).
 """

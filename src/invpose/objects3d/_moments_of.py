@@ -4,8 +4,8 @@
 that is measured: a scanner volume goes through the background model (:mod:`invpose.background`) by
 default, a computed array does not; a mask restricts a volume; meshes get a density mode.
 :func:`object_moments` measures it: the moments about the centroid (the first-order moments
-normalized to zero, as 000 Sec. 2 assumes) and their spherical moments ``hat F_nl`` by
-000_9b22defe6574d790.txt eq. (6), one vector per subspace (eq. (21)).
+normalized to zero, as Canterakis (1995), Sec. 2 assumes) and their spherical moments ``hat F_nl`` by
+Canterakis (1995), eq. (6), one vector per subspace (eq. (21)).
 """
 
 from __future__ import annotations
@@ -163,6 +163,14 @@ def object_moments(
     Returns
     -------
     ObjectMoments
+
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D
+       objects" (in German: "Vollstaendige Invarianten und Lageberechnung fuer allgemeine Drehspiegelungen
+       von 3D Objekten"), internal report 4/95, Technische Informatik I, TU Hamburg-Harburg, 1995,
+       eq. (6) (spherical from geometric moments) and eq. (21).
 
     Examples
     --------

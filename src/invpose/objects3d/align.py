@@ -9,7 +9,7 @@ Steps (each its own function):
    candidates of every method in :data:`~invpose.objects3d._methods.METHODS`
    (:mod:`~invpose.objects3d._hypotheses`).
 3. ``refine="moments"`` (default): scale-free, consistency-weighted least squares over the spherical
-   moments of orders 2 and 3, moved by the action of 000_9b22defe6574d790.txt eq. (23)
+   moments of orders 2 and 3, moved by the action of Canterakis (1995), eq. (23)
    (:mod:`~invpose.objects3d.refine`); ``"intensity"`` adds a rigid
    mutual-information finish with SimpleITK (:mod:`~invpose.objects3d.intensity`); ``"none"``.
 4. ``t = c_b - R c_a`` from the centroids; an uncertainty from the residual and its conditioning.
@@ -95,6 +95,14 @@ class Alignment:
         ``method``, ``metric_before``, ``metric_after``, ``moved_deg``, ``moved_mm``.
     uncertainty : dict
         ``rotation_deg``, ``translation`` (world units): standard uncertainties.
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_points
+    >>> pts, _ = sample_points(n=300)
+    >>> res = invpose.align(pts, pts + [0.0, 0.0, 2.0])
+    >>> res.matrix.shape, bool(np.allclose(res.matrix[:3, 3], [0.0, 0.0, 2.0])), res.degenerate
+    ((4, 4), True, False)
     """
 
     rotation: np.ndarray
@@ -213,6 +221,14 @@ def align(
     -------
     Alignment
 
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D
+       objects" (in German: "Vollstaendige Invarianten und Lageberechnung fuer allgemeine Drehspiegelungen
+       von 3D Objekten"), internal report 4/95, Technische Informatik I, TU Hamburg-Harburg, 1995,
+       eq. (23) (the action of O(3) on the moments) and Sec. 6 (pose).
+
     Examples
     --------
     >>> from invpose.datasets import sample_points
@@ -289,6 +305,13 @@ def align_moments(ma: ObjectMoments, mb: ObjectMoments, *, allow_reflection: boo
     Returns
     -------
     Alignment
+
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D
+       objects" (in German: "Vollstaendige Invarianten und Lageberechnung fuer allgemeine Drehspiegelungen
+       von 3D Objekten"), internal report 4/95, Technische Informatik I, TU Hamburg-Harburg, 1995, eq. (23) and Sec. 6.
 
     Examples
     --------

@@ -1,4 +1,4 @@
-"""Canterakis' normalization with third-order moments only (000_9b22defe6574d790.txt Sec. 5-6).
+"""Canterakis' normalization with third-order moments only (Canterakis (1995), Sec. 5-6).
 
 From the spherical moments ``hat F_31`` and ``hat F_33`` of a centred object, the chain of
 intermediate variables ``C, mu, lambda -> G -> H -> nu -> I -> eps -> s -> (a, b)`` gives the unique
@@ -6,7 +6,7 @@ rotoreflection ``R = diag(1, 1, eps) P(a, b)`` with ``object = R . normal object
 zeta-coded Moebius substitution (:func:`invpose.moments.spherical.mobius_transform`):
 
 * Sec. 5.1: ``C = sqrt(|F_31^1|^2 + (F_31^0 / 2)^2)``, ``mu = F_31^1 / C``, ``lambda = F_31^0 / (2C)``;
-* 000_9b22defe6574d790.txt eq. (26): ``G(zeta) = ((zeta - lambda)/zeta)^l F((zeta - lambda)/mu)``;
+* Canterakis (1995), eq. (26): ``G(zeta) = ((zeta - lambda)/zeta)^l F((zeta - lambda)/mu)``;
 * eq. (28): ``H(zeta) = ((zeta^2 - 1)/(4 zeta))^l G((zeta + 1)/(zeta - 1))``;
 * eq. (30)-(32): ``|s| = |mu| / (1 - lambda)``, ``nu = sgn H_33^-1``, ``I^m = H^m (nu |s|)^m``;
 * Sec. 5.2 end: ``eps = sgn Im I_33^2``; Sec. 6: ``s = eps nu |s|``,
@@ -30,7 +30,7 @@ from ..rotations import matrix_from_cayley_klein
 
 #: Relative size below which C, H_33^-1 or Im I_33^2 count as zero (degenerate).
 DEGENERATE_TOL = 1e-7
-#: |lambda| above which the moments are pre-rotated (000: the configuration lambda -> 1 is singular).
+#: |lambda| above which the moments are pre-rotated (Canterakis (1995): the configuration lambda -> 1 is singular).
 LAMBDA_MAX = 0.8
 
 _PRE_ROTATIONS = (
@@ -58,6 +58,15 @@ class CanterakisResult:
     reason : str
     pre_rotated : bool
         Whether the fixed pre-rotation for ``|lambda| > LAMBDA_MAX`` was used.
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_points
+    >>> from invpose.objects3d import canterakis_from_moments, object_moments
+    >>> pts, w = sample_points(n=300)
+    >>> res = canterakis_from_moments(object_moments(pts, 3, weights=w).central)
+    >>> res.rotation.shape, bool(np.allclose(res.rotation @ res.rotation.T, np.eye(3)))
+    ((3, 3), True)
     """
 
     rotation: np.ndarray
@@ -88,7 +97,7 @@ def canterakis_normalization(
     tol: float = DEGENERATE_TOL,
     allow_prerotation: bool = True,
 ) -> CanterakisResult:
-    """Unique rotoreflection from the third-order spherical moments (000 Sec. 5-6).
+    """Unique rotoreflection from the third-order spherical moments (Canterakis (1995), Sec. 5-6).
 
     Parameters
     ----------
@@ -106,8 +115,16 @@ def canterakis_normalization(
     Returns
     -------
     CanterakisResult
-        ``rotation = diag(1, 1, eps) P(a, b)`` of 000_9b22defe6574d790.txt Sec. 6 (``a, b`` from ``s``
+        ``rotation = diag(1, 1, eps) P(a, b)`` of Canterakis (1995), Sec. 6 (``a, b`` from ``s``
         and ``mu``, ``s`` by eq. (32)), ``degenerate`` with a ``reason`` where a divisor vanishes.
+
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D
+       objects" (in German: "Vollstaendige Invarianten und Lageberechnung fuer allgemeine Drehspiegelungen
+       von 3D Objekten"), internal report 4/95, Technische Informatik I, TU Hamburg-Harburg, 1995,
+       Sec. 5-6, eq. (25)-(32).
 
     Examples
     --------
@@ -197,6 +214,14 @@ def canterakis_from_moments(M: np.ndarray, *, proper_only: bool = False,
     Returns
     -------
     CanterakisResult
+
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D
+       objects" (in German: "Vollstaendige Invarianten und Lageberechnung fuer allgemeine Drehspiegelungen
+       von 3D Objekten"), internal report 4/95, Technische Informatik I, TU Hamburg-Harburg, 1995,
+       Sec. 5-6, eq. (25)-(32).
 
     Examples
     --------

@@ -10,7 +10,7 @@ Convention throughout: ``x_b = R @ x_a + t`` in world coordinates. ITK's registr
 maps points of the fixed image's space to the moving image's space (the ITK Software Guide,
 "Registration framework"; SimpleITK's ``ImageRegistrationMethod``), which with A fixed and B moving
 is exactly that map. The start is the moment pose (:func:`invpose.align`: closed forms and the
-refinement over spherical moments moved by 000_9b22defe6574d790.txt eq. (23)); the finish uses the intensities only.
+refinement over spherical moments moved by Canterakis (1995), eq. (23)); the finish uses the intensities only.
 """
 
 from __future__ import annotations
@@ -70,6 +70,12 @@ class IntensityRefinement:
         The rotation centre used (A's world frame).
     stop : str
         The optimizer's stop condition at the last level.
+
+    Examples
+    --------
+    >>> from invpose.objects3d import IntensityRefinement
+    >>> {"rotation", "metric_after", "improved"} <= set(IntensityRefinement.__dataclass_fields__)
+    True
     """
 
     rotation: np.ndarray
@@ -442,6 +448,32 @@ def write_nifti(path: PathLike, data: Any, affine: Any, *, inputs: Iterable[Path
 
     The sform is ``affine`` (code 2, aligned), and so is the qform where it can hold it (orthogonal
     axes; a sheared affine leaves the qform unset). Refuses to write over any of ``inputs``.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The output file, ``.nii`` or ``.nii.gz``.
+    data : array_like of shape (I, J, K)
+        The voxels.
+    affine : array_like of shape (4, 4)
+        Voxel index -> world (mm, RAS).
+    inputs : iterable of path-like, keyword-only
+        Files that must not be overwritten (the command's inputs).
+
+    Returns
+    -------
+    Path
+        The file written.
+
+    Examples
+    --------
+    >>> import tempfile, nibabel as nib
+    >>> from invpose.objects3d.intensity import write_nifti
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     out = write_nifti(f"{d}/v.nii.gz", np.ones((2, 3, 4), np.float32), np.diag([2.0, 2.0, 2.0, 1.0]))
+    ...     img = nib.load(out)
+    ...     img.shape, float(img.affine[0, 0])
+    ((2, 3, 4), 2.0)
     """
     import nibabel as nib
 

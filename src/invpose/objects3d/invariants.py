@@ -1,9 +1,9 @@
-"""Complete O(3) (or SO(3)) invariants: the spherical moments of the normal form (000_9b22defe6574d790.txt Sec. 6).
+"""Complete O(3) (or SO(3)) invariants: the spherical moments of the normal form (Canterakis (1995), Sec. 6).
 
 Once the pose ``R`` of an object is known (Canterakis' third-order normalization), the spherical
 moments of its normal form ``R^-1 . f`` are invariant, and together they determine the object's
-moments up to the group action: a complete system (000 Sec. 6; they are computed here through the
-action 000_9b22defe6574d790.txt eq. (23) with ``R^-1``, which is the same as the coefficient comparison with
+moments up to the group action: a complete system (Canterakis (1995), Sec. 6; they are computed here through the
+action Canterakis (1995), eq. (23) with ``R^-1``, which is the same as the coefficient comparison with
 eq. (24)).
 
 Layout of the invariant vector: the mass ``F_00`` first, then for ``n = 2..order``,
@@ -12,7 +12,7 @@ Layout of the invariant vector: the mass ``F_00`` first, then for ``n = 2..order
 :func:`invariant_labels`, pure functions of the order.
 
 * ``reflection_invariant=False`` (default): the SO(3) normal form (``eps = +1``); the imaginary parts
-  then tell an object from its mirror image ("diskriminant", 000 end of Sec. 5.2);
+  then tell an object from its mirror image ("diskriminant", Canterakis (1995), end of Sec. 5.2);
 * ``reflection_invariant=True``: the O(3) normal form (``eps = sgn Im I_33^2``): equal for mirrored copies;
 * ``scale_invariant=True``: each order divided by ``m0 r^n`` (``r`` the rms radius), mass -> 1.
 """
@@ -43,11 +43,19 @@ class Invariants:
     labels : tuple of str
         Names, e.g. ``"F_3,3^2 im"``.
     norms : ndarray of shape (B,)
-        ``|F_nl|`` per subspace (:func:`~invpose.moments.spherical.invariant_norm`, 000 eq. 8-9):
+        ``|F_nl|`` per subspace (:func:`~invpose.moments.spherical.invariant_norm`, Canterakis (1995), eq. 8-9):
         classical (incomplete) O(3) invariants, always defined.
     degenerate : bool
     reason : str
     order : int
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_points
+    >>> pts, w = sample_points(n=300)
+    >>> inv = invpose.compute_invariants(pts, 3, weights=w)
+    >>> inv.order, inv.degenerate, len(inv.values) == len(inv.labels), inv.labels[0]
+    (3, False, True, 'F_0,0^0 re')
     """
 
     values: np.ndarray
@@ -62,9 +70,9 @@ def invariant_layout(order: int) -> tuple[tuple[int, int], ...]:
     """The subspaces ``(n, l)`` of the invariant vector, in its order (the mass ``F_00`` comes first, alone).
 
     ``Q_n = M_nn + M_n,n-2 + ... + M_n0 (n even) or M_n1 (n odd)``
-    (``000_9b22defe6574d790.txt`` Sec. 3.1, the decomposition before eq. (1)): for ``n = 2..order``,
+    (Canterakis (1995), Sec. 3.1, the decomposition before eq. (1)): for ``n = 2..order``,
     ``l = n, n-2, ..`` down to 0 or 1. Each ``(n, l)`` holds the spherical moments ``hat F_nl^m``
-    (``000_9b22defe6574d790.txt eq. (5)``), ``m = -l..l``; ``n = 1`` is absent (the centroid is the origin
+    (Canterakis (1995), eq. (5)), ``m = -l..l``; ``n = 1`` is absent (the centroid is the origin
     of the normal form). A pure function of the order: nothing is measured.
 
     Parameters
@@ -76,6 +84,13 @@ def invariant_layout(order: int) -> tuple[tuple[int, int], ...]:
     -------
     tuple of (n, l)
         Length ``sum_{n=2..order} (n // 2 + 1)``.
+
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D
+       objects" (in German: "Vollstaendige Invarianten und Lageberechnung fuer allgemeine Drehspiegelungen
+       von 3D Objekten"), internal report 4/95, Technische Informatik I, TU Hamburg-Harburg, 1995, Sec. 3.1 and eq. (5).
 
     Examples
     --------
@@ -93,7 +108,7 @@ def invariant_labels(order: int) -> tuple[str, ...]:
 
     ``"F_0,0^0 re"`` (the mass), then for each ``(n, l)`` of :func:`invariant_layout`: ``"F_n,l^m re"``
     for ``m = l..0`` and ``"F_n,l^m im"`` for ``m = l..1``: the real and imaginary parts of ``hat F_nl^m``
-    (``000_9b22defe6574d790.txt eq. (5)``); ``m < 0`` follow from eq. (7), and ``hat F_nl^0`` is real.
+    (Canterakis (1995), eq. (5)); ``m < 0`` follow from eq. (7), and ``hat F_nl^0`` is real.
 
     Parameters
     ----------
@@ -141,6 +156,13 @@ def invariants_from_moments(
     Returns
     -------
     Invariants
+
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D
+       objects" (in German: "Vollstaendige Invarianten und Lageberechnung fuer allgemeine Drehspiegelungen
+       von 3D Objekten"), internal report 4/95, Technische Informatik I, TU Hamburg-Harburg, 1995, Sec. 6 and eq. (24).
 
     Examples
     --------
@@ -199,6 +221,13 @@ def compute_invariants(
         ``values`` and ``labels``; ``degenerate`` with a ``reason`` (and the classical norms) where the
         normal form is undetermined, instead of raising.
 
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D
+       objects" (in German: "Vollstaendige Invarianten und Lageberechnung fuer allgemeine Drehspiegelungen
+       von 3D Objekten"), internal report 4/95, Technische Informatik I, TU Hamburg-Harburg, 1995, Sec. 6.
+
     Examples
     --------
     >>> from invpose.datasets import sample_points
@@ -221,7 +250,7 @@ def invariants(
     options: MeasureOptions | None = None,
     **measure: Any,
 ) -> np.ndarray:
-    """Complete invariants of an object: the spherical moments of its normal form (000 Sec. 6).
+    """Complete invariants of an object: the spherical moments of its normal form (Canterakis (1995), Sec. 6).
 
     Parameters
     ----------
@@ -246,6 +275,14 @@ def invariants(
         When the object's symmetry leaves the normal form undetermined (use
         :func:`compute_invariants` to get the classical norms instead).
 
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D
+       objects" (in German: "Vollstaendige Invarianten und Lageberechnung fuer allgemeine Drehspiegelungen
+       von 3D Objekten"), internal report 4/95, Technische Informatik I, TU Hamburg-Harburg, 1995,
+       Sec. 6 (complete invariants) and eq. (24).
+
     Examples
     --------
     >>> from invpose.datasets import sample_points
@@ -264,7 +301,30 @@ def invariants(
 
 
 def distance_between(a: Invariants, b: Invariants) -> float:
-    """Euclidean distance of two invariant vectors (use scale-invariant ones to compare shapes)."""
+    """Euclidean distance of two invariant vectors (use scale-invariant ones to compare shapes).
+
+    Parameters
+    ----------
+    a, b : Invariants
+        Of the same order and group (:func:`compute_invariants`); where either is degenerate, their
+        classical norms ``|F_nl|`` are compared instead.
+
+    Returns
+    -------
+    float
+        ``|a.values - b.values|`` (>= 0).
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_points
+    >>> from invpose.objects3d.invariants import distance_between
+    >>> pts, w = sample_points(n=300)
+    >>> opts = dict(weights=w, scale_invariant=True, reflection_invariant=True)  # O(3), scale-free
+    >>> ia = invpose.compute_invariants(pts, 4, **opts)
+    >>> ib = invpose.compute_invariants(3.0 * pts[:, ::-1], 4, **opts)  # a scaled mirror image
+    >>> distance_between(ia, ia), distance_between(ia, ib) < 1e-9
+    (0.0, True)
+    """
     if a.labels != b.labels:
         raise ValueError("invariants of different orders cannot be compared")
     if a.degenerate or b.degenerate:
@@ -305,6 +365,13 @@ def invariant_distance(
     float
         Euclidean distance of the scale-invariant invariants (>= 0).
 
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D
+       objects" (in German: "Vollstaendige Invarianten und Lageberechnung fuer allgemeine Drehspiegelungen
+       von 3D Objekten"), internal report 4/95, Technische Informatik I, TU Hamburg-Harburg, 1995, Sec. 6.
+
     Examples
     --------
     >>> from invpose.datasets import sample_points
@@ -333,10 +400,17 @@ def block_layout(order: int) -> tuple[tuple[tuple[int, int], ...], np.ndarray]:
     keys : tuple of (n, l)
         The subspaces in the order of the vector (the mass ``F_00`` is not among them).
     weights : ndarray of shape (K,)
-        ``c_l^m`` (000 eq. 8), times ``sqrt 2`` for ``m > 0`` (which stands for ``m`` and ``-m``, eq. 7),
+        ``c_l^m`` (Canterakis (1995), eq. 8), times ``sqrt 2`` for ``m > 0`` (which stands for ``m`` and ``-m``, eq. 7),
         0 for the mass: with them the entries of subspace ``(n, l)`` have the Euclidean norm ``|F_nl|``
         (:func:`~invpose.moments.spherical.invariant_norm`), so that ``weights * values`` are
         coordinates in which noise on the moments is measured alike for every ``m``.
+
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D
+       objects" (in German: "Vollstaendige Invarianten und Lageberechnung fuer allgemeine Drehspiegelungen
+       von 3D Objekten"), internal report 4/95, Technische Informatik I, TU Hamburg-Harburg, 1995, eq. (7)-(9).
 
     Examples
     --------
@@ -355,7 +429,24 @@ def block_layout(order: int) -> tuple[tuple[tuple[int, int], ...], np.ndarray]:
 
 
 def block_index(order: int) -> np.ndarray:
-    """Subspace number (position in :func:`block_layout` ``keys``) of each invariant entry, -1 for the mass."""
+    """Subspace number (position in :func:`block_layout` ``keys``) of each invariant entry, -1 for the mass.
+
+    Parameters
+    ----------
+    order : int
+        Highest moment order ``n`` (>= 3).
+
+    Returns
+    -------
+    ndarray of shape (K,), int
+        As long as the invariant vector of ``order``.
+
+    Examples
+    --------
+    >>> from invpose.objects3d.invariants import block_index
+    >>> print(block_index(3))  # the mass, F_22 (5), F_20 (1), F_33 (7), F_31 (3)
+    [-1  0  0  0  0  0  1  2  2  2  2  2  2  2  3  3  3]
+    """
     keys = invariant_layout(order)
     out = [-1]
     for b, (_n, l) in enumerate(keys):

@@ -2,9 +2,9 @@
 
 ``pose(obj)`` returns ``Pose(rotation, translation, ...)`` with ``x_world = rotation @ x_normal +
 translation`` (the object is its normal form moved by the rotoreflection, whose action on the moments
-is 000_9b22defe6574d790.txt eq. (23)); the translation is the centroid. The closed forms are the entries of
+is Canterakis (1995), eq. (23)); the translation is the centroid. The closed forms are the entries of
 :data:`~invpose.objects3d._methods.METHODS` (``"principal"``: principal axes with third-order signs;
-``"canterakis"``: the third-order normal form of ``000_9b22defe6574d790.txt`` Sec. 5-6), combined by
+``"canterakis"``: the third-order normal form of Canterakis (1995), Sec. 5-6), combined by
 their conditioning (measured in ``docs/objects3d.md``): ``method="auto"`` picks the first that applies
 and falls back along the table when it is degenerate. :func:`invpose.align` refines the composed
 rotation by least squares afterwards.
@@ -49,6 +49,14 @@ class Pose:
     details : dict
         Per-method conditioning numbers and intermediate values.
     warnings : tuple of str
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_points
+    >>> pts, w = sample_points(n=300)
+    >>> p = invpose.pose(pts, weights=w)
+    >>> p.rotation.shape, p.reflection, p.degenerate, bool(np.allclose(p.translation, pts.T @ w / w.sum()))
+    ((3, 3), False, False, True)
     """
 
     rotation: np.ndarray
@@ -77,6 +85,13 @@ def pose_from_moments(moms: ObjectMoments, *, method: Method = "auto", proper_on
     Returns
     -------
     Pose
+
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D
+       objects" (in German: "Vollstaendige Invarianten und Lageberechnung fuer allgemeine Drehspiegelungen
+       von 3D Objekten"), internal report 4/95, Technische Informatik I, TU Hamburg-Harburg, 1995, Sec. 5-6.
 
     Examples
     --------
@@ -137,6 +152,14 @@ def pose(
     Pose
         ``x_world = rotation @ x_normal + translation``; ``degenerate`` with a ``reason`` when the
         object's symmetry leaves the pose undetermined.
+
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D
+       objects" (in German: "Vollstaendige Invarianten und Lageberechnung fuer allgemeine Drehspiegelungen
+       von 3D Objekten"), internal report 4/95, Technische Informatik I, TU Hamburg-Harburg, 1995,
+       Sec. 5-6 (the normal form) and eq. (23) (its action).
 
     Examples
     --------

@@ -11,7 +11,7 @@ not small, else the sign of the dipole component ``sum_j T_ijj`` (both flip with
 With ``proper_only`` the third axis is ``e_1 x e_2``; otherwise its sign is fixed the same way and
 ``det = -1`` reports a reflection.
 
-The dipole ``sum_j T_ijj`` is the third-order spherical moment ``hat F_31`` of 000_9b22defe6574d790.txt eq. (6) in
+The dipole ``sum_j T_ijj`` is the third-order spherical moment ``hat F_31`` of Canterakis (1995), eq. (6) in
 Cartesian form (Sec. 5.1: ``2C`` is its length, ``2C lambda`` its z component), the vector Canterakis'
 normalization starts from.
 """
@@ -29,7 +29,17 @@ DEGENERATE_TOL = 1e-7
 
 @dataclass(frozen=True)
 class PrincipalResult:
-    """Principal-axes frame: ``rotation`` (3, 3) has the axes as columns (object = R . normal form)."""
+    """Principal-axes frame: ``rotation`` (3, 3) has the axes as columns (object = R . normal form).
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_points
+    >>> from invpose.objects3d import object_moments, principal_axes_from_moments
+    >>> pts, w = sample_points(n=300)
+    >>> pr = principal_axes_from_moments(object_moments(pts, 3, weights=w).central)
+    >>> pr.rotation.shape, bool(np.all(np.diff(pr.eigenvalues) >= 0) or np.all(np.diff(pr.eigenvalues) <= 0))
+    ((3, 3), True)
+    """
 
     rotation: np.ndarray
     eigenvalues: np.ndarray
@@ -89,6 +99,14 @@ def principal_axes_from_moments(M: np.ndarray, *, proper_only: bool = False,
     -------
     PrincipalResult
         ``rotation`` with the axes as columns (eigenvalues descending).
+
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D
+       objects" (in German: "Vollstaendige Invarianten und Lageberechnung fuer allgemeine Drehspiegelungen
+       von 3D Objekten"), internal report 4/95, Technische Informatik I, TU Hamburg-Harburg, 1995,
+       eq. (6) (the dipole hat F_31 that fixes the axis signs).
 
     Examples
     --------

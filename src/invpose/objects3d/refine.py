@@ -3,7 +3,7 @@
 Given the spherical moments of two centred objects ``a`` and ``b`` and a starting ``R0`` with
 ``b ~ R0 . a``, minimize ``sum_(n,l) w_nl || C_l (D_l(R) Fa_nl - Fb_nl) ||^2`` over
 ``R = R0 expm([w]_x)`` (the determinant is kept), where ``D_l(R)`` is the action of
-000_9b22defe6574d790.txt eq. (23) (:func:`invpose.moments.spherical.action_matrix`) and ``C_l`` the
+Canterakis (1995), eq. (23) (:func:`invpose.moments.spherical.action_matrix`) and ``C_l`` the
 diagonal of ``c_l^m`` (eq. (8)), in which the action is unitary (so the residual is rotation invariant).
 
 Scale-free: each object's order-``n`` moments are divided by *its own* ``m0 r^n`` (mass and rms
@@ -53,7 +53,16 @@ _NO_SUMS = np.empty(0)  # the compiled residual call without the normal-equation
 @dataclass(frozen=True)
 class Refinement:
     """Refined ``rotation`` (3, 3), the relative residual before and after, the step in degrees, and
-    the rotation's standard uncertainty from the linearized residual (degrees, before calibration)."""
+    the rotation's standard uncertainty from the linearized residual (degrees, before calibration).
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_points
+    >>> pts, _ = sample_points(n=300)
+    >>> res = invpose.align(pts, pts @ np.diag([1.0, -1.0, -1.0]).T)  # 180 deg about x
+    >>> res.refine["method"], res.refine["moved_deg"] < 1e-6
+    ('moments', True)
+    """
 
     rotation: np.ndarray
     residual_before: float
@@ -96,6 +105,22 @@ class MomentMismatch:
     evaluation: :func:`~invpose.moments.wigner.stacked_blocks`) acts on all of them at once, and
     the Jacobian with respect to ``R expm([w]_x)`` at ``w = 0`` is ``U_l(R) J_k A_l`` with the
     constant products ``J_k A_l`` of the generators (:func:`invpose.moments.wigner.generators`).
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D
+       objects" (in German: "Vollstaendige Invarianten und Lageberechnung fuer allgemeine Drehspiegelungen
+       von 3D Objekten"), internal report 4/95, Technische Informatik I, TU Hamburg-Harburg, 1995, eq. (23).
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_points
+    >>> from invpose.objects3d import MomentMismatch, object_moments
+    >>> pts, w = sample_points(n=300)
+    >>> ma = object_moments(pts, 3, weights=w)
+    >>> mm = MomentMismatch(ma.spherical, ma.spherical, {n: ma.scale(n) for n in range(4)})
+    >>> float(np.abs(mm.vector(np.eye(3))).max()) < 1e-12, mm.jacobian(np.eye(3)).shape[1]
+    (True, 3)
     """
 
     def __init__(self, Fa: Moments, Fb: Moments, scale_a: dict[int, float], scale_b: dict[int, float] | None = None,
