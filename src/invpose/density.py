@@ -59,8 +59,31 @@ def check_value_range(data: np.ndarray, mn: Any, mx: Any, signed: bool) -> tuple
     """The value checks from the volume's min and max, however found: two reductions
     (:func:`_check_volume_values`) or block by block inside the moment pass (``moments/_volume.py``).
 
-    Returns the notes (see :func:`_negative_mass_note`); raises :class:`InputError` for NaN/inf or an
-    all-zero volume.
+    Parameters
+    ----------
+    data : ndarray of shape (I, J, K)
+        The voxels (only its dtype and, for a note on negative mass, its values are read).
+    mn, mx : number
+        The volume's smallest and largest value.
+    signed : bool
+        Negative values are signed weights (no note).
+
+    Returns
+    -------
+    tuple of str
+        Notes for the user (a note on negative mass, see :func:`_negative_mass_note`), or empty.
+
+    Raises
+    ------
+    InputError
+        NaN or infinite values, or an all-zero volume.
+
+    Examples
+    --------
+    >>> from invpose.density import check_value_range
+    >>> v = np.ones((2, 2, 2))
+    >>> check_value_range(v, v.min(), v.max(), signed=False)
+    ()
     """
     if np.issubdtype(data.dtype, np.floating) and not (np.isfinite(mn) and np.isfinite(mx)):
         raise InputError("the volume contains NaN or infinite values")
@@ -103,7 +126,23 @@ def _check_units(units: str | None) -> None:
 
 
 def affine_from_spacing(spacing: Any = None) -> np.ndarray:
-    """Return the 4x4 affine ``diag(spacing, 1)`` (voxel centres at integer indices times spacing)."""
+    """Return the 4x4 affine ``diag(spacing, 1)`` (voxel centres at integer indices times spacing).
+
+    Parameters
+    ----------
+    spacing : float or sequence of 3 floats, optional
+        Voxel size along array axes 0, 1, 2 (default 1).
+
+    Returns
+    -------
+    ndarray of shape (4, 4)
+
+    Examples
+    --------
+    >>> from invpose.density import affine_from_spacing
+    >>> print(affine_from_spacing((2.0, 1.0, 0.5)).diagonal())
+    [2.  1.  0.5 1. ]
+    """
     if spacing is None:
         spacing = (1.0, 1.0, 1.0)
     sp = np.broadcast_to(np.asarray(spacing, dtype=float), (3,))
@@ -139,6 +178,13 @@ class Volume:
     units : {"mm", "voxel", "mesh"} or None
         Units of the world coordinates when the reader knows them (``"mm"`` for NIfTI, DICOM and
         nibabel/SimpleITK images); ``None``: :func:`invpose.io.units_of` derives them from the affine.
+
+    Examples
+    --------
+    >>> from invpose.density import Volume
+    >>> v = Volume(np.ones((2, 3, 4)), affine=np.diag([2.0, 2.0, 2.0, 1.0]))
+    >>> v.shape, v.data.dtype.name
+    ((2, 3, 4), 'float64')
     """
 
     data: np.ndarray
@@ -243,6 +289,15 @@ class Mesh:
     """A triangle mesh: ``vertices`` (V, 3) float64, ``faces`` (F, 3) int64, density ``mode``.
 
     ``units`` as :attr:`Volume.units` (``"mm"`` for GIfTI and FreeSurfer surfaces, else ``None``).
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_mesh
+    >>> from invpose.density import Mesh
+    >>> m = sample_mesh()
+    >>> d = Mesh(m.vertices, m.faces, mode="solid", watertight=True)
+    >>> d.mode, d.triangles.shape[1:]
+    ('solid', (3, 3))
     """
 
     vertices: np.ndarray
@@ -277,7 +332,15 @@ class Mesh:
 
 @dataclass(frozen=True, eq=False)
 class PointSet:
-    """Points (N, 3) float64 with optional non-negative ``weights`` (N,); ``units`` as :attr:`Volume.units`."""
+    """Points (N, 3) float64 with optional non-negative ``weights`` (N,); ``units`` as :attr:`Volume.units`.
+
+    Examples
+    --------
+    >>> from invpose.density import PointSet
+    >>> s = PointSet(np.zeros((4, 3)), np.ones(4))
+    >>> s.points.shape, float(s.weights.sum())
+    ((4, 3), 4.0)
+    """
 
     points: np.ndarray
     weights: np.ndarray | None = None

@@ -35,7 +35,18 @@ MANY_OBJECT_COMMANDS = ("batch", "search")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The ``invpose`` parser with every topic's subcommands (``invpose COMMAND --help`` for each)."""
+    """The ``invpose`` parser with every topic's subcommands (``invpose COMMAND --help`` for each).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+
+    Examples
+    --------
+    >>> from invpose.cli import build_parser
+    >>> build_parser().parse_args(["moments", "v.npy", "--order", "2"]).order
+    2
+    """
     parser = Parser(prog="invpose", description="pose and invariants under rotation groups, without point "
                     "correspondences", epilog=f"exit codes: {EXIT_OK} success, {EXIT_INTERNAL} internal error, "
                     f"{EXIT_BAD_INPUT} bad input or usage, {EXIT_DEGENERATE} undetermined answer (degenerate); "
@@ -50,7 +61,27 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run ``invpose argv``; returns the exit code (usage errors raise ``SystemExit(2)``)."""
+    """Run ``invpose argv``; returns the exit code (usage errors raise ``SystemExit(2)``).
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments after ``invpose`` (default: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        0 success, 1 internal error, 2 bad input or usage, 3 undetermined answer (degenerate).
+
+    Examples
+    --------
+    >>> import contextlib, io
+    >>> from invpose.cli import main
+    >>> with contextlib.redirect_stdout(io.StringIO()) as out:
+    ...     code = main(["align", "--seed", "1", "--json"])
+    >>> code, '"degenerate": false' in out.getvalue()
+    (0, True)
+    """
     parser = build_parser()
     args, extra = parser.parse_known_args(argv)
     prog = getattr(args, "command_prog", None) or f"invpose {getattr(args, 'command', '')}".strip()

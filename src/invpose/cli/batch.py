@@ -11,6 +11,23 @@ from ._common import CommandResult, add_command, bounded_int, degenerate_exit, j
 
 
 def register(sub: Any) -> None:
+    """Add this module's subcommands to the ``invpose`` parser.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subparsers of :func:`invpose.cli.build_parser`.
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> from invpose.cli import build_parser
+    >>> "batch" in build_parser().format_help()
+    True
+    """
     p = add_command(sub, "batch", _batch, "measure every object file of a directory or glob into a CSV/Parquet table",
                     reads_volumes=True)
     p.add_argument("inputs", nargs="+", metavar="INPUT_DIR_OR_GLOB", help="directories, globs (quote them) or files")

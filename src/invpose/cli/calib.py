@@ -23,7 +23,7 @@ MAX_POSE_BYTES = 1 << 20
 MAX_PIXEL_COORD = 1e7
 
 
-def read_matches(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
+def _read_matches(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """``(x1, x2)`` (N, 2) each from a CSV with the header ``x1,y1,x2,y2``."""
     path = Path(path)
     rows = csv_rows(path)
@@ -47,7 +47,7 @@ def read_matches(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     return data[:, :2], data[:, 2:]
 
 
-def read_pose(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
+def _read_pose(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """``(R, t)`` from ``{"R": 3x3, "t": [3]}``."""
     path = Path(path)
     text = read_text(path, MAX_POSE_BYTES)
@@ -72,10 +72,10 @@ def _handler(args: argparse.Namespace) -> CommandResult:
         parts = spec.split(",")
         if len(parts) > 2 or not parts[0]:
             raise InputError(f"--pair takes MATCHES.csv[,POSE.json], got {spec!r}")
-        x1, x2 = read_matches(parts[0])
+        x1, x2 = _read_matches(parts[0])
         R = t = None
         if len(parts) == 2:
-            R, t = read_pose(parts[1])
+            R, t = _read_pose(parts[1])
         pairs.append(ImagePair(x1, x2, R, t))
     cal = calibrate(
         pairs,
@@ -99,6 +99,23 @@ def _handler(args: argparse.Namespace) -> CommandResult:
 
 
 def register(sub) -> None:
+    """Add this module's subcommands to the ``invpose`` parser.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subparsers of :func:`invpose.cli.build_parser`.
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> from invpose.cli import build_parser
+    >>> "calibrate" in build_parser().format_help()
+    True
+    """
     p = add_command(sub, "calibrate", _handler, "self-calibrate K from image pairs (Kruppa or Pascal)")
     p.add_argument("--pair", action="append", required=True, metavar="MATCHES.csv[,POSE.json]",
                    help="one image pair, repeat for more: MATCHES.csv has the header x1,y1,x2,y2 (pixels, one "

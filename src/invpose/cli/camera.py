@@ -19,6 +19,23 @@ _FOCAL = bounded_number("--focal", positive=True, high=MAX_PIXELS_FOCAL)
 
 
 def register(sub: Any) -> None:
+    """Add this module's subcommands to the ``invpose`` parser.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subparsers of :func:`invpose.cli.build_parser`.
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> from invpose.cli import build_parser
+    >>> "camrot" in build_parser().format_help()
+    True
+    """
     p = add_command(sub, "camrot", _camrot,
                     "camera rotation between two views of one region (Kanatani), without correspondences")
     p.add_argument("image_a", metavar="IMG_A", help="first view (.png/.jpg/.tif/.npy; colour is made grey)")

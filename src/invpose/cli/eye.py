@@ -24,7 +24,24 @@ from ._common import CommandResult, add_command, bounded_number, degenerate_exit
 
 
 def register(sub: Any) -> None:
-    """Add the ``listing`` group with its ``fit`` and ``figure`` subcommands."""
+    """Add the ``listing`` group with its ``fit`` and ``figure`` subcommands.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subparsers of :func:`invpose.cli.build_parser`.
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> from invpose.cli import build_parser
+    >>> "listing" in build_parser().format_help()
+    True
+    """
+
     group = sub.add_parser(
         "listing", help="Listing's law for eyes and camera heads",
         description="Listing's law from the command line: fit Listing's plane to eye orientations (listing fit), "

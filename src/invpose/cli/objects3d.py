@@ -16,6 +16,23 @@ MAX_ORDER = 20
 
 
 def register(sub: Any) -> None:
+    """Add this module's subcommands to the ``invpose`` parser.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subparsers of :func:`invpose.cli.build_parser`.
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> from invpose.cli import build_parser
+    >>> "align" in build_parser().format_help()
+    True
+    """
     p = add_command(sub, "align", _align, "align two objects (x_b = R x_a + t) without correspondences",
                     reads_volumes=True)
     p.add_argument("files", nargs="*", metavar="A B",
@@ -140,11 +157,11 @@ def _align(args: argparse.Namespace) -> CommandResult:
         _check_plot_path(o, args.files)
     res = align(a, b, method=args.method, allow_reflection=args.allow_reflection, refine=refine,
                 **_density_kwargs(args, pair=True), **_opts(args))
-    payload = alignment_payload(res, a, b)
+    payload = _alignment_payload(res, a, b)
     lines = []
     if truth is not None:
         lines += _demo_lines(payload, res, truth, args.sample)
-    lines += alignment_text(res)
+    lines += _alignment_text(res)
     if truth is not None and not res.degenerate:
         lines.append(f"error: rotation {payload['demo']['rotation_error_deg']:.3g} deg, "
                      f"translation {payload['demo']['translation_error']:.3g}")
@@ -164,7 +181,7 @@ def _units(obj: Any) -> str:
     return units_of(obj)
 
 
-def alignment_payload(res: Any, a: Any, b: Any) -> dict[str, Any]:
+def _alignment_payload(res: Any, a: Any, b: Any) -> dict[str, Any]:
     """The JSON object of ``invpose align`` (ARCHITECTURE.md contract plus ``method``, ``residual``, ...)."""
     return {
         "rotation": res.rotation,
@@ -187,7 +204,7 @@ def alignment_payload(res: Any, a: Any, b: Any) -> dict[str, Any]:
     }
 
 
-def alignment_text(res: Any) -> list[str]:
+def _alignment_text(res: Any) -> list[str]:
     """The readable report of ``invpose align``: the matrix named by its determinant (a rotoreflection
     for det -1, and then ``reflection: yes``), and one line each on what conditioning and ambiguity mean."""
     if res.degenerate:
