@@ -632,3 +632,60 @@ def measure_options(options: MeasureOptions | None = None, **keywords: Any) -> M
     elif not isinstance(options, MeasureOptions):
         raise InputError(f"options must be a MeasureOptions, got {type(options).__name__}")
     return options.merged(**keywords)
+
+
+def density_kind(d: Density) -> str:
+    """What a density is, as the JSON's ``inputs[i].mode`` says it.
+
+    Parameters
+    ----------
+    d : Volume, Mesh or PointSet
+
+    Returns
+    -------
+    {"volume", "solid", "surface", "points"}
+        A mesh's density mode, else the kind.
+
+    Examples
+    --------
+    >>> from invpose.density import density_kind
+    >>> density_kind(as_density(np.ones((2, 2, 2)))), density_kind(as_density(np.zeros((4, 3))))
+    ('volume', 'points')
+    """
+    if isinstance(d, Mesh):
+        return d.mode
+    return "points" if isinstance(d, PointSet) else "volume"
+
+
+def joint_mode(da: Density, db: Density) -> str | None:
+    """The one mesh density mode two inputs are measured in (None: nothing to decide).
+
+    Two meshes: solid only when both are watertight, else surface for both (a mesh and its re-exported
+    watertight copy must not be measured solid vs surface). A mesh against a point set: surface. A mesh
+    against a volume: solid where the mesh is watertight.
+
+    Parameters
+    ----------
+    da, db : Volume, Mesh or PointSet
+
+    Returns
+    -------
+    {"solid", "surface"} or None
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_mesh
+    >>> from invpose.density import joint_mode
+    >>> m = as_density(sample_mesh())
+    >>> joint_mode(m, m), joint_mode(m, as_density(np.zeros((4, 3)))), joint_mode(as_density(np.zeros((4, 3))),
+    ...                                                                            as_density(np.ones((4, 3))))
+    ('solid', 'surface', None)
+    """
+    meshes = [d for d in (da, db) if isinstance(d, Mesh)]
+    if not meshes:
+        return None
+    if any(isinstance(d, PointSet) for d in (da, db)):
+        return "surface"
+    if any(isinstance(d, Volume) for d in (da, db)):
+        return "solid" if all(m.watertight for m in meshes) else None
+    return "solid" if all(m.watertight for m in meshes) else "surface"

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from ..background import with_background
-from ..density import Density, MeasureOptions, Mesh, PointSet, Volume, as_density, measure_options
+from ..density import Density, MeasureOptions, Volume, as_density, density_kind, measure_options
 from ..errors import InputError
 from ..moments.geometric import centroid, moments_about_centroid, translate_moments
 from ..moments.spherical import spherical_moment_set
@@ -71,15 +71,17 @@ class ObjectMoments:
 
 
 def density_mode(d: Density) -> str:
-    """``"solid"``, ``"surface"`` (meshes), ``"points"`` or ``"volume"``."""
-    if isinstance(d, Mesh):
-        return d.mode
-    return "points" if isinstance(d, PointSet) else "volume"
+    """``"solid"``, ``"surface"`` (meshes), ``"points"`` or ``"volume"`` (:func:`invpose.density.density_kind`)."""
+    return density_kind(d)
 
 
 def prepare_density(obj: Any, options: MeasureOptions | None = None, **measure: Any
                     ) -> tuple[Density, dict[str, Any]]:
     """The density to measure and how it was made (the ``info`` of :class:`ObjectMoments`).
+
+    The two steps of :func:`read_density` (the input read once) and :func:`measured_density` (the
+    background model and the mask); :func:`invpose.align` runs them apart, to decide one mesh mode
+    for both inputs in between.
 
     Parameters
     ----------
@@ -100,20 +102,64 @@ def prepare_density(obj: Any, options: MeasureOptions | None = None, **measure: 
         ``mode``, ``background`` (the model as a dict, or None), ``mask``, ``notes``, ``voxel``.
     """
     opts = measure_options(options, **measure)
-    background, mask = opts.background, opts.mask
-    kw = opts.pick("mode", "spacing", "affine", "weights", "signed", "force")
-    from ..io import as_object, mask_array
+    d, info = read_density(obj, opts)
+    return measured_density(d, info, opts)
 
-    if _raw_array_volume(obj, background, mask):
-        # a computed array seen as it is: its value checks ride on the moment pass (one read of the
-        # voxels); the notes are taken from the density when its moments are (:func:`_from_central`)
-        d: Density = as_density(obj, check_values=False, **kw)
-        return d, {"mode": "volume", "background": None, "mask": None, "notes": [], _PENDING: d,
-                   "voxel": float(abs(np.linalg.det(d.affine[:3, :3])) ** (1.0 / 3.0))}
-    d = as_object(obj, **kw)
-    info: dict[str, Any] = {"mode": density_mode(d), "background": None, "mask": None, "notes": []}
+
+def read_density(obj: Any, opts: MeasureOptions) -> tuple[Density, dict[str, Any]]:
+    """Step 1 of :func:`prepare_density`: what the user holds as a density, read once (io -> density).
+
+    Parameters
+    ----------
+    obj : path, ndarray, trimesh mesh, density, ...
+    opts : MeasureOptions
+        ``mode``, ``spacing``, ``affine``, ``weights``, ``signed``, ``force`` are used here.
+
+    Returns
+    -------
+    density : Volume, Mesh or PointSet
+    info : dict
+        ``mode``, ``voxel`` (volumes); ``background`` and ``mask`` None until :func:`measured_density`.
+    """
+    from ..io import as_object
+
+    kw = opts.pick("mode", "spacing", "affine", "weights", "signed", "force")
+    raw = _raw_array_volume(obj, opts.background, opts.mask)
+    # a computed array is seen as it is: its value checks ride on the moment pass (one read of the
+    # voxels); the notes are taken from the density when its moments are (:func:`_from_central`)
+    d = as_object(obj, **kw) if not raw else as_density(obj, check_values=False, **kw)
+    info: dict[str, Any] = {"mode": density_kind(d), "background": None, "mask": None, "notes": []}
     if isinstance(d, Volume):
         info["voxel"] = float(abs(np.linalg.det(d.affine[:3, :3])) ** (1.0 / 3.0))
+    if raw:
+        info[_PENDING] = d
+    return d, info
+
+
+def measured_density(d: Density, info: dict[str, Any], opts: MeasureOptions) -> tuple[Density, dict[str, Any]]:
+    """Step 2 of :func:`prepare_density`: a volume's background model and mask (other kinds unchanged).
+
+    Parameters
+    ----------
+    d : Volume, Mesh or PointSet
+        From :func:`read_density`.
+    info : dict
+        Its ``info`` from :func:`read_density` (updated in a copy).
+    opts : MeasureOptions
+        ``background``, ``mask`` and ``signed`` are used here.
+
+    Returns
+    -------
+    density : Volume, Mesh or PointSet
+    info : dict
+    """
+    from ..io import mask_array
+
+    background, mask = opts.background, opts.mask
+    info = dict(info)
+    if _PENDING in info:
+        return d, info  # a raw array: measured as it is
+    if isinstance(d, Volume):
         mask_arr = None
         if mask is not None:
             mask_arr = mask_array(mask)

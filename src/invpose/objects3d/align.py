@@ -25,13 +25,14 @@ from typing import Any
 
 import numpy as np
 
-from ..density import Density, MeasureOptions, Mesh, PointSet, Volume, as_density, measure_options
+from ..density import (Density, MeasureOptions, Mesh, Volume, as_density, density_kind, joint_mode,
+                       measure_options)
 from ..errors import InputError
 from ..moments.geometric import moments_about_centroid
 from ..moments.spherical import invariant_norm
 from ._hypotheses import best_hypothesis, by_parity, candidates
 from .invariants import distance_between, invariants_from_moments
-from ._moments_of import ObjectMoments, _from_central, density_mode, prepare_density
+from ._moments_of import ObjectMoments, _from_central, measured_density, read_density
 from ._methods import Hypothesis, check_method, choose_method, fallback_order
 from .pose import Method, Pose, pose_from_moments
 from .refine import MomentMismatch
@@ -140,34 +141,18 @@ def _pair(value: Any, what: str) -> tuple[Any, Any]:
     return value, value
 
 
-def _joint_mode(da: Density, db: Density) -> str | None:
-    """The one mesh density mode both inputs are measured in (None: nothing to decide).
-
-    Two meshes: solid only when both are watertight, else surface for both (a mesh and its re-exported
-    watertight copy must not be measured solid vs surface). A mesh against a point set: surface.
-    """
-    meshes = [d for d in (da, db) if isinstance(d, Mesh)]
-    if not meshes:
-        return None
-    if any(isinstance(d, PointSet) for d in (da, db)):
-        return "surface"
-    if any(isinstance(d, Volume) for d in (da, db)):
-        return "solid" if all(m.watertight for m in meshes) else None
-    return "solid" if all(m.watertight for m in meshes) else "surface"
-
-
 def _prepare_pair(a: Any, b: Any, opts: MeasureOptions
                   ) -> tuple[tuple[Density, Density], tuple[dict[str, Any], dict[str, Any]]]:
-    """Both inputs as densities measured alike, and how (see :func:`_joint_mode`)."""
+    """Both inputs read once, in one mesh mode (:func:`invpose.density.joint_mode`), then measured."""
     bg_a, bg_b = _pair(opts.background, "background")
     mask_a, mask_b = opts.mask if isinstance(opts.mask, (tuple, list)) else (opts.mask, None)
-    da, ia = prepare_density(a, opts.merged(background=bg_a, mask=mask_a))
-    db, ib = prepare_density(b, opts.merged(background=bg_b, mask=mask_b))
-    if opts.mode == "auto":
-        joint = _joint_mode(da, db)
-        if joint is not None:
-            da, db = (as_density(d, mode=joint) if isinstance(d, Mesh) else d for d in (da, db))
-            ia["mode"], ib["mode"] = density_mode(da), density_mode(db)
+    opts_a, opts_b = opts.merged(background=bg_a, mask=mask_a), opts.merged(background=bg_b, mask=mask_b)
+    (da, ia), (db, ib) = read_density(a, opts_a), read_density(b, opts_b)
+    joint = joint_mode(da, db) if opts.mode == "auto" else None
+    if joint is not None:
+        da, db = (as_density(d, mode=joint) if isinstance(d, Mesh) else d for d in (da, db))
+        ia["mode"], ib["mode"] = density_kind(da), density_kind(db)
+    (da, ia), (db, ib) = measured_density(da, ia, opts_a), measured_density(db, ib, opts_b)
     return (da, db), (ia, ib)
 
 
