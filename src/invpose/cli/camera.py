@@ -123,7 +123,7 @@ def _principal_points(values: list[float] | None, images: list[np.ndarray]) -> l
 
 
 def _camrot(args: argparse.Namespace) -> CommandResult:
-    from ..camera import equivalence, estimate_camera_rotation, invariants, rotation_features
+    from ..camera import equivalence, estimate_camera_rotation, rotation_features, rotation_invariants
 
     raw = [_load(p) for p in (args.image_a, args.image_b)]
     pps = _principal_points(args.principal_point, raw)
@@ -153,8 +153,8 @@ def _camrot(args: argparse.Namespace) -> CommandResult:
         "equivalent": eq.equivalent,
         "score": eq.score,
         "threshold": eq.threshold,
-        "invariants_a": invariants(feats[0]),
-        "invariants_b": invariants(feats[1]),
+        "invariants_a": rotation_invariants(feats[0]),
+        "invariants_b": rotation_invariants(feats[1]),
         "degenerate": est.degenerate,
         "reason": est.reason,
         "case": est.case,

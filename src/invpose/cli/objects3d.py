@@ -201,6 +201,7 @@ def _alignment_payload(res: Any, a: Any, b: Any) -> dict[str, Any]:
         "inputs": [{k: v for k, v in info.items() if k != "notes"} for info in res.inputs],
         "refine": res.refine,
         "uncertainty": res.uncertainty,
+        "verification": res.verification,
     }
 
 

@@ -96,6 +96,9 @@ class Alignment:
         ``method``, ``metric_before``, ``metric_after``, ``moved_deg``, ``moved_mm``.
     uncertainty : dict
         ``rotation_deg``, ``translation`` (world units): standard uncertainties.
+    verification : dict or None
+        Two in-memory volumes: how the images confirm the pose
+        (:class:`~invpose.objects3d.verify.Verification` as a dict); None for meshes and point sets.
 
     Examples
     --------
@@ -123,6 +126,7 @@ class Alignment:
     inputs: tuple[dict[str, Any], ...] = ()
     refine: dict[str, Any] = field(default_factory=dict)
     uncertainty: dict[str, float] = field(default_factory=dict)
+    verification: dict[str, Any] | None = None
 
     @property
     def matrix(self) -> np.ndarray:
@@ -239,9 +243,31 @@ def align(
     ma, mb = _moments(da, infos[0], order, opts.exact), _moments(db, infos[1], order, opts.exact)
     res = align_moments(ma, mb, allow_reflection=allow_reflection, refine=refine_method != "none",
                         method=method, refine_orders=refine_orders)
+    if _verifiable(da, db) and not res.degenerate:
+        res = _verified(res, da, db, allow_reflection)  # type: ignore[arg-type]
     if refine_method == "intensity" and not res.degenerate:
         res = _finish_by_intensity(res, da, db, ma)  # type: ignore[arg-type]
     return res
+
+
+def _verifiable(da: Density, db: Density) -> bool:
+    """Two volumes held in memory (a dask volume is not sampled: its verification would read it again)."""
+    return all(isinstance(d, Volume) and isinstance(d.data, np.ndarray) for d in (da, db))
+
+
+def _verified(res: Alignment, a: Volume, b: Volume, allow_reflection: bool) -> Alignment:
+    """The moment alignment of two volumes checked against the images (:mod:`invpose.objects3d.verify`):
+    the chosen pose against the signed permutations of the principal frames; not confirmed -> degenerate."""
+    from dataclasses import replace
+
+    from .verify import frame_candidates, verify_alignment
+
+    pa, pb = res.pose_a, res.pose_b
+    alts = frame_candidates(pa.rotation, pa.translation, pb.rotation, pb.translation, allow_reflection)
+    check = verify_alignment(a, b, res.rotation, res.translation, alts)
+    if not check.ambiguous:
+        return replace(res, verification=check.as_dict())
+    return replace(res, verification=check.as_dict(), degenerate=True, reason=check.reason)
 
 
 #: Calibration of the intensity finish's uncertainty: rotation ``K_ROT * voxel / radius`` (radians),
