@@ -1,8 +1,17 @@
-"""Test helpers: a deliberately naive reference for point-set moments, moved copies of meshes."""
+"""Test helpers: a deliberately naive reference for point-set moments, moved copies of meshes, DICOM series.
+
+Imported as ``helpers`` from every folder of tests/ (``pythonpath = ["tests"]`` in pyproject.toml)."""
 
 from __future__ import annotations
 
+import locale
+from pathlib import Path
+from typing import TYPE_CHECKING
+
 import numpy as np
+
+if TYPE_CHECKING:
+    import SimpleITK as sitk
 
 
 def naive_point_moments(points: np.ndarray, weights: np.ndarray | None, order: int) -> np.ndarray:
@@ -24,3 +33,29 @@ def moved_mesh(mesh, R: np.ndarray, t: np.ndarray):
     out = mesh.copy()
     out.apply_transform(T)
     return out
+
+
+def write_dicom_series(img: sitk.Image, folder: Path, uid: str = "1.2.826.0.1.3680043.2.1125.1.2",
+                       prefix: str = "") -> None:
+    """One file per slice, the tags of SimpleITK's DicomSeriesFromArray example (orientation, position)."""
+    import SimpleITK as sitk
+
+    folder.mkdir(parents=True, exist_ok=True)
+    d = img.GetDirection()
+    shared = [("0008|0031", "120000"), ("0008|0021", "20260101"), ("0008|0008", "DERIVED\\SECONDARY"),
+              ("0020|000d", "1.2.826.0.1.3680043.2.1125.1.1"), ("0020|000e", uid), ("0008|0060", "CT"),
+              ("0020|0037", "\\".join(map(str, (d[0], d[3], d[6], d[1], d[4], d[7]))))]
+    writer = sitk.ImageFileWriter()
+    writer.KeepOriginalImageUIDOn()
+    saved = locale.setlocale(locale.LC_ALL)  # GDCM's DICOM writer sets the process locale to "C" (reading does not)
+    try:
+        for k in range(img.GetDepth()):
+            s = img[:, :, k]
+            for tag, value in shared:
+                s.SetMetaData(tag, value)
+            s.SetMetaData("0020|0032", "\\".join(map(str, img.TransformIndexToPhysicalPoint((0, 0, k)))))
+            s.SetMetaData("0020|0013", str(k))
+            writer.SetFileName(str(folder / f"{prefix}{k:03d}.dcm"))
+            writer.Execute(s)
+    finally:
+        locale.setlocale(locale.LC_ALL, saved)

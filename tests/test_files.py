@@ -1,6 +1,6 @@
 """Issue 10, item by item: hangs, memory bombs, damaged files, CSV quoting, exit codes, one-line stderr.
 
-In-process calls of :func:`invpose.cli.main` (fast); the fuzz suite is ``tests/test_fuzz_cli.py``.
+In-process calls of :func:`invpose.cli.main` (fast); the fuzz suite is ``tests/cli/test_cli_fuzz.py``.
 """
 
 from __future__ import annotations

@@ -1,4 +1,6 @@
-"""Points, lines and vectors on the image plane (001 Thm 1-2, Lemmas 2-3, App. A) and the pinhole."""
+"""Points, lines and vectors on the image plane (Kanatani (1987), Thms 1-2, Lemmas 2-3, App. A).
+
+The pinhole itself is checked in ``tests/camera/test_pinhole.py``."""
 
 from __future__ import annotations
 
@@ -20,8 +22,7 @@ from invpose.camera import (
     vector_from_line,
     vector_from_point,
 )
-from invpose.camera.pinhole import intrinsics, project, projection_matrix, rotation_homography
-from invpose.errors import InputError
+from invpose.camera.pinhole import intrinsics, rotation_homography
 
 F = 700.0
 
@@ -106,18 +107,3 @@ def test_axes_from_a_point_and_a_line_through_it():
     for i in range(3):
         assert abs(abs(got[:, i] @ E[:, i]) - 1) < 1e-12
     assert np.linalg.det(got) == pytest.approx(1.0)
-
-
-def test_pinhole_projection_of_a_turned_camera():
-    K = intrinsics(800.0, 300.0, 200.0, skew=0.5, aspect=1.1)
-    assert K[1, 1] == pytest.approx(880.0) and K[0, 1] == 0.5
-    R = Rotation.random(random_state=6).as_matrix()
-    X = np.random.default_rng(6).normal(size=(6, 3)) + [0, 0, 8]
-    p1 = project(projection_matrix(K), X)
-    p2 = project(projection_matrix(K, R.T), X)  # camera turned by R: camera coordinates R^T X
-    q = np.c_[p1, np.ones(6)] @ rotation_homography(K, R).T
-    np.testing.assert_allclose(q[:, :2] / q[:, 2:], p2, rtol=1e-10)
-    with pytest.raises(InputError):
-        intrinsics(-1.0, 0, 0)
-    with pytest.raises(InputError):
-        project(np.eye(3), X)

@@ -11,8 +11,10 @@ import sys
 import pytest
 
 from invpose.cli import build_parser, main
-from invpose.cli._common import EXIT_BAD_INPUT, HelpFormatter
+from invpose.cli._common import HelpFormatter
 
+#: The exit code of bad input or usage (the command-line contract, ARCHITECTURE.md and docs/cli.md).
+EXIT_BAD_INPUT = 2
 #: Raw reStructuredText or German figure names have no place in a terminal.
 FORBIDDEN = re.compile(r"``|:(func|mod|class|meth|data|attr):|`[^`]+`_|\bAbb\.")
 

@@ -7,7 +7,11 @@ import pytest
 
 from invpose.errors import InputError
 from invpose.eye import listing_orientation, listing_plane, listing_torsion, simulate_listing
-from invpose.eye._quat import gibbs, qaxis_angle, qmul
+from invpose.rotations import (
+    gibbs_from_quaternion as gibbs,
+    quaternion_from_axis_angle as qaxis_angle,
+    quaternion_product as qmul,
+)
 
 
 def _angle_deg(u: np.ndarray, v: np.ndarray) -> float:

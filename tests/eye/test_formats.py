@@ -12,7 +12,7 @@ from scipy.spatial.transform import Rotation
 from invpose.cli import main
 from invpose.errors import InputError
 from invpose.eye import gaze_direction, listing_plane, quaternion_to_gimbal, simulate_listing
-from invpose.eye._quat import qaxis_angle, qmul
+from invpose.rotations import quaternion_from_axis_angle as qaxis_angle, quaternion_product as qmul
 from invpose.eye.fixations import average_fixations
 from invpose.eye.formats import read_orientation_table, to_quaternions
 from invpose.eye.simulate import simulate_recording

@@ -23,7 +23,13 @@ from invpose.eye import (
     saccade,
     saccade_between,
 )
-from invpose.eye._quat import gibbs, qaxis_angle, qconj, qmul, qrotate
+from invpose.rotations import (
+    gibbs_from_quaternion as gibbs,
+    quaternion_from_axis_angle as qaxis_angle,
+    quaternion_conjugate as qconj,
+    quaternion_product as qmul,
+    quaternion_apply as qrotate,
+)
 
 C = np.array([1.0, 0.0, 0.0])
 vec = st.lists(st.floats(-1, 1), min_size=3, max_size=3).map(np.array).filter(lambda v: np.linalg.norm(v) > 0.1)

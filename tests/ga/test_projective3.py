@@ -1,4 +1,6 @@
-"""P^3 in G(1,3,0) (003 Sec. 2.6.2) and the camera in it, against linear algebra and the camera code."""
+"""P^3 in G(1,3,0) (Rosenhahn (1999), Sec. 2.6.2) against linear algebra.
+
+The camera in it is checked in ``tests/camera/test_p3camera.py``."""
 
 from __future__ import annotations
 
@@ -7,15 +9,9 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.linalg import null_space
-from scipy.spatial.transform import Rotation
 
-from invpose.camera.selfcalib.absolute_conic import image_of_absolute_conic
-from invpose.camera.epipolar import epipoles, fundamental_from_motion
-from invpose.camera.pinhole import intrinsics
 from invpose.errors import InputError
 from invpose.ga import _blades3, pga
-from invpose.ga import projective as p2
-from invpose.camera import p3camera
 from invpose.ga import projective3 as p3
 
 SEEDS = st.integers(0, 2**32 - 1)
@@ -38,19 +34,16 @@ def _well_spread(x, floor=1e-2):
     return sv[-1] > floor
 
 
+def _line_coords(L):
+    """The seed coordinates (2.57) of a line (..., 6) from its public Pluecker numbers: ``(-m, d)``."""
+    d, m = p3.line_plucker(L)
+    return np.concatenate([-m, d], axis=-1)
+
+
 def _bivector(p, q):
     """Seed coordinates (..., 6) of p ^ q from 2x2 minors (the linear-algebra Pluecker numbers)."""
     m = lambda i, j: p[..., i] * q[..., j] - p[..., j] * q[..., i]  # noqa: E731
     return np.stack([m(1, 2), m(2, 0), m(0, 1), m(3, 0), m(3, 1), m(3, 2)], axis=-1)
-
-
-def _camera(seed):
-    rng = np.random.default_rng(seed)
-    f = rng.uniform(200, 2000)
-    K = intrinsics(f, *rng.uniform(-500, 1500, size=2), skew=rng.uniform(-5, 5), aspect=rng.uniform(0.7, 1.4))
-    R = Rotation.random(random_state=rng).as_matrix()
-    t = rng.normal(scale=3.0, size=3)
-    return p3camera.pinhole_camera(K, R, t), K, R, t, rng
 
 
 # ---------------------------------------------------------------- basis, bracket, coordinates
@@ -116,7 +109,7 @@ def test_sign_of_the_dual(rng):
     X = rng.normal(size=(4, 4))
     np.testing.assert_allclose(p3.plane_coordinates(p3.dual(p3.point(X))), X * [-1, -1, -1, 1])
     L = p3.join(X[0], X[1])
-    np.testing.assert_allclose(_blades3.coords(p3.dual(p3.dual(L)), 2), -_blades3.coords(L, 2))
+    np.testing.assert_allclose(_line_coords(p3.dual(p3.dual(L))), -_line_coords(L))
 
 
 # ---------------------------------------------------------------- joins and meets vs linear algebra
@@ -131,7 +124,7 @@ def test_join_matches_null_spaces(seed):
     phi = p3.join(*x)
     assert _residual(p3.plane_coordinates(phi), null_space(x)[:, 0]) < 1e-12
     L = p3.join(x[0], x[1])
-    assert _residual(_blades3.coords(L, 2), _bivector(x[0], x[1])) < 1e-12
+    assert _residual(_line_coords(L), _bivector(x[0], x[1])) < 1e-12
     assert np.all(p3.incident(x, phi)) and np.all(p3.incident(x[:2], L))
 
 
@@ -163,7 +156,7 @@ def test_meet_of_two_planes(seed):
     f1, f2 = p3.join(x1, x2, x3), p3.join(y1, y2, y3)
     res = p3.meet_checked(f1, f2)
     assert res.grade == 2 and not res.degenerate
-    c = _blades3.coords(res.blade, 2)
+    c = _line_coords(res.blade)
     b = p3.bracket
     item5 = (
         b(x1, x2, x3, y1) * _bivector(y2, y3)
@@ -222,7 +215,7 @@ def test_coincident_and_collinear_points_give_a_flagged_zero_join():
     a, b = _h([1.0, 2.0, 3.0]), _h([0.0, 1.0, -1.0])
     res = p3.join_checked(a, 2.5 * a)
     assert res.degenerate and res.grade == 2 and "dependent" in res.reason
-    np.testing.assert_array_equal(_blades3.coords(res.blade, 2), 0.0)
+    np.testing.assert_array_equal(_line_coords(res.blade), 0.0)
     res = p3.join_checked(a, b, 0.3 * a + 0.7 * b)
     assert res.degenerate and res.grade == 3
     np.testing.assert_array_equal(p3.plane_coordinates(res.blade), 0.0)
@@ -254,7 +247,7 @@ def test_parallel_planes_meet_in_a_line_at_infinity_coincident_planes_in_zero():
     assert p3.incident(_h(v, 0.0), res.blade) and not p3.incident(_h(v, 1.0), res.blade)
     same = p3.meet_checked(f1, p3.plane(np.append(-3 * n, 3.0)))
     assert same.degenerate and "coincide" in same.reason
-    np.testing.assert_array_equal(_blades3.coords(same.blade, 2), 0.0)
+    np.testing.assert_array_equal(_line_coords(same.blade), 0.0)
 
 
 def test_skew_coincident_and_parallel_lines():
@@ -286,71 +279,3 @@ def test_bad_inputs_raise():
         p3.line_plucker(p3.point(x[0]) + p3.join(x[1], x[2]))
     with pytest.raises(InputError):
         p3.point(np.array([1.0, np.nan, 0.0, 1.0]))
-
-
-# ---------------------------------------------------------------- the camera
-
-
-@FEW
-@given(SEEDS)
-def test_projection_by_meets_is_K_R_t(seed):
-    """The meet of the ray C ^ X with the image plane, in pixels, is P X = K [R|t] X up to scale."""
-    cam, K, R, t, rng = _camera(seed)
-    P = cam.matrix
-    np.testing.assert_allclose(cam.centre[:3], -R.T @ t, rtol=1e-12, atol=1e-12)
-    assert _residual(cam.centre, null_space(P)[:, 0]) < 1e-12
-    assert _residual(p3camera.optical_centre(P), cam.centre) < 1e-12
-    X = np.concatenate([rng.normal(scale=5.0, size=(8, 3)), rng.uniform(0.2, 2.0, size=(8, 1))], -1)
-    X = np.vstack([X, np.append(rng.normal(size=3), 0.0)])  # and a point at infinity
-    assert _residual(p3camera.project(cam, X), X @ P.T) < 1e-12
-    Y = p3.meet(p3.join(cam.centre, X), cam.image_plane)
-    assert np.all(p3.incident(Y, cam.image_plane)) and np.all(p3.incident(Y, p3.join(cam.centre, X)))
-    np.testing.assert_allclose(cam.frame @ P.T, np.eye(3), atol=1e-9)  # P b_i = e_i
-
-
-def test_principal_plane_and_centre():
-    K = intrinsics(500.0, 320.0, 240.0)
-    cam = p3camera.pinhole_camera(K)
-    at_inf = p3camera.project(cam, _h([1.0, 2.0, 0.0]))  # depth 0: ray parallel to the image plane
-    assert abs(at_inf[2]) <= 1e-12 * np.linalg.norm(at_inf) and _residual(at_inf, K @ [1.0, 2.0, 0.0]) < 1e-12
-    np.testing.assert_array_equal(p3camera.project(cam, cam.centre), 0.0)
-
-
-@FEW
-@given(SEEDS)
-def test_epipoles_are_meets_of_the_baseline(seed):
-    """e = P1 C2 (4.13), = the epipoles of F = K2^-T [t]x R K1^-1 for the relative pose."""
-    _, K1, R, t, rng = _camera(seed)
-    K2 = intrinsics(rng.uniform(300, 900), 300.0, 200.0)
-    c1, c2 = p3camera.pinhole_camera(K1), p3camera.pinhole_camera(K2, R, t)
-    e1, e2 = p3camera.epipole(c1, c2), p3camera.epipole(c2, c1)
-    assert _residual(e1, c1.matrix @ c2.centre) < 1e-12 and _residual(e2, c2.matrix @ c1.centre) < 1e-12
-    f1, f2 = epipoles(fundamental_from_motion(K1, K2, R, t))
-    assert _residual(e1, f1) < 1e-9 and _residual(e2, f2) < 1e-9  # SVD reference
-    assert np.all(p3camera.epipole(c1, c1) == 0.0)
-
-
-@FEW
-@given(SEEDS)
-def test_absolute_conic_through_five_projected_points_is_KKT_inverse(seed):
-    """(4.58) projected by meets; the conic through the images is omega = (K K^T)^-1 (Lemma 4.1)."""
-    cam, K, *_ = _camera(seed)
-    pts = p3camera.ABSOLUTE_CONIC_POINTS
-    np.testing.assert_allclose(np.einsum("ni,ni->n", pts[:, :3], pts[:, :3]), 0.0)
-    np.testing.assert_array_equal(pts[:, 3], 0.0)
-    conic = p3camera.absolute_conic_image(cam)
-    omega = image_of_absolute_conic(K)
-    assert _residual(conic.reshape(1, 9), omega.reshape(1, 9)) < 1e-10
-    assert np.max(np.abs(conic.imag)) < 1e-10
-    img = p3camera.project(cam, pts)
-    a, b, a2, b2, c2 = img / np.linalg.norm(img, axis=-1, keepdims=True)
-    br = p2.bracket
-    inv = br(a2, b2, c2) * br(a, b, c2) / (br(a, b2, c2) * br(a2, b, c2))
-    np.testing.assert_allclose(inv, 2.0, rtol=1e-9)  # the seed's Inv = 2 (4.67)
-
-
-def test_camera_input_errors():
-    with pytest.raises(InputError):
-        p3camera.pinhole_camera(np.eye(2))
-    with pytest.raises(InputError):
-        p3camera.optical_centre(np.eye(3))

@@ -21,6 +21,7 @@ from invpose.datasets import sample_points
 from invpose.density import Mesh, PointSet, Volume
 from invpose.errors import InputError
 from invpose.objects3d import block_layout, compute_invariants, invariant_labels, invariant_layout
+from helpers import write_dicom_series
 
 VOL = np.random.default_rng(3).integers(1, 200, size=(5, 4, 6)).astype(np.uint16)  # index (i, j, k)
 BOX = trimesh.creation.box(extents=(1.0, 2.0, 3.0))  # volume 6
@@ -55,8 +56,6 @@ def _mesh(path: Path) -> None:
 
 def _dicom_dir(path: Path) -> None:
     sitk = pytest.importorskip("SimpleITK")
-    from test_io_medical import write_dicom_series
-
     write_dicom_series(sitk.GetImageFromArray(np.ascontiguousarray(VOL.astype(np.int16).T)), path)
 
 

@@ -4,7 +4,6 @@ the scanner flag, ``as_object`` and ``units_of`` (small generated data only)."""
 from __future__ import annotations
 
 import json
-import locale
 import sys
 from pathlib import Path
 
@@ -21,6 +20,7 @@ from invpose.retrieval.batch import BatchOptions, expand_inputs, process_file
 from invpose.cli import main
 from invpose.density import Mesh, PointSet, Volume
 from invpose.errors import InputError
+from helpers import write_dicom_series
 
 sitk = pytest.importorskip("SimpleITK")
 
@@ -41,30 +41,6 @@ def oblique_image(shape_kji=(16, 16, 16), seed=0) -> sitk.Image:
     img.SetOrigin((-10.0, 20.0, 5.0))
     img.SetDirection(Rotation.from_rotvec([0.3, -0.2, 0.5]).as_matrix().ravel().tolist())
     return img
-
-
-def write_dicom_series(img: sitk.Image, folder: Path, uid: str = "1.2.826.0.1.3680043.2.1125.1.2",
-                       prefix: str = "") -> None:
-    """One file per slice, the tags of SimpleITK's DicomSeriesFromArray example (orientation, position)."""
-    folder.mkdir(parents=True, exist_ok=True)
-    d = img.GetDirection()
-    shared = [("0008|0031", "120000"), ("0008|0021", "20260101"), ("0008|0008", "DERIVED\\SECONDARY"),
-              ("0020|000d", "1.2.826.0.1.3680043.2.1125.1.1"), ("0020|000e", uid), ("0008|0060", "CT"),
-              ("0020|0037", "\\".join(map(str, (d[0], d[3], d[6], d[1], d[4], d[7]))))]
-    writer = sitk.ImageFileWriter()
-    writer.KeepOriginalImageUIDOn()
-    saved = locale.setlocale(locale.LC_ALL)  # GDCM's DICOM writer sets the process locale to "C" (reading does not)
-    try:
-        for k in range(img.GetDepth()):
-            s = img[:, :, k]
-            for tag, value in shared:
-                s.SetMetaData(tag, value)
-            s.SetMetaData("0020|0032", "\\".join(map(str, img.TransformIndexToPhysicalPoint((0, 0, k)))))
-            s.SetMetaData("0020|0013", str(k))
-            writer.SetFileName(str(folder / f"{prefix}{k:03d}.dcm"))
-            writer.Execute(s)
-    finally:
-        locale.setlocale(locale.LC_ALL, saved)
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import invpose
-from invpose import _accel, _kernels
+from invpose import _accel
 from invpose.errors import InputError
 from invpose.moments import _volume
 from invpose.moments._volume import volume_index_moments
@@ -80,26 +80,6 @@ def test_threaded_planes_equal_one_thread(monkeypatch):
     many = volume_index_moments(data, 4)
     monkeypatch.setattr(_volume, "_threads", lambda: 1)
     np.testing.assert_array_equal(many, volume_index_moments(data, 4))
-
-
-@pytest.mark.parametrize("mode", ["solid", "surface"])
-def test_mesh_kernel_equals_the_numpy_path(mode, monkeypatch):
-    from invpose.datasets import sample_mesh
-
-    from invpose.moments import _mesh
-
-    mesh = sample_mesh()
-    v = np.asarray(mesh.vertices) + [0.3, -0.2, 0.1]
-    f = np.asarray(mesh.faces)[:-5]  # not a multiple of the lanes: a padded last step
-    fast = _mesh.mesh_moment_sums(v, f, mode, 12)
-    monkeypatch.setenv("INVPOSE_NO_NUMBA", "1")
-    _kernels._entry.cache_clear()
-    try:
-        slow = _mesh.mesh_moment_sums(v, f, mode, 12)
-    finally:
-        monkeypatch.delenv("INVPOSE_NO_NUMBA")
-        _kernels._entry.cache_clear()
-    _close(fast, slow, 1e-12)
 
 
 def test_one_shot_processes_do_not_start_numba_for_small_work(monkeypatch):

@@ -133,3 +133,18 @@ def test_dask_chunks_check_and_weight_in_the_same_pass():
         chunked_index_moments(da.from_array(bad, chunks=4), 2)
     with pytest.raises(InputError, match="all voxels are zero"):
         chunked_index_moments(da.zeros((6, 6, 6), chunks=3), 2)
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.int16, np.float64])
+def test_moment_pass_with_a_level_matches_the_numpy_path(dtype, monkeypatch):
+    """max(f - level, 0) in the compiled row kernel = the numpy path's _weighted chunks (float32 rounding)."""
+    rng = np.random.default_rng(7)
+    x = (rng.random((40, 50, 60)) * 100).astype(dtype)
+    fast = _volume.volume_index_moments(x, 4, level=30.0)
+    monkeypatch.setattr(_volume, "_compiled_kernel", lambda *args: None)
+    slow = _volume.volume_index_moments(x, 4, level=30.0)
+    tol = 1e-12 if dtype == np.float64 else 1e-7
+    assert np.abs(fast - slow).max() <= tol * np.abs(slow).max()
+    y = x.astype(float)
+    y[3, 4, 5] = np.nan
+    assert np.isnan(_volume.volume_index_moments(y, 2, level=30.0)[0, 0, 0])  # NaN is not hidden by the level

@@ -241,15 +241,7 @@ def test_intensity_finish_needs_volumes_and_simpleitk(mesh_dir, monkeypatch):
         invpose.align(mesh, mesh, refine="intensity")
     with pytest.raises(InputError, match="refine must be"):
         invpose.align(mesh, mesh, refine="icp")
-    import invpose.objects3d._itk as itk
-
-    def missing():
-        raise InputError("the intensity finish needs SimpleITK: pip install invpose[medical]")
-
-    monkeypatch.setattr(itk, "require_sitk", missing)
-    import invpose.objects3d.intensity as intensity
-
-    monkeypatch.setattr(intensity, "require_sitk", missing)
+    monkeypatch.setitem(sys.modules, "SimpleITK", None)  # import SimpleITK -> ImportError, as if not installed
     v = datasets.sample_volume(shape=(20, 20, 20))
     with pytest.raises(InputError, match=r"invpose\[medical\]"):
         invpose.align(v, v, refine="intensity")

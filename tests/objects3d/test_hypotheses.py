@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from invpose.moments.spherical import decompose_rotoreflection
+from invpose.objects3d import object_moments
 from invpose.objects3d._hypotheses import _distinct, _distinct_pairs, best_hypothesis, candidates
-from invpose.objects3d._moments_of import object_moments
 from invpose.objects3d.refine import MomentMismatch
 from invpose.rotations import matrix_from_rotvec, random_rotoreflection
 

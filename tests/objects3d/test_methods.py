@@ -13,9 +13,9 @@ import invpose
 from invpose.cli import main
 from invpose.errors import InputError
 from invpose.objects3d.align import align_moments
+from invpose.objects3d import METHODS, NormalizationMethod, object_moments
 from invpose.objects3d._hypotheses import candidates
-from invpose.objects3d._methods import METHODS, NormalForm, NormalizationMethod, method_names
-from invpose.objects3d._moments_of import object_moments
+from invpose.objects3d._methods import NormalForm, method_names
 from invpose.rotations import angle_between, random_rotoreflection
 
 #: The toy's normal form is the principal one turned by this fixed rotation (90 degrees about z).

@@ -9,7 +9,8 @@ import pytest
 import invpose
 from invpose import density
 from invpose.errors import InputError
-from invpose.objects3d._moments_of import object_moments, prepare_density
+from invpose.objects3d import object_moments
+from invpose.objects3d._moments_of import prepare_density
 
 
 def _blob(seed=0):

@@ -10,7 +10,7 @@ from hypothesis import given, settings, strategies as st
 
 import invpose
 from invpose.objects3d.canterakis import canterakis_from_moments
-from invpose.objects3d._moments_of import object_moments, object_moments_from_geometric
+from invpose.objects3d import object_moments, object_moments_from_geometric
 from invpose.objects3d.pose import pose_from_moments
 from invpose.rotations import angle_between, random_rotoreflection
 from helpers import naive_point_moments

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from invpose.errors import InputError
-from invpose.eye._quat import unit as eye_unit
+from invpose.eye import saccade
 from invpose.eye.fit import listing_plane
 from invpose.ga import projective as pg
 from invpose.rotations import rotor_between, unit_vectors
@@ -61,12 +61,12 @@ def test_shape_and_dtype_errors():
 
 @pytest.mark.parametrize("kind", BAD)
 def test_every_helper_applies_the_same_rule(kind):
-    """rotations.rotor_between, the eye package's unit, the Listing fit and (kingdon) g3."""
+    """rotations.rotor_between, the eye package's unit (a saccade's gaze), the Listing fit and (kingdon) g3."""
     bad = np.array(BAD[kind])
     with pytest.raises(InputError, match=MESSAGE[kind]):
         rotor_between(bad, [0.0, 0.0, 1.0])
     with pytest.raises(InputError, match=MESSAGE[kind]):
-        eye_unit(bad, "gaze")
+        saccade(bad)
     q = np.tile([1.0, 0.0, 0.0, 0.0], (10, 1))
     q[3, :3] = bad
     with pytest.raises(InputError, match=MESSAGE[kind]):
