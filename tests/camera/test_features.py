@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from invpose.camera import harmonic_part, invariants, rotate_tensor, rotation_features
+from invpose.camera import harmonic_part, rotation_invariants, rotate_tensor, rotation_features
 from invpose.camera.synthetic import polygon_region, render
 from invpose.errors import InputError
 
@@ -114,7 +114,7 @@ def test_exact_equivariance_of_the_tensor_algebra():
     ft = rotation_features(rng.random((20, 30)), 40.0)
     R = Rotation.random(random_state=4).as_matrix()
     moved = ft.transformed(R)
-    np.testing.assert_allclose(invariants(moved), invariants(ft), rtol=1e-12)
+    np.testing.assert_allclose(rotation_invariants(moved), rotation_invariants(ft), rtol=1e-12)
     np.testing.assert_allclose(harmonic_part(moved.T), rotate_tensor(harmonic_part(ft.T), R), atol=1e-14)
     np.testing.assert_allclose(moved.B, R.T @ ft.B @ R, atol=1e-16)
 
@@ -124,7 +124,7 @@ def test_kanatani_invariants_are_the_seven_of_7_4():
     ft = rotation_features(rng.random((10, 12)), 5.0)
     a, B = ft.a, ft.B
     want = [ft.C, a @ a, np.trace(B), np.trace(B @ B), np.trace(B @ B @ B), a @ B @ a, a @ B @ B @ a]
-    np.testing.assert_allclose(invariants(ft), want, rtol=1e-14)
+    np.testing.assert_allclose(rotation_invariants(ft), want, rtol=1e-14)
 
 
 def test_higher_orders_on_request():

@@ -11,7 +11,7 @@ from invpose.camera import (
     camera_rotation,
     equivalence,
     estimate_camera_rotation,
-    invariants,
+    rotation_invariants,
     point_from_vector,
     rotation_features,
     standard_position,
@@ -68,7 +68,7 @@ def test_kanatanis_example_rotation_is_recovered():
     assert not est.degenerate and est.case == "distinct"
     assert _angle_deg(est.rotation, R) <= 0.1
     assert equivalence(fa, fb).equivalent
-    np.testing.assert_allclose(invariants(fb), invariants(fa), rtol=3e-3)
+    np.testing.assert_allclose(rotation_invariants(fb), rotation_invariants(fa), rtol=3e-3)
 
 
 @pytest.mark.parametrize("seed", [1, 2, 3, 4])
@@ -84,7 +84,7 @@ def test_random_rotations_on_masks(seed):
     assert _angle_deg(camera_rotation(fa, fb), R) <= 0.1
     eq = equivalence(fa, fb)
     assert eq.equivalent and eq.score < eq.threshold / 3
-    np.testing.assert_allclose(invariants(fb), invariants(fa), rtol=3e-3)
+    np.testing.assert_allclose(rotation_invariants(fb), rotation_invariants(fa), rtol=3e-3)
 
 
 @pytest.fixture(scope="module")
@@ -233,7 +233,7 @@ def test_standard_position_diagonalizes_B():
     assert np.abs(g).max() < 0.5  # invariant centre of inertia at the principal point (pixels)
     ev = np.linalg.eigh(fw.B)[1]
     assert abs(abs(ev[0, 1]) - 1) < 1e-3  # the major invariant axis along x
-    np.testing.assert_allclose(invariants(fw), invariants(ft), rtol=3e-3)
+    np.testing.assert_allclose(rotation_invariants(fw), rotation_invariants(ft), rtol=3e-3)
 
 
 def test_camera_rotation_warp_matches_a_rendered_view():

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from invpose.imaging.affine import (
-    angle_between,
+    vector_angle,
     are_parallel,
     decompose_planar,
     euler_zxz_from_matrix,
@@ -85,8 +85,8 @@ def test_congruences_keep_lengths_similarities_angles_affinities_parallels():
     A = np.array([[1.5, 0.7], [-0.2, 0.4]])
     assert is_congruent(Q) and not is_congruent(S) and is_similarity(S) and not is_similarity(A)
     np.testing.assert_allclose(lengths(x @ Q.T), lengths(x), rtol=1e-12)
-    np.testing.assert_allclose(angle_between(x @ S.T, y @ S.T), angle_between(x, y), atol=1e-12)
-    assert not np.allclose(angle_between(x @ A.T, y @ A.T), angle_between(x, y), atol=1e-3)
+    np.testing.assert_allclose(vector_angle(x @ S.T, y @ S.T), vector_angle(x, y), atol=1e-12)
+    assert not np.allclose(vector_angle(x @ A.T, y @ A.T), vector_angle(x, y), atol=1e-3)
     l = rng.normal(size=2)
     p1, p2 = rng.normal(size=(2, 2))
     alpha = 1.7

@@ -80,14 +80,16 @@ def _err(res, R, t, c) -> tuple[float, float]:
 
 
 def test_noisy_scans_with_other_field_of_view_align_by_default(scan_pair):
-    """The background model is on for NIfTI files: within 1.5 deg / 1.5 mm; raw values are far off."""
+    """The background model is on for NIfTI files: within 1.5 deg / 1.5 mm. On raw values the noise box
+    dominates the moments; the answer is then checked against the images, and is either still within
+    3 deg or reported as undetermined, never confidently wrong."""
     pa, pb, R, t, c = scan_pair
     res = invpose.align(str(pa), str(pb))
     deg, mm = _err(res, R, t, c)
     assert deg < 1.5 and mm < 1.5, (deg, mm)
     assert all(i["background"] is not None and 0 < i["background"]["kept_fraction"] < 0.7 for i in res.inputs)
     raw = invpose.align(str(pa), str(pb), background=None)
-    assert _err(raw, R, t, c)[0] > 3 * deg + 1.0  # the noise box dominates raw moments
+    assert raw.degenerate or _err(raw, R, t, c)[0] < 3.0, (_err(raw, R, t, c), raw.verification)
 
 
 def test_cli_json_reports_inputs_refine_uncertainty_and_matrix(scan_pair):

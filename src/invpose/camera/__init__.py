@@ -1,23 +1,30 @@
-"""Images under camera rotation (Kanatani 1987, 001_5f55b09f299bd8cb.txt) and the pinhole camera.
+"""Images under camera rotation (Kanatani (1987)) and the pinhole camera (Rosenhahn (1999), Ch. 4).
 
-* :func:`rotation_features` -> :class:`Features` (C, a, B, weight-3 tensor T), :func:`invariants` (7.4)
+* :func:`rotation_features` -> :class:`Features` (C, a, B, weight-3 tensor T), :func:`rotation_invariants`
+  (Kanatani's seven invariants, eq. (7.4); ``invariants`` is its deprecated old name)
 * :func:`pair_weights`, :func:`pair_models`, :func:`estimate_region_model` -> :class:`RegionModel`: a real
   image's background model (gain- and offset-free weights, clipping); ``rotation_features(..., background="auto")``
 * :func:`equivalence` -> :class:`Equivalence`, :func:`shape_invariants`
 * :func:`camera_rotation` (matrix) and :func:`estimate_camera_rotation` -> :class:`CameraRotation`
 * :func:`standard_position` -> :class:`StandardPosition`, :func:`standard_position_image`,
   :func:`warp_camera_rotation`
-* points and lines: :func:`rotate_points` (Thm 1), :func:`rotate_lines` (Thm 2), Lemmas 2-3, App. A
+* points and lines: :func:`rotate_points` (Kanatani's Thm 1), :func:`rotate_lines` (Thm 2), Lemmas 2-3, App. A
 * :mod:`invpose.camera.pinhole` (K, P = K [R | t], the rotation homography), and
   :mod:`invpose.camera.synthetic` (anti-aliased synthetic views for tests and examples)
 
 Self-calibration lives in :mod:`invpose.camera.selfcalib` (``calibrate``, ``Calibration``, ``ImagePair``
 are also reachable here, imported on first use) and :mod:`invpose.camera.epipolar`.
+
+Sources (see ``docs/references.md``): K. Kanatani, "Camera rotation invariance of image characteristics",
+Computer Vision, Graphics, and Image Processing 39(3), 328-354, 1987; B. Rosenhahn, "Modellierung
+dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter mittels Geometrischer
+Algebra", diploma thesis, Universitaet Kiel, 1999.
 """
 
 from __future__ import annotations
 
-from ._features import Features, harmonic_part, invariants, rotate_tensor, rotation_features
+from ._features import Features, harmonic_part, rotate_tensor, rotation_features, rotation_invariants
+from ._features import invariants as invariants  # deprecated alias of rotation_invariants (not in __all__)
 from ._projective import (
     axes_from_point_and_line,
     conjugate_point,
@@ -46,7 +53,7 @@ from .rotation import (
 __all__ = [
     "Features",
     "rotation_features",
-    "invariants",
+    "rotation_invariants",
     "harmonic_part",
     "rotate_tensor",
     "Equivalence",

@@ -1,6 +1,6 @@
 """Centred features of a region and the equivalence test of two views (Kanatani 1987, Sec. 7, Thm 5).
 
-Source: 001_5f55b09f299bd8cb.txt Sec. 7 (Thm 5, the equivalence of two regions under a camera
+Source: Kanatani (1987), Sec. 7 (Thm 5, the equivalence of two regions under a camera
 rotation); the features (eqs. 6.3-6.7, C.22) are in :mod:`invpose.camera._features`. Private: the
 public names are re-exported by :mod:`invpose.camera.rotation` and :mod:`invpose.camera`.
 
@@ -62,8 +62,9 @@ def shape_invariants(features: Features) -> np.ndarray:
 
     ``[beta, lam1, lam2, lam3, |abar . k1|, |abar . k2|]`` with ``beta = Tr B = C / f^3`` (the solid
     angle over f), ``lam`` the eigenvalues of the centred tensor ``K = B / beta - abar abar^T``
-    (descending) and ``k1, k2`` its eigenvectors. They are functions of Kanatani's invariants (7.4)
-    (``lam1 + lam2 + lam3 = 1 - |abar|^2``), computed without their cancellation.
+    (descending) and ``k1, k2`` its eigenvectors. They are functions of Kanatani's invariants
+    (Kanatani (1987), eq. (7.4)) (``lam1 + lam2 + lam3 = 1 - |abar|^2``), computed without their
+    cancellation.
 
     Parameters
     ----------
@@ -73,6 +74,11 @@ def shape_invariants(features: Features) -> np.ndarray:
     Returns
     -------
     ndarray of shape (6,)
+
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and Image
+       Processing 39(3), 328-354, 1987, Secs. 6-7, eq. (7.4).
 
     Examples
     --------
@@ -114,6 +120,20 @@ class Equivalence:
         extent, weight 1/10).
     noise : float
         Estimated relative noise of the pair (region perimeters and, for real images, imaging).
+
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and
+       Image Processing 39(3), 328-354, 1987, Sec. 7, Thm 5.
+
+    Examples
+    --------
+    >>> from invpose.camera import equivalence, rotation_features
+    >>> from invpose.camera.synthetic import ellipse_region, render
+    >>> f = rotation_features(render(ellipse_region((31.5, 31.5), (12.0, 6.0), 0.3), (64, 64), 100.0), 100.0)
+    >>> eq = equivalence(f, f)
+    >>> eq.equivalent, eq.score, sorted(eq.components)
+    (True, 0.0, ['area', 'lam1', 'lam2', 'skew1', 'skew2'])
     """
 
     score: float
@@ -137,7 +157,7 @@ def equivalence(
 ) -> Equivalence:
     """Can the two regions be one stationary object seen after a camera rotation?
 
-    001_5f55b09f299bd8cb.txt Sec. 7, Thm 5.
+    Kanatani (1987), Sec. 7, Thm 5.
 
     The score compares the solid angle and the eigenvalues of the centred tensor (the invariant
     principal values of Sec. 6) and, with a tenth of the weight, the mean-direction offsets (the
@@ -148,6 +168,7 @@ def equivalence(
     Parameters
     ----------
     features_a, features_b : Features
+        From :func:`rotation_features` of the two views (same focal length).
     threshold : float, optional
         Default ``max(DEFAULT_EQUIVALENCE_FLOOR, DEFAULT_NOISE_FACTOR * noise)`` where noise combines
         the perimeter-based discretization noise of the two regions and their ``imaging_noise`` (real
@@ -156,6 +177,11 @@ def equivalence(
     Returns
     -------
     Equivalence
+
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and Image
+       Processing 39(3), 328-354, 1987, Sec. 7, Thm 5.
 
     Examples
     --------

@@ -1,10 +1,10 @@
 """Epipoles, the fundamental matrix of a known motion, the essential matrix and its decomposition.
 
-003_2abb75e2e728e145.txt eq. (4.161)/(5.2) (``F = K2^-T [t]_x R K1^-1``), (5.1) (``E = K2^T F K1``)
+Rosenhahn (1999), eq. (4.161)/(5.2) (``F = K2^-T [t]_x R K1^-1``), (5.1) (``E = K2^T F K1``)
 and (5.4) (the epipoles), with the relative pose recovered from ``E = [t]_x R`` by the cheirality
-check on DLT-triangulated points. Conventions (``X2 = R X1 + t``, ``x2^T F x1 = 0``) as in
-:mod:`invpose.camera.epipolar`, which re-exports every public name here and holds the estimation of
-``F`` from correspondences.
+check on DLT-triangulated points (Hartley and Zisserman (2004), Secs. 9.6 and 12.2). Conventions
+(``X2 = R X1 + t``, ``x2^T F x1 = 0``) as in :mod:`invpose.camera.epipolar`, which re-exports every
+public name here and holds the estimation of ``F`` from correspondences.
 """
 
 from __future__ import annotations
@@ -42,7 +42,7 @@ def _proper(U: np.ndarray) -> np.ndarray:
 def epipoles(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Epipoles ``(e1, e2)`` (3,) each: ``F e1 = 0``, ``F^T e2 = 0``.
 
-    003_2abb75e2e728e145.txt eq. (5.4): ``min ||F p||`` over ``||p|| = 1`` (the last right singular
+    Rosenhahn (1999), eq. (5.4): ``min ||F p||`` over ``||p|| = 1`` (the last right singular
     vector), likewise for ``F^T``. Unit norm, signed so that the third component is >= 0.
 
     Parameters
@@ -53,6 +53,11 @@ def epipoles(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     Returns
     -------
     e1, e2 : ndarray of shape (3,)
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eq. (5.4).
 
     Examples
     --------
@@ -77,7 +82,7 @@ def epipoles(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def fundamental_from_motion(K1: np.ndarray, K2: np.ndarray, R: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """``F = K2^-T [t]_x R K1^-1`` (3, 3), unit norm; 003_2abb75e2e728e145.txt eq. (4.161), (5.2).
+    """``F = K2^-T [t]_x R K1^-1`` (3, 3), unit norm; Rosenhahn (1999), eqs. (4.161), (5.2).
 
     ``X2 = R X1 + t``; the essential matrix is ``E = [t]_x R`` (section 4.2).
 
@@ -93,6 +98,11 @@ def fundamental_from_motion(K1: np.ndarray, K2: np.ndarray, R: np.ndarray, t: np
     Returns
     -------
     ndarray of shape (3, 3)
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 4.2, eqs. (4.161), (5.2).
 
     Examples
     --------
@@ -115,7 +125,7 @@ def fundamental_from_motion(K1: np.ndarray, K2: np.ndarray, R: np.ndarray, t: np
 def essential_from_fundamental(F: np.ndarray, K1: np.ndarray, K2: np.ndarray) -> np.ndarray:
     """``E = K2^T F K1`` (3, 3), projected onto essential matrices (singular values (1, 1, 0)/sqrt 2).
 
-    003_2abb75e2e728e145.txt eq. (5.1).
+    Rosenhahn (1999), eq. (5.1).
 
     Parameters
     ----------
@@ -127,6 +137,11 @@ def essential_from_fundamental(F: np.ndarray, K1: np.ndarray, K2: np.ndarray) ->
     Returns
     -------
     ndarray of shape (3, 3)
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eq. (5.1).
 
     Examples
     --------
@@ -160,6 +175,11 @@ def triangulate(P1: np.ndarray, P2: np.ndarray, x1: np.ndarray, x2: np.ndarray) 
     Returns
     -------
     ndarray of shape (N, 3)
+
+    References
+    ----------
+    .. [1] R. Hartley, A. Zisserman, "Multiple View Geometry in Computer Vision", 2nd ed., Cambridge University Press,
+       2004, Sec. 12.2.
 
     Examples
     --------
@@ -215,6 +235,11 @@ def decompose_essential(
         Corresponding pixels (for the cheirality check).
     K1, K2 : ndarray of shape (3, 3)
         Calibrations.
+
+    References
+    ----------
+    .. [1] R. Hartley, A. Zisserman, "Multiple View Geometry in Computer Vision", 2nd ed., Cambridge University Press,
+       2004, Sec. 9.6.
 
     Examples
     --------

@@ -1,6 +1,6 @@
 """Kanatani's camera-rotation features of an image: invariant measure, C, a, B and higher weights.
 
-Source: 001_5f55b09f299bd8cb.txt (Kanatani, CVGIP 1987). With image coordinates ``(x, y)`` measured
+Source: Kanatani (1987), Secs. 2-6 and App. C. With image coordinates ``(x, y)`` measured
 from the principal point (x right, y down), ``v = (x, y, f)``, ``r = |v|`` and ``n = v / r``:
 
 * invariant measure ``rho = r^-3`` (eq. 5.12; ``f rho dx dy`` is the solid angle of a pixel),
@@ -27,6 +27,7 @@ one (n x H) @ (H x W) product.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 from functools import lru_cache
 from itertools import combinations_with_replacement
@@ -35,7 +36,7 @@ import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["Features", "rotation_features", "harmonic_part", "rotate_tensor", "invariants"]
+__all__ = ["Features", "rotation_features", "harmonic_part", "rotate_tensor", "rotation_invariants"]
 
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(3)
 _GAUSS_X = _GAUSS_X / 2.0
@@ -44,7 +45,7 @@ _GAUSS_W = _GAUSS_W / 2.0
 
 @dataclass(frozen=True)
 class Features:
-    """Camera-rotation features of one image (001_5f55b09f299bd8cb.txt eqs. 6.3, 6.5, 6.7, C.22).
+    """Camera-rotation features of one image (Kanatani (1987), eqs. (6.3), (6.5), (6.7), (C.22)).
 
     Attributes
     ----------
@@ -78,6 +79,20 @@ class Features:
         pixelization: 0 for given weights, :data:`invpose.camera._region.IMAGING_NOISE` when the
         weights come from a background model (``background=``); :func:`invpose.camera.equivalence`
         adds it to its noise.
+
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and
+       Image Processing 39(3), 328-354, 1987, eqs. (6.3), (6.5), (6.7), (C.22).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera import rotation_features
+    >>> from invpose.camera.synthetic import ellipse_region, render
+    >>> f = rotation_features(render(ellipse_region((31.5, 31.5), (12.0, 6.0), 0.3), (64, 64), 100.0), 100.0)
+    >>> f.a.shape, f.B.shape, f.T.shape, bool(np.isclose(np.trace(f.B), f.C / f.focal**3))  # Tr B = C / f^3
+    ((3,), (3, 3), (3, 3, 3), True)
     """
 
     C: float
@@ -110,7 +125,7 @@ class Features:
     def transformed(self, R: np.ndarray) -> Features:
         """The features predicted after the camera turns by ``R``: ``C, R^T a, R^T B R, ...``.
 
-        001_5f55b09f299bd8cb.txt eqs. (2.4), (3.1), (3.2) with (C.12), (C.20).
+        Kanatani (1987), eqs. (2.4), (3.1), (3.2) with (C.12), (C.20).
         """
         R = np.asarray(R, dtype=float)
         return Features(
@@ -132,7 +147,7 @@ class Features:
 def rotate_tensor(t: np.ndarray, R: np.ndarray) -> np.ndarray:
     """Camera-rotation law of a rank-l tensor: ``t'_{i..} = R_{a i} ... t_{a..}`` (``a' = R^T a``).
 
-    001_5f55b09f299bd8cb.txt eq. (3.2) for rank 2 (``B' = R^T B R``); the same law on every index for
+    Kanatani (1987), eq. (3.2) for rank 2 (``B' = R^T B R``); the same law on every index for
     any rank.
 
     Parameters
@@ -145,6 +160,11 @@ def rotate_tensor(t: np.ndarray, R: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray of shape (3,) * l
+
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and Image
+       Processing 39(3), 328-354, 1987, eq. (3.2).
 
     Examples
     --------
@@ -165,7 +185,7 @@ def rotate_tensor(t: np.ndarray, R: np.ndarray) -> np.ndarray:
 def harmonic_part(t: np.ndarray) -> np.ndarray:
     """Traceless part of a symmetric tensor of rank 0-3 (the weight-l irreducible part).
 
-    001_5f55b09f299bd8cb.txt eq. (C.22).
+    Kanatani (1987), eq. (C.22).
 
     Rank 2: ``t - tr(t) I / 3``. Rank 3: ``t_ijk - (d_ij u_k + d_ik u_j + d_jk u_i) / 5`` with
     ``u_k = t_iik``. Ranks 0 and 1 are returned unchanged.
@@ -179,6 +199,11 @@ def harmonic_part(t: np.ndarray) -> np.ndarray:
     -------
     ndarray of the shape of ``t``
         Its traceless part.
+
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and Image
+       Processing 39(3), 328-354, 1987, eq. (C.22).
 
     Examples
     --------
@@ -201,18 +226,26 @@ def harmonic_part(t: np.ndarray) -> np.ndarray:
     raise InputError("harmonic_part is implemented for ranks 0-3")
 
 
-def invariants(features: Features) -> np.ndarray:
-    """Kanatani's seven invariants (001_5f55b09f299bd8cb.txt Thm 5, eq. (7.4)).
+def rotation_invariants(features: Features) -> np.ndarray:
+    """Kanatani's seven camera-rotation invariants (Kanatani (1987), Thm 5, eq. (7.4)).
+
+    Formerly ``invpose.camera.invariants`` (renamed: :func:`invpose.invariants` is the 3-D moment
+    invariants); the old name is a deprecated alias.
+
+    Parameters
+    ----------
+    features : Features
+        From :func:`rotation_features`.
 
     Returns
     -------
     ndarray of shape (7,)
         ``C, a^T a, Tr(B), Tr(B^2), Tr(B^3), a^T B a, a^T B^2 a``. (``Tr B = C / f^3`` always.)
 
-    Parameters
+    References
     ----------
-    features : Features
-        From :func:`rotation_features`.
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and
+       Image Processing 39(3), 328-354, 1987, Thm 5, eq. (7.4).
 
     Examples
     --------
@@ -224,8 +257,8 @@ def invariants(features: Features) -> np.ndarray:
     >>> R = Rotation.from_rotvec(np.radians([4.0, -3.0, 20.0])).as_matrix()  # the camera turns by R
     >>> view_a, view_b = render(region, (96, 96), 120.0), render(region, (96, 96), 120.0, R)
     >>> fa, fb = rotation_features(view_a, 120.0), rotation_features(view_b, 120.0)
-    >>> from invpose.camera import invariants
-    >>> invariants(fa).shape, np.allclose(invariants(fa), invariants(fb), rtol=2e-3)
+    >>> from invpose.camera import rotation_invariants
+    >>> rotation_invariants(fa).shape, np.allclose(rotation_invariants(fa), rotation_invariants(fb), rtol=2e-3)
     ((7,), True)
     """
     a, B = features.a, features.B
@@ -233,6 +266,43 @@ def invariants(features: Features) -> np.ndarray:
     return np.array(
         [features.C, a @ a, np.trace(B), np.trace(B2), np.trace(B2 @ B), a @ B @ a, a @ B2 @ a]
     )
+
+
+def invariants(features: Features) -> np.ndarray:
+    """Deprecated alias of :func:`rotation_invariants` (the name clashed with :func:`invpose.invariants`).
+
+    .. deprecated:: 0.1.0
+       Use :func:`invpose.camera.rotation_invariants`; this alias emits a :class:`DeprecationWarning`.
+
+    Parameters
+    ----------
+    features : Features
+        From :func:`rotation_features`.
+
+    Returns
+    -------
+    ndarray of shape (7,)
+        :func:`rotation_invariants` of ``features``.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> from invpose.camera import invariants, rotation_features, rotation_invariants
+    >>> from invpose.camera.synthetic import ellipse_region, render
+    >>> f = rotation_features(render(ellipse_region((31.5, 31.5), (12.0, 6.0), 0.3), (64, 64), 100.0), 100.0)
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     old = invariants(f)
+    >>> bool((old == rotation_invariants(f)).all()), caught[0].category.__name__
+    (True, 'DeprecationWarning')
+    """
+    warnings.warn(
+        "invpose.camera.invariants is deprecated; use invpose.camera.rotation_invariants "
+        "(invpose.invariants is the 3-D moment invariants)",
+        DeprecationWarning,
+        stacklevel=2,
+    )
+    return rotation_invariants(features)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -355,7 +425,7 @@ def rotation_features(
     order: int = 3,
     background=None,
 ) -> Features:
-    """Kanatani's features ``C, a, B`` (eqs. 6.3, 6.5, 6.7) and the weight-3 tensor (C.22).
+    """Kanatani's features ``C, a, B`` (Kanatani (1987), eqs. (6.3), (6.5), (6.7)) and the weight-3 tensor (C.22).
 
     Parameters
     ----------
@@ -385,6 +455,11 @@ def rotation_features(
     ------
     InputError
         Not 2-D, NaN/inf, negative values, non-positive focal length, or an all-zero image.
+
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and Image
+       Processing 39(3), 328-354, 1987, eqs. (5.12), (6.3), (6.5), (6.7), (C.22).
 
     Examples
     --------

@@ -1,6 +1,6 @@
 """Points, lines and 3-vectors on the image plane under camera rotation.
 
-Source: 001_5f55b09f299bd8cb.txt (Kanatani 1987): Thm 1 (eq. 2.2) points, Thm 2 (eq. 2.8) lines,
+Source: Kanatani (1987): Thm 1 (eq. 2.2) points, Thm 2 (eq. 2.8) lines,
 Lemma 2 (point of a vector), Lemma 3 (line of a vector), Appendix A (duality and conjugacy).
 Image coordinates are measured from the principal point (x right, y down), focal length ``f``.
 
@@ -40,7 +40,7 @@ def _xy(points: np.ndarray) -> np.ndarray:
 
 
 def vector_from_point(points: np.ndarray, f: float) -> np.ndarray:
-    """3-vectors ``(x, y, f)`` (..., 3) of image points (..., 2) (inverse of Lemma 2).
+    """3-vectors ``(x, y, f)`` (..., 3) of image points (..., 2) (inverse of Kanatani's Lemma 2).
 
     Parameters
     ----------
@@ -53,6 +53,11 @@ def vector_from_point(points: np.ndarray, f: float) -> np.ndarray:
     -------
     ndarray of shape (..., 3)
 
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and Image
+       Processing 39(3), 328-354, 1987, Lemma 2.
+
     Examples
     --------
     >>> from invpose.camera import vector_from_point
@@ -64,7 +69,7 @@ def vector_from_point(points: np.ndarray, f: float) -> np.ndarray:
 
 
 def point_from_vector(v: np.ndarray, f: float) -> np.ndarray:
-    """Lemma 2: the point ``(f a / c, f b / c)`` (..., 2) of a 3-vector ``(a, b, c)`` (c = 0: at infinity).
+    """Kanatani's Lemma 2: the point ``(f a / c, f b / c)`` (..., 2) of a 3-vector ``(a, b, c)`` (c = 0: at infinity).
 
     Parameters
     ----------
@@ -78,6 +83,11 @@ def point_from_vector(v: np.ndarray, f: float) -> np.ndarray:
     ndarray of shape (..., 2)
         Image points; ``inf``/``nan`` for ``c = 0``.
 
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and Image
+       Processing 39(3), 328-354, 1987, Lemma 2.
+
     Examples
     --------
     >>> from invpose.camera import point_from_vector
@@ -90,7 +100,7 @@ def point_from_vector(v: np.ndarray, f: float) -> np.ndarray:
 
 
 def line_from_vector(v: np.ndarray, f: float) -> np.ndarray:
-    """Lemma 3: the line ``a : b : f c`` (..., 3), i.e. ``a x + b y + f c = 0``, of a 3-vector.
+    """Kanatani's Lemma 3: the line ``a : b : f c`` (..., 3), i.e. ``a x + b y + f c = 0``, of a 3-vector.
 
     Parameters
     ----------
@@ -104,6 +114,11 @@ def line_from_vector(v: np.ndarray, f: float) -> np.ndarray:
     ndarray of shape (..., 3)
         Line coefficients ``(A, B, C)`` of ``A x + B y + C = 0``.
 
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and Image
+       Processing 39(3), 328-354, 1987, Lemma 3.
+
     Examples
     --------
     >>> from invpose.camera import line_from_vector
@@ -115,7 +130,7 @@ def line_from_vector(v: np.ndarray, f: float) -> np.ndarray:
 
 
 def vector_from_line(line: np.ndarray, f: float) -> np.ndarray:
-    """The 3-vector ``(A, B, C / f)`` of the line ``A x + B y + C = 0`` (eq. 2.9).
+    """The 3-vector ``(A, B, C / f)`` of the line ``A x + B y + C = 0`` (Kanatani (1987), eq. (2.9)).
 
     Parameters
     ----------
@@ -128,6 +143,11 @@ def vector_from_line(line: np.ndarray, f: float) -> np.ndarray:
     -------
     ndarray of shape (..., 3)
 
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and Image
+       Processing 39(3), 328-354, 1987, eq. (2.9).
+
     Examples
     --------
     >>> from invpose.camera import vector_from_line
@@ -139,7 +159,7 @@ def vector_from_line(line: np.ndarray, f: float) -> np.ndarray:
 
 
 def rotate_points(points: np.ndarray, R: np.ndarray, f: float) -> np.ndarray:
-    """001_5f55b09f299bd8cb.txt Thm 1, eq. (2.2): where points (..., 2) are seen after the camera turns by ``R``.
+    """Where points (..., 2) are seen after the camera turns by ``R`` (Kanatani (1987), Thm 1, eq. (2.2)).
 
     ``x' = f (r11 x + r21 y + r31 f) / (r13 x + r23 y + r33 f)``, ``y' = f (r12 x + ...) / (...)``,
     i.e. the point of ``R^T (x, y, f)``.
@@ -157,6 +177,11 @@ def rotate_points(points: np.ndarray, R: np.ndarray, f: float) -> np.ndarray:
     -------
     ndarray of shape (..., 2)
 
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and Image
+       Processing 39(3), 328-354, 1987, Thm 1, eq. (2.2).
+
     Examples
     --------
     >>> import numpy as np
@@ -172,7 +197,7 @@ def rotate_points(points: np.ndarray, R: np.ndarray, f: float) -> np.ndarray:
 
 
 def rotate_lines(lines: np.ndarray, R: np.ndarray, f: float) -> np.ndarray:
-    """001_5f55b09f299bd8cb.txt Thm 2, eq. (2.8): the line ``A : B : C`` (..., 3) after the camera turns by ``R``.
+    """The line ``A : B : C`` (..., 3) after the camera turns by ``R`` (Kanatani (1987), Thm 2, eq. (2.8)).
 
     ``A' : B' : C' = r11 A + r21 B + r31 C/f : r12 A + r22 B + r32 C/f : f (r13 A + r23 B) + r33 C``.
 
@@ -189,6 +214,11 @@ def rotate_lines(lines: np.ndarray, R: np.ndarray, f: float) -> np.ndarray:
     -------
     ndarray of shape (..., 3)
         Line coefficients (up to scale) in the turned camera.
+
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and Image
+       Processing 39(3), 328-354, 1987, Thm 2, eq. (2.8).
 
     Examples
     --------
@@ -207,9 +237,9 @@ def rotate_lines(lines: np.ndarray, R: np.ndarray, f: float) -> np.ndarray:
 
 
 def dual_point(line: np.ndarray, f: float) -> np.ndarray:
-    """App. A (A.2): the point dual to the line ``A x + B y + C = 0`` (..., 3): the point of its vector.
+    """Kanatani's App. A (A.2): the point dual to the line ``A x + B y + C = 0`` (..., 3): the point of its vector.
 
-    001_5f55b09f299bd8cb.txt App. A, eq. (A.2). For ``x cos t + y sin t = d``
+    Kanatani (1987), App. A, eq. (A.2). For ``x cos t + y sin t = d``
     this is ``(-(f^2/d) cos t, -(f^2/d) sin t)``.
 
     Parameters
@@ -223,6 +253,11 @@ def dual_point(line: np.ndarray, f: float) -> np.ndarray:
     -------
     ndarray of shape (..., 2)
 
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and Image
+       Processing 39(3), 328-354, 1987, App. A, eq. (A.2).
+
     Examples
     --------
     >>> from invpose.camera import dual_point
@@ -233,9 +268,9 @@ def dual_point(line: np.ndarray, f: float) -> np.ndarray:
 
 
 def dual_line(points: np.ndarray, f: float) -> np.ndarray:
-    """App. A: the line (..., 3) dual to a point: the line of its vector, ``x X + y Y + f^2 = 0``.
+    """Kanatani's App. A: the line (..., 3) dual to a point: the line of its vector, ``x X + y Y + f^2 = 0``.
 
-    001_5f55b09f299bd8cb.txt App. A.
+    Kanatani (1987), App. A.
 
     Parameters
     ----------
@@ -249,6 +284,11 @@ def dual_line(points: np.ndarray, f: float) -> np.ndarray:
     ndarray of shape (..., 3)
         Line coefficients ``(X, Y, f^2)``.
 
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and Image
+       Processing 39(3), 328-354, 1987, App. A.
+
     Examples
     --------
     >>> from invpose.camera import dual_line, dual_point
@@ -261,9 +301,9 @@ def dual_line(points: np.ndarray, f: float) -> np.ndarray:
 
 
 def conjugate_point(point: np.ndarray, line: np.ndarray, f: float) -> np.ndarray:
-    """App. A: the point Q on ``line`` conjugate to ``point`` P (on the line): vectors orthogonal.
+    """Kanatani's App. A: the point Q on ``line`` conjugate to ``point`` P (on the line): vectors orthogonal.
 
-    001_5f55b09f299bd8cb.txt App. A.
+    Kanatani (1987), App. A (its printed distance ``f^2 / |PH|`` holds only for ``|OH| = 0``).
 
     Q = the intersection of ``line`` with the dual line of P. With H the foot of the perpendicular from
     the origin, Q is on the other side of H at distance ``(f^2 + |OH|^2) / |PH|``.
@@ -282,6 +322,11 @@ def conjugate_point(point: np.ndarray, line: np.ndarray, f: float) -> np.ndarray
     ndarray of shape (..., 2)
         The conjugate point Q.
 
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and Image
+       Processing 39(3), 328-354, 1987, App. A.
+
     Examples
     --------
     >>> import numpy as np
@@ -297,7 +342,7 @@ def conjugate_point(point: np.ndarray, line: np.ndarray, f: float) -> np.ndarray
 
 
 def axes_from_point_and_line(point: np.ndarray, line: np.ndarray, f: float) -> np.ndarray:
-    """App. A / Thm 4: the three principal axes from the point P3 and a line l1 through it.
+    """Kanatani's App. A / Thm 4: the three principal axes from the point P3 and a line l1 through it.
 
     Returns
     -------
@@ -313,6 +358,11 @@ def axes_from_point_and_line(point: np.ndarray, line: np.ndarray, f: float) -> n
         A line l1 through P3, coefficients ``(A, B, C)``.
     f : float
         Focal length.
+
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and Image
+       Processing 39(3), 328-354, 1987, Thm 4 and App. A.
 
     Examples
     --------

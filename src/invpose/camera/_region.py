@@ -1,6 +1,6 @@
 """Separating a region from its background in a real image: the weight ``F(x, y)`` of Kanatani's features.
 
-Kanatani's features (001_5f55b09f299bd8cb.txt eqs. 6.3-6.7) are linear in an image ``F(x, y)`` that
+Kanatani's features (Kanatani (1987), eqs. 6.3-6.7) are linear in an image ``F(x, y)`` that
 is zero off the object. A photograph is not zero there: the background has a level (a black that is
 1, not 0), noise and compression artefacts, and over a whole frame these add up to more weight than
 the region (two views then give the rotation of the frame, ~110 deg off). The two views' gain
@@ -88,6 +88,17 @@ class RegionModel:
         Fraction of the region's bright pixels (``I - level > 0.3 scale``) at the top value.
     kept_fraction : float
         Fraction of the image's pixels on the support.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera import estimate_region_model
+    >>> from invpose.camera.synthetic import ellipse_region, render
+    >>> coverage = render(ellipse_region((31.5, 31.5), (12.0, 6.0), 0.3), (64, 64), 100.0)
+    >>> photo = np.round(20 + 200 * coverage).astype(np.uint8)  # 8-bit, background 20, no noise
+    >>> model = estimate_region_model(photo)
+    >>> model.level, model.top, bool(np.allclose(model.weights(photo)[coverage == 1.0], 200.0 / model.scale))
+    (20.0, 255.0, True)
     """
 
     level: float
@@ -170,7 +181,7 @@ def estimate_region_model(
     border : int, optional
         Width of the border ring in pixels; default ``max(2, min(H, W) // 64)``.
     focal : float, optional
-        Focal length in pixels: the scale is then a mean under the invariant measure (eq. 5.12).
+        Focal length in pixels: the scale is then a mean under the invariant measure (Kanatani (1987), eq. (5.12)).
     principal_point : (cx, cy), optional
         Default the image centre.
 
@@ -182,6 +193,11 @@ def estimate_region_model(
     ------
     InputError
         Not 2-D, not finite, or no pixel stands out of the background noise.
+
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and Image
+       Processing 39(3), 328-354, 1987, Sec. 1 (the object inside the frame), eq. (5.12) (the invariant measure).
 
     Examples
     --------
@@ -253,15 +269,23 @@ def pair_models(
     Parameters
     ----------
     image_a, image_b : ndarray of shape (H, W)
+        The two views (gray images).
     focal : float
         Focal length in pixels (the scale and the quantiles are under the invariant measure).
     principal_point : (cx, cy), optional
+        Default the image centre; a pair ``((cx, cy), (cx_b, cy_b))`` gives one per view.
     background : "auto", float, (a, b) or None
         Per view: ``"auto"`` (border ring), a level, or ``None`` (raw values: no model).
 
     Returns
     -------
     (RegionModel or None, RegionModel or None)
+        One model per view (``None`` where ``background`` is ``None`` for it).
+
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and Image
+       Processing 39(3), 328-354, 1987, eq. (5.12) (the invariant measure).
 
     Examples
     --------

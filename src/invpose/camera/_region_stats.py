@@ -4,7 +4,7 @@ The image measurements behind :func:`invpose.camera.estimate_region_model` (see 
 ``_region``): the border ring, the one-sided noise estimate ``sqrt(2 pi) E[max(x - b, 0)]``, the
 quantization step and top value of integer data, the Gaussian smoothing (sd 2 px) and the support's
 morphology (pieces of >= 9 pixels, closed, holes filled, dilated by one pixel), the invariant measure
-``r^-3`` (001_5f55b09f299bd8cb.txt eq. 5.12) and weighted quantiles under it.
+``r^-3`` (Kanatani (1987), eq. (5.12)) and weighted quantiles under it.
 """
 
 from __future__ import annotations
@@ -68,7 +68,7 @@ def _integer_top(img: np.ndarray) -> tuple[float, float | None]:
 
 
 def _rho(shape: tuple[int, int], focal: float, pp: tuple[float, float] | None) -> np.ndarray:
-    """Invariant measure r^-3 (001 eq. 5.12) at the pixel centres, shape (H, W)."""
+    """Invariant measure r^-3 (Kanatani (1987), eq. (5.12)) at the pixel centres, shape (H, W)."""
     H, W = shape
     cx, cy = ((W - 1) / 2.0, (H - 1) / 2.0) if pp is None else pp
     x = np.arange(W) - cx

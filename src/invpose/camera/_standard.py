@@ -1,4 +1,4 @@
-"""Kanatani's standard position of a region (001_5f55b09f299bd8cb.txt Sec. 8), private.
+"""Kanatani's standard position of a region (Kanatani (1987), Sec. 8), private.
 
 The camera rotation that makes ``R^T B R`` diagonal (the largest principal value last, the mean
 direction in front), with the half-turn about the optical axis fixed by the weight-3 tensor. The public
@@ -34,7 +34,25 @@ class StandardPosition:
     features : Features
         The features after that rotation.
     degenerate : bool
+        True when two principal values are equal or the region is symmetric (the rotation is undetermined).
     reason : str
+        Why it is degenerate ("" otherwise).
+
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and
+       Image Processing 39(3), 328-354, 1987, Sec. 8.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera import rotation_features, standard_position
+    >>> from invpose.camera.synthetic import polygon_region, render
+    >>> region = polygon_region(np.array([[-20.0, -10.0], [25.0, -15.0], [15.0, 20.0], [-10.0, 18.0]]) + 47.5)
+    >>> sp = standard_position(rotation_features(render(region, (96, 96), 120.0), 120.0))
+    >>> B = sp.features.B
+    >>> sp.degenerate, bool(np.allclose(B, np.diag(np.diag(B)), atol=1e-12 * np.abs(B).max()))  # B diagonal
+    (False, True)
     """
 
     rotation: np.ndarray
@@ -45,7 +63,7 @@ class StandardPosition:
 
 
 def standard_position(features: Features, *, eig_tol: float = 2e-3) -> StandardPosition:
-    """The camera rotation to Kanatani's standard position (001_5f55b09f299bd8cb.txt Sec. 8).
+    """The camera rotation to Kanatani's standard position (Kanatani (1987), Sec. 8).
 
     Parameters
     ----------
@@ -57,6 +75,11 @@ def standard_position(features: Features, *, eig_tol: float = 2e-3) -> StandardP
     Returns
     -------
     StandardPosition
+
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and Image
+       Processing 39(3), 328-354, 1987, Sec. 8.
 
     Examples
     --------
@@ -105,7 +128,7 @@ def standard_position_image(
     *,
     interp: str = "bilinear",
 ) -> tuple[np.ndarray, StandardPosition]:
-    """The image warped to the standard position (001_5f55b09f299bd8cb.txt Sec. 8), and the :class:`StandardPosition`.
+    """The image warped to the standard position (Kanatani (1987), Sec. 8) and its :class:`StandardPosition`.
 
     Parameters
     ----------
@@ -123,6 +146,11 @@ def standard_position_image(
     warped : ndarray of shape (H, W)
         The image after the camera turned by ``position.rotation``.
     position : StandardPosition
+
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and Image
+       Processing 39(3), 328-354, 1987, Sec. 8.
 
     Examples
     --------

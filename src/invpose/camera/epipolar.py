@@ -2,14 +2,15 @@
 
 Convention (``ARCHITECTURE.md``): two views with relative pose ``X2 = R X1 + t`` (camera-1 coordinates
 to camera-2 coordinates), ``P1 = K1 [I | 0]``, ``P2 = K2 [R | t]``, pixels ``x = (u, v, 1)`` with u right
-and v down. The fundamental matrix satisfies ``x2^T F x1 = 0`` (003_2abb75e2e728e145.txt eq. 4.11, with
+and v down. The fundamental matrix satisfies ``x2^T F x1 = 0`` (Rosenhahn (1999), eq. 4.11, with
 the roles of the images named explicitly here), so ``F x1`` is the epipolar line in image 2, ``F e1 = 0``
 and ``F^T e2 = 0``. For a known motion ``F = K2^-T [t]_x R K1^-1`` (eq. 4.161 / 5.2; the thesis writes
 the transposed pair ``m'^T F m`` with ``F = K^-T E K'^-1``).
 
-Estimation: Hartley's normalised 8-point algorithm with rank-2 enforcement, refinement by minimising
-the symmetric epipolar distance (eq. 5.3) over a rank-2 (orthonormal) parametrisation, and RANSAC for
-outliers through OpenCV's USAC (``cv2.USAC_MAGSAC``) when OpenCV is installed.
+Estimation: Hartley's normalised 8-point algorithm with rank-2 enforcement (Hartley (1997), "In defense
+of the eight-point algorithm"), refinement by minimising the symmetric epipolar distance (Rosenhahn
+(1999), eq. 5.3) over a rank-2 (orthonormal) parametrisation (Bartoli and Sturm (2004)), and RANSAC for
+outliers through OpenCV's USAC (``cv2.USAC_MAGSAC``, MAGSAC++) when OpenCV is installed.
 """
 
 from __future__ import annotations
@@ -73,6 +74,10 @@ def normalization_matrix(x: np.ndarray) -> np.ndarray:
     ndarray of shape (3, 3)
         ``T`` acting on homogeneous pixels.
 
+    References
+    ----------
+    .. [1] R. I. Hartley, "In defense of the eight-point algorithm", IEEE Trans. PAMI 19(6), 580-593, 1997.
+
     Examples
     --------
     >>> import numpy as np
@@ -118,7 +123,7 @@ def enforce_rank2(F: np.ndarray) -> np.ndarray:
 
 
 def eight_point(x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
-    """Normalised 8-point algorithm with rank-2 enforcement (Hartley 1995, ref. [14] of 003).
+    """Normalised 8-point algorithm with rank-2 enforcement (Hartley (1997)).
 
     Parameters
     ----------
@@ -129,6 +134,10 @@ def eight_point(x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (3, 3)
         ``F`` with ``x2^T F x1 = 0``, rank 2, unit Frobenius norm.
+
+    References
+    ----------
+    .. [1] R. I. Hartley, "In defense of the eight-point algorithm", IEEE Trans. PAMI 19(6), 580-593, 1997.
 
     Examples
     --------
@@ -171,6 +180,11 @@ def epipolar_distances(F: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> tuple[n
     -------
     d2, d1 : ndarray of shape (N,)
 
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eq. (5.3).
+
     Examples
     --------
     >>> import numpy as np
@@ -193,7 +207,7 @@ def epipolar_distances(F: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> tuple[n
 
 
 def symmetric_epipolar_distance(F: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
-    """``d(x2, F x1)^2 + d(x1, F^T x2)^2`` per correspondence (N,), 003_2abb75e2e728e145.txt eq. (5.3).
+    """``d(x2, F x1)^2 + d(x1, F^T x2)^2`` per correspondence (N,) (Rosenhahn (1999), eq. (5.3)).
 
     Parameters
     ----------
@@ -206,6 +220,11 @@ def symmetric_epipolar_distance(F: np.ndarray, x1: np.ndarray, x2: np.ndarray) -
     -------
     ndarray of shape (N,)
         Squared pixels.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eq. (5.3).
 
     Examples
     --------
@@ -242,6 +261,11 @@ def sampson_residuals(F: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarr
     -------
     ndarray of shape (N,)
 
+    References
+    ----------
+    .. [1] P. D. Sampson, "Fitting conic sections to 'very scattered' data: an iterative refinement of the Bookstein
+       algorithm", Computer Graphics and Image Processing 18(1), 97-108, 1982.
+
     Examples
     --------
     >>> import numpy as np
@@ -265,7 +289,7 @@ def sampson_residuals(F: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarr
 def refine_fundamental(F0: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
     """Minimise the symmetric epipolar distance (eq. 5.3) over rank-2 matrices, starting from ``F0``.
 
-    The distance is 003_2abb75e2e728e145.txt eq. (5.3).
+    The distance is Rosenhahn (1999), eq. (5.3).
 
     Orthonormal parametrisation (Bartoli & Sturm): ``F = U diag(1, s, 0) V^T`` with ``U, V`` in SO(3)
     updated by rotation vectors; 7 parameters, rank 2 at every step. Levenberg-Marquardt (scipy).
@@ -281,6 +305,13 @@ def refine_fundamental(F0: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.nda
         Start (e.g. from :func:`eight_point`).
     x1, x2 : ndarray of shape (N, 2), N >= 8
         Corresponding pixels.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eq. (5.3).
+    .. [2] A. Bartoli, P. Sturm, "Nonlinear estimation of the fundamental matrix with minimal parameters", IEEE Trans.
+       PAMI 26(3), 426-432, 2004.
 
     Examples
     --------
@@ -331,6 +362,17 @@ class FundamentalEstimate:
         Correspondences kept (all True without RANSAC).
     rms : float
         RMS symmetric epipolar distance per image (pixels) over the inliers.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.epipolar import estimate_fundamental
+    >>> from invpose.camera.selfcalib.simulate import motion_about, synthetic_pair
+    >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> pair = synthetic_pair(K, *motion_about("xy", [10.0, 20.0], [1.0, 0.2, 0.1]), 50, rng=np.random.default_rng(0))
+    >>> est = estimate_fundamental(pair.x1, pair.x2, ransac=False)
+    >>> est.F.shape, int(est.inliers.sum()), bool(est.rms < 1e-6)
+    ((3, 3), 50, True)
     """
 
     F: np.ndarray
@@ -347,7 +389,7 @@ def estimate_fundamental(
     confidence: float = 0.999,
     refine: bool = True,
 ) -> FundamentalEstimate:
-    """Robust ``F``: RANSAC (OpenCV USAC-MAGSAC++), normalised 8-point on the inliers, refinement (5.3).
+    """Robust ``F``: RANSAC (OpenCV USAC-MAGSAC++), normalised 8-point on the inliers, refinement (eq. 5.3).
 
     Parameters
     ----------
@@ -366,6 +408,14 @@ def estimate_fundamental(
     -------
     FundamentalEstimate
         ``F`` (3, 3), the inlier mask (N,) and the RMS epipolar distance of the inliers (pixels).
+
+    References
+    ----------
+    .. [1] D. Barath, J. Noskova, M. Ivashechkin, J. Matas, "MAGSAC++, a fast, reliable and accurate robust estimator",
+       CVPR 2020.
+    .. [2] R. I. Hartley, "In defense of the eight-point algorithm", IEEE Trans. PAMI 19(6), 580-593, 1997.
+    .. [3] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eq. (5.3).
 
     Examples
     --------

@@ -8,9 +8,9 @@ centre with the image plane, so it works for complex points too (the absolute co
 
 References
 ----------
-.. [1] B. Rosenhahn, "Dreidimensionale Augenbewegungen und interne Kamerakalibrierung mit geometrischer
-   Algebra" (3-D eye movements and internal camera calibration with geometric algebra), diploma thesis,
-   Christian-Albrechts-Universitaet zu Kiel (1999).
+.. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+   Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Secs. 4.1, 4.2,
+   4.4.
 """
 
 from __future__ import annotations
@@ -39,10 +39,10 @@ __all__ = [
 ]
 
 # ---------------------------------------------------------------------------------------------
-# The pinhole camera in P^3 (003 Sec. 4.1, 4.2, 4.4)
+# The pinhole camera in P^3 (Rosenhahn (1999), Secs. 4.1, 4.2, 4.4)
 # ---------------------------------------------------------------------------------------------
 
-#: The five points of the absolute conic (003 eq. (4.58)): A, B, A', B', C' (rows), complex, W = 0.
+#: The five points of the absolute conic (Rosenhahn (1999), eq. (4.58)): A, B, A', B', C' (rows), complex, W = 0.
 ABSOLUTE_CONIC_POINTS = np.array(
     [[1, 1j, 0, 0], [1j, 1, 0, 0], [1j, 0, 1, 0], [1, 0, 1j, 0], [0, 1j, 1, 0]], dtype=complex
 )
@@ -51,12 +51,14 @@ ABSOLUTE_CONIC_POINTS.setflags(write=False)
 
 @dataclass(frozen=True)
 class PinholeCamera:
-    """A pinhole camera ``P = K [R | t]`` as objects of P^3 (003 Sec. 4.1).
+    """A pinhole camera ``P = K [R | t]`` as objects of P^3 (Rosenhahn (1999), Sec. 4.1).
 
     Attributes
     ----------
     K, R : ndarray of shape (3, 3)
+        Intrinsics (``K[2, 2] = 1``) and the world -> camera rotation.
     t : ndarray of shape (3,)
+        Translation, ``X_cam = R X + t``.
     centre : ndarray of shape (4,)
         The optical centre, the meet of the three planes of the rows of P (Lemma 2.9), scaled to
         ``W = 1``: ``(-R^-1 t, 1)``.
@@ -64,6 +66,21 @@ class PinholeCamera:
         Rows ``b1, b2, b3``: the pixel ``x = (u, v, w)`` is the point ``u b1 + v b2 + w b3`` of the
         image plane (the plane at depth 1 in front of the centre, ``Z_cam = 1``). ``b3`` is the pixel
         origin, ``b1, b2`` the directions (at infinity) of the pixel axes; ``P b_i = e_i``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 4.1,
+       eq. (4.6), Lemma 2.9.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera import p3camera as p3
+    >>> K = np.array([[800.0, 0.0, 320.0], [0.0, 800.0, 240.0], [0.0, 0.0, 1.0]])
+    >>> cam = p3.pinhole_camera(K, np.eye(3), [0.5, 0.0, 4.0])
+    >>> np.allclose(cam.centre, [-0.5, 0.0, -4.0, 1.0]), cam.matrix.shape  # the centre (-R^T t, 1)
+    (True, (3, 4))
     """
 
     K: np.ndarray
@@ -86,7 +103,7 @@ class PinholeCamera:
 def optical_centre(P: np.ndarray) -> np.ndarray:
     """The centre ``C`` (4,) of a camera (3, 4): the meet of its three row planes, ``P C = 0``.
 
-    ``C = p1 v p2 v p3`` (003 Lemma 2.9) with ``p_i = plane(P[i])``; the zero vector if the rows
+    ``C = p1 v p2 v p3`` (Rosenhahn (1999), Lemma 2.9) with ``p_i = plane(P[i])``; the zero vector if the rows
     are dependent (rank P < 3).
 
     Parameters
@@ -98,6 +115,11 @@ def optical_centre(P: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (4,)
         Homogeneous centre (not rescaled).
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Lemma 2.9.
 
     Examples
     --------
@@ -120,7 +142,7 @@ def optical_centre(P: np.ndarray) -> np.ndarray:
 def pinhole_camera(K: np.ndarray, R: np.ndarray | None = None, t: np.ndarray | None = None) -> PinholeCamera:
     """The :class:`PinholeCamera` of ``P = K [R | t]`` (``X_cam = R X + t``; R defaults to I, t to 0).
 
-    003_2abb75e2e728e145.txt Sec. 4.1, eq. (4.6).
+    Rosenhahn (1999), Sec. 4.1, eq. (4.6).
 
     ``K`` is checked by :func:`invpose.camera.selfcalib.absolute_conic.check_intrinsics` (scaled to
     ``K[2, 2] = 1``); ``R`` may be any invertible 3x3 matrix (a rotation in practice).
@@ -137,6 +159,11 @@ def pinhole_camera(K: np.ndarray, R: np.ndarray | None = None, t: np.ndarray | N
     Returns
     -------
     PinholeCamera
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 4.1, eq. (4.6).
 
     Examples
     --------
@@ -165,7 +192,7 @@ def image_coordinates(cam: PinholeCamera, Y) -> np.ndarray:
     """Homogeneous pixels (..., 3) of points ``Y`` of the image plane, by brackets with the centre.
 
     ``Y = y1 b1 + y2 b2 + y3 b3``, so ``y1 = [C Y b2 b3] / [C b1 b2 b3]`` (and cyclically): the
-    plane's own 3-brackets, taken as 4-brackets with the centre ``C`` off the plane (Lemma 2.7).
+    plane's own 3-brackets, taken as 4-brackets with the centre ``C`` off the plane (Rosenhahn (1999), Lemma 2.7).
 
     Parameters
     ----------
@@ -178,6 +205,11 @@ def image_coordinates(cam: PinholeCamera, Y) -> np.ndarray:
     -------
     ndarray of shape (..., 3)
         Homogeneous pixels ``y`` with ``Y = y1 b1 + y2 b2 + y3 b3``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Lemma 2.7.
 
     Examples
     --------
@@ -197,7 +229,7 @@ def image_coordinates(cam: PinholeCamera, Y) -> np.ndarray:
 
 
 def project(cam: PinholeCamera, X: np.ndarray) -> np.ndarray:
-    """Project ``X`` (..., 4) as the meet of the ray ``C ^ X`` with the image plane (003 Sec. 4.1).
+    """Project ``X`` (..., 4) as the meet of the ray ``C ^ X`` with the image plane (Rosenhahn (1999), Sec. 4.1).
 
     Returns homogeneous pixels (..., 3), equal to ``P X`` up to a factor (real or complex X). A point
     on the principal plane (depth 0) has a ray parallel to the image plane: its image is at infinity
@@ -214,6 +246,11 @@ def project(cam: PinholeCamera, X: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (..., 3)
         Homogeneous pixels.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 4.1.
 
     Examples
     --------
@@ -235,7 +272,7 @@ def project(cam: PinholeCamera, X: np.ndarray) -> np.ndarray:
 def epipole(cam: PinholeCamera, other: PinholeCamera) -> np.ndarray:
     """The epipole (3,) in ``cam``'s image: the meet of the baseline ``C ^ C'`` with its image plane.
 
-    003 Sec. 4.2, eq. (4.13): ``e = P C'``. Zero if the two centres coincide.
+    Rosenhahn (1999), Sec. 4.2, eq. (4.13): ``e = P C'``. Zero if the two centres coincide.
 
     Parameters
     ----------
@@ -246,6 +283,11 @@ def epipole(cam: PinholeCamera, other: PinholeCamera) -> np.ndarray:
     -------
     ndarray of shape (3,)
         Homogeneous pixel.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 4.2, eq. (4.13).
 
     Examples
     --------
@@ -264,9 +306,9 @@ def epipole(cam: PinholeCamera, other: PinholeCamera) -> np.ndarray:
 
 
 def absolute_conic_image(cam: PinholeCamera, points: np.ndarray = ABSOLUTE_CONIC_POINTS) -> np.ndarray:
-    """The image of the absolute conic from five of its points projected by meets (003 Sec. 4.4).
+    """The image of the absolute conic from five of its points projected by meets (Rosenhahn (1999), Sec. 4.4).
 
-    The seed's five complex points A, B, A', B', C' (4.58) (or any five points of ``Omega_inf``,
+    Rosenhahn's five complex points A, B, A', B', C' (4.58) (or any five points of ``Omega_inf``,
     (..., 5, 4)) are projected by :func:`project` and the conic through their images is
     :func:`invpose.ga.projective.conic_through_five_points` (the bracket form (2.168) = (4.56)). It
     equals ``omega = (K K^T)^-1`` (Lemma 4.1, eq. (4.9)) up to a factor, independent of R and t.
@@ -282,7 +324,13 @@ def absolute_conic_image(cam: PinholeCamera, points: np.ndarray = ABSOLUTE_CONIC
     cam : PinholeCamera
         The camera.
     points : ndarray of shape (..., 5, 4), complex
-        Five points of the absolute conic, default the seed's (4.58).
+        Five points of the absolute conic, default Rosenhahn's (4.58).
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 4.4, eqs. (4.9), (4.56),
+       (4.58), (2.168).
 
     Examples
     --------

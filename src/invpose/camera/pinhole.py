@@ -4,10 +4,12 @@ Conventions (``docs/conventions.md``, ``docs/camera.md``): image x to the right,
 at integer coordinates, principal point by default at ``((W-1)/2, (H-1)/2)``. ``P = K [R | t]`` maps a
 world point ``X`` (camera-1 frame for two views: ``X2 = R X1 + t``) to homogeneous pixels.
 
-Camera rotation (001_5f55b09f299bd8cb.txt Thm 1, eq. 2.2): when the camera turns by ``R`` (its axes
+Camera rotation (Kanatani (1987), Thm 1, eq. 2.2): when the camera turns by ``R`` (its axes
 in the old camera frame are the columns of ``R``), a scene ray seen as ``v = (x, y, f)`` in
 camera-centred coordinates is seen afterwards as proportional to ``R^T v``. In pixels this is the
 homography ``H = K R^T K^-1`` (:func:`rotation_homography`): ``p' ~ H p`` for ``p = (u, v, 1)``.
+``K`` and ``P`` are those of Rosenhahn (1999), Sec. 4.1, eqs. (4.3)-(4.7) (full references in
+``docs/references.md``).
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ def intrinsics(
 ) -> np.ndarray:
     """Calibration matrix ``K`` (3, 3).
 
-    The form of 003_2abb75e2e728e145.txt eqs. (4.3)-(4.4), written with positive focal lengths (image y
+    The form of Rosenhahn (1999), eqs. (4.3)-(4.4), written with positive focal lengths (image y
     down, as in the module's conventions).
 
     Parameters
@@ -48,6 +50,11 @@ def intrinsics(
     -------
     ndarray of shape (3, 3)
         ``[[f, skew, cx], [0, aspect f, cy], [0, 0, 1]]``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 4.1, eqs. (4.3)-(4.4).
 
     Examples
     --------
@@ -92,7 +99,7 @@ def default_principal_point(shape: tuple[int, ...]) -> tuple[float, float]:
 def projection_matrix(K: np.ndarray, R: np.ndarray | None = None, t: np.ndarray | None = None) -> np.ndarray:
     """``P = K [R | t]`` of shape (3, 4); ``R`` defaults to ``I``, ``t`` to zero.
 
-    003_2abb75e2e728e145.txt eq. (4.6).
+    Rosenhahn (1999), eq. (4.6).
 
     Parameters
     ----------
@@ -106,6 +113,11 @@ def projection_matrix(K: np.ndarray, R: np.ndarray | None = None, t: np.ndarray 
     Returns
     -------
     ndarray of shape (3, 4)
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 4.1, eq. (4.6).
 
     Examples
     --------
@@ -128,7 +140,7 @@ def projection_matrix(K: np.ndarray, R: np.ndarray | None = None, t: np.ndarray 
 def project(P: np.ndarray, X: np.ndarray) -> np.ndarray:
     """Project points ``X`` of shape (..., 3) (or homogeneous (..., 4)) with ``P`` (3, 4).
 
-    003_2abb75e2e728e145.txt eq. (4.7): ``x = P X``, then ``(x1 / x3, x2 / x3)``.
+    Rosenhahn (1999), eq. (4.7): ``x = P X``, then ``(x1 / x3, x2 / x3)``.
 
     Returns
     -------
@@ -141,6 +153,11 @@ def project(P: np.ndarray, X: np.ndarray) -> np.ndarray:
         Camera matrix.
     X : ndarray of shape (..., 3) or (..., 4)
         Points, Cartesian or homogeneous.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 4.1, eq. (4.7).
 
     Examples
     --------
@@ -165,7 +182,7 @@ def project(P: np.ndarray, X: np.ndarray) -> np.ndarray:
 def rotation_homography(K: np.ndarray, R: np.ndarray) -> np.ndarray:
     """Pixel homography of a camera rotation, ``H = K R^T K^-1`` (3, 3).
 
-    001_5f55b09f299bd8cb.txt Thm 1, eq. (2.2): the camera turns by ``R``; a ray ``v`` becomes ``R^T v``.
+    Kanatani (1987), Thm 1, eq. (2.2): the camera turns by ``R``; a ray ``v`` becomes ``R^T v``.
     A pixel ``p = (x, y, 1)`` of the first view is seen at ``H p`` (up to scale) in the second.
 
     Parameters
@@ -179,6 +196,11 @@ def rotation_homography(K: np.ndarray, R: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (3, 3)
         ``H = K R^T K^-1``.
+
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and Image
+       Processing 39(3), 328-354, 1987, Thm 1, eq. (2.2).
 
     Examples
     --------

@@ -1,6 +1,6 @@
 """The camera rotation between two views of one region, and the warp of a view by a camera rotation.
 
-Source: 001_5f55b09f299bd8cb.txt (Kanatani, CVGIP 1987) Sec. 7 (eq. 7.3, the overlap test). The
+Source: Kanatani (1987), Sec. 7 (eq. 7.3, the overlap test). The
 features (eqs. 6.3-6.7, C.22) are in :mod:`invpose.camera._features`, the centred quantities and the
 equivalence test (Thm 5) in :mod:`invpose.camera._equivalence` (re-exported here), the standard
 position (Sec. 8) in :mod:`invpose.camera._standard`; :mod:`invpose.camera` exports them all.
@@ -76,6 +76,25 @@ class CameraRotation:
     overlap : tuple of float or None
         Kanatani's overlap test (``sum min / sum max`` of the warped view a and view b) for the
         candidates, when the images were given and the choice was close.
+
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and
+       Image Processing 39(3), 328-354, 1987, Sec. 7, eq. (7.3).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.spatial.transform import Rotation
+    >>> from invpose.camera import estimate_camera_rotation, rotation_features
+    >>> from invpose.camera.synthetic import polygon_region, render
+    >>> region = polygon_region(np.array([[-20.0, -10.0], [25.0, -15.0], [15.0, 20.0], [-10.0, 18.0]]) + 47.5)
+    >>> R = Rotation.from_rotvec(np.radians([4.0, -3.0, 20.0])).as_matrix()
+    >>> fa = rotation_features(render(region, (96, 96), 120.0), 120.0)
+    >>> fb = rotation_features(render(region, (96, 96), 120.0, R), 120.0)
+    >>> est = estimate_camera_rotation(fa, fb)
+    >>> est.rotation.shape, est.case, len(est.candidates), bool(est.residual < 0.01)
+    ((3, 3), 'distinct', 4, True)
     """
 
     rotation: np.ndarray
@@ -252,7 +271,7 @@ def estimate_camera_rotation(
     parallel_tol: float = 0.05,
     margin_tol: float = 3.0,
 ) -> CameraRotation:
-    """Camera rotation between two views of one region (001_5f55b09f299bd8cb.txt Sec. 7, eq. (7.3)).
+    """Camera rotation between two views of one region (Kanatani (1987), Sec. 7, eq. (7.3)).
 
     Cases (with the eigenvalues of B ascending, ``sigma_3`` the largest):
 
@@ -288,6 +307,11 @@ def estimate_camera_rotation(
     Returns
     -------
     CameraRotation
+
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and Image
+       Processing 39(3), 328-354, 1987, Sec. 7, eq. (7.3), and App. C, eq. (C.22) (the weight-3 tensor).
 
     Examples
     --------
@@ -333,7 +357,7 @@ def _refine(R0: np.ndarray, ca: _Centred, cb: _Centred, S: float) -> np.ndarray:
 def camera_rotation(features_a: Features, features_b: Features, *, strict: bool = False) -> np.ndarray:
     """Rotation matrix (3, 3) by which the camera turned from view a to view b.
 
-    001_5f55b09f299bd8cb.txt Sec. 7.
+    Kanatani (1987), Sec. 7.
 
     See :func:`estimate_camera_rotation` for the cases, the degenerate flag and the residual; with
     ``strict=True`` an undetermined rotation raises :class:`~invpose.errors.DegenerateError`.
@@ -353,6 +377,11 @@ def camera_rotation(features_a: Features, features_b: Features, *, strict: bool 
     ------
     DegenerateError
         With ``strict=True``, when the rotation is undetermined.
+
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and Image
+       Processing 39(3), 328-354, 1987, Sec. 7.
 
     Examples
     --------
@@ -388,7 +417,7 @@ def warp_camera_rotation(
 ) -> np.ndarray:
     """The image seen after the camera turns by ``rotation``: warp by ``K R^T K^-1``.
 
-    001_5f55b09f299bd8cb.txt Thm 1, eq. (2.2).
+    Kanatani (1987), Thm 1, eq. (2.2).
 
     Parameters
     ----------
@@ -410,6 +439,11 @@ def warp_camera_rotation(
     Returns
     -------
     ndarray of shape output_shape (+ (C,)), float64
+
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and Image
+       Processing 39(3), 328-354, 1987, Thm 1, eq. (2.2).
 
     Examples
     --------

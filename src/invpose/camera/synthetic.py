@@ -2,7 +2,7 @@
 
 A region (optionally textured) is drawn on the image plane of a *reference* camera, in that camera's
 pixel coordinates; it stands for the scene rays through it. :func:`render` shows it to a camera that
-has turned by ``R`` (001_5f55b09f299bd8cb.txt Thm 1: a reference ray ``v`` is seen as ``R^T v``), so
+has turned by ``R`` (Kanatani (1987), Thm 1: a reference ray ``v`` is seen as ``R^T v``), so
 the new pixel ``p'`` sees the reference pixel ``K R K^-1 p'`` (when that ray is in front of the
 reference camera). Each pixel is supersampled on an ``s x s`` grid: the value is the coverage
 (times the texture), i.e. an anti-aliased image rendered from the analytic region, not a warp of
@@ -37,6 +37,14 @@ class PlaneRegion:
         Gray texture, bilinearly interpolated, with texture pixel ``(0, 0)`` at ``texture_origin``.
     texture_origin : tuple of float
         Reference-plane position of texture pixel (0, 0).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.synthetic import ellipse_region
+    >>> region = ellipse_region((31.5, 31.5), (12.0, 6.0))
+    >>> region.kind, region.inside(np.array([[31.5, 31.5], [50.0, 31.5]])).tolist()
+    ('ellipse', [True, False])
     """
 
     kind: str
@@ -172,6 +180,11 @@ def render(
     -------
     ndarray of shape (H, W), float64
         Mean scene value over each pixel square (coverage for an untextured region).
+
+    References
+    ----------
+    .. [1] K. Kanatani, "Camera rotation invariance of image characteristics", Computer Vision, Graphics, and Image
+       Processing 39(3), 328-354, 1987, Thm 1, eq. (2.2).
 
     Examples
     --------

@@ -1,4 +1,4 @@
-"""Listing's law for eyes and camera heads (003_2abb75e2e728e145.txt ch. 3); see ``docs/listing.md``.
+"""Listing's law for eyes and camera heads (Rosenhahn (1999), Ch. 3); see ``docs/listing.md``.
 
 Quaternions are scalar first ``(w, x, y, z)`` and active (eye frame -> head frame); the gaze at the
 reference orientation is ``c_s = (1, 0, 0)``.
@@ -13,6 +13,11 @@ reference orientation is ``c_s = (1, 0, 0)``.
 * :mod:`~invpose.eye.fixations` -- :func:`average_fixations`: samples to fixations (I-VT);
 * :mod:`~invpose.eye.simulate` -- :func:`simulate_listing`, :func:`simulate_recording`;
 * :mod:`~invpose.eye.plot` -- the figures (needs matplotlib, the ``[plot]`` extra).
+
+Source (see ``docs/references.md``): B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und
+Berechnung der internen Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel,
+1999, Ch. 3 (Listing's law, binocular heads, the curved Listing plane) and Sec. 2.1-2.5 (quaternions,
+rotors, motors).
 """
 
 from __future__ import annotations

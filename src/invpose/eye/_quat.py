@@ -24,7 +24,7 @@ from ..rotations import (
 #: The reference gaze direction in the eye frame: the thesis' start position ``c_s = (1, 0, 0)``.
 C_S = np.array([1.0, 0.0, 0.0])
 
-#: Hamilton product ``q p`` ("q after p"), 003 eq. (2.26).
+#: Hamilton product ``q p`` ("q after p"), Rosenhahn (1999), eq. (2.26).
 qmul = quaternion_product
 #: Conjugate, the inverse of a unit quaternion.
 qconj = quaternion_conjugate
@@ -34,7 +34,7 @@ qnormalize = as_quaternion
 qrotate = quaternion_apply
 #: Unit quaternion of the rotation by ``angle`` (radians) about ``axis``.
 qaxis_angle = quaternion_from_axis_angle
-#: Gibbs (rotation) vector ``tan(theta/2) n``, 003 eq. (2.12).
+#: Gibbs (rotation) vector ``tan(theta/2) n``, Rosenhahn (1999), eq. (2.12).
 gibbs = gibbs_from_quaternion
 
 
@@ -47,7 +47,7 @@ def pure(v: np.ndarray) -> np.ndarray:
 def geodesic(c: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Unit quaternion of the shortest rotation carrying direction ``c`` onto ``b`` (..., 3).
 
-    003_2abb75e2e728e145.txt Lemma 2.4, eqs. (2.44)/(2.56): ``R = (1 + b c) / |1 + b c|``, the
+    Rosenhahn (1999), Lemma 2.4, eqs. (2.44)/(2.56): ``R = (1 + b c) / |1 + b c|``, the
     quaternion ``(1 + b.c, c x b)`` normalized (:func:`invpose.rotations.rotor_between`).
 
     Raises

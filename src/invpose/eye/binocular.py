@@ -1,4 +1,4 @@
-"""Binocular camera heads (003_2abb75e2e728e145.txt Sec. 3.2.2): which rotations occur between cameras.
+"""Binocular camera heads (Rosenhahn (1999), Sec. 3.2.2): which rotations occur between cameras.
 
 Two heads:
 
@@ -37,6 +37,18 @@ class AdmissibleRotations:
         Orthonormal columns spanning the subspace (``k = 2``: a plane, ``k = 1``: an axis).
     kind : str
         ``"plane"`` (Listing head) or ``"axis"`` (common-tilt head).
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 3.2.2.
+
+    Examples
+    --------
+    >>> from invpose.eye import listing_head_rotations
+    >>> plane = listing_head_rotations([1.0, 0.0, 0.0])  # the left camera at the start position
+    >>> plane.kind, plane.dimension, bool(plane.contains([0.9, 0.0, 0.3, 0.0]))  # a turn about y: admissible
+    ('plane', 2, True)
     """
 
     basis: np.ndarray
@@ -71,6 +83,19 @@ class HeadPose:
         ``R`` with ``X_right = R X_left + t`` in camera coordinates (ARCHITECTURE two-view convention).
     translation : ndarray of shape (3,)
         ``t = R_R^T (c_L - c_R)`` for camera centres ``c_L, c_R`` in the head frame.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 3.2.2.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.eye import listing_head_pose
+    >>> head = listing_head_pose([1.0, 0.0, 0.0], [1.0, 0.0, 0.0])  # both cameras at the start position
+    >>> np.allclose(head.rotation, np.eye(3)), head.translation.tolist()
+    (True, [0.0, 1.0, 0.0])
     """
 
     left: np.ndarray
@@ -83,7 +108,7 @@ class HeadPose:
 def listing_head_rotations(gaze_left: np.ndarray, c_s: np.ndarray = C_S) -> AdmissibleRotations:
     """Rotations between the cameras of a Listing head whose left camera looks along ``gaze_left``.
 
-    003 Sec. 3.2.2 with (3.15)/(3.20): the plane through the origin with normal ``c_s + gaze_left``
+    Rosenhahn (1999), Sec. 3.2.2 with (3.15)/(3.20): the plane through the origin with normal ``c_s + gaze_left``
     (the left camera's displacement plane, turned by half the gaze angle).
 
     Parameters
@@ -97,6 +122,11 @@ def listing_head_rotations(gaze_left: np.ndarray, c_s: np.ndarray = C_S) -> Admi
     -------
     AdmissibleRotations
         ``kind == "plane"``, ``basis`` of shape (3, 2).
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 3.2.2, eqs. (3.15), (3.20).
 
     Examples
     --------
@@ -112,7 +142,7 @@ def listing_head_rotations(gaze_left: np.ndarray, c_s: np.ndarray = C_S) -> Admi
 def common_tilt_head_rotations(tilt: float, *, degrees: bool = False) -> AdmissibleRotations:
     """Rotations between the cameras of a classic stereo head at a given common tilt.
 
-    003 Sec. 3.2.2: both cameras sit on one tilt unit (about the head's y axis, the baseline) and each
+    Rosenhahn (1999), Sec. 3.2.2: both cameras sit on one tilt unit (about the head's y axis, the baseline) and each
     has a vergence unit about its tilted vertical axis ``Ry(tilt) e_z``; the relative rotation is about
     that axis only. Listing's law does not apply.
 
@@ -127,6 +157,11 @@ def common_tilt_head_rotations(tilt: float, *, degrees: bool = False) -> Admissi
     -------
     AdmissibleRotations
         ``kind == "axis"``, ``basis`` of shape (3, 1): the tilted vergence axis.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 3.2.2.
 
     Examples
     --------
@@ -147,8 +182,8 @@ def listing_head_pose(
 ) -> HeadPose:
     """Pose of a Listing head whose cameras look along ``gaze_left`` and ``gaze_right`` (head frame).
 
-    Each camera's orientation is ``S(b)`` (3.9); ``baseline`` is the right camera's centre minus the
-    left's (head frame; default one unit to the right, -y).
+    Each camera's orientation is ``S(b)`` (Rosenhahn (1999), eq. (3.9)); ``baseline`` is the right
+    camera's centre minus the left's (head frame; default one unit to the right, -y).
 
     Parameters
     ----------
@@ -163,6 +198,11 @@ def listing_head_pose(
     -------
     HeadPose
         Orientations, the head-frame relative rotation and the two-view ``(R, t)``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 3.2.2, eqs. (3.9)-(3.15).
 
     Examples
     --------
@@ -185,7 +225,7 @@ def common_tilt_head_pose(
 ) -> HeadPose:
     """Pose of a classic stereo head: camera ``i`` has orientation ``Ry(tilt) Rz(vergence_i)``.
 
-    The classic stereo head of 003_2abb75e2e728e145.txt Sec. 3.2.2 (one tilt unit, two vergence units).
+    The classic stereo head of Rosenhahn (1999), Sec. 3.2.2 (one tilt unit, two vergence units).
 
     Parameters
     ----------
@@ -202,6 +242,11 @@ def common_tilt_head_pose(
     -------
     HeadPose
         Orientations, the head-frame relative rotation and the two-view ``(R, t)``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 3.2.2.
 
     Examples
     --------

@@ -1,4 +1,4 @@
-"""The curved Listing plane as a chain of plane segments (003_2abb75e2e728e145.txt Sec. 3.2.3).
+"""The curved Listing plane as a chain of plane segments (Rosenhahn (1999), Sec. 3.2.3).
 
 A plane is written as in the motor algebra, ``Phi = n + I d``: unit normal ``n`` and distance ``d``
 from the origin, the points ``x`` with ``n . x = d``. A curved surface is approximated by segments: the
@@ -6,7 +6,7 @@ first is ``Phi_1`` for projected radii ``rho < rho_1`` (measured in ``Phi_1`` fr
 an outward direction ``t``); each further segment is the previous one turned by ``phi_i`` about its outer
 boundary line, so that the normal tilts towards ``t`` (eqs. (3.34), (3.41), (3.44)-(3.48)).
 
-The turn is the motor ``M = T R T~`` (a rotor about a line through a point, 003 eqs. (2.88)-(2.92))
+The turn is the motor ``M = T R T~`` (a rotor about a line through a point, Rosenhahn (1999), eqs. (2.88)-(2.92))
 applied to the plane, ``Phi' = M Phi bar(M~)`` (:mod:`invpose.ga.pga`, over kingdon);
 ``tests/test_eye_curved.py`` checks the result against the thesis' closed forms and against 4 x 4
 homogeneous matrices.
@@ -39,6 +39,19 @@ class PlaneSegment:
         Direction of the boundary lines (the bending axis ``n_1 x t``).
     radii : tuple of float
         The projected radial range ``(sum_{j<i} rho_j, sum_{j<=i} rho_j)`` that the segment covers.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 3.2.3,
+       eqs. (3.34), (3.41)-(3.48).
+
+    Examples
+    --------
+    >>> from invpose.eye import segment_chain
+    >>> first, second = segment_chain([1.0, 0.0, 0.0], 4.0, [0.0, 0.0, 1.0], [1.0], [17.0], degrees=True)
+    >>> first.plane.tolist(), first.radii, second.radii  # the second segment is open-ended
+    ([1.0, 0.0, 0.0, 4.0], (0.0, 1.0), (1.0, inf))
     """
 
     normal: np.ndarray
@@ -55,7 +68,7 @@ class PlaneSegment:
 
 
 def segment_distance(d: float, rho: float, phi: float, *, degrees: bool = False) -> float:
-    """The distance ``F(d, rho, phi)`` of the next plane segment (003 eq. (3.40)).
+    """The distance ``F(d, rho, phi)`` of the next plane segment (Rosenhahn (1999), eq. (3.40)).
 
     ``F = d / sin(90 - phi) - (d sin(phi) / sin(90 - phi) - rho) sin(phi)``, which simplifies to
     ``d cos(phi) + rho sin(phi)``: the plane through the boundary line at in-plane distance ``rho`` from
@@ -77,6 +90,11 @@ def segment_distance(d: float, rho: float, phi: float, *, degrees: bool = False)
     float
         ``F(d, rho, phi) = d cos(phi) + rho sin(phi)``.
 
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 3.2.3, eqs. (3.31)-(3.40).
+
     Examples
     --------
     >>> from invpose.eye import segment_distance
@@ -96,7 +114,7 @@ def bend_plane(
 ) -> tuple[np.ndarray, float]:
     """Turn the plane ``n . x = d`` by ``angle`` (right-handed) about the line through ``point``.
 
-    003 eqs. (3.34)/(3.41) with the motor ``M = T R T~`` of (2.88)-(2.92): ``Phi' = M Phi bar(M~)``.
+    Rosenhahn (1999), eqs. (3.34)/(3.41) with the motor ``M = T R T~`` of (2.88)-(2.92): ``Phi' = M Phi bar(M~)``.
 
     Returns
     -------
@@ -115,6 +133,11 @@ def bend_plane(
         Direction of the turning line (normalized here).
     angle : float
         Turning angle, radians.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (2.88)-(2.92), (3.34), (3.41).
 
     Examples
     --------
@@ -141,7 +164,7 @@ def segment_chain(
     *,
     degrees: bool = False,
 ) -> list[PlaneSegment]:
-    """Plane segments ``Phi_1, ..., Phi_{k+1}`` of a curved plane along one meridian (003 (3.45)-(3.48)).
+    """Plane segments ``Phi_1, ..., Phi_{k+1}`` of a curved plane along one meridian (Rosenhahn (1999), (3.45)-(3.48)).
 
     Parameters
     ----------
@@ -157,6 +180,8 @@ def segment_chain(
     angles : ndarray of shape (k,)
         Bending angles ``phi_1, ..., phi_k`` at the boundaries; positive tilts the normal towards
         ``t`` (the surface bends back towards the origin side).
+    degrees : bool
+        Whether ``angles`` are in degrees.
 
     Returns
     -------
@@ -165,6 +190,11 @@ def segment_chain(
         boundary line, so that ``d_2 = F(d_1, rho_1, phi_1)`` (3.41) and
         ``d_3 = F(d_2, rho'_2, phi_2)`` with ``rho'_2`` of (3.42)-(3.43) (3.44). The in-plane length of
         segment ``i`` is ``rho_i / cos(phi_1 + ... + phi_{i-1})``, which is (3.42) for ``i = 2``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 3.2.3, eqs. (3.41)-(3.48).
 
     Examples
     --------
@@ -215,7 +245,7 @@ def curved_plane_segments(
 ) -> list[list[PlaneSegment]]:
     """Segment chains along several meridians: one :func:`segment_chain` per outward direction.
 
-    The thesis example (003 (3.49)-(3.50)): ``Phi_1 = (1, 0, 0) + 4 I``, ``rho = 1``, ``phi = 17`` deg
+    The thesis example (Rosenhahn (1999), (3.49)-(3.50)): ``Phi_1 = (1, 0, 0) + 4 I``, ``rho = 1``, ``phi = 17`` deg
     towards +-z (rotation axis y) and ``13`` deg towards +-y (rotation axis z). ``angles`` may be one
     array for all meridians or one row per direction.
 
@@ -238,6 +268,11 @@ def curved_plane_segments(
     -------
     list of list of PlaneSegment
         ``m`` chains of ``k + 1`` segments.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 3.2.3, eqs. (3.45)-(3.50).
 
     Examples
     --------

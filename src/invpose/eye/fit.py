@@ -1,12 +1,15 @@
 """Fitting Listing's plane to measured eye orientations: primary position, plane, thickness.
 
+Listing's law as in Rosenhahn (1999), Sec. 3.2.1 (see ``docs/references.md``); the subspace model and
+the fit are invpose's own.
+
 The model (derived in ``docs/listing.md``): the orientations that obey Listing's law with primary
 orientation ``q_p`` are ``r q_p`` with ``r`` about an axis perpendicular to ``p``; they are the unit
 quaternions of a 3-D linear subspace of R^4, the one orthogonal to ``m = (0, p) q_p``. Hence
 
 * their Gibbs vectors lie exactly on the plane ``m_0 + m_vec . g = 0`` (through the origin only when
   the reference orientation itself obeys the law; then its normal is halfway between the reference gaze
-  and ``p``, the half-angle rule of 003 Sec. 3.2.1);
+  and ``p``, the half-angle rule of Rosenhahn (1999), Sec. 3.2.1);
 * the primary position is ``p = m c_s m^-1`` and the primary orientation ``q_p = -(0, p) m``;
 * an orientation's torsion about the law is ``tau = 2 atan(q.m / ((0, g) q).m)`` exactly
   (:func:`invpose.eye.listing.torsion_from_normal`).
@@ -65,11 +68,28 @@ class ListingPlane:
     thickness_uncertainty : float
         One-sigma uncertainty of ``thickness``, degrees.
     n_inliers, n_orientations : int
+        Orientations kept as inliers, and given.
     inliers : ndarray of shape (n,), bool
+        Which orientations are inliers.
     torsion : ndarray of shape (n,)
         Every orientation's torsion about the fitted law, degrees.
     degenerate : bool
+        True when the data do not determine the plane (too few orientations, or gazes along one line).
     reason : str
+        Why it is degenerate ("" otherwise).
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 3.2.1.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.eye import listing_plane, simulate_listing
+    >>> fit = listing_plane(simulate_listing(40, torsion_noise_deg=0.0, seed=0).quaternions)
+    >>> np.allclose(fit.primary_position, [1.0, 0.0, 0.0]), round(fit.thickness, 6), sorted(fit.summary())[:3]
+    (True, 0.0, ['degenerate', 'n_inliers', 'n_orientations'])
     """
 
     primary_position: np.ndarray
@@ -135,6 +155,12 @@ def listing_plane(
     ------
     InputError
         Wrong shape, non-finite or zero quaternions.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 3.2.1 (Listing's law; the fit
+       is derived in ``docs/listing.md``).
 
     Examples
     --------

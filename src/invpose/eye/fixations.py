@@ -1,6 +1,6 @@
 """Eye-tracker samples averaged into fixations (a velocity threshold, I-VT).
 
-The rule (``docs/listing.md``, Salvucci & Goldberg's I-VT on the gaze direction):
+The rule (``docs/listing.md``, Salvucci & Goldberg's I-VT (ETRA 2000) on the gaze direction):
 
 1. the gaze of every sample is ``g_i = q_i (1, 0, 0) q_i^-1`` (torsion does not enter: trackers
    measure it far more noisily than the gaze, and a torsional drift is not a saccade);
@@ -49,6 +49,14 @@ class Fixations:
         Samples in fixations (of ``n_total``).
     n_total : int
         Samples in the recording, missing ones included.
+
+    Examples
+    --------
+    >>> from invpose.eye import average_fixations, simulate_recording
+    >>> rec = simulate_recording(3, seed=0)
+    >>> fix = average_fixations(rec.quaternions, rec.time)
+    >>> fix.quaternions.shape, fix.n_total == len(rec.time), bool(fix.n_used <= fix.n_total)
+    ((3, 4), True, True)
     """
 
     quaternions: np.ndarray
@@ -92,6 +100,13 @@ def average_fixations(
     InputError
         Mismatched shapes, fewer than two samples, times not strictly increasing or not finite,
         non-positive thresholds.
+
+    References
+    ----------
+    .. [1] D. D. Salvucci, J. H. Goldberg, "Identifying fixations and saccades in eye-tracking protocols", Proc. Eye
+       Tracking Research & Applications Symposium (ETRA), 71-78, 2000.
+    .. [2] R. Engbert, R. Kliegl, "Microsaccades uncover the orientation of covert attention", Vision Research 43(9),
+       1035-1045, 2003.
 
     Examples
     --------

@@ -3,7 +3,7 @@
 Every format is turned into the package's convention (``docs/listing.md``): unit quaternions, scalar
 first ``(w, x, y, z)``, **active** from the eye frame to the head frame (head frame x forward, y left,
 z up; the gaze is the eye's x axis, ``q (1, 0, 0) q^-1``, ``c_s = (1, 0, 0)`` at the reference
-orientation, 003_2abb75e2e728e145.txt Sec. 3.2.1). Conversions go through scipy's ``Rotation`` with
+orientation, Rosenhahn (1999), Sec. 3.2.1). Conversions go through scipy's ``Rotation`` with
 ``scalar_first`` given explicitly.
 
 =============  ===========================================  ============================================
@@ -65,6 +65,17 @@ class OrientationTable:
         The header names used, in the order read (``()`` for a file without header).
     max_norm_error : float
         Largest ``| |q| - 1 |`` of the file's quaternions (0 for angle formats).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from invpose.eye import read_orientation_table
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = pathlib.Path(tmp) / "eye.csv"
+    ...     _ = path.write_text("w,x,y,z\\n1,0,0,0\\n0.6,0,0,0.8\\n")
+    ...     table = read_orientation_table(path)
+    >>> table.format, table.columns, table.time is None, table.quaternions[1].tolist()
+    ('quaternion', ('w', 'x', 'y', 'z'), True, [0.6, 0.0, 0.0, 0.8])
     """
 
     quaternions: np.ndarray
@@ -89,6 +100,7 @@ def to_quaternions(
         Quaternions in ``(w, x, y, z)`` order (``(x, y, z, w)`` with ``scalar_last``); rotation
         vectors ``(rx, ry, rz)``; or gimbal angles ``(horizontal, vertical, torsion)`` in degrees.
     fmt : {"quaternion", "rotvec", "fick", "helmholtz"}
+        The format of ``values``.
     scalar_last : bool
         Quaternions only: the scalar is the last component.
     degrees : bool
@@ -139,10 +151,26 @@ def to_quaternions(
 def detect_format(header: list[str] | tuple[str, ...]) -> OrientationFormat:
     """The orientation format that a CSV header names (lower-case names).
 
+    Parameters
+    ----------
+    header : list or tuple of str
+        The header's column names, lower case.
+
+    Returns
+    -------
+    {"quaternion", "rotvec"}
+        The format (Fick and Helmholtz angles share one header, so they are never detected).
+
     Raises
     ------
     InputError
         No known column set, more than one, or Fick/Helmholtz angles (the header cannot tell which).
+
+    Examples
+    --------
+    >>> from invpose.eye.formats import detect_format
+    >>> detect_format(["time", "qw", "qx", "qy", "qz"]), detect_format(["rx", "ry", "rz"])
+    ('quaternion', 'rotvec')
     """
     h = set(header)
     found: list[OrientationFormat] = []

@@ -3,7 +3,7 @@
 Conventions (``docs/listing.md``): quaternions are scalar first ``(w, x, y, z)`` and **active**: an
 eye orientation ``q`` turns eye-frame vectors into head-frame vectors, so the gaze is
 ``q (1, 0, 0) q^-1``. The reference orientation is the identity (eye frame = head frame); its gaze is
-the thesis' start position ``c_s = (1, 0, 0)`` (003_2abb75e2e728e145.txt Sec. 3.2.1). Head frame:
+the thesis' start position ``c_s = (1, 0, 0)`` (Rosenhahn (1999), Sec. 3.2.1). Head frame:
 x forward, y left, z up (right-handed). Angles are radians unless ``degrees=True``.
 
 Listing's law with primary position ``p`` and primary orientation ``q_p`` (``q_p c_s q_p^-1 = p``):
@@ -33,7 +33,7 @@ _ORDER = {"fick": [0, 1, 2], "helmholtz": [1, 0, 2]}
 def saccade(b: np.ndarray, c_s: np.ndarray = C_S) -> np.ndarray:
     """The saccade ``S(b) = 1 + b c_s`` from the start position to gaze ``b``, as a unit quaternion.
 
-    003_2abb75e2e728e145.txt eq. (3.9): ``S(b) = 1 + b.c_s + I (b x c_s)``, the geodesic rotation of
+    Rosenhahn (1999), eq. (3.9): ``S(b) = 1 + b.c_s + I (b x c_s)``, the geodesic rotation of
     ``c_s`` onto ``b`` (Lemma 2.4); its rotation vector is perpendicular to ``c_s`` (Listing's plane
     (3.1)).
 
@@ -48,6 +48,11 @@ def saccade(b: np.ndarray, c_s: np.ndarray = C_S) -> np.ndarray:
     -------
     ndarray of shape (..., 4)
         Unit quaternions with ``w > 0``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 3.2.1, eq. (3.9), Lemma 2.4.
 
     Examples
     --------
@@ -65,7 +70,7 @@ def saccade(b: np.ndarray, c_s: np.ndarray = C_S) -> np.ndarray:
 def saccade_between(b: np.ndarray, a: np.ndarray, c_s: np.ndarray = C_S) -> np.ndarray:
     """The Listing saccade ``S(b, a) = S(b) S(a)^-1`` from gaze ``a`` to gaze ``b`` (unit quaternion).
 
-    003_2abb75e2e728e145.txt eqs. (3.10)-(3.15), in the closed form (3.15):
+    Rosenhahn (1999), eqs. (3.10)-(3.15), in the closed form (3.15):
     ``S(b, a) ~ (1 + c.a + b.c + b.a) - I((a - b) x c + a x b)``, i.e. the quaternion
     ``(1 + c.a + b.c + a.b, (a - b) x c + a x b)`` normalized. It is the head-frame rotation that
     takes the Listing orientation ``S(a)`` to ``S(b)``: ``S(b) = S(b, a) S(a)`` (3.10).
@@ -81,6 +86,11 @@ def saccade_between(b: np.ndarray, a: np.ndarray, c_s: np.ndarray = C_S) -> np.n
     -------
     ndarray of shape (..., 4)
         Unit quaternions: the rotation from ``S(a)`` to ``S(b)`` in the head frame.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 3.2.1, eqs. (3.10)-(3.15).
 
     Examples
     --------
@@ -100,9 +110,9 @@ def saccade_between(b: np.ndarray, a: np.ndarray, c_s: np.ndarray = C_S) -> np.n
 
 
 def listing_map(a: np.ndarray, c_s: np.ndarray = C_S) -> np.ndarray:
-    """The linear map (3.20): ``P(b) = M (b, 1)`` is the rotation-vector direction of ``S(b, a)``.
+    """The linear map ``P(b) = M (b, 1)``: the rotation-vector direction of ``S(b, a)`` (Rosenhahn (1999), (3.20)).
 
-    003_2abb75e2e728e145.txt eqs. (3.16)-(3.20): the vector part ``(a - b) x c + a x b`` of (3.15) is
+    Rosenhahn (1999), eqs. (3.16)-(3.20): the vector part ``(a - b) x c + a x b`` of (3.15) is
     affine in ``b``: ``M = [[a + c]_x | a x c]`` (3 x 4); for ``c = (1, 0, 0)`` this is the printed
     matrix ``[[0, -a3, a2, 0], [a3, 0, -(a1+1), a3], [-a2, a1+1, 0, -a2]]``. Its rank is 2 (3.21)-(3.27)
     unless ``a = -c``, so every rotation vector of a saccade from ``a`` lies in one plane through the
@@ -119,6 +129,11 @@ def listing_map(a: np.ndarray, c_s: np.ndarray = C_S) -> np.ndarray:
     -------
     ndarray of shape (3, 4)
         ``M``, of rank 2 unless ``a = -c_s``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 3.2.1, eqs. (3.16)-(3.27).
 
     Examples
     --------
@@ -138,7 +153,7 @@ def listing_map(a: np.ndarray, c_s: np.ndarray = C_S) -> np.ndarray:
 def displacement_plane_normal(a: np.ndarray, c_s: np.ndarray = C_S) -> np.ndarray:
     """Unit normal (..., 3) of the plane of rotation vectors of saccades from gaze ``a``.
 
-    The half-angle rule (003_2abb75e2e728e145.txt Sec. 3.2.1, eqs. (3.2)-(3.8)): the
+    The half-angle rule (Rosenhahn (1999), Sec. 3.2.1, eqs. (3.2)-(3.8)): the
     normal ``(a + c_s) / |a + c_s|`` lies halfway
     between the start position and the gaze, so the plane turns by ``alpha`` when the gaze turns by
     ``2 alpha``. Follows from (3.15): ``((a - b) x c + a x b) . (a + c) = 0`` for every ``b``.
@@ -155,6 +170,12 @@ def displacement_plane_normal(a: np.ndarray, c_s: np.ndarray = C_S) -> np.ndarra
     ndarray of shape (..., 3)
         Unit normals ``(a + c_s) / |a + c_s|``.
 
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 3.2.1, eqs. (3.2)-(3.8),
+       (3.15).
+
     Examples
     --------
     >>> import numpy as np
@@ -169,7 +190,7 @@ def displacement_plane_normal(a: np.ndarray, c_s: np.ndarray = C_S) -> np.ndarra
 def gaze_direction(q: np.ndarray) -> np.ndarray:
     """Gaze directions (..., 3) in the head frame: ``q (1, 0, 0) q^-1`` for orientations (..., 4).
 
-    The start position ``c_s = (1, 0, 0)`` turned by ``q`` (003_2abb75e2e728e145.txt Sec. 3.2.1).
+    The start position ``c_s = (1, 0, 0)`` turned by ``q`` (Rosenhahn (1999), Sec. 3.2.1).
 
     Parameters
     ----------
@@ -180,6 +201,11 @@ def gaze_direction(q: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (..., 3)
         Unit gaze directions in the head frame.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 3.2.1.
 
     Examples
     --------
@@ -214,6 +240,12 @@ def primary_orientation(
     ndarray of shape (4,)
         Unit quaternion ``q_p`` with ``q_p c_s q_p^-1 = p``.
 
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 3.2.1 (Listing's law), Lemma
+       2.4, eq. (2.44) (the geodesic rotation).
+
     Examples
     --------
     >>> import numpy as np
@@ -230,7 +262,7 @@ def primary_orientation(
 def listing_orientation(gaze: np.ndarray, primary: np.ndarray | None = None) -> np.ndarray:
     """The orientation (..., 4) that Listing's law assigns to each gaze: ``L(g) = G(p -> g) q_p``.
 
-    003_2abb75e2e728e145.txt Sec. 3.2.1, formulation 2 and (3.9)-(3.10) with ``c_s`` replaced by the
+    Rosenhahn (1999), Sec. 3.2.1, formulation 2 and (3.9)-(3.10) with ``c_s`` replaced by the
     primary position: the torsion is that of the shortest rotation from the primary position.
 
     Parameters
@@ -245,6 +277,11 @@ def listing_orientation(gaze: np.ndarray, primary: np.ndarray | None = None) -> 
     -------
     ndarray of shape (..., 4)
         Unit quaternions (eye -> head) with zero torsion about Listing's law.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 3.2.1, eqs. (3.9)-(3.10).
 
     Examples
     --------
@@ -266,10 +303,10 @@ def listing_torsion(
 ) -> np.ndarray:
     """Torsion (...) of orientations ``q`` about Listing's law: the angle of ``q L(g)^-1`` about ``g``.
 
-    Closed form used here (exact, sign-invariant in ``q`` and ``m``): with ``m = (0, p) q_p`` the unit
-    normal of Listing's 3-D subspace of quaternions and ``g`` the gaze of ``q``,
-    ``q.m = sin(tau/2) cos(beta/2)`` and ``((0, g) q).m = cos(tau/2) cos(beta/2)`` (``beta`` the angle
-    between ``g`` and ``p``), so ``tau = 2 atan(q.m / ((0, g) q).m)``.
+    Listing's law as in Rosenhahn (1999), Sec. 3.2.1. Closed form used here (exact, sign-invariant in
+    ``q`` and ``m``): with ``m = (0, p) q_p`` the unit normal of Listing's 3-D subspace of quaternions and
+    ``g`` the gaze of ``q``, ``q.m = sin(tau/2) cos(beta/2)`` and ``((0, g) q).m = cos(tau/2) cos(beta/2)``
+    (``beta`` the angle between ``g`` and ``p``), so ``tau = 2 atan(q.m / ((0, g) q).m)``.
 
     Parameters
     ----------
@@ -277,11 +314,19 @@ def listing_torsion(
         Orientations (normalized here).
     primary : ndarray of shape (4,), optional
         Primary orientation; default the identity.
+    degrees : bool
+        Return degrees instead of radians.
 
     Returns
     -------
     ndarray of shape (...)
         Signed torsion, right-handed about the gaze, in ``(-pi, pi)``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 3.2.1 (Listing's law; the
+       closed form is derived in ``docs/listing.md``).
 
     Examples
     --------
@@ -316,6 +361,12 @@ def torsion_from_normal(q: np.ndarray, m: np.ndarray, *, degrees: bool = False) 
     -------
     ndarray of shape (...)
         Signed torsion about the gaze, in ``(-pi, pi)``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 3.2.1 (Listing's law; the
+       closed form is derived in ``docs/listing.md``).
 
     Examples
     --------
@@ -353,6 +404,12 @@ def primary_position_from_normal(m: np.ndarray) -> np.ndarray:
     ndarray of shape (..., 3)
         Unit primary positions in the head frame.
 
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 3.2.1 (Listing's law; the
+       derivation is in ``docs/listing.md``).
+
     Examples
     --------
     >>> import numpy as np
@@ -386,6 +443,10 @@ def gimbal_to_quaternion(
     -------
     ndarray of shape (..., 4)
         Unit quaternions (scalar first, ``w >= 0``).
+
+    References
+    ----------
+    .. [1] T. Haslwanter, "Mathematics of three-dimensional eye rotations", Vision Research 35(12), 1727-1739, 1995.
 
     Examples
     --------
@@ -424,6 +485,10 @@ def quaternion_to_gimbal(
     ndarray of shape (..., 3)
         ``(horizontal, vertical, torsion)``.
 
+    References
+    ----------
+    .. [1] T. Haslwanter, "Mathematics of three-dimensional eye rotations", Vision Research 35(12), 1727-1739, 1995.
+
     Examples
     --------
     >>> import numpy as np
@@ -442,9 +507,9 @@ def false_torsion(gaze: np.ndarray, system: GimbalSystem = "fick", *, degrees: b
     """Gimbal torsion (...) that Listing's law (primary position ``(1, 0, 0)``) predicts for each gaze.
 
     A Listing orientation has no torsion about Listing's law, yet its Fick or Helmholtz torsion angle is
-    not zero (the "false torsion"): by hand from (2.26), ``tan(psi/2) = tan(theta/2) tan(phi/2)`` (Fick)
-    and ``-tan(theta/2) tan(phi/2)`` (Helmholtz). Computed here from :func:`listing_orientation` and
-    :func:`quaternion_to_gimbal`; the tests check the closed forms.
+    not zero (the "false torsion"): by hand from the quaternion product (Rosenhahn (1999), eq. (2.26)),
+    ``tan(psi/2) = tan(theta/2) tan(phi/2)`` (Fick) and ``-tan(theta/2) tan(phi/2)`` (Helmholtz). Computed
+    here from :func:`listing_orientation` and :func:`quaternion_to_gimbal`; the tests check the closed forms.
 
     Parameters
     ----------
@@ -459,6 +524,12 @@ def false_torsion(gaze: np.ndarray, system: GimbalSystem = "fick", *, degrees: b
     -------
     ndarray of shape (...)
         Fick or Helmholtz torsion angle of the Listing orientation of each gaze.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 3.2.1, eq. (2.26).
+    .. [2] T. Haslwanter, "Mathematics of three-dimensional eye rotations", Vision Research 35(12), 1727-1739, 1995.
 
     Examples
     --------

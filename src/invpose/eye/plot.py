@@ -1,8 +1,9 @@
 """Figures for Listing's law (needs matplotlib, the ``[plot]`` extra; imported lazily, Agg canvas).
 
 * :func:`plot_displacement_planes` -- the plane of rotation vectors at the start position and after a
-  gaze change (003_2abb75e2e728e145.txt Figs. 15-16: 64 degrees, the plane turns by 32);
-* :func:`plot_curved_plane` -- the curved plane from segments (Fig. 14, example (3.49)-(3.50));
+  gaze change (Rosenhahn (1999), Figs. 15-16: 64 degrees, the plane turns by 32);
+* :func:`plot_curved_plane` -- the curved plane from segments (Rosenhahn (1999), Fig. 14, example
+  (3.49)-(3.50));
 * :func:`plot_fit` -- a fitted Listing plane with the data's rotation vectors and torsions.
 
 Each writes one PNG and returns its path. No pyplot state is touched (``matplotlib.figure.Figure``
@@ -41,12 +42,43 @@ def plot_displacement_planes(
     extent_deg: float = 40.0,
     n: int = 13,
 ) -> Path:
-    """Rotation vectors of the saccades ``S(b, a)`` from gaze ``a`` (003_2abb75e2e728e145.txt eq. (3.20), Figs. 15-16).
+    """Rotation vectors of the saccades ``S(b, a)`` from gaze ``a`` (Rosenhahn (1999), eq. (3.20), Figs. 15-16).
 
     For each angle, ``a`` is the start position turned about the head's z axis; ``b`` runs over a grid
     of gazes about ``a`` (Fick angles up to ``extent_deg`` from ``a``). Drawn: the rotation (Gibbs)
     vectors, the gaze ``a`` (solid), the start position (dashed) and the plane normal ``a + c_s``
     (dotted), which lies at half the gaze angle.
+
+    Parameters
+    ----------
+    out : str or Path
+        The PNG file to write.
+    gaze_angles_deg : sequence of float
+        One panel per gaze angle ``a`` (degrees about the head's z axis).
+    extent_deg : float
+        Half-width of the grid of target gazes about ``a``, degrees.
+    n : int
+        Grid points per axis (``n * n`` targets).
+
+    Returns
+    -------
+    Path
+        The written PNG.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 3.3,
+       eq. (3.20), Figs. 15-16.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from invpose.eye.plot import plot_displacement_planes
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = plot_displacement_planes(pathlib.Path(tmp) / "planes.png", n=5)
+    ...     path.suffix, path.stat().st_size > 0
+    ('.png', True)
     """
     fig = _figure(5.0 * len(gaze_angles_deg), 5.0)
     b = _gaze_grid(extent_deg, n)
@@ -73,7 +105,7 @@ def plot_displacement_planes(
         ax.view_init(elev=20, azim=tilt - 55)
         if k == 0:
             ax.legend(loc="upper left", fontsize=8)
-    fig.suptitle("Listing's plane: rotation vectors of saccades from gaze a (003 eq. 3.20)")
+    fig.suptitle("Listing's plane: rotation vectors of saccades from gaze a (Rosenhahn 1999, eq. 3.20)")
     return save_png(fig, out)
 
 
@@ -83,10 +115,42 @@ def plot_curved_plane(
     width: float = 1.0,
     angles_deg: tuple[float, float] = (17.0, 13.0),
 ) -> Path:
-    """The curved plane from five segments: ``Phi_1`` and its neighbours (003 eqs. (3.49)-(3.50), Fig. 14).
+    """The curved plane from five segments: ``Phi_1`` and its neighbours (Rosenhahn (1999), (3.49)-(3.50), Fig. 14).
 
     ``Phi_1 = (1, 0, 0) + distance I`` covers ``|y|, |z| <= width``; the segments towards +-z are bent by
-    ``angles_deg[0]`` (rotation axis y), those towards +-y by ``angles_deg[1]`` (axis z).
+    ``angles_deg[0]`` (rotation axis y), those towards +-y by ``angles_deg[1]`` (axis z). Needs the
+    ``[ga]`` extra (kingdon) besides matplotlib.
+
+    Parameters
+    ----------
+    out : str or Path
+        The PNG file to write.
+    distance : float
+        ``d_1`` of the first plane ``Phi_1``.
+    width : float
+        Projected width of each segment.
+    angles_deg : (float, float)
+        Bending angles towards +-z and towards +-y, degrees.
+
+    Returns
+    -------
+    Path
+        The written PNG.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 3.2.3,
+       eqs. (3.45)-(3.50), Fig. 14.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from invpose.eye.plot import plot_curved_plane
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = plot_curved_plane(pathlib.Path(tmp) / "curved.png")
+    ...     path.suffix, path.stat().st_size > 0
+    ('.png', True)
     """
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
@@ -118,12 +182,39 @@ def plot_curved_plane(
     ax.set_xlabel("x"), ax.set_ylabel("y"), ax.set_zlabel("z")
     ax.set_box_aspect((2.5, 4.4, 4.4))
     ax.view_init(elev=20, azim=-50)
-    ax.set_title(f"Curved Listing plane from segments (003 eqs. 3.45-3.50; {a0:g} and {a1:g} deg)", fontsize=10)
+    ax.set_title(f"Curved Listing plane from segments (Rosenhahn 1999, eqs. 3.45-3.50; {a0:g} and {a1:g} deg)",
+                 fontsize=10)
     return save_png(fig, out)
 
 
 def plot_fit(fit: ListingPlane, quaternions: np.ndarray, out: str | Path) -> Path:
-    """A fitted Listing plane: the data's Gibbs vectors (inliers, outliers), the plane, the torsions."""
+    """A fitted Listing plane: the data's Gibbs vectors (inliers, outliers), the plane, the torsions.
+
+    Parameters
+    ----------
+    fit : ListingPlane
+        From :func:`invpose.eye.listing_plane` of ``quaternions``.
+    quaternions : ndarray of shape (n, 4)
+        The fitted orientations (scalar first).
+    out : str or Path
+        The PNG file to write.
+
+    Returns
+    -------
+    Path
+        The written PNG.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from invpose.eye import listing_plane, simulate_listing
+    >>> from invpose.eye.plot import plot_fit
+    >>> q = simulate_listing(30, seed=0).quaternions
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = plot_fit(listing_plane(q), q, pathlib.Path(tmp) / "fit.png")
+    ...     path.suffix, path.stat().st_size > 0
+    ('.png', True)
+    """
     q = np.asarray(quaternions, dtype=float)
     g = gibbs(q / np.linalg.norm(q, axis=1, keepdims=True))
     fig = _figure(11.0, 5.0)

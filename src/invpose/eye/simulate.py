@@ -1,4 +1,7 @@
-"""Simulated eye orientations that obey Listing's law, with torsional noise, curvature and outliers."""
+"""Simulated eye orientations that obey Listing's law, with torsional noise, curvature and outliers.
+
+Listing's law as in Rosenhahn (1999), Sec. 3.2.1 (see ``docs/references.md``).
+"""
 
 from __future__ import annotations
 
@@ -29,6 +32,13 @@ class SimulatedFixations:
         The true primary position.
     primary_orientation : ndarray of shape (4,)
         The true primary orientation ``q_p``.
+
+    Examples
+    --------
+    >>> from invpose.eye import simulate_listing
+    >>> sim = simulate_listing(10, outlier_fraction=0.2, seed=0)
+    >>> sim.quaternions.shape, sim.gaze.shape, int(sim.outlier.sum()), sim.primary_position.tolist()
+    ((10, 4), (10, 3), 2, [1.0, 0.0, 0.0])
     """
 
     quaternions: np.ndarray
@@ -74,6 +84,7 @@ def simulate_listing(
     outlier_fraction : float
         In ``[0, 1)``.
     seed : int or Generator, optional
+        Seed of the random generator, or the generator.
     primary_torsion_deg : float
         Torsion of the primary orientation about ``p`` (0: the reference orientation obeys the law).
     outlier_deg : (float, float)
@@ -84,6 +95,11 @@ def simulate_listing(
     SimulatedFixations
         The orientations with their gazes, torsions, outlier flags and the true primary position and
         orientation.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 3.2.1.
 
     Examples
     --------
@@ -134,6 +150,13 @@ class SimulatedRecording:
         Index of the fixation a sample belongs to, -1 during saccades.
     fixations : SimulatedFixations
         The fixations' true orientations (noise-free within a fixation) and the law's truth.
+
+    Examples
+    --------
+    >>> from invpose.eye import simulate_recording
+    >>> rec = simulate_recording(2, seed=0)
+    >>> rec.fixations.quaternions.shape, bool((rec.fixation == -1).any()), round(float(rec.time[1]), 6)
+    ((2, 4), True, 0.004)
     """
 
     time: np.ndarray

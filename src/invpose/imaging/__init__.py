@@ -1,15 +1,19 @@
-"""2-D image geometry: warps with nearest/bilinear interpolation, and 002's affine group.
+"""2-D image geometry: warps with nearest/bilinear interpolation, and the affine group of the lecture notes.
 
 * :mod:`invpose.imaging.warp`: :func:`warp_projective`, :func:`warp_affine`, :func:`sample`
 * :mod:`invpose.imaging.affine`: Euler z-x-z, planar motion ``k R(psi) diag(1, cos theta) R(phi)``,
-  invariants of congruent, similar and affine maps
+  invariants of congruent, similar and affine maps (:func:`vector_angle`; ``angle_between`` is its deprecated
+  old name)
+
+Source (see ``docs/references.md``): "Die Gruppe der affinen Abbildungen" (The group of affine maps),
+lecture notes, n.d. (in German): the affine group, Euler angles, planar motion, invariants and
+interpolation.
 """
 
 from __future__ import annotations
 
 from .affine import (
     PlanarDecomposition,
-    angle_between,
     are_parallel,
     decompose_planar,
     euler_zxz_from_matrix,
@@ -20,7 +24,9 @@ from .affine import (
     lengths,
     parallel_ratio,
     planar_motion,
+    vector_angle,
 )
+from .affine import angle_between as angle_between  # deprecated alias of vector_angle (not in __all__)
 from .warp import sample, warp_affine, warp_projective
 
 __all__ = [
@@ -36,7 +42,7 @@ __all__ = [
     "is_congruent",
     "is_similarity",
     "lengths",
-    "angle_between",
+    "vector_angle",
     "are_parallel",
     "parallel_ratio",
 ]

@@ -3,7 +3,8 @@
 Both compute, for every output pixel centre ``(x', y')``, the sample ``q = H^-1 (x', y', 1)``, its
 validity (``q_3 > 0`` and ``(q_1/q_3, q_2/q_3)`` inside the pixel area ``[-1/2, W-1/2] x [-1/2, H-1/2]``)
 and the nearest or bilinear value in float64 with no rounding of the sample position. Bilinear is
-002_b1031b989e1267fc.txt, "Interpolation" (the recursion's closed form, Delta = 1)::
+the formula of the lecture notes "Die Gruppe der affinen Abbildungen" (n.d.), section "Interpolation"
+(the recursion's closed form, Delta = 1)::
 
     x_a + eps (x_b - x_a) + eta (x_c - x_a) + eps eta (x_a - x_b - x_c + x_d)
 
@@ -80,7 +81,7 @@ def numpy_tile(img: np.ndarray, hinv: np.ndarray, fill: float, nearest: bool, ou
             ii = np.minimum(np.floor(ys + 0.5).astype(np.intp), h - 1)
             band[...] = img[ii, jj]
         else:
-            # scipy's order-1 spline with mode="nearest" is the 002 formula with edges replicated
+            # scipy's order-1 spline with mode="nearest" is the lecture notes' formula with edges replicated
             coords = np.stack([ys.ravel(), xs.ravel()])
             for c in range(nc):
                 band[..., c] = ndimage.map_coordinates(

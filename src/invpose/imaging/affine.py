@@ -1,6 +1,7 @@
 """Euler z-x-z rotations, planar motion as a 2-D affine map, and invariants of the affine subgroups.
 
-Source: 002_b1031b989e1267fc.txt (lecture notes, German). Its Euler angles: precession ``psi``,
+Source: the lecture notes "Die Gruppe der affinen Abbildungen" (n.d., German; see ``docs/references.md``).
+Their Euler angles: precession ``psi``,
 nutation ``theta``, spin ``phi``; the rotation is ``A = R_z(psi) R_x(theta) R_z(phi)`` (the printed
 factorisation, "Faktorisierung der Drehmatrix"), whose entries are the printed matrix with
 ``c1 = cos theta, c2 = cos psi, c3 = cos phi``; its inverse is ``R_z(-phi) R_x(-theta) R_z(-psi)``
@@ -11,10 +12,14 @@ A planar object (x3 = 0) moved by A and projected in parallel onto the (e1, e2) 
 2 x 2 map ``A' = R(psi) diag(1, cos theta) R(phi)`` (3 degrees of freedom); with a scale ``k`` every
 real 2 x 2 matrix is ``k R(psi) diag(1, c) R(phi)``, ``|c| <= 1``: :func:`decompose_planar`, with
 ``c < 0`` for a reflection (the plane seen from behind, theta > 90 deg).
+
+:func:`vector_angle` was called ``angle_between`` (renamed: :func:`invpose.rotations.angle_between` is
+the angle between two rotations, in degrees); the old name is a deprecated alias.
 """
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,14 +39,14 @@ __all__ = [
     "is_congruent",
     "is_similarity",
     "lengths",
-    "angle_between",
+    "vector_angle",
     "are_parallel",
     "parallel_ratio",
 ]
 
 
 def rot_z(t: float) -> np.ndarray:
-    """Rotation about z by ``t`` (002: "Drehung um z-Achse"), shape (3, 3).
+    """Rotation about z by ``t`` (the lecture notes' "Drehung um z-Achse"), shape (3, 3).
 
     Parameters
     ----------
@@ -51,6 +56,10 @@ def rot_z(t: float) -> np.ndarray:
     Returns
     -------
     ndarray of shape (3, 3)
+
+    References
+    ----------
+    .. [1] "Die Gruppe der affinen Abbildungen", lecture notes, n.d., "Drehung um z-Achse".
 
     Examples
     --------
@@ -64,7 +73,7 @@ def rot_z(t: float) -> np.ndarray:
 
 
 def rot_x(t: float) -> np.ndarray:
-    """Rotation about x by ``t`` (002: "Drehung um x-Achse"), shape (3, 3).
+    """Rotation about x by ``t`` (the lecture notes' "Drehung um x-Achse"), shape (3, 3).
 
     Parameters
     ----------
@@ -74,6 +83,10 @@ def rot_x(t: float) -> np.ndarray:
     Returns
     -------
     ndarray of shape (3, 3)
+
+    References
+    ----------
+    .. [1] "Die Gruppe der affinen Abbildungen", lecture notes, n.d., "Drehung um x-Achse".
 
     Examples
     --------
@@ -110,7 +123,7 @@ def rot2(t: float) -> np.ndarray:
 
 
 def euler_zxz_matrix(psi: float, theta: float, phi: float) -> np.ndarray:
-    """002's rotation ``A = R_z(psi) R_x(theta) R_z(phi)`` (3, 3), entries as printed.
+    """The lecture notes' rotation ``A = R_z(psi) R_x(theta) R_z(phi)`` (3, 3), entries as printed.
 
     ``A11 = c2 c3 - c1 s2 s3``, ``A12 = -c2 s3 - c1 s2 c3``, ``A13 = s1 s2``, ``A21 = s2 c3 + c1 c2 s3``,
     ``A22 = -s2 s3 + c1 c2 c3``, ``A23 = -s1 c2``, ``A31 = s1 s3``, ``A32 = s1 c3``, ``A33 = c1``.
@@ -125,6 +138,10 @@ def euler_zxz_matrix(psi: float, theta: float, phi: float) -> np.ndarray:
     ndarray of shape (3, 3)
         The rotation matrix ``A``.
 
+    References
+    ----------
+    .. [1] "Die Gruppe der affinen Abbildungen", lecture notes, n.d., "Faktorisierung der Drehmatrix".
+
     Examples
     --------
     >>> import numpy as np
@@ -138,7 +155,7 @@ def euler_zxz_matrix(psi: float, theta: float, phi: float) -> np.ndarray:
 
 
 def euler_zxz_inverse(psi: float, theta: float, phi: float) -> np.ndarray:
-    """002: ``A^-1 = A^T = R_z(-phi) R_x(-theta) R_z(-psi)`` (turn back in reverse order).
+    """The lecture notes' ``A^-1 = A^T = R_z(-phi) R_x(-theta) R_z(-psi)`` (turn back in reverse order).
 
     Parameters
     ----------
@@ -149,6 +166,10 @@ def euler_zxz_inverse(psi: float, theta: float, phi: float) -> np.ndarray:
     -------
     ndarray of shape (3, 3)
         ``A^-1``.
+
+    References
+    ----------
+    .. [1] "Die Gruppe der affinen Abbildungen", lecture notes, n.d., "Zurückdrehen durch Umkehrung der Reihenfolge".
 
     Examples
     --------
@@ -163,7 +184,7 @@ def euler_zxz_inverse(psi: float, theta: float, phi: float) -> np.ndarray:
 def euler_zxz_from_matrix(A: np.ndarray) -> tuple[float, float, float]:
     """``(psi, theta, phi)`` with ``theta`` in [0, pi] such that ``euler_zxz_matrix(...) = A``.
 
-    002_b1031b989e1267fc.txt, inverted from the printed entries (:func:`euler_zxz_matrix`):
+    The lecture notes' matrix, inverted from the printed entries (:func:`euler_zxz_matrix`):
     ``theta = atan2(|(A13, A23)|, A33)``, ``psi = atan2(A13, -A23)``,
     ``phi = atan2(A31, A32)``. For ``sin theta = 0`` (gimbal lock) only ``psi +- phi`` is determined;
     ``phi = 0`` is returned then.
@@ -177,6 +198,10 @@ def euler_zxz_from_matrix(A: np.ndarray) -> tuple[float, float, float]:
     -------
     psi, theta, phi : float
         Radians; ``theta`` in ``[0, pi]``.
+
+    References
+    ----------
+    .. [1] "Die Gruppe der affinen Abbildungen", lecture notes, n.d., "Faktorisierung der Drehmatrix".
 
     Examples
     --------
@@ -196,7 +221,7 @@ def euler_zxz_from_matrix(A: np.ndarray) -> tuple[float, float, float]:
 
 
 def planar_motion(psi: float, theta: float, phi: float, k: float = 1.0) -> np.ndarray:
-    """002: the 2 x 2 map of a moved planar object, ``k R(psi) diag(1, cos theta) R(phi)``.
+    """The 2 x 2 map of a moved planar object (lecture notes), ``k R(psi) diag(1, cos theta) R(phi)``.
 
     Equal to ``k`` times the upper-left 2 x 2 block of :func:`euler_zxz_matrix`.
 
@@ -211,6 +236,10 @@ def planar_motion(psi: float, theta: float, phi: float, k: float = 1.0) -> np.nd
     -------
     ndarray of shape (2, 2)
 
+    References
+    ----------
+    .. [1] "Die Gruppe der affinen Abbildungen", lecture notes, n.d., the motion of a planar object.
+
     Examples
     --------
     >>> import numpy as np
@@ -223,7 +252,7 @@ def planar_motion(psi: float, theta: float, phi: float, k: float = 1.0) -> np.nd
 
 @dataclass(frozen=True)
 class PlanarDecomposition:
-    """``M = k R(psi) diag(1, c) R(phi)`` (002), ``k >= 0``, ``|c| <= 1``, ``c = cos(theta)``.
+    """``M = k R(psi) diag(1, c) R(phi)`` (lecture notes), ``k >= 0``, ``|c| <= 1``, ``c = cos(theta)``.
 
     Attributes
     ----------
@@ -235,6 +264,19 @@ class PlanarDecomposition:
         True when the angles are not unique: ``|c| = 1`` (a similarity: only ``psi + phi``, or
         ``psi - phi`` for ``c = -1``, is determined; ``phi = 0`` is returned) or ``k = 0``.
     reason : str
+        Why it is degenerate ("" otherwise).
+
+    References
+    ----------
+    .. [1] "Die Gruppe der affinen Abbildungen", lecture notes, n.d., the motion of a planar object.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.imaging import decompose_planar
+    >>> d = decompose_planar(np.diag([2.0, -1.0]))  # a scaled reflection
+    >>> round(d.k, 6), round(d.c, 6), d.reflection, np.allclose(d.matrix(), np.diag([2.0, -1.0]))
+    (2.0, -0.5, True, True)
     """
 
     k: float
@@ -251,7 +293,7 @@ class PlanarDecomposition:
 
 
 def decompose_planar(M: np.ndarray, *, tol: float = 1e-12) -> PlanarDecomposition:
-    """Decompose a real 2 x 2 matrix as ``k R(psi) diag(1, cos theta) R(phi)`` (002, 4 degrees of freedom).
+    """Decompose a real 2 x 2 matrix as ``k R(psi) diag(1, cos theta) R(phi)`` (lecture notes, 4 degrees of freedom).
 
     From the SVD ``M = U diag(s1, s2) V^T``: ``k = s1``, ``c = det(M) / s1^2`` (so ``|c| = s2 / s1`` and
     its sign is that of det M), ``R(psi) = U diag(1, det U)``, ``R(phi) = (V diag(1, det V))^T``.
@@ -267,6 +309,10 @@ def decompose_planar(M: np.ndarray, *, tol: float = 1e-12) -> PlanarDecompositio
     -------
     PlanarDecomposition
         ``k, psi, theta, phi, c``, with ``degenerate`` and a ``reason`` where the angles are not unique.
+
+    References
+    ----------
+    .. [1] "Die Gruppe der affinen Abbildungen", lecture notes, n.d., the motion of a planar object.
 
     Examples
     --------
@@ -301,11 +347,11 @@ def decompose_planar(M: np.ndarray, *, tol: float = 1e-12) -> PlanarDecompositio
 
 
 # --------------------------------------------------------------------------------------------------
-# invariants of congruent, similar and affine maps (002, "Invarianten geometrischer Abbildungen")
+# invariants of congruent, similar and affine maps (lecture notes, "Invarianten geometrischer Abbildungen")
 
 
 def is_congruent(A: np.ndarray, tol: float = 1e-10) -> bool:
-    """``A^T A = I``: a congruence, which keeps lengths (002).
+    """``A^T A = I``: a congruence, which keeps lengths (lecture notes).
 
     Parameters
     ----------
@@ -318,6 +364,10 @@ def is_congruent(A: np.ndarray, tol: float = 1e-10) -> bool:
     -------
     bool
 
+    References
+    ----------
+    .. [1] "Die Gruppe der affinen Abbildungen", lecture notes, n.d., "Invarianten geometrischer Abbildungen".
+
     Examples
     --------
     >>> from invpose.imaging import is_congruent, planar_motion
@@ -329,7 +379,7 @@ def is_congruent(A: np.ndarray, tol: float = 1e-10) -> bool:
 
 
 def is_similarity(A: np.ndarray, tol: float = 1e-10) -> bool:
-    """``A^T A = mu I`` with ``mu > 0``: a similarity, which keeps angles (002).
+    """``A^T A = mu I`` with ``mu > 0``: a similarity, which keeps angles (lecture notes).
 
     Parameters
     ----------
@@ -341,6 +391,10 @@ def is_similarity(A: np.ndarray, tol: float = 1e-10) -> bool:
     Returns
     -------
     bool
+
+    References
+    ----------
+    .. [1] "Die Gruppe der affinen Abbildungen", lecture notes, n.d., "Invarianten geometrischer Abbildungen".
 
     Examples
     --------
@@ -357,7 +411,7 @@ def is_similarity(A: np.ndarray, tol: float = 1e-10) -> bool:
 def lengths(x: np.ndarray) -> np.ndarray:
     """Euclidean lengths of vectors (..., d) -> (...); kept by congruences.
 
-    002_b1031b989e1267fc.txt, section "Invarianten geometrischer Abbildungen" (invariants of maps).
+    Lecture notes, section "Invarianten geometrischer Abbildungen" (invariants of maps).
 
     Parameters
     ----------
@@ -368,6 +422,10 @@ def lengths(x: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (...)
 
+    References
+    ----------
+    .. [1] "Die Gruppe der affinen Abbildungen", lecture notes, n.d., "Invarianten geometrischer Abbildungen".
+
     Examples
     --------
     >>> from invpose.imaging import lengths
@@ -377,8 +435,11 @@ def lengths(x: np.ndarray) -> np.ndarray:
     return np.linalg.norm(np.asarray(x, dtype=float), axis=-1)
 
 
-def angle_between(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Angle (radians) between vectors (..., d): ``acos(<x, y> / (|x| |y|))``; kept by similarities (002).
+def vector_angle(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Angle (radians) between vectors (..., d): ``acos(<x, y> / (|x| |y|))``; kept by similarities.
+
+    Formerly ``invpose.imaging.angle_between`` (renamed: :func:`invpose.rotations.angle_between` is the
+    angle between two rotations, in degrees); the old name is a deprecated alias.
 
     Parameters
     ----------
@@ -390,11 +451,15 @@ def angle_between(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     ndarray of shape (...)
         Angles in ``[0, pi]``.
 
+    References
+    ----------
+    .. [1] "Die Gruppe der affinen Abbildungen", lecture notes, n.d., "Invarianten geometrischer Abbildungen".
+
     Examples
     --------
     >>> import numpy as np
-    >>> from invpose.imaging import angle_between
-    >>> round(float(np.degrees(angle_between([1.0, 0.0], [1.0, 1.0]))), 6)
+    >>> from invpose.imaging import vector_angle
+    >>> round(float(np.degrees(vector_angle([1.0, 0.0], [1.0, 1.0]))), 6)
     45.0
     """
     x = np.asarray(x, dtype=float)
@@ -403,8 +468,43 @@ def angle_between(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.arccos(np.clip(c, -1.0, 1.0))
 
 
+def angle_between(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Deprecated alias of :func:`vector_angle` (the name clashed with :func:`invpose.rotations.angle_between`).
+
+    .. deprecated:: 0.1.0
+       Use :func:`invpose.imaging.vector_angle`; this alias emits a :class:`DeprecationWarning`.
+
+    Parameters
+    ----------
+    x, y : ndarray of shape (..., d)
+        Non-zero vectors.
+
+    Returns
+    -------
+    ndarray of shape (...)
+        :func:`vector_angle` of ``x`` and ``y`` (radians).
+
+    Examples
+    --------
+    >>> import warnings
+    >>> from invpose.imaging import angle_between
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     angle = angle_between([1.0, 0.0], [0.0, 1.0])
+    >>> round(float(angle), 6), caught[0].category.__name__
+    (1.570796, 'DeprecationWarning')
+    """
+    warnings.warn(
+        "invpose.imaging.angle_between is deprecated; use invpose.imaging.vector_angle "
+        "(invpose.rotations.angle_between is the angle between two rotations, in degrees)",
+        DeprecationWarning,
+        stacklevel=2,
+    )
+    return vector_angle(x, y)
+
+
 def are_parallel(u: np.ndarray, v: np.ndarray, tol: float = 1e-9) -> np.ndarray:
-    """2-D direction vectors (..., 2) parallel (cross product ~ 0); kept by affine maps (002).
+    """2-D direction vectors (..., 2) parallel (cross product ~ 0); kept by affine maps (lecture notes).
 
     Parameters
     ----------
@@ -416,6 +516,10 @@ def are_parallel(u: np.ndarray, v: np.ndarray, tol: float = 1e-9) -> np.ndarray:
     Returns
     -------
     ndarray of shape (...), bool
+
+    References
+    ----------
+    .. [1] "Die Gruppe der affinen Abbildungen", lecture notes, n.d., "Invarianten geometrischer Abbildungen".
 
     Examples
     --------
@@ -432,7 +536,7 @@ def are_parallel(u: np.ndarray, v: np.ndarray, tol: float = 1e-9) -> np.ndarray:
 
 
 def parallel_ratio(u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Signed ratio ``alpha`` with ``v = alpha u`` for parallel vectors; kept by affine maps (002).
+    """Signed ratio ``alpha`` with ``v = alpha u`` for parallel vectors; kept by affine maps (lecture notes).
 
     Parameters
     ----------
@@ -443,6 +547,10 @@ def parallel_ratio(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (...)
         ``alpha`` with ``v = alpha u`` (least squares where not exactly parallel).
+
+    References
+    ----------
+    .. [1] "Die Gruppe der affinen Abbildungen", lecture notes, n.d., "Invarianten geometrischer Abbildungen".
 
     Examples
     --------

@@ -6,8 +6,9 @@ A warp is given by the *forward* map from input to output pixels (like ``cv2.war
 without ``WARP_INVERSE_MAP``); every output pixel centre ``p'`` is pulled from the input at
 ``H^-1 p'``.
 
-Interpolation (002_b1031b989e1267fc.txt, "Interpolation"): nearest neighbour takes the pixel whose
-square contains the sample (``floor(x + 1/2)``, halves rounded up); bilinear is the 002 formula
+Interpolation (the lecture notes "Die Gruppe der affinen Abbildungen", n.d., section "Interpolation"; see
+``docs/references.md``): nearest neighbour takes the pixel whose square contains the sample
+(``floor(x + 1/2)``, halves rounded up); bilinear is the lecture notes' formula
 ``x_a + eps (x_b - x_a) + eta (x_c - x_a) + eps eta (x_a - x_b - x_c + x_d)`` in float64, with no
 rounding of the sample position (OpenCV's ``INTER_LINEAR`` rounds it to 1/32 pixel, see
 ``benchmarks/bench_camera.py``).
@@ -57,22 +58,30 @@ def sample(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Sample ``image`` at points ``(x, y)`` (any equal shapes).
 
-    Nearest neighbour or the bilinear formula of 002_b1031b989e1267fc.txt ("Interpolation"), edge pixels
+    Nearest neighbour or the bilinear formula of the lecture notes ("Interpolation"), edge pixels
     replicated inside the pixel area (module docstring).
 
     Parameters
     ----------
     image : ndarray of shape (H, W) or (H, W, C)
+        Gray or colour image.
     x, y : ndarray
         Sample positions in input pixels (x along axis 1, y along axis 0).
     interp : {"nearest", "bilinear"}
+        Interpolation.
     fill : float
         Value of invalid samples (outside the pixel area or non-finite positions).
 
     Returns
     -------
     values : ndarray of shape x.shape (+ (C,)), float64
+        The sampled values (``fill`` where invalid).
     valid : ndarray of bool, shape x.shape
+        Whether each sample lies in the pixel area.
+
+    References
+    ----------
+    .. [1] "Die Gruppe der affinen Abbildungen", lecture notes, n.d., "Interpolation".
 
     Examples
     --------
@@ -121,7 +130,7 @@ def warp_projective(
 ):
     """Warp by the homography ``H`` (3, 3) that maps input pixels to output pixels.
 
-    Interpolation as in 002_b1031b989e1267fc.txt ("Interpolation"), see :func:`sample`.
+    Interpolation as in the lecture notes ("Interpolation"), see :func:`sample`.
 
     Output pixel ``p' = (x', y', 1)`` takes the input value at ``q = H^-1 p'`` (dehomogenised); the
     sample is invalid (``fill``) when ``q_3 <= 0`` or it falls outside the input's pixel area.
@@ -129,11 +138,15 @@ def warp_projective(
     Parameters
     ----------
     image : ndarray of shape (H, W) or (H, W, C)
+        Gray or colour image.
     H : ndarray of shape (3, 3)
         Forward map, input -> output, homogeneous pixel coordinates.
     output_shape : (H_out, W_out), optional
         Default: the input's (H, W).
-    interp, fill : see :func:`sample`.
+    interp : {"nearest", "bilinear"}
+        Interpolation, see :func:`sample`.
+    fill : float
+        Value of output pixels whose sample is invalid.
     return_mask : bool
         Also return the boolean validity mask (H_out, W_out).
 
@@ -141,6 +154,10 @@ def warp_projective(
     -------
     ndarray of shape output_shape (+ (C,)), float64 [, mask]
         A colour input (H, W, C) gives (H_out, W_out, C): every channel is warped.
+
+    References
+    ----------
+    .. [1] "Die Gruppe der affinen Abbildungen", lecture notes, n.d., "Interpolation".
 
     Examples
     --------
@@ -179,20 +196,33 @@ def warp_affine(
     fill: float = 0.0,
     return_mask: bool = False,
 ):
-    """Warp by the affine map ``x' = A x + t`` (002: the affine group, 6 degrees of freedom).
+    """Warp by the affine map ``x' = A x + t`` (the lecture notes' affine group, 6 degrees of freedom).
 
     Parameters
     ----------
+    image : ndarray of shape (H, W) or (H, W, C)
+        Gray or colour image.
     A : ndarray of shape (2, 2)
         Linear part acting on pixel coordinates ``(x, y)``.
     t : ndarray of shape (2,), optional
         Translation in pixels (default zero).
-    Other parameters as :func:`warp_projective`.
+    output_shape : (H_out, W_out), optional
+        Default: the input's (H, W).
+    interp : {"nearest", "bilinear"}
+        Interpolation, see :func:`sample`.
+    fill : float
+        Value of output pixels whose sample is invalid.
+    return_mask : bool
+        Also return the boolean validity mask (H_out, W_out).
 
     Returns
     -------
     ndarray of shape output_shape (+ (C,)), float64 [, mask]
         As :func:`warp_projective`.
+
+    References
+    ----------
+    .. [1] "Die Gruppe der affinen Abbildungen", lecture notes, n.d., the affine group and "Interpolation".
 
     Examples
     --------

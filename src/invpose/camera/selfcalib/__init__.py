@@ -1,12 +1,13 @@
 """Camera self-calibration: the entry point :func:`calibrate` (Kruppa or Pascal, then ML refinement).
 
-003_2abb75e2e728e145.txt chapters 4-5. ``K = [[k11, k12, k13], [0, k22, k23], [0, 0, 1]]`` (pixels);
+Rosenhahn (1999), Chs. 4-5. ``K = [[k11, k12, k13], [0, k22, k23], [0, 0, 1]]`` (pixels);
 each pair holds corresponding pixels ``x1, x2`` and, for the Pascal method, the known relative motion
 ``X2 = R X1 + t``. Steps:
 
-1. ``F`` per pair (:func:`invpose.camera.epipolar.estimate_fundamental`: RANSAC, 8-point, eq. 5.3).
+1. ``F`` per pair (:func:`invpose.camera.epipolar.estimate_fundamental`: RANSAC, Hartley's 8-point, eq. 5.3).
 2. The method: ``pascal`` (:mod:`invpose.camera.selfcalib.pascal`, needs the motions) or ``kruppa``
-   (:mod:`invpose.camera.selfcalib.kruppa`, Hartley's form, >= 3 pairs, no motion). Both are nonlinear least
+   (:mod:`invpose.camera.selfcalib.kruppa`, Hartley's form (Hartley (1997)), >= 3 pairs, no motion, started
+   from Bougnoux's focal length (Bougnoux (1998))). Both are nonlinear least
    squares in normalised units, solved by Levenberg-Marquardt from the few best of a coarse set of
    starts (a focal-length sweep with the principal point at the image centre, plus for Pascal the
    closed-form solution of its equivalent linear equations), not by a grid search.
@@ -14,6 +15,15 @@ each pair holds corresponding pixels ``x1, x2`` and, for the Pascal method, the 
    correspondences over ``K`` (motion known, or refined jointly for Kruppa).
 4. Identifiability from the ML Hessian: parameters with a standard deviation above
    ``max_rel_std * k11`` are named undetermined and the result is ``degenerate``.
+
+References
+----------
+.. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+   Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Chs. 4-5.
+.. [2] R. I. Hartley, "Kruppa's equations derived from the fundamental matrix", IEEE Trans. PAMI 19(2),
+   133-135, 1997.
+.. [3] S. Bougnoux, "From projective to Euclidean space under any practical situation, a criticism of
+   self-calibration", ICCV 1998.
 """
 
 from __future__ import annotations
@@ -68,6 +78,22 @@ class Calibration:
         Second camera of each pair (equal to ``K`` with ``same_intrinsics``).
     n_pairs, n_matches : int
         Pairs used and inlier correspondences in total.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Secs. 4.3-4.5.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.selfcalib import calibrate
+    >>> from invpose.camera.selfcalib.simulate import motion_about, synthetic_pair
+    >>> K = np.array([[700.0, 0.0, 256.0], [0.0, 650.0, 250.0], [0.0, 0.0, 1.0]])
+    >>> pair = synthetic_pair(K, *motion_about("xy", [10.0, 20.0], [0.3, 0.2, 1.0]), 60, rng=np.random.default_rng(0))
+    >>> cal = calibrate([pair], "pascal", (512, 512), ransac=False)
+    >>> cal.method, cal.K.shape, sorted(cal.as_dict())[:3]
+    ('pascal', (3, 3), ['K', 'K_method', 'conditioning'])
     """
 
     K: np.ndarray
@@ -238,23 +264,26 @@ def calibrate(
     Parameters
     ----------
     pairs : sequence of ImagePair, (x1, x2) or (x1, x2, R, t)
-        Correspondences (N >= 8 each; N >= 15 for RANSAC) and, for ``"pascal"``, the motions.
+        Correspondences ``x1, x2``, ndarrays of shape (N, 2) (N >= 8; N >= 15 for RANSAC), and for
+        ``"pascal"`` the motions ``R`` (3, 3), ``t`` (3,).
     method : {"pascal", "kruppa"}
         Pascal-theorem method (known motion, one pair can suffice) or Kruppa's equations (no motion,
         >= 3 pairs).
     image_size : (W, H)
         Image size in pixels (normalisation and the default principal point ``((W-1)/2, (H-1)/2)``).
     zero_skew : bool
-        Fix ``k12 = 0`` (default; the thesis' eq. 4.158).
+        Fix ``k12 = 0`` (default; Rosenhahn (1999), eq. (4.158)).
     aspect : float or None
         Known ``k22 / k11``.
     same_intrinsics : bool
         One ``K`` for all images (default). Otherwise every pair's first image shares ``K`` and each
-        second image has its own ``K'`` (section 4.5.1: the first camera is calibrated).
+        second image has its own ``K'`` (Rosenhahn (1999), Sec. 4.5.1: the first camera is calibrated).
     refine : bool
         Run the maximum-likelihood refinement (default; without it ``K = K_method``).
-    ransac, threshold : bool, float
-        Outlier rejection for ``F`` (OpenCV USAC-MAGSAC++, threshold in pixels).
+    ransac : bool
+        Reject outliers for ``F`` first (OpenCV USAC-MAGSAC++).
+    threshold : float
+        RANSAC inlier threshold in pixels.
     max_rel_std : float
         Entries with a standard deviation above ``max_rel_std * k11`` are undetermined.
     noise_floor : float
@@ -268,11 +297,24 @@ def calibrate(
     Returns
     -------
     Calibration
+        ``K`` (3, 3), the Sampson residual, the degeneracy flag and reason, and the method's own estimate.
 
     Raises
     ------
     InputError
         Unknown method, missing motions, too few pairs or correspondences, malformed arrays.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Secs. 4.3-4.5 (Kruppa's equations,
+       the Pascal-theorem method).
+    .. [2] R. I. Hartley, "Kruppa's equations derived from the fundamental matrix", IEEE Trans. PAMI 19(2), 133-135,
+       1997.
+    .. [3] S. Bougnoux, "From projective to Euclidean space under any practical situation, a criticism of
+       self-calibration", ICCV 1998.
+    .. [4] P. D. Sampson, "Fitting conic sections to 'very scattered' data: an iterative refinement of the Bookstein
+       algorithm", Computer Graphics and Image Processing 18(1), 97-108, 1982.
 
     Examples
     --------

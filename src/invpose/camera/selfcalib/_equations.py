@@ -1,10 +1,10 @@
 """The method's equations for :func:`invpose.camera.selfcalib.calibrate` (step 2).
 
 Each builds the residual function of the ``K`` model's normalised parameters and the starts of its
-Levenberg-Marquardt search: the Pascal-theorem method (003_2abb75e2e728e145.txt section 4.5,
+Levenberg-Marquardt search: the Pascal-theorem method (Rosenhahn (1999), Sec. 4.5,
 :mod:`invpose.camera.selfcalib.pascal`; the closed-form solution of its equivalent linear equations and a
-focal-length sweep) and Kruppa's equations in Hartley's form (:mod:`invpose.camera.selfcalib.kruppa`, started
-from Bougnoux's focal length).
+focal-length sweep) and Kruppa's equations in Hartley's form (Hartley (1997); :mod:`invpose.camera.selfcalib.kruppa`,
+started from Bougnoux's focal length, Bougnoux (1998)).
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@ The final step of every self-calibration method: minimise the Sampson error of a
 correspondences (:func:`invpose.camera.epipolar.sampson_residuals`, the first-order ML cost for
 Gaussian pixel noise) over the free entries of ``K`` with
 
-* the motion known: ``F_i = K'^-T [t_i]_x R_i K^-1`` (003_2abb75e2e728e145.txt eq. 4.161), or
+* the motion known: ``F_i = K'^-T [t_i]_x R_i K^-1`` (Rosenhahn (1999), eq. 4.161), or
 * the motion unknown (Kruppa): jointly over ``K`` and each pair's rotation and translation direction,
   started from the decomposition of ``E_i = K^T F_i K`` (eq. 5.1).
 

@@ -27,6 +27,15 @@ class ImagePair:
         Rotation with ``X2 = R X1 + t``.
     t : ndarray of shape (3,) or None
         Translation (any scale).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from invpose.camera.selfcalib import ImagePair
+    >>> x1 = np.array([[10.0, 20.0], [30.0, 40.0]])
+    >>> pair = ImagePair(x1, x1 + [5.0, 0.0])  # no motion: for the Kruppa method
+    >>> pair.x2.tolist(), pair.R is None
+    ([[15.0, 20.0], [35.0, 40.0]], True)
     """
 
     x1: np.ndarray

@@ -1,6 +1,6 @@
 """The image of the absolute conic and its dual, and ``K`` from the dual by Cholesky.
 
-003_2abb75e2e728e145.txt (Rosenhahn), Lemma 4.1 / eq. (4.9): a point ``x`` of the image lies on the
+Rosenhahn (1999), Lemma 4.1 / eq. (4.9): a point ``x`` of the image lies on the
 image of the absolute conic iff ``x^T omega x = 0`` with ``omega = K^-T K^-1``; its dual (the conic of
 tangent lines) is ``W = K K^T`` (eq. 4.15-4.17), independent of the camera's pose. ``K`` is recovered
 from ``W`` by an upper-triangular Cholesky factorisation ``W = K K^T`` with ``K[2, 2] = 1``.
@@ -65,7 +65,7 @@ def check_intrinsics(K: np.ndarray) -> np.ndarray:
 def image_of_absolute_conic(K: np.ndarray) -> np.ndarray:
     """``omega = K^-T K^-1`` (3, 3), the image of the absolute conic.
 
-    003_2abb75e2e728e145.txt Lemma 4.1, eq. (4.9) (there called ``B``).
+    Rosenhahn (1999), Lemma 4.1, eq. (4.9) (there called ``B``).
 
     Parameters
     ----------
@@ -76,6 +76,11 @@ def image_of_absolute_conic(K: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (3, 3)
         Symmetric, positive definite.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Lemma 4.1, eq. (4.9).
 
     Examples
     --------
@@ -92,7 +97,7 @@ def image_of_absolute_conic(K: np.ndarray) -> np.ndarray:
 def dual_image_of_absolute_conic(K: np.ndarray) -> np.ndarray:
     """``W = K K^T`` (3, 3), the dual image of the absolute conic, scaled to ``W[2, 2] = 1``.
 
-    003_2abb75e2e728e145.txt eq. (4.15)-(4.17).
+    Rosenhahn (1999), eqs. (4.15)-(4.17).
 
     Parameters
     ----------
@@ -103,6 +108,11 @@ def dual_image_of_absolute_conic(K: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (3, 3)
         Symmetric, positive definite.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (4.15)-(4.17).
 
     Examples
     --------
@@ -119,7 +129,7 @@ def dual_image_of_absolute_conic(K: np.ndarray) -> np.ndarray:
 def intrinsics_from_dual_conic(W: np.ndarray, *, zero_skew: bool = False, rtol: float = 1e-12) -> np.ndarray:
     """``K`` (3, 3) from the dual conic ``W = K K^T`` by an upper-triangular Cholesky factorisation.
 
-    003_2abb75e2e728e145.txt p. "Bei gegebenem W ist K ... eindeutig durch die Choleskyzerlegung
+    Rosenhahn (1999), Sec. 4.3: "Bei gegebenem W ist K ... eindeutig durch die Choleskyzerlegung
     W = K K^T gegeben" (after eq. 4.14). ``W`` is symmetrised and scaled to ``W[2, 2] = 1`` (a
     negative-definite ``W``, the same conic, is flipped first).
 
@@ -142,6 +152,11 @@ def intrinsics_from_dual_conic(W: np.ndarray, *, zero_skew: bool = False, rtol: 
     ------
     InputError
         ``W`` not finite, not (3, 3), or not (close to) positive definite.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 4.3 (after eq. (4.14)).
 
     Examples
     --------

@@ -1,6 +1,7 @@
 """Kruppa's equations: the classic (epipole + tangent-line polynomial) and Hartley's SVD form.
 
-003_2abb75e2e728e145.txt section 4.3. Convention: ``x2^T F x1 = 0``; ``W1 = K1 K1^T`` and
+Rosenhahn (1999), Sec. 4.3 (Hartley's form: Hartley (1997), "Kruppa's equations derived from the
+fundamental matrix"; the focal-length start: Bougnoux (1998)). Convention: ``x2^T F x1 = 0``; ``W1 = K1 K1^T`` and
 ``W2 = K2 K2^T`` are the dual images of the absolute conic in image 1 and image 2 (eq. 4.15).
 
 * Classic (eqs. 4.19-4.40): the line ``l = e1 x (1, tau, 0)`` through the epipole of image 1 is tangent
@@ -32,7 +33,7 @@ __all__ = [
 def tangent_polynomial(e: np.ndarray, W: np.ndarray) -> np.ndarray:
     """Coefficients ``(k0, k1, k2)`` of ``(e x y)^T W (e x y)`` for ``y = (1, tau, 0)``.
 
-    003_2abb75e2e728e145.txt eqs. (4.19)-(4.31) (there with ``W`` written through the ``delta``'s of
+    Rosenhahn (1999), eqs. (4.19)-(4.31) (there with ``W`` written through the ``delta``'s of
     4.18; the printed (4.29)-(4.31) are the special case ``W = K K^T`` with zero skew).
 
     Parameters
@@ -46,6 +47,11 @@ def tangent_polynomial(e: np.ndarray, W: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (3,)
         ``(k0, k1, k2)`` of ``P(tau) = k0 + k1 tau + k2 tau^2``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 4.3, eqs. (4.19)-(4.31).
 
     Examples
     --------
@@ -77,7 +83,7 @@ def _proportional(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def kruppa_classic_residuals(F: np.ndarray, W1: np.ndarray, W2: np.ndarray | None = None) -> np.ndarray:
     """Classic Kruppa equations (4.38)-(4.40) for one fundamental matrix, (3,) (rank 2).
 
-    003_2abb75e2e728e145.txt eqs. (4.38)-(4.40).
+    Rosenhahn (1999), eqs. (4.38)-(4.40).
 
     ``P1`` from the epipole of image 1 (4.32), ``P3`` from the lines ``F (1, tau, 0)^T`` in image 2
     (4.37); zero iff their coefficient vectors are proportional.
@@ -95,6 +101,11 @@ def kruppa_classic_residuals(F: np.ndarray, W1: np.ndarray, W2: np.ndarray | Non
     -------
     ndarray of shape (3,)
         Zero iff the two tangent polynomials are proportional.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 4.3, eqs. (4.32)-(4.40).
 
     Examples
     --------
@@ -125,7 +136,7 @@ def kruppa_classic_residuals(F: np.ndarray, W1: np.ndarray, W2: np.ndarray | Non
 def kruppa_hartley_residuals(F: np.ndarray, W1: np.ndarray, W2: np.ndarray | None = None) -> np.ndarray:
     """Hartley's form of the Kruppa equations (4.47) for one fundamental matrix, (3,) (rank 2).
 
-    003_2abb75e2e728e145.txt eq. (4.47).
+    Rosenhahn (1999), Sec. 4.3.1, eq. (4.47); Hartley (1997).
 
     Parameters
     ----------
@@ -140,6 +151,13 @@ def kruppa_hartley_residuals(F: np.ndarray, W1: np.ndarray, W2: np.ndarray | Non
     -------
     ndarray of shape (3,)
         Zero iff the three ratios are equal.
+
+    References
+    ----------
+    .. [1] R. I. Hartley, "Kruppa's equations derived from the fundamental matrix", IEEE Trans. PAMI 19(2), 133-135,
+       1997.
+    .. [2] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 4.3.1, eqs. (4.41)-(4.47).
 
     Examples
     --------
@@ -185,6 +203,11 @@ def bougnoux_focal(F: np.ndarray, pp1: np.ndarray, pp2: np.ndarray) -> float:
     -------
     float
         ``f1`` in pixels, or ``nan``.
+
+    References
+    ----------
+    .. [1] S. Bougnoux, "From projective to Euclidean space under any practical situation, a criticism of
+       self-calibration", ICCV 1998.
 
     Examples
     --------

@@ -1,6 +1,6 @@
 """Self-calibration with Pascal's theorem on the image of the absolute conic (Rosenhahn's method).
 
-003_2abb75e2e728e145.txt section 4.5 / 4.5.1, eqs. (4.106)-(4.167). Five points of the absolute conic
+Rosenhahn (1999), Sec. 4.5 / 4.5.1, eqs. (4.106)-(4.167). Five points of the absolute conic
 (eq. 4.58, dropping the zero fourth coordinate) are imaged by ``K`` (the rotation drops out, Lemma 4.2);
 a sixth point ``c = K K^T l_c`` is the point of contact of a line ``l_c = p x (1, tau, 0)`` through the
 epipole ``p`` (eq. 4.70); Pascal's theorem (4.106) says the three intersections of opposite sides of the
@@ -72,11 +72,16 @@ _A, _B, _A2, _B2, _C2 = (PASCAL_POINTS[k] for k in ("A", "B", "A'", "B'", "C'"))
 
 
 def conic_invariant() -> complex:
-    """``Inv = [A'B'C'][ABC'] / ([AB'C'][A'BC'])`` of eq. (4.67) for the points (4.58) (the thesis: 2).
+    """``Inv = [A'B'C'][ABC'] / ([AB'C'][A'BC'])`` (Rosenhahn (1999), eq. (4.67)) for the points (4.58): 2.
 
     Returns
     -------
     complex
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (4.58), (4.67).
 
     Examples
     --------
@@ -92,7 +97,7 @@ def conic_invariant() -> complex:
 def tangent_lines(p: np.ndarray, W: np.ndarray) -> np.ndarray:
     """The two (complex) lines through the point ``p`` tangent to the conic whose dual is ``W``.
 
-    003_2abb75e2e728e145.txt eqs. (4.19)-(4.31), (4.70): ``l = p x (1, tau, 0)`` with
+    Rosenhahn (1999), eqs. (4.19)-(4.31), (4.70): ``l = p x (1, tau, 0)`` with
     ``l^T W l = k0 + k1 tau + k2 tau^2 = 0``. The root with ``Im(tau) >= 0`` comes first.
 
     Parameters
@@ -106,6 +111,11 @@ def tangent_lines(p: np.ndarray, W: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray of shape (2, 3), complex
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (4.19)-(4.31), (4.70).
 
     Examples
     --------
@@ -165,7 +175,7 @@ def motion_invariants(direction: np.ndarray) -> np.ndarray:
     """Pascal invariants of a known motion: the alpha's for the normalised epipole ``direction``.
 
     Image 1's epipole is ``K (-R^T t)`` and image 2's is ``K' t`` for ``X2 = R X1 + t``; pass
-    ``-R^T t`` or ``t``. 003_2abb75e2e728e145.txt eqs. (4.140)-(4.143) (there ``s``, ``r``) and
+    ``-R^T t`` or ``t``. Rosenhahn (1999), eqs. (4.140)-(4.143) (there ``s``, ``r``) and
     (4.163)-(4.166) (the same in terms of ``E``, whose null vector is ``direction``).
 
     Returns
@@ -177,6 +187,12 @@ def motion_invariants(direction: np.ndarray) -> np.ndarray:
     ----------
     direction : ndarray of shape (3,)
         Normalised epipole direction (``-R^T t`` for image 1, ``t`` for image 2).
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 4.5, eqs. (4.117),
+       (4.140)-(4.143), (4.163)-(4.166).
 
     Examples
     --------
@@ -199,8 +215,8 @@ def motion_invariants(direction: np.ndarray) -> np.ndarray:
 def epipole_invariants(p: np.ndarray, K: np.ndarray) -> np.ndarray:
     """The alpha's from a measured epipole ``p`` (3,) and a candidate ``K``: shape (2, 2, 3) complex.
 
-    Tangents from ``p`` to the image of the absolute conic (``W = K K^T``), ``m = K^T l_c``, then
-    :func:`_alphas` (section 4.5, step 2).
+    Tangents from ``p`` to the image of the absolute conic (``W = K K^T``), ``m = K^T l_c``, then the
+    Pascal points of the hexagon (Rosenhahn (1999), Sec. 4.5, step 2).
 
     Parameters
     ----------
@@ -213,6 +229,12 @@ def epipole_invariants(p: np.ndarray, K: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (2, 2, 3), complex
         ``[branch, point, xyz]``, as :func:`motion_invariants`.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 4.5, eqs. (4.106), (4.117),
+       step 2.
 
     Examples
     --------
@@ -257,6 +279,11 @@ def pascal_residuals(p: np.ndarray, K: np.ndarray, invariants: np.ndarray) -> np
     -------
     ndarray of shape (12,)
 
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 4.5, steps 1-3.
+
     Examples
     --------
     >>> import numpy as np
@@ -283,10 +310,10 @@ def pascal_residuals(p: np.ndarray, K: np.ndarray, invariants: np.ndarray) -> np
 def pencil_invariants(F: np.ndarray, K: np.ndarray) -> np.ndarray:
     """The alphas of section 4.5.1, step 4: tangents ``l = F^T (1, tau', 0)^T`` to the conic ``K K^T``.
 
-    003_2abb75e2e728e145.txt eqs. (4.144)-(4.148) (Lemma 4.4) and step 4 after (4.167). The thesis writes
+    Rosenhahn (1999), eqs. (4.144)-(4.148) (Lemma 4.4) and step 4 after (4.167). The thesis writes
     ``m^T F m' = 0`` (its ``F`` is the transpose of ours, ``x2^T F x1 = 0``), so its ``F (1, tau', 0)^T``
     is ``F^T (1, tau', 0)^T`` here: the epipolar line in image 1 of the point ``(1, tau', 0)`` of image 2.
-    ``tau'`` solves the tangency ``l^T K K^T l = 0`` (a quadratic), then :func:`_alphas` of
+    ``tau'`` solves the tangency ``l^T K K^T l = 0`` (a quadratic), then the Pascal points of
     ``K^T l``. Equal to :func:`epipole_invariants` of the epipole ``e1`` (``F e1 = 0``): the lines
     ``F^T x`` form the pencil through ``e1``.
 
@@ -301,6 +328,12 @@ def pencil_invariants(F: np.ndarray, K: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (2, 2, 3), complex
         ``[branch, point, xyz]``, branches in no particular order.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 4.5.1, Lemma 4.4, eqs.
+       (4.144)-(4.148), step 4.
 
     Examples
     --------
@@ -351,6 +384,12 @@ def transfer_residuals(F: np.ndarray, K: np.ndarray, invariants2: np.ndarray) ->
     ndarray of shape (12,)
         As :func:`pascal_residuals`.
 
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 4.3 (Kruppa's condition), Sec.
+       4.5 (the Pascal points).
+
     Examples
     --------
     >>> import numpy as np
@@ -376,7 +415,7 @@ def transfer_residuals(F: np.ndarray, K: np.ndarray, invariants2: np.ndarray) ->
 
 
 def thesis_invariants_4_140(s: np.ndarray) -> tuple[complex, complex]:
-    """``alpha'_11, alpha'_21`` exactly as printed in eqs. (4.140)-(4.141) for the epipole ``s``.
+    """``alpha'_11, alpha'_21`` exactly as printed in Rosenhahn (1999), eqs. (4.140)-(4.141) for the epipole ``s``.
 
     Kept to check the printed formula: they are the inhomogeneous coordinates of ``alpha_2`` on the
     branch with ``Im(tau) < 0`` (``tests/test_calib_pascal.py``).
@@ -389,6 +428,11 @@ def thesis_invariants_4_140(s: np.ndarray) -> tuple[complex, complex]:
     Returns
     -------
     alpha_11, alpha_21 : complex
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (4.140)-(4.141).
 
     Examples
     --------
@@ -409,7 +453,7 @@ def thesis_invariants_4_140(s: np.ndarray) -> tuple[complex, complex]:
 
 
 def thesis_invariants_4_163(E: np.ndarray) -> tuple[complex, complex, complex, complex]:
-    """``alpha'_11, alpha'_12, alpha'_21, alpha'_22`` exactly as printed in eqs. (4.163)-(4.167).
+    """``alpha'_11, alpha'_12, alpha'_21, alpha'_22`` as printed in Rosenhahn (1999), (4.163)-(4.167).
 
     ``E`` in the thesis' convention (``m^T E m' = 0``, the transpose of ours; ``E = [t]_x R`` for the
     thesis' motion, left null vector ``s``, the first image's epipole direction). With
@@ -430,6 +474,12 @@ def thesis_invariants_4_163(E: np.ndarray) -> tuple[complex, complex, complex, c
     Returns
     -------
     alpha_11, alpha_12, alpha_21, alpha_22 : complex
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 4.5.1, eqs. (4.154)-(4.157),
+       (4.163)-(4.167).
 
     Examples
     --------

@@ -1,6 +1,6 @@
-"""Synthetic two-view data for self-calibration tests and the simulation study (chapter 5.1 of 003).
+"""Synthetic two-view data for self-calibration tests and the simulation study (Rosenhahn (1999), Sec. 5.1).
 
-003_2abb75e2e728e145.txt section 5.1: points in space imaged by two cameras with known ``K`` and
+Rosenhahn (1999), Sec. 5.1: points in space imaged by two cameras with known ``K`` and
 motion, then Gaussian pixel noise. Here the points are drawn as random pixels of image 1 at random
 depths, kept when they are in front of camera 2 and inside image 2.
 """
@@ -32,23 +32,30 @@ def synthetic_pair(
 
     Parameters
     ----------
-    K, K2 : ndarray (3, 3)
+    K, K2 : ndarray of shape (3, 3)
         Calibrations of image 1 and image 2 (``K2`` defaults to ``K``).
-    R, t : ndarray (3, 3), (3,)
-        ``X2 = R X1 + t``.
+    R, t : ndarray of shape (3, 3) and (3,)
+        The relative motion, ``X2 = R X1 + t``.
     n : int
         Number of correspondences.
     noise : float
         Standard deviation (pixels) of the Gaussian noise added to both images.
     image_size : (W, H)
+        Image size in pixels; both images' points lie inside it.
     depth : (near, far)
         Depth range of the points in camera 1 (units of ``t``).
-    rng : numpy Generator
+    rng : numpy.random.Generator, optional
+        Random generator (default a fresh one).
 
     Returns
     -------
     ImagePair
         Pixels ``x1``, ``x2`` (n, 2) and the true ``R``, ``t``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 5.1.
 
     Examples
     --------
