@@ -36,6 +36,7 @@ from ._moments_of import ObjectMoments, _from_central, measured_density, read_de
 from ._methods import Hypothesis, check_method, choose_method, fallback_order
 from .pose import Method, Pose, pose_from_moments
 from .refine import MomentMismatch
+from ._volume_check import checked_by_images, intensity_from_starts, verifiable
 
 #: Residual ratio (best / best distinct alternative) above which align warns, and above which it
 #: reports the alignment as degenerate.
@@ -243,86 +244,21 @@ def align(
     ma, mb = _moments(da, infos[0], order, opts.exact), _moments(db, infos[1], order, opts.exact)
     res = align_moments(ma, mb, allow_reflection=allow_reflection, refine=refine_method != "none",
                         method=method, refine_orders=refine_orders)
-    if _verifiable(da, db) and not res.degenerate:
+    starts: list[tuple[np.ndarray, np.ndarray]] = []
+    if verifiable(da, db) and not res.degenerate:
         def solve(ma_: ObjectMoments, mb_: ObjectMoments) -> Alignment:
             return align_moments(ma_, mb_, allow_reflection=allow_reflection, refine=refine_method != "none",
                                  method=method, refine_orders=refine_orders)
 
-        res = _verified(res, da, db, infos, solve, order, opts.exact, allow_reflection)  # type: ignore[arg-type]
+        res, starts = checked_by_images(res, da, db, infos, solve, order=order, exact=opts.exact,  # type: ignore[arg-type]
+                                        allow_reflection=allow_reflection)
     if refine_method == "intensity" and not res.degenerate:
         res = _finish_by_intensity(res, da, db, ma)  # type: ignore[arg-type]
+    elif refine_method == "intensity" and starts:
+        # the moments and the images left the pose open: the intensity finish from the best starts decides
+        res = intensity_from_starts(res, da, db, starts,  # type: ignore[arg-type]
+                                    lambda r: _finish_by_intensity(r, da, db, ma), allow_reflection)  # type: ignore[arg-type]
     return res
-
-
-def _verifiable(da: Density, db: Density) -> bool:
-    """Two volumes held in memory (a dask volume is not sampled: its verification would read it again)."""
-    return all(isinstance(d, Volume) and isinstance(d.data, np.ndarray) for d in (da, db))
-
-
-#: A verified pose that maps at least this fraction of ``a``'s foreground into ``b``'s field of view
-#: (and is confirmed) is kept as it is; otherwise the fields of view are taken into account.
-FULL_VIEW = 0.98
-#: Starts of the field-of-view iteration: the moment pose and the best-scoring frame permutations.
-OVERLAP_STARTS = 4
-#: A field-of-view iteration with more than this (degrees) still to go has not settled: the shared part
-#: does not determine the pose (``--refine intensity`` can finish it).
-SETTLE_DEG = 3.0
-
-
-def _verified(res: Alignment, a: Volume, b: Volume, infos: tuple[dict[str, Any], dict[str, Any]],
-              solve: Any, order: int, exact: bool, allow_reflection: bool) -> Alignment:
-    """The moment alignment of two volumes checked against the images (:mod:`invpose.objects3d.verify`).
-
-    A confirmed pose that sees the whole object is returned with its verification. Otherwise (a partial
-    field of view, or images that prefer another pose) the pose is iterated on the part both fields of
-    view cover (:func:`~invpose.objects3d.overlap.overlap_iterated`) from the moment pose and the
-    best-scoring signed permutations of the principal frames; the images choose among the results, and
-    a choice they do not confirm is degenerate.
-    """
-    from dataclasses import replace
-
-    from .overlap import overlap_iterated
-    from .verify import frame_candidates, image_samples, nmi_score, verify_alignment
-
-    pa, pb = res.pose_a, res.pose_b
-    alts = frame_candidates(pa.rotation, pa.translation, pb.rotation, pb.translation, allow_reflection)
-    check = verify_alignment(a, b, res.rotation, res.translation, alts)
-    if check.overlap >= FULL_VIEW and not check.ambiguous:
-        return replace(res, verification=check.as_dict())
-    samples = image_samples(a)
-    ranked = sorted(alts, key=lambda Rt: -nmi_score(samples, b, *Rt)[0])
-    starts = [(res.rotation, res.translation)] + ranked[: OVERLAP_STARTS - 1]
-    runs = []
-    for R0, t0 in starts:
-        try:
-            runs.append(overlap_iterated(a, infos[0], b, infos[1], R0, t0, solve, order=order, exact=exact))
-        except InputError:  # this start maps an object outside the other's field of view
-            continue
-    if not runs:
-        return replace(res, verification=check.as_dict(), degenerate=True, reason=check.reason or (
-            "the fields of view of the two scans do not overlap under any candidate pose"))
-    # settled runs first (an oscillating iteration is no answer), then by how well the images agree
-    runs.sort(key=lambda r: (not r.remaining_deg <= SETTLE_DEG, -nmi_score(samples, b, r.rotation, r.translation)[0]))
-    best = runs[0]
-    others = [(r.rotation, r.translation) for r in runs[1:]] + alts
-    final = verify_alignment(a, b, best.rotation, best.translation, others)
-    info = {**final.as_dict(), "field_of_view": {"steps": best.steps, "last_step_deg": best.last_step_deg,
-                                                 "remaining_deg": best.remaining_deg,
-                                                 "kept_fraction": [best.kept_a, best.kept_b],
-                                                 "starts": len(starts)}}
-    unc = dict(best.alignment.uncertainty)
-    unc["rotation_deg"] = max(unc.get("rotation_deg", 0.0), best.remaining_deg)
-    out = replace(best.alignment, inputs=res.inputs, verification=info, uncertainty=unc,
-                  method=f"{best.alignment.method}+field-of-view({best.steps} steps)",
-                  warnings=best.alignment.warnings + (
-                      f"the scans cover different parts of the object: aligned on the part both fields of view "
-                      f"see ({best.kept_a:.0%} of a, {best.kept_b:.0%} of b)",))
-    if final.ambiguous or not best.remaining_deg <= SETTLE_DEG:
-        reason = final.reason or (f"the field-of-view iteration did not settle (about {best.remaining_deg:.2g} deg "
-                                  "still to go): the part both scans see does not fix the pose by its moments; "
-                                  "--refine intensity (refine='intensity') may finish it")
-        return replace(out, degenerate=True, reason=reason)
-    return out
 
 
 #: Calibration of the intensity finish's uncertainty: rotation ``K_ROT * voxel / radius`` (radians),

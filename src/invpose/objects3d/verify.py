@@ -26,7 +26,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy import ndimage
 
 from ..density import Volume
 
@@ -44,6 +43,10 @@ BINS = 24
 MIN_OVERLAP = 0.2
 #: Candidates further apart than this (degrees, or of another parity) are distinct alternatives.
 DISTINCT_DEG = 10.0
+#: The images confirm a pose only where its information ``score - 1`` is at least this multiple of
+#: the typical candidate's above it, ``(score - typical) / (typical - 1)``: measured on MNI152 pairs,
+#: right poses 2.9-13, a wrong local optimum of the intensity finish on a slab 0.55.
+MIN_GAIN = 1.0
 #: The chosen pose is ambiguous when (score - best distinct alternative) is below this fraction of
 #: (score - the candidates' median score): measured on MNI152 pairs, a right pose has 0.9-1.0, a slab
 #: whose principal frames do not match 0.0-0.1.
@@ -71,6 +74,9 @@ class Verification:
     contrast : float
         ``(score - runner_up) / (score - typical)``; below :data:`AMBIGUOUS_CONTRAST` the images do not
         decide, and negative means an alternative fits them better.
+    gain : float
+        ``(score - typical) / (typical - 1)``: how much more the images share at the chosen pose than at
+        a typical candidate; below :data:`MIN_GAIN` the pose is no better than a random one.
     n_candidates : int
         Candidates scored (the chosen pose included).
     ambiguous : bool
@@ -81,7 +87,7 @@ class Verification:
     Examples
     --------
     >>> from invpose.objects3d.verify import Verification
-    >>> v = Verification("nmi", 1.4, 0.9, 1.1, 180.0, 1.08, 0.94, 25, False, "")
+    >>> v = Verification("nmi", 1.4, 0.9, 1.1, 180.0, 1.08, 0.94, 4.0, 25, False, "")
     >>> v.as_dict()["contrast"]
     0.94
     """
@@ -93,6 +99,7 @@ class Verification:
     runner_up_deg: float
     typical: float
     contrast: float
+    gain: float
     n_candidates: int
     ambiguous: bool
     reason: str
@@ -107,7 +114,7 @@ class Verification:
         Examples
         --------
         >>> from invpose.objects3d.verify import Verification
-        >>> sorted(Verification("nmi", 1.4, 0.9, 1.1, 180.0, 1.08, 0.94, 25, False, "").as_dict())[:3]
+        >>> sorted(Verification("nmi", 1.4, 0.9, 1.1, 180.0, 1.08, 0.94, 4.0, 25, False, "").as_dict())[:3]
         ['ambiguous', 'contrast', 'metric']
         """
         return {k: (float(v) if isinstance(v, (float, np.floating)) else v) for k, v in self.__dict__.items()}
@@ -224,6 +231,8 @@ def nmi_score(samples: tuple[np.ndarray, np.ndarray], b: Volume, R: np.ndarray, 
     >>> bool(right > 1.9 > 1.2 > wrong)
     True
     """
+    from scipy import ndimage  # not at import: `import invpose` loads no scipy
+
     x, va = samples
     inv = np.linalg.inv(b.affine)
     ijk = (x @ R.T + t) @ inv[:3, :3].T + inv[:3, 3]
@@ -320,6 +329,7 @@ def verify_alignment(a: Volume, b: Volume, R: np.ndarray, t: np.ndarray,
     runner_up, runner_deg = max(distinct, default=(0.0, 0.0))
     spread = score - typical
     contrast = (score - runner_up) / spread if spread > 0 else (0.0 if score <= runner_up else 1.0)
+    gain = (score - typical) / (typical - 1.0) if typical > 1.0 else (np.inf if score > typical else 0.0)
     reason = ""
     if score <= 0:
         reason = (f"the alignment maps only {overlap:.0%} of the first image's object into the second image's "
@@ -329,5 +339,8 @@ def verify_alignment(a: Volume, b: Volume, R: np.ndarray, t: np.ndarray,
         reason = (f"a pose {runner_deg:.0f} deg away {better} (mutual information {runner_up:.3f} vs "
                   f"{score:.3f}): the images do not decide the alignment (a partial field of view, or a "
                   "symmetric object)")
+    elif gain < MIN_GAIN:
+        reason = (f"the images share little more at this pose than at a random one (mutual information {score:.3f}, "
+                  f"typical candidate {typical:.3f}): they do not confirm the alignment")
     return Verification("nmi", float(score), overlap, float(runner_up), float(runner_deg), typical,
-                        float(contrast), 1 + len(alternatives), bool(reason), reason)
+                        float(contrast), float(gain), 1 + len(alternatives), bool(reason), reason)
