@@ -63,10 +63,15 @@ def checked_by_images(res: Any, a: Volume, b: Volume, infos: tuple[dict[str, Any
     if check.overlap >= FULL_VIEW and not check.ambiguous:
         return replace(res, verification=check.as_dict()), []
     samples = image_samples(a)
-    ranked = sorted(alts, key=lambda Rt: -nmi_score(samples, b, *Rt)[0])
+    scored = [(nmi_score(samples, b, *Rt), Rt) for Rt in alts]
+    ranked = [Rt for _, Rt in sorted(scored, key=lambda s: -s[0][0])]
     starts = [(res.rotation, res.translation)] + ranked[: OVERLAP_STARTS - 1]
+    # the fields of view matter only where a start maps part of a's object outside b's grid
+    partial = [Rt for Rt in starts if nmi_score(samples, b, *Rt)[1] < FULL_VIEW]
+    if not partial:
+        return replace(res, verification=check.as_dict(), degenerate=True, reason=check.reason), starts
     runs = []
-    for R0, t0 in starts:
+    for R0, t0 in partial:
         try:
             runs.append(overlap_iterated(a, infos[0], b, infos[1], R0, t0, solve, order=order, exact=exact))
         except InputError:  # this start maps an object outside the other's field of view
