@@ -137,7 +137,8 @@ def check_voxels(shape: Any, what: str = "the volume") -> int:
         raise InputError(f"{what} declares a negative size {tuple(shape)}")
     if n > _limits["max_voxels"]:
         raise InputError(f"{what} declares {tuple(int(s) for s in shape)} = {n} voxels, more than the limit "
-                         f"{_limits['max_voxels']} (--max-voxels N to allow more)")
+                         f"{_limits['max_voxels']} (--max-voxels N, or invpose._files.limits(max_voxels=N) in Python, "
+                         "to allow more)")
     return n
 
 

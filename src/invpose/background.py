@@ -10,7 +10,7 @@ intensities away and make the moments a step function of the level).
 The level is estimated from a strided subsample of the volume (at most :data:`SAMPLE_VOXELS`
 voxels, no full pass and no copy of the volume):
 
-* ``"otsu"``: Otsu's threshold of the subsample's histogram (between-class variance maximum). It
+* ``"otsu"``: Otsu's threshold (Otsu (1979)) of the subsample's histogram (between-class variance maximum). It
   separates air from tissue in MRI and CT alike and scales with the intensities, so a volume and its
   intensity-scaled copy get the same weights up to that scale.
 * ``"noise"``: the background noise ceiling: the histogram's lowest mode plus 3 of its half-widths
@@ -21,6 +21,11 @@ heads), the noise ceiling where Otsu's split falls inside the noise (a faint obj
 field of view); measured on ``benchmarks/bench_real.py`` and ``tests/test_real_scans.py``, see
 ``docs/objects3d.md``. Otsu is a dozen lines of numpy here rather than a dependency on scikit-image
 or SimpleITK, which are optional.
+
+References
+----------
+.. [1] N. Otsu, "A threshold selection method from gray-level histograms", IEEE Transactions on Systems, Man,
+   and Cybernetics 9(1), 62-66, 1979.
 """
 
 from __future__ import annotations
@@ -53,6 +58,12 @@ class BackgroundModel:
         Fraction of the (subsampled, masked) voxels above the level.
     method : str
         ``"otsu"``, ``"noise"`` or ``"value"`` (a level given by the user).
+
+    Examples
+    --------
+    >>> from invpose.background import BackgroundModel
+    >>> BackgroundModel(12.5, 0.25, "value").as_dict()
+    {'level': 12.5, 'kept_fraction': 0.25, 'method': 'value'}
     """
 
     level: float
@@ -60,6 +71,7 @@ class BackgroundModel:
     method: str
 
     def as_dict(self) -> dict[str, Any]:
+        """``{"level", "kept_fraction", "method"}``: the JSON form of the CLI's ``inputs[].background``."""
         return {"level": self.level, "kept_fraction": self.kept_fraction, "method": self.method}
 
 
@@ -69,13 +81,16 @@ def subsample(data: Any, mask: np.ndarray | None = None, n_max: int = SAMPLE_VOX
     Parameters
     ----------
     data : ndarray (or sliceable array) of shape (I, J, K)
+        The volume.
     mask : ndarray of bool, shape (I, J, K), optional
+        Only voxels inside are kept.
     n_max : int
         About the most voxels returned.
 
     Returns
     -------
     ndarray of shape (N,), float64
+        The finite values of every ``step``-th voxel along each axis.
 
     Examples
     --------
@@ -117,12 +132,19 @@ def otsu_level(values: np.ndarray, bins: int = BINS) -> float:
     Parameters
     ----------
     values : ndarray of shape (N,)
+        The intensities (finite).
     bins : int
+        Histogram bins on ``[min, max]``.
 
     Returns
     -------
     float
         A bin edge between the two classes (the minimum when all values are equal).
+
+    References
+    ----------
+    .. [1] N. Otsu, "A threshold selection method from gray-level histograms", IEEE Transactions on Systems,
+       Man, and Cybernetics 9(1), 62-66, 1979.
 
     Examples
     --------
@@ -156,6 +178,7 @@ def upper_percentile(values: np.ndarray, q: float, stride: int = 16) -> float:
     Parameters
     ----------
     values : ndarray of shape (N,)
+        The values (finite).
     q : float
         Percentile, 0..100 (fastest near 100).
     stride : int
@@ -164,6 +187,7 @@ def upper_percentile(values: np.ndarray, q: float, stride: int = 16) -> float:
     Returns
     -------
     float
+        Equal to ``np.percentile(values, q)``.
 
     Examples
     --------
@@ -201,7 +225,9 @@ def noise_level(values: np.ndarray, bins: int = BINS, k: float = 3.0, otsu: floa
     Parameters
     ----------
     values : ndarray of shape (N,)
+        The intensities (finite).
     bins : int
+        Histogram bins.
     k : float
         Half-widths above the mode.
     otsu : float, optional
@@ -210,6 +236,7 @@ def noise_level(values: np.ndarray, bins: int = BINS, k: float = 3.0, otsu: floa
     Returns
     -------
     float
+        The level above which a fraction of about 1e-4 of the background noise lies.
 
     Examples
     --------
@@ -242,6 +269,7 @@ def estimate_background(data: Any, *, mask: np.ndarray | None = None, method: st
     Parameters
     ----------
     data : ndarray (or sliceable array) of shape (I, J, K)
+        The volume.
     mask : ndarray of bool, shape (I, J, K), optional
         Only voxels inside are used.
     method : {"auto", "otsu", "noise"}
@@ -250,6 +278,12 @@ def estimate_background(data: Any, *, mask: np.ndarray | None = None, method: st
     Returns
     -------
     BackgroundModel
+        The level, the fraction of voxels above it and the method.
+
+    References
+    ----------
+    .. [1] N. Otsu, "A threshold selection method from gray-level histograms", IEEE Transactions on Systems,
+       Man, and Cybernetics 9(1), 62-66, 1979.
 
     Examples
     --------
@@ -287,7 +321,8 @@ def parse_background(spec: Any) -> list[Any]:
 
     Returns
     -------
-    list of 1 or 2 items, each ``"auto"``, ``None``, a method name or a float
+    list
+        One or two items (inputs A and B), each ``"auto"``, ``None``, a method name or a float.
 
     Examples
     --------
@@ -327,6 +362,7 @@ def with_background(
     Parameters
     ----------
     vol : Volume
+        The volume.
     background : "default", "auto", "otsu", "noise", None or float
         ``"default"``: ``"auto"`` for a scanner volume (``vol.scan``), ``None`` for a computed array;
         ``None``: the raw values; a float: that level.
@@ -335,7 +371,10 @@ def with_background(
 
     Returns
     -------
-    (Volume, BackgroundModel or None)
+    volume : Volume
+        ``vol`` with the level and the mask set (``vol`` itself when neither applies).
+    model : BackgroundModel or None
+        The level used; None for raw values.
 
     Examples
     --------

@@ -176,6 +176,7 @@ def sample_points(kind: Kind = "asymmetric", n: int = 2000, seed: int = 0) -> tu
     Returns
     -------
     points : ndarray of shape (n, 3)
+        Centred at their weighted mean.
     weights : ndarray of shape (n,)
         Positive, in [0.5, 1.5).
 
@@ -213,8 +214,20 @@ class GaussianBlobs:
     Attributes
     ----------
     means : ndarray of shape (K, 3)
+        The blobs' centres ``m_k``, world coordinates.
     covariances : ndarray of shape (K, 3, 3)
+        Their covariances ``S_k`` (symmetric positive definite).
     peaks : ndarray of shape (K,)
+        Their peak values.
+
+    Examples
+    --------
+    >>> from invpose.datasets import GaussianBlobs
+    >>> blob = GaussianBlobs(np.zeros((1, 3)), np.eye(3)[None] * 4.0, np.array([1.0]))
+    >>> float(blob(np.zeros((1, 3)))[0]), round(float(blob.masses[0]), 6)  # peak 1, mass (2 pi)^1.5 * 8
+    (1.0, 125.99688)
+    >>> print(blob.moved(np.eye(3), [1.0, 2.0, 3.0]).mean)
+    [1. 2. 3.]
     """
 
     means: np.ndarray
@@ -298,12 +311,14 @@ def volume_center(shape: tuple[int, int, int], affine: np.ndarray | None = None)
     Parameters
     ----------
     shape : tuple of 3 ints
+        The grid's shape.
     affine : ndarray of shape (4, 4), optional
         Index -> world; the identity by default.
 
     Returns
     -------
     ndarray of shape (3,)
+        ``affine @ ((shape - 1) / 2, 1)``.
 
     Examples
     --------
@@ -329,6 +344,7 @@ def sample_blobs(
     kind : {"asymmetric", "isotropic"}
         ``"isotropic"`` applies :func:`whitening_map` of the analytic covariance about the centre.
     shape : tuple of 3 ints
+        The grid's shape.
     spacing : float or (3,) floats
         Voxel size in world units along axes 0, 1, 2 (the grid's affine is ``diag(spacing, 1)``).
 
@@ -370,9 +386,11 @@ def sample_volume(
     kind : {"asymmetric", "isotropic"}
         As :func:`sample_blobs`.
     shape : tuple of 3 ints
+        The grid's shape.
     spacing : float or (3,) floats
         Voxel size along axes 0, 1, 2.
     dtype : numpy dtype
+        The data's floating type.
 
     Returns
     -------

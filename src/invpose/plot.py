@@ -62,14 +62,32 @@ def plot_alignment(a: Any, b: Any, out: str | os.PathLike[str], alignment: Any =
 
     Parameters
     ----------
-    a, b : objects (anything :func:`invpose.as_density` accepts, or what :func:`invpose.io.load` gives)
-    out : path of the PNG
+    a, b : object
+        Anything :func:`invpose.as_density` accepts, or what :func:`invpose.io.load` gives.
+    out : str or path-like
+        The PNG written (parent folders are made).
     alignment : Alignment, optional
         From :func:`invpose.align` (computed here with ``**opts`` when not given).
+    **opts
+        Options of :func:`invpose.align` (and of the density: ``mode``, ``weights``, ``spacing``, ...).
 
     Returns
     -------
     Path
+        ``out``.
+
+    Examples
+    --------
+    >>> import os, shutil, tempfile
+    >>> from invpose.datasets import sample_points
+    >>> from invpose.plot import plot_alignment
+    >>> from invpose.rotations import matrix_from_rotvec
+    >>> pts, _ = sample_points(n=500)
+    >>> tmp = tempfile.mkdtemp()
+    >>> png = plot_alignment(pts, pts @ matrix_from_rotvec([0.3, -0.2, 0.5]).T + 1.0, os.path.join(tmp, "a.png"))
+    >>> png.name, png.stat().st_size > 0
+    ('a.png', True)
+    >>> shutil.rmtree(tmp)
     """
     from .objects3d.align import align
     from .objects3d._moments_of import object_moments
@@ -200,12 +218,27 @@ def plot_invariants(inv: Any, out: str | os.PathLike[str], title: str = "") -> P
     ----------
     inv : Invariants
         From :func:`invpose.objects3d.invariants.compute_invariants`.
-    out : path of the PNG
+    out : str or path-like
+        The PNG written (parent folders are made).
     title : str
+        The figure's title (default: the order).
 
     Returns
     -------
     Path
+        ``out``.
+
+    Examples
+    --------
+    >>> import os, shutil, tempfile
+    >>> from invpose.datasets import sample_points
+    >>> from invpose.plot import plot_invariants
+    >>> pts, _ = sample_points(n=500)
+    >>> tmp = tempfile.mkdtemp()
+    >>> png = plot_invariants(invpose.compute_invariants(pts, 4), os.path.join(tmp, "inv.png"))
+    >>> png.name, png.stat().st_size > 0
+    ('inv.png', True)
+    >>> shutil.rmtree(tmp)
     """
     from .objects3d.invariants import block_index, invariant_layout
 
@@ -249,9 +282,30 @@ def _colours(k: int) -> list[Any]:
 def plot_distance_matrix(index: Any, out: str | os.PathLike[str]) -> Path:
     """The invariant-distance matrix of a batch table (``invpose batch`` output, or an Index).
 
+    Parameters
+    ----------
+    index : str, path-like or Index
+        A batch table with invariants, or an :class:`~invpose.retrieval.search.Index`.
+    out : str or path-like
+        The PNG written (parent folders are made).
+
     Returns
     -------
     Path
+        ``out``.
+
+    Examples
+    --------
+    >>> import os, shutil, tempfile
+    >>> from invpose.plot import plot_distance_matrix
+    >>> from invpose.retrieval import Index
+    >>> norms = np.array([[1.0, 1.0, 0.1, 0.2], [1.1, 1.0, 0.3, 0.1]])  # |F_nl| of order 3: four blocks
+    >>> index = Index(("a", "b"), np.zeros((2, 17)), norms, np.array([False, False]), 3, "auto")
+    >>> tmp = tempfile.mkdtemp()
+    >>> png = plot_distance_matrix(index, os.path.join(tmp, "d.png"))
+    >>> png.name, png.stat().st_size > 0
+    ('d.png', True)
+    >>> shutil.rmtree(tmp)
     """
     from .retrieval.search import distance_matrix, load_index
 

@@ -1,7 +1,7 @@
 """The numba kernel of :mod:`invpose.imaging._warp_kernel` (imported only when numba is installed).
 
-Arithmetic and conventions: see :mod:`invpose.imaging._warp_kernel` (002_b1031b989e1267fc.txt,
-"Interpolation"). A serial kernel over a range of output rows that releases the GIL (``nogil``): the
+Arithmetic and conventions: see :mod:`invpose.imaging._warp_kernel` (the affine-group lecture notes (n.d.),
+section "Interpolation"). A serial kernel over a range of output rows that releases the GIL (``nogil``): the
 caller runs bands of rows on a thread pool (a ``parallel=True`` kernel measured 3x longer to compile,
 for no gain). Compiled on first use per input dtype (about 2.5 s here), cached on disk where the
 package directory is writable.
@@ -16,7 +16,7 @@ Layout of the work (measured on a 2-core Xeon, 2048^2 float32, ``benchmarks/benc
   weights, validity and flat indices, vectorized by LLVM (two float64 divisions a pixel are its floor);
   (2) the gathers, scalar loads (LLVM emits no ``vgather`` for this CPU; the same loop compiled
   with ``vgather`` by gcc measured slower here);
-  (3) the 002 formula in float64 and the fill, vectorized.
+  (3) the lecture notes' bilinear formula in float64 and the fill, vectorized.
 * No array is passed to a non-inlined function inside the loops (each such call updates reference
   counts: measured +25% here); the per-pixel helpers are inlined scalar functions. A reciprocal instead
   of the two divisions, and fma contraction, measured no gain: the positions stay bit-identical to the
@@ -51,7 +51,8 @@ def _sample(hinv, x, a1, b1, c1, w, h):  # pragma: no cover - compiled by numba
 
 @numba.njit(inline="always")
 def _bilinear(a, b, c, d, e, f):  # pragma: no cover - compiled by numba
-    """002 "Interpolation": ``x_a + eps (x_b - x_a) + eta (x_c - x_a) + eps eta (x_a - x_b - x_c + x_d)``."""
+    """Bilinear interpolation (affine-group lecture notes (n.d.), "Interpolation"):
+    ``x_a + eps (x_b - x_a) + eta (x_c - x_a) + eps eta (x_a - x_b - x_c + x_d)``."""
     xa = np.float64(a)
     xb = np.float64(b)
     xc = np.float64(c)

@@ -2,7 +2,7 @@
 installed, extra ``[fast]``).
 
 The same sums as the numpy path: entry ``e`` of the stacked blocks is
-``sum_t coef[e, t] alpha^i beta^j gamma^k delta^m`` (000_9b22defe6574d790.txt eq. 23 expanded by the
+``sum_t coef[e, t] alpha^i beta^j gamma^k delta^m`` (Canterakis (1995), eq. (23), expanded by the
 binomial theorem, :mod:`invpose.moments.wigner`), with ``(i, j)`` and ``(k, m)`` read from the flat
 indices ``idx[e, t] = (i width + j, k width + m)``. The refinement of :func:`invpose.align` evaluates
 a few blocks of degree <= 3 some twenty times per call, where numpy's per-call overhead (tens of

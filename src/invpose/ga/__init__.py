@@ -1,4 +1,4 @@
-"""Geometric algebra for invpose (003 ch. 2), a thin typed layer over kingdon.
+"""Geometric algebra for invpose (Rosenhahn (1999), ch. 2), a thin typed layer over kingdon.
 
 * :mod:`invpose.ga.projective` -- projective plane geometry on plain numpy homogeneous 3-vectors
   (real or complex): bracket, join, meet, cross-ratio, homography, conics, Pascal.
@@ -12,6 +12,11 @@
 
 ``g3``, ``pga`` and ``projective3`` import kingdon (and with it sympy) when first used;
 ``projective`` needs only numpy. See ``docs/ga.md`` for the math / code table.
+
+References
+----------
+.. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+   mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, ch. 2.
 """
 
 from __future__ import annotations

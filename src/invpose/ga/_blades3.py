@@ -1,10 +1,10 @@
-"""The seed's basis (2.57) of G(1,3,0) on kingdon's ``Algebra(1, 3, 0)`` (private).
+"""Rosenhahn's basis (2.57) of G(1,3,0) on kingdon's ``Algebra(1, 3, 0)`` (private).
 
-Used by :mod:`invpose.ga.projective3`. Blades of P^3 are handled as coordinate arrays in the seed's
-basis order (003_2abb75e2e728e145.txt eq. (2.57)), batched over leading axes, and turned into kingdon
+Used by :mod:`invpose.ga.projective3`. Blades of P^3 are handled as coordinate arrays in Rosenhahn's
+basis order (Rosenhahn (1999), eq. (2.57)), batched over leading axes, and turned into kingdon
 multivectors only for the products.
 
-kingdon's ``Algebra(1, 3, 0)`` has ``e1^2 = +1`` and ``e2^2 = e3^2 = e4^2 = -1``; the seed has
+kingdon's ``Algebra(1, 3, 0)`` has ``e1^2 = +1`` and ``e2^2 = e3^2 = e4^2 = -1``; the thesis has
 ``sigma_4^2 = 1`` (2.58) and ``sigma_k^2 = -1`` (2.59). So ``sigma_1, sigma_2, sigma_3, sigma_4 ->
 e2, e3, e4, e1``: the split ``sigma_4`` (the homogeneous coordinate ``W``) is kingdon's ``e1``.
 """
@@ -17,7 +17,7 @@ from ..errors import InputError
 from ._kingdon import algebra as _algebra
 from ._kingdon import MultiVector, mv, stack, vec
 
-#: Seed blades of each grade in the order of (2.57), as (kingdon key, sign): sigma_blade = sign * key.
+#: Rosenhahn's blades of each grade in the order of his eq. (2.57), as (kingdon key, sign): sigma_blade = sign * key.
 BASIS: dict[int, tuple[tuple[str, float], ...]] = {
     0: (("e", 1.0),),
     # sigma_1, sigma_2, sigma_3, sigma_4
@@ -43,6 +43,12 @@ def algebra():
     kingdon.Algebra
         The same object on every call.
 
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs.
+       (2.57)-(2.59).
+
     Examples
     --------
     >>> from invpose.ga import projective3 as p3
@@ -65,13 +71,13 @@ def grade_of(m: MultiVector, name: str = "blade") -> int:
 
 
 def coords(m: MultiVector, grade: int) -> np.ndarray:
-    """Coefficients (..., C(4, grade)) of ``m`` on the seed blades of that grade, (2.57) order."""
+    """Coefficients (..., C(4, grade)) of ``m`` on Rosenhahn's blades of that grade, (2.57) order."""
     keys, signs = zip(*BASIS[grade])
     return stack(m, keys, signs)
 
 
 def blade(c: np.ndarray, grade: int) -> MultiVector:
-    """The multivector with seed coordinates ``c`` (..., C(4, grade)), real or complex."""
+    """The multivector with coordinates ``c`` on Rosenhahn's blades (..., C(4, grade)), real or complex."""
     n = len(BASIS[grade])
     c = vec(c, n, name=f"grade-{grade} coordinates")
     return mv(algebra(), {k: s * c[..., i] for i, (k, s) in enumerate(BASIS[grade])})
@@ -101,7 +107,7 @@ def wedge(*items: tuple[np.ndarray, int]) -> tuple[np.ndarray, int]:
 
 
 def dual(c: np.ndarray, grade: int) -> tuple[np.ndarray, int]:
-    """``A~ = A I^-1`` (003 eq. (2.133)); ``I^-1 = -I`` since ``I^2 = -1``."""
+    """``A~ = A I^-1`` (Rosenhahn (1999), eq. (2.133)); ``I^-1 = -I`` since ``I^2 = -1``."""
     i_inv = algebra().blades["e1234"]  # I = -e1234, so I^-1 = e1234
     return coords(blade(c, grade) * i_inv, 4 - grade), 4 - grade
 
@@ -113,5 +119,5 @@ def undual(c: np.ndarray, grade: int) -> tuple[np.ndarray, int]:
 
 
 def regressive(a: tuple[np.ndarray, int], b: tuple[np.ndarray, int]) -> tuple[np.ndarray, int]:
-    """The meet ``A v B = (A~ ^ B~) I`` (003 eq. (2.145), Sec. 2.6.2 "Repraesentation des P^3")."""
+    """The meet ``A v B = (A~ ^ B~) I`` (Rosenhahn (1999), eq. (2.145); Sec. 2.6.2, "Repraesentation des P^3")."""
     return undual(*wedge(dual(*a), dual(*b)))

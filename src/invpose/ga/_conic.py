@@ -1,4 +1,4 @@
-"""Conics and Pascal's theorem on homogeneous 3-vectors, real or complex (003 Sec. 2.6.2, 4.4-4.5).
+"""Conics and Pascal's theorem on homogeneous 3-vectors, real or complex (Rosenhahn (1999), Secs. 2.6.2, 4.4, 4.5).
 
 Private: the public names are re-exported by :mod:`invpose.ga.projective`.
 """
@@ -19,7 +19,7 @@ def _five(points: np.ndarray) -> np.ndarray:
 
 
 def conic_six_point_condition(a, b, a2, b2, c2, c) -> np.ndarray:
-    """The six-point bracket condition of a conic (003 eq. (2.168) = (4.56)).
+    """The six-point bracket condition of a conic (Rosenhahn (1999), eq. (2.168) = (4.56)).
 
     ``[abc][ab'c'][a'bc'][a'b'c] - [a'b'c'][ab'c][a'bc][abc']``: zero iff ``c`` lies on the conic
     through ``a, b, a', b', c'``. Dividing by ``[ab'c'][a'bc']`` gives the form (4.57),
@@ -28,13 +28,19 @@ def conic_six_point_condition(a, b, a2, b2, c2, c) -> np.ndarray:
     Parameters
     ----------
     a, b, a2, b2, c2, c : ndarray of shape (..., 3), real or complex
-        ``a2, b2, c2`` stand for the seed's primed points ``a', b', c'``.
+        ``a2, b2, c2`` stand for Rosenhahn's primed points ``a', b', c'``.
 
     Returns
     -------
     ndarray of shape (...)
         A quadratic form in ``c`` (and in each other point); its matrix is
         :func:`conic_through_five_points` up to a factor.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (2.168),
+       (4.56), (4.57), (4.67).
 
     Examples
     --------
@@ -55,7 +61,7 @@ def conic_six_point_condition(a, b, a2, b2, c2, c) -> np.ndarray:
 
 
 def conic_through_five_points(points: np.ndarray) -> np.ndarray:
-    """The symmetric 3x3 matrix C of the conic through five points (003 eq. (2.166)-(2.168), (2.125)).
+    """The symmetric 3x3 matrix C of the conic through five points (Rosenhahn (1999), eqs. (2.166)-(2.168), (2.125)).
 
     With ``points = (a, b, a', b', c')`` the quadratic form ``x -> (2.168)(x)`` is
     ``k1 [xab][xa'b'] - k2 [xab'][xa'b]`` with ``k1 = [c'ab'][c'a'b]``, ``k2 = [c'ab][c'a'b']``;
@@ -66,12 +72,19 @@ def conic_through_five_points(points: np.ndarray) -> np.ndarray:
     Parameters
     ----------
     points : ndarray of shape (..., 5, 3), real or complex
+        Five homogeneous points ``a, b, a', b', c'``.
 
     Returns
     -------
     ndarray of shape (..., 3, 3)
         Symmetric, scaled to unit Frobenius norm; zero where the conic is undetermined (four of the
         five points collinear, or two equal).
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (2.125),
+       (2.166)-(2.168).
 
     Examples
     --------
@@ -101,7 +114,7 @@ def conic_through_five_points(points: np.ndarray) -> np.ndarray:
 
 def conic_through_five_points_lstsq(points: np.ndarray) -> np.ndarray:
     """The same conic as :func:`conic_through_five_points`, as the null vector of the 5x6 system
-    ``a x^2 + b xy + c y^2 + d xz + e yz + f z^2 = 0`` (003 eq. (2.125)); a plain linear-algebra
+    ``a x^2 + b xy + c y^2 + d xz + e yz + f z^2 = 0`` (Rosenhahn (1999), eq. (2.125)); a plain linear-algebra
     reference, scaled to unit Frobenius norm.
 
     Parameters
@@ -113,6 +126,11 @@ def conic_through_five_points_lstsq(points: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (..., 3, 3)
         Symmetric, unit Frobenius norm (the sign is arbitrary).
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eq. (2.125).
 
     Examples
     --------
@@ -138,16 +156,25 @@ def conic_through_five_points_lstsq(points: np.ndarray) -> np.ndarray:
 
 
 def on_conic(conic: np.ndarray, x: np.ndarray, tol: float = 1e-10) -> np.ndarray:
-    """Whether ``x^T C x = 0`` (003 eq. (2.125)), relative to ``|C| |x|^2``.
+    """Whether ``x^T C x = 0`` (Rosenhahn (1999), eq. (2.125)), relative to ``|C| |x|^2``.
 
     Parameters
     ----------
     conic : ndarray of shape (..., 3, 3)
+        The symmetric matrix ``C``.
     x : ndarray of shape (..., 3), real or complex
+        Homogeneous points.
+    tol : float
+        Tolerance on ``|x^T C x|`` relative to ``|C| |x|^2``.
 
     Returns
     -------
     ndarray of bool, shape (...)
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eq. (2.125).
 
     Examples
     --------
@@ -174,21 +201,28 @@ def _six(points: np.ndarray) -> np.ndarray:
 
 
 def pascal_points(points: np.ndarray) -> np.ndarray:
-    """The three meets of opposite sides of the hexagon ``p0 p1 p2 p3 p4 p5`` (Pascal, 003 (2.169)).
+    """The three meets of opposite sides of the hexagon ``p0 p1 p2 p3 p4 p5`` (Pascal, Rosenhahn (1999), eq. (2.169)).
 
     ``alpha_k = (p_k ^ p_{k+1}) v (p_{k+3} ^ p_{k+4})`` for ``k = 0, 1, 2`` (indices mod 6), each
-    scaled to unit length. The seed's (2.169)/(4.106), written for ``a, b, a', b', c', c``, is this
+    scaled to unit length. Rosenhahn's eqs. (2.169)/(4.106), written for ``a, b, a', b', c', c``, is this
     hexagon in the order ``(a, c', c, b', b, a')``: its ``alpha_1, alpha_2, alpha_3`` are this
     function's ``alpha_1, alpha_2, alpha_0`` (up to sign).
 
     Parameters
     ----------
     points : ndarray of shape (..., 6, 3), real or complex
+        Hexagon vertices in order.
 
     Returns
     -------
     ndarray of shape (..., 3, 3)
         ``[..., k, :]`` is ``alpha_k``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (2.169),
+       (4.106).
 
     Examples
     --------
@@ -210,7 +244,7 @@ def _meets(p: np.ndarray) -> np.ndarray:
 
 
 def pascal_bracket(points: np.ndarray) -> np.ndarray:
-    """``[alpha_0 alpha_1 alpha_2]`` for the hexagon (003 eq. (2.169)/(4.106)), unnormalised.
+    """``[alpha_0 alpha_1 alpha_2]`` for the hexagon (Rosenhahn (1999), eqs. (2.169)/(4.106)), unnormalised.
 
     A polynomial in the six points, quadratic in each: zero iff the six points lie on one conic
     (Pascal's theorem and its converse, for hexagons without three collinear vertices). Unlike
@@ -225,6 +259,12 @@ def pascal_bracket(points: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray of shape (...)
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (2.169),
+       (4.106).
 
     Examples
     --------
@@ -253,6 +293,11 @@ def pascal_line(points: np.ndarray) -> np.ndarray:
     ndarray of shape (..., 3)
         Unit line coordinates.
 
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eq. (2.169).
+
     Examples
     --------
     >>> import numpy as np
@@ -268,18 +313,26 @@ def pascal_line(points: np.ndarray) -> np.ndarray:
 
 
 def pascal_collinear(points: np.ndarray, tol: float = 1e-9) -> np.ndarray:
-    """Pascal's theorem as a predicate (003 eq. (4.106)): whether the three meets of opposite sides
+    """Pascal's theorem as a predicate (Rosenhahn (1999), eq. (4.106)): whether the three meets of opposite sides
     are collinear, ``|[alpha_0 alpha_1 alpha_2]| <= tol`` for unit ``alpha_k``.
 
     Parameters
     ----------
     points : ndarray of shape (..., 6, 3), real or complex
         Hexagon vertices in order; normalise them (e.g. to unit length) for a meaningful ``tol``.
+    tol : float
+        Threshold on the bracket of the unit-length meets.
 
     Returns
     -------
     ndarray of bool, shape (...)
         True iff the six points lie on a conic (for hexagons without three collinear vertices).
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (2.169),
+       (4.106).
 
     Examples
     --------

@@ -1,4 +1,5 @@
-"""Homogeneous vectors and the bracket, shared by :mod:`invpose.ga.projective` (private)."""
+"""Homogeneous vectors and the bracket (Rosenhahn (1999), Lemma 2.7), shared by :mod:`invpose.ga.projective`
+(private)."""
 
 from __future__ import annotations
 
@@ -54,7 +55,7 @@ def _unit(v: np.ndarray) -> np.ndarray:
 
 
 def bracket(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """The bracket ``[abc]`` = ``det [a b c]`` (003_2abb75e2e728e145.txt Lemma 2.7, eq. (2.136)).
+    """The bracket ``[abc]`` = ``det [a b c]`` (Rosenhahn (1999), Lemma 2.7, eq. (2.136)).
 
     Parameters
     ----------
@@ -66,6 +67,12 @@ def bracket(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     ndarray of shape (...)
         The triple product ``a . (b x c)``, equal to the determinant of the matrix with columns
         ``a, b, c``; zero iff the three points are collinear (the three lines concurrent).
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Lemma 2.7, eq.
+       (2.136).
 
     Examples
     --------

@@ -1,6 +1,6 @@
 """Points, lines and planes of P^3 as blades of G(1,3,0), the bracket and the dual.
 
-003_2abb75e2e728e145.txt Sec. 2.4.1 (the basis (2.57)-(2.59)), Sec. 2.6.2 ("Projektive Interpretation
+Rosenhahn (1999), Sec. 2.4.1 (the basis (2.57)-(2.59)), Sec. 2.6.2 ("Projektive Interpretation
 von Blades", Lemma 2.7 for the bracket) and eq. (2.133) for the dual. The conventions (basis, signs,
 plane and Pluecker coordinates) are those of :mod:`invpose.ga.projective3`, which re-exports every
 name here; join and meet are in :mod:`invpose.ga._p3_incidence`.
@@ -19,7 +19,7 @@ from ._kingdon import MultiVector, vec
 def point(X: np.ndarray) -> MultiVector:
     """The point ``X sigma_1 + Y sigma_2 + Z sigma_3 + W sigma_4`` of homogeneous ``X`` (..., 4).
 
-    003_2abb75e2e728e145.txt Sec. 2.6.2 ("Projektive Interpretation von Blades"): a point of P^3 is
+    Rosenhahn (1999), Sec. 2.6.2 ("Projektive Interpretation von Blades"): a point of P^3 is
     a ray of R^4; ``sigma_4`` is the projective split. Real or complex; returns a grade-1 MultiVector.
 
     Parameters
@@ -31,6 +31,11 @@ def point(X: np.ndarray) -> MultiVector:
     -------
     kingdon MultiVector
         Grade 1, batched over (...).
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 2.6.2.
 
     Examples
     --------
@@ -52,6 +57,11 @@ def point_coordinates(p: MultiVector) -> np.ndarray:
     Returns
     -------
     ndarray of shape (..., 4)
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 2.6.2.
 
     Examples
     --------
@@ -80,6 +90,12 @@ def plane(u: np.ndarray) -> MultiVector:
     kingdon MultiVector
         Grade 3, batched over (...).
 
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 2.6.2,
+       Lemma 2.7.
+
     Examples
     --------
     >>> import numpy as np
@@ -95,7 +111,7 @@ def plane(u: np.ndarray) -> MultiVector:
 def plane_coordinates(phi: MultiVector) -> np.ndarray:
     """Plane coordinates ``u`` (..., 4) of a 3-blade: ``u_k = [Phi sigma_k]``, so ``u . X = [Phi X]``.
 
-    The bracket of 003_2abb75e2e728e145.txt Lemma 2.7.
+    The bracket of Rosenhahn (1999), Lemma 2.7.
 
     For ``Phi = x1 ^ x2 ^ x3`` this is the vector of cofactors ``det[x1 x2 x3 e_k]``, the null vector
     of the 3x4 matrix with rows ``x_i``.
@@ -108,6 +124,12 @@ def plane_coordinates(phi: MultiVector) -> np.ndarray:
     Returns
     -------
     ndarray of shape (..., 4)
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 2.6.2,
+       Lemma 2.7.
 
     Examples
     --------
@@ -137,6 +159,11 @@ def line_from_plucker(direction: np.ndarray, moment: np.ndarray) -> MultiVector:
     kingdon MultiVector
         Grade 2, batched over (...).
 
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 2.6.2.
+
     Examples
     --------
     >>> import numpy as np
@@ -165,6 +192,12 @@ def line_plucker(L: MultiVector) -> tuple[np.ndarray, np.ndarray]:
     Returns
     -------
     d, m : ndarray of shape (..., 3)
+        Direction and moment.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 2.6.2.
 
     Examples
     --------
@@ -180,7 +213,7 @@ def line_plucker(L: MultiVector) -> tuple[np.ndarray, np.ndarray]:
 
 
 def bracket(*blades) -> np.ndarray:
-    """``[x1 x2 x3 x4] = (x1 ^ x2 ^ x3 ^ x4) I^-1`` (003 Sec. 2.6.2, Lemma 2.7), shape (...).
+    """``[x1 x2 x3 x4] = (x1 ^ x2 ^ x3 ^ x4) I^-1`` (Rosenhahn (1999), Sec. 2.6.2, Lemma 2.7), shape (...).
 
     Parameters
     ----------
@@ -192,6 +225,12 @@ def bracket(*blades) -> np.ndarray:
     Returns
     -------
     ndarray of shape (...)
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 2.6.2,
+       Lemma 2.7.
 
     Examples
     --------
@@ -209,7 +248,7 @@ def bracket(*blades) -> np.ndarray:
 
 
 def dual(a: MultiVector) -> MultiVector:
-    """``A~ = A I^-1`` (003 eq. (2.133)); a point's dual is a plane, a line's dual a line.
+    """``A~ = A I^-1`` (Rosenhahn (1999), eq. (2.133)); a point's dual is a plane, a line's dual a line.
 
     Parameters
     ----------
@@ -220,6 +259,11 @@ def dual(a: MultiVector) -> MultiVector:
     -------
     kingdon MultiVector
         Grade ``4 - k`` for a k-blade.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eq. (2.133).
 
     Examples
     --------

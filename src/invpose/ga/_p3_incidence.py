@@ -1,6 +1,6 @@
 """Join and meet of points, lines and planes of P^3, with degeneracy flags, and incidence tests.
 
-003_2abb75e2e728e145.txt Sec. 2.6.2: the join is the outer product (``L12 = x1 ^ x2``,
+Rosenhahn (1999), Sec. 2.6.2: the join is the outer product (``L12 = x1 ^ x2``,
 ``Phi_123 = x1 ^ x2 ^ x3``), the meet ``A v B = (A~ ^ B~) I`` (2.145), with the line-plane meet
 (2.170) and the line-line meet (2.171). Conventions as in :mod:`invpose.ga.projective3`, which
 re-exports every name here.
@@ -46,6 +46,18 @@ class Subspace:
         A point with ``W = 0`` or a line at infinity (``d = 0``); not degenerate.
     reason : str
         Empty, or what made some entry degenerate.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 2.6.2, eq. (2.145).
+
+    Examples
+    --------
+    >>> from invpose.ga import projective3 as p3
+    >>> s = p3.meet_checked(p3.plane([0.0, 0.0, 1.0, 0.0]), p3.plane([0.0, 0.0, 1.0, -1.0]))  # z = 0, z = 1
+    >>> s.grade, bool(s.degenerate), bool(s.at_infinity)  # parallel planes: a line at infinity
+    (2, False, True)
     """
 
     blade: MultiVector
@@ -74,18 +86,26 @@ def _result(c: np.ndarray, g: int, size: np.ndarray, tol: float, reason: str) ->
 def join_checked(*items, tol: float = 1e-10) -> Subspace:
     """The join (outer product) ``x1 ^ x2 ^ ...`` of points or blades, with its degeneracy flag.
 
-    003 Sec. 2.6.2: a line is ``L12 = x1 ^ x2``, a plane ``Phi_123 = x1 ^ x2 ^ x3``. Degenerate (zero
+    Rosenhahn (1999), Sec. 2.6.2: a line is ``L12 = x1 ^ x2``, a plane ``Phi_123 = x1 ^ x2 ^ x3``. Degenerate (zero
     blade) where the inputs are dependent: ``|x1^ ^ x2^ ^ ...| <= tol`` for the inputs scaled to unit
     coordinate norm (coincident points; three collinear points; a point on the line).
 
     Parameters
     ----------
-    *items : points (..., 4) (real or complex) or blades; total grade at most 4
+    *items : ndarray of shape (..., 4) or kingdon MultiVector
+        Points (real or complex) or blades; total grade at most 4.
     tol : float
+        Threshold on the join of the inputs scaled to unit coordinate norm.
 
     Returns
     -------
     Subspace
+        The blade, its grade and the flags.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 2.6.2.
 
     Examples
     --------
@@ -109,7 +129,7 @@ def join_checked(*items, tol: float = 1e-10) -> Subspace:
 def join(*items) -> MultiVector:
     """``x1 ^ x2 (^ x3)``: the line or plane through points (arrays (..., 4) or blades).
 
-    003_2abb75e2e728e145.txt Sec. 2.6.2 (``L12 = x1 ^ x2``, ``Phi_123 = x1 ^ x2 ^ x3``).
+    Rosenhahn (1999), Sec. 2.6.2 (``L12 = x1 ^ x2``, ``Phi_123 = x1 ^ x2 ^ x3``).
 
     See :func:`join_checked` for the flags; the zero blade marks dependent inputs.
 
@@ -123,6 +143,11 @@ def join(*items) -> MultiVector:
     kingdon MultiVector
         The blade of the summed grade (zero where the inputs are dependent).
 
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 2.6.2.
+
     Examples
     --------
     >>> from invpose.ga import projective3 as p3
@@ -134,12 +159,12 @@ def join(*items) -> MultiVector:
 
 
 def meet_checked(a: MultiVector, b: MultiVector, tol: float = 1e-10) -> Subspace:
-    """The meet ``A v B = (A~ ^ B~) I`` of a line or plane with a line or plane (003 eq. (2.145)).
+    """The meet ``A v B = (A~ ^ B~) I`` of a line or plane with a line or plane (Rosenhahn (1999), eq. (2.145)).
 
-    * line v plane (either order): a point, exactly the seed's (2.170)
+    * line v plane (either order): a point, exactly Rosenhahn's eq. (2.170)
       ``[x1 x2 y2 y3] y1 + [x1 x2 y3 y1] y2 + [x1 x2 y1 y2] y3``; the line's direction ``(d, 0)`` if it
       is parallel to the plane; zero (degenerate) if the line lies in it.
-    * plane v plane: a line (the seed's item-5 formula up to the sign -1); a line at infinity for
+    * plane v plane: a line (Rosenhahn's item-5 formula up to the sign -1); a line at infinity for
       parallel planes; zero (degenerate) for coincident planes.
     * line v line: the common point of two coplanar lines, (2.171) ``[x1 x2 y1] y2 - [x1 x2 y2] y1``
       with 3-brackets relative to their plane ``J``; computed as ``A v (B ^ z)`` with the basis vector
@@ -151,12 +176,21 @@ def meet_checked(a: MultiVector, b: MultiVector, tol: float = 1e-10) -> Subspace
 
     Parameters
     ----------
-    a, b : kingdon MultiVector (grade 2 or 3), batched over (...), real or complex
+    a, b : kingdon MultiVector
+        Lines or planes (grade 2 or 3), batched over (...), real or complex.
     tol : float
+        Relative threshold (see above).
 
     Returns
     -------
     Subspace
+        The blade, its grade and the flags.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 2.6.2, eqs.
+       (2.145), (2.170), (2.171).
 
     Examples
     --------
@@ -194,7 +228,7 @@ def meet_checked(a: MultiVector, b: MultiVector, tol: float = 1e-10) -> Subspace
 def meet(a: MultiVector, b: MultiVector) -> MultiVector:
     """``A v B``: point of a line and a plane, line of two planes, point of two coplanar lines.
 
-    003_2abb75e2e728e145.txt eq. (2.145); (2.170) and (2.171) for line-plane and line-line.
+    Rosenhahn (1999), eq. (2.145); (2.170) and (2.171) for line-plane and line-line.
 
     See :func:`meet_checked` for the formulas, the flags and the degenerate (zero) results.
 
@@ -207,6 +241,12 @@ def meet(a: MultiVector, b: MultiVector) -> MultiVector:
     -------
     kingdon MultiVector
         A point (line v plane, line v line) or a line (plane v plane); zero where undetermined.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (2.145),
+       (2.170), (2.171).
 
     Examples
     --------
@@ -221,7 +261,7 @@ def meet(a: MultiVector, b: MultiVector) -> MultiVector:
 
 
 def incident(a, b, tol: float = 1e-10) -> np.ndarray:
-    """Whether the lower-grade blade lies in the other (003 Sec. 2.6.2: ``x in L  <=>  L ^ x = 0``).
+    """Whether the lower-grade blade lies in the other (Rosenhahn (1999), Sec. 2.6.2: ``x in L  <=>  L ^ x = 0``).
 
     Point in line or plane: ``|x^ ^ B^| <= tol``; line in plane: ``|L^ v Phi^| <= tol``; two blades
     of one grade: equal up to scale. Inputs are scaled to unit coordinate norm; a zero blade (an
@@ -237,6 +277,11 @@ def incident(a, b, tol: float = 1e-10) -> np.ndarray:
         Points, lines or planes, in either order.
     tol : float
         Threshold for unit-norm coordinates.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 2.6.2.
 
     Examples
     --------
@@ -265,7 +310,7 @@ def incident(a, b, tol: float = 1e-10) -> np.ndarray:
 def coplanar(L: MultiVector, M: MultiVector, tol: float = 1e-10) -> np.ndarray:
     """Whether two lines lie in one plane (meet in a point, possibly at infinity): ``[L M] = 0``.
 
-    003 Sec. 2.6.2 item 6; ``[L M] = [x1 x2 y1 y2]`` for unit-norm coordinates, shape (...).
+    Rosenhahn (1999), Sec. 2.6.2 item 6; ``[L M] = [x1 x2 y1 y2]`` for unit-norm coordinates, shape (...).
 
     Parameters
     ----------
@@ -277,6 +322,11 @@ def coplanar(L: MultiVector, M: MultiVector, tol: float = 1e-10) -> np.ndarray:
     Returns
     -------
     ndarray of bool, shape (...)
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 2.6.2.
 
     Examples
     --------

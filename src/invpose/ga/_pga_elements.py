@@ -1,6 +1,6 @@
 """Points, lines and planes of the motor algebra G(3,0,1)+ (kingdon ``Algebra(3, 0, 1)``), and ``bar``.
 
-003_2abb75e2e728e145.txt Sec. 2.5: point (2.67), line and Pluecker coordinates (2.68)/(2.69), plane
+Rosenhahn (1999), Sec. 2.5: point (2.67), line and Pluecker coordinates (2.68)/(2.69), plane
 (2.70)/(2.71). The basis and sign conventions are those of :mod:`invpose.ga.pga`, which re-exports
 every name here and holds the motors (rotors, translators, screws) that act on these objects.
 """
@@ -19,12 +19,18 @@ _IDEAL = ("e01", "e02", "e03")
 
 
 def algebra():
-    """kingdon's ``Algebra(3, 0, 1)`` (cached); ``e0`` is the seed's ``sigma_4``.
+    """kingdon's ``Algebra(3, 0, 1)`` (cached); ``e0`` is Rosenhahn's ``sigma_4``.
 
     Returns
     -------
     kingdon.Algebra
         The same object on every call.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs.
+       (2.60)-(2.63).
 
     Examples
     --------
@@ -74,15 +80,22 @@ def bar(m: MultiVector) -> MultiVector:
 
 
 def point(x: np.ndarray) -> MultiVector:
-    """``P(x) = 1 + I (x sigma_2 sigma_3 + y sigma_3 sigma_1 + z sigma_1 sigma_2)`` (003 eq. (2.67)).
+    """``P(x) = 1 + I (x sigma_2 sigma_3 + y sigma_3 sigma_1 + z sigma_1 sigma_2)`` (Rosenhahn (1999), eq. (2.67)).
 
     Parameters
     ----------
     x : ndarray of shape (..., 3)
+        Cartesian points.
 
     Returns
     -------
-    kingdon MultiVector, batched over (...)
+    kingdon MultiVector
+        Even, batched over (...).
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eq. (2.67).
 
     Examples
     --------
@@ -97,7 +110,7 @@ def point(x: np.ndarray) -> MultiVector:
 def point_coordinates(p: MultiVector) -> np.ndarray:
     """Cartesian coordinates (..., 3) of a point ``s + I x_B`` (divided by its scalar ``s``).
 
-    Inverse of :func:`point`, 003_2abb75e2e728e145.txt eq. (2.67).
+    Inverse of :func:`point`, Rosenhahn (1999), eq. (2.67).
 
     Parameters
     ----------
@@ -107,6 +120,11 @@ def point_coordinates(p: MultiVector) -> np.ndarray:
     Returns
     -------
     ndarray of shape (..., 3)
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eq. (2.67).
 
     Examples
     --------
@@ -120,7 +138,7 @@ def point_coordinates(p: MultiVector) -> np.ndarray:
 
 
 def line(direction: np.ndarray, through: np.ndarray) -> MultiVector:
-    """The line ``L = n + I m`` in Plucker form (003 eq. (2.69)), ``n`` unit, ``m = n x through``.
+    """The line ``L = n + I m`` in Plucker form (Rosenhahn (1999), eq. (2.69)), ``n`` unit, ``m = n x through``.
 
     Parameters
     ----------
@@ -132,6 +150,11 @@ def line(direction: np.ndarray, through: np.ndarray) -> MultiVector:
     Returns
     -------
     kingdon MultiVector (bivector), batched over (...)
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eq. (2.69).
 
     Examples
     --------
@@ -147,7 +170,7 @@ def line(direction: np.ndarray, through: np.ndarray) -> MultiVector:
 
 
 def line_through_points(x: np.ndarray, y: np.ndarray) -> MultiVector:
-    """``L(x, y)``, the line through two points, directed from x to y (003 eq. (2.68)/(2.69)).
+    """``L(x, y)``, the line through two points, directed from x to y (Rosenhahn (1999), eqs. (2.68)/(2.69)).
 
     Parameters
     ----------
@@ -158,6 +181,12 @@ def line_through_points(x: np.ndarray, y: np.ndarray) -> MultiVector:
     -------
     kingdon MultiVector
         The line ``n + I m`` with unit ``n`` along ``y - x``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (2.68),
+       (2.69).
 
     Examples
     --------
@@ -188,6 +217,11 @@ def outer_product_line(x: np.ndarray, y: np.ndarray) -> MultiVector:
     kingdon MultiVector
         A bivector of G(3,0,1), batched over (...).
 
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eq. (2.68).
+
     Examples
     --------
     >>> import numpy as np
@@ -209,7 +243,7 @@ def outer_product_line(x: np.ndarray, y: np.ndarray) -> MultiVector:
 def line_plucker(l: MultiVector) -> tuple[np.ndarray, np.ndarray]:
     """Direction ``n`` and moment ``m`` (each (..., 3)) of a line ``n_B + I m_B``.
 
-    The Plucker form of 003_2abb75e2e728e145.txt eq. (2.69).
+    The Plucker form of Rosenhahn (1999), eq. (2.69).
 
     Parameters
     ----------
@@ -219,6 +253,12 @@ def line_plucker(l: MultiVector) -> tuple[np.ndarray, np.ndarray]:
     Returns
     -------
     n, m : ndarray of shape (..., 3)
+        Direction and moment.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eq. (2.69).
 
     Examples
     --------
@@ -231,7 +271,7 @@ def line_plucker(l: MultiVector) -> tuple[np.ndarray, np.ndarray]:
 
 
 def plane(normal: np.ndarray, distance: np.ndarray) -> MultiVector:
-    """The plane ``n . x = d`` as ``E = n_B + I s`` with ``s = -d`` (003 eq. (2.70)/(2.71)).
+    """The plane ``n . x = d`` as ``E = n_B + I s`` with ``s = -d`` (Rosenhahn (1999), eqs. (2.70)/(2.71)).
 
     Parameters
     ----------
@@ -243,6 +283,12 @@ def plane(normal: np.ndarray, distance: np.ndarray) -> MultiVector:
     Returns
     -------
     kingdon MultiVector, batched over (...)
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (2.70),
+       (2.71).
 
     Examples
     --------
@@ -261,7 +307,7 @@ def plane(normal: np.ndarray, distance: np.ndarray) -> MultiVector:
 def plane_normal_distance(e: MultiVector) -> tuple[np.ndarray, np.ndarray]:
     """Unit normal (..., 3) and distance ``d`` (...) of a plane ``n_B + I s`` (``n . x = d``).
 
-    Inverse of :func:`plane`, 003_2abb75e2e728e145.txt eqs. (2.70)/(2.71).
+    Inverse of :func:`plane`, Rosenhahn (1999), eqs. (2.70)/(2.71).
 
     Parameters
     ----------
@@ -274,6 +320,12 @@ def plane_normal_distance(e: MultiVector) -> tuple[np.ndarray, np.ndarray]:
         Unit normal.
     distance : ndarray of shape (...)
         ``d`` with ``normal . x = d``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (2.70),
+       (2.71).
 
     Examples
     --------

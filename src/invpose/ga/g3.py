@@ -1,21 +1,27 @@
-"""G(3,0,0): rotors, the sandwich product, quaternions, and the incidence algebra of P^2 (003 ch. 2).
+"""G(3,0,0): rotors, the sandwich product, quaternions, and the incidence algebra of P^2 (Rosenhahn (1999), ch. 2).
 
 A thin layer over kingdon's ``Algebra(3, 0, 0)``: functions take and return numpy arrays
 (batched over leading axes, real or complex where it makes sense) or kingdon multivectors.
 
 Basis and sign conventions (checked in ``tests/test_ga_g3.py``)
 ---------------------------------------------------------------
-* The seed's ``sigma_1, sigma_2, sigma_3`` are kingdon's ``e1, e2, e3``; ``I = sigma_1 sigma_2 sigma_3``
-  = ``e123``, ``I^2 = -1``. The seed's bivector basis ``sigma_2 sigma_3, sigma_3 sigma_1, sigma_1 sigma_2``
+* Rosenhahn's ``sigma_1, sigma_2, sigma_3`` are kingdon's ``e1, e2, e3``; ``I = sigma_1 sigma_2 sigma_3``
+  = ``e123``, ``I^2 = -1``. Rosenhahn's bivector basis ``sigma_2 sigma_3, sigma_3 sigma_1, sigma_1 sigma_2``
   is kingdon's ``e23, -e13, e12``; the bivector of a vector ``v`` is its dual ``I v``
   (:func:`bivector_from_vector`).
-* Quaternion units (003_2abb75e2e728e145.txt eq. (2.41)-(2.43)): ``i = -sigma_2 sigma_3``,
+* Quaternion units (Rosenhahn (1999), eqs. (2.41)-(2.43)): ``i = -sigma_2 sigma_3``,
   ``j = -sigma_3 sigma_1``, ``k = -sigma_1 sigma_2``. This is an algebra isomorphism of the even
   subalgebra onto the quaternions, and the rotor ``R = w - I u`` of the unit quaternion ``(w, u)``
   turns vectors exactly as the quaternion does: ``R x R~ = q x q^-1`` (scalar-first ``(w, u)``,
-  active, as in :mod:`invpose.rotations`). So the seed's (2.74) ``R = cos(theta/2) +
+  active, as in :mod:`invpose.rotations`). So Rosenhahn's eq. (2.74) ``R = cos(theta/2) +
   sin(theta/2) n`` (``n`` a unit bivector) turns by ``theta`` about the axis ``-I^-1 n``, i.e. by
   ``-theta`` about the vector whose dual is ``n``.
+
+References
+----------
+.. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+   mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Secs. 2.3, 2.6.2, eqs.
+   (2.39)-(2.56), (2.133)-(2.147).
 """
 
 from __future__ import annotations
@@ -100,6 +106,7 @@ def vector_coordinates(x: MultiVector) -> np.ndarray:
     Returns
     -------
     ndarray of shape (..., 3)
+        The coefficients on ``sigma_1, sigma_2, sigma_3``.
 
     Examples
     --------
@@ -111,7 +118,7 @@ def vector_coordinates(x: MultiVector) -> np.ndarray:
 
 
 def bivector_from_vector(v: np.ndarray) -> MultiVector:
-    """``I v = v1 sigma_2 sigma_3 + v2 sigma_3 sigma_1 + v3 sigma_1 sigma_2`` (003 eq. (2.39)-(2.43)).
+    """``I v = v1 sigma_2 sigma_3 + v2 sigma_3 sigma_1 + v3 sigma_1 sigma_2`` (Rosenhahn (1999), eqs. (2.39)-(2.43)).
 
     Parameters
     ----------
@@ -122,6 +129,12 @@ def bivector_from_vector(v: np.ndarray) -> MultiVector:
     -------
     kingdon MultiVector
         Grade 2, batched over (...).
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs.
+       (2.39)-(2.43).
 
     Examples
     --------
@@ -147,6 +160,12 @@ def vector_from_bivector(b: MultiVector) -> np.ndarray:
     -------
     ndarray of shape (..., 3)
 
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs.
+       (2.39)-(2.43).
+
     Examples
     --------
     >>> from invpose.ga import g3
@@ -159,7 +178,7 @@ def vector_from_bivector(b: MultiVector) -> np.ndarray:
 def rotor_from_quaternion(q: np.ndarray) -> MultiVector:
     """The rotor ``R = w - x sigma_2 sigma_3 - y sigma_3 sigma_1 - z sigma_1 sigma_2`` of q = (w, x, y, z).
 
-    003_2abb75e2e728e145.txt eq. (2.41)-(2.43) (``i = -sigma_2 sigma_3`` etc.), so that
+    Rosenhahn (1999), eqs. (2.41)-(2.43) (``i = -sigma_2 sigma_3`` etc.), so that
     ``R v R~`` is ``R(q) @ v``.
 
     Parameters
@@ -171,6 +190,12 @@ def rotor_from_quaternion(q: np.ndarray) -> MultiVector:
     -------
     kingdon MultiVector
         Even: scalar and bivector parts, batched over (...).
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs.
+       (2.41)-(2.43).
 
     Examples
     --------
@@ -201,6 +226,12 @@ def quaternion_from_rotor(r: MultiVector) -> np.ndarray:
     ndarray of shape (..., 4)
         ``(w, x, y, z)``.
 
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs.
+       (2.41)-(2.43).
+
     Examples
     --------
     >>> import numpy as np
@@ -216,7 +247,7 @@ def quaternion_from_rotor(r: MultiVector) -> np.ndarray:
 
 
 def sandwich(r: MultiVector, x: MultiVector) -> MultiVector:
-    """The sandwich product ``R x R~`` (003 eq. (2.55), (2.75)); kingdon's ``R >> x``.
+    """The sandwich product ``R x R~`` (Rosenhahn (1999), eqs. (2.55), (2.75)); kingdon's ``R >> x``.
 
     Parameters
     ----------
@@ -229,6 +260,12 @@ def sandwich(r: MultiVector, x: MultiVector) -> MultiVector:
     -------
     kingdon MultiVector
         ``R x R~``, of the grade of ``x``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (2.55),
+       (2.75).
 
     Examples
     --------
@@ -255,6 +292,11 @@ def rotate(r: MultiVector, v: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (..., 3)
 
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eq. (2.55).
+
     Examples
     --------
     >>> import numpy as np
@@ -267,9 +309,9 @@ def rotate(r: MultiVector, v: np.ndarray) -> np.ndarray:
 
 
 def rotor_between(u: np.ndarray, v: np.ndarray) -> MultiVector:
-    """The rotor ``R = (1 + v u) / |1 + v u|`` with ``R u R~ = v`` for unit u, v (003 eq. (2.44), (2.56)).
+    """The rotor ``R = (1 + v u) / |1 + v u|`` with ``R u R~ = v`` for unit u, v (Rosenhahn (1999), eq. (2.44)).
 
-    The seed writes ``(1 + b c) / |1 + b c|`` for the rotation from ``c`` to ``b``; here ``c = u`` and
+    The thesis writes ``(1 + b c) / |1 + b c|`` for the rotation from ``c`` to ``b``; here ``c = u`` and
     ``b = v``. ``|1 + v u|^2 = (1 + v.u)^2 + |v ^ u|^2``. The antiparallel case (``1 + v u = 0``) has
     no unique rotor and takes the half-turn of :func:`invpose.rotations.rotor_between`.
 
@@ -282,6 +324,12 @@ def rotor_between(u: np.ndarray, v: np.ndarray) -> MultiVector:
     -------
     kingdon MultiVector
         Even (scalar + bivector), batched over (...).
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Lemma 2.4, eqs.
+       (2.44), (2.56).
 
     Examples
     --------
@@ -301,7 +349,7 @@ def rotor_between(u: np.ndarray, v: np.ndarray) -> MultiVector:
 
 
 def dual(a: MultiVector) -> MultiVector:
-    """The dual ``A~ = A I^-1`` (003 eq. (2.133)); for a bivector ``a ^ b`` it is the vector ``a x b``.
+    """The dual ``A~ = A I^-1`` (Rosenhahn (1999), eq. (2.133)); for a bivector ``a ^ b`` it is the vector ``a x b``.
 
     Parameters
     ----------
@@ -312,6 +360,11 @@ def dual(a: MultiVector) -> MultiVector:
     -------
     kingdon MultiVector
         ``a I^-1`` (grade ``3 - k`` for a k-vector).
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eq. (2.133).
 
     Examples
     --------
@@ -326,7 +379,7 @@ def dual(a: MultiVector) -> MultiVector:
 
 
 def join(a: np.ndarray, b: np.ndarray) -> MultiVector:
-    """The join of two points of P^2, the bivector ``a ^ b`` (003 Sec. 2.6.2, "Algebra der Inzidenz").
+    """The join of two points of P^2, the bivector ``a ^ b`` (Rosenhahn (1999), Sec. 2.6.2, "Algebra der Inzidenz").
 
     Parameters
     ----------
@@ -337,6 +390,11 @@ def join(a: np.ndarray, b: np.ndarray) -> MultiVector:
     -------
     kingdon MultiVector
         The line as a 2-blade; ``dual(join(a, b))`` is :func:`invpose.ga.projective.join`.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 2.6.2.
 
     Examples
     --------
@@ -350,7 +408,7 @@ def join(a: np.ndarray, b: np.ndarray) -> MultiVector:
 
 
 def meet(a: MultiVector, b: MultiVector) -> np.ndarray:
-    """The meet of two lines (2-blades) of P^2, ``A v B = A~ . B`` (003 eq. (2.145)-(2.147)).
+    """The meet of two lines (2-blades) of P^2, ``A v B = A~ . B`` (Rosenhahn (1999), eqs. (2.145)-(2.147)).
 
     Returns
     -------
@@ -362,6 +420,12 @@ def meet(a: MultiVector, b: MultiVector) -> np.ndarray:
     ----------
     a, b : kingdon MultiVector
         Two lines of P^2 as 2-blades (e.g. from :func:`join`).
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs.
+       (2.145)-(2.147).
 
     Examples
     --------
@@ -376,7 +440,7 @@ def meet(a: MultiVector, b: MultiVector) -> np.ndarray:
 
 
 def bracket(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """The bracket ``[abc] = (a ^ b ^ c) I^-1`` (003 eq. (2.136), Lemma 2.7), shape (...).
+    """The bracket ``[abc] = (a ^ b ^ c) I^-1`` (Rosenhahn (1999), eq. (2.136), Lemma 2.7), shape (...).
 
     Parameters
     ----------
@@ -387,6 +451,12 @@ def bracket(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (...)
         Equal to :func:`invpose.ga.projective.bracket`.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Lemma 2.7, eq.
+       (2.136).
 
     Examples
     --------

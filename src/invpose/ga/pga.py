@@ -1,11 +1,11 @@
-"""The motor algebra G(3,0,1)+ (003_2abb75e2e728e145.txt Sec. 2.5, eq. (2.60)-(2.94)) over kingdon.
+"""The motor algebra G(3,0,1)+ (Rosenhahn (1999), Sec. 2.5, eqs. (2.60)-(2.94)) over kingdon.
 
 Points, lines and planes are even multivectors; rigid motions are motors ``M = T R``. Functions take
 numpy arrays (..., 3) (batched over leading axes) and return kingdon multivectors, or the reverse.
 
 Basis and sign conventions (all checked against 4x4 homogeneous matrices in ``tests/test_ga_pga.py``)
 ---------------------------------------------------------------------------------------------------
-* The seed's ``sigma_1, sigma_2, sigma_3`` (square 1) are kingdon's ``e1, e2, e3``; its null vector
+* Rosenhahn's ``sigma_1, sigma_2, sigma_3`` (square 1) are kingdon's ``e1, e2, e3``; its null vector
   ``sigma_4`` (2.61) is kingdon's ``e0``. Hence ``I = sigma_1 sigma_2 sigma_3 sigma_4 = -e0123`` and
   ``I sigma_2 sigma_3 = e01``, ``I sigma_3 sigma_1 = e02``, ``I sigma_1 sigma_2 = e03``; ``I^2 = 0`` (2.63).
 * A vector ``v`` enters as the bivector ``v_B = v1 sigma_2 sigma_3 + v2 sigma_3 sigma_1 +
@@ -15,11 +15,16 @@ Basis and sign conventions (all checked against 4x4 homogeneous matrices in ``te
   translation; (2.91) writes it ``n ^ t_c``). Plane (2.70)/(2.71): ``E = n_B + I s`` with unit normal
   ``n`` and ``s = -d`` for the plane ``n . x = d`` (the sign that makes (2.81) ``T E T`` a translation).
 * Rotor (2.72)-(2.74): the quaternion ``(w, u)`` is ``R = w - u_B`` (the identification (2.41)-(2.43),
-  see :mod:`invpose.ga.g3`); the seed's ``cos(theta/2) + sin(theta/2) n`` therefore turns by
+  see :mod:`invpose.ga.g3`); Rosenhahn's ``cos(theta/2) + sin(theta/2) n`` therefore turns by
   ``-theta`` about ``n``. The public functions here take right-handed (active, scipy-like) angles.
 * Action of a motor ``M``: points and planes ``X -> M X bar(M~)`` (for ``M = T`` this is ``T X T``,
   (2.79)/(2.81); for ``M = R`` it is ``R X R~``, (2.75)/(2.77)); lines ``L -> M L M~`` (2.76)/(2.80).
   ``bar`` flips the sign of the ``I`` part (kingdon: of every blade containing ``e0``).
+
+References
+----------
+.. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+   mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 2.5, eqs. (2.60)-(2.94).
 """
 
 from __future__ import annotations
@@ -58,7 +63,7 @@ __all__ = [
 
 
 def rotor(q: np.ndarray) -> MultiVector:
-    """The rotor ``R = w - u_B`` of the unit quaternion ``(w, u)`` (003 eq. (2.72)-(2.74), (2.41)-(2.43)).
+    """The rotor ``R = w - u_B`` of the unit quaternion ``(w, u)`` (Rosenhahn (1999), eqs. (2.72)-(2.74)).
 
     ``R P(x) R~ = P(R(q) x)`` (2.75).
 
@@ -71,6 +76,12 @@ def rotor(q: np.ndarray) -> MultiVector:
     -------
     kingdon MultiVector
         Even (scalar + bivector), batched over (...).
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs.
+       (2.41)-(2.43), (2.72)-(2.75).
 
     Examples
     --------
@@ -85,7 +96,7 @@ def rotor(q: np.ndarray) -> MultiVector:
 
 
 def translator(t: np.ndarray) -> MultiVector:
-    """``T = 1 + I t_B / 2`` (003 eq. (2.78)); ``T P(x) T = P(x + t)`` (2.79), (2.82)-(2.87).
+    """``T = 1 + I t_B / 2`` (Rosenhahn (1999), eq. (2.78)); ``T P(x) T = P(x + t)`` (2.79), (2.82)-(2.87).
 
     Parameters
     ----------
@@ -96,6 +107,12 @@ def translator(t: np.ndarray) -> MultiVector:
     -------
     kingdon MultiVector
         Even, batched over (...).
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (2.78),
+       (2.79), (2.82)-(2.87).
 
     Examples
     --------
@@ -110,19 +127,27 @@ def translator(t: np.ndarray) -> MultiVector:
 def rotor_about_line(direction: np.ndarray, through: np.ndarray, angle: np.ndarray) -> MultiVector:
     """Rotation by ``angle`` (right-handed about ``direction``) about the line through ``through``.
 
-    ``R_s = T_c R T_c~`` (003 eq. (2.88)-(2.90)) with ``T_c = translator(through)``; it equals
-    ``cos(angle/2) - sin(angle/2) l`` with ``l = line(direction, through)``, the seed's (2.91)/(2.92)
+    ``R_s = T_c R T_c~`` (Rosenhahn (1999), eqs. (2.88)-(2.90)) with ``T_c = translator(through)``; it equals
+    ``cos(angle/2) - sin(angle/2) l`` with ``l = line(direction, through)``, Rosenhahn's eqs. (2.91)/(2.92)
     for its angle ``theta = -angle`` (see the module notes on the rotor's sign).
 
     Parameters
     ----------
     direction, through : ndarray of shape (..., 3)
+        The axis: direction (scaled to unit length here) and a point on it.
     angle : ndarray of shape (...)
-        Radians.
+        Radians, right-handed about ``direction``.
 
     Returns
     -------
-    kingdon MultiVector (motor), batched over (...)
+    kingdon MultiVector
+        The motor, batched over (...).
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs.
+       (2.88)-(2.92).
 
     Examples
     --------
@@ -141,17 +166,17 @@ def rotor_about_line(direction: np.ndarray, through: np.ndarray, angle: np.ndarr
 
 
 def motor_from_screw(theta: np.ndarray, d: np.ndarray, l: MultiVector) -> MultiVector:
-    """The seed's screw motor ``cos(theta/2 + I d/2) + sin(theta/2 + I d/2) l`` (003 eq. (2.94)).
+    """The screw motor ``cos(theta/2 + I d/2) + sin(theta/2 + I d/2) l`` of Rosenhahn (1999), eq. (2.94).
 
     With dual-number sine and cosine (``I^2 = 0``): ``cos(a + I b) = cos a - I b sin a``,
     ``sin(a + I b) = sin a + I b cos a``. ``l`` is a unit line (:func:`line`); ``theta`` is in the
-    seed's sense (a turn by ``-theta`` about the direction of ``l``, see the module notes) and ``d``
+    thesis' sense (a turn by ``-theta`` about the direction of ``l``, see the module notes) and ``d``
     the shift along that direction.
 
     Parameters
     ----------
     theta : ndarray of shape (...)
-        The seed's angle, radians (a turn by ``-theta`` about the line's direction).
+        Rosenhahn's angle, radians (a turn by ``-theta`` about the line's direction).
     d : ndarray of shape (...)
         Shift along the line's direction.
     l : kingdon MultiVector
@@ -161,6 +186,11 @@ def motor_from_screw(theta: np.ndarray, d: np.ndarray, l: MultiVector) -> MultiV
     -------
     kingdon MultiVector
         The motor, batched over (...).
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eq. (2.94).
 
     Examples
     --------
@@ -175,7 +205,7 @@ def motor_from_screw(theta: np.ndarray, d: np.ndarray, l: MultiVector) -> MultiV
     theta = np.asarray(theta, dtype=float)
     d = np.asarray(d, dtype=float)
     c, s = np.cos(theta / 2), np.sin(theta / 2)
-    # the seed's I is -e0123: a + I b = a - b e0123
+    # Rosenhahn's I is -e0123: a + I b = a - b e0123
     cos_dual = mv(alg, {"e": c, "e0123": d / 2 * s})
     sin_dual = mv(alg, {"e": s, "e0123": -d / 2 * c})
     return cos_dual + sin_dual * l
@@ -184,8 +214,8 @@ def motor_from_screw(theta: np.ndarray, d: np.ndarray, l: MultiVector) -> MultiV
 def screw_motor(direction: np.ndarray, through: np.ndarray, angle: np.ndarray, shift: np.ndarray) -> MultiVector:
     """Turn by ``angle`` (right-handed) about the line, then shift by ``shift`` along its direction.
 
-    ``M = T_s R_s`` (003 eq. (2.93)) with ``R_s`` from :func:`rotor_about_line` and
-    ``T_s = translator(shift * n)``; equal to the seed's (2.94), :func:`motor_from_screw`, with
+    ``M = T_s R_s`` (Rosenhahn (1999), eq. (2.93)) with ``R_s`` from :func:`rotor_about_line` and
+    ``T_s = translator(shift * n)``; equal to Rosenhahn's eq. (2.94), :func:`motor_from_screw`, with
     ``theta = -angle``, ``d = shift`` (the tests check both forms and the 4x4 matrix).
 
     Parameters
@@ -202,6 +232,12 @@ def screw_motor(direction: np.ndarray, through: np.ndarray, angle: np.ndarray, s
     kingdon MultiVector
         The motor, batched over (...).
 
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (2.93),
+       (2.94).
+
     Examples
     --------
     >>> import numpy as np
@@ -216,7 +252,7 @@ def screw_motor(direction: np.ndarray, through: np.ndarray, angle: np.ndarray, s
 
 
 def motor_from_matrix(h: np.ndarray) -> MultiVector:
-    """The motor ``M = T R`` of a rigid motion ``[[R, t], [0, 1]]`` (..., 4, 4) (003 eq. (2.66)).
+    """The motor ``M = T R`` of a rigid motion ``[[R, t], [0, 1]]`` (..., 4, 4) (Rosenhahn (1999), eq. (2.66)).
 
     Parameters
     ----------
@@ -227,6 +263,11 @@ def motor_from_matrix(h: np.ndarray) -> MultiVector:
     -------
     kingdon MultiVector
         Unit motors, batched over (...).
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eq. (2.66).
 
     Examples
     --------
@@ -250,7 +291,7 @@ def motor_from_matrix(h: np.ndarray) -> MultiVector:
 def matrix_from_motor(m: MultiVector) -> np.ndarray:
     """The 4x4 matrix (..., 4, 4) of a unit motor, from its action on the origin and its rotor part.
 
-    Inverse of :func:`motor_from_matrix` (003_2abb75e2e728e145.txt eq. (2.66)).
+    Inverse of :func:`motor_from_matrix` (Rosenhahn (1999), eq. (2.66)).
 
     Parameters
     ----------
@@ -261,6 +302,11 @@ def matrix_from_motor(m: MultiVector) -> np.ndarray:
     -------
     ndarray of shape (..., 4, 4)
         ``[[R, t], [0, 1]]``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eq. (2.66).
 
     Examples
     --------
@@ -282,7 +328,7 @@ def matrix_from_motor(m: MultiVector) -> np.ndarray:
 
 
 def transform_point(m: MultiVector, p: MultiVector) -> MultiVector:
-    """``M P bar(M~)`` (003 eq. (2.75), (2.79)).
+    """``M P bar(M~)`` (Rosenhahn (1999), eqs. (2.75), (2.79)).
 
     Parameters
     ----------
@@ -296,6 +342,12 @@ def transform_point(m: MultiVector, p: MultiVector) -> MultiVector:
     kingdon MultiVector
         The moved point.
 
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (2.75),
+       (2.79).
+
     Examples
     --------
     >>> from invpose.ga import pga
@@ -307,7 +359,7 @@ def transform_point(m: MultiVector, p: MultiVector) -> MultiVector:
 
 
 def transform_plane(m: MultiVector, e: MultiVector) -> MultiVector:
-    """``M E bar(M~)`` (003 eq. (2.77), (2.81)).
+    """``M E bar(M~)`` (Rosenhahn (1999), eqs. (2.77), (2.81)).
 
     Parameters
     ----------
@@ -321,6 +373,12 @@ def transform_plane(m: MultiVector, e: MultiVector) -> MultiVector:
     kingdon MultiVector
         The moved plane.
 
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (2.77),
+       (2.81).
+
     Examples
     --------
     >>> from invpose.ga import pga
@@ -332,7 +390,7 @@ def transform_plane(m: MultiVector, e: MultiVector) -> MultiVector:
 
 
 def transform_line(m: MultiVector, l: MultiVector) -> MultiVector:
-    """``M L M~`` (003 eq. (2.76), (2.80)).
+    """``M L M~`` (Rosenhahn (1999), eqs. (2.76), (2.80)).
 
     Parameters
     ----------
@@ -345,6 +403,12 @@ def transform_line(m: MultiVector, l: MultiVector) -> MultiVector:
     -------
     kingdon MultiVector
         The moved line.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (2.76),
+       (2.80).
 
     Examples
     --------
@@ -361,7 +425,7 @@ def transform_line(m: MultiVector, l: MultiVector) -> MultiVector:
 def apply_motor(m: MultiVector, x: np.ndarray) -> np.ndarray:
     """Points (..., 3) moved by the motor: the coordinates of ``M P(x) bar(M~)``.
 
-    003_2abb75e2e728e145.txt eqs. (2.75), (2.79).
+    Rosenhahn (1999), eqs. (2.75), (2.79).
 
     Parameters
     ----------
@@ -373,6 +437,12 @@ def apply_motor(m: MultiVector, x: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray of shape (..., 3)
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (2.75),
+       (2.79).
 
     Examples
     --------

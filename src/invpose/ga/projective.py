@@ -1,17 +1,22 @@
-"""Projective plane geometry on homogeneous 3-vectors (003 Sec. 2.6), real or complex.
+"""Projective plane geometry on homogeneous 3-vectors (Rosenhahn (1999), Sec. 2.6), real or complex.
 
 Every function takes plain numpy arrays: points and lines are homogeneous 3-vectors of shape
 (..., 3), batched over leading axes, real **or complex** (the absolute conic's points in
-003_2abb75e2e728e145.txt eq. (4.58) are complex). Nothing conjugates: the bracket, the incidence
-``l . p = 0`` and the conic ``x^T C x = 0`` are bilinear, as in the seed.
+Rosenhahn (1999), eq. (4.58), are complex). Nothing conjugates: the bracket, the incidence
+``l . p = 0`` and the conic ``x^T C x = 0`` are bilinear, as in the thesis.
 
 A point ``p`` and ``lambda p`` are the same point; results are defined up to such a factor. A line
-``u`` is the set of points with ``u . p = 0`` (003 Sec. 2.6.1, "Projektive Gerade"); by duality the
+``u`` is the set of points with ``u . p = 0`` (Rosenhahn (1999), Sec. 2.6.1, "Projektive Gerade"); by duality the
 same formulas serve for lines and points (join = meet = cross product in P^2).
 
 The geometric-algebra spelling of the same operations (join as outer product, meet by de Morgan
 (2.145), bracket as the pseudoscalar part) is in :mod:`invpose.ga.g3`; the tests check that both
 agree.
+
+References
+----------
+.. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+   mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Secs. 2.6.1, 2.6.2, 4.4, 4.5.
 """
 
 from __future__ import annotations
@@ -61,16 +66,23 @@ __all__ = [
 
 
 def join(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """The line through two points, ``p x q`` (003 Sec. 2.6.1; ``p ^ q`` dualised, eq. (2.145)).
+    """The line through two points, ``p x q`` (Rosenhahn (1999), Sec. 2.6.1; ``p ^ q`` dualised, eq. (2.145)).
 
     Parameters
     ----------
     p, q : ndarray of shape (..., 3), real or complex
+        Homogeneous points.
 
     Returns
     -------
     ndarray of shape (..., 3)
         Line coordinates ``u`` with ``u . p = u . q = 0``; zero when ``p ~ q``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 2.6.1, eq.
+       (2.145).
 
     Examples
     --------
@@ -87,11 +99,18 @@ def meet(l: np.ndarray, m: np.ndarray) -> np.ndarray:
     Parameters
     ----------
     l, m : ndarray of shape (..., 3), real or complex
+        Homogeneous lines.
 
     Returns
     -------
     ndarray of shape (..., 3)
         Homogeneous point on both lines (third coordinate 0 for parallel lines); zero when ``l ~ m``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 2.6.1, eq.
+       (2.145).
 
     Examples
     --------
@@ -103,7 +122,7 @@ def meet(l: np.ndarray, m: np.ndarray) -> np.ndarray:
 
 
 def meet_of_joins(a: np.ndarray, a2: np.ndarray, b: np.ndarray, b2: np.ndarray) -> np.ndarray:
-    """``(a ^ a') v (b ^ b') = [a a' b] b' - [a a' b'] b`` (003_2abb75e2e728e145.txt eq. (2.147)).
+    """``(a ^ a') v (b ^ b') = [a a' b] b' - [a a' b'] b`` (Rosenhahn (1999), eq. (2.147)).
 
     The intersection of the line through ``a, a'`` with the line through ``b, b'``, written with
     brackets only; equal to ``-meet(join(a, a'), join(b, b'))``.
@@ -111,10 +130,16 @@ def meet_of_joins(a: np.ndarray, a2: np.ndarray, b: np.ndarray, b2: np.ndarray) 
     Parameters
     ----------
     a, a2, b, b2 : ndarray of shape (..., 3), real or complex
+        Homogeneous points: ``a, a'`` span one line, ``b, b'`` the other.
 
     Returns
     -------
     ndarray of shape (..., 3)
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eq. (2.147).
 
     Examples
     --------
@@ -129,7 +154,7 @@ def meet_of_joins(a: np.ndarray, a2: np.ndarray, b: np.ndarray, b2: np.ndarray) 
 
 
 def incident(p: np.ndarray, l: np.ndarray, tol: float = 1e-10) -> np.ndarray:
-    """Whether point ``p`` lies on line ``l``: ``|l . p| <= tol |l| |p|`` (003 Sec. 2.6.1).
+    """Whether point ``p`` lies on line ``l``: ``|l . p| <= tol |l| |p|`` (Rosenhahn (1999), Sec. 2.6.1).
 
     Returns
     -------
@@ -143,6 +168,11 @@ def incident(p: np.ndarray, l: np.ndarray, tol: float = 1e-10) -> np.ndarray:
         Homogeneous lines.
     tol : float
         Tolerance on ``|l . p|`` for unit ``l`` and ``p``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 2.6.1.
 
     Examples
     --------
@@ -168,6 +198,11 @@ def collinear(a: np.ndarray, b: np.ndarray, c: np.ndarray, tol: float = 1e-10) -
     tol : float
         Tolerance on the bracket of the unit-length points.
 
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Lemma 2.7.
+
     Examples
     --------
     >>> from invpose.ga.projective import collinear
@@ -178,7 +213,7 @@ def collinear(a: np.ndarray, b: np.ndarray, c: np.ndarray, tol: float = 1e-10) -
 
 
 def concurrent(l: np.ndarray, m: np.ndarray, n: np.ndarray, tol: float = 1e-10) -> np.ndarray:
-    """Whether three lines pass through one point (003 Sec. 2.6.2, item 4: ``<ABC> = 0`` in P^2).
+    """Whether three lines pass through one point (Rosenhahn (1999), Sec. 2.6.2, item 4: ``<ABC> = 0`` in P^2).
 
     Parameters
     ----------
@@ -191,6 +226,11 @@ def concurrent(l: np.ndarray, m: np.ndarray, n: np.ndarray, tol: float = 1e-10) 
     -------
     ndarray of bool, shape (...)
 
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 2.6.2.
+
     Examples
     --------
     >>> from invpose.ga.projective import concurrent
@@ -202,7 +242,7 @@ def concurrent(l: np.ndarray, m: np.ndarray, n: np.ndarray, tol: float = 1e-10) 
 
 
 def dehomogenize(p: np.ndarray) -> np.ndarray:
-    """Cartesian coordinates ``(x1/x3, x2/x3)`` of homogeneous points (..., 3) (003 Sec. 2.6.1).
+    """Cartesian coordinates ``(x1/x3, x2/x3)`` of homogeneous points (..., 3) (Rosenhahn (1999), Sec. 2.6.1).
 
     Points at infinity (``x3 == 0``) give ``inf`` or ``nan`` entries.
 
@@ -214,6 +254,11 @@ def dehomogenize(p: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray of shape (..., 2)
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 2.6.1.
 
     Examples
     --------
@@ -229,7 +274,7 @@ def dehomogenize(p: np.ndarray) -> np.ndarray:
 def _line_brackets(p: tuple[np.ndarray, ...]) -> tuple[np.ndarray, ...]:
     """2x2 determinants D(ij) of points on one projective line, for (i, j) in 31, 42, 32, 41.
 
-    (..., 2) inputs are points of P^1 (003 eq. (2.106)-(2.108)); for (..., 3) inputs in P^2 the
+    (..., 2) inputs are points of P^1 (Rosenhahn (1999), eqs. (2.106)-(2.108)); for (..., 3) inputs in P^2 the
     determinant is taken as ``[o p_i p_j]`` with a fixed point ``o`` off the line (the basis vector
     ``e_k`` with the largest ``|u_k|`` of the line ``u``); every D then carries the same factor,
     which cancels in the cross-ratio.
@@ -253,7 +298,7 @@ def _line_brackets(p: tuple[np.ndarray, ...]) -> tuple[np.ndarray, ...]:
 
 
 def cross_ratio(p1: np.ndarray, p2: np.ndarray, p3: np.ndarray, p4: np.ndarray) -> np.ndarray:
-    """Cross-ratio of four collinear points (003_2abb75e2e728e145.txt eq. (2.117)-(2.119)).
+    """Cross-ratio of four collinear points (Rosenhahn (1999), eqs. (2.117)-(2.119)).
 
     ``Cr(P1, P2, P3, P4) = (X3 - X1)(X4 - X2) / ((X3 - X2)(X4 - X1)) = D(31) D(42) / (D(32) D(41))``,
     invariant under projective maps (Lemma 2.5) and independent of the scale of each point.
@@ -268,6 +313,12 @@ def cross_ratio(p1: np.ndarray, p2: np.ndarray, p3: np.ndarray, p4: np.ndarray) 
     -------
     ndarray of shape (...)
         Real or complex; ``inf`` where ``P3 = P2`` or ``P4 = P1``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Lemma 2.5, eqs.
+       (2.106)-(2.119).
 
     Examples
     --------
@@ -290,7 +341,7 @@ def cross_ratio(p1: np.ndarray, p2: np.ndarray, p3: np.ndarray, p4: np.ndarray) 
 
 
 def cross_ratio_pencil(l1: np.ndarray, l2: np.ndarray, l3: np.ndarray, l4: np.ndarray) -> np.ndarray:
-    """Cross-ratio of four concurrent lines, a pencil (003 Sec. 2.6.1, after Lemma 2.5).
+    """Cross-ratio of four concurrent lines, a pencil (Rosenhahn (1999), Sec. 2.6.1, after Lemma 2.5).
 
     The dual of :func:`cross_ratio`: the same bracket formula on line coordinates. For real lines it
     equals ``sin(a13) sin(a24) / (sin(a23) sin(a14))`` with ``a_ij`` the angle from line i to line j,
@@ -304,6 +355,12 @@ def cross_ratio_pencil(l1: np.ndarray, l2: np.ndarray, l3: np.ndarray, l4: np.nd
     Returns
     -------
     ndarray of shape (...)
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 2.6.1,
+       Lemma 2.5.
 
     Examples
     --------
@@ -319,7 +376,7 @@ def cross_ratio_pencil(l1: np.ndarray, l2: np.ndarray, l3: np.ndarray, l4: np.nd
 
 
 def point_from_cross_ratio(x1: np.ndarray, x2: np.ndarray, x3: np.ndarray, tau: np.ndarray) -> np.ndarray:
-    """The position ``x`` on a line with ``Cr(x1, x2, x3, x) = tau`` (003 Lemma 2.6, eq. (2.124)).
+    """The position ``x`` on a line with ``Cr(x1, x2, x3, x) = tau`` (Rosenhahn (1999), Lemma 2.6, eq. (2.124)).
 
     ``x = (x2 (x3 - x1) - tau x1 (x3 - x2)) / ((x3 - x1) - tau (x3 - x2))``.
 
@@ -331,6 +388,12 @@ def point_from_cross_ratio(x1: np.ndarray, x2: np.ndarray, x3: np.ndarray, tau: 
     Returns
     -------
     ndarray of shape (...)
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Lemma 2.6, eq.
+       (2.124).
 
     Examples
     --------
@@ -345,7 +408,7 @@ def point_from_cross_ratio(x1: np.ndarray, x2: np.ndarray, x3: np.ndarray, tau: 
 
 @dataclass(frozen=True)
 class Homography:
-    """A plane projective map ``x ~ T X`` (003 eq. (2.99)).
+    """A plane projective map ``x ~ T X`` (Rosenhahn (1999), eq. (2.99)).
 
     Attributes
     ----------
@@ -356,6 +419,21 @@ class Homography:
         True where three of the four source or target points are collinear (T undetermined).
     reason : str
         Empty, or why some entry is degenerate.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+       mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (2.99)-(2.102).
+
+    Examples
+    --------
+    >>> from invpose.ga.projective import homography_from_four_points
+    >>> square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    >>> h = homography_from_four_points(square, 2.0 * square)
+    >>> print(np.round(h.matrix, 12) + 0.0, bool(h.degenerate), repr(h.reason))
+    [[2. 0. 0.]
+     [0. 2. 0.]
+     [0. 0. 1.]] False ''
     """
 
     matrix: np.ndarray
@@ -376,7 +454,7 @@ def _basis_map(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def homography_from_four_points(src: np.ndarray, dst: np.ndarray) -> Homography:
-    """The projective map T with ``dst_i ~ T src_i`` for four correspondences (003 eq. (2.102)).
+    """The projective map T with ``dst_i ~ T src_i`` for four correspondences (Rosenhahn (1999), eq. (2.102)).
 
     Parameters
     ----------
@@ -389,6 +467,12 @@ def homography_from_four_points(src: np.ndarray, dst: np.ndarray) -> Homography:
     Returns
     -------
     Homography
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs.
+       (2.99)-(2.102).
 
     Examples
     --------
@@ -450,6 +534,12 @@ def apply_homography(t: np.ndarray, p: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (..., 3) or (..., 2)
         Homogeneous (not rescaled) or Cartesian images, matching ``p``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs.
+       (2.99)-(2.101).
 
     Examples
     --------

@@ -127,12 +127,14 @@ def reader_for(path: str | os.PathLike[str], format: str | None = None) -> Reade
     Parameters
     ----------
     path : str or path-like
+        A file name (or a directory).
     format : {None, "auto", "freesurfer", "gifti", "dicom"}
         As :func:`load`.
 
     Returns
     -------
     Reader or None
+        The row, or None for a name no reader takes.
 
     Examples
     --------
@@ -446,7 +448,8 @@ def units_of(obj: Any) -> str:
 
     Parameters
     ----------
-    obj : Volume, Mesh, PointSet, or anything :func:`as_object` takes (a path is loaded)
+    obj : Volume, Mesh, PointSet, or anything :func:`as_object` takes
+        The object (a path is loaded).
 
     Returns
     -------

@@ -31,8 +31,11 @@ def npy_header(f: Any) -> tuple[tuple[int, ...], bool, np.dtype]:
     Returns
     -------
     shape : tuple of int
+        The array's shape.
     fortran_order : bool
+        Whether the data are stored column-major.
     dtype : numpy.dtype
+        The stored element type.
 
     Raises
     ------

@@ -97,6 +97,13 @@ class Reader:
         How a path is matched.
     single : bool
         Whether one such file is one object (``invpose batch``); False for ``.dcm``, a slice of a series.
+
+    Examples
+    --------
+    >>> from invpose.io import READERS, reader_for
+    >>> row = reader_for("bunny.stl")
+    >>> row.kind, row.by, row.single, row.label, row in READERS
+    ('mesh', 'suffix', True, 'STL', True)
     """
 
     key: str

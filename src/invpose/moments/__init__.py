@@ -3,8 +3,8 @@
 * :mod:`invpose.moments.geometric`: geometric moments of volumes, meshes and point sets
   (:func:`geometric_moments`, :func:`central_moments`, :func:`centroid`), and their exact change under a
   translation (:func:`translate_moments`) or a linear map (:func:`linear_transform_moments`)
-* :mod:`invpose.moments.spherical`: spherical moments from geometric ones (000_9b22defe6574d790.txt
-  eq. (6)), the O(3) action on them (eqs. (23)/(24)) and the rotation-invariant norms
+* :mod:`invpose.moments.spherical`: spherical moments from geometric ones (Canterakis (1995),
+  eq. (6)), the O(3) action on them (eqs. (23), (24)) and the rotation-invariant norms
 * :mod:`invpose.moments.wigner`: the action's blocks and generators, for refinement in the rotation group
 
 The dask layer (:mod:`invpose.moments.chunked`) is reached through :func:`geometric_moments` on a

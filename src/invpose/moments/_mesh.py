@@ -14,7 +14,7 @@ the coefficient of xi^a in  int_T (xi . x)^n / n! dx = d! vol(T) / (n + d)! h_n(
 int u^b du = b! / (|b| + d)! pushed through the simplex's affine map. The inner sum is the coefficient of
 xi^a in prod_j 1 / (1 - xi . v_j), computed vertex by vertex with the recurrence
 G_j = G_{j-1} + (xi . v_j) G_j, in place and degree by degree, vectorized over faces.
-The seed texts do not contain this formula (000_9b22defe6574d790.txt Sec. 3.1 only defines moments as
+The four source texts do not contain this formula (Canterakis (1995), Sec. 3.1, only defines moments as
 inner products with polynomials); it is verified numerically in tests/test_geometric_moments.py.
 """
 

@@ -8,8 +8,8 @@ eq. (23)-(28) from polynomial products, the reference for the binomial tables of
 
 References
 ----------
-.. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3D
-   objects" (in German), Technical Report 4/95, Technische Universitaet Hamburg-Harburg (1995).
+.. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects" (in
+   German), internal report 4/95, TU Hamburg-Harburg, 1995, eqs. (8), (9), (23)-(28).
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ __all__ = ["normalization", "norm_weights", "mobius_products"]
 
 
 def normalization(l: int, m: int) -> float:
-    """``c_l^m = sqrt((2l+1)(l+m)!(l-m)!) / l!`` of 000 eq. (8); ``F = c_l^m hat F`` (eq. 9).
+    """``c_l^m = sqrt((2l+1)(l+m)!(l-m)!) / l!`` of Canterakis (1995), eq. (8); ``F = c_l^m hat F`` (eq. (9)).
 
     Parameters
     ----------
@@ -33,6 +33,12 @@ def normalization(l: int, m: int) -> float:
     Returns
     -------
     float
+        ``c_l^m``.
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, eqs. (8), (9).
 
     Examples
     --------
@@ -47,8 +53,8 @@ def normalization(l: int, m: int) -> float:
 
 @cache
 def norm_weights(l: int) -> np.ndarray:
-    """``c_l^m`` for ``m = l..-l`` (000 eq. 8): ``c * hat F`` are the coordinates in which the action of
-    a rotation (eq. 23) is unitary, so Euclidean norms there are rotation invariant. Read-only, (2l+1,).
+    """``c_l^m`` for ``m = l..-l`` (Canterakis (1995), eq. (8)): ``c * hat F`` are the coordinates in which the
+    action of a rotation (eq. (23)) is unitary, so Euclidean norms there are rotation invariant. Read-only, (2l+1,).
 
     Parameters
     ----------
@@ -58,6 +64,12 @@ def norm_weights(l: int) -> np.ndarray:
     Returns
     -------
     ndarray of shape (2l+1,), read-only
+        ``c_l^l, ..., c_l^-l``.
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, eqs. (8), (23).
 
     Examples
     --------
@@ -88,6 +100,12 @@ def mobius_products(l: int, alpha: complex, beta: complex, gamma: complex, delta
     Returns
     -------
     complex ndarray of shape (2l+1, 2l+1)
+        The substitution matrix, rows and columns ``m = l..-l``.
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, eqs. (23)-(28).
 
     Examples
     --------

@@ -36,7 +36,23 @@ CHUNK_BYTES = 32 << 20
 
 
 def is_dask_array(data: Any) -> bool:
-    """True for a dask collection (anything with a ``__dask_graph__``), without importing dask."""
+    """True for a dask collection (anything with a ``__dask_graph__``), without importing dask.
+
+    Parameters
+    ----------
+    data : object
+        Any array-like.
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> from invpose.moments.chunked import is_dask_array
+    >>> is_dask_array(np.zeros((2, 2, 2)))
+    False
+    """
     return hasattr(data, "__dask_graph__")
 
 
@@ -86,6 +102,10 @@ def chunked_index_moments(data: Any, order: int, exact: bool = False, *, signed:
         Integrate each voxel as a unit cube instead of sampling its centre.
     signed : bool
         Allow negative values.
+    level : float, optional
+        Background level: the density is ``max(v - level, 0)``.
+    mask : array_like of bool, shape (I, J, K), optional
+        Only voxels inside count.
 
     Returns
     -------
@@ -98,6 +118,15 @@ def chunked_index_moments(data: Any, order: int, exact: bool = False, *, signed:
     ------
     InputError
         Not 3-D, non-numeric, NaN/inf, negative values (unless ``signed``), or all zero.
+
+    Examples
+    --------
+    >>> import dask.array as da
+    >>> from invpose.moments.chunked import chunked_index_moments
+    >>> vol = np.zeros((4, 4, 4)); vol[3, 0, 0] = 2.0
+    >>> m = chunked_index_moments(da.from_array(vol, chunks=2), 1)
+    >>> float(m[0, 0, 0]), float(m[1, 0, 0])  # mass 2 at u_0 = 3 - 1.5
+    (2.0, 3.0)
     """
     import dask
     import dask.array as da
@@ -125,7 +154,7 @@ def chunked_index_moments(data: Any, order: int, exact: bool = False, *, signed:
     if nonfinite > 0:
         raise InputError("the volume contains NaN or infinite values")
     if not signed and vmin < 0:
-        raise InputError("the volume has negative values; pass signed=True if that is intended")
+        raise InputError("the volume has negative values; pass --signed (signed=True) if that is intended")
     if nonzero == 0:
         raise InputError("the volume is empty (all voxels are zero)")
     return np.asarray(sums[: n1**3], dtype=np.float64).reshape(n1, n1, n1)
@@ -137,12 +166,19 @@ def as_dask_volume(data: Any, chunks: Any = None) -> Any:
     Parameters
     ----------
     data : array-like of shape (I, J, K)
+        An ndarray, memmap, h5py or zarr dataset, or a dask array.
     chunks : dask chunk spec, optional
         Default: whole slabs along axis 0 of about :data:`CHUNK_BYTES`.
 
     Returns
     -------
-    dask.array.Array
+    dask.array.Array of shape (I, J, K)
+
+    Examples
+    --------
+    >>> from invpose.moments.chunked import as_dask_volume
+    >>> as_dask_volume(np.zeros((8, 4, 4)), chunks=(2, 4, 4)).numblocks
+    (4, 1, 1)
     """
     import dask.array as da
 

@@ -2,13 +2,18 @@
 
 ``M[p, q, r] = integral f(x) x^p y^q z^r dx`` in world coordinates, float64, shape
 ``(order + 1,) * 3``, zero where ``p + q + r > order``: the moments from which the spherical moments of
-000_9b22defe6574d790.txt eq. (6) are formed (Sec. 3.1 defines them as inner products with polynomials).
+Canterakis (1995), eq. (6), are formed (his Sec. 3.1 defines moments as inner products with polynomials).
 Conventions and the reasons for the choices: ``docs/moments.md``.
 
 Every object is first measured about a reference point of its own (the volume's centre, the mesh's
 vertex mean, the points' mean) for numerical conditioning, then shifted exactly by
 :func:`translate_moments`; :func:`central_moments` shifts to the centroid directly from there, so it
 never goes through the (possibly far-away) world origin.
+
+References
+----------
+.. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects" (in
+   German), internal report 4/95, TU Hamburg-Harburg, 1995, Sec. 3.1 and eq. (6).
 """
 
 from __future__ import annotations
@@ -84,6 +89,7 @@ def translate_moments(M: Any, t: Any) -> np.ndarray:
     M : array_like of shape (N + 1, N + 1, N + 1)
         Moments (entries with p + q + r > N are not used).
     t : array_like of shape (3,)
+        The shift, in the moments' coordinates.
 
     Returns
     -------
@@ -91,9 +97,14 @@ def translate_moments(M: Any, t: Any) -> np.ndarray:
 
     Notes
     -----
-    The spherical moments of 000_9b22defe6574d790.txt eq. (6) are taken of moments about the centroid:
-    000 Sec. 2 assumes the first-order moments normalized to zero (the translation invariance), which
+    The spherical moments of Canterakis (1995), eq. (6), are taken of moments about the centroid: his
+    Sec. 2 assumes the first-order moments normalized to zero (the translation invariance), which
     ``translate_moments(M, -centroid(M))`` achieves exactly.
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, Sec. 2 and eq. (6).
 
     Examples
     --------
@@ -154,7 +165,9 @@ def linear_transform_moments(M: Any, A: Any) -> np.ndarray:
     Parameters
     ----------
     M : array_like of shape (N + 1, N + 1, N + 1)
+        Moments (entries with p + q + r > N are not used).
     A : array_like of shape (3, 3)
+        The linear map, any determinant.
 
     Returns
     -------
@@ -163,8 +176,13 @@ def linear_transform_moments(M: Any, A: Any) -> np.ndarray:
     Notes
     -----
     For an orthogonal ``A = R`` this is the moved object ``f_R(x) = f(R^-1 x)`` of
-    000_9b22defe6574d790.txt Sec. 5, on whose spherical moments (eq. (6)) ``R`` acts by eq. (23)
+    Canterakis (1995), Sec. 5, on whose spherical moments (eq. (6)) ``R`` acts by eq. (23)
     (:func:`~invpose.moments.spherical.action_matrix`); the example checks the two against each other.
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, Sec. 5 and eq. (23).
 
     Examples
     --------
@@ -276,6 +294,11 @@ def geometric_moments(
     InputError
         Bad order, or anything :func:`~invpose.density.as_density` rejects.
 
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, Sec. 3.1.
+
     Examples
     --------
     >>> pts = np.array([[1.0, 0, 0], [0, 2, 0], [0, 0, 3], [1, 1, 1]])
@@ -301,10 +324,12 @@ def centroid(moments: Any) -> np.ndarray:
     Parameters
     ----------
     moments : array_like of shape (N + 1, N + 1, N + 1), N >= 1
+        Geometric moments.
 
     Returns
     -------
     ndarray of shape (3,)
+        The centroid, in the moments' coordinates.
 
     Raises
     ------
@@ -342,6 +367,11 @@ def central_moments(data: Any, order: int = 3, **kwargs: Any) -> np.ndarray:
     -------
     ndarray of shape (order + 1, order + 1, order + 1), float64
         ``[0, 0, 0]`` is the mass; the first-order entries are zero up to rounding.
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, Sec. 2.
 
     Examples
     --------
@@ -394,7 +424,9 @@ def image_moments(image: Any, order: int = 3, *, exact: bool = False, signed: bo
     Parameters
     ----------
     image : array_like of shape (H, W)
+        Pixel values (rows are y, columns x).
     order : int
+        Highest total order p + q (0..64).
     exact : bool
         Integrate each pixel as a unit square instead of sampling its centre.
     signed : bool

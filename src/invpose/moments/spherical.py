@@ -1,18 +1,23 @@
-"""Spherical moments, their zeta-coding, and the action of O(3) on them (Canterakis, seed 000).
+"""Spherical moments, their zeta-coding, and the action of O(3) on them (Canterakis (1995)).
 
-Notation of ``000_9b22defe6574d790.txt``: for ``n >= l``, ``n - l`` even, the (unnormalized) spherical
+Notation of Canterakis (1995): for ``n >= l``, ``n - l`` even, the (unnormalized) spherical
 moment is ``hat F_nl^m = integral f(x) |x|^(n-l) hat e_l^m(x)^* dx`` (eq. 5), ``m = l, l-1, ..., -l``,
 with the unnormalized solid harmonics ``hat e_l^m`` of eq. (3). Vectors are always ordered
-``m = l, ..., -l`` (eq. 10/21): index ``k`` holds ``m = l - k``.
+``m = l, ..., -l`` (eqs. (10), (21)): index ``k`` holds ``m = l - k``.
 
-The zeta-coding (eq. 14-16) ``hat e_l(x; zeta) = sum_m hat e_l^m(x) zeta^m = (p_1(zeta)^T S x)^l``
+The zeta-coding (eqs. (14)-(16)) ``hat e_l(x; zeta) = sum_m hat e_l^m(x) zeta^m = (p_1(zeta)^T S x)^l``
 builds every ``hat e_l^m`` as a polynomial by repeated multiplication of the first-order harmonics
-``hat e_1(x) = S x`` (eq. 17); eq. (6) then writes ``hat F_nl^m`` as a linear combination of geometric
+``hat e_1(x) = S x`` (eq. (17)); eq. (6) then writes ``hat F_nl^m`` as a linear combination of geometric
 moments of order ``n``. The O(3) action is eq. (23): for ``R = E P(a, b)``, ``E = diag(1, 1, eps)``,
 the moments of the moved object ``f(R^-1 x)`` are
 ``(hat F_R)_nl(zeta) = [(a* eps zeta - b)(b* eps zeta + a) / zeta]^l hat F_nl((a* eps zeta - b)/(b* eps zeta + a))``.
 All of this is checked numerically in ``tests/test_spherical_moments.py`` (rotated and reflected
 copies to 1e-12 relative).
+
+References
+----------
+.. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects" (in
+   German), internal report 4/95, TU Hamburg-Harburg, 1995, Secs. 3.1, 4 and eqs. (3)-(24).
 """
 
 from __future__ import annotations
@@ -48,7 +53,7 @@ def invariant_norm(F_hat: np.ndarray) -> float:
     """``|F_nl| = (sum_m |c_l^m hat F_nl^m|^2)^(1/2)``: the classical O(3) invariant of one subspace.
 
     The plain norm of ``hat F`` is not invariant (``hat e_l^m`` are not orthonormal); weighted by
-    :func:`norm_weights` it is (000 eq. 9: ``F = c hat F`` transform by a unitary matrix).
+    :func:`norm_weights` it is (Canterakis (1995), eq. (9): ``F = c hat F`` transform by a unitary matrix).
 
     Parameters
     ----------
@@ -58,6 +63,12 @@ def invariant_norm(F_hat: np.ndarray) -> float:
     Returns
     -------
     float
+        The norm, unchanged when the object is rotated or reflected.
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, eqs. (8), (9).
 
     Examples
     --------
@@ -74,8 +85,8 @@ def invariant_norm(F_hat: np.ndarray) -> float:
     return sqrt(float(np.vdot(x, x).real))
 
 
-#: The linear factors of eq. (15): ``hat e_1^m`` for ``m = 1, 0, -1`` as ((p, q, r), coefficient) terms,
-#: ``hat e_1 = S x`` with ``S = [[j/2, -1/2, 0], [0, 0, 1], [j/2, 1/2, 0]]``.
+#: The linear factors of Canterakis (1995), eq. (15): ``hat e_1^m`` for ``m = 1, 0, -1`` as ((p, q, r),
+#: coefficient) terms, ``hat e_1 = S x`` with ``S = [[j/2, -1/2, 0], [0, 0, 1], [j/2, 1/2, 0]]``.
 _E1_TERMS = (
     (((1, 0, 0), 0.5j), ((0, 1, 0), -0.5)),
     (((0, 0, 1), 1.0),),
@@ -95,7 +106,7 @@ def _times_terms(c: np.ndarray, terms: tuple, out: np.ndarray, lead: int = 0) ->
 
 @cache
 def harmonic_polynomials(l: int) -> np.ndarray:
-    """Coefficients of the unnormalized solid harmonics ``hat e_l^m(x)`` (000 eq. 3, via eq. 15-17).
+    """Coefficients of the unnormalized solid harmonics ``hat e_l^m(x)`` (Canterakis (1995), eq. (3)).
 
     Parameters
     ----------
@@ -107,7 +118,12 @@ def harmonic_polynomials(l: int) -> np.ndarray:
     complex ndarray of shape (2l+1, l+1, l+1, l+1)
         ``out[k, p, q, r]`` is the coefficient of ``x^p y^q z^r`` in ``hat e_l^m``, ``m = l - k``.
         Built as the coefficient of ``zeta^m`` in ``(hat e_1^1 zeta + hat e_1^0 + hat e_1^-1 / zeta)^l``
-        with ``hat e_1 = S x``, ``S = [[j/2, -1/2, 0], [0, 0, 1], [j/2, 1/2, 0]]`` (eq. 15, 17).
+        with ``hat e_1 = S x``, ``S = [[j/2, -1/2, 0], [0, 0, 1], [j/2, 1/2, 0]]`` (eqs. (15), (17)).
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, eqs. (3), (14)-(17).
 
     Examples
     --------
@@ -119,7 +135,7 @@ def harmonic_polynomials(l: int) -> np.ndarray:
     if l < 0:
         raise ValueError("l must be >= 0")
     cur = np.ones((1, 1, 1, 1), dtype=complex)
-    for lev in range(1, l + 1):  # the coefficient of zeta^m in (sum_m2 hat e_1^m2 zeta^m2)^lev (eq. 16-17)
+    for lev in range(1, l + 1):  # the coefficient of zeta^m in (sum_m2 hat e_1^m2 zeta^m2)^lev (eqs. (16), (17))
         nxt = np.zeros((2 * lev + 1, lev + 1, lev + 1, lev + 1), dtype=complex)
         for k2, terms in enumerate(_E1_TERMS):  # m = m1 + m2 -> k = k1 + k2
             _times_terms(cur, terms, nxt, lead=k2)
@@ -138,7 +154,7 @@ def _degree_indices(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 @cache
 def _moment_weights(n: int, l: int) -> tuple[tuple[np.ndarray, np.ndarray, np.ndarray], np.ndarray]:
-    """Weights of 000 eq. (6): ``hat F_nl^m = sum_K w[k, K] M[p_K, q_K, r_K]``, ``m = l - k``.
+    """Weights of Canterakis (1995), eq. (6): ``hat F_nl^m = sum_K w[k, K] M[p_K, q_K, r_K]``, ``m = l - k``.
 
     ``r^(n-l) conj(hat e_l^m)`` is homogeneous of degree ``n``, so only the (n+1)(n+2)/2 moments with
     ``p + q + r = n`` enter: returns those exponents and ``w`` of shape (2l+1, (n+1)(n+2)/2).
@@ -158,7 +174,8 @@ def _moment_weights(n: int, l: int) -> tuple[tuple[np.ndarray, np.ndarray, np.nd
 
 
 def moment_indices(order: int) -> list[tuple[int, int]]:
-    """All ``(n, l)`` with ``1 <= n <= order``, ``l = n, n-2, ... >= 0`` (the subspaces M_nl of 000 Sec. 3.1).
+    """All ``(n, l)`` with ``1 <= n <= order``, ``l = n, n-2, ... >= 0`` (Canterakis (1995), Sec. 3.1: the
+    subspaces M_nl).
 
     Parameters
     ----------
@@ -168,6 +185,12 @@ def moment_indices(order: int) -> list[tuple[int, int]]:
     Returns
     -------
     list of (int, int)
+        ``(n, l)``, by ``n`` then decreasing ``l``.
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, Sec. 3.1.
 
     Examples
     --------
@@ -186,7 +209,7 @@ def _as_geometric(M: np.ndarray, n: int) -> np.ndarray:
 
 
 def spherical_moments_from_geometric(M: np.ndarray, n: int, l: int, normalized: bool = False) -> np.ndarray:
-    """``hat F_nl`` (or ``F_nl`` when ``normalized``) from geometric moments (000 eq. 6 / eq. 9).
+    """``hat F_nl`` (or ``F_nl`` when ``normalized``) from geometric moments (Canterakis (1995), eqs. (6), (9)).
 
     Parameters
     ----------
@@ -194,11 +217,18 @@ def spherical_moments_from_geometric(M: np.ndarray, n: int, l: int, normalized: 
         Geometric moments ``M[p, q, r]``.
     n, l : int
         Order and degree, ``n >= l``, ``n - l`` even.
+    normalized : bool
+        Return ``F_nl = c_l^m hat F_nl`` (eq. (9)) instead of ``hat F_nl``.
 
     Returns
     -------
     complex ndarray of shape (2l+1,)
         ``m = l, ..., -l``.
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, eqs. (5), (6), (9).
 
     Examples
     --------
@@ -232,7 +262,7 @@ def spherical_moments(data_or_moments: Any, n: int, l: int, *, normalized: bool 
     as geometric moments (what :func:`invpose.geometric_moments` returns); anything else is an object
     and is passed with ``opts`` to :func:`invpose.geometric_moments`. Use
     :func:`spherical_moments_from_geometric` to be explicit. Moments are about the world origin
-    (pass central moments for translation invariance). See 000 eq. (5), (6).
+    (pass central moments for translation invariance). See Canterakis (1995), eqs. (5), (6).
 
     Parameters
     ----------
@@ -241,7 +271,7 @@ def spherical_moments(data_or_moments: Any, n: int, l: int, *, normalized: bool 
     n, l : int
         Order and degree, ``n >= l``, ``n - l`` even.
     normalized : bool, keyword-only
-        Return ``F_nl = c_l^m hat F_nl`` (000 eq. (9)) instead of ``hat F_nl``.
+        Return ``F_nl = c_l^m hat F_nl`` (Canterakis (1995), eq. (9)) instead of ``hat F_nl``.
     **opts
         Passed to :func:`invpose.geometric_moments` when an object is given.
 
@@ -249,6 +279,11 @@ def spherical_moments(data_or_moments: Any, n: int, l: int, *, normalized: bool 
     -------
     complex ndarray of shape (2l+1,)
         ``m = l, ..., -l``.
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, eqs. (5), (6), (9).
 
     Examples
     --------
@@ -271,7 +306,7 @@ def spherical_moments(data_or_moments: Any, n: int, l: int, *, normalized: bool 
 def spherical_moment_set(M: np.ndarray, order: int) -> dict[tuple[int, int], np.ndarray]:
     """``{(n, l): hat F_nl}`` for all subspaces with ``1 <= n <= order`` (:func:`moment_indices`).
 
-    The subspaces ``M_nl`` (000_9b22defe6574d790.txt eq. (21)), each by eq. (6) from the geometric moments.
+    The subspaces ``M_nl`` (Canterakis (1995), eq. (21)), each by eq. (6) from the geometric moments.
 
     Parameters
     ----------
@@ -284,6 +319,11 @@ def spherical_moment_set(M: np.ndarray, order: int) -> dict[tuple[int, int], np.
     -------
     dict of (n, l) -> complex ndarray of shape (2l+1,)
         ``hat F_nl^m``, ``m = l..-l``.
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, eqs. (6), (21).
 
     Examples
     --------
@@ -301,17 +341,28 @@ def mobius_transform(
     """zeta-coded substitution ``G(zeta) = [(alpha zeta + beta)(gamma zeta + delta) / (kappa zeta)]^l F(w)``,
     ``w = (alpha zeta + beta) / (gamma zeta + delta)``.
 
-    The form shared by eq. (23), (24), (26) and (28) of 000: with ``F(zeta) = sum_m F^m zeta^m`` it is
+    The form shared by eqs. (23), (24), (26) and (28) of Canterakis (1995): with ``F(zeta) = sum_m F^m zeta^m`` it is
     ``kappa^-l zeta^-l sum_m F^m (alpha zeta + beta)^(l+m) (gamma zeta + delta)^(l-m)``, again a
     Laurent polynomial from ``zeta^-l`` to ``zeta^l``.
 
     Parameters
     ----------
-    F : complex ndarray of shape (2l+1,) (``m = l..-l``) or (2l+1, K) for K vectors at once.
+    F : complex ndarray of shape (2l+1,) or (2l+1, K)
+        zeta-coded coefficients, ``m = l..-l``; K vectors at once for shape (2l+1, K).
+    alpha, beta, gamma, delta : complex
+        The coefficients of the substitution ``w``.
+    kappa : complex, optional
+        The divisor of ``zeta`` in the prefactor (1 by default).
 
     Returns
     -------
-    complex ndarray of the same shape, ``m = l..-l``.
+    complex ndarray of the same shape as ``F``
+        ``G``'s coefficients, ``m = l..-l``.
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, eqs. (23), (24), (26), (28).
 
     Examples
     --------
@@ -339,7 +390,7 @@ def _mobius_matrix(l: int, alpha: complex, beta: complex, gamma: complex, delta:
 
 
 def action_matrix(l: int, a: complex, b: complex, eps: int = 1) -> np.ndarray:
-    """Matrix ``D`` with ``hat F_R,nl = D hat F_nl`` for ``R = diag(1, 1, eps) P(a, b)`` (000 eq. 23).
+    """Matrix ``D`` with ``hat F_R,nl = D hat F_nl`` for ``R = diag(1, 1, eps) P(a, b)`` (Canterakis (1995), eq. (23)).
 
     ``f_R(x) = f(R^-1 x)`` is the object moved (actively) by ``R``. Shape (2l+1, 2l+1).
 
@@ -355,6 +406,12 @@ def action_matrix(l: int, a: complex, b: complex, eps: int = 1) -> np.ndarray:
     Returns
     -------
     complex ndarray of shape (2l+1, 2l+1)
+        ``D``, rows and columns ``m = l..-l``.
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, eq. (23).
 
     Examples
     --------
@@ -373,7 +430,7 @@ def action_matrix(l: int, a: complex, b: complex, eps: int = 1) -> np.ndarray:
 
 
 def decompose_rotoreflection(R: np.ndarray) -> tuple[complex, complex, int]:
-    """``(a, b, eps)`` with ``R = diag(1, 1, eps) P(a, b)`` for an orthogonal 3x3 ``R`` (000 Sec. 4.2).
+    """``(a, b, eps)`` with ``R = diag(1, 1, eps) P(a, b)`` for an orthogonal 3x3 ``R`` (Canterakis (1995), Sec. 4.2).
 
     Parameters
     ----------
@@ -386,6 +443,11 @@ def decompose_rotoreflection(R: np.ndarray) -> tuple[complex, complex, int]:
         Cayley-Klein parameters of the proper part ``P``.
     eps : int
         ``sign(det R)``.
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, Sec. 4.2.
 
     Examples
     --------
@@ -408,7 +470,7 @@ def decompose_rotoreflection(R: np.ndarray) -> tuple[complex, complex, int]:
 def transform_moment_set(
     Fs: dict[tuple[int, int], np.ndarray], R: np.ndarray
 ) -> dict[tuple[int, int], np.ndarray]:
-    """Spherical moments of the object moved by the orthogonal ``R`` (000 eq. 23), for every (n, l).
+    """Spherical moments of the object moved by the orthogonal ``R`` (Canterakis (1995), eq. (23)), for every (n, l).
 
     Parameters
     ----------
@@ -421,6 +483,11 @@ def transform_moment_set(
     -------
     dict of (n, l) -> complex ndarray of shape (2l+1,)
         The moments of ``f_R(x) = f(R^-1 x)``.
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, eq. (23).
 
     Examples
     --------

@@ -1,6 +1,6 @@
 """The rotation action on one subspace of spherical moments as a Wigner-D block, and its generators.
 
-000_9b22defe6574d790.txt eq. (23) writes the action of ``R = diag(1, 1, eps) P(a, b)`` on the
+Canterakis (1995), eq. (23), writes the action of ``R = diag(1, 1, eps) P(a, b)`` on the
 zeta-coded moments as the Moebius substitution of :func:`invpose.moments.spherical.mobius_transform`
 with ``(alpha, beta, gamma, delta) = (a* eps, -b, b* eps, a)``: column ``m`` of the (2l+1)-square
 block holds the coefficients of ``zeta^-l (alpha zeta + beta)^(l+m) (gamma zeta + delta)^(l-m)``.
@@ -9,7 +9,7 @@ Expanded by the binomial theorem, the entry of row ``m'`` is
     ``D[m', m] = sum_i C(l+m, i) C(l-m, l+m'-i) alpha^i beta^(l+m-i) gamma^(l+m'-i) delta^(i-m-m')``,
 
 a fixed table of monomials per ``l`` (:func:`action_block`, no polynomial products at run time).
-In the coordinates ``c_l^m hat F`` (eq. 8, :func:`~invpose.moments.spherical.norm_weights`) the block
+In the coordinates ``c_l^m hat F`` (eq. (8), :func:`~invpose.moments.spherical.norm_weights`) the block
 is unitary (:func:`unitary_block`), and since the action is a representation,
 ``D(R0 expm([w]_x)) = D(R0) D(expm([w]_x))``: the derivative with respect to the rotation vector at
 ``w = 0`` is ``D(R0) J_k`` with the Lie-algebra generators ``J_k`` of the ``l``-representation
@@ -19,6 +19,11 @@ is unitary (:func:`unitary_block`), and since the action is a representation,
 axis ``k`` has the quaternion ``(1, t e_k / 2)`` to first order, so with ``(a, b) = (w + j z, x + j y)``
 (:func:`invpose.rotations.cayley_klein_from_quaternion`) ``(da, db) = (0, 1/2), (0, j/2), (j/2, 0)``
 for ``k = x, y, z``. Both are checked against finite differences in ``tests/test_refine_jacobian.py``.
+
+References
+----------
+.. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects" (in
+   German), internal report 4/95, TU Hamburg-Harburg, 1995, eqs. (7), (8), (23).
 """
 
 from __future__ import annotations
@@ -72,7 +77,8 @@ def block_offsets(ls: tuple[int, ...], top: bool = False) -> tuple[tuple[int, in
 
     Returns
     -------
-    tuple of (row, column) offsets, one per degree, then the total (rows, columns)
+    tuple of (int, int)
+        The (row, column) offset of each degree's block, then the total (rows, columns).
 
     Examples
     --------
@@ -130,7 +136,8 @@ def stacked_table(ls: tuple[int, ...], *, top: bool = False,
 
     Returns
     -------
-    coef, idx, pos : read-only ndarrays
+    coef, idx, pos : read-only ndarrays of shapes (E, T), (E, T, 2) and (E,)
+        The coefficients, the indices into the power tables and each entry's flat position.
     width : int
         ``2 max(ls) + 1``, the length of each power table.
 
@@ -147,7 +154,7 @@ def stacked_table(ls: tuple[int, ...], *, top: bool = False,
 def stacked_blocks(ls: tuple[int, ...], a: complex | np.ndarray, b: complex | np.ndarray, eps: int | np.ndarray = 1,
                    *, top: bool = False, unitary: bool = False) -> np.ndarray:
     """The blocks ``D_l`` (or ``U_l``, :func:`unitary_block`) of every degree in ``ls`` for
-    ``R = diag(1, 1, eps) P(a, b)`` (000_9b22defe6574d790.txt eq. 23), block-diagonally stacked, from
+    ``R = diag(1, 1, eps) P(a, b)`` (Canterakis (1995), eq. (23)), block-diagonally stacked, from
     one evaluation of the flattened monomial tables (the expansion in the module docstring); for one
     rotoreflection or for K at once.
 
@@ -158,13 +165,19 @@ def stacked_blocks(ls: tuple[int, ...], a: complex | np.ndarray, b: complex | np
     a, b, eps : scalars, or arrays of shape (K,)
         As :func:`~invpose.moments.spherical.action_matrix`.
     top : bool, keyword-only
-        Only rows ``m' = l..0`` of each block (the rest follow from eq. 7 for real objects).
+        Only rows ``m' = l..0`` of each block (the rest follow from eq. (7) for real objects).
     unitary : bool, keyword-only
         The unitary blocks ``C D C^-1`` instead of ``D``.
 
     Returns
     -------
-    complex ndarray of shape :func:`block_offsets` ``(ls, top)[-1]``, or (K, rows, columns)
+    complex ndarray of shape (rows, columns) or (K, rows, columns)
+        The block-diagonal stack; ``(rows, columns)`` is :func:`block_offsets` ``(ls, top)[-1]``.
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, eq. (23).
 
     Examples
     --------
@@ -185,7 +198,7 @@ def stacked_blocks(ls: tuple[int, ...], a: complex | np.ndarray, b: complex | np
 
 def action_substitution(a: complex | np.ndarray, b: complex | np.ndarray, eps: int | np.ndarray = 1) -> np.ndarray:
     """``(alpha, beta, gamma, delta) = (a* eps, -b, b* eps, a)``: the Moebius substitution by which
-    ``R = diag(1, 1, eps) P(a, b)`` acts (000_9b22defe6574d790.txt eq. 23, the module docstring).
+    ``R = diag(1, 1, eps) P(a, b)`` acts (Canterakis (1995), eq. (23); the module docstring).
 
     Parameters
     ----------
@@ -195,6 +208,12 @@ def action_substitution(a: complex | np.ndarray, b: complex | np.ndarray, eps: i
     Returns
     -------
     complex ndarray of shape (4,) or (K, 4)
+        ``(alpha, beta, gamma, delta)``.
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, eq. (23).
 
     Examples
     --------
@@ -213,7 +232,7 @@ def mobius_stack(ls: tuple[int, ...], z: np.ndarray, *, top: bool = False, unita
     """The matrices of the zeta-coded Moebius substitution (:func:`~invpose.moments.spherical.mobius_transform`,
     without ``kappa``) for ``(alpha, beta, gamma, delta)`` = each row of ``z``, degrees ``ls`` stacked
     block-diagonally, from the flattened monomial tables; :func:`stacked_blocks` with
-    ``z = (a* eps, -b, b* eps, a)`` is the rotation action (000 eq. 23).
+    ``z = (a* eps, -b, b* eps, a)`` is the rotation action (Canterakis (1995), eq. (23)).
 
     Parameters
     ----------
@@ -228,6 +247,11 @@ def mobius_stack(ls: tuple[int, ...], z: np.ndarray, *, top: bool = False, unita
     -------
     complex ndarray of shape (K, rows * columns)
         Each row the ravelled block-diagonal stack (shape :func:`block_offsets` ``(ls, top)[-1]``).
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, eq. (23).
 
     Examples
     --------
@@ -260,7 +284,7 @@ TABLE_MAX_L = 10
 
 
 def action_blocks(ls: tuple[int, ...], a: complex, b: complex, eps: int = 1) -> dict[int, np.ndarray]:
-    """``D_l`` of :func:`action_block` for each degree of ``ls`` (000 eq. 23): those up to
+    """``D_l`` of :func:`action_block` for each degree of ``ls`` (Canterakis (1995), eq. (23)): those up to
     :data:`TABLE_MAX_L` in one :func:`stacked_blocks` evaluation, the others by
     :func:`~invpose.moments.spherical.action_matrix`.
 
@@ -268,12 +292,20 @@ def action_blocks(ls: tuple[int, ...], a: complex, b: complex, eps: int = 1) -> 
     ----------
     ls : tuple of int
         Degrees.
-    a, b, eps
-        As :func:`~invpose.moments.spherical.action_matrix`.
+    a, b : complex
+        Cayley-Klein parameters of ``P``, as :func:`~invpose.moments.spherical.action_matrix`.
+    eps : {1, -1}
+        The mirror sign.
 
     Returns
     -------
     dict of l -> complex ndarray of shape (2l+1, 2l+1)
+        ``D_l`` for each degree.
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, eq. (23).
 
     Examples
     --------
@@ -294,7 +326,7 @@ def action_blocks(ls: tuple[int, ...], a: complex, b: complex, eps: int = 1) -> 
 
 
 def action_block(l: int, a: complex, b: complex, eps: int = 1) -> np.ndarray:
-    """``D`` with ``hat F_R,nl = D hat F_nl`` for ``R = diag(1, 1, eps) P(a, b)`` (000 eq. 23).
+    """``D`` with ``hat F_R,nl = D hat F_nl`` for ``R = diag(1, 1, eps) P(a, b)`` (Canterakis (1995), eq. (23)).
 
     The same matrix as :func:`invpose.moments.spherical.action_matrix`, from the monomial table.
 
@@ -307,6 +339,12 @@ def action_block(l: int, a: complex, b: complex, eps: int = 1) -> np.ndarray:
     Returns
     -------
     complex ndarray of shape (2l+1, 2l+1)
+        ``D``, rows and columns ``m = l..-l``.
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, eq. (23).
 
     Examples
     --------
@@ -320,7 +358,7 @@ def action_block(l: int, a: complex, b: complex, eps: int = 1) -> np.ndarray:
 
 
 def unitary_block(l: int, a: complex, b: complex, eps: int = 1) -> np.ndarray:
-    """``U = C D C^-1`` with ``C = diag(c_l^m)`` (000 eq. 8): the action in the coordinates
+    """``U = C D C^-1`` with ``C = diag(c_l^m)`` (Canterakis (1995), eq. (8)): the action in the coordinates
     ``c_l^m hat F`` where it is unitary. Shape (2l+1, 2l+1).
 
     Parameters
@@ -332,6 +370,12 @@ def unitary_block(l: int, a: complex, b: complex, eps: int = 1) -> np.ndarray:
     Returns
     -------
     complex ndarray of shape (2l+1, 2l+1)
+        ``U``, unitary.
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, eqs. (8), (23).
 
     Examples
     --------
@@ -358,6 +402,12 @@ def generators(l: int) -> np.ndarray:
     Returns
     -------
     complex ndarray of shape (3, 2l+1, 2l+1), read-only
+        ``J_x, J_y, J_z``.
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, eqs. (8), (23).
 
     Examples
     --------

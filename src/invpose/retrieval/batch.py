@@ -62,6 +62,13 @@ class BatchOptions:
         Mesh density (applies to mesh files only; volumes and point sets ignore it).
     exact : bool
         Integrate voxels as cubes.
+
+    Examples
+    --------
+    >>> from invpose.retrieval import BatchOptions
+    >>> opts = BatchOptions(invariants=5, pose=True)
+    >>> opts.invariants, opts.pose, opts.mode
+    (5, True, 'auto')
     """
 
     invariants: int = 4
@@ -82,11 +89,23 @@ class BatchOptions:
 def invariant_labels(order: int) -> tuple[tuple[str, ...], tuple[str, ...]]:
     """Labels of the ``inv_i`` and ``norm_j`` columns for invariants of ``order``.
 
+    Parameters
+    ----------
+    order : int
+        Order N of the invariants (3..12).
+
     Returns
     -------
     (inv_labels, norm_labels) : tuple of str each
         ``inv_i`` is :func:`invpose.objects3d.invariant_labels` ``(order)[i]`` (e.g. ``"F_3,1^1 im"``);
         ``norm_j`` is ``|F_n,l|`` for ``(n, l)`` in :func:`invpose.objects3d.invariant_layout` ``(order)``.
+
+    Examples
+    --------
+    >>> from invpose.retrieval.batch import invariant_labels
+    >>> inv, norms = invariant_labels(3)
+    >>> len(inv), inv[:2], norms
+    (17, ('F_0,0^0 re', 'F_2,2^2 re'), ('|F_2,2|', '|F_2,0|', '|F_3,3|', '|F_3,1|'))
     """
     from ..objects3d.invariants import invariant_labels as labels_of
     from ..objects3d.invariants import invariant_layout
@@ -157,13 +176,13 @@ def process_file(path: str | os.PathLike[str], options: BatchOptions) -> dict[st
             row.update(t_x=ps.translation[0], t_y=ps.translation[1], t_z=ps.translation[2],
                        reflection=bool(ps.reflection), conditioning=ps.conditioning, method=ps.method)
             if ps.degenerate:
-                reasons.append(f"pose: {ps.reason}")
+                reasons.append(_reason("pose", ps.reason))
         if options.invariants:
             inv = invariants_from_moments(moms, options.invariants, reflection_invariant=True, scale_invariant=True)
             row.update({f"inv_{i}": float(v) for i, v in enumerate(inv.values)})
             row.update({f"norm_{j}": float(v) for j, v in enumerate(inv.norms)})
             if inv.degenerate:
-                reasons.append(f"invariants: {inv.reason}")
+                reasons.append(_reason("invariants", inv.reason))
         row.update(ok=True, degenerate=bool(reasons), reason="; ".join(reasons))
     except MemoryError:
         row["error"] = "out of memory"
@@ -172,6 +191,21 @@ def process_file(path: str | os.PathLike[str], options: BatchOptions) -> dict[st
         row["error"] = msg if isinstance(exc, InputError) else f"{type(exc).__name__}: {msg}"
     row["seconds"] = time.perf_counter() - t0
     return {k: v.item() if isinstance(v, np.generic) else v for k, v in row.items()}  # plain Python types
+
+
+#: The closed form's parity hint names a Python keyword only; the table is read by CLI users too.
+_PARITY_HINT = "(use proper_only to fix eps = +1)"
+_PARITY_FIX = {
+    "pose": "(a proper rotation fixes eps = +1: invpose align without --allow-reflection, invpose.pose "
+            "without allow_reflection=True)",
+    "invariants": "(SO(3) invariants fix eps = +1: invpose invariants without --reflection-invariant, "
+                  "invpose.invariants with reflection_invariant=False)",
+}
+
+
+def _reason(part: str, reason: str) -> str:
+    """``"<part>: <reason>"`` for the ``reason`` cell, the parity hint naming the CLI flag and the keyword."""
+    return f"{part}: {reason.replace(_PARITY_HINT, _PARITY_FIX[part])}"
 
 
 # ----------------------------------------------------------------------------------------- inputs
@@ -219,6 +253,32 @@ def read_table(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
     """Rows of a batch table (``.csv`` or ``.parquet``), typed as :func:`process_file` makes them.
 
     A CSV whose last line was cut off (an interrupted batch) is read without that line.
+
+    Parameters
+    ----------
+    path : str or path-like
+        A table written by ``invpose batch`` (or :func:`run_batch`).
+
+    Returns
+    -------
+    list of dict
+        One dict per row, column name -> value (bool, int, float or str; NaN where empty).
+
+    Raises
+    ------
+    InputError
+        A missing or unreadable file, no ``file`` column, a value that does not parse.
+
+    Examples
+    --------
+    >>> import os, shutil, tempfile
+    >>> from invpose.retrieval.batch import read_table, write_table
+    >>> tmp = tempfile.mkdtemp()
+    >>> path = os.path.join(tmp, "t.csv")
+    >>> write_table([{"file": "a.stl", "ok": True, "mass": 2.5}], path, ["file", "ok", "mass"])
+    >>> read_table(path)
+    [{'file': 'a.stl', 'ok': True, 'mass': 2.5}]
+    >>> shutil.rmtree(tmp)
     """
     p = Path(path)
     if not p.exists():
@@ -307,7 +367,27 @@ def _csv_row(row: dict[str, Any]) -> dict[str, Any]:
 @dataclass(frozen=True)
 class BatchSummary:
     """What :func:`run_batch` did: ``total`` inputs, ``processed`` now, ``skipped`` (already in the
-    table), ``failed`` and ``degenerate`` among the processed, the first errors ``(file, error)``."""
+    table), ``failed`` and ``degenerate`` among the processed, the first errors ``(file, error)``.
+
+    Attributes
+    ----------
+    out : str
+        The table written.
+    total, processed, skipped, failed, degenerate : int
+        Counts of input files.
+    seconds : float
+        Wall time of the run.
+    errors : tuple of (str, str)
+        ``(file, error)`` of the first 20 failed files.
+
+    Examples
+    --------
+    See :func:`run_batch`.
+
+    >>> from invpose.retrieval import BatchSummary
+    >>> BatchSummary("t.csv", 3, 2, 1, 0, 0, 0.5, ()).skipped
+    1
+    """
 
     out: str
     total: int
@@ -416,15 +496,35 @@ def run_batch(
         A progress bar on stderr (rich).
     retry_failed : bool
         Measure again the files whose rows have ``ok = False``.
+    flush_every : int
+        Rewrite the table after this many new rows.
 
     Returns
     -------
     BatchSummary
+        The counts, the time and the first errors.
 
     Raises
     ------
     InputError
         Bad output suffix, an existing table with other columns, no input files, an unreachable scheduler.
+
+    Examples
+    --------
+    >>> import os, shutil, tempfile
+    >>> from invpose.datasets import sample_points
+    >>> from invpose.retrieval import BatchOptions, run_batch
+    >>> tmp = tempfile.mkdtemp()
+    >>> np.savetxt(os.path.join(tmp, "cloud.xyz"), sample_points(n=300)[0])
+    >>> with open(os.path.join(tmp, "broken.xyz"), "w") as f:
+    ...     _ = f.write("not numbers\\n")
+    >>> out = os.path.join(tmp, "table.csv")
+    >>> s = run_batch(tmp, out, BatchOptions(invariants=3), progress=False)
+    >>> s.total, s.processed, s.failed  # the broken file is a row with its error
+    (2, 2, 1)
+    >>> run_batch(tmp, out, BatchOptions(invariants=3), progress=False).skipped  # resumed: nothing new
+    2
+    >>> shutil.rmtree(tmp)
     """
     out = Path(out)
     if out.suffix.lower() not in (".csv", ".parquet"):

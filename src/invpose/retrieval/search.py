@@ -25,8 +25,31 @@ __all__ = ["Index", "Metric", "SearchHit", "SearchResult", "load_index", "search
 
 @dataclass(frozen=True)
 class Index:
-    """The searchable part of a batch table: ``files`` (F,), ``values`` (F, K) invariants, ``norms``
-    (F, B) classical norms, ``degenerate`` (F,), the invariants' ``order`` and the mesh ``mode``."""
+    """The searchable part of a batch table (what :func:`load_index` reads).
+
+    Attributes
+    ----------
+    files : tuple of str
+        The F objects' files.
+    values : ndarray of shape (F, K)
+        Their complete invariants (scale-invariant, O(3)).
+    norms : ndarray of shape (F, B)
+        Their classical norms ``|F_nl|``.
+    degenerate : ndarray of bool, shape (F,)
+        Rows whose complete invariants are undetermined.
+    order : int
+        The invariants' order N.
+    mode : str
+        The mesh density the table was made with.
+
+    Examples
+    --------
+    >>> from invpose.retrieval import Index
+    >>> index = Index(files=("a", "b"), values=np.zeros((2, 17)), norms=np.ones((2, 4)),
+    ...               degenerate=np.array([False, True]), order=3, mode="auto")
+    >>> len(index.files), index.values.shape
+    (2, (2, 17))
+    """
 
     files: tuple[str, ...]
     values: np.ndarray
@@ -47,6 +70,7 @@ def load_index(path: str | os.PathLike[str]) -> Index:
     Returns
     -------
     Index
+        The rows with ``ok`` and invariants.
 
     Raises
     ------
@@ -131,6 +155,13 @@ class Metric:
         last entry serves higher orders).
     relative : float
         Robust only: relative noise (default :data:`RELATIVE_NOISE`).
+
+    Examples
+    --------
+    >>> from invpose.retrieval.search import Metric
+    >>> m = Metric(terms="both", orders=(3, 4))
+    >>> m.kind, m.terms, m.orders
+    ('robust', 'both', (3, 4))
     """
 
     kind: str = "robust"
@@ -163,11 +194,14 @@ def distances_to(qv: np.ndarray, qn: np.ndarray, qdeg: bool, index: Index, metri
     qdeg : bool
         The query has no normal form (compare norms only).
     index : Index
+        The rows compared.
     metric : Metric
+        The distance.
 
     Returns
     -------
     ndarray of shape (F,)
+        One distance per row of ``index``.
 
     Examples
     --------
@@ -192,7 +226,7 @@ def robust_distances(qv: np.ndarray, qn: np.ndarray, qdeg: bool, index: Index, m
     ``d^2 = mean_b (x_b^a - x_b^q)^2 / sigma_b^2`` over the selected subspaces ``b = (n, l)`` (not
     ``(2, 0)``, which scale normalization makes 1 for every object), with the noise model
     ``sigma_b = s_n + rho (|F_b^a| + |F_b^q|) / 2`` (``s_n`` the sampling noise of order ``n``, ``rho``
-    the relative noise). For the norms ``x_b = |F_nl| / (m0 r^n)`` (000 eq. 8-9; scale- and
+    the relative noise). For the norms ``x_b = |F_nl| / (m0 r^n)`` (Canterakis (1995), eqs. (8), (9); scale- and
     O(3)-invariant); for the complete invariants ``x_b`` are the subspace's normal-form coefficients in
     unitary coordinates (``|x_b| = |F_nl|``), divided by ``sqrt(2l+1)`` per coordinate. A row or query
     without a normal form (degenerate) is compared by its norms. Symmetric in the two objects.
@@ -205,6 +239,12 @@ def robust_distances(qv: np.ndarray, qn: np.ndarray, qdeg: bool, index: Index, m
     Returns
     -------
     ndarray of shape (F,)
+        One distance per row of ``index``.
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, eqs. (8), (9).
 
     Examples
     --------
@@ -243,14 +283,51 @@ def robust_distances(qv: np.ndarray, qn: np.ndarray, qdeg: bool, index: Index, m
 
 @dataclass(frozen=True)
 class SearchHit:
+    """One result of :func:`search`.
+
+    Attributes
+    ----------
+    file : str
+        The object's file, as in the index.
+    distance : float
+        Its invariant distance to the query.
+
+    Examples
+    --------
+    >>> from invpose.retrieval import SearchHit
+    >>> SearchHit("a.stl", 0.25).distance
+    0.25
+    """
+
     file: str
     distance: float
 
 
 @dataclass(frozen=True)
 class SearchResult:
-    """Nearest objects first; ``degenerate`` when the query's invariants are undetermined (its
-    classical norms were compared instead, an incomplete test)."""
+    """What :func:`search` found: the nearest objects first.
+
+    Attributes
+    ----------
+    query : str
+        The query's file.
+    hits : tuple of SearchHit
+        Nearest first.
+    order : int
+        The invariants' order.
+    degenerate : bool
+        The query's complete invariants are undetermined: its classical norms were compared
+        instead (an incomplete test).
+    reason : str
+        Why, where ``degenerate``.
+
+    Examples
+    --------
+    >>> from invpose.retrieval import SearchHit, SearchResult
+    >>> res = SearchResult("q.stl", (SearchHit("a.stl", 0.1), SearchHit("b.stl", 2.0)), 4, False, "")
+    >>> [h.file for h in res.hits]
+    ['a.stl', 'b.stl']
+    """
 
     query: str
     hits: tuple[SearchHit, ...]
@@ -270,6 +347,7 @@ def search(query: str | os.PathLike[str], index: str | os.PathLike[str] | Index,
     index : path or Index
         A batch table with invariants.
     k : int
+        How many results.
     mode : str, optional
         Mesh density of the query; default the one the index was made with (a point-set file is its
         points, equal weights, in any mode).
@@ -279,6 +357,7 @@ def search(query: str | os.PathLike[str], index: str | os.PathLike[str] | Index,
     Returns
     -------
     SearchResult
+        The ``k`` nearest rows, nearest first.
 
     Examples
     --------
@@ -322,11 +401,14 @@ def distance_matrix(index: str | os.PathLike[str] | Index,
     index : path or Index
         A batch table with invariants.
     metric : Metric
+        The distance.
 
     Returns
     -------
     files : tuple of str
+        The rows' files.
     distances : ndarray of shape (F, F)
+        Symmetric, zero on the diagonal.
 
     Examples
     --------

@@ -7,15 +7,24 @@ Conventions (see ``docs/conventions.md`` and ``docs/rotations.md``):
 * quaternions are **scalar first** ``(w, x, y, z)``; conversion to and from
   :class:`scipy.spatial.transform.Rotation` always passes ``scalar_first=True``;
 * Euler sequences follow scipy's case rule: ``"zxz"`` extrinsic, ``"ZXZ"`` intrinsic; the default
-  ``"zxz"`` is the factorisation of 002 (``Rz(psi) Rx(theta) Rz(phi)``, angles ``(phi, theta, psi)``);
+  ``"zxz"`` is the factorisation of the affine-group lecture notes (n.d.), "Faktorisierung der
+  Drehmatrix" (``Rz(psi) Rx(theta) Rz(phi)``, angles ``(phi, theta, psi)``);
 * rotation vectors are ``theta n`` (radians); Gibbs vectors are ``tan(theta/2) n``;
 * names are ``X_from_Y`` (pytransform3d style); everything is batched over leading axes: a
   quaternion array has shape (..., 4), a matrix array (..., 3, 3), a vector array (..., 3).
 
-Cayley-Klein parameters (000 Sec. 4.2): a pair of complex numbers ``(a, b)`` with
+Cayley-Klein parameters (Canterakis (1995), Sec. 4.2): a pair of complex numbers ``(a, b)`` with
 ``|a|^2 + |b|^2 = 1``; ``(a, b)`` and ``(-a, -b)`` give the same matrix ``P(a, b)``. Checked numerically
 against scipy: ``a = w + j z`` and ``b = x + j y`` for the unit quaternion ``(w, x, y, z)``.
 The SU(2) matrix ``[[a, b], [-b*, a*]]`` composes like the quaternion (``U(q) U(p) = U(q p)``).
+
+References
+----------
+.. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects" (in
+   German), internal report 4/95, TU Hamburg-Harburg, 1995, Sec. 4.2.
+.. [2] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen Kameraparameter
+   mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 2.1, eqs. (2.2)-(2.30).
+.. [3] "Die Gruppe der affinen Abbildungen", lecture notes, n.d., section "Faktorisierung der Drehmatrix".
 """
 
 from __future__ import annotations
@@ -89,7 +98,7 @@ __all__ = [
 
 
 def matrix_from_cayley_klein(a: np.ndarray | complex, b: np.ndarray | complex) -> np.ndarray:
-    """Rotation matrix ``P(a, b)`` of 000_9b22defe6574d790.txt Sec. 4.2 (the matrix before eq. (18)).
+    """Rotation matrix ``P(a, b)`` of Canterakis (1995), Sec. 4.2 (the matrix before eq. (18)).
 
     Parameters
     ----------
@@ -101,6 +110,11 @@ def matrix_from_cayley_klein(a: np.ndarray | complex, b: np.ndarray | complex) -
     ndarray of shape (..., 3, 3)
         ``[[Re(a^2+b^2), -Im(a^2-b^2), 2 Im(ab)], [Im(a^2+b^2), Re(a^2-b^2), -2 Re(ab)],
         [2 Im(a b*), 2 Re(a b*), |a|^2-|b|^2]]``. ``P(a*, -b)`` is its inverse; ``P(1, 0) = I``.
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, Sec. 4.2.
 
     Examples
     --------
@@ -125,8 +139,8 @@ def matrix_from_cayley_klein(a: np.ndarray | complex, b: np.ndarray | complex) -
 def cayley_klein_from_quaternion(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Cayley-Klein ``(a, b) = (w + j z, x + j y)`` from quaternions (..., 4), scalar first.
 
-    The correspondence with 000 Sec. 4.2's ``P(a, b)`` is checked numerically against scipy (the seed
-    gives ``P`` only). Quaternions are scaled to unit length.
+    The correspondence with the ``P(a, b)`` of Canterakis (1995), Sec. 4.2, is checked numerically against
+    scipy (the report gives ``P`` only). Quaternions are scaled to unit length.
 
     Parameters
     ----------
@@ -136,6 +150,12 @@ def cayley_klein_from_quaternion(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     Returns
     -------
     a, b : complex ndarray of shape (...)
+        ``a = w + j z``, ``b = x + j y``.
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, Sec. 4.2.
 
     Examples
     --------
@@ -161,6 +181,12 @@ def quaternion_from_cayley_klein(a: np.ndarray | complex, b: np.ndarray | comple
     Returns
     -------
     ndarray of shape (..., 4)
+        ``(w, x, y, z) = (Re a, Re b, Im b, Im a)``.
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, Sec. 4.2.
 
     Examples
     --------
@@ -188,6 +214,12 @@ def cayley_klein_from_matrix(matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray
     Returns
     -------
     a, b : complex ndarray of shape (...)
+        Cayley-Klein parameters, ``|a|^2 + |b|^2 = 1``.
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, Sec. 4.2.
 
     Examples
     --------
@@ -200,9 +232,9 @@ def cayley_klein_from_matrix(matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray
 
 
 def su2_from_cayley_klein(a: np.ndarray | complex, b: np.ndarray | complex) -> np.ndarray:
-    """The SU(2) matrix ``U(a, b) = [[a, b], [-b*, a*]]`` (..., 2, 2) (000 Sec. 4.2, "Homomorphismus
-    von SO(3) zu SU(2)"); ``U(q) U(p) = U(q p)`` with ``(a, b)`` from :func:`cayley_klein_from_quaternion`,
-    and ``U`` and ``-U`` give the same rotation.
+    """The SU(2) matrix ``U(a, b) = [[a, b], [-b*, a*]]`` (..., 2, 2) (Canterakis (1995), Sec. 4.2: the
+    "Homomorphismus von SO(3) zu der speziellen unitaeren Gruppe SU(2)"); ``U(q) U(p) = U(q p)`` with
+    ``(a, b)`` from :func:`cayley_klein_from_quaternion`, and ``U`` and ``-U`` give the same rotation.
 
     Parameters
     ----------
@@ -212,6 +244,12 @@ def su2_from_cayley_klein(a: np.ndarray | complex, b: np.ndarray | complex) -> n
     Returns
     -------
     complex ndarray of shape (..., 2, 2)
+        ``[[a, b], [-b*, a*]]``.
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, Sec. 4.2.
 
     Examples
     --------
@@ -232,12 +270,18 @@ def compose_cayley_klein(a1, b1, a2, b2) -> tuple[np.ndarray, np.ndarray]:
 
     Parameters
     ----------
-    a1, b1, a2, b2 : complex ndarray of shape (...)
+    a1, b1, a2, b2 : complex or complex ndarray of shape (...)
+        Cayley-Klein parameters of the rotation applied second (1) and first (2).
 
     Returns
     -------
     a, b : complex ndarray of shape (...)
         Python complex numbers where all four inputs are Python numbers (the refinement's inner loop).
+
+    References
+    ----------
+    .. [1] N. Canterakis, "Complete invariants and pose computation for general rotoreflections of 3-D objects"
+       (in German), internal report 4/95, TU Hamburg-Harburg, 1995, Sec. 4.2.
 
     Examples
     --------
@@ -259,6 +303,7 @@ def random_rotoreflection(rng: np.random.Generator, reflection: bool | None = No
     Parameters
     ----------
     rng : numpy.random.Generator
+        The random source.
     reflection : bool, optional
         ``True``: ``det = -1``; ``False``: a proper rotation; ``None``: either, with probability 1/2.
 

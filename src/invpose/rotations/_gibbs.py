@@ -1,5 +1,9 @@
 """Gibbs (rotation) vectors ``tan(theta/2) n`` and the rotor between two vectors; see
-:mod:`invpose.rotations` for the conventions. Public names are re-exported there."""
+:mod:`invpose.rotations` for the conventions. Public names are re-exported there.
+
+Source: Rosenhahn (1999), eqs. (2.11), (2.12) and Lemma 2.3 (rotation vectors), Lemma 2.4 and
+eqs. (2.44), (2.56) (the rotor between two vectors).
+"""
 
 from __future__ import annotations
 
@@ -10,7 +14,7 @@ from ..errors import InputError
 
 
 def gibbs_from_quaternion(q: np.ndarray) -> np.ndarray:
-    """Gibbs vectors ``g = q / q0 = tan(theta/2) n`` (003_2abb75e2e728e145.txt eq. (2.11)-(2.12)).
+    """Gibbs vectors ``g = q / q0 = tan(theta/2) n`` (Rosenhahn (1999), eqs. (2.11), (2.12)).
 
     The same for ``q`` and ``-q``. A half-turn (``q0 = 0``) has no finite Gibbs vector: its entries
     are ``+-inf`` (``0`` where the axis has a zero component).
@@ -23,6 +27,13 @@ def gibbs_from_quaternion(q: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray of shape (..., 3)
+        ``tan(theta/2) n``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (2.11),
+       (2.12).
 
     Examples
     --------
@@ -39,7 +50,7 @@ def gibbs_from_quaternion(q: np.ndarray) -> np.ndarray:
 
 
 def quaternion_from_gibbs(g: np.ndarray) -> np.ndarray:
-    """Unit quaternions ``(1, g) / sqrt(1 + |g|^2)`` (..., 4), scalar first, ``w > 0`` (003 (2.11)).
+    """Unit quaternions ``(1, g) / sqrt(1 + |g|^2)`` (..., 4), scalar first, ``w > 0`` (Rosenhahn (1999), eq. (2.11)).
 
     Parameters
     ----------
@@ -49,6 +60,13 @@ def quaternion_from_gibbs(g: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray of shape (..., 4)
+        Unit quaternions, scalar first, ``w > 0``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (2.11),
+       (2.12).
 
     Examples
     --------
@@ -73,6 +91,13 @@ def matrix_from_gibbs(g: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray of shape (..., 3, 3)
+        Proper rotation matrices.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (2.11),
+       (2.12).
 
     Examples
     --------
@@ -95,6 +120,13 @@ def gibbs_from_matrix(m: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray of shape (..., 3)
+        ``tan(theta/2) n``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (2.11),
+       (2.12).
 
     Examples
     --------
@@ -108,9 +140,9 @@ def gibbs_from_matrix(m: np.ndarray) -> np.ndarray:
 def compose_gibbs(g_q: np.ndarray, g_p: np.ndarray) -> np.ndarray:
     """Gibbs vector of "q after p" (the rotation ``R(q) @ R(p)``, the quaternion ``q p``).
 
-    ``g = (g_p + g_q + g_q x g_p) / (1 - g_q . g_p)``: what 003's quaternion product (2.26) gives for
-    ``q p`` divided by its scalar part, and what the seed uses in (3.5). The seed's Lemma 2.3,
-    eq. (2.29), prints ``g_p x g_q`` instead: that is the Gibbs vector of "p after q" (see the tests
+    ``g = (g_p + g_q + g_q x g_p) / (1 - g_q . g_p)``: what the quaternion product of Rosenhahn (1999),
+    eq. (2.26), gives for ``q p`` divided by its scalar part, and what the thesis uses in eq. (3.5). Its
+    Lemma 2.3, eq. (2.29), prints ``g_p x g_q`` instead: that is the Gibbs vector of "p after q" (see the tests
     and ``docs/rotations.md``).
 
     Parameters
@@ -122,6 +154,12 @@ def compose_gibbs(g_q: np.ndarray, g_p: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (..., 3)
         ``inf``/``nan`` entries where ``g_q . g_p = 1`` (the composition is a half-turn).
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (2.26),
+       (2.29), (3.5).
 
     Examples
     --------
@@ -150,6 +188,7 @@ def unit_vectors(
     Parameters
     ----------
     v : array_like of shape (..., n), real or complex
+        The vectors.
     name : str
         What the vectors are, for the error message.
     dim : int, optional
@@ -195,7 +234,7 @@ def unit_vectors(
 def rotor_between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """The shortest (geodesic) rotation taking direction ``u`` to direction ``v``, as a quaternion.
 
-    003_2abb75e2e728e145.txt eq. (2.44) and (2.56): in G(3,0,0) the rotor taking ``c`` to ``b`` is
+    Rosenhahn (1999), Lemma 2.4 and eqs. (2.44), (2.56): in G(3,0,0) the rotor taking ``c`` to ``b`` is
     ``R = (1 + b c) / |1 + b c|`` acting by ``x -> R x R~``; with ``b c = b.c + b ^ c`` and the
     quaternion units (2.41)-(2.43) this is the quaternion ``(1 + u . v, u x v)`` normalised (``u = c``,
     ``v = b``): the axis ``u x v``, the angle between ``u`` and ``v``. See
@@ -212,6 +251,12 @@ def rotor_between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
         Unit quaternions, scalar first, ``w >= 0``. ``u == v`` gives the identity. For antiparallel
         ``u, v`` the rotation is not unique: the half-turn about the unit axis ``u x e_k`` (``e_k`` the
         basis vector least aligned with ``u``) is returned.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Lemma 2.4, eqs.
+       (2.44), (2.56).
 
     Examples
     --------

@@ -1,5 +1,10 @@
 """Unit quaternions (scalar first), matrices, rotation vectors and Euler angles; see
-:mod:`invpose.rotations` for the conventions. Public names are re-exported there."""
+:mod:`invpose.rotations` for the conventions. Public names are re-exported there.
+
+Sources: the quaternions of Rosenhahn (1999), Sec. 2.1 (eqs. (2.9)-(2.30)); the z-x-z Euler factorisation
+of the affine-group lecture notes (n.d.), "Faktorisierung der Drehmatrix"; Markley (2008) for the
+matrix-to-quaternion choice of :func:`quaternion_of_orthogonal`.
+"""
 
 from __future__ import annotations
 
@@ -57,6 +62,7 @@ def as_rotation_matrix(m: np.ndarray) -> np.ndarray:
     Parameters
     ----------
     m : array_like of shape (..., 3, 3)
+        Rotation matrices.
 
     Returns
     -------
@@ -87,7 +93,7 @@ def _rotation(q: np.ndarray) -> Rotation:
 def quaternion_product(q: np.ndarray, p: np.ndarray) -> np.ndarray:
     """Hamilton product ``q p`` ("q after p" as rotations), scalar first.
 
-    003_2abb75e2e728e145.txt eq. (2.26)/(2.30):
+    Rosenhahn (1999), eqs. (2.26), (2.30):
     ``q p = (q0 p0 - q.p) + (q0 p + p0 q + q x p) I``.
 
     Parameters
@@ -98,6 +104,13 @@ def quaternion_product(q: np.ndarray, p: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray of shape (..., 4)
+        ``q p``, scalar first.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (2.26),
+       (2.30).
 
     Examples
     --------
@@ -126,6 +139,12 @@ def quaternion_conjugate(q: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray of shape (..., 4)
+        ``(q0, -q1, -q2, -q3)``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Sec. 2.1.
 
     Examples
     --------
@@ -138,7 +157,7 @@ def quaternion_conjugate(q: np.ndarray) -> np.ndarray:
 
 
 def quaternion_inverse(q: np.ndarray) -> np.ndarray:
-    """``q^-1 = q* / |q|^2``, shape (..., 4) (003 eq. (2.16) uses it in ``q x q^-1``).
+    """``q^-1 = q* / |q|^2``, shape (..., 4) (Rosenhahn (1999), eq. (2.16), uses it in ``q x q^-1``).
 
     Parameters
     ----------
@@ -148,6 +167,12 @@ def quaternion_inverse(q: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray of shape (..., 4)
+        ``q^-1``, with ``q q^-1 = 1``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eq. (2.16).
 
     Examples
     --------
@@ -164,7 +189,7 @@ def quaternion_inverse(q: np.ndarray) -> np.ndarray:
 
 
 def quaternion_apply(q: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Rotate vectors: the vector part of ``q (v . I) q^-1`` (003 eq. (2.16)-(2.20)).
+    """Rotate vectors: the vector part of ``q (v . I) q^-1`` (Rosenhahn (1999), eqs. (2.16)-(2.20)).
 
     Parameters
     ----------
@@ -177,6 +202,12 @@ def quaternion_apply(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (..., 3)
         ``R(q) @ v``, computed as ``v + 2 w (u x v) + 2 u x (u x v)`` with ``q = (w, u)``.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Lemma 2.2, eqs.
+       (2.16)-(2.20).
 
     Examples
     --------
@@ -218,7 +249,7 @@ def quaternion_canonical(q: np.ndarray) -> np.ndarray:
 
 
 def matrix_from_quaternion(q: np.ndarray) -> np.ndarray:
-    """Rotation matrices (..., 3, 3) of quaternions (..., 4), scalar first (scipy, 003 (2.16)-(2.25)).
+    """Rotation matrices (..., 3, 3) of quaternions (..., 4), scalar first (scipy; Rosenhahn (1999), Lemma 2.2).
 
     Parameters
     ----------
@@ -228,6 +259,13 @@ def matrix_from_quaternion(q: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray of shape (..., 3, 3)
+        Proper rotation matrices.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, Lemma 2.2, eqs.
+       (2.16)-(2.25).
 
     Examples
     --------
@@ -254,6 +292,7 @@ def quaternion_from_matrix(m: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray of shape (..., 4)
+        Unit quaternions, scalar first, ``w >= 0``.
 
     Examples
     --------
@@ -283,6 +322,12 @@ def quaternion_of_orthogonal(m: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray of shape (..., 4)
+        Unit quaternions, scalar first, the first non-zero entry positive.
+
+    References
+    ----------
+    .. [1] F. L. Markley, "Unit quaternion from rotation matrix", Journal of Guidance, Control, and Dynamics
+       31(2), 440-442, 2008.
 
     Examples
     --------
@@ -319,7 +364,7 @@ def _quaternion_of_rows(r0: list[float], r1: list[float], r2: list[float]) -> tu
 
 
 def quaternion_from_axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
-    """``q = (cos(theta/2), sin(theta/2) n)`` (003 eq. (2.10)).
+    """``q = (cos(theta/2), sin(theta/2) n)`` (Rosenhahn (1999), eqs. (2.9), (2.10)).
 
     Parameters
     ----------
@@ -331,6 +376,13 @@ def quaternion_from_axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarra
     Returns
     -------
     ndarray of shape (..., 4)
+        Unit quaternions, scalar first.
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (2.9),
+       (2.10).
 
     Examples
     --------
@@ -360,8 +412,15 @@ def axis_angle_from_quaternion(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     Returns
     -------
     axis : ndarray of shape (..., 3)
+        Unit rotation axes.
     angle : ndarray of shape (...)
-        Radians.
+        Radians, in [0, pi].
+
+    References
+    ----------
+    .. [1] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs. (2.9),
+       (2.10).
 
     Examples
     --------
@@ -387,6 +446,7 @@ def matrix_from_rotvec(r: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray of shape (..., 3, 3)
+        Proper rotation matrices.
 
     Examples
     --------
@@ -409,6 +469,7 @@ def rotvec_from_matrix(m: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray of shape (..., 3)
+        Rotation vectors, radians.
 
     Examples
     --------
@@ -431,6 +492,7 @@ def quaternion_from_rotvec(r: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray of shape (..., 4)
+        Unit quaternions, scalar first, ``w >= 0``.
 
     Examples
     --------
@@ -453,6 +515,7 @@ def rotvec_from_quaternion(q: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray of shape (..., 3)
+        Rotation vectors, radians.
 
     Examples
     --------
@@ -471,21 +534,31 @@ def matrix_from_euler(angles: np.ndarray, seq: str = "zxz", *, degrees: bool = F
     ``"zxz"``, ``(phi, theta, psi)`` gives ``Rz(psi) Rx(theta) Rz(phi)``); upper case is
     **intrinsic** (axes move with the body; ``"ZXZ"``, ``(a, b, c)`` gives ``Rz(a) Rx(b) Rz(c)``).
 
-    The default is the z-x-z factorisation of 002_b1031b989e1267fc.txt ("Faktorisierung der
-    Drehmatrix"): ``A = Rz(psi) Rx(theta) Rz(phi)`` with the angles in the order of application
+    The default is the z-x-z factorisation of the affine-group lecture notes (n.d.), "Faktorisierung
+    der Drehmatrix": ``A = Rz(psi) Rx(theta) Rz(phi)`` with the angles in the order of application
     (phi: Reine Drehung, theta: Nutation, psi: Praezession), i.e. ``matrix_from_euler((phi, theta,
-    psi), "zxz")``. The single-axis matrices are 003 eq. (2.2)-(2.4).
+    psi), "zxz")``. The single-axis matrices are Rosenhahn (1999), eqs. (2.2)-(2.4).
 
     Parameters
     ----------
     angles : ndarray of shape (..., 3)
+        The three angles, in the order of ``seq``.
     seq : str
         Three of ``xyz`` (extrinsic) or of ``XYZ`` (intrinsic), e.g. ``"zxz"``, ``"ZYX"``, ``"xyz"``.
     degrees : bool, keyword-only
+        Angles in degrees instead of radians.
 
     Returns
     -------
     ndarray of shape (..., 3, 3)
+        Proper rotation matrices.
+
+    References
+    ----------
+    .. [1] "Die Gruppe der affinen Abbildungen", lecture notes, n.d., section "Faktorisierung der Drehmatrix".
+    .. [2] B. Rosenhahn, "Modellierung dreidimensionaler Augenbewegungen und Berechnung der internen
+       Kameraparameter mittels Geometrischer Algebra", diploma thesis, Universitaet Kiel, 1999, eqs.
+       (2.2)-(2.4).
 
     Examples
     --------
@@ -509,12 +582,20 @@ def euler_from_matrix(m: np.ndarray, seq: str = "zxz", *, degrees: bool = False)
     Parameters
     ----------
     m : ndarray of shape (..., 3, 3)
+        Rotation matrices (``det > 0``).
     seq : str
+        As :func:`matrix_from_euler`.
     degrees : bool, keyword-only
+        Angles in degrees instead of radians.
 
     Returns
     -------
     ndarray of shape (..., 3)
+        The angles, in the order of ``seq``.
+
+    References
+    ----------
+    .. [1] "Die Gruppe der affinen Abbildungen", lecture notes, n.d., section "Faktorisierung der Drehmatrix".
 
     Examples
     --------
