@@ -49,10 +49,7 @@ templates_path = ["_templates"]
 # edit). An object is left out of every page that lists it; for a module, only its docstring is left
 # out (the page says so) and its members stay.
 # TODO: remove each entry once its docstring is fixed in src/; the goal is an empty dict.
-API_EXCLUDE_DOCSTRING_DEFECTS: dict[str, str] = {
-    "invpose.ga.pga": "src/invpose/ga/pga.py, module docstring: 'Title underline too short' (the heading "
-    "'Basis and sign conventions (...)' is longer than its dashes).",
-}
+API_EXCLUDE_DOCSTRING_DEFECTS: dict[str, str] = {}
 
 _apigen.EXCLUDE.update(API_EXCLUDE_DOCSTRING_DEFECTS)
 _apigen.write_pages()  # docs/api/generated/<module>.rst from each module's __all__

@@ -32,7 +32,11 @@ CORE_MODULES = (
     "invpose.io",
     "invpose.datasets",
     "invpose.retrieval.search",
+    "invpose.retrieval.batch",
     "invpose.background",
+    "invpose.density",
+    "invpose.errors",
+    "invpose.plot",
     "invpose.moments",
     "invpose.objects3d",
 )

@@ -1,4 +1,4 @@
-"""P^3 in G(1,3,0) and the pinhole camera in it (003 Sec. 2.6.2, 4.1-4.4): a worked example.
+"""P^3 in G(1,3,0) and the pinhole camera in it (Rosenhahn (1999), Sec. 2.6.2, 4.1-4.4): a worked example.
 
 Builds a camera P = K [R | t], projects scene points as the meet of the ray (join of the optical
 centre and the point) with the image plane, finds the epipole as the meet of the baseline with an

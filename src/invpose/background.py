@@ -18,7 +18,7 @@ voxels, no full pass and no copy of the volume):
 
 ``"auto"`` is the larger of the two: Otsu where the object stands out of the background (MRI and CT
 heads), the noise ceiling where Otsu's split falls inside the noise (a faint object in a wide, noisy
-field of view); measured on ``benchmarks/bench_real.py`` and ``tests/test_real_scans.py``, see
+field of view); measured on ``benchmarks/bench_real.py`` and ``tests/objects3d/test_align_scans.py``, see
 ``docs/objects3d.md``. Otsu is a dozen lines of numpy here rather than a dependency on scikit-image
 or SimpleITK, which are optional.
 

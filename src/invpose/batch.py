@@ -8,3 +8,4 @@ from __future__ import annotations
 
 from .retrieval.batch import *  # noqa: F403
 from .retrieval.batch import __all__  # noqa: F401
+from .retrieval.batch import columns, expand_inputs, process_file, write_table  # noqa: F401 - public here before

@@ -8,7 +8,7 @@ boundary line, so that the normal tilts towards ``t`` (eqs. (3.34), (3.41), (3.4
 
 The turn is the motor ``M = T R T~`` (a rotor about a line through a point, Rosenhahn (1999), eqs. (2.88)-(2.92))
 applied to the plane, ``Phi' = M Phi bar(M~)`` (:mod:`invpose.ga.pga`, over kingdon);
-``tests/test_eye_curved.py`` checks the result against the thesis' closed forms and against 4 x 4
+``tests/eye/test_curved.py`` checks the result against the thesis' closed forms and against 4 x 4
 homogeneous matrices.
 """
 

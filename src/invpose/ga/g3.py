@@ -3,7 +3,7 @@
 A thin layer over kingdon's ``Algebra(3, 0, 0)``: functions take and return numpy arrays
 (batched over leading axes, real or complex where it makes sense) or kingdon multivectors.
 
-Basis and sign conventions (checked in ``tests/test_ga_g3.py``)
+Basis and sign conventions (checked in ``tests/ga/test_g3.py``)
 ---------------------------------------------------------------
 * Rosenhahn's ``sigma_1, sigma_2, sigma_3`` are kingdon's ``e1, e2, e3``; ``I = sigma_1 sigma_2 sigma_3``
   = ``e123``, ``I^2 = -1``. Rosenhahn's bivector basis ``sigma_2 sigma_3, sigma_3 sigma_1, sigma_1 sigma_2``

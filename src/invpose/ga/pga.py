@@ -3,8 +3,8 @@
 Points, lines and planes are even multivectors; rigid motions are motors ``M = T R``. Functions take
 numpy arrays (..., 3) (batched over leading axes) and return kingdon multivectors, or the reverse.
 
-Basis and sign conventions (all checked against 4x4 homogeneous matrices in ``tests/test_ga_pga.py``)
----------------------------------------------------------------------------------------------------
+Basis and sign conventions (all checked against 4x4 homogeneous matrices in ``tests/ga/test_pga.py``)
+-----------------------------------------------------------------------------------------------------
 * Rosenhahn's ``sigma_1, sigma_2, sigma_3`` (square 1) are kingdon's ``e1, e2, e3``; its null vector
   ``sigma_4`` (2.61) is kingdon's ``e0``. Hence ``I = sigma_1 sigma_2 sigma_3 sigma_4 = -e0123`` and
   ``I sigma_2 sigma_3 = e01``, ``I sigma_3 sigma_1 = e02``, ``I sigma_1 sigma_2 = e03``; ``I^2 = 0`` (2.63).

@@ -5,8 +5,8 @@ outer product and meet the dual of the join of the duals, ``(A v B)~ = A~ ^ B~``
 functions are batched over leading axes and work for real **and complex** coordinates (bilinear,
 nothing conjugates), so the absolute conic's points (4.58) can be projected.
 
-Conventions (checked in ``tests/test_ga_projective3.py``; table in ``docs/ga.md``)
-------------------------------------------------------------------------------------
+Conventions (checked in ``tests/ga/test_projective3.py``; table in ``docs/ga.md``)
+----------------------------------------------------------------------------------
 * Basis (2.57) on kingdon's ``Algebra(1, 3, 0)`` (signature (+, -, -, -)): Rosenhahn's
   ``sigma_1, sigma_2, sigma_3`` (square -1, (2.59)) are kingdon's ``e2, e3, e4``; the projective split
   ``sigma_4`` (square +1, (2.58)) is kingdon's ``e1``. ``I = sigma_1 sigma_2 sigma_3 sigma_4 = -e1234``,

@@ -15,7 +15,7 @@ int u^b du = b! / (|b| + d)! pushed through the simplex's affine map. The inner 
 xi^a in prod_j 1 / (1 - xi . v_j), computed vertex by vertex with the recurrence
 G_j = G_{j-1} + (xi . v_j) G_j, in place and degree by degree, vectorized over faces.
 The four source texts do not contain this formula (Canterakis (1995), Sec. 3.1, only defines moments as
-inner products with polynomials); it is verified numerically in tests/test_geometric_moments.py.
+inner products with polynomials); it is verified numerically in tests/moments/test_geometric.py.
 """
 
 from __future__ import annotations

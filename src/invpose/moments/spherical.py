@@ -11,7 +11,7 @@ builds every ``hat e_l^m`` as a polynomial by repeated multiplication of the fir
 moments of order ``n``. The O(3) action is eq. (23): for ``R = E P(a, b)``, ``E = diag(1, 1, eps)``,
 the moments of the moved object ``f(R^-1 x)`` are
 ``(hat F_R)_nl(zeta) = [(a* eps zeta - b)(b* eps zeta + a) / zeta]^l hat F_nl((a* eps zeta - b)/(b* eps zeta + a))``.
-All of this is checked numerically in ``tests/test_spherical_moments.py`` (rotated and reflected
+All of this is checked numerically in ``tests/moments/test_spherical.py`` (rotated and reflected
 copies to 1e-12 relative).
 
 References

@@ -18,7 +18,8 @@ is unitary (:func:`unitary_block`), and since the action is a representation,
 ``m`` to ``m-1``: ``(l+m) d beta``, from ``m`` to ``m+1``: ``(l-m) d gamma``; a turn by ``t`` about
 axis ``k`` has the quaternion ``(1, t e_k / 2)`` to first order, so with ``(a, b) = (w + j z, x + j y)``
 (:func:`invpose.rotations.cayley_klein_from_quaternion`) ``(da, db) = (0, 1/2), (0, j/2), (j/2, 0)``
-for ``k = x, y, z``. Both are checked against finite differences in ``tests/test_refine_jacobian.py``.
+for ``k = x, y, z``. Both are checked against finite differences in
+``tests/moments/test_wigner.py`` (and the residual's Jacobian in ``tests/objects3d/test_refine.py``).
 
 References
 ----------

@@ -125,7 +125,7 @@ def voxel_to_fsl(affine: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
     ``diag(pixdim)`` with the x axis flipped, ``x -> (n_x - 1) pixdim_x - x``, when the affine's
     determinant is positive (FSL's "neurological" storage); pixdim = the affine's column norms
     (what nibabel writes into the header). The definition of fslpy's ``Nifti.getAffine('voxel',
-    'fsl')`` (``fsl/data/image.py``), which ``tests/test_intensity.py`` compares with.
+    'fsl')`` (``fsl/data/image.py``), which ``tests/objects3d/test_intensity.py`` compares with.
     """
     lin = np.asarray(affine, dtype=float)[:3, :3]
     pixdim = np.linalg.norm(lin, axis=0)

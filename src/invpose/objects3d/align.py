@@ -2,7 +2,7 @@
 
 Steps (each its own function):
 
-1. :func:`prepare_pair`: both inputs as densities measured alike: one mesh density mode decided
+1. ``_prepare_pair``: both inputs as densities measured alike: one mesh density mode decided
    jointly, the background model for scanner volumes (:mod:`invpose.background`), masks.
 2. Closed forms: both objects into normal position by the same closed form (the one both are well
    conditioned for, :func:`~invpose.objects3d._methods.choose_method`), ``R0 = R_b R_a^T``, plus the

@@ -186,7 +186,8 @@ def canterakis_normalization(
             return _degenerate(
                 {"C": kC, "H": kH, "I": kI},
                 "Im I_33^2 vanishes: the object is (nearly) mirror symmetric, the parity is undetermined "
-                "(use proper_only to fix eps = +1)",
+                "(a proper rotation fixes eps = +1: without --allow-reflection / allow_reflection=True, or for "
+                "invariants without --reflection-invariant / reflection_invariant=True)",
             )
         eps = 1 if I[1].imag > 0 else -1
     s = eps * nu * s_abs

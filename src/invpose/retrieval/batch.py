@@ -30,10 +30,9 @@ import numpy as np
 from .._files import atomic_write, check_output, csv_rows, existing_input
 from ..errors import InputError, MissingExtraError, one_line
 
-__all__ = [
-    "BatchOptions", "BatchSummary", "columns", "invariant_labels", "expand_inputs", "process_file", "run_batch",
-    "read_table", "write_table",
-]
+#: The public names; ``columns``, ``expand_inputs``, ``process_file`` and ``write_table`` are the table's
+#: internals (used by :mod:`invpose.retrieval.search` and the tests), not part of the API.
+__all__ = ["BatchOptions", "BatchSummary", "invariant_labels", "run_batch", "read_table"]
 
 #: Columns every row has (then the pose columns with ``pose``, then inv_*, norm_*).
 BASE_COLUMNS = ("file", "ok", "error", "degenerate", "reason", "density", "mode", "mass", "radius",
@@ -194,7 +193,8 @@ def process_file(path: str | os.PathLike[str], options: BatchOptions) -> dict[st
 
 
 #: The closed form's parity hint names a Python keyword only; the table is read by CLI users too.
-_PARITY_HINT = "(use proper_only to fix eps = +1)"
+_PARITY_HINT = ("(a proper rotation fixes eps = +1: without --allow-reflection / allow_reflection=True, or for "
+                "invariants without --reflection-invariant / reflection_invariant=True)")
 _PARITY_FIX = {
     "pose": "(a proper rotation fixes eps = +1: invpose align without --allow-reflection, invpose.pose "
             "without allow_reflection=True)",

@@ -14,7 +14,7 @@ for the epipole ``s`` of the known motion, 4.163-4.166 in terms of ``E``). Compa
 the measured epipole and a candidate ``K`` with those of the known motion gives the equations in
 ``k11, k13, k22, k23`` (section 4.5, steps 1-3).
 
-What the equations say (checked numerically in ``tests/test_calib_pascal.py``): ``K^T l_c`` is a line
+What the equations say (checked numerically in ``tests/camera/selfcalib/test_pascal.py``): ``K^T l_c`` is a line
 through the normalised epipole ``K^-1 p`` tangent to the absolute conic ``x.x = 0``, so the alpha's of
 a candidate ``K`` equal the motion's exactly when ``K^-1 p ~ s``: the epipole must be the image of the
 known direction to the other camera's centre. Per epipole that is two real equations; with the same
@@ -418,7 +418,7 @@ def thesis_invariants_4_140(s: np.ndarray) -> tuple[complex, complex]:
     """``alpha'_11, alpha'_21`` exactly as printed in Rosenhahn (1999), eqs. (4.140)-(4.141) for the epipole ``s``.
 
     Kept to check the printed formula: they are the inhomogeneous coordinates of ``alpha_2`` on the
-    branch with ``Im(tau) < 0`` (``tests/test_calib_pascal.py``).
+    branch with ``Im(tau) < 0`` (``tests/camera/selfcalib/test_pascal.py``).
 
     Parameters
     ----------
@@ -461,7 +461,7 @@ def thesis_invariants_4_163(E: np.ndarray) -> tuple[complex, complex, complex, c
     the tangent from ``s`` to ``x.x = 0`` written as ``E (1, tau', 0)^T``, the printed fractions are
     ``i(iP_1 + P_2 - P_3) / (iP_1 - P_2 - P_3)``, ``-2 P_2 / (iP_1 - P_2 - P_3)``,
     ``(1 - i) P_1 / (-iP_1 - P_2 - iP_3)`` and ``-(P_1 - iP_3 - P_2) / (-iP_1 - P_2 - iP_3)``. Kept to
-    check the printed formulas (``tests/test_calib_pascal.py``): the first two are ``alpha_2``'s
+    check the printed formulas (``tests/camera/selfcalib/test_pascal.py``): the first two are ``alpha_2``'s
     inhomogeneous coordinates for that tangent, the last two the meet of the line ``A'B`` with the line
     through ``alpha_2`` and the printed ``alpha'_3 = (1 - i, 1 - i, 2)`` (the thesis' "alpha_1"); they
     reproduce the worked example (4.154)-(4.157). Only ``E_1, E_2`` enter: nothing but the epipole.
