@@ -52,3 +52,22 @@ def test_background_or_mask_keeps_the_eager_path():
     v = _blob(3)
     assert not prepare_density(v, background=0.5)[0].values_pending
     assert not prepare_density(v, mask=v > 0)[0].values_pending
+
+
+def test_a_scan_that_fills_its_field_of_view_keeps_its_object():
+    """No background ring: an automatic level that keeps almost nothing (here a bright corner pulls
+    Otsu's split above the whole object) is not used; the raw values are the density, and the input's
+    background report says why."""
+    from invpose.density import Volume
+    from invpose.objects3d._moments_of import MIN_KEPT
+
+    rng = np.random.default_rng(0)
+    x = np.linspace(-1, 1, 40)
+    X, Y, Z = np.meshgrid(x, x, x, indexing="ij")
+    v = (1.0 + 0.5 * X + 0.3 * Y**2 + 0.2 * Z * X + 0.02 * rng.standard_normal(X.shape)).astype(np.float32)
+    v[2:4, 2:4, 2:4] = 100.0
+    d, info = prepare_density(Volume(v, scan=True))
+    bg = info["background"]
+    assert bg["kept_fraction"] < MIN_KEPT and bg["level"] is None and bg["method"] == "none"
+    assert "fills the field of view" in bg["reason"] and d.background is None
+    assert any("fills the field of view" in n for n in info["notes"])

@@ -11,7 +11,7 @@ Canterakis (1995), eq. (6), one vector per subspace (eq. (21)).
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from collections.abc import Callable
 from typing import Any
 
@@ -166,8 +166,17 @@ def measured_density(d: Density, info: dict[str, Any], opts: MeasureOptions) -> 
             info["mask"] = str(mask) if isinstance(mask, (str, os.PathLike)) else "array"
         if opts.signed and (background == "default" or background is None) and mask_arr is None:
             return d, info  # signed weights are the density as given
+        raw = d
         d, model = with_background(d, background, mask_arr)
         info["background"] = None if model is None else model.as_dict()
+        if model is not None and background in ("default", "auto") and model.kept_fraction < MIN_KEPT:
+            # an automatic level that keeps almost nothing explains no object: the object fills the field
+            # of view (no background ring), so its raw values are its density
+            d, _ = with_background(raw, None, mask_arr)
+            reason = (f"the automatic level {model.level:.4g} kept only {model.kept_fraction:.2%} of the voxels: "
+                      "the object fills the field of view, raw values used")
+            info["background"] = {**model.as_dict(), "level": None, "method": "none", "reason": reason}
+            d = replace(d, notes=d.notes + (info["background"]["reason"],))
         info["notes"] = list(d.notes)
     elif mask is not None:
         raise InputError("a mask applies to volumes only")
@@ -175,6 +184,10 @@ def measured_density(d: Density, info: dict[str, Any], opts: MeasureOptions) -> 
         raise InputError("a background level applies to volumes only")
     return d, info
 
+
+#: An automatic background level that keeps less than this fraction of a scan's voxels is not used: the
+#: object fills the field of view (a scan cropped to the head or the brain has no background ring).
+MIN_KEPT = 0.005
 
 #: key of ``info`` holding a density whose value checks wait for its moment pass (removed by
 #: :func:`_from_central`, which copies the density's notes into ``info["notes"]``)
