@@ -169,14 +169,15 @@ def measured_density(d: Density, info: dict[str, Any], opts: MeasureOptions) -> 
         raw = d
         d, model = with_background(d, background, mask_arr)
         info["background"] = None if model is None else model.as_dict()
-        if model is not None and background in ("default", "auto") and model.kept_fraction < MIN_KEPT:
+        if (model is not None and background in ("default", "auto") and model.kept_fraction < MIN_KEPT
+                and not _border_is_background(raw)):
             # an automatic level that keeps almost nothing explains no object: the object fills the field
             # of view (no background ring), so its raw values are its density
             d, _ = with_background(raw, None, mask_arr)
             reason = (f"the automatic level {model.level:.4g} kept only {model.kept_fraction:.2%} of the voxels: "
                       "the object fills the field of view, raw values used")
             info["background"] = {**model.as_dict(), "level": None, "method": "none", "reason": reason}
-            d = replace(d, notes=d.notes + (info["background"]["reason"],))
+            d = replace(d, notes=d.notes + (reason,), check_values=False)  # its values were checked
         info["notes"] = list(d.notes)
     elif mask is not None:
         raise InputError("a mask applies to volumes only")
@@ -185,9 +186,28 @@ def measured_density(d: Density, info: dict[str, Any], opts: MeasureOptions) -> 
     return d, info
 
 
-#: An automatic background level that keeps less than this fraction of a scan's voxels is not used: the
-#: object fills the field of view (a scan cropped to the head or the brain has no background ring).
+#: An automatic background level that keeps less than this fraction of a scan's voxels, on a scan whose
+#: border is not background-like (:func:`_border_is_background`), is not used: the object fills the
+#: field of view (a scan cropped to the head or the brain has no background ring).
 MIN_KEPT = 0.005
+
+#: The border of a scan's grid is background-like where its median is below this fraction of the scan's
+#: 99.5th percentile (air and noise around a head, not tissue cut by the field of view).
+BORDER_RATIO = 0.2
+
+
+def _border_is_background(vol: Volume) -> bool:
+    """Whether the six faces of the grid look like background (their median far below the bright voxels).
+
+    A scan cropped to its object has tissue on its border; a scan with a background ring has air."""
+    from ..background import subsample
+
+    data = vol.data
+    faces = [data[0], data[-1], data[:, 0], data[:, -1], data[:, :, 0], data[:, :, -1]]
+    border = np.concatenate([np.asarray(f, dtype=float).ravel() for f in faces])
+    top = float(np.percentile(subsample(data), 99.5))
+    return not top > 0 or float(np.median(border)) < BORDER_RATIO * top
+
 
 #: key of ``info`` holding a density whose value checks wait for its moment pass (removed by
 #: :func:`_from_central`, which copies the density's notes into ``info["notes"]``)

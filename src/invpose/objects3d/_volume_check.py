@@ -20,8 +20,16 @@ from ..errors import InputError
 from .overlap import overlap_iterated
 from .verify import DISTINCT_DEG, frame_candidates, image_samples, nmi_score, verify_alignment
 
-__all__ = ["verifiable", "checked_by_images", "intensity_from_starts"]
+__all__ = ["verifiable", "support", "support_alignment", "checked_by_images", "intensity_from_starts"]
 
+#: A support is taken on a grid of at most about this many voxels (every k-th voxel of a larger scan):
+#: it gives a candidate pose that the images check, and filling its holes is its cost (~30 ms at 1 M).
+SUPPORT_VOXELS = 1_000_000
+
+#: The field-of-view iteration runs on grids of at most about this many voxels (every k-th voxel).
+OVERLAP_VOXELS = 1_000_000
+#: Steps on the full grids that finish a coarse field-of-view iteration.
+FINE_STEPS = 3
 #: Starts of the intensity finish where the moments leave the pose open (each costs one registration).
 INTENSITY_STARTS = 3
 
@@ -54,37 +62,56 @@ def checked_by_images(res: Any, a: Volume, b: Volume, infos: tuple[dict[str, Any
     best-scoring signed permutations of the principal frames; the images choose among the results, and
     a choice they do not confirm is degenerate.
 
+    First, the moments of the two scans' *supports* (the voxels above the background level, holes
+    filled) give a second pose, which a change of contrast or a bias field moves far less than the
+    intensity-weighted moments; the images choose between the two (:func:`support_alignment`).
+
     Returns the alignment and, where it is degenerate, the starts worth an intensity finish (best
     first; empty otherwise).
     """
+    samples = image_samples(a)
+    if a.scan and b.scan:  # scanner images: their contrast may differ
+        res = _with_support_choice(res, a, b, infos, solve, order, exact, samples)
     pa, pb = res.pose_a, res.pose_b
     alts = frame_candidates(pa.rotation, pa.translation, pb.rotation, pb.translation, allow_reflection)
-    check = verify_alignment(a, b, res.rotation, res.translation, alts)
+    check = verify_alignment(a, b, res.rotation, res.translation, alts, samples)
+    chosen = res.verification or {}
     if check.overlap >= FULL_VIEW and not check.ambiguous:
-        return replace(res, verification=check.as_dict()), []
-    samples = image_samples(a)
+        return replace(res, verification={**check.as_dict(), **chosen}), []
     scored = [(nmi_score(samples, b, *Rt), Rt) for Rt in alts]
     ranked = [Rt for _, Rt in sorted(scored, key=lambda s: -s[0][0])]
     starts = [(res.rotation, res.translation)] + ranked[: OVERLAP_STARTS - 1]
     # the fields of view matter only where a start maps part of a's object outside b's grid
     partial = [Rt for Rt in starts if nmi_score(samples, b, *Rt)[1] < FULL_VIEW]
     if not partial:
-        return replace(res, verification=check.as_dict(), degenerate=True, reason=check.reason), starts
+        return replace(res, verification={**check.as_dict(), **chosen}, degenerate=True, reason=check.reason), starts
+    # the iterations run on grids of at most OVERLAP_VOXELS voxels; a large pair's winner is finished on
+    # the full grids (a few steps from the coarse pose)
+    ca, cb = _coarse(a), _coarse(b)
     runs = []
     for R0, t0 in partial:
         try:
-            runs.append(overlap_iterated(a, infos[0], b, infos[1], R0, t0, solve, order=order, exact=exact))
+            runs.append(overlap_iterated(ca, infos[0], cb, infos[1], R0, t0, solve, order=order, exact=exact))
         except InputError:  # this start maps an object outside the other's field of view
             continue
+    def rank(r: Any) -> tuple[bool, float]:  # settled runs first, then by how well the images agree
+        return not r.remaining_deg <= SETTLE_DEG, -nmi_score(samples, b, r.rotation, r.translation)[0]
+
+    if runs and (ca is not a or cb is not b):
+        runs.sort(key=rank)
+        try:
+            runs[0] = overlap_iterated(a, infos[0], b, infos[1], runs[0].rotation, runs[0].translation, solve,
+                                       order=order, exact=exact, max_steps=FINE_STEPS)
+        except InputError:
+            pass
     if not runs:
-        return replace(res, verification=check.as_dict(), degenerate=True, reason=check.reason or (
+        return replace(res, verification={**check.as_dict(), **chosen}, degenerate=True, reason=check.reason or (
             "the fields of view of the two scans do not overlap under any candidate pose")), starts
-    # settled runs first (an oscillating iteration is no answer), then by how well the images agree
-    runs.sort(key=lambda r: (not r.remaining_deg <= SETTLE_DEG, -nmi_score(samples, b, r.rotation, r.translation)[0]))
+    runs.sort(key=rank)  # an oscillating iteration is no answer
     best = runs[0]
     others = [(r.rotation, r.translation) for r in runs[1:]] + alts
-    final = verify_alignment(a, b, best.rotation, best.translation, others)
-    info = {**final.as_dict(), "field_of_view": {"steps": best.steps, "last_step_deg": best.last_step_deg,
+    final = verify_alignment(a, b, best.rotation, best.translation, others, samples)
+    info = {**final.as_dict(), **chosen, "field_of_view": {"steps": best.steps, "last_step_deg": best.last_step_deg,
                                                  "remaining_deg": best.remaining_deg,
                                                  "kept_fraction": [best.kept_a, best.kept_b],
                                                  "starts": len(starts)}}
@@ -102,6 +129,111 @@ def checked_by_images(res: Any, a: Volume, b: Volume, infos: tuple[dict[str, Any
                                   "--refine intensity (refine='intensity') may finish it")
         return replace(out, degenerate=True, reason=reason), ranked_runs
     return out, []
+
+
+def _coarse(vol: Volume) -> Volume:
+    """``vol`` on every k-th voxel, so that it has at most about :data:`OVERLAP_VOXELS` (itself if small)."""
+    step = int(np.ceil((vol.data.size / OVERLAP_VOXELS) ** (1.0 / 3.0)))
+    if step <= 1:
+        return vol
+    s = slice(None, None, step)
+    mask = None if vol.mask is None else np.asarray(vol.mask)[s, s, s]
+    return replace(vol, data=np.ascontiguousarray(np.asarray(vol.data)[s, s, s]), mask=mask,
+                   affine=vol.affine @ np.diag([step, step, step, 1.0]), check_values=False)
+
+
+def support(vol: Volume) -> Volume:
+    """A scan's support as a binary density: the voxels above its background level, holes filled.
+
+    Parameters
+    ----------
+    vol : Volume
+        A scan (with its background level and mask; a volume without a level keeps its positive voxels
+        above 1% of its largest value, as :func:`invpose.objects3d.verify.image_samples` does).
+
+    Returns
+    -------
+    Volume
+        float32 ones inside, on the same grid (every k-th voxel and the matching affine where the scan
+        has more than :data:`SUPPORT_VOXELS` voxels).
+
+    Examples
+    --------
+    >>> from invpose.density import Volume
+    >>> from invpose.objects3d._volume_check import support
+    >>> v = np.zeros((9, 9, 9)); v[2:7, 2:7, 2:7] = 2.0; v[4, 4, 4] = 0.0  # a shell with a hole
+    >>> s = support(Volume(v, background=0.5))
+    >>> float(s.data.sum()), float(s.data[4, 4, 4])
+    (125.0, 1.0)
+    """
+    from scipy import ndimage
+
+    data, aff = np.asarray(vol.data), vol.affine
+    mask = None if vol.mask is None else np.asarray(vol.mask, bool)
+    step = max(1, int(np.ceil((data.size / SUPPORT_VOXELS) ** (1.0 / 3.0))))
+    if step > 1:
+        data, aff = data[::step, ::step, ::step], aff @ np.diag([step, step, step, 1.0])
+        mask = None if mask is None else mask[::step, ::step, ::step]
+    level = vol.background if vol.background is not None else 0.01 * float(data.max())
+    inside = data > level
+    if mask is not None:
+        inside &= mask
+    return Volume(ndimage.binary_fill_holes(inside).astype(np.float32), aff, check_values=False)  # 0/1: no check
+
+
+def support_alignment(a: Volume, b: Volume, infos: tuple[dict[str, Any], dict[str, Any]], solve: Any, *,
+                      order: int = 4, exact: bool = False) -> Any:
+    """The moment alignment of the two scans' supports (:func:`support`), or None where one is empty.
+
+    Parameters
+    ----------
+    a, b : Volume
+        The scans.
+    infos : (dict, dict)
+        How each was measured (carried into the result's ``inputs``).
+    solve : callable
+        ``solve(ma, mb) -> Alignment``.
+    order : int
+        Moment order.
+    exact : bool
+        Exact moment sums.
+
+    Returns
+    -------
+    Alignment or None
+    """
+    from ..moments.geometric import moments_about_centroid
+    from ._moments_of import _from_central
+
+    moms = []
+    for vol, info in zip((a, b), infos):
+        s = support(vol)
+        if not s.data.any():
+            return None
+        Mc, c = moments_about_centroid(s, order, exact=exact)
+        moms.append(_from_central(Mc, c, info))
+    return solve(*moms)
+
+
+def _with_support_choice(res: Any, a: Volume, b: Volume, infos: tuple[dict[str, Any], dict[str, Any]], solve: Any,
+                         order: int, exact: bool, samples: tuple[np.ndarray, np.ndarray]) -> Any:
+    """``res`` or the support alignment, whichever the images prefer (recorded in ``verification``)."""
+    try:
+        alt = support_alignment(a, b, infos, solve, order=order, exact=exact)
+    except InputError:  # a support without extent
+        alt = None
+    if alt is None or not np.all(np.isfinite(alt.rotation)):
+        return res
+    # a symmetric support (a brain mask is nearly mirror symmetric) leaves its moment fit ambiguous: the
+    # intensities decide here, and the verification after this decides whether the images confirm it
+    s_int = nmi_score(samples, b, res.rotation, res.translation)[0]
+    s_sup = nmi_score(samples, b, alt.rotation, alt.translation)[0]
+    choice = {"density": "support" if s_sup > s_int else "intensity", "intensity_score": float(s_int),
+              "support_score": float(s_sup)}
+    if s_sup <= s_int:
+        return replace(res, verification=choice)
+    return replace(alt, inputs=res.inputs, method=f"{alt.method}+support", verification=choice, degenerate=False,
+                   reason="")
 
 
 def intensity_from_starts(res: Any, a: Volume, b: Volume, starts: list[tuple[np.ndarray, np.ndarray]],

@@ -113,7 +113,7 @@ class OverlapResult:
 
 def _restricted(d: Volume, info: dict[str, Any], mask: np.ndarray, order: int, exact: bool) -> ObjectMoments:
     keep = mask if d.mask is None else (np.asarray(d.mask, bool) & mask)
-    Mc, c = moments_about_centroid(replace(d, mask=keep), order, exact=exact)
+    Mc, c = moments_about_centroid(replace(d, mask=keep, check_values=False), order, exact=exact)
     return _from_central(Mc, c, info)
 
 

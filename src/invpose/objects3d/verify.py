@@ -293,7 +293,8 @@ def _angle_deg(R1: np.ndarray, R2: np.ndarray) -> float:
 
 
 def verify_alignment(a: Volume, b: Volume, R: np.ndarray, t: np.ndarray,
-                     alternatives: list[tuple[np.ndarray, np.ndarray]]) -> Verification:
+                     alternatives: list[tuple[np.ndarray, np.ndarray]],
+                     samples: tuple[np.ndarray, np.ndarray] | None = None) -> Verification:
     """Score the chosen pose and its alternatives against the images; say whether the images decide.
 
     Parameters
@@ -305,6 +306,8 @@ def verify_alignment(a: Volume, b: Volume, R: np.ndarray, t: np.ndarray,
         The chosen ``x_b = R x_a + t``.
     alternatives : list of (R, t)
         Other candidate poses (e.g. :func:`frame_candidates`).
+    samples : (ndarray of shape (n, 3), ndarray of shape (n,)), optional
+        ``a``'s sample (:func:`image_samples`), where the caller has it already.
 
     Returns
     -------
@@ -321,7 +324,7 @@ def verify_alignment(a: Volume, b: Volume, R: np.ndarray, t: np.ndarray,
     >>> check.ambiguous, round(check.score, 3), check.n_candidates
     (False, 2.0, 25)
     """
-    samples = image_samples(a)
+    samples = image_samples(a) if samples is None else samples
     score, overlap = nmi_score(samples, b, R, t)
     scored = [(nmi_score(samples, b, Ra, ta)[0], _angle_deg(R, Ra)) for Ra, ta in alternatives]
     typical = float(np.median([score] + [s for s, _ in scored]))
