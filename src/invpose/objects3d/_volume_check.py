@@ -23,11 +23,13 @@ from .verify import DISTINCT_DEG, frame_candidates, image_samples, nmi_score, ve
 __all__ = ["verifiable", "support", "support_alignment", "checked_by_images", "intensity_from_starts"]
 
 #: A support is taken on a grid of at most about this many voxels (every k-th voxel of a larger scan):
-#: it gives a candidate pose that the images check, and filling its holes is its cost (~30 ms at 1 M).
-SUPPORT_VOXELS = 1_000_000
+#: it gives a candidate pose that the images check, and filling its holes is its cost (~30 ms at 1 M; a
+#: 2 mm head, 1.1 M voxels, keeps its grid).
+SUPPORT_VOXELS = 2_000_000
 
-#: The field-of-view iteration runs on grids of at most about this many voxels (every k-th voxel).
-OVERLAP_VOXELS = 1_000_000
+#: The field-of-view iteration runs on grids of at most about this many voxels (every k-th voxel; a 2 mm
+#: head, 1.1 M voxels, keeps its grid).
+OVERLAP_VOXELS = 2_000_000
 #: Steps on the full grids that finish a coarse field-of-view iteration.
 FINE_STEPS = 3
 #: Starts of the intensity finish where the moments leave the pose open (each costs one registration).
