@@ -7,7 +7,9 @@ Pairs built from the MNI152 2009 T1 template that nilearn's wheel ships (2 mm), 
   (no background ring around the object);
 * ``box``: each scan an 85% box inside the head's bounding box, about the same anatomy (tissue at every
   border; the two boxes cut the head differently);
-* ``slab``: the full head against the moved head's lower 55% in z (the top not scanned).
+* ``slab``: the full head against the moved head's lower 55% in z (the top not scanned);
+* ``t2``: the head against a T2-like copy (white matter dark, CSF bright: ``1.1 - v`` inside the head);
+* ``bias``: the head against a copy under a bias field 0.6-1.4 (linear across x).
 
 Methods: invpose's default (moments, checked against the images), ``refine="intensity"``, and
 ANTs (``antspyx``: ``ants.registration(type_of_transform="Rigid")``) where it is installed (extra
@@ -83,6 +85,11 @@ def make_pairs(folder: Path) -> list[tuple[str, int, Path, Path, np.ndarray, np.
         b_aff = A.copy()
         b_aff[:3, 3] = R @ (A[:3, :3] @ c + A[:3, 3]) + t - A[:3, :3] @ (np.array(shape) - 1) / 2
         scans["box"] = (a_box, (_moved(v, R, t, A, shape, b_aff), b_aff))
+        head = ndimage.binary_dilation(v > 0.08, iterations=1)
+        t2 = np.where(head, np.clip(1.1 - v, 0, None) * (v > 0.08), 0).astype(np.float32)
+        x = np.linspace(-1, 1, v.shape[0])[:, None, None]
+        scans["t2"] = ((v, A), (_moved(t2, R, t, A, v.shape, A), A))
+        scans["bias"] = ((v, A), (_moved(v, R, t, A, v.shape, A) * (1 + 0.4 * x), A))
         for kind, ((va, aa), (vb, ab)) in scans.items():
             pa, pb = folder / f"{kind}_{ang}_a.nii.gz", folder / f"{kind}_{ang}_b.nii.gz"
             nib.save(nib.Nifti1Image(rician(va), aa), pa)
