@@ -1,4 +1,4 @@
-"""Simulation study of self-calibration (003_2abb75e2e728e145.txt section 5.1, Tables 2-3), repeated.
+"""Simulation study of self-calibration (Rosenhahn (1999), section 5.1, Tables 2-3), repeated.
 
 Setup of the thesis: k11 = k22 = 500, k13 = k23 = 256, 512x512 images, 12 correspondences, Gaussian
 noise 0-3 px; scenario "y": one rotation about y with translation along all axes (Table 2, Table 1

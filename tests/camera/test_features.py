@@ -1,4 +1,4 @@
-"""Kanatani's features (001 eqs. 5.12, 6.3, 6.5, 6.7, C.22) and their camera-rotation laws."""
+"""Kanatani's features (Kanatani (1987), eqs. 5.12, 6.3, 6.5, 6.7, C.22) and their camera-rotation laws."""
 
 from __future__ import annotations
 

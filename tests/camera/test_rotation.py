@@ -1,4 +1,4 @@
-"""Camera rotation between two views (001 Sec. 7), equivalence (Thm 5) and standard position (Sec. 8)."""
+"""Camera rotation between two views (Kanatani (1987), Sec. 7), equivalence (Thm 5) and standard position (Sec. 8)."""
 
 from __future__ import annotations
 

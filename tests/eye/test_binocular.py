@@ -1,4 +1,4 @@
-"""Binocular heads (003 Sec. 3.2.2): the admissible rotations between the two cameras."""
+"""Binocular heads (Rosenhahn (1999), Sec. 3.2.2): the admissible rotations between the two cameras."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The curved Listing plane as plane segments (003 Sec. 3.2.3, eqs. (3.31)-(3.50))."""
+"""The curved Listing plane as plane segments (Rosenhahn (1999), Sec. 3.2.3, eqs. (3.31)-(3.50))."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""Listing's law (003 Sec. 3.2.1): saccades, the linear map (3.20), the half-angle rule, torsion, gimbals."""
+"""Listing's law (Rosenhahn (1999), Sec. 3.2.1): saccades, the linear map (3.20), the half-angle rule, torsion,
+gimbals."""
 
 from __future__ import annotations
 
@@ -56,7 +57,7 @@ def test_quaternion_helpers_used_here_agree_with_scipy(rng):
     v = rng.normal(size=3)
     assert np.allclose(_rot(qmul(q, p)).as_matrix(), (_rot(q) * _rot(p)).as_matrix(), atol=1e-12)
     assert np.allclose(qrotate(q, v), _rot(q).apply(v), atol=1e-12)
-    # Gibbs composition "q after p" (ARCHITECTURE; 003 Lemma 2.3 prints the cross product reversed)
+    # Gibbs composition "q after p" (ARCHITECTURE; Rosenhahn (1999), Lemma 2.3 prints the cross product reversed)
     gq, gp = gibbs(q), gibbs(p)
     g = (gp + gq + np.cross(gq, gp)) / (1 - gq @ gp)
     assert np.allclose(g, gibbs(qmul(q, p)), atol=1e-10)

@@ -1,4 +1,4 @@
-"""G(3,0,0) layer (003 Sec. 2.3-2.4, 2.6.2) against quaternions, scipy and plain numpy."""
+"""G(3,0,0) layer (Rosenhahn (1999), Sec. 2.3-2.4, 2.6.2) against quaternions, scipy and plain numpy."""
 
 from __future__ import annotations
 

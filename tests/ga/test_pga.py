@@ -1,4 +1,4 @@
-"""Motor algebra G(3,0,1)+ (003 Sec. 2.5) against 4x4 homogeneous matrices."""
+"""Motor algebra G(3,0,1)+ (Rosenhahn (1999), Sec. 2.5) against 4x4 homogeneous matrices."""
 
 from __future__ import annotations
 

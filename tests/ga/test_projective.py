@@ -1,4 +1,4 @@
-"""Projective plane geometry (003 Sec. 2.6) against plain numpy linear algebra, real and complex."""
+"""Projective plane geometry (Rosenhahn (1999), Sec. 2.6) against plain numpy linear algebra, real and complex."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import pytest
 from invpose.errors import InputError
 from invpose.ga import projective as pg
 
-# the five points of the absolute conic, 003 eq. (4.58), without their (zero) fourth coordinate
+# the five points of the absolute conic, Rosenhahn (1999), eq. (4.58), without their (zero) fourth coordinate
 ABSOLUTE = np.array([[1, 1j, 0], [1j, 1, 0], [1j, 0, 1], [1, 0, 1j], [0, 1j, 1]])
 
 

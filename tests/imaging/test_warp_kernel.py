@@ -1,7 +1,7 @@
 """The fast warp kernel (issue 12, item 3): exact against a float64 reference, colour kept, CLI too.
 
 The reference below is written out independently of the kernel: positions ``H^-1 (x, y, 1)`` in
-float64 (einsum), the 002 bilinear formula with edge replication (002_b1031b989e1267fc.txt,
+float64 (einsum), the bilinear formula of the affine-group lecture notes with edge replication (the notes,
 "Interpolation") and ``floor(x + 1/2)`` for nearest, validity from the pixel area and ``q_3 > 0``.
 Both paths (numba kernel and pure-numpy fallback) must match it to 1e-9 grey levels (the issue asks
 1e-4) with the same validity mask.

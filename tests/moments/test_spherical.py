@@ -1,4 +1,5 @@
-"""Spherical moments (000 eq. 3-9) and the O(3) action (000 eq. 23): the claims of the seed."""
+"""Spherical moments (Canterakis (1995), eq. 3-9) and the O(3) action (Canterakis (1995), eq. 23): the claims of
+the source."""
 
 from __future__ import annotations
 

@@ -23,7 +23,7 @@ def _turned(R: np.ndarray, w: np.ndarray) -> np.ndarray:
 
 @pytest.mark.parametrize("l", [*range(0, 9), 10, 11])
 def test_blocks_and_generators_against_moebius_form_and_finite_differences(rng, l):
-    """action_block = 000 eq. (23) by polynomial products (both sides of wigner.TABLE_MAX_L);
+    """action_block = Canterakis (1995), eq. (23) by polynomial products (both sides of wigner.TABLE_MAX_L);
     U(R expm(w)) = U(R)(I + w.J) to 1e-7 relative
     (central differences, h = 1e-5); U unitary; J anti-Hermitian."""
     J = generators(l)

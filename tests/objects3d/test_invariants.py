@@ -1,4 +1,5 @@
-"""Complete invariants (000 Sec. 6): equal for rotated (and, O(3), reflected) copies, distinct otherwise."""
+"""Complete invariants (Canterakis (1995), Sec. 6): equal for rotated (and, O(3), reflected) copies, distinct
+otherwise."""
 
 from __future__ import annotations
 

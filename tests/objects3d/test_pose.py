@@ -1,4 +1,4 @@
-"""Pose (000 Sec. 5-6 and principal axes): exact recovery on exact data, degeneracies reported."""
+"""Pose (Canterakis (1995), Sec. 5-6 and principal axes): exact recovery on exact data, degeneracies reported."""
 
 from __future__ import annotations
 

@@ -87,7 +87,7 @@ def test_robust_distance_is_symmetric_and_zero_on_itself(shapes_index):
 
 
 def test_complete_terms_have_the_norms_as_their_length(shapes_index):
-    # block_layout's weights make each subspace's entries a vector of length |F_nl| (000 eq. 8-9)
+    # block_layout's weights make each subspace's entries a vector of length |F_nl| (Canterakis (1995), eq. 8-9)
     shapes, _ = shapes_index
     inv = _inv(shapes["bumpy0"])
     keys, w = block_layout(ORDER)

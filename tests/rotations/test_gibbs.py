@@ -43,7 +43,7 @@ def test_gibbs_round_trip_and_definition(rng):
 
 
 def _printed_2_29(g_q, g_p):
-    """003 Lemma 2.3 as printed: (r_p + r_q + r_p x r_q) / (1 - r_q . r_p)."""
+    """Rosenhahn (1999), Lemma 2.3 as printed: (r_p + r_q + r_p x r_q) / (1 - r_q . r_p)."""
     return (g_p + g_q + np.cross(g_p, g_q)) / (1 - np.sum(g_q * g_p, axis=-1, keepdims=True))
 
 

@@ -33,7 +33,7 @@ def test_cayley_klein_batched_round_trips(rng):
     np.testing.assert_allclose(np.abs(a) ** 2 + np.abs(b) ** 2, 1, atol=TOL)
     np.testing.assert_allclose(rot.matrix_from_cayley_klein(a, b), m, atol=TOL)
     np.testing.assert_allclose(rot.matrix_from_cayley_klein(-a, -b), m, atol=TOL)
-    # 000 Sec. 4.2: P(a, b)^-1 = P(a, b)^T = P(a*, -b); I = P(1, 0)
+    # Canterakis (1995), Sec. 4.2: P(a, b)^-1 = P(a, b)^T = P(a*, -b); I = P(1, 0)
     np.testing.assert_allclose(rot.matrix_from_cayley_klein(np.conj(a), -b), np.swapaxes(m, -1, -2), atol=TOL)
     np.testing.assert_allclose(rot.matrix_from_cayley_klein(1, 0), np.eye(3), atol=0)
     q = rot.quaternion_from_cayley_klein(a, b)

@@ -1,4 +1,4 @@
-"""Pascal-theorem self-calibration (003 section 4.5, eqs. 4.56-4.167)."""
+"""Pascal-theorem self-calibration (Rosenhahn (1999), section 4.5, eqs. 4.56-4.167)."""
 
 from __future__ import annotations
 

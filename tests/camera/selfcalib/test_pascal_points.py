@@ -1,5 +1,5 @@
 """One Pascal-points implementation: ``ga.projective.pascal_points`` of the hexagon ``a' b b' c c' a``
-is what the Pascal self-calibration uses, and equals the bracket form printed in 003 eq. (4.117)."""
+is what the Pascal self-calibration uses, and equals the bracket form printed in Rosenhahn (1999), eq. (4.117)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The thesis' Table 1 (003 section 5.1): which motions determine which k_ij.
+"""The thesis' Table 1 (Rosenhahn (1999), section 5.1): which motions determine which k_ij.
 
 Rows are three displacements of one kind (1-5) or a single one (6-12, "translation along all axes").
 Two readings are checked:

@@ -1,4 +1,4 @@
-"""Identifiability with different intrinsics (003 section 4.5.1, K != K'): Table 1's motions again.
+"""Identifiability with different intrinsics (Rosenhahn (1999), section 4.5.1, K != K'): Table 1's motions again.
 
 ``calibrate(..., same_intrinsics=False)`` calibrates the first camera ``K`` (shared by the first image
 of every pair); each pair's second image has its own ``K'``. One displacement gives ``F``'s seven
