@@ -223,8 +223,19 @@ def _alignment_text(res: Any) -> list[str]:
            + (f"   uncertainty: {unc['rotation_deg']:.2g} deg, {unc['translation']:.2g}" if shown else ""),
            *_quality_lines(res),
            f"invariant distance {res.invariant_distance:.3g} (0 for congruent copies)   "
-           f"moment residual {res.residual:.3g}"]
+           f"moment residual {res.residual:.3g}",
+           *_verification_lines(res.verification)]
     return out
+
+
+def _verification_lines(v: dict[str, Any] | None) -> list[str]:
+    """One line on how the images confirm a volume alignment (none for meshes and point sets)."""
+    if not v:
+        return []
+    return [f"checked against the images: mutual information {v['score']:.3f} at this pose, {v['typical']:.3f} "
+            f"at a typical candidate, {v['runner_up']:.3f} at the best other pose ({v['runner_up_deg']:.0f} deg away); "
+            f"{v['overlap']:.0%} of a's object inside b's field of view"
+            + (f"; moments of the {v['density']}" if v.get("density") else "")]
 
 
 def _input_text(info: dict[str, Any]) -> str:
