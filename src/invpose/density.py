@@ -434,6 +434,9 @@ def as_density(
         if affine is None:
             affine = affine_from_spacing(spacing)
         return Volume(obj, affine=np.asarray(affine, dtype=float), signed=signed)
+    if isinstance(obj, np.ma.MaskedArray):  # honoured: masked voxels weigh 0, masked points are left out
+        return _from_masked(obj, weights=weights, spacing=spacing, affine=affine, signed=signed,
+                            check_values=check_values)
     arr = np.asarray(obj)
     if arr.ndim == 3:
         if affine is None:
@@ -446,6 +449,25 @@ def as_density(
     raise InputError(
         f"cannot interpret an array of shape {arr.shape}: expected a volume (I, J, K) or points (N, 3)"
     )
+
+
+def _from_masked(obj: np.ma.MaskedArray, *, weights: Any, spacing: Any, affine: Any, signed: bool,
+                 check_values: bool) -> Density:
+    """A numpy masked array as a density: a volume whose mask is the unmasked voxels, or the unmasked points."""
+    hidden = np.ma.getmaskarray(obj)
+    if obj.ndim == 3:
+        if affine is not None and spacing is not None:
+            raise InputError("give spacing or affine, not both")
+        aff = affine_from_spacing(spacing) if affine is None else np.asarray(affine, dtype=float)
+        return Volume(np.ma.filled(obj, 0), affine=aff, signed=signed, mask=~hidden, check_values=check_values)
+    if obj.ndim == 2 and obj.shape[1] == 3:
+        keep = ~hidden.any(axis=1)
+        if not keep.any():
+            raise InputError("every point of the masked array is masked: the object is empty")
+        w = None if weights is None else np.asarray(weights)[keep]
+        return PointSet(np.asarray(obj.data)[keep], w, signed=signed)
+    raise InputError(f"cannot interpret a masked array of shape {obj.shape}: expected a volume (I, J, K) or "
+                     "points (N, 3)")
 
 
 def _is_trimesh(obj: Any) -> bool:

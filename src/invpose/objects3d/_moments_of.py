@@ -70,6 +70,37 @@ class ObjectMoments:
         return abs(self.mass) * self.radius**n
 
 
+def check_order(order: Any, who: str, keyword: str = "order") -> int:
+    """``order`` as an int from 3 to 64, or an :class:`InputError` that names the keyword.
+
+    Parameters
+    ----------
+    order : Any
+        What the caller passed.
+    who : str
+        Who needs it, for the message (``"align"``, ``"pose and invariants"``).
+    keyword : str
+        The keyword's name.
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> from invpose.objects3d._moments_of import check_order
+    >>> check_order(np.int64(4), "align")
+    4
+    """
+    if isinstance(order, bool) or not isinstance(order, (int, np.integer)):
+        raise InputError(f"{keyword} must be an integer (the moment order), got {order!r}")
+    if order < 3:
+        raise InputError(f"{who} {'needs' if who == 'align' else 'need'} moments of order >= 3")
+    if order > 64:
+        raise InputError(f"{keyword} must be at most 64, got {order}")
+    return int(order)
+
+
 def density_mode(d: Density) -> str:
     """``"solid"``, ``"surface"`` (meshes), ``"points"`` or ``"volume"`` (:func:`invpose.density.density_kind`)."""
     return density_kind(d)
@@ -264,8 +295,7 @@ def object_moments(
     """
     if isinstance(obj, ObjectMoments):
         return obj
-    if order < 3:
-        raise InputError("pose and invariants need moments of order >= 3")
+    check_order(order, "pose and invariants")
     opts = measure_options(options, **measure)
     dens, info = prepare_density(obj, opts)
     Mc, c = moments_about_centroid(dens, order, exact=opts.exact)

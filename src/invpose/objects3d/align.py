@@ -32,7 +32,7 @@ from ..moments.geometric import moments_about_centroid
 from ..moments.spherical import invariant_norm
 from ._hypotheses import best_hypothesis, by_parity, candidates
 from .invariants import distance_between, invariants_from_moments
-from ._moments_of import ObjectMoments, _from_central, measured_density, read_density
+from ._moments_of import ObjectMoments, _from_central, check_order, measured_density, read_density
 from ._methods import Hypothesis, check_method, choose_method, fallback_order
 from .pose import Method, Pose, pose_from_moments
 from .refine import MomentMismatch
@@ -234,8 +234,10 @@ def align(
     refine_method = {True: "moments", False: "none"}.get(refine, refine) if isinstance(refine, bool) else refine
     if refine_method not in REFINE_METHODS:
         raise InputError(f"refine must be one of {', '.join(REFINE_METHODS)}, got {refine!r}")
-    if order < 3:
-        raise InputError("align needs moments of order >= 3")
+    check_order(order, "align")
+    if not isinstance(refine_orders, (tuple, list)) or not refine_orders or any(
+            isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 2 <= n <= order for n in refine_orders):
+        raise InputError(f"refine_orders must be a tuple of integers from 2 to order ({order}), got {refine_orders!r}")
     check_method(method)
     opts = measure_options(options, **measure)
     (da, db), infos = _prepare_pair(a, b, opts)

@@ -236,6 +236,7 @@ def compute_invariants(
     >>> inv.degenerate, len(inv.values) == len(inv.labels)
     (False, True)
     """
+    invariant_layout(order)  # the order checked by name before anything is read
     moms = object_moments(obj, order=max(order, 3), options=measure_options(options, **measure))
     return invariants_from_moments(moms, order, reflection_invariant=reflection_invariant,
                                    scale_invariant=scale_invariant)

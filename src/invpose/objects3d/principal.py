@@ -161,7 +161,11 @@ def principal_axes_pair(M: np.ndarray, *, tol: float = DEGENERATE_TOL) -> tuple[
     total = float(np.sum(w))
     signs, sizes = [], []
     for d3, tr, wi in zip(diag3, traces, w.tolist()):
-        sig = math.sqrt(max(wi, 0.0)) + 1e-300
+        if not wi > 1e-14 * total:  # no extent along this axis (a flat or a thin object): its sign is undetermined
+            sizes.append(0.0)
+            signs.append(1.0)
+            continue
+        sig = math.sqrt(wi)
         skew = d3 / m0 / sig**3
         dip = tr / m0 / (sig * total)
         val = skew if abs(skew) > 0.05 else (dip if abs(dip) > abs(skew) else skew)
