@@ -31,6 +31,7 @@ from . import _array, _image, _lazy, _medical, _memory, _mesh, _text
 from ._array import npy_header
 from .._files import existing_input as _existing
 from ._base import Reader, reading, tiff_affine
+from ._detached import check_named_files
 from ..density import Density, Mesh, PointSet, Volume
 from ..errors import InputError
 
@@ -271,6 +272,8 @@ def load(
         raise InputError(f"{path}: unknown format {format!r}: use {', '.join(FORMATS)}")
     p = _existing(path, "file_or_dir" if format in (None, "auto", "dicom") else "file")
     row, what = _reader_of(p, format)
+    if p.is_file():
+        check_named_files(p)  # a header's data file: an input like any other, in the header's folder
     with reading(p, what):
         obj = None
         if row.lazy is not None and _lazy.want_lazy(p, lazy, LAZY_BYTES):
