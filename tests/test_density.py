@@ -61,3 +61,26 @@ def test_a_flat_object_is_undetermined_not_a_division_by_zero():
     assert res.degenerate and res.reason
     mesh = trimesh.Trimesh(vertices=tri, faces=[[0, 1, 2]])
     assert invpose.align(mesh, mesh).degenerate
+
+
+@pytest.mark.parametrize("scale", [1.0, 1e-300])
+def test_a_mesh_without_area_is_an_empty_object(scale):
+    """All faces collinear, or coordinates so small that no triangle spans an area: exit 2 at the CLI."""
+    if scale == 1.0:
+        verts, faces = [[0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0]], [[0, 1, 2], [1, 2, 3]]
+    else:
+        verts, faces = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]) * scale, [[0, 1, 2], [0, 1, 3], [0, 2, 3],
+                                                                                         [1, 2, 3]]
+    mesh = trimesh.Trimesh(vertices=verts, faces=faces, process=False)
+    with pytest.raises(InputError, match="the mesh is empty"):
+        invpose.geometric_moments(mesh, 2)
+
+
+def test_moments_too_large_or_too_small_are_named_not_a_crash():
+    v = _box()
+    with pytest.raises(InputError, match="numbers too large"):
+        invpose.pose(v * 1e300)
+    with pytest.raises(InputError, match="numbers too large"):
+        invpose.geometric_moments(np.full((4, 4, 4), 1e307), 3)
+    with pytest.raises(InputError, match="numbers too small"):
+        invpose.pose(v * 1e-310)

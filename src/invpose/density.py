@@ -319,6 +319,11 @@ class Mesh:
         if f.min() < 0 or f.max() >= len(v):
             raise InputError("mesh faces index vertices that do not exist")
         _check_finite("the mesh vertices", v)
+        tri = v[f]
+        area2 = np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+        if not float(area2.max()) > 0:
+            raise InputError("the mesh is empty: every triangle is degenerate (collinear or coincident vertices, "
+                             "or coordinates too small to span an area)")
         if self.mode not in ("solid", "surface"):
             raise InputError(f"mesh mode must be 'solid' or 'surface', got {self.mode!r}")
         object.__setattr__(self, "vertices", v)

@@ -221,6 +221,13 @@ def linear_transform_moments(M: Any, A: Any) -> np.ndarray:
     return res
 
 
+def _finite(M: np.ndarray) -> np.ndarray:
+    """``M``, or the one error for moments that overflowed."""
+    if not np.isfinite(M).all():
+        raise InputError("numbers too large (overflow): the moments are not finite; rescale the values or coordinates")
+    return M
+
+
 def _local_moments(obj: Any, order: int, exact: bool) -> tuple[np.ndarray, np.ndarray]:
     """Moments about a reference point of the object's own, and that point (world coordinates)."""
     if isinstance(obj, Volume):
@@ -314,8 +321,10 @@ def geometric_moments(
         data, mode=mode, weights=weights, spacing=spacing, affine=affine, signed=signed, force=force,
         check_values=False,  # an ndarray's value checks ride on the moment pass (one pass over memory)
     )
-    local, origin = _local_moments(obj, order, exact)
-    return translate_moments(local, origin)
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported below, as one error
+        local, origin = _local_moments(obj, order, exact)
+        out = translate_moments(local, origin)
+    return _finite(out)
 
 
 def centroid(moments: Any) -> np.ndarray:
@@ -411,10 +420,11 @@ def moments_about_centroid(data: Any, order: int = 3, **kwargs: Any) -> tuple[np
     order = _check_order(order)
     exact = bool(kwargs.pop("exact", False))
     obj = as_density(data, check_values=False, **kwargs)
-    local, origin = _local_moments(obj, max(order, 1), exact)
-    c_local = centroid(local)
-    out = translate_moments(local, -c_local)
-    return out[: order + 1, : order + 1, : order + 1].copy(), origin + c_local
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported below, as one error
+        local, origin = _local_moments(obj, max(order, 1), exact)
+        c_local = centroid(_finite(local))
+        out = translate_moments(local, -c_local)
+    return _finite(out)[: order + 1, : order + 1, : order + 1].copy(), origin + c_local
 
 
 def image_moments(image: Any, order: int = 3, *, exact: bool = False, signed: bool = False) -> np.ndarray:

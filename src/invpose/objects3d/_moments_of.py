@@ -240,6 +240,10 @@ def _border_is_background(vol: Volume) -> bool:
     return not top > 0 or float(np.median(border)) < BORDER_RATIO * top
 
 
+#: Central moments above this overflow the products pose and invariants form (squares of third-order
+#: spherical moments); a scanner volume in HU over 10^7 voxels of (100 mm)^4 stays below 1e20.
+MAX_MOMENT = 1e150
+
 #: key of ``info`` holding a density whose value checks wait for its moment pass (removed by
 #: :func:`_from_central`, which copies the density's notes into ``info["notes"]``)
 _PENDING = "_pending_density"
@@ -333,9 +337,15 @@ def object_moments_from_geometric(M: np.ndarray) -> ObjectMoments:
 
 
 def _from_central(Mc: np.ndarray, c: np.ndarray, info: dict[str, Any] | None = None) -> ObjectMoments:
+    if not (np.isfinite(Mc).all() and np.isfinite(c).all()) or float(np.max(np.abs(Mc))) > MAX_MOMENT:
+        raise InputError("numbers too large (overflow): the object's moments exceed what pose and invariants can "
+                         "square; rescale its values or coordinates")
     m0 = float(Mc[0, 0, 0])
-    if not np.isfinite(m0) or m0 <= 0:
+    if not m0 > 0:
         raise InputError("the object has no positive mass")
+    if m0 < 1e-290 or float(np.max(np.abs(Mc))) < 1e-290:
+        raise InputError("numbers too small (underflow): the object's moments vanish in floating point; rescale its "
+                         "values or coordinates")
     r2 = (Mc[2, 0, 0] + Mc[0, 2, 0] + Mc[0, 0, 2]) / m0
     if not r2 > 0:
         raise InputError("the object has no extent (all mass at one point)")
