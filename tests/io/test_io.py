@@ -457,3 +457,19 @@ def test_load_image_bad_inputs(tmp_path):
         with pytest.raises(InputError) as e:
             io.load_image(tmp_path / name)
         assert_one_line_error(e, tmp_path / name)
+
+
+def test_negative_face_indices_are_refused(tmp_path):
+    """A PLY face index of -1 must not wrap around to the last vertex (OBJ's relative indices are
+    resolved by the OBJ reader and stay allowed)."""
+    verts = [(0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, 1)]
+    faces = [(0, 2, 1), (0, 1, 3), (0, 3, 2), (1, 2, -1)]
+    ply = ("ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+           "element face 4\nproperty list uchar int vertex_indices\nend_header\n"
+           + "".join(f"{x} {y} {z}\n" for x, y, z in verts) + "".join(f"3 {a} {b} {c}\n" for a, b, c in faces))
+    (tmp_path / "neg.ply").write_text(ply)
+    with pytest.raises(InputError, match="negative vertex indices"):
+        invpose.io.load(tmp_path / "neg.ply")
+    obj = "".join(f"v {x} {y} {z}\n" for x, y, z in verts) + "f -4 -2 -3\nf -4 -3 -1\nf -4 -1 -2\nf -3 -2 -1\n"
+    (tmp_path / "rel.obj").write_text(obj)
+    assert invpose.geometric_moments(invpose.io.load(tmp_path / "rel.obj"), 0)[0, 0, 0] == pytest.approx(1 / 6)

@@ -25,6 +25,9 @@ def read_mesh(p: Path, *, mode: str, force: bool, **_: Any) -> Density:
     for g in geoms:
         if len(getattr(g, "vertices", ())) and not np.isfinite(np.asarray(g.vertices)).all():
             raise InputError("the mesh vertices contain NaN or infinite values")
+        faces = getattr(g, "faces", None)
+        if faces is not None and len(faces) and int(np.min(faces)) < 0:  # numpy would wrap them to the last vertices
+            raise InputError("mesh faces index vertices that do not exist (negative vertex indices)")
     if isinstance(loaded, trimesh.Scene):
         if geoms and all(isinstance(g, trimesh.PointCloud) for g in geoms):
             loaded = trimesh.PointCloud(np.concatenate([g.vertices for g in loaded.dump()]))
