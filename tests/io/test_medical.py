@@ -319,3 +319,31 @@ def test_dicom_series_size_is_checked_before_it_is_read(series):
         with pytest.raises(InputError, match="DICOM series declares .* voxels, more than the limit"):
             io.load(folder)
     assert io.load(folder).data.size > 100  # the default limit reads it
+
+
+def _small_gifti(path):
+    from nibabel.gifti import GiftiDataArray, GiftiImage
+
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], np.float32)
+    f = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]], np.int32)
+    nib.save(GiftiImage(darrays=[GiftiDataArray(v, intent="NIFTI_INTENT_POINTSET"),
+                                 GiftiDataArray(f, intent="NIFTI_INTENT_TRIANGLE")]), path)
+
+
+def test_a_gifti_whose_dimensions_outgrow_its_data_is_refused_before_decoding(tmp_path):
+    _small_gifti(tmp_path / "ok.gii")
+    assert io.load(tmp_path / "ok.gii") is not None
+    text = (tmp_path / "ok.gii").read_text().replace('Dim0="4"', 'Dim0="20000000"', 1)
+    (tmp_path / "big.gii").write_text(text)
+    with pytest.raises(InputError, match="do not match its data"):
+        io.load(tmp_path / "big.gii")
+
+
+def test_a_gzipped_gifti_bomb_is_refused(tmp_path):
+    import gzip
+
+    with gzip.open(tmp_path / "bomb.gii.gz", "wb") as fh:
+        for _ in range(260):
+            fh.write(b" " * (1 << 20))
+    with pytest.raises(InputError, match="compression bomb"):
+        io.load(tmp_path / "bomb.gii.gz")

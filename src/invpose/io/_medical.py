@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from .._files import check_declared_bytes, check_voxels
+from .._files import MAX_VOXELS as MAX_VOXELS_GIFTI, check_declared_bytes, check_voxels
 from ._base import points, real_array, volume
 from ..density import Density, Volume, as_density
 from ..errors import InputError
@@ -331,10 +331,57 @@ def mesh_from_gifti(img: Any, *, mode: str = "auto", force: bool = False) -> Den
     return surface(pts[0].data, tri[0].data if tri else None, mode=mode, force=force)
 
 
+#: A GIfTI data array may declare at most this many bytes per byte of its encoded payload (gzip of
+#: float coordinates packs 1-3x; an array of zeros declared 10^7 long packs 1000x and decodes to nothing)
+GIFTI_RATIO = 100
+
+
+def _check_gifti(p: Path) -> None:
+    """Bound what a GIfTI file makes nibabel decode, before it does: the XML itself (``.gii.gz``: read in
+    pieces, at most :data:`~invpose._files.MAX_TEXT_BYTES` decompressed), and each data array's
+    declared size (at most :data:`~invpose._files.MAX_VOXELS` elements, and :data:`GIFTI_RATIO` times its
+    encoded payload)."""
+    import gzip
+
+    from .._files import MAX_TEXT_BYTES
+
+    opener = gzip.open if p.name.lower().endswith(".gz") else open
+    chunks, total = [], 0
+    try:
+        with opener(p, "rb") as fh:
+            while chunk := fh.read(1 << 20):
+                total += len(chunk)
+                if total > MAX_TEXT_BYTES:
+                    raise InputError(f"{p}: decodes to more than {MAX_TEXT_BYTES >> 20} MiB of XML: not a surface "
+                                     "this reader takes (a compression bomb?)")
+                chunks.append(chunk)
+    except (OSError, EOFError) as exc:
+        raise InputError(f"{p}: cannot read as GIfTI ({exc})") from None
+    xml = b"".join(chunks)
+    sizes = {"INT8": 1, "UINT8": 1, "INT16": 2, "UINT16": 2, "INT32": 4, "UINT32": 4, "FLOAT32": 4, "FLOAT64": 8}
+    for m in re.finditer(rb"<DataArray\b([^>]*)>(.*?)</DataArray>", xml, re.S):
+        attrs = dict(re.findall(rb'(\w+)\s*=\s*"([^"]*)"', m.group(1)))
+        try:
+            dims = [int(attrs.get(f"Dim{k}".encode(), b"1")) for k in range(int(attrs.get(b"Dimensionality", b"1")))]
+        except ValueError:
+            raise InputError(f"{p}: a GIfTI data array with a dimension that is not an integer") from None
+        n = math.prod(dims)
+        if min(dims, default=1) < 0 or n > MAX_VOXELS_GIFTI:
+            raise InputError(f"{p}: a GIfTI data array declares {n} values (dims {dims}); at most {MAX_VOXELS_GIFTI}")
+        payload = re.search(rb"<Data>(.*?)</Data>", m.group(2), re.S)
+        encoded = len(payload.group(1).strip()) if payload else 0
+        declared = n * sizes.get(attrs.get(b"DataType", b"NIFTI_TYPE_FLOAT32").split(b"_")[-1].decode(), 8)
+        if declared > max(1 << 20, GIFTI_RATIO * encoded):
+            raise InputError(f"{p}: a GIfTI data array declares {declared} bytes but holds {encoded} encoded: "
+                             "its dimensions do not match its data")
+
+
 def read_gifti(p: Path, *, mode: str, force: bool, **_: Any) -> Density:
-    """``.gii`` / ``.gii.gz`` through ``nibabel.load``: :func:`mesh_from_gifti`."""
+    """``.gii`` / ``.gii.gz`` through ``nibabel.load``: :func:`mesh_from_gifti` (bounded first by
+    :func:`_check_gifti`)."""
     import nibabel
 
+    _check_gifti(p)
     return mesh_from_gifti(nibabel.load(p), mode=mode, force=force)
 
 
