@@ -84,3 +84,21 @@ def test_moments_too_large_or_too_small_are_named_not_a_crash():
         invpose.geometric_moments(np.full((4, 4, 4), 1e307), 3)
     with pytest.raises(InputError, match="numbers too small"):
         invpose.pose(v * 1e-310)
+
+
+def test_an_all_negative_volume_says_it_has_no_positive_mass():
+    with pytest.raises(InputError, match="no positive mass") as e:
+        invpose.geometric_moments(-np.ones((6, 6, 6)), 1)
+    assert "inf" not in str(e.value)
+
+
+def test_an_output_onto_an_input_names_its_own_flag(tmp_path):
+    import subprocess
+    import sys
+
+    vol = tmp_path / "v.npy"
+    np.save(vol, np.pad(_box(), 2))
+    for flag in ("--save-transform", "--resample", "--plot"):
+        p = subprocess.run([sys.executable, "-m", "invpose", "align", str(vol), str(vol), flag, str(vol)],
+                           capture_output=True, text=True, timeout=120)
+        assert p.returncode == 2 and f"{flag} {vol} would write over an input file" in p.stderr, p.stderr

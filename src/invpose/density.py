@@ -108,6 +108,10 @@ def _negative_mass_note(data: np.ndarray) -> str:
         neg -= float(c[c < 0].sum())
         pos += float(c[c > 0].sum())
     frac = neg / pos if pos > 0 else np.inf
+    if pos <= 0:
+        return ("refused: every value of the volume is zero or negative (no positive mass); use --background "
+                "auto|VALUE (background=) to remove a background, or --signed (signed=True) if they are real signed "
+                "weights")
     if frac >= NEGATIVE_TOL:
         return (
             f"refused: the volume has negative values ({100 * frac:.3g}% of the positive mass); use --background "

@@ -152,9 +152,9 @@ def _align(args: argparse.Namespace) -> CommandResult:
     refine = "none" if args.no_refine else (args.refine or "moments")
     if args.no_refine and args.refine not in (None, "none"):
         raise InputError(f"--no-refine contradicts --refine {args.refine}")
-    outputs = [o for o in (args.save_transform, args.resample, args.plot) if o]
-    for o in outputs:
-        _check_plot_path(o, args.files)
+    for flag, out in (("--save-transform", args.save_transform), ("--resample", args.resample), ("--plot", args.plot)):
+        if out:
+            _check_output_path(out, args.files, flag)
     res = align(a, b, method=args.method, allow_reflection=args.allow_reflection, refine=refine,
                 **_density_kwargs(args, pair=True), **_opts(args))
     payload = _alignment_payload(res, a, b)
@@ -297,11 +297,12 @@ def _write_outputs(args: argparse.Namespace, res: Any, a: Any, b: Any, payload: 
     return lines
 
 
-def _check_plot_path(plot: str, inputs: list[str]) -> None:
+def _check_output_path(out: str, inputs: list[str], flag: str = "--plot") -> None:
+    """An output named by ``flag`` must not be one of the inputs (never written over)."""
     from pathlib import Path
 
-    if any(Path(plot).resolve() == Path(f).resolve() for f in inputs):
-        raise InputError(f"--plot {plot} would write over an input file")
+    if any(Path(out).resolve() == Path(f).resolve() for f in inputs):
+        raise InputError(f"{flag} {out} would write over an input file")
 
 
 def _demo_pair(kind: str, seed: int | None,
@@ -343,7 +344,7 @@ def _invariants(args: argparse.Namespace) -> CommandResult:
 
         from ..plot import plot_invariants
 
-        _check_plot_path(args.plot, [args.file])
+        _check_output_path(args.plot, [args.file])
         title = (f"{Path(args.file).name}: {payload['group']} invariants up to order {args.order}"
                  + (", scale-invariant" if args.scale_invariant else ""))
         payload["plot"] = str(plot_invariants(inv, args.plot, title=title))
