@@ -443,16 +443,16 @@ def as_density(
         if affine is None:
             affine = affine_from_spacing(spacing)
         return Volume(obj, affine=np.asarray(affine, dtype=float), signed=signed)
+    mask = None
     if isinstance(obj, np.ma.MaskedArray):  # honoured: masked voxels weigh 0, masked points are left out
-        return _from_masked(obj, weights=weights, spacing=spacing, affine=affine, signed=signed,
-                            check_values=check_values)
+        obj, mask, weights = _unmasked(obj, weights)
     arr = np.asarray(obj)
     if arr.ndim == 3:
         if affine is None:
             affine = affine_from_spacing(spacing)
         elif spacing is not None:
             raise InputError("give spacing or affine, not both")
-        return Volume(arr, affine=np.asarray(affine, dtype=float), signed=signed, check_values=check_values)
+        return Volume(arr, affine=np.asarray(affine, dtype=float), signed=signed, mask=mask, check_values=check_values)
     if arr.ndim == 2 and arr.shape[1] == 3:
         return PointSet(arr, None if weights is None else np.asarray(weights), signed=signed)
     raise InputError(
@@ -460,23 +460,18 @@ def as_density(
     )
 
 
-def _from_masked(obj: np.ma.MaskedArray, *, weights: Any, spacing: Any, affine: Any, signed: bool,
-                 check_values: bool) -> Density:
-    """A numpy masked array as a density: a volume whose mask is the unmasked voxels, or the unmasked points."""
+def _unmasked(obj: np.ma.MaskedArray, weights: Any) -> tuple[np.ndarray, np.ndarray | None, Any]:
+    """A numpy masked array's data, the volume mask of its unmasked voxels (3-D), and for points (N, 3)
+    the unmasked rows with their weights."""
     hidden = np.ma.getmaskarray(obj)
     if obj.ndim == 3:
-        if affine is not None and spacing is not None:
-            raise InputError("give spacing or affine, not both")
-        aff = affine_from_spacing(spacing) if affine is None else np.asarray(affine, dtype=float)
-        return Volume(np.ma.filled(obj, 0), affine=aff, signed=signed, mask=~hidden, check_values=check_values)
+        return np.ma.filled(obj, 0), ~hidden, weights
     if obj.ndim == 2 and obj.shape[1] == 3:
         keep = ~hidden.any(axis=1)
         if not keep.any():
             raise InputError("every point of the masked array is masked: the object is empty")
-        w = None if weights is None else np.asarray(weights)[keep]
-        return PointSet(np.asarray(obj.data)[keep], w, signed=signed)
-    raise InputError(f"cannot interpret a masked array of shape {obj.shape}: expected a volume (I, J, K) or "
-                     "points (N, 3)")
+        return np.asarray(obj.data)[keep], None, None if weights is None else np.asarray(weights)[keep]
+    return np.asarray(obj.data), None, weights  # any other shape: refused below, as an array
 
 
 def _is_trimesh(obj: Any) -> bool:

@@ -336,11 +336,11 @@ def mesh_from_gifti(img: Any, *, mode: str = "auto", force: bool = False) -> Den
 GIFTI_RATIO = 100
 
 
-def _check_gifti(p: Path) -> None:
-    """Bound what a GIfTI file makes nibabel decode, before it does: the XML itself (``.gii.gz``: read in
+def _gifti_xml(p: Path) -> bytes:
+    """A GIfTI file's XML, bounded before nibabel decodes its arrays: the XML itself (``.gii.gz``: read in
     pieces, at most :data:`~invpose._files.MAX_TEXT_BYTES` decompressed), and each data array's
     declared size (at most :data:`~invpose._files.MAX_VOXELS` elements, and :data:`GIFTI_RATIO` times its
-    encoded payload)."""
+    encoded payload). The file is read once: nibabel parses these bytes."""
     import gzip
 
     from .._files import MAX_TEXT_BYTES
@@ -374,15 +374,15 @@ def _check_gifti(p: Path) -> None:
         if declared > max(1 << 20, GIFTI_RATIO * encoded):
             raise InputError(f"{p}: a GIfTI data array declares {declared} bytes but holds {encoded} encoded: "
                              "its dimensions do not match its data")
+    return xml
 
 
 def read_gifti(p: Path, *, mode: str, force: bool, **_: Any) -> Density:
-    """``.gii`` / ``.gii.gz`` through ``nibabel.load``: :func:`mesh_from_gifti` (bounded first by
-    :func:`_check_gifti`)."""
-    import nibabel
+    """``.gii`` / ``.gii.gz`` through nibabel: :func:`mesh_from_gifti` (the XML bounded first by
+    :func:`_gifti_xml`)."""
+    from nibabel.gifti import GiftiImage
 
-    _check_gifti(p)
-    return mesh_from_gifti(nibabel.load(p), mode=mode, force=force)
+    return mesh_from_gifti(GiftiImage.from_bytes(_gifti_xml(p)), mode=mode, force=force)
 
 
 def read_freesurfer(p: Path, *, mode: str, force: bool, **_: Any) -> Density:

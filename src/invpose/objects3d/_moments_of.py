@@ -20,7 +20,7 @@ import numpy as np
 from ..background import with_background
 from ..density import Density, MeasureOptions, Volume, as_density, density_kind, measure_options
 from ..errors import InputError
-from ..moments.geometric import centroid, moments_about_centroid, translate_moments
+from ..moments.geometric import _check_order, centroid, moments_about_centroid, translate_moments
 from ..moments.spherical import spherical_moment_set
 
 
@@ -92,18 +92,13 @@ def check_order(order: Any, who: str, keyword: str = "order") -> int:
     >>> check_order(np.int64(4), "align")
     4
     """
-    if isinstance(order, bool) or not isinstance(order, (int, np.integer)):
-        raise InputError(f"{keyword} must be an integer (the moment order), got {order!r}")
+    try:
+        order = _check_order(order)  # an integer from 0 to 64, as geometric_moments takes
+    except InputError:
+        raise InputError(f"{keyword} must be an integer from 3 to 64 (the moment order), got {order!r}") from None
     if order < 3:
         raise InputError(f"{who} {'needs' if who == 'align' else 'need'} moments of order >= 3")
-    if order > 64:
-        raise InputError(f"{keyword} must be at most 64, got {order}")
-    return int(order)
-
-
-def density_mode(d: Density) -> str:
-    """``"solid"``, ``"surface"`` (meshes), ``"points"`` or ``"volume"`` (:func:`invpose.density.density_kind`)."""
-    return density_kind(d)
+    return order
 
 
 def prepare_density(obj: Any, options: MeasureOptions | None = None, **measure: Any
@@ -231,12 +226,12 @@ def _border_is_background(vol: Volume) -> bool:
     """Whether the six faces of the grid look like background (their median far below the bright voxels).
 
     A scan cropped to its object has tissue on its border; a scan with a background ring has air."""
-    from ..background import subsample
+    from ..background import subsample, upper_percentile
 
     data = vol.data
     faces = [data[0], data[-1], data[:, 0], data[:, -1], data[:, :, 0], data[:, :, -1]]
     border = np.concatenate([np.asarray(f, dtype=float).ravel() for f in faces])
-    top = float(np.percentile(subsample(data), 99.5))
+    top = upper_percentile(subsample(data), 99.5)
     return not top > 0 or float(np.median(border)) < BORDER_RATIO * top
 
 

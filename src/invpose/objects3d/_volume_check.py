@@ -17,8 +17,9 @@ import numpy as np
 
 from ..density import Density, Volume
 from ..errors import InputError
+from ..rotations import angle_between
 from .overlap import overlap_iterated
-from .verify import DISTINCT_DEG, frame_candidates, image_samples, nmi_score, verify_alignment
+from .verify import DISTINCT_DEG, FOREGROUND, frame_candidates, image_samples, nmi_score, verify_alignment
 
 __all__ = ["verifiable", "support", "support_alignment", "checked_by_images", "intensity_from_starts"]
 
@@ -80,11 +81,11 @@ def checked_by_images(res: Any, a: Volume, b: Volume, infos: tuple[dict[str, Any
     chosen = res.verification or {}
     if check.overlap >= FULL_VIEW and not check.ambiguous:
         return replace(res, verification={**check.as_dict(), **chosen}), []
-    scored = [(nmi_score(samples, b, *Rt), Rt) for Rt in alts]
-    ranked = [Rt for _, Rt in sorted(scored, key=lambda s: -s[0][0])]
-    starts = [(res.rotation, res.translation)] + ranked[: OVERLAP_STARTS - 1]
+    scored = sorted(((nmi_score(samples, b, *Rt), Rt) for Rt in alts), key=lambda s: -s[0][0])
+    starts_scored = [((check.score, check.overlap), (res.rotation, res.translation))] + scored[: OVERLAP_STARTS - 1]
+    starts = [Rt for _, Rt in starts_scored]
     # the fields of view matter only where a start maps part of a's object outside b's grid
-    partial = [Rt for Rt in starts if nmi_score(samples, b, *Rt)[1] < FULL_VIEW]
+    partial = [Rt for (_, overlap), Rt in starts_scored if overlap < FULL_VIEW]
     if not partial:
         return replace(res, verification={**check.as_dict(), **chosen}, degenerate=True, reason=check.reason), starts
     # the iterations run on grids of at most OVERLAP_VOXELS voxels; a large pair's winner is finished on
@@ -133,9 +134,9 @@ def checked_by_images(res: Any, a: Volume, b: Volume, infos: tuple[dict[str, Any
     return out, []
 
 
-def _coarse(vol: Volume) -> Volume:
-    """``vol`` on every k-th voxel, so that it has at most about :data:`OVERLAP_VOXELS` (itself if small)."""
-    step = int(np.ceil((vol.data.size / OVERLAP_VOXELS) ** (1.0 / 3.0)))
+def _coarse(vol: Volume, max_voxels: int = OVERLAP_VOXELS) -> Volume:
+    """``vol`` on every k-th voxel, so that it has at most about ``max_voxels`` (itself if small)."""
+    step = int(np.ceil((vol.data.size / max_voxels) ** (1.0 / 3.0)))
     if step <= 1:
         return vol
     s = slice(None, None, step)
@@ -170,17 +171,13 @@ def support(vol: Volume) -> Volume:
     """
     from scipy import ndimage
 
-    data, aff = np.asarray(vol.data), vol.affine
-    mask = None if vol.mask is None else np.asarray(vol.mask, bool)
-    step = max(1, int(np.ceil((data.size / SUPPORT_VOXELS) ** (1.0 / 3.0))))
-    if step > 1:
-        data, aff = data[::step, ::step, ::step], aff @ np.diag([step, step, step, 1.0])
-        mask = None if mask is None else mask[::step, ::step, ::step]
-    level = vol.background if vol.background is not None else 0.01 * float(data.max())
+    grid = _coarse(vol, SUPPORT_VOXELS)
+    data = np.asarray(grid.data)
+    level = grid.background if grid.background is not None else FOREGROUND * float(data.max())
     inside = data > level
-    if mask is not None:
-        inside &= mask
-    return Volume(ndimage.binary_fill_holes(inside).astype(np.float32), aff, check_values=False)  # 0/1: no check
+    if grid.mask is not None:
+        inside &= np.asarray(grid.mask, bool)
+    return Volume(ndimage.binary_fill_holes(inside).astype(np.float32), grid.affine, check_values=False)  # 0/1
 
 
 def support_alignment(a: Volume, b: Volume, infos: tuple[dict[str, Any], dict[str, Any]], solve: Any, *,
@@ -265,7 +262,7 @@ def intensity_from_starts(res: Any, a: Volume, b: Volume, starts: list[tuple[np.
     """
     distinct: list[tuple[np.ndarray, np.ndarray]] = []
     for R, t in starts:
-        if all(_angle(R, Rd) > DISTINCT_DEG for Rd, _ in distinct):
+        if all(angle_between(R, Rd) > DISTINCT_DEG for Rd, _ in distinct):
             distinct.append((R, t))
     finishes = [finish(replace(res, rotation=R, translation=t, degenerate=False, reason=""))
                 for R, t in distinct[:INTENSITY_STARTS]]
@@ -282,7 +279,3 @@ def intensity_from_starts(res: Any, a: Volume, b: Volume, starts: list[tuple[np.
     if check.ambiguous:
         return replace(best, verification=info, method=method, degenerate=True, reason=check.reason)
     return replace(best, verification=info, method=method, degenerate=False, reason="")
-
-
-def _angle(R1: np.ndarray, R2: np.ndarray) -> float:
-    return float(np.degrees(np.arccos(np.clip((np.trace(R1.T @ R2) - 1.0) / 2.0, -1.0, 1.0))))

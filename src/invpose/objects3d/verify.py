@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from ..density import Volume
+from ..rotations import angle_between
 
 __all__ = ["Verification", "image_samples", "nmi_score", "frame_candidates", "verify_alignment"]
 
@@ -286,12 +287,6 @@ def frame_candidates(frame_a: np.ndarray, centre_a: np.ndarray, frame_b: np.ndar
     return out
 
 
-def _angle_deg(R1: np.ndarray, R2: np.ndarray) -> float:
-    if np.linalg.det(R1) * np.linalg.det(R2) < 0:
-        return 180.0
-    return float(np.degrees(np.arccos(np.clip((np.trace(R1.T @ R2) - 1.0) / 2.0, -1.0, 1.0))))
-
-
 def verify_alignment(a: Volume, b: Volume, R: np.ndarray, t: np.ndarray,
                      alternatives: list[tuple[np.ndarray, np.ndarray]],
                      samples: tuple[np.ndarray, np.ndarray] | None = None) -> Verification:
@@ -326,7 +321,7 @@ def verify_alignment(a: Volume, b: Volume, R: np.ndarray, t: np.ndarray,
     """
     samples = image_samples(a) if samples is None else samples
     score, overlap = nmi_score(samples, b, R, t)
-    scored = [(nmi_score(samples, b, Ra, ta)[0], _angle_deg(R, Ra)) for Ra, ta in alternatives]
+    scored = [(nmi_score(samples, b, Ra, ta)[0], angle_between(R, Ra)) for Ra, ta in alternatives]
     typical = float(np.median([score] + [s for s, _ in scored]))
     distinct = [(s, deg) for s, deg in scored if deg > DISTINCT_DEG]
     runner_up, runner_deg = max(distinct, default=(0.0, 0.0))
