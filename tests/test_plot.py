@@ -17,7 +17,9 @@ from invpose import datasets, io  # noqa: E402
 from invpose.retrieval.batch import BatchOptions, run_batch  # noqa: E402
 from invpose.errors import InputError  # noqa: E402
 from invpose.objects3d.invariants import compute_invariants  # noqa: E402
-from invpose.plot import plot_alignment, plot_distance_matrix, plot_invariants  # noqa: E402
+from invpose import align as invpose_align  # noqa: E402
+from invpose._qc import checkerboard  # noqa: E402
+from invpose.plot import alignment_planes, plot_alignment, plot_distance_matrix, plot_invariants  # noqa: E402
 from invpose.rotations import random_rotoreflection  # noqa: E402
 
 
@@ -37,16 +39,43 @@ def _red_only(img: np.ndarray) -> int:
     return int(np.count_nonzero((r > 90) & (g < 40) & (b < 40)))
 
 
+def _corr(x: np.ndarray, y: np.ndarray) -> float:
+    return float(np.corrcoef(x.ravel(), y.ravel())[0, 1])
+
+
 def test_alignment_of_volumes_overlaps_after(tmp_path):
     va = datasets.sample_volume(shape=(40, 40, 40))
     R = random_rotoreflection(np.random.default_rng(4))
     c = datasets.volume_center(va.shape)
     vb = datasets.rotoreflected_volume(va, R, c - R @ c + [2.0, -3.0, 1.0])
-    img = _rgb(plot_alignment(va, vb, tmp_path / "vol.png"))
-    h = img.shape[0] // 2
-    before, after = _red_only(img[:h]), _red_only(img[h:])
-    # before: a (red) and b (cyan) apart; after R a + t: they coincide (grey/white), little red alone
-    assert before > 500 and after < 0.1 * before
+    res = invpose_align(va, vb)
+    before = alignment_planes(va, vb, np.eye(3), np.zeros(3))
+    after = alignment_planes(va, vb, res.rotation, res.translation)
+    assert [p.name for p in after] == ["axial", "coronal", "sagittal"]
+    # b mapped onto a's planes: unrelated before the alignment, the same picture after it
+    assert max(_corr(p.fixed, p.moving) for p in before) < 0.8
+    assert min(_corr(p.fixed, p.moving) for p in after) > 0.97
+    assert after[0].labels == ("-x", "+x", "-y", "+y")  # an array has no anatomy
+    img = _rgb(plot_alignment(va, vb, tmp_path / "vol.png", alignment=res))
+    assert img.shape[:2] == (1500, 1200)  # 4 rows (checkerboard, edges; before, after) x 3 planes
+
+
+def test_volume_planes_of_a_scan_carry_anatomical_labels(tmp_path):
+    import nibabel
+
+    vol = datasets.sample_volume(shape=(24, 28, 20))
+    nibabel.save(nibabel.Nifti1Image(np.asarray(vol.data, np.float32), np.diag([2.0, 2.0, 2.0, 1.0])),
+                  tmp_path / "a.nii.gz")
+    scan = io.load(tmp_path / "a.nii.gz")
+    planes = {p.name: p for p in alignment_planes(scan, scan, np.eye(3), np.zeros(3))}
+    assert planes["axial"].labels == ("L", "R", "P", "A")
+    assert planes["coronal"].labels == ("L", "R", "I", "S")
+    assert planes["sagittal"].labels == ("P", "A", "I", "S")
+    assert np.allclose(planes["coronal"].fixed, planes["coronal"].moving)
+    # the checkerboard alternates the two images tile by tile
+    f, m = np.zeros((16, 16)), np.ones((16, 16))
+    board = checkerboard(f, m, tiles=4)
+    assert board[0, 0] == 0 and board[0, 4] == 1 and board[4, 4] == 0 and board.mean() == 0.5
 
 
 def test_alignment_of_meshes_and_frames(tmp_path):

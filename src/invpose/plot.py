@@ -2,8 +2,10 @@
 
 * :func:`plot_alignment`: objects ``a`` and ``b`` before and after ``x_b = R x_a + t``, with their
   normal frames (the pose axes ``R_pose e_k`` drawn from the centroid, length = rms radius). Meshes
-  and point sets as projections onto the world planes x-y, x-z, y-z; volumes as the three mid-slices
-  of ``b``'s grid, with ``a`` sampled on the same world planes (red: a, cyan: b, white: overlap);
+  and point sets as projections onto the world planes x-y, x-z, y-z. Two volumes get a quality-control
+  figure instead: in the axial, coronal and sagittal planes through the fixed scan ``a``, a checkerboard
+  of ``a`` and ``b`` mapped onto it, and ``a``'s edges over ``b``, before and after, labelled L/R, P/A,
+  I/S for scanner volumes (:func:`alignment_planes` gives the planes as arrays);
 * :func:`plot_invariants`: the classical norms ``|F_nl|`` by ``(n, l)`` and the complete invariant
   vector, coloured by ``(n, l)``;
 * :func:`plot_distance_matrix`: the invariant-distance matrix of a batch table.
@@ -22,8 +24,9 @@ import numpy as np
 
 from .density import Mesh, Volume, as_density
 from ._figures import new_figure, save_png
+from ._qc import Plane, alignment_planes, draw_volume_panels
 
-__all__ = ["plot_alignment", "plot_invariants", "plot_distance_matrix"]
+__all__ = ["plot_alignment", "alignment_planes", "Plane", "plot_invariants", "plot_distance_matrix"]
 
 _AXIS_COLOURS = ("#ff7f0e", "#bcbd22", "#1f77b4")  # normal frame e_1, e_2, e_3 (orange, olive, blue)
 _A, _B = "#d62728", "#17becf"  # object a (red), object b (cyan)
@@ -58,7 +61,11 @@ def _frame(pose: Any, radius: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 def plot_alignment(a: Any, b: Any, out: str | os.PathLike[str], alignment: Any = None, **opts: Any) -> Path:
-    """Objects ``a`` and ``b`` before and after the alignment ``x_b = R x_a + t``, with normal frames.
+    """Objects ``a`` and ``b`` before and after the alignment ``x_b = R x_a + t``.
+
+    Meshes and point sets: projections with the normal frames. Two volumes: checkerboards of the fixed
+    scan ``a`` and the moving scan ``b`` mapped onto ``a``'s axial, coronal and sagittal planes, and
+    ``a``'s edges (yellow) over ``b``, before and after the alignment (see :func:`alignment_planes`).
 
     Parameters
     ----------
@@ -95,10 +102,8 @@ def plot_alignment(a: Any, b: Any, out: str | os.PathLike[str], alignment: Any =
     dens_opts = {k: v for k, v in opts.items() if k in ("mode", "weights", "spacing", "affine", "signed", "force")}
     da, db = as_density(a, **dens_opts), as_density(b, **dens_opts)
     res = alignment if alignment is not None else align(da, db, **opts)
-    ra = object_moments(da, order=3, exact=bool(opts.get("exact", False))).radius
-    rb = object_moments(db, order=3, exact=bool(opts.get("exact", False))).radius
-    fig = new_figure(12, 8)
-    axes = fig.subplots(2, 3)
+    volumes = isinstance(db, Volume) and isinstance(da, Volume)
+    fig = new_figure(12, 15) if volumes else new_figure(12, 8)
     if res.degenerate:
         fig.suptitle(f"alignment undetermined: {res.reason}", fontsize=10)
     else:
@@ -107,12 +112,15 @@ def plot_alignment(a: Any, b: Any, out: str | os.PathLike[str], alignment: Any =
                      fontsize=10)
     R = np.eye(3) if res.degenerate else res.rotation
     t = np.zeros(3) if res.degenerate else res.translation
+    if volumes:
+        draw_volume_panels(fig, da, db, R, t)
+        return save_png(fig, out)
+    axes = fig.subplots(2, 3)
+    ra = object_moments(da, order=3, exact=bool(opts.get("exact", False))).radius
+    rb = object_moments(db, order=3, exact=bool(opts.get("exact", False))).radius
     fa, fb = _frame(res.pose_a, ra), _frame(res.pose_b, rb)
     fa_after = (R @ fa[0] + t, R @ fa[1])
-    if isinstance(db, Volume) and isinstance(da, Volume):
-        _volume_panels(axes, da, db, R, t, fa, fb, fa_after)
-    else:
-        _point_panels(axes, da, db, R, t, fa, fb, fa_after)
+    _point_panels(axes, da, db, R, t, fa, fb, fa_after)
     axes[0, 0].set_ylabel("before", fontsize=12)
     axes[1, 0].set_ylabel("after: R a + t", fontsize=12)
     return save_png(fig, out)
@@ -155,57 +163,6 @@ def _volume_points(vol: Volume, n: int = 6000) -> np.ndarray:
     keep = np.argsort(flat)[-min(n, flat.size):]
     idx = np.stack(np.unravel_index(keep, data.shape), axis=1).astype(float)
     return idx @ aff[:3, :3].T + aff[:3, 3]
-
-
-def _volume_panels(axes: Any, da: Volume, db: Volume, R: np.ndarray, t: np.ndarray, fa: Any, fb: Any,
-                   fa_after: Any) -> None:
-    from scipy import ndimage
-
-    A, affA = _preview(da)
-    B, affB = _preview(db)
-    inv_a, inv_b = np.linalg.inv(affA), np.linalg.inv(affB)
-
-    def to_b_index(x: np.ndarray) -> np.ndarray:
-        return inv_b[:3, :3] @ x + inv_b[:3, 3]
-
-    mid = [s // 2 for s in B.shape]
-    for col, axis in enumerate((2, 1, 0)):
-        plane = tuple(k for k in range(3) if k != axis)
-        grid = np.indices(tuple(B.shape[k] for k in plane)).reshape(2, -1).astype(float)
-        idx_b = np.zeros((3, grid.shape[1]))
-        idx_b[list(plane)] = grid
-        idx_b[axis] = mid[axis]
-        world = affB[:3, :3] @ idx_b + affB[:3, 3:]
-        slice_b = B[tuple(np.round(idx_b).astype(int))].reshape(B.shape[plane[0]], B.shape[plane[1]])
-        lims = _zoom(slice_b)
-        for row, (Rm, tm, frame_a) in enumerate(((np.eye(3), np.zeros(3), fa), (R, t, fa_after))):
-            x_a = Rm.T @ (world - tm[:, None])  # the point of a that lands at this world point
-            idx_a = inv_a[:3, :3] @ x_a + inv_a[:3, 3:]
-            slice_a = ndimage.map_coordinates(A, idx_a, order=1, cval=0.0).reshape(slice_b.shape)
-            scale = max(A.max(), B.max(), 1e-300)
-            rgb = np.stack([slice_a / scale, slice_b / scale, slice_b / scale], axis=-1).clip(0, 1) ** 0.6
-            ax = axes[row, col]
-            ax.imshow(np.transpose(rgb, (1, 0, 2)), origin="lower", interpolation="nearest")
-            _draw_frame(ax, frame_a[0], frame_a[1], plane, "solid", to_b_index)
-            _draw_frame(ax, fb[0], fb[1], plane, "dashed", to_b_index)
-            ax.set_xlim(*lims[0])
-            ax.set_ylim(*lims[1])
-            ax.set_title(f"b's mid-slice, index axis {axis} = {mid[axis]} (red a, cyan b)", fontsize=9)
-            ax.set_xlabel(f"index axis {plane[0]}")
-
-
-def _zoom(img: np.ndarray, frac: float = 0.02, pad: float = 0.35) -> list[tuple[float, float]]:
-    """Axis limits around where ``img`` exceeds ``frac`` of its maximum, padded by ``pad`` of the size."""
-    if not img.max() > 0:
-        return [(-0.5, s - 0.5) for s in img.shape]
-    lims = []
-    for ax in range(2):
-        nz = np.flatnonzero(img.max(axis=1 - ax) > frac * img.max())
-        lo, hi = nz[0], nz[-1]
-        half = max(hi - lo, 8) * (0.5 + pad)
-        mid = 0.5 * (lo + hi)
-        lims.append((max(-0.5, mid - half), min(img.shape[ax] - 0.5, mid + half)))
-    return lims
 
 
 # -------------------------------------------------------------------------------------- invariants
