@@ -44,8 +44,8 @@ def test_a_slab_is_either_aligned_or_reported_undetermined(head):
     res = invpose.align(a, slab)
     err = angle_between(res.rotation, R)
     assert res.degenerate or err < 3.0, (err, res.verification)
-    if res.degenerate:
-        assert "images do not" in res.reason
+    if res.degenerate:  # the images cannot tell, or the shared part (24% of a) fixes the pose too loosely
+        assert "images do not" in res.reason or "only to about" in res.reason, res.reason
 
 
 def test_mutual_information_survives_a_change_of_contrast(head):
@@ -69,3 +69,38 @@ def test_no_overlap_is_not_a_confirmation(head):
 def test_meshes_and_points_carry_no_image_verification():
     pts, _ = invpose.datasets.sample_points(n=300)
     assert invpose.align(pts, pts + 1.0).verification is None
+
+
+@pytest.mark.parametrize("deg", [20.0, 120.0, 170.0])
+def test_a_slab_of_sixty_percent_is_aligned_by_default(deg):
+    """The moved copy keeps the lower 60% of its grid in z: the frames of the slab and of the whole share
+    nothing, the part the slab saw gives the start (objects3d/_cut.py), and the default aligns it."""
+    blobs = sample_blobs("asymmetric", SHAPE, 1.0)
+    a = blobs.sample(SHAPE, np.eye(4), np.float64)
+    R = matrix_from_rotvec(np.radians(deg) * np.array([0.3, -0.5, 0.8]) / np.linalg.norm([0.3, -0.5, 0.8]))
+    c = volume_center(SHAPE)
+    t = c - R @ c + np.array([1.5, -1.0, 2.0])
+    b = rotoreflected_volume(blobs, R, t, SHAPE)
+    slab = Volume(np.ascontiguousarray(b.data[:, :, : int(0.6 * SHAPE[2])]), b.affine)
+    res = invpose.align(a, slab)
+    assert not res.degenerate, res.reason
+    assert angle_between(res.rotation, R) < 1.5
+    assert np.linalg.norm(res.rotation @ c + res.translation - (R @ c + t)) < 1.0  # voxels at the centre
+    assert "field-of-view" in res.method
+
+
+def test_the_cut_part_gives_a_start_near_the_truth():
+    from invpose.objects3d._cut import cut_candidates
+
+    blobs = sample_blobs("asymmetric", SHAPE, 1.0)
+    dens = blobs.sample(SHAPE, np.eye(4), np.float64).data
+    full = Volume((dens > 1e-3 * dens.max()).astype(np.float32))
+    R = np.eye(3)
+    for keep in (0.5, 0.6):
+        cut = Volume(np.ascontiguousarray(full.data[:, :, : int(keep * SHAPE[2])]))
+        cands = cut_candidates(full, cut)
+        assert cands and min(angle_between(Rc, R) for Rc, _ in cands) < 8.0
+        # the same with the roles swapped: the partial scan is a (the pose is inverted)
+        back = cut_candidates(cut, full)
+        assert min(angle_between(Rc, R) for Rc, _ in back) < 8.0
+    assert cut_candidates(full, full) == []  # nothing is cut

@@ -18,7 +18,8 @@ import numpy as np
 from ..density import Density, Volume
 from ..errors import InputError
 from ..rotations import angle_between
-from .overlap import overlap_iterated
+from ._cut import cut_candidates
+from .overlap import MAX_STEPS, overlap_iterated
 from .verify import DISTINCT_DEG, FOREGROUND, frame_candidates, image_samples, nmi_score, verify_alignment
 
 __all__ = ["verifiable", "support", "support_alignment", "checked_by_images", "intensity_from_starts"]
@@ -30,9 +31,13 @@ SUPPORT_VOXELS = 2_000_000
 
 #: The field-of-view iteration runs on grids of at most about this many voxels (every k-th voxel; a 2 mm
 #: head, 1.1 M voxels, keeps its grid).
-OVERLAP_VOXELS = 2_000_000
+OVERLAP_VOXELS = 400_000
 #: Steps on the full grids that finish a coarse field-of-view iteration.
 FINE_STEPS = 3
+#: Every start is first iterated this many steps; the :data:`CONTINUED` best (by the images) go on to
+#: :data:`~invpose.objects3d.overlap.MAX_STEPS`.
+PROBE_STEPS = 4
+CONTINUED = 2
 #: Starts of the intensity finish where the moments leave the pose open (each costs one registration).
 INTENSITY_STARTS = 3
 
@@ -47,6 +52,9 @@ def verifiable(da: Density, db: Density) -> bool:
 FULL_VIEW = 0.98
 #: Starts of the field-of-view iteration: the moment pose and the best-scoring frame permutations.
 OVERLAP_STARTS = 4
+#: Starts from the part a cut field of view saw (:func:`~invpose.objects3d._cut.cut_candidates`), best
+#: scoring first.
+CUT_STARTS = 3
 #: A field-of-view iteration with more than this (degrees) still to go has not settled: the shared part
 #: does not determine the pose (``--refine intensity`` can finish it).
 SETTLE_DEG = 3.0
@@ -82,7 +90,11 @@ def checked_by_images(res: Any, a: Volume, b: Volume, infos: tuple[dict[str, Any
     if check.overlap >= FULL_VIEW and not check.ambiguous:
         return replace(res, verification={**check.as_dict(), **chosen}), []
     scored = sorted(((nmi_score(samples, b, *Rt), Rt) for Rt in alts), key=lambda s: -s[0][0])
-    starts_scored = [((check.score, check.overlap), (res.rotation, res.translation))] + scored[: OVERLAP_STARTS - 1]
+    # where one field of view cuts the object (a slab), the part it saw gives starts the frames do not
+    cuts = sorted(((nmi_score(samples, b, *Rt), Rt) for Rt in cut_candidates(support(a), support(b))),
+                  key=lambda s: -s[0][0])
+    starts_scored = ([((check.score, check.overlap), (res.rotation, res.translation))] + cuts[:CUT_STARTS]
+                     + scored[: OVERLAP_STARTS - 1])
     starts = [Rt for _, Rt in starts_scored]
     # the fields of view matter only where a start maps part of a's object outside b's grid
     partial = [Rt for (_, overlap), Rt in starts_scored if overlap < FULL_VIEW]
@@ -91,26 +103,26 @@ def checked_by_images(res: Any, a: Volume, b: Volume, infos: tuple[dict[str, Any
     # the iterations run on grids of at most OVERLAP_VOXELS voxels; a large pair's winner is finished on
     # the full grids (a few steps from the coarse pose)
     ca, cb = _coarse(a), _coarse(b)
-    runs = []
-    for R0, t0 in partial:
+    def run(A: Volume, B: Volume, R0: np.ndarray, t0: np.ndarray, steps: int) -> Any:
         try:
-            runs.append(overlap_iterated(ca, infos[0], cb, infos[1], R0, t0, solve, order=order, exact=exact))
+            return overlap_iterated(A, infos[0], B, infos[1], R0, t0, solve, order=order, exact=exact,
+                                    max_steps=steps)
         except InputError:  # this start maps an object outside the other's field of view
-            continue
-    def rank(r: Any) -> tuple[bool, float]:  # settled runs first, then by how well the images agree
-        return not r.remaining_deg <= SETTLE_DEG, -nmi_score(samples, b, r.rotation, r.translation)[0]
+            return None
 
+    def score(r: Any) -> float:
+        return nmi_score(samples, b, r.rotation, r.translation)[0]
+
+    # a few steps from every start, then the ones the images prefer carried on (all on coarse grids)
+    runs = [r for r in (run(ca, cb, R0, t0, PROBE_STEPS) for R0, t0 in partial) if r is not None]
+    runs.sort(key=lambda r: -score(r))
+    runs = [run(ca, cb, r.rotation, r.translation, MAX_STEPS) or r for r in runs[:CONTINUED]] + runs[CONTINUED:]
+    runs.sort(key=lambda r: -score(r))  # the images choose; an iteration that did not settle is no answer
     if runs and (ca is not a or cb is not b):
-        runs.sort(key=rank)
-        try:
-            runs[0] = overlap_iterated(a, infos[0], b, infos[1], runs[0].rotation, runs[0].translation, solve,
-                                       order=order, exact=exact, max_steps=FINE_STEPS)
-        except InputError:
-            pass
+        runs[0] = run(a, b, runs[0].rotation, runs[0].translation, FINE_STEPS) or runs[0]
     if not runs:
         return replace(res, verification={**check.as_dict(), **chosen}, degenerate=True, reason=check.reason or (
             "the fields of view of the two scans do not overlap under any candidate pose")), starts
-    runs.sort(key=rank)  # an oscillating iteration is no answer
     best = runs[0]
     others = [(r.rotation, r.translation) for r in runs[1:]] + alts
     final = verify_alignment(a, b, best.rotation, best.translation, others, samples)
@@ -126,10 +138,16 @@ def checked_by_images(res: Any, a: Volume, b: Volume, infos: tuple[dict[str, Any
                       f"the scans cover different parts of the object: aligned on the part both fields of view "
                       f"see ({best.kept_a:.0%} of a, {best.kept_b:.0%} of b)",))
     ranked_runs = [(r.rotation, r.translation) for r in runs]
-    if final.ambiguous or not best.remaining_deg <= SETTLE_DEG:
-        reason = final.reason or (f"the field-of-view iteration did not settle (about {best.remaining_deg:.2g} deg "
-                                  "still to go): the part both scans see does not fix the pose by its moments; "
-                                  "--refine intensity (refine='intensity') may finish it")
+    if final.ambiguous or not best.remaining_deg <= SETTLE_DEG or not unc["rotation_deg"] <= SETTLE_DEG:
+        if final.reason:
+            reason = final.reason
+        elif not best.remaining_deg <= SETTLE_DEG:
+            reason = (f"the field-of-view iteration did not settle (about {best.remaining_deg:.2g} deg still to go): "
+                      "the part both scans see does not fix the pose by its moments")
+        else:
+            reason = (f"the part both scans see fixes the pose by its moments only to about {unc['rotation_deg']:.2g} "
+                      f"deg ({best.kept_a:.0%} of a's object inside b's field of view)")
+        reason += "; --refine intensity (refine='intensity') may finish it"
         return replace(out, degenerate=True, reason=reason), ranked_runs
     return out, []
 
