@@ -291,9 +291,19 @@ def intensity_from_starts(res: Any, a: Volume, b: Volume, starts: list[tuple[np.
     others = [(f.rotation, f.translation) for f in finishes[1:]]
     others += frame_candidates(pa.rotation, pa.translation, pb.rotation, pb.translation, allow_reflection)
     check = verify_alignment(a, b, best.rotation, best.translation, others)
-    info = {**check.as_dict(), "intensity_starts": len(finishes),
+    # finishes from other starts that land near the best one show how loosely the metric holds it
+    spread = [angle_between(f.rotation, best.rotation) for f in finishes[1:]]
+    spread = [d for d in spread if d < DISTINCT_DEG]
+    info = {**check.as_dict(), "intensity_starts": len(finishes), "spread_deg": max(spread, default=None),
             "field_of_view": (res.verification or {}).get("field_of_view")}
+    if spread:
+        best = replace(best, uncertainty={**best.uncertainty, "rotation_deg": max(
+            best.uncertainty.get("rotation_deg", 0.0), max(spread))})
     method = f"{best.method}({len(finishes)} starts)"
     if check.ambiguous:
         return replace(best, verification=info, method=method, degenerate=True, reason=check.reason)
+    loose = best.uncertainty.get("rotation_deg", 0.0)
+    if not loose <= SETTLE_DEG:  # the finish kept a pose that the images and the moments hold only loosely
+        return replace(best, verification=info, method=method, degenerate=True, reason=(
+            f"the intensity finish did not tighten the pose: it is fixed only to about {loose:.2g} deg"))
     return replace(best, verification=info, method=method, degenerate=False, reason="")
