@@ -35,8 +35,9 @@ Printed: per pair the rotation error (deg), the error at the object's centre (mm
 code; per method the successes (<= 2 deg and <= 2 mm), the wrong answers returned with exit 0, the
 median and max errors and the median wall time; then the issue's targets, met or not.
 
-Run: ``python benchmarks/bench_registration.py [--folder DIR] [--quick] [--no-sitk] [--ants-python PY]``
-(``--quick``: the 3 and 120 deg motions only, 20 pairs).
+Run: ``python benchmarks/bench_registration.py [--folder DIR] [--quick] [--no-sitk] [--ants-python PY]
+[--reuse-peers]`` (``--quick``: the 3 and 120 deg motions only, 20 pairs; ``--reuse-peers``: the peers'
+results and times from the last run in the same folder, invpose rerun; say so where you quote them).
 """
 
 from __future__ import annotations
@@ -321,6 +322,8 @@ def main() -> None:
     ap.add_argument("--no-sitk", action="store_true", help="leave SimpleITK out")
     ap.add_argument("--ants-python", default=None, help="a Python with antspyx (default: $INVPOSE_ANTS_PYTHON)")
     ap.add_argument("--kinds", default=None, help="comma-separated subset of " + ",".join(KINDS))
+    ap.add_argument("--reuse-peers", action="store_true",
+                    help="take the peers' results from an earlier run's cache (FOLDER/results.json); invpose is rerun")
     args = ap.parse_args()
     folder = args.folder or Path(tempfile.mkdtemp(prefix="invpose_reg_"))
     folder.mkdir(parents=True, exist_ok=True)
@@ -343,11 +346,20 @@ def main() -> None:
     print("| pair | " + " | ".join(methods) + " |")
     print("|---|" + "---|" * len(methods))
     tally: dict[str, list[tuple[Case, float, float, int, float]]] = {m: [] for m in methods}
+    cache_file = folder / "results.json"
+    cache = json.loads(cache_file.read_text()) if cache_file.exists() else {}
     for case in cases:
         cells = []
         for name, fn in methods.items():
+            key = f"{name}|{case.path_a.name}"
             try:
-                R, t, code, sec = fn(case)
+                if args.reuse_peers and "invpose" not in name and key in cache:
+                    R, t, code, sec = (np.array(cache[key]["R"]), np.array(cache[key]["t"]), cache[key]["code"],
+                                       cache[key]["sec"])
+                else:
+                    R, t, code, sec = fn(case)
+                    cache[key] = {"R": np.asarray(R).tolist(), "t": np.asarray(t).tolist(), "code": code, "sec": sec}
+                    cache_file.write_text(json.dumps(cache))
                 deg, mm = _errors(case, R, t)
             except Exception as exc:  # a method that fails on a pair is a failure, said in its cell
                 deg, mm, code, sec = np.inf, np.inf, 1, np.nan

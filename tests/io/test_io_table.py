@@ -59,6 +59,23 @@ def _dicom_dir(path: Path) -> None:
     write_dicom_series(sitk.GetImageFromArray(np.ascontiguousarray(VOL.astype(np.int16).T)), path)
 
 
+def _pcd(path: Path) -> None:
+    pytest.importorskip("pypcd4").PointCloud.from_xyz_points(PTS.astype(np.float32)).save(path)
+
+
+def _las(path: Path) -> None:
+    laspy = pytest.importorskip("laspy")
+    las = laspy.LasData(laspy.LasHeader(point_format=3, version="1.2"))  # scale 0.01: PTS exactly
+    las.x, las.y, las.z = PTS.T
+    las.write(path)
+
+
+def _e57(path: Path) -> None:
+    e57 = pytest.importorskip("pye57").E57(str(path), mode="w")
+    e57.write_scan_raw({"cartesianX": PTS[:, 0], "cartesianY": PTS[:, 1], "cartesianZ": PTS[:, 2]})
+    e57.close()
+
+
 #: key of a row -> (file name, writer): a tiny file of that format holding VOL, BOX, PTS or IMG.
 WRITERS = {
     ".nii": ("v.nii", lambda p: nib.save(nib.Nifti1Image(VOL, np.eye(4)), p)),
@@ -81,6 +98,10 @@ WRITERS = {
     "lh.pial, rh.white, ...": ("lh.pial", lambda p: nib.freesurfer.write_geometry(str(p), BOX.vertices, BOX.faces)),
     ".xyz": ("p.xyz", lambda p: np.savetxt(p, PTS)),
     ".csv": ("p.csv", lambda p: np.savetxt(p, PTS, delimiter=",", header="x,y,z", comments="")),
+    ".pcd": ("p.pcd", _pcd),
+    ".las": ("p.las", _las),
+    ".laz": ("p.laz", _las),
+    ".e57": ("p.e57", _e57),
 }
 IMAGE_WRITERS = {".tif": tifffile.imwrite, ".tiff": tifffile.imwrite}
 

@@ -242,7 +242,7 @@ def test_intensity_finish_needs_volumes_and_simpleitk(mesh_dir, monkeypatch):
     with pytest.raises(InputError, match="two volumes"):
         invpose.align(mesh, mesh, refine="intensity")
     with pytest.raises(InputError, match="refine must be"):
-        invpose.align(mesh, mesh, refine="icp")
+        invpose.align(mesh, mesh, refine="bogus")
     monkeypatch.setitem(sys.modules, "SimpleITK", None)  # import SimpleITK -> ImportError, as if not installed
     v = datasets.sample_volume(shape=(20, 20, 20))
     with pytest.raises(InputError, match=r"invpose\[medical\]"):

@@ -156,10 +156,11 @@ def test_bad_inputs_are_input_errors(pair):
 def test_missing_simpleitk_names_the_extra(pair, monkeypatch, tmp_path):
     monkeypatch.setitem(sys.modules, "SimpleITK", None)  # import SimpleITK -> ImportError
     a, b, r_true, t_true = pair[:4]
-    with pytest.raises(InputError, match=r"pip install invpose\[medical\]"):
+    with pytest.raises(InputError, match=r"pip install 'invpose\[medical\]'"):  # quoted: zsh globs [..]
         refine_intensity(a, b, r_true, t_true)
-    with pytest.raises(InputError, match=r"pip install invpose\[medical\]"):
-        save_transform(tmp_path / "t.tfm", r_true, t_true, lps=True)
+    # transform files need no SimpleITK any more (nitransforms, a core dependency): issue 23
+    out = save_transform(tmp_path / "t.tfm", r_true, t_true, lps=True)
+    assert out.read_text().splitlines()[2] == "Transform: AffineTransform_double_3_3"
 
 
 def _random_motion(seed: int, proper: bool = True):

@@ -1,7 +1,7 @@
 """The ``invpose`` command.
 
 Each topic registers its subcommands in a module of :mod:`invpose.cli` (``objects3d``,
-``camera``, ``eye``, ``calib``, ``batch``); this file only builds the parser, runs the chosen handler
+``camera``, ``eye``, ``calib``, ``batch``, ``transform``); this file only builds the parser, runs the chosen handler
 and turns its :class:`~invpose.cli._common.CommandResult` into output and an exit code:
 
 * exit codes (:mod:`invpose.cli._common`): 0 success; 1 internal error (a bug: one line,
@@ -23,13 +23,13 @@ import sys
 import warnings
 from collections.abc import Sequence
 
-from . import batch, calib, camera, eye, objects3d
+from . import batch, calib, camera, eye, objects3d, transform
 from ._common import EXIT_BAD_INPUT, EXIT_DEGENERATE, EXIT_INTERNAL, EXIT_OK, Parser, fail
 from ..errors import InputError, one_line
 
 #: Topic modules that register subcommands, in the order of ``invpose --help`` (imported plainly: a broken
 #: module is an error, not a missing command).
-COMMAND_MODULES = (objects3d, camera, eye, calib, batch)
+COMMAND_MODULES = (objects3d, camera, eye, calib, batch, transform)
 #: Subcommands that measure many objects in one process: they use the compiled kernels from the start.
 MANY_OBJECT_COMMANDS = ("batch", "search")
 

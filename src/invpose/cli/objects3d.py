@@ -45,14 +45,23 @@ def register(sub: Any) -> None:
                    help="a proper rotation only: the default, accepted for old scripts")
     from ..objects3d._methods import METHODS, method_help  # the one table of closed forms
     p.add_argument("--method", choices=("auto", *METHODS), default="auto", help=method_help())
-    p.add_argument("--refine", choices=("moments", "intensity", "none"), default=None,
-                   help="finish: moments (default; least squares over spherical moments), intensity (rigid "
-                        "Mattes mutual information with SimpleITK from the moment pose; volumes; extra [medical]), "
-                        "none")
+    p.add_argument("--refine", choices=("auto", "moments", "intensity", "icp", "none"), default=None,
+                   help="finish: auto (default: icp for point sets without weights, else moments), moments "
+                        "(least squares over spherical moments), intensity (rigid Mattes mutual information with "
+                        "SimpleITK from the moment pose; volumes; extra [medical]), icp (meshes and point sets: "
+                        "candidate poses checked by ICP and the trimmed surface distance; small_gicp from the extra "
+                        "[points], else a scipy loop), none")
     p.add_argument("--no-refine", action="store_true", help="same as --refine none")
     p.add_argument("--save-transform", metavar="OUT.tfm", default=None,
-                   help="write an ITK transform (.tfm/.txt; A fixed, B moving; LPS for NIfTI/DICOM) or FSL .mat "
-                        "(default: none written)")
+                   help="write the transform, A fixed, B moving: ITK .tfm/.txt/.h5 (LPS for NIfTI/DICOM), FSL .mat, "
+                        "AFNI .aff12.1D, FreeSurfer .lta, X5 .x5 (docs/interop.md; default: none written)")
+    p.add_argument("--transform-format", default=None, choices=("itk", "ants", "fsl", "afni", "lta", "x5"),
+                   help="format of --save-transform and --init (default: from the suffix; .mat is FSL unless itk or "
+                        "ants: ITK's binary .mat)")
+    p.add_argument("--init", metavar="T", default=None,
+                   help="start pose from a transform file (any format above; A its reference, B its moving image): "
+                        "with --refine intensity one more start of the finish, the images choose; the result's "
+                        "distance from it is reported (default: none)")
     p.add_argument("--resample", metavar="OUT.nii.gz", default=None,
                    help="write B resampled into A's grid (two volumes; default: none written)")
     p.add_argument("--sample", choices=("asymmetric", "isotropic"), default="asymmetric",
@@ -149,13 +158,18 @@ def _align(args: argparse.Namespace) -> CommandResult:
         a, b = (_load(f, args) for f in args.files)
     else:
         raise InputError("align takes two files A B, or none for the built-in demo")
-    refine = "none" if args.no_refine else (args.refine or "moments")
+    refine = "none" if args.no_refine else (args.refine or "auto")
     if args.no_refine and args.refine not in (None, "none"):
         raise InputError(f"--no-refine contradicts --refine {args.refine}")
     for flag, out in (("--save-transform", args.save_transform), ("--resample", args.resample), ("--plot", args.plot)):
         if out:
             _check_output_path(out, args.files, flag)
-    res = align(a, b, method=args.method, allow_reflection=args.allow_reflection, refine=refine,
+    init = None
+    if args.init:
+        from ..io._transforms import read_transform
+
+        init = read_transform(args.init, format=args.transform_format, reference=_grid(a), moving=_grid(b))
+    res = align(a, b, method=args.method, allow_reflection=args.allow_reflection, refine=refine, init=init,
                 **_density_kwargs(args, pair=True), **_opts(args))
     payload = _alignment_payload(res, a, b)
     lines = []
@@ -277,13 +291,16 @@ def _write_outputs(args: argparse.Namespace, res: Any, a: Any, b: Any, payload: 
     """--save-transform and --resample."""
     lines = []
     if args.save_transform:
+        from ..io._transforms import transform_format
         from ..objects3d.intensity import save_transform
 
         lps = _units(a) == "mm" and hasattr(a, "affine")
-        save_transform(args.save_transform, res.rotation, res.translation, lps=lps, fixed=a, moving=b,
-                       inputs=list(args.files))
+        fmt = transform_format(args.save_transform, args.transform_format)
+        save_transform(args.save_transform, res.rotation, res.translation, lps=lps, fixed=_grid(a), moving=_grid(b),
+                       inputs=list(args.files), format=args.transform_format)
         payload["transform_file"] = args.save_transform
-        lines.append(f"transform: {args.save_transform}" + (" (ITK, LPS)" if lps else " (ITK)"))
+        label = ("ITK, LPS" if lps else "ITK") if fmt == "itk" else fmt.upper()
+        lines.append(f"transform: {args.save_transform} ({label})")
     if args.resample:
         from ..density import Volume
         from ..objects3d.intensity import resample_into, write_nifti
@@ -295,6 +312,14 @@ def _write_outputs(args: argparse.Namespace, res: Any, a: Any, b: Any, payload: 
         payload["resampled_file"] = args.resample
         lines.append(f"B resampled into A's grid: {args.resample}")
     return lines
+
+
+def _grid(obj: Any) -> Any:
+    """A volume's grid for the transform formats (None for meshes and point sets)."""
+    from ..density import Volume
+    from ..io._transforms import Grid
+
+    return Grid.of(obj) if isinstance(obj, Volume) else None
 
 
 def _check_output_path(out: str, inputs: list[str], flag: str = "--plot") -> None:

@@ -6,7 +6,8 @@ kind of object it holds, its eager reader, its lazy reader (or None) and a one-l
 :func:`load`, :func:`load_image`, :func:`is_object_path`, ``invpose batch`` and the CLI help
 (:func:`supported_formats`) all read it; the readers live in the private modules ``_medical``
 (NIfTI/MGH, DICOM, ITK, GIfTI, FreeSurfer), ``_array`` (``.npy``, ``.npz``, TIFF), ``_mesh``
-(trimesh), ``_text`` (``.xyz``, ``.csv``), ``_image`` (2-D images) and ``_lazy`` (dask). A new
+(trimesh), ``_text`` (``.xyz``, ``.csv``), ``_points`` (``.pcd``, ``.las``/``.laz``, ``.e57``: the
+``[points]`` extra), ``_image`` (2-D images) and ``_lazy`` (dask). A new
 format is one reader function and one row here. World coordinates of each format: ``docs/io.md``.
 
 NIfTI, DICOM and TIFF volumes are scanner images (``Volume.scan``: background model on by default);
@@ -27,17 +28,19 @@ from typing import Any
 
 import numpy as np
 
-from . import _array, _image, _lazy, _medical, _memory, _mesh, _text
+from . import _array, _image, _lazy, _medical, _memory, _mesh, _points, _text
 from ._array import npy_header
 from .._files import existing_input as _existing
 from ._base import Reader, reading, tiff_affine
 from ._detached import check_named_files
+from ._transforms import TRANSFORM_FORMATS, read_transform, transform_difference, write_transform
 from ..density import Density, Mesh, PointSet, Volume
 from ..errors import InputError
 
 __all__ = ["load", "load_image", "as_object", "units_of", "is_object_path", "mask_array", "npy_header", "tiff_affine",
            "Reader", "READERS", "reader_for", "supported_formats", "VOLUME_SUFFIXES", "MESH_SUFFIXES",
-           "SURFACE_SUFFIXES", "POINT_SUFFIXES", "IMAGE_SUFFIXES", "OBJECT_SUFFIXES", "FORMATS", "LAZY_BYTES"]
+           "SURFACE_SUFFIXES", "POINT_SUFFIXES", "IMAGE_SUFFIXES", "OBJECT_SUFFIXES", "FORMATS", "LAZY_BYTES",
+           "read_transform", "write_transform", "transform_difference", "TRANSFORM_FORMATS"]
 
 _NIB, _ITK = _medical.read_nibabel_volume, _medical.read_itk_file
 #: The file formats, one row each (see :class:`Reader`); the order is the help's.
@@ -70,6 +73,11 @@ READERS: tuple[Reader, ...] = (
            "a FreeSurfer surface (nibabel), by name or format='freesurfer', mm", by="name"),
     Reader(".xyz", "points", _text.read_xyz, None, "text rows x y z [w]"),
     Reader(".csv", "points", _text.read_csv, None, "CSV rows x,y,z[,w] (header optional)"),
+    Reader(".pcd", "points", _points.read_pcd, None, "PCL/Open3D point cloud: ascii, binary, binary_compressed "
+           "(pypcd4, [points])"),
+    Reader(".las", "points", _points.read_las, None, "LAS lidar points, scale and offset applied (laspy, [points])"),
+    Reader(".laz", "points", _points.read_las, None, "compressed LAS (laspy + lazrs, [points])"),
+    Reader(".e57", "points", _points.read_e57, None, "ASTM E57 scans, each scan's pose applied (pye57, [points])"),
     Reader(".png", "image", _image.read_image, None, "PNG image"),
     Reader(".jpg", "image", _image.read_image, None, "JPEG image"),
     Reader(".jpeg", "image", _image.read_image, None, "JPEG image"),
@@ -115,6 +123,10 @@ def supported_formats(*kinds: str) -> str:
     >>> print(supported_formats("points"))
       .xyz                      points   text rows x y z [w]
       .csv                      points   CSV rows x,y,z[,w] (header optional)
+      .pcd                      points   PCL/Open3D point cloud: ascii, binary, binary_compressed (pypcd4, [points])
+      .las                      points   LAS lidar points, scale and offset applied (laspy, [points])
+      .laz                      points   compressed LAS (laspy + lazrs, [points])
+      .e57                      points   ASTM E57 scans, each scan's pose applied (pye57, [points])
     """
     kinds = kinds or ("volume", "mesh", "surface", "points")
     return "\n".join(f"  {r.key:<25} {r.kind:<8} {r.description}" for r in READERS if r.kind in kinds)
@@ -397,7 +409,7 @@ def as_object(
 
     Parameters
     ----------
-    obj : path, nibabel image, SimpleITK image, trimesh mesh, array, or density
+    obj : path, nibabel image, SimpleITK image, trimesh mesh or Scene, Open3D geometry, array, or density
         * ``str`` / ``os.PathLike``: :func:`load` (``mode``, ``spacing``, ``force``, ``signed``, ``format``).
         * ``nibabel`` spatial image (``Nifti1Image``, ``Nifti2Image``, ``MGHImage``, ...): its data and
           ``affine`` (RAS mm), a scanner volume (``scan=True``); a ``GiftiImage``: its surface (Mesh in mm).
@@ -406,6 +418,11 @@ def as_object(
         * trimesh ``Trimesh`` / ``PointCloud``, ndarray or dask volume (I, J, K), points (N, 3), (N, 4)
           ``x, y, z, w`` rows, or an invpose density: :func:`invpose.density.as_density` (``spacing`` or
           ``affine`` for arrays, ``weights`` for points). Arrays are computed data (``scan=False``).
+        * trimesh ``Scene``: its meshes concatenated with each node's transform applied (a Mesh), or its
+          point clouds' transformed vertices (a PointSet); a scene holding both is an error.
+        * Open3D ``PointCloud`` (its points; ``weights`` accepted) or ``TriangleMesh`` (a Mesh of its
+          vertices and triangles, ``mode`` as for mesh files), legacy or ``open3d.t.geometry``;
+          recognized by module and class name, open3d is never imported. Other Open3D types: an error.
     mode, spacing, affine, weights, signed, force
         As :func:`invpose.density.as_density` / :func:`load`; each only where it applies.
     format : str, optional

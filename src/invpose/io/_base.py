@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import contextlib
+import os
+import sys
+import tempfile
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -135,3 +138,40 @@ def reading(path: Path, what: str) -> Iterator[None]:
     except Exception as exc:  # third-party readers raise anything on a damaged file
         detail = one_line(exc) or type(exc).__name__
         raise InputError(f"{path}: cannot read as {what} ({detail[:200]})") from None
+
+
+@contextlib.contextmanager
+def native_stderr() -> Iterator[list[str]]:
+    """Hold what native code (ITK's MetaIO, NRRD and GDCM readers, ITK's output window) writes straight to
+    file descriptor 2 while the block runs, out of reach of ``sys.stderr``: when the block raises it is
+    not shown (the caller may put it into its one-line error: the list yielded holds it then), otherwise
+    it is written out after the block.
+
+    Examples
+    --------
+    >>> with native_stderr() as held:
+    ...     _ = os.write(2, b"")
+    >>> held
+    ['']
+    """
+    held: list[str] = []
+    try:
+        sys.stderr.flush()
+        saved = os.dup(2)
+    except (OSError, ValueError, AttributeError):  # no descriptor 2 (an embedding host): nothing to hold
+        yield held
+        return
+    ok = False
+    with tempfile.TemporaryFile() as buf:
+        os.dup2(buf.fileno(), 2)
+        try:
+            yield held
+            ok = True
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            buf.seek(0)
+            data = buf.read(1 << 16)
+            held.append(data.decode("utf-8", "replace"))
+            if ok and data:
+                os.write(2, data)

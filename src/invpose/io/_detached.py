@@ -58,6 +58,8 @@ def check_named_files(path: Path) -> None:
 def _check_companion(header: Path, data_name: str) -> None:
     if "%" in data_name:
         raise InputError(f"{header}: names its data by a pattern ({data_name!r}); give the files' names")
+    if "\0" in data_name:
+        raise InputError(f"{header}: names a data file with a NUL byte in its name ({data_name!r})")
     target = Path(data_name)
     target = target if target.is_absolute() else header.parent / target
     folder, resolved = header.parent.resolve(), target.resolve()

@@ -6,8 +6,9 @@
   Canterakis (1995), eq. (25) to eq. (32))
 * :func:`invariants` -> :class:`Invariants`, :func:`invariant_distance`
   (:mod:`~invpose.objects3d.invariants`, Canterakis (1995), Sec. 6: the normal form's moments by eq. (24))
-* :func:`align` -> :class:`Alignment` (:mod:`~invpose.objects3d.align`), refined in the moments
-  (:mod:`~invpose.objects3d.refine`) and optionally by intensity (:mod:`~invpose.objects3d.intensity`,
+* :func:`align` (:mod:`~invpose.objects3d.align`) -> :class:`Alignment`
+  (:mod:`~invpose.objects3d.alignment`), refined in the moments (:mod:`~invpose.objects3d.refine`) and
+  optionally by intensity (:mod:`~invpose.objects3d.intensity`,
   SimpleITK, imported on first use)
 * :func:`object_moments` -> :class:`ObjectMoments`: the moments every step above starts from
 """

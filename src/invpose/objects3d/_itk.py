@@ -1,5 +1,8 @@
 """SimpleITK plumbing for the intensity finish: the lazy import, Volume -> image, rigid <-> 4x4.
 
+Transform files (ITK, FSL, AFNI, LTA, X5) are not written here: :mod:`invpose.io._transforms` writes them
+through nitransforms, without SimpleITK.
+
 Private: :mod:`invpose.objects3d.intensity` holds the public names. SimpleITK is the ``[medical]``
 extra and is imported only when one of these functions runs.
 
@@ -24,7 +27,7 @@ import numpy as np
 from ..density import Volume
 from ..errors import InputError
 
-MEDICAL_HINT = "pip install invpose[medical]"
+MEDICAL_HINT = "pip install 'invpose[medical]'"  # quoted: zsh expands an unquoted [medical]
 
 
 def require_sitk() -> ModuleType:
@@ -32,7 +35,7 @@ def require_sitk() -> ModuleType:
     try:
         import SimpleITK as sitk
     except ImportError:
-        raise InputError(f"the intensity finish and ITK transforms need SimpleITK: {MEDICAL_HINT}") from None
+        raise InputError(f"the intensity finish needs SimpleITK: {MEDICAL_HINT}") from None
     return sitk
 
 
@@ -117,35 +120,3 @@ def motion_of(tx: Any) -> tuple[np.ndarray, np.ndarray]:
     a = np.array(tx.GetMatrix(), dtype=float).reshape(3, 3)
     c = np.array(tx.GetCenter(), dtype=float)
     return a, a @ -c + c + np.array(tx.GetTranslation(), dtype=float)
-
-
-def voxel_to_fsl(affine: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
-    """FSL's "scaled voxel" coordinates of a grid: 4x4 voxel index -> FSL coordinates.
-
-    ``diag(pixdim)`` with the x axis flipped, ``x -> (n_x - 1) pixdim_x - x``, when the affine's
-    determinant is positive (FSL's "neurological" storage); pixdim = the affine's column norms
-    (what nibabel writes into the header). The definition of fslpy's ``Nifti.getAffine('voxel',
-    'fsl')`` (``fsl/data/image.py``), which ``tests/objects3d/test_intensity.py`` compares with.
-    """
-    lin = np.asarray(affine, dtype=float)[:3, :3]
-    pixdim = np.linalg.norm(lin, axis=0)
-    m = np.diag([*pixdim, 1.0])
-    if np.linalg.det(lin) > 0:
-        m[0, 0] = -pixdim[0]
-        m[0, 3] = (shape[0] - 1) * pixdim[0]
-    return m
-
-
-def flirt_matrix(world_src_to_ref: np.ndarray, src: Volume, ref: Volume) -> np.ndarray:
-    """FSL FLIRT's 4x4 matrix from a world map ``x_ref = W x_src``: FSL coords of src -> of ref.
-
-    ``M = V_ref A_ref^-1 W A_src V_src^-1`` with ``A`` the affines and ``V`` :func:`voxel_to_fsl`
-    (fslpy's ``toFlirt(W, src, ref, 'world', 'world')``).
-    """
-    return (
-        voxel_to_fsl(ref.affine, ref.shape)
-        @ np.linalg.inv(ref.affine)
-        @ world_src_to_ref
-        @ src.affine
-        @ np.linalg.inv(voxel_to_fsl(src.affine, src.shape))
-    )

@@ -218,8 +218,12 @@ def measured_density(d: Density, info: dict[str, Any], opts: MeasureOptions) -> 
 MIN_KEPT = 0.005
 
 #: The border of a scan's grid is background-like where its median is below this fraction of the scan's
-#: 99.5th percentile (air and noise around a head, not tissue cut by the field of view).
+#: bright voxels, i.e. air and noise around a head, not tissue cut by the field of view. The bright
+#: voxels: the :data:`BRIGHT_VOXELS`-th brightest (at least 0.01% of the grid), inside the object even
+#: where the object is 0.5% of the grid (the 99.5th percentile fell into the noise there, and a small
+#: object in a noisy field was taken for one that fills it), and above a few hot voxels.
 BORDER_RATIO = 0.2
+BRIGHT_VOXELS = 64
 
 
 def _border_is_background(vol: Volume) -> bool:
@@ -231,7 +235,9 @@ def _border_is_background(vol: Volume) -> bool:
     data = vol.data
     faces = [data[0], data[-1], data[:, 0], data[:, -1], data[:, :, 0], data[:, :, -1]]
     border = np.concatenate([np.asarray(f, dtype=float).ravel() for f in faces])
-    top = upper_percentile(subsample(data), 99.5)
+    sample = subsample(data)
+    k = max(BRIGHT_VOXELS, 1e-4 * sample.size)
+    top = upper_percentile(sample, max(50.0, 100.0 * (1.0 - k / max(sample.size, 1))))
     return not top > 0 or float(np.median(border)) < BORDER_RATIO * top
 
 

@@ -81,10 +81,11 @@ def checked_by_images(res: Any, a: Volume, b: Volume, infos: tuple[dict[str, Any
     first; empty otherwise).
     """
     samples = image_samples(a)
+    extra: list[Pose3] = []
     if a.scan and b.scan:  # scanner images: their contrast may differ
-        res = _with_support_choice(res, a, b, infos, solve, order, exact, samples)
+        res, extra = _with_support_choice(res, a, b, infos, solve, order, exact, samples, allow_reflection)
     pa, pb = res.pose_a, res.pose_b
-    alts = frame_candidates(pa.rotation, pa.translation, pb.rotation, pb.translation, allow_reflection)
+    alts = frame_candidates(pa.rotation, pa.translation, pb.rotation, pb.translation, allow_reflection) + extra
     check = verify_alignment(a, b, res.rotation, res.translation, alts, samples)
     chosen = res.verification or {}
     if check.overlap >= FULL_VIEW and not check.ambiguous:
@@ -189,9 +190,15 @@ def support(vol: Volume) -> Volume:
     """
     from scipy import ndimage
 
+    from ..background import noise_level, subsample
+
     grid = _coarse(vol, SUPPORT_VOXELS)
     data = np.asarray(grid.data)
     level = grid.background if grid.background is not None else FOREGROUND * float(data.max())
+    if grid.background is not None and vol.scan:
+        # the outline of the object, whatever its contrast: the noise ceiling where it is lower than the
+        # model's level (Otsu's split falls inside the tissue of a T2-weighted scan)
+        level = min(level, noise_level(subsample(data)))
     inside = data > level
     if grid.mask is not None:
         inside &= np.asarray(grid.mask, bool)
@@ -219,6 +226,12 @@ def support_alignment(a: Volume, b: Volume, infos: tuple[dict[str, Any], dict[st
     -------
     Alignment or None
     """
+    moms = _support_moments(a, b, infos, order, exact)
+    return None if moms is None else solve(*moms)
+
+
+def _support_moments(a: Volume, b: Volume, infos: tuple[dict[str, Any], dict[str, Any]], order: int,
+                     exact: bool) -> list[Any] | None:
     from ..moments.geometric import moments_about_centroid
     from ._moments_of import _from_central
 
@@ -229,28 +242,71 @@ def support_alignment(a: Volume, b: Volume, infos: tuple[dict[str, Any], dict[st
             return None
         Mc, c = moments_about_centroid(s, order, exact=exact)
         moms.append(_from_central(Mc, c, info))
-    return solve(*moms)
+    return moms
+
+
+def _covariance_frame(m: Any) -> np.ndarray:
+    """The principal axes (columns, a proper frame) of an object's second-order central moments."""
+    from .principal import _covariance_from_moments
+
+    V = np.linalg.eigh(_covariance_from_moments(m.central))[1]
+    return V if np.linalg.det(V) > 0 else V * np.array([1.0, 1.0, -1.0])
+
+
+def _best_support_frame(ma: Any, mb: Any, frames: list[Pose3], samples: tuple[np.ndarray, np.ndarray], b: Volume,
+                        to_beat: float) -> tuple[np.ndarray, np.ndarray, float] | None:
+    """The signed permutation of the supports' axes that the images score highest, where it beats
+    ``to_beat``: ``(R, t, sigma_deg)``, ``sigma_deg`` the supports' moment fit's uncertainty there.
+
+    A symmetric outline (an ellipsoidal head) leaves the supports' own moment fit to choose between
+    twins by noise; the images choose instead. The axes are kept as they are: a refinement by the
+    supports' moments of orders 2 and 3 moved them no closer (the third order of a symmetric outline
+    is noise)."""
+    from .refine import MomentMismatch
+
+    scored = sorted(((nmi_score(samples, b, R, t)[0], R) for R, t in frames), key=lambda s: -s[0])
+    if not scored or not scored[0][0] > to_beat:
+        return None
+    R = scored[0][1]
+    order = min(ma.order, mb.order)
+    fit = MomentMismatch(ma.spherical, mb.spherical, {n: ma.scale(n) for n in range(order + 1)},
+                         {n: mb.scale(n) for n in range(order + 1)}, (2, 3))
+    return R, mb.centroid - R @ ma.centroid, float(fit.refine(R).sigma_deg)
 
 
 def _with_support_choice(res: Any, a: Volume, b: Volume, infos: tuple[dict[str, Any], dict[str, Any]], solve: Any,
-                         order: int, exact: bool, samples: tuple[np.ndarray, np.ndarray]) -> Any:
-    """``res`` or the support alignment, whichever the images prefer (recorded in ``verification``)."""
+                         order: int, exact: bool, samples: tuple[np.ndarray, np.ndarray],
+                         allow_reflection: bool) -> tuple[Any, list[Pose3]]:
+    """``res`` or the support alignment, whichever the images prefer (recorded in ``verification``), and
+    more candidates for the images to check: the one not chosen and the signed permutations of the
+    supports' principal axes (a symmetric outline leaves the supports' moment pose arbitrary, and a
+    change of contrast turns the intensity frames: the truth may be near neither pose)."""
     try:
-        alt = support_alignment(a, b, infos, solve, order=order, exact=exact)
+        moms = _support_moments(a, b, infos, order, exact)
+        alt = None if moms is None else solve(*moms)
     except InputError:  # a support without extent
-        alt = None
+        moms, alt = None, None
+    if moms is None:
+        return res, []
+    ma, mb = moms
+    extra = frame_candidates(_covariance_frame(ma), ma.centroid, _covariance_frame(mb), mb.centroid, allow_reflection)
+    s_int = nmi_score(samples, b, res.rotation, res.translation)[0]
+    framed = _best_support_frame(ma, mb, extra, samples, b, s_int)
+    if framed is not None:  # the images prefer a signed permutation of the supports' axes: refined from it
+        alt = replace(res if alt is None or not np.all(np.isfinite(alt.rotation)) else alt, rotation=framed[0],
+                      translation=framed[1], uncertainty={**res.uncertainty, "rotation_deg": framed[2]},
+                      method=f"{res.method}+support-axes")
     if alt is None or not np.all(np.isfinite(alt.rotation)):
-        return res
+        return res, extra
     # a symmetric support (a brain mask is nearly mirror symmetric) leaves its moment fit ambiguous: the
     # intensities decide here, and the verification after this decides whether the images confirm it
-    s_int = nmi_score(samples, b, res.rotation, res.translation)[0]
     s_sup = nmi_score(samples, b, alt.rotation, alt.translation)[0]
     choice = {"density": "support" if s_sup > s_int else "intensity", "intensity_score": float(s_int),
               "support_score": float(s_sup)}
     if s_sup <= s_int:
-        return replace(res, verification=choice)
+        return replace(res, verification=choice), [(alt.rotation, alt.translation)] + extra
     return replace(alt, inputs=res.inputs, method=f"{alt.method}+support", verification=choice, degenerate=False,
-                   reason="")
+                   reason=""), [(res.rotation, res.translation)] + extra
 
 
 def intensity_from_starts(res: Any, a: Volume, b: Volume, starts: list[tuple[np.ndarray, np.ndarray]],

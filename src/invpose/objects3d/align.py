@@ -8,10 +8,12 @@ Steps (each its own function):
    conditioned for, :func:`~invpose.objects3d._methods.choose_method`), ``R0 = R_b R_a^T``, plus the
    candidates of every method in :data:`~invpose.objects3d._methods.METHODS`
    (:mod:`~invpose.objects3d._hypotheses`).
-3. ``refine="moments"`` (default): scale-free, consistency-weighted least squares over the spherical
-   moments of orders 2 and 3, moved by the action of Canterakis (1995), eq. (23)
-   (:mod:`~invpose.objects3d.refine`); ``"intensity"`` adds a rigid
-   mutual-information finish with SimpleITK (:mod:`~invpose.objects3d.intensity`); ``"none"``.
+3. ``refine="moments"`` (the default but for point sets, see ``"auto"``): scale-free,
+   consistency-weighted least squares over the spherical moments of orders 2 and 3, moved by the
+   action of Canterakis (1995), eq. (23) (:mod:`~invpose.objects3d.refine`); ``"intensity"`` adds a rigid
+   mutual-information finish with SimpleITK (:mod:`~invpose.objects3d.intensity`); ``"icp"``
+   (meshes, point sets; the default for point sets without weights) candidate poses checked by ICP
+   and the trimmed surface distance (:mod:`~invpose.objects3d._clouds`); ``"none"``.
 4. ``t = c_b - R c_a`` from the centroids; an uncertainty from the residual and its conditioning.
 
 Rigid by default (a patient is never mirrored by a scanner): ``det(R) = +1`` unless
@@ -20,7 +22,6 @@ Rigid by default (a patient is never mirrored by a scanner): ``det(R) = +1`` unl
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -34,8 +35,10 @@ from ._hypotheses import best_hypothesis, by_parity, candidates
 from .invariants import distance_between, invariants_from_moments
 from ._moments_of import ObjectMoments, _from_central, check_order, measured_density, read_density
 from ._methods import Hypothesis, check_method, choose_method, fallback_order
-from .pose import Method, Pose, pose_from_moments
+from .pose import Method, pose_from_moments
 from .refine import MomentMismatch
+from ._init import grids_of, init_pose, with_init
+from .alignment import Alignment
 from ._volume_check import checked_by_images, intensity_from_starts, verifiable
 
 #: Residual ratio (best / best distinct alternative) above which align warns, and above which it
@@ -60,81 +63,7 @@ MIRROR_GATE = 20.0
 #: pairs of benchmarks/bench_real.py; see docs/objects3d.md).
 UNCERTAINTY_GAIN = 1.0
 TRANSLATION_GAIN = 0.65
-REFINE_METHODS = ("moments", "intensity", "none")
-
-
-@dataclass(frozen=True)
-class Alignment:
-    """The rigid motion (possibly with reflection) that carries object a onto object b.
-
-    Attributes
-    ----------
-    rotation : ndarray of shape (3, 3)
-        Orthogonal ``R``; ``det(R) = -1`` only with ``allow_reflection=True``.
-    translation : ndarray of shape (3,)
-        ``t`` in world units: ``x_b = R @ x_a + t``.
-    reflection : bool
-    conditioning : float
-        The smaller of the two poses' conditioning numbers.
-    degenerate : bool
-    reason : str
-    method : str
-        Closed form used, ``"+refined"`` when refined by moments, ``"+intensity"`` after the MI finish.
-    invariant_distance : float
-        Distance of the scale-invariant invariants (order 4; O(3) with ``allow_reflection``, else
-        SO(3)): near 0 for congruent copies.
-    residual : float
-        Relative residual of the fitted spherical moments after the alignment.
-    refinement_deg : float
-        How far the moment refinement moved the closed-form rotation, in degrees.
-    warnings : tuple of str
-    pose_a, pose_b : Pose
-    ambiguity : float
-        Residual of the chosen alignment over that of the best distinct alternative.
-    inputs : tuple of dict
-        Per input: ``mode``, ``background`` (``level``, ``kept_fraction``, ``method``) or None, ``mask``.
-    refine : dict
-        ``method``, ``metric_before``, ``metric_after``, ``moved_deg``, ``moved_mm``.
-    uncertainty : dict
-        ``rotation_deg``, ``translation`` (world units): standard uncertainties.
-    verification : dict or None
-        Two in-memory volumes: how the images confirm the pose
-        (:class:`~invpose.objects3d.verify.Verification` as a dict); None for meshes and point sets.
-
-    Examples
-    --------
-    >>> from invpose.datasets import sample_points
-    >>> pts, _ = sample_points(n=300)
-    >>> res = invpose.align(pts, pts + [0.0, 0.0, 2.0])
-    >>> res.matrix.shape, bool(np.allclose(res.matrix[:3, 3], [0.0, 0.0, 2.0])), res.degenerate
-    ((4, 4), True, False)
-    """
-
-    rotation: np.ndarray
-    translation: np.ndarray
-    reflection: bool
-    conditioning: float
-    degenerate: bool
-    reason: str
-    method: str
-    invariant_distance: float
-    residual: float
-    refinement_deg: float
-    warnings: tuple[str, ...]
-    pose_a: Pose
-    pose_b: Pose
-    ambiguity: float = 0.0
-    inputs: tuple[dict[str, Any], ...] = ()
-    refine: dict[str, Any] = field(default_factory=dict)
-    uncertainty: dict[str, float] = field(default_factory=dict)
-    verification: dict[str, Any] | None = None
-
-    @property
-    def matrix(self) -> np.ndarray:
-        """The 4x4 homogeneous ``[[R, t], [0, 1]]`` with ``x_b = M x_a``."""
-        M = np.eye(4)
-        M[:3, :3], M[:3, 3] = self.rotation, self.translation
-        return M
+REFINE_METHODS = ("auto", "moments", "intensity", "icp", "none")
 
 
 def _pair(value: Any, what: str) -> tuple[Any, Any]:
@@ -172,11 +101,12 @@ def align(
     *,
     allow_reflection: bool = False,
     proper_only: bool | None = None,
-    refine: str | bool = "moments",
+    refine: str | bool = "auto",
     method: Method = "auto",
     order: int = 4,
     refine_orders: tuple[int, ...] = (2, 3),
     options: MeasureOptions | None = None,
+    init: Any = None,
     **measure: Any,
 ) -> Alignment:
     """The rigid motion ``x_b = R x_a + t`` between two objects, without correspondences.
@@ -188,9 +118,13 @@ def align(
         Allow ``det(R) = -1`` (a rotoreflection). Default: a proper rotation.
     proper_only : bool, optional
         Accepted for one release as a no-op alias of the default (``allow_reflection=False``).
-    refine : {"moments", "intensity", "none"} or bool
+    refine : {"auto", "moments", "intensity", "icp", "none"} or bool
+        ``"auto"`` (default): ``"icp"`` where a point set without weights (a scan, a sampled surface)
+        meets a point set or a mesh, ``"moments"`` otherwise (``docs/clouds.md`` says why).
         ``True`` is ``"moments"``, ``False`` is ``"none"``; ``"intensity"`` needs two volumes and
-        SimpleITK (extra ``[medical]``).
+        SimpleITK (extra ``[medical]``); ``"icp"`` needs meshes or point sets: candidate poses checked
+        by ICP and the trimmed surface distance, the best finished (:mod:`~invpose.objects3d._clouds`;
+        small_gicp from the extra ``[points]``, else a scipy loop).
     method : {"auto", "principal", "canterakis"} or another key of :data:`~invpose.objects3d._methods.METHODS`
         Closed form for the start.
     order : int
@@ -203,6 +137,12 @@ def align(
         density for both (``"auto"``: solid only when both meshes are watertight, surface against a
         point set); ``background`` may be a pair (a, b), ``mask`` a pair (mask_a, mask_b) (one mask
         applies to ``a``).
+    init : path, ndarray of shape (4, 4), (R, t) or Alignment, optional
+        A start pose ``x_b = R x_a + t`` (a transform file in any format
+        :func:`~invpose.io._transforms.read_transform` reads, a as its reference, b as its moving image).
+        With two volumes and ``refine="intensity"`` it is a start of the intensity finish beside the
+        moment pose, and the images choose; in every case ``refine["init"]`` says how far the result is
+        from it (a warning beyond 10 degrees). See :mod:`invpose.objects3d._init`.
     **measure
         The same options as keywords, over ``options``; an unknown name is an
         :class:`~invpose.errors.UnknownOptionError` (an ``InputError`` and a ``TypeError``).
@@ -241,8 +181,20 @@ def align(
     check_method(method)
     opts = measure_options(options, **measure)
     (da, db), infos = _prepare_pair(a, b, opts)
+    if refine_method == "auto":
+        from ._clouds import default_finish
+
+        refine_method = default_finish(da, db)
+    grids = grids_of(da, db)
+    start = init_pose(init, grids, allow_reflection)
     if refine_method == "intensity" and not (isinstance(da, Volume) and isinstance(db, Volume)):
         raise InputError("--refine intensity needs two volumes; meshes and point sets are aligned by their moments")
+    if refine_method == "icp" and (isinstance(da, Volume) or isinstance(db, Volume)):
+        raise InputError("--refine icp needs meshes or point sets; volumes are finished by --refine intensity")
+    if refine_method == "icp":  # scattered outliers weighted 0 before the moments (robust start)
+        from ._clouds import robust_pair
+
+        da, db, removed = robust_pair(da, db)
     ma, mb = _moments(da, infos[0], order, opts.exact), _moments(db, infos[1], order, opts.exact)
     res = align_moments(ma, mb, allow_reflection=allow_reflection, refine=refine_method != "none",
                         method=method, refine_orders=refine_orders)
@@ -254,13 +206,22 @@ def align(
 
         res, starts = checked_by_images(res, da, db, infos, solve, order=order, exact=opts.exact,  # type: ignore[arg-type]
                                         allow_reflection=allow_reflection)
-    if refine_method == "intensity" and not res.degenerate:
+    if refine_method == "icp":
+        from ._clouds import finish_by_icp
+
+        return with_init(finish_by_icp(res, da, db, removed, allow_reflection, [] if start is None else [start[0]]),
+                         start, grids)
+    if refine_method == "intensity" and start is not None:  # the init pose is one more start, the images choose
+        res = intensity_from_starts(res, da, db,  # type: ignore[arg-type]
+                                    [start[0], *([] if res.degenerate else [(res.rotation, res.translation)]), *starts],
+                                    lambda r: _finish_by_intensity(r, da, db, ma), allow_reflection)  # type: ignore[arg-type]
+    elif refine_method == "intensity" and not res.degenerate:
         res = _finish_by_intensity(res, da, db, ma)  # type: ignore[arg-type]
     elif refine_method == "intensity" and starts:
         # the moments and the images left the pose open: the intensity finish from the best starts decides
         res = intensity_from_starts(res, da, db, starts,  # type: ignore[arg-type]
                                     lambda r: _finish_by_intensity(r, da, db, ma), allow_reflection)  # type: ignore[arg-type]
-    return res
+    return with_init(res, start, grids)
 
 
 #: Calibration of the intensity finish's uncertainty: rotation ``K_ROT * voxel / radius`` (radians),

@@ -2,8 +2,8 @@
 
 * :func:`refine_intensity`: rigid Mattes mutual-information registration of two volumes started
   from a given pose (the moment pose), A fixed, B moving -> :class:`IntensityRefinement`.
-* :func:`save_transform`: the pose as an ITK transform file (``.tfm``/``.txt``, SimpleITK and ANTs)
-  or an FSL FLIRT matrix (``.mat``).
+* :func:`save_transform`: the pose as a transform file (ITK ``.tfm``/``.txt``/``.h5``, FSL ``.mat``,
+  AFNI, FreeSurfer LTA, X5; through nitransforms, no SimpleITK needed).
 * :func:`resample_into`: B resampled on A's grid; :func:`write_nifti` writes it (atomically).
 
 Convention throughout: ``x_b = R @ x_a + t`` in world coordinates. ITK's registration transform
@@ -29,11 +29,12 @@ from scipy.spatial.transform import Rotation
 from ..density import Volume
 from ..errors import InputError
 from ..moments.geometric import geometric_moments
+from ..io._base import native_stderr
+from ..io._transforms import atomic, checked_output, write_transform
 from ._itk import (
     affine_transform,
     check_motion,
     density_array,
-    flirt_matrix,
     image_from_volume,
     matrix4,
     motion_of,
@@ -236,7 +237,7 @@ def refine_intensity(
     Raises
     ------
     InputError
-        SimpleITK missing (names ``pip install invpose[medical]``), a sheared affine, bad arguments.
+        SimpleITK missing (names ``pip install 'invpose[medical]'``), a sheared affine, bad arguments.
 
     Examples
     --------
@@ -271,13 +272,16 @@ def refine_intensity(
     reg.AddCommand(sitk.sitkIterationEvent, lambda: count.__setitem__(0, count[0] + 1))
 
     try:
-        before = _evaluate(sitk, fixed, moving, mask, start, sitk.Euler3DTransform(residual.GetCenter(), 0, 0, 0), bins)
+        with native_stderr():  # ITK's own messages: held, dropped when ITK raises (the reason is said)
+            before = _evaluate(sitk, fixed, moving, mask, start, sitk.Euler3DTransform(residual.GetCenter(), 0, 0, 0),
+                               bins)
     except RuntimeError as exc:  # e.g. no sample of A maps into B's grid
         raise InputError(f"the intensity finish cannot start from this pose: {_itk_reason(exc)}") from None
     try:
-        reg.Execute(fixed, moving)
-        stop = str(reg.GetOptimizerStopConditionDescription())
-        after = _evaluate(sitk, fixed, moving, mask, start, residual, bins)
+        with native_stderr():
+            reg.Execute(fixed, moving)
+            stop = str(reg.GetOptimizerStopConditionDescription())
+            after = _evaluate(sitk, fixed, moving, mask, start, residual, bins)
     except RuntimeError as exc:  # the optimizer walked out of the overlap: keep the start
         stop, after = f"ITK: {_itk_reason(exc)}", np.inf
     improved = bool(after < before)
@@ -304,33 +308,10 @@ def refine_intensity(
 
 ITK_SUFFIXES = (".tfm", ".txt")
 NIFTI_SUFFIXES = (".nii", ".nii.gz")
-
-
-def _suffix(path: Path) -> str:
-    name = path.name.lower()
-    return ".nii.gz" if name.endswith(".nii.gz") else path.suffix.lower()
-
-
-def _check_output(path: PathLike, inputs: Iterable[PathLike], allowed: tuple[str, ...]) -> Path:
-    """The output path, refused if it is one of ``inputs`` or has a suffix outside ``allowed``."""
-    out = Path(path)
-    if _suffix(out) not in allowed:
-        raise InputError(f"cannot write {out.name}: the file name must end in {', '.join(allowed)}")
-    for p in inputs:
-        q = Path(p)
-        if out.resolve() == q.resolve() or (out.exists() and q.exists() and os.path.samefile(out, q)):
-            raise InputError(f"refusing to write over the input file {q}")
-    if not out.parent.is_dir():
-        raise InputError(f"cannot write {out}: the folder {out.parent} does not exist")
-    return out
-
-
-def _atomic(out: Path, write: Any) -> None:
-    """Call ``write(tmp)`` on a temporary file beside ``out`` (same suffix), then move it onto ``out``
-    (:func:`invpose._files.atomic_write`, the one writer of every output)."""
-    from .._files import atomic_write
-
-    atomic_write(out, write, suffix=_suffix(out))
+#: The suffixes :func:`save_transform` takes (every format of :mod:`invpose.io._transforms`).
+TRANSFORM_SUFFIXES = (".tfm", ".txt", ".h5", ".mat", ".aff12.1d", ".1d", ".lta", ".x5")
+_check_output = checked_output
+_atomic = atomic
 
 
 def save_transform(
@@ -342,20 +323,26 @@ def save_transform(
     fixed: Volume | None = None,
     moving: Volume | None = None,
     inputs: Iterable[PathLike] = (),
+    format: str | None = None,
 ) -> Path:
     """Write ``x_b = R x_a + t`` (A fixed/reference, B moving) as a file other tools read.
+
+    The format follows the suffix, or ``format`` (:func:`invpose.io._transforms.write_transform`,
+    through nitransforms; :meth:`invpose.objects3d.Alignment.save_transform` does the same from an
+    alignment):
 
     * ``.tfm`` / ``.txt``: an ITK ``AffineTransform_double_3_3`` text file (SimpleITK's
       ``ReadTransform``, ANTs' ``antsApplyTransforms -r A -i B -t OUT``). It maps A-space points
       to B-space points, as registration transforms do. With ``lps=True`` (NIfTI/DICOM inputs, our
       world is RAS) it is written in ITK's LPS physical space: with ``F = diag(-1, -1, 1)``,
       ``R_lps = F R F`` and ``t_lps = F t``, since ``F (R x + t) = (F R F)(F x) + F t``.
-      Arrays and meshes (no patient frame): ``lps=False``, no flip.
+      Arrays and meshes (no patient frame): ``lps=False``, no flip. ``.h5``: the same in ITK's HDF5
+      layout; ``.mat`` with ``format="itk"`` or ``"ants"``: ITK's MATLAB binary.
     * ``.mat``: FSL FLIRT's matrix with B as the input (``-in``) and A as the reference (``-ref``),
       as ``flirt -in B -ref A -applyxfm -init OUT.mat`` uses it (B resampled into A): it maps B's
-      FSL coordinates to A's (:func:`~invpose.objects3d._itk.flirt_matrix` of the world map
-      ``x_a = R^T (x_b - t)``). Needs ``fixed`` (A) and ``moving`` (B) for their grids; ``lps`` does
-      not apply (FLIRT works from the NIfTI affines). Not ITK's binary ``.mat``.
+      FSL coordinates to A's. Needs ``fixed`` (A) and ``moving`` (B) for their grids; ``lps`` does
+      not apply (FLIRT works from the NIfTI affines).
+    * ``.aff12.1D`` (AFNI), ``.lta`` (FreeSurfer), ``.x5`` (X5): ``docs/interop.md``.
 
     Parameters
     ----------
@@ -372,6 +359,8 @@ def save_transform(
         A and B (required for ``.mat``).
     inputs : iterable of paths
         The input files, never written over.
+    format : {"itk", "ants", "fsl", "afni", "lta", "x5"}, optional
+        Overrides the suffix.
 
     Returns
     -------
@@ -388,20 +377,10 @@ def save_transform(
     pose.tfm Transform: AffineTransform_double_3_3
     """
     r, t = check_motion(rotation, translation)
-    out = _check_output(path, inputs, ITK_SUFFIXES + (".mat",))
-    if _suffix(out) == ".mat":
-        if fixed is None or moving is None:
-            raise InputError("an FSL .mat needs both volumes (fixed=A, moving=B): "
-                             "their grids define FLIRT's coordinates")
-        mat = flirt_matrix(np.linalg.inv(matrix4(r, t)), moving, fixed)
-        _atomic(out, lambda tmp: np.savetxt(tmp, mat, fmt="%.15g"))
-        return out
-    sitk = require_sitk()
-    if lps:
-        r, t = RAS_TO_LPS @ r @ RAS_TO_LPS, RAS_TO_LPS @ t
-    tx = affine_transform(r, t)
-    _atomic(out, lambda tmp: sitk.WriteTransform(tx, tmp))
-    return out
+    if format is None:
+        checked_output(path, inputs, TRANSFORM_SUFFIXES)
+    return write_transform(path, matrix4(r, t), format=format, reference=fixed, moving=moving, lps=lps,
+                           inputs=inputs)
 
 
 def resample_into(b: Volume, a: Volume, rotation: Any, translation: Any, *, order: int = 1,
@@ -434,7 +413,21 @@ def resample_into(b: Volume, a: Volume, rotation: Any, translation: Any, *, orde
     ((16, 16, 16), True)
     """
     r, t = check_motion(rotation, translation)
-    m = np.linalg.inv(b.affine) @ matrix4(r, t) @ a.affine  # A index -> B index
+    return resample_matrix(b, a, matrix4(r, t), order=order, cval=cval)
+
+
+def resample_matrix(b: Volume, a: Volume, matrix: Any, *, order: int = 1, cval: float = 0.0) -> np.ndarray:
+    """:func:`resample_into` for any world affine ``x_b = M x_a`` (4, 4), e.g. a transform file's.
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_volume
+    >>> from invpose.objects3d.intensity import resample_matrix
+    >>> vol = sample_volume(shape=(8, 8, 8))
+    >>> bool(np.allclose(resample_matrix(vol, vol, np.eye(4)), vol.data))
+    True
+    """
+    m = np.linalg.inv(b.affine) @ np.asarray(matrix, dtype=float) @ a.affine  # A index -> B index
     data = np.asarray(b.data)
     dtype = np.float32 if data.dtype == np.float32 else np.float64
     return ndimage.affine_transform(

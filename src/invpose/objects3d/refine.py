@@ -59,7 +59,7 @@ class Refinement:
     --------
     >>> from invpose.datasets import sample_points
     >>> pts, _ = sample_points(n=300)
-    >>> res = invpose.align(pts, pts @ np.diag([1.0, -1.0, -1.0]).T)  # 180 deg about x
+    >>> res = invpose.align(pts, pts @ np.diag([1.0, -1.0, -1.0]).T, refine="moments")  # 180 deg about x
     >>> res.refine["method"], res.refine["moved_deg"] < 1e-6
     ('moments', True)
     """

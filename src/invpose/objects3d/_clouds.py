@@ -1,0 +1,368 @@
+"""``refine="icp"`` for meshes and point sets: robust start, candidate poses, ICP finish, honest outcome.
+
+:func:`finish_by_icp` is what :func:`invpose.align` does after the moment alignment of two surfaces or
+point sets when the finish is ICP (``docs/clouds.md`` has the measurements behind each number):
+
+1. **Outliers** (point sets, before the moments: :func:`robust_pair`): each point weighted by its local
+   density (:func:`inlier_weights`: the distance to its k-th neighbour against the median), so that
+   scattered outliers do not move the moment start, and left out of the ICP.
+2. **Candidates**: the moment pose, the 24 proper maps between the two principal frames
+   (:func:`~invpose.objects3d.verify.frame_candidates`), and where one cloud is a partial view of the
+   other the moment poses of half-space cuts of the whole one (:func:`_cut_candidates`). A view that
+   sees part of the object has other principal axes and other moments; one of these is then near the
+   truth where the moment pose of the whole is not.
+3. **Coarse scoring**: each candidate after a short ICP on 1000 points per side, scored by the trimmed
+   distance (:func:`~invpose.objects3d.icp.trimmed_distance`, the closest half of the distances, in
+   the direction that scores better: a partial view is explained by the whole, not the other way round).
+4. **Finish**: the best :data:`FINISHED` distinct candidates refined on 5000 points, the best of them
+   finished on all points.
+5. **Outcome**: the overlap of the two clouds at the pose (the fraction of each within a few median
+   distances of the other), and the ambiguity: the fraction of points the best distinct alternative
+   brings within :data:`AMBIGUITY_MEDIAN` median distances, over the pose's own. Above
+   :data:`AMBIGUOUS` the pose is undetermined (a symmetric object, or a partial view that does not
+   decide), reported as degenerate.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from ..density import Density, Mesh, PointSet
+from ..rotations import angle_between
+from .icp import TRIM, Cloud, backend, cloud_points, register, threads, trimmed_distance
+from .verify import frame_candidates
+
+#: ``refine="auto"`` finishes point sets of at least this many points by ICP.
+MIN_POINTS = 100
+#: Points of the coarse subsample on which the candidates are scored.
+COARSE = 1000
+#: ICP steps of each candidate on the coarse subsample.
+COARSE_STEPS = 8
+#: Largest pair distance of the coarse ICP, as a fraction of the bounding-box diagonal.
+COARSE_REACH = 0.1
+#: Points of the medium subsample on which the best distinct candidates are refined and compared.
+MEDIUM = 5000
+#: Distinct candidates refined on the medium subsample (the best of them is finished on all points).
+FINISHED = 3
+#: ICP steps on the medium subsample and on all points.
+MEDIUM_STEPS = 20
+FINE_STEPS = 20
+#: Candidates further apart than this (degrees) are distinct alternatives.
+DISTINCT_DEG = 10.0
+#: Pair distances of the finish: this multiple of the median distance at the coarse pose (and at
+#: least :data:`REACH_SPACING` sampling distances).
+REACH_MEDIAN = 3.0
+REACH_SPACING = 3.0
+#: A point is "in the overlap" within this multiple of the median distance at the final pose.
+OVERLAP_MEDIAN = 3.0
+#: The ambiguity compares the points within this multiple of the median distance at the best pose.
+AMBIGUITY_MEDIAN = 1.5
+#: The pose is undetermined when the best distinct alternative brings more than this fraction of its
+#: points within that distance (calibrated in ``docs/clouds.md``).
+AMBIGUOUS = 0.8
+#: b is a partial view of a (or a of b) when its surface is below this fraction of the other's.
+PARTIAL = 0.92
+#: Half-space cuts whose moments give candidates for a partial view (directions: the 26 of a cube's
+#: faces, edges and corners in the whole object's principal frame, the first CUTS of them).
+CUTS = 26
+#: Neighbour whose distance measures the local density (:func:`inlier_weights`).
+DENSITY_K = 8
+#: A point whose k-th neighbour is further than this multiple of the median is an outlier.
+DENSITY_FACTOR = 2.5
+#: Outlier weighting is applied only when it removes at least this fraction of the points.
+MIN_OUTLIERS = 0.01
+
+
+def inlier_weights(points: np.ndarray) -> np.ndarray:
+    """0 for the points of low local density (scattered outliers), 1 for the others.
+
+    The distance of each point to its :data:`DENSITY_K`-th neighbour, against
+    :data:`DENSITY_FACTOR` times its median over all points: samples of a surface lie at about the
+    same distance from each other, scattered outliers much further (a volume's density of points, not
+    a surface's).
+
+    Parameters
+    ----------
+    points : ndarray of shape (n, 3)
+
+    Returns
+    -------
+    ndarray of shape (n,)
+        0.0 or 1.0.
+
+    Examples
+    --------
+    >>> from invpose.objects3d._clouds import inlier_weights
+    >>> rng = np.random.default_rng(0)
+    >>> plane = np.c_[rng.random((2000, 2)), np.zeros(2000)]
+    >>> w = inlier_weights(np.r_[plane, rng.random((200, 3)) * 4 - 2])
+    >>> float(w[:2000].mean()) > 0.99, float(w[2000:].mean()) < 0.2
+    (True, True)
+    """
+    from scipy.spatial import cKDTree
+
+    k = min(DENSITY_K, len(points) - 1)
+    if k < 1:
+        return np.ones(len(points))
+    d, _ = cKDTree(points).query(points, k=k + 1, workers=threads(len(points)))
+    dk = d[:, k]
+    level = float(np.median(dk))
+    if not level > 0:  # repeated points: no density to compare
+        return np.ones(len(points))
+    return (dk <= DENSITY_FACTOR * level).astype(float)
+
+
+def robust_pair(da: Density, db: Density) -> tuple[Density, Density, dict[str, float]]:
+    """Both inputs with the outliers of a point set weighted 0 (:func:`inlier_weights`, where they are at
+    least :data:`MIN_OUTLIERS` of its points), and the fraction removed from each.
+
+    Parameters
+    ----------
+    da, db : Mesh or PointSet
+
+    Returns
+    -------
+    da, db : Mesh or PointSet
+    removed : dict
+        ``{"a": fraction, "b": fraction}``.
+
+    Examples
+    --------
+    >>> from invpose.density import PointSet
+    >>> from invpose.objects3d._clouds import robust_pair
+    >>> rng = np.random.default_rng(0)
+    >>> plane = PointSet(np.r_[np.c_[rng.random((2000, 2)), np.zeros(2000)], rng.random((200, 3)) * 4 - 2])
+    >>> _, b, removed = robust_pair(plane, plane)
+    >>> removed["a"] > 0.05, float(b.weights.sum()) < 2100
+    (True, True)
+    """
+    (ra, out_a), (rb, out_b) = _robust(da), _robust(db)
+    return ra, rb, {"a": out_a, "b": out_b}
+
+
+def _robust(d: Density) -> tuple[Density, float]:
+    """A point set with its outliers weighted 0 (when there are at least :data:`MIN_OUTLIERS` of them),
+    and the fraction removed; a mesh as it is."""
+    if not isinstance(d, PointSet):
+        return d, 0.0
+    w = inlier_weights(d.points)
+    removed = float(1.0 - w.mean())
+    if removed < MIN_OUTLIERS:
+        return d, 0.0
+    weights = w if d.weights is None else w * d.weights
+    return PointSet(d.points, weights, signed=d.signed, units=d.units), removed
+
+
+def default_finish(da: Density, db: Density) -> str:
+    """``refine="auto"``: ``"icp"`` for a point set without weights (a scan or a sampled surface) against
+    a point set or a mesh, ``"moments"`` otherwise (volumes, meshes, weighted point sets: densities;
+    point sets of fewer than :data:`MIN_POINTS` points: too few for local planes).
+
+    Parameters
+    ----------
+    da, db : Volume, Mesh or PointSet
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> from invpose.density import PointSet
+    >>> from invpose.objects3d._clouds import default_finish
+    >>> x = np.random.default_rng(0).random((200, 3))
+    >>> w = np.ones(200)
+    >>> default_finish(PointSet(x), PointSet(x)), default_finish(PointSet(x, w), PointSet(x, w))
+    ('icp', 'moments')
+    """
+    kinds = [(isinstance(d, PointSet) and d.weights is None, isinstance(d, Mesh) or (
+        isinstance(d, PointSet) and len(d.points) >= MIN_POINTS)) for d in (da, db)]
+    return "icp" if any(scan for scan, _ in kinds) and all(cloud for _, cloud in kinds) else "moments"
+
+
+def _frame(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Principal axes (columns, right-handed) and centroid of points."""
+    c = x.mean(axis=0)
+    F = np.linalg.eigh(np.cov((x - c).T))[1]
+    if np.linalg.det(F) < 0:
+        F[:, 2] *= -1
+    return F, c
+
+
+def _score(Ra: np.ndarray, ta: np.ndarray, a: Cloud, b: Cloud) -> tuple[float, bool]:
+    """The trimmed distance of the pose, in the better direction (True: b's points to a)."""
+    ab, _ = trimmed_distance(a.points @ Ra.T + ta, b)
+    ba, _ = trimmed_distance((b.points - ta) @ Ra, a)
+    return (ba, True) if ba < ab else (ab, False)
+
+
+def _distances(R: np.ndarray, t: np.ndarray, a: Cloud, b: Cloud, from_b: bool) -> np.ndarray:
+    """Each point's distance to the other cloud at the pose: b's points to a (``from_b``), else a's to b."""
+    return (trimmed_distance((b.points - t) @ R, a)[1] if from_b else trimmed_distance(a.points @ R.T + t, b)[1])
+
+
+def _trimmed(d: np.ndarray) -> float:
+    k = max(1, int(round(TRIM * len(d))))
+    return float(np.partition(d, k - 1)[:k].mean())
+
+
+def _subsample(c: Cloud, n: int) -> Cloud:
+    """A fixed random ``n`` of a cloud's points (the cloud itself where it has no more)."""
+    if len(c) <= n:
+        return c
+    rng = np.random.default_rng(0)
+    return Cloud(c.points[np.sort(rng.choice(len(c), n, replace=False))], c.engine)
+
+
+def _reach(d: np.ndarray, spacing: float) -> float:
+    """Largest pair distance of an ICP from a pose whose distances are ``d``."""
+    return max(REACH_MEDIAN * float(np.median(d)), REACH_SPACING * spacing)
+
+
+def _icp(a: Cloud, b: Cloud, R: np.ndarray, t: np.ndarray, reach: float, steps: int, from_b: bool
+         ) -> tuple[np.ndarray, np.ndarray, str]:
+    """ICP of a onto b, run from b's points onto a's where b is the better-explained side."""
+    if from_b:
+        s = register(b, a, R.T, -R.T @ t, max_distance=reach, iterations=steps)
+        return s.rotation.T, -s.rotation.T @ s.translation, s.engine
+    s = register(a, b, R, t, max_distance=reach, iterations=steps)
+    return s.rotation, s.translation, s.engine
+
+
+def _candidates(res: Any, pa: np.ndarray, pb: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The moment pose (where it is defined) and the 24 proper maps between the principal frames of the
+    inlier points."""
+    (Fa, ca), (Fb, cb) = _frame(pa), _frame(pb)
+    out = frame_candidates(Fa, ca, Fb, cb)
+    if np.all(np.isfinite(res.rotation)):
+        out.insert(0, (res.rotation, res.translation))
+    return out
+
+
+def _cut_candidates(a: Cloud, b: Cloud) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Where b sees only part of a (its surface, the count times the squared sampling distance, is below
+    :data:`PARTIAL` of a's): the moment alignment of a's half-space cuts keeping that fraction, along
+    :data:`CUTS` directions of a's principal frame, onto b. A cut on the side the scanner saw
+    has b's moments, so its moment pose is near the truth where the whole object's is not. The roles
+    swap where a is the partial one."""
+    from ._moments_of import object_moments
+    from .align import align_moments
+
+    area_a, area_b = len(a) * a.spacing() ** 2, len(b) * b.spacing() ** 2
+    if min(area_a, area_b) > PARTIAL * max(area_a, area_b):
+        return []
+    swap = area_a < area_b
+    whole, part = (b, a) if swap else (a, b)
+    keep = min(area_a, area_b) / max(area_a, area_b)
+    mp = object_moments(part.points)
+    out = []
+    dirs = np.array([d for d in itertools.product((-1.0, 0.0, 1.0), repeat=3) if any(d)]) @ _frame(whole.points)[0].T
+    for u in dirs[: CUTS]:
+        h = whole.points @ u
+        cut = whole.points[h <= np.quantile(h, keep)]
+        if len(cut) < 20:
+            continue
+        res = align_moments(object_moments(cut), mp, refine=False)
+        if res.degenerate:
+            continue
+        R, t = res.rotation, res.translation
+        out.append((R.T, -R.T @ t) if swap else (R, t))
+    return out
+
+
+def _search(cands: list[tuple[np.ndarray, np.ndarray]], coarse: tuple[Cloud, Cloud], medium: tuple[Cloud, Cloud],
+            diag: float, spacing: float) -> list[tuple[float, np.ndarray, bool, np.ndarray, np.ndarray]]:
+    """Steps 3-4 of the module docstring: every candidate through a short ICP on the coarse clouds, the
+    best :data:`FINISHED` distinct ones refined on the medium clouds; ``(trimmed distance, distances,
+    from_b, R, t)`` of those, best first."""
+    ca, cb = coarse
+    scored = []
+    for R, t in cands:
+        _, from_b = _score(R, t, ca, cb)
+        R1, t1, _ = _icp(ca, cb, R, t, COARSE_REACH * diag, COARSE_STEPS, from_b)
+        scored.append((*_score(R1, t1, ca, cb), R1, t1))
+    scored.sort(key=lambda c: c[0])
+    kept: list[tuple[float, bool, np.ndarray, np.ndarray]] = []
+    for c in scored:
+        if all(angle_between(c[2], k[2]) > DISTINCT_DEG for k in kept):
+            kept.append(c)
+        if len(kept) == FINISHED:
+            break
+    ma, mb = medium
+    out = []
+    for _, from_b, R, t in kept:
+        R2, t2, _ = _icp(ma, mb, R, t, _reach(_distances(R, t, ma, mb, from_b), spacing), MEDIUM_STEPS, from_b)
+        d = _distances(R2, t2, ma, mb, from_b)
+        out.append((_trimmed(d), d, from_b, R2, t2))
+    return sorted(out, key=lambda c: c[0])
+
+
+def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float], allow_reflection: bool,
+                  extra: list[tuple[np.ndarray, np.ndarray]] | None = None) -> Any:
+    """The moment alignment ``res`` of two meshes or point sets, finished by ICP (module docstring).
+
+    Parameters
+    ----------
+    res : Alignment
+        The moment alignment.
+    da, db : Mesh or PointSet
+        As :func:`robust_pair` gave them (the moments of ``res`` are theirs).
+    removed : dict
+        The outlier fractions :func:`robust_pair` removed.
+    allow_reflection : bool
+        Reflections are not searched by ICP: the moment pose's parity is kept.
+    extra : list of (R, t), optional
+        More candidate poses (the ``init=`` pose of :func:`invpose.align`).
+
+    Returns
+    -------
+    Alignment
+    """
+    warnings = [w for w in res.warnings if "may not be congruent" not in w and "almost as well" not in w]
+    engine = backend()
+    pa, pb = cloud_points(da), cloud_points(db)  # a point set's outliers (weight 0) are left out
+    fa, fb = Cloud(pa, engine), Cloud(pb, engine)
+    diag = float(np.linalg.norm(np.ptp(np.r_[fa.points, fb.points - fb.points.mean(0) + fa.points.mean(0)], axis=0)))
+    ma, mb = _subsample(fa, MEDIUM), _subsample(fb, MEDIUM)
+    ca, cb = _subsample(ma, COARSE), _subsample(mb, COARSE)
+    start = [(res.rotation, res.translation)] if np.all(np.isfinite(res.rotation)) else []
+    cands = _candidates(res, pa, pb) + list(extra or []) + _cut_candidates(ca, cb)
+    if allow_reflection and start and np.linalg.det(res.rotation) < 0:
+        cands = start  # a rotoreflection from the moments: only its own basin is searched
+    spacing = max(ma.spacing(), mb.spacing())
+    medium = _search(cands, (ca, cb), (ma, mb), diag, spacing)
+    _, d_best, from_b, R, t = medium[0]
+    tau = OVERLAP_MEDIAN * max(float(np.median(d_best)), spacing)
+    near = AMBIGUITY_MEDIAN * max(float(np.median(d_best)), 1e-9 * diag)  # an exact copy: its own points
+    inliers = float(np.mean(d_best <= near))
+    alts = [(float(np.mean(_distances(Ro, to, ma, mb, from_b) <= near)), angle_between(Ro, R))
+            for _, _, _, Ro, to in medium[1:] if angle_between(Ro, R) > DISTINCT_DEG]
+    alt_inliers, alt_deg = max(alts, default=(0.0, 0.0))
+    ambiguity = alt_inliers / inliers if inliers > 0 else 1.0
+    other = _distances(R, t, ma, mb, not from_b)
+    overlap = {"a": float(np.mean((other if from_b else d_best) <= tau)),
+               "b": float(np.mean((d_best if from_b else other) <= tau))}
+    fine_spacing = max(fa.spacing(), fb.spacing())
+    R, t, engine = _icp(fa, fb, R, t, _reach(d_best, fine_spacing), FINE_STEPS, from_b)
+    best = _trimmed(_distances(R, t, fa, fb, from_b))
+    before = _trimmed(_distances(*start[0], fa, fb, from_b)) if start else float("nan")
+    moved = angle_between(start[0][0], R) if start else float("nan")
+    if min(overlap.values()) < 0.9:
+        warnings.append(f"the clouds overlap on {overlap['a']:.0%} of a and {overlap['b']:.0%} of b at this pose: "
+                        "a partial view, aligned on the shared part")
+    reason = ""
+    if ambiguity > AMBIGUOUS:
+        reason = (f"a pose {alt_deg:.0f} deg away fits the surfaces about as well ({alt_inliers:.0%} of the points "
+                  f"within {near:.3g} against {inliers:.0%}): a symmetric object, or a partial view that does not "
+                  "decide the pose")
+    info = {"method": "icp", "metric_before": before, "metric_after": best, "moved_deg": moved,
+            "moved_mm": float(np.linalg.norm(t - start[0][1])) if start else None, "backend": engine,
+            "moments": res.refine, "candidates": len(cands), "ambiguity": float(ambiguity), "overlap": overlap,
+            "outliers": dict(removed), "points": [len(fa), len(fb)]}
+    return replace(res, rotation=R, translation=t, reflection=bool(np.linalg.det(R) < 0),
+                   method=res.method + "+icp", degenerate=bool(reason), reason=reason,
+                   warnings=tuple(warnings), refine=info)

@@ -1,0 +1,314 @@
+"""The fine finish for surfaces and point sets: ICP from a start pose (``refine="icp"``).
+
+The moments give a global start, about a degree from the truth on two independent samplings of one
+surface (the sampling floor of the moments); iterative closest points (Besl and McKay 1992) take it
+from there to the floor of the points themselves (hundredths of a degree). The registration runs on
+`small_gicp <https://github.com/koide3/small_gicp>`_ (generalized ICP, Segal et al. 2009: point
+covariances on both sides, multi-threaded; the extra ``[points]``). Without it, a point-to-plane loop
+on :class:`scipy.spatial.cKDTree` (Chen and Medioni 1992) does the same job: measured on the bunny
+at 20k points it takes 1.7-1.9x small_gicp's time (``docs/clouds.md``), inside the 2x that the project
+allows a fallback, so a missing extra costs speed, not the finish (``Alignment.refine["backend"]``
+says which ran).
+
+:func:`cloud_points` turns a mesh or a point set into the points the finish uses, :class:`Cloud`
+prepares them once (tree, normals or covariances), :func:`register` runs one ICP between two prepared
+clouds, and :func:`trimmed_distance` scores a pose by the mean of the closest half of the distances
+(robust to a partial view and to outliers).
+
+References
+----------
+.. [1] P. J. Besl, N. D. McKay, "A method for registration of 3-D shapes", IEEE Transactions on
+   Pattern Analysis and Machine Intelligence 14(2), 239-256, 1992.
+.. [2] Y. Chen, G. Medioni, "Object modelling by registration of multiple range images", Image and
+   Vision Computing 10(3), 145-155, 1992 (point-to-plane).
+.. [3] A. Segal, D. Haehnel, S. Thrun, "Generalized-ICP", Robotics: Science and Systems, 2009.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..density import Density, Mesh, PointSet, Volume
+from ..errors import InputError
+
+__all__ = ["EXTRA", "SAMPLES", "Cloud", "IcpStep", "backend", "cloud_points", "register", "trimmed_distance"]
+
+#: The extra that brings the ICP library.
+EXTRA = "points"
+#: Points per object that the finish uses (a mesh is sampled on its surface, a larger point set
+#: subsampled, both with a fixed seed: an exact copy gives the moved copy of the same points).
+SAMPLES = 20000
+#: Neighbours of the local plane (normals) and covariance fits: on the bunny with 0.5% noise GICP
+#: from 1.7 deg ends at 0.32 deg with 10, 0.13 deg with 20 (``docs/clouds.md``).
+NEIGHBOURS = 20
+#: Threads of small_gicp and of the k-d tree queries on large clouds (the machine's cores, at most 8;
+#: one on a machine of two cores or fewer, where a second thread measured slower: 55 against 105 ms
+#: for one GICP at 20k points on a shared 2-core machine).
+THREADS = min(8, os.cpu_count() or 1) if (os.cpu_count() or 1) > 2 else 1
+#: Clouds smaller than this run on one thread (the threads' start costs more than they save).
+THREADED = 5000
+
+
+def threads(n: int) -> int:
+    """Threads for a cloud of ``n`` points (:data:`THREADS`, one below :data:`THREADED`)."""
+    return THREADS if n >= THREADED else 1
+#: Fraction of the closest distances that :func:`trimmed_distance` averages.
+TRIM = 0.5
+
+
+def backend() -> str:
+    """The ICP backend available: ``"small_gicp"`` (extra ``[points]``) or the ``"scipy"`` fallback.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> from invpose.objects3d.icp import backend
+    >>> backend() in ("small_gicp", "scipy")
+    True
+    """
+    try:
+        import small_gicp  # noqa: F401
+    except ImportError:
+        return "scipy"
+    return "small_gicp"
+
+
+def cloud_points(d: Density, n: int = SAMPLES, seed: int = 0) -> np.ndarray:
+    """The points of a mesh's surface or of a point set, at most ``n`` of them (a fixed random choice).
+
+    Parameters
+    ----------
+    d : Mesh or PointSet
+        A mesh is sampled uniformly by area (``n`` points); a point set gives its points of positive
+        weight (a random ``n`` of them where it has more).
+    n : int
+        Points wanted.
+    seed : int
+        Seed of the choice.
+
+    Returns
+    -------
+    ndarray of shape (m, 3)
+
+    Raises
+    ------
+    InputError
+        A volume (the finish for volumes is ``refine="intensity"``).
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_mesh
+    >>> from invpose.density import as_density
+    >>> from invpose.objects3d.icp import cloud_points
+    >>> cloud_points(as_density(sample_mesh(), mode="surface"), n=500).shape
+    (500, 3)
+    """
+    rng = np.random.default_rng(seed)
+    if isinstance(d, Mesh):
+        tri = d.triangles
+        area = np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+        face = np.minimum(np.searchsorted(np.cumsum(area), rng.random(n) * area.sum()), len(area) - 1)
+        u, v = rng.random(n), rng.random(n)
+        flip = u + v > 1
+        u[flip], v[flip] = 1 - u[flip], 1 - v[flip]
+        t = tri[face]
+        return t[:, 0] + u[:, None] * (t[:, 1] - t[:, 0]) + v[:, None] * (t[:, 2] - t[:, 0])
+    if isinstance(d, PointSet):
+        pts = d.points if d.weights is None else d.points[d.weights > 0]
+        if len(pts) > n:
+            pts = pts[np.sort(rng.choice(len(pts), n, replace=False))]
+        return pts
+    if isinstance(d, Volume):
+        raise InputError("--refine icp needs meshes or point sets; volumes are finished by --refine intensity")
+    raise InputError(f"--refine icp needs meshes or point sets, got {type(d).__name__}")
+
+
+class Cloud:
+    """Points prepared once for :func:`register` and :func:`trimmed_distance`: a k-d tree and the local
+    planes (normals; covariances for small_gicp's generalized ICP).
+
+    Parameters
+    ----------
+    points : ndarray of shape (n, 3)
+    engine : {"small_gicp", "scipy"}, optional
+        Default: :func:`backend`.
+
+    Examples
+    --------
+    >>> from invpose.objects3d.icp import Cloud
+    >>> c = Cloud(np.random.default_rng(0).random((200, 3)))
+    >>> len(c), c.engine in ("small_gicp", "scipy")
+    (200, True)
+    """
+
+    def __init__(self, points: np.ndarray, engine: str | None = None) -> None:
+        from scipy.spatial import cKDTree
+
+        self.points = np.ascontiguousarray(points, dtype=float)
+        if len(self.points) < NEIGHBOURS:
+            raise InputError(f"--refine icp needs at least {NEIGHBOURS} points per object, got {len(self.points)}")
+        self.engine = engine or backend()
+        self.tree = cKDTree(self.points)
+        self._native: Any = None
+        self._normals: np.ndarray | None = None
+
+    def __len__(self) -> int:
+        return len(self.points)
+
+    @property
+    def native(self) -> tuple[Any, Any]:
+        """small_gicp's point cloud (with covariances) and k-d tree, made on first use."""
+        if self._native is None:
+            import small_gicp
+
+            pc = small_gicp.PointCloud(self.points)
+            tree = small_gicp.KdTree(pc, num_threads=threads(len(self)))
+            small_gicp.estimate_covariances(pc, tree, num_neighbors=NEIGHBOURS, num_threads=threads(len(self)))
+            self._native = (pc, tree)
+        return self._native
+
+    @property
+    def normals(self) -> np.ndarray:
+        """Unit normals (n, 3) of the local planes (least-squares planes of the nearest neighbours)."""
+        if self._normals is None:
+            _, idx = self.tree.query(self.points, k=NEIGHBOURS, workers=threads(len(self)))
+            nb = self.points[idx] - self.points[idx].mean(axis=1, keepdims=True)
+            self._normals = np.linalg.eigh(np.einsum("nki,nkj->nij", nb, nb))[1][:, :, 0]
+        return self._normals
+
+    def spacing(self) -> float:
+        """The median distance from a point to its nearest neighbour (on at most 2000 of the points)."""
+        pts = self.points[:: max(1, len(self.points) // 2000)]
+        d, _ = self.tree.query(pts, k=2, workers=threads(len(pts)))
+        return float(np.median(d[:, 1]))
+
+
+@dataclass(frozen=True)
+class IcpStep:
+    """One ICP run (:func:`register`).
+
+    Attributes
+    ----------
+    rotation : ndarray of shape (3, 3)
+    translation : ndarray of shape (3,)
+        ``x_target = R x_source + t``.
+    iterations : int
+    engine : str
+    """
+
+    rotation: np.ndarray
+    translation: np.ndarray
+    iterations: int
+    engine: str
+
+
+def register(source: Cloud, target: Cloud, R: np.ndarray, t: np.ndarray, *, max_distance: float,
+             iterations: int = 30, tol_deg: float = 1e-4) -> IcpStep:
+    """ICP from ``(R, t)``: ``target ~ R source + t`` (pairs further apart than ``max_distance`` ignored).
+
+    Parameters
+    ----------
+    source, target : Cloud
+    R : ndarray of shape (3, 3)
+    t : ndarray of shape (3,)
+        The start.
+    max_distance : float
+        Largest distance of a point pair (world units).
+    iterations : int
+        At most this many steps.
+    tol_deg : float
+        Converged when a step turns by less (degrees; the shift tolerance is that angle at the
+        target's extent).
+
+    Returns
+    -------
+    IcpStep
+
+    Examples
+    --------
+    >>> from invpose.objects3d.icp import Cloud, register
+    >>> from invpose.rotations import matrix_from_rotvec
+    >>> x = np.random.default_rng(0).normal(size=(500, 3)) * [3.0, 2.0, 1.0]
+    >>> R = matrix_from_rotvec([0.02, -0.03, 0.01])
+    >>> step = register(Cloud(x), Cloud(x @ R.T), np.eye(3), np.zeros(3), max_distance=2.0)
+    >>> bool(np.allclose(step.rotation, R, atol=1e-6))
+    True
+    """
+    extent = float(np.linalg.norm(np.ptp(target.points, axis=0)))
+    tol = np.radians(tol_deg)
+    if source.engine == "small_gicp" and target.engine == "small_gicp":
+        import small_gicp
+
+        (src, _), (tgt, tree) = source.native, target.native
+        T0 = np.eye(4)
+        T0[:3, :3], T0[:3, 3] = R, t
+        out = small_gicp.align(tgt, src, tree, init_T_target_source=T0, registration_type="GICP",
+                               max_correspondence_distance=float(max_distance),
+                               num_threads=threads(max(len(source), len(target))),
+                               max_iterations=int(iterations), rotation_epsilon=tol,
+                               translation_epsilon=tol * extent)
+        T = np.asarray(out.T_target_source)
+        return IcpStep(T[:3, :3].copy(), T[:3, 3].copy(), int(out.iterations), "small_gicp")
+    return _point_to_plane(source, target, R, t, max_distance, iterations, tol, extent)
+
+
+def _point_to_plane(source: Cloud, target: Cloud, R: np.ndarray, t: np.ndarray, max_distance: float,
+                    iterations: int, tol: float, extent: float) -> IcpStep:
+    """The scipy fallback: linearized point-to-plane steps (Chen and Medioni 1992) on a k-d tree."""
+    from scipy.spatial.transform import Rotation
+
+    R, t = np.array(R, float), np.array(t, float)
+    normals = target.normals
+    it = 0
+    while it < iterations:
+        it += 1
+        p = source.points @ R.T + t
+        d, j = target.tree.query(p, distance_upper_bound=max_distance, workers=threads(len(p)))
+        ok = np.isfinite(d)
+        if ok.sum() < 6:
+            break
+        p, q, n = p[ok], target.points[j[ok]], normals[j[ok]]
+        A = np.hstack([np.cross(p, n), n])
+        x = np.linalg.lstsq(A, np.einsum("ij,ij->i", n, q - p), rcond=None)[0]
+        dR = Rotation.from_rotvec(x[:3]).as_matrix()
+        R, t = dR @ R, dR @ t + x[3:]
+        if np.linalg.norm(x[:3]) < tol and np.linalg.norm(x[3:]) < tol * extent:
+            break
+    return IcpStep(R, t, it, "scipy")
+
+
+def trimmed_distance(source: np.ndarray, target: Cloud, keep: float = TRIM) -> tuple[float, np.ndarray]:
+    """The mean of the closest ``keep`` fraction of the distances from each source point to the target.
+
+    Parameters
+    ----------
+    source : ndarray of shape (n, 3)
+        Points, already moved into the target's frame.
+    target : Cloud
+    keep : float
+        Fraction of the distances averaged (the smallest ones).
+
+    Returns
+    -------
+    score : float
+    distances : ndarray of shape (n,)
+        Every point's distance to the target.
+
+    Examples
+    --------
+    >>> from invpose.objects3d.icp import Cloud, trimmed_distance
+    >>> x = np.random.default_rng(0).random((100, 3))
+    >>> score, d = trimmed_distance(x, Cloud(x))
+    >>> score, d.shape
+    (0.0, (100,))
+    """
+    d, _ = target.tree.query(source, workers=threads(len(source)))
+    k = max(1, int(round(keep * len(d))))
+    return float(np.partition(d, k - 1)[:k].mean()), d

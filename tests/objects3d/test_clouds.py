@@ -1,0 +1,115 @@
+"""Point clouds as scanners give them (invpose.objects3d._clouds): partial views, outliers, symmetric
+objects, clean resamplings, and the default finish."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import trimesh
+
+import invpose
+from invpose import datasets
+from invpose.cli import main
+from invpose.rotations import angle_between, matrix_from_rotvec
+
+N = 6000  # points per side: small enough for a 2-core machine, dense enough for the bunny's ears
+
+
+@pytest.fixture(scope="module")
+def bunny(mesh_dir):
+    return trimesh.load(mesh_dir / "bunny.ply", force="mesh")
+
+
+def _samples(mesh, n, seed):
+    return np.asarray(trimesh.sample.sample_surface(mesh, n, seed=seed)[0])
+
+
+def _motion(deg, axis=(0.3, -0.5, 0.8)):
+    u = np.asarray(axis) / np.linalg.norm(axis)
+    return matrix_from_rotvec(np.radians(deg) * u)
+
+
+def _ellipsoid():
+    """An ellipsoid (semi-axes 1, 0.75, 0.55): symmetric under the half turns about its axes."""
+    e = trimesh.creation.icosphere(subdivisions=4)
+    e.vertices = e.vertices * [1.0, 0.75, 0.55]
+    return e
+
+
+@pytest.mark.parametrize("keep", [0.75])
+def test_a_cropped_view_is_recovered_and_its_overlap_reported(bunny, keep):
+    """b sees 75% of the bunny (a half-space cut): the moments alone are far off (their principal frame
+    is another one), the candidate search finds the pose within 2 deg and reports the overlap."""
+    a, b0 = _samples(bunny, N, 1), _samples(bunny, N, 2)
+    h = b0 @ np.array([0.6, 0.0, 0.8])
+    b0 = b0[h <= np.quantile(h, keep)]
+    R, t = _motion(120), np.array([0.2, -0.1, 0.05])
+    b = b0 @ R.T + t
+    res = invpose.align(a, b)  # the default for point sets: icp
+    assert res.refine["method"] == "icp" and not res.degenerate
+    assert angle_between(res.rotation, R) < 2.0
+    c = a.mean(axis=0)
+    assert np.linalg.norm(res.rotation @ c + res.translation - (R @ c + t)) < 0.01 * np.linalg.norm(np.ptp(a, axis=0))
+    assert abs(res.refine["overlap"]["a"] - keep) < 0.1 and res.refine["overlap"]["b"] > 0.95
+    assert any("partial view" in w for w in res.warnings)
+    assert angle_between(invpose.align(a, b, refine="moments").rotation, R) > 5.0
+
+
+def test_twenty_percent_outliers(bunny):
+    """20% uniform outliers in b's bounding box: weighted out of the start and of the finish."""
+    rng = np.random.default_rng(3)
+    a, b0 = _samples(bunny, N, 3), _samples(bunny, N, 4)
+    lo, hi = b0.min(axis=0), b0.max(axis=0)
+    b0 = np.r_[b0, lo + rng.random((N // 5, 3)) * (hi - lo)]
+    R = _motion(70, (1.0, 0.2, -0.4))
+    res = invpose.align(a, b0 @ R.T, refine="icp")
+    assert angle_between(res.rotation, R) < 2.0 and not res.degenerate
+    assert res.refine["outliers"]["b"] > 0.05 and res.refine["outliers"]["a"] == 0.0
+
+
+def test_clean_resamplings_raise_no_congruence_warning(bunny):
+    """Two clean samplings of one surface: no "may not be congruent", no ambiguity, full overlap."""
+    a, b = _samples(bunny, N, 5), _samples(bunny, N, 6)
+    R = _motion(150)
+    res = invpose.align(a, b @ R.T)
+    assert not any("congruent" in w for w in res.warnings), res.warnings
+    assert not res.degenerate and angle_between(res.rotation, R) < 0.5
+    assert min(res.refine["overlap"].values()) > 0.95 and res.refine["ambiguity"] < 0.8
+
+
+def test_a_symmetric_ellipsoid_is_undetermined():
+    """An ellipsoid is its own twin under half turns: exit 3 with a reason, never a confident twin."""
+    e = _ellipsoid()
+    a, b = _samples(e, 4000, 7), _samples(e, 4000, 8)
+    res = invpose.align(a, b @ _motion(60).T, refine="icp")
+    assert res.degenerate and "fits the surfaces about as well" in res.reason
+
+
+def test_cli_exits_3_on_the_ellipsoid_with_json(tmp_path, capsys):
+    e = _ellipsoid()
+    a, b = _samples(e, 3000, 9), _samples(e, 3000, 10) @ _motion(80).T
+    fa, fb = tmp_path / "a.xyz", tmp_path / "b.xyz"
+    np.savetxt(fa, a)
+    np.savetxt(fb, b)
+    rc = main(["align", str(fa), str(fb), "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert rc == 3 and out["degenerate"] is True and out["reason"]
+    assert out["refine"]["method"] == "icp" and "overlap" in out["refine"]
+
+
+def test_default_finish_by_kind(rng):
+    """auto: icp for point sets without weights; moments for meshes, weighted points and volumes."""
+    from invpose.density import PointSet
+    from invpose.objects3d._clouds import default_finish
+
+    mesh = invpose.io.as_object(datasets.sample_mesh())
+    x = rng.random((100, 3))
+    assert default_finish(PointSet(x), PointSet(x)) == "icp"
+    assert default_finish(PointSet(x), mesh) == "icp"
+    assert default_finish(mesh, mesh) == "moments"
+    assert default_finish(PointSet(x, np.ones(100)), PointSet(x, np.ones(100))) == "moments"
+    assert default_finish(PointSet(x[:99]), PointSet(x[:99])) == "moments"  # too few for local planes
+    pts, w = datasets.sample_points(n=500)
+    assert invpose.align(pts, pts + 1.0, weights=w).refine["method"] == "moments"
