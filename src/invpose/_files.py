@@ -4,14 +4,15 @@ One place per class of hostile or careless input:
 
 * :func:`existing_input` -- a path is a regular file (or a directory where one is expected), never a
   FIFO, device or socket (which would hang or read forever), and not larger than ``max_bytes``.
-* :func:`read_text` / :func:`csv_rows` -- bounded UTF-8 text (a BOM is accepted, everywhere); CSV
+* :func:`read_text` / :func:`csv_rows` / :func:`csv_stream` -- bounded UTF-8 text (a BOM is accepted, everywhere); CSV
   through the :mod:`csv` module on the file object (``newline=""``: quoted newlines stay in their field).
 * :func:`check_voxels` / :func:`check_pixels` / :func:`check_declared_bytes` -- what a header declares,
   checked before anything is allocated: against the file size for uncompressed data, against
   :data:`MAX_VOXELS` / :data:`MAX_PIXELS` otherwise (``--max-voxels`` / :func:`limits` override).
 * :func:`atomic_write` -- every file we write goes to a temporary file in the same folder, then
   ``os.replace``: an existing output is replaced whole or not at all; a FIFO, device or directory is
-  refused as an output.
+  refused as an output; a temporary file that a killed run left is removed by the next write
+  (:func:`remove_stale_temps`).
 * :func:`finite_number` -- numbers given on the command line: finite, positive, within a range.
 
 Limits are documented in ``docs/io.md``.
@@ -23,8 +24,11 @@ import contextlib
 import csv
 import math
 import os
+import re
+import socket
 import stat
 import tempfile
+import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
@@ -130,6 +134,19 @@ def csv_rows(path: str | os.PathLike[str], max_bytes: int = MAX_TEXT_BYTES) -> l
         raise InputError(f"{p}: not a valid CSV file ({exc})") from None
 
 
+def csv_stream(path: str | os.PathLike[str], max_bytes: int = MAX_TEXT_BYTES) -> Iterator[list[str]]:
+    """The rows of a CSV file one at a time (as :func:`csv_rows`, without holding them all: a long table
+    costs one row of Python strings, not the whole file many times over)."""
+    p = existing_input(path, "file", max_bytes)
+    try:
+        with open(p, newline="", encoding="utf-8-sig") as fh:
+            yield from csv.reader(fh)
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{p}: not UTF-8 text (byte {exc.start})") from None
+    except csv.Error as exc:
+        raise InputError(f"{p}: not a valid CSV file ({exc})") from None
+
+
 def check_voxels(shape: Any, what: str = "the volume") -> int:
     """The number of voxels (or elements) of ``shape``, refused above the current voxel limit."""
     n = math.prod(int(s) for s in shape)
@@ -169,16 +186,77 @@ def check_output(out: Path) -> None:
         raise InputError(f"cannot write {out}: the folder {out.parent} does not exist")
 
 
+#: When this process started (at the latest): a temporary file of this pid older than this is a dead one's.
+_STARTED = time.time()
+
+
+def _host() -> str:
+    return re.sub(r"[^A-Za-z0-9]", "-", socket.gethostname())[:40] or "host"
+
+
+def _temp_prefix(out: Path) -> str:
+    """``.<name>.tmp-<host>-<pid>-``: the temporary files of :func:`atomic_write` say whose they are."""
+    return f".{out.name}.tmp-{_host()}-{os.getpid()}-"
+
+
+def remove_stale_temps(out: str | os.PathLike[str]) -> list[Path]:
+    """Remove the temporary files that :func:`atomic_write` left beside ``out`` in a run killed before
+    its rename (kill -9, power loss): those of this host whose process is gone, and this pid's from
+    before this process started (a reused pid). Files of a running process (another writer of the
+    same output, on this host or another) are kept. Returns the paths removed.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     out = pathlib.Path(tmp) / "t.csv"
+    ...     _ = (pathlib.Path(tmp) / ".t.csv.tmp-otherhost-1-abc.csv").write_text("kept: another host's")
+    ...     [p.name for p in remove_stale_temps(out)], len(list(pathlib.Path(tmp).iterdir()))
+    ([], 1)
+    """
+    out = Path(out)
+    pattern = re.compile(rf"\.{re.escape(out.name)}\.tmp-{re.escape(_host())}-(\d+)-[A-Za-z0-9_]+[^/]*")
+    removed = []
+    try:
+        names = [q for q in out.parent.iterdir() if pattern.fullmatch(q.name)]
+    except OSError:
+        return removed
+    for q in names:
+        pid = int(pattern.fullmatch(q.name).group(1))
+        with contextlib.suppress(OSError):
+            st = q.lstat()
+            if not stat.S_ISREG(st.st_mode):
+                continue
+            if (pid == os.getpid() and st.st_mtime < _STARTED - 1) or (pid != os.getpid() and not _alive(pid)):
+                q.unlink()
+                removed.append(q)
+    return removed
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError, OSError):
+        return True  # another user's process (or a pid we cannot ask about): not ours to judge
+    return True
+
+
 def atomic_write(path: str | os.PathLike[str], write: Callable[[str], Any], *, suffix: str | None = None) -> Path:
     """Call ``write(tmp)`` on a new temporary file in ``path``'s folder, then move it onto ``path``.
 
     The temporary name is unique (never a file of the user's); an existing ``path`` is replaced whole
     (``os.replace``) or, when ``write`` fails or the process is killed, left as it was. ``suffix``: the
-    temporary file's suffix (default ``path``'s, for writers that pick the format by name).
+    temporary file's suffix (default ``path``'s, for writers that pick the format by name). The name,
+    ``.<name>.tmp-<host>-<pid>-XXXX<suffix>``, lets a later write of the same output remove what a
+    killed run left (:func:`remove_stale_temps`).
     """
     out = Path(path)
     check_output(out)
-    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=out.suffix if suffix is None else suffix)
+    remove_stale_temps(out)
+    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=_temp_prefix(out),
+                               suffix=out.suffix if suffix is None else suffix)
     os.close(fd)
     try:
         write(tmp)

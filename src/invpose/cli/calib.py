@@ -47,6 +47,13 @@ def _read_matches(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     return data[:, :2], data[:, 2:]
 
 
+def _json_numbers(value: object) -> bool:
+    """Whether a parsed JSON value is a number or (nested) lists of numbers, ``bool`` not being one."""
+    if isinstance(value, list):
+        return all(_json_numbers(v) for v in value)
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
 def _read_pose(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """``(R, t)`` from ``{"R": 3x3, "t": [3]}``."""
     path = Path(path)
@@ -57,6 +64,9 @@ def _read_pose(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
         t = np.array(obj["t"], dtype=float).reshape(-1)
     except (ValueError, KeyError, TypeError, IndexError, RecursionError, OverflowError):
         raise InputError(f'{path}: expected {{"R": 3x3, "t": [3]}}') from None
+    for key in ("R", "t"):  # numpy reads true/false and "1.5" as numbers: JSON numbers only
+        if not _json_numbers(obj[key]):
+            raise InputError(f"{path}: {key} must hold JSON numbers only (not true/false, strings or null)")
     if R.shape != (3, 3) or t.shape != (3,):
         raise InputError(f"{path}: R must be 3x3 and t a 3-vector")
     if not (np.isfinite(R).all() and np.isfinite(t).all()):

@@ -115,11 +115,12 @@ def read_nifti_lazy(p: Path, *, spacing: Any, signed: bool, chunk_bytes: int) ->
     None for a 4-D file with trailing singleton axes (the eager reader decides)."""
     import nibabel
 
-    from ._medical import check_nibabel_size, scaled_dtype
+    from ._medical import check_nibabel_size, check_nifti_head, scaled_dtype
 
     name = _dask_name(p)
     if spacing is not None:
         raise InputError("a NIfTI file has its own affine; do not pass spacing")
+    check_nifti_head(p)
     img = nibabel.load(p, mmap=False)
     check_nibabel_size(img, p)
     shape = tuple(img.shape)

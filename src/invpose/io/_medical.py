@@ -22,7 +22,8 @@ from typing import Any
 import numpy as np
 
 from .._files import MAX_VOXELS as MAX_VOXELS_GIFTI, check_declared_bytes, check_voxels
-from ._base import points, real_array, volume
+from ._base import native_stderr, points, real_array, volume
+from ._dicom import check_series
 from ..density import Density, Volume, as_density
 from ..errors import InputError
 
@@ -89,9 +90,53 @@ def read_nibabel_volume(p: Path, *, spacing: Any, signed: bool, **_: Any) -> Vol
             img = nibabel.MGHImage.from_file_map({"image": nibabel.FileHolder(fileobj=f)}, mmap=False)
             check_nibabel_size(img, p)
             return volume_from_nibabel(img, signed)  # read into memory (mmap=False) before the file closes
+    if p.name.lower().endswith(".gz"):
+        return _read_nifti_gz(p, signed)
+    check_nifti_head(p)
     img = nibabel.load(p)
     check_nibabel_size(img, p)
     return volume_from_nibabel(img, signed)  # an uncompressed .nii is memory-mapped (copy-on-write)
+
+
+def check_nifti_head(p: Path) -> None:
+    """An uncompressed ``.nii``'s sizeof_hdr, before nibabel reads it (nibabel sets a damaged one to 348,
+    says so on stderr and goes on)."""
+    if p.name.lower().endswith(".nii"):
+        with open(p, "rb") as fh:
+            _check_sizeof_hdr(_sizeof_hdr(fh.read(4)))
+
+
+def _sizeof_hdr(head: bytes) -> int:
+    """A NIfTI header's first field, sizeof_hdr, in either byte order: 348 NIfTI-1, 540 NIfTI-2 (else as
+    little-endian)."""
+    sizes = {int.from_bytes(head, order) for order in ("little", "big")} & {348, 540}
+    return sizes.pop() if sizes else int.from_bytes(head.ljust(4, b"\0"), "little")
+
+
+def _check_sizeof_hdr(size: int) -> None:
+    if size not in (348, 540):
+        raise InputError(f"the NIfTI header's sizeof_hdr is {size}, not 348 (NIfTI-1) or 540 (NIfTI-2): "
+                         "a damaged header")
+
+
+def _read_nifti_gz(p: Path, signed: bool) -> Volume:
+    """A ``.nii.gz`` read in one pass whose gzip stream is read to its end, so that its CRC-32 and size
+    trailer are checked (nibabel stops after the voxels, and a damaged trailer goes unseen)."""
+    import gzip
+
+    import nibabel
+
+    with gzip.open(p, "rb") as fh:
+        size = _sizeof_hdr(fh.read(4))
+        _check_sizeof_hdr(size)
+        fh.seek(0)
+        cls = nibabel.Nifti1Image if size == 348 else nibabel.Nifti2Image
+        img = cls.from_stream(fh)
+        check_nibabel_size(img, p)
+        vol = volume_from_nibabel(img, signed)
+        while fh.read(1 << 20):  # to the end: gzip checks the CRC-32 and the length there
+            pass
+    return vol
 
 
 def check_nibabel_size(img: Any, p: Path) -> None:
@@ -184,18 +229,20 @@ def read_dicom_dir(p: Path, *, spacing: Any = None, signed: bool = False, **_: A
     shown = sitk.ProcessObject.GetGlobalWarningDisplay()
     sitk.ProcessObject.SetGlobalWarningDisplay(False)  # ITK/GDCM warnings on stderr: said here, in one line or a note
     try:
-        ids = sitk.ImageSeriesReader.GetGDCMSeriesIDs(str(p))
-        series = {uid: list(sitk.ImageSeriesReader.GetGDCMSeriesFileNames(str(p), uid)) for uid in ids}
-        uid, notes = _pick_series(p, series)
-        first = sitk.ImageFileReader()
-        first.SetFileName(series[uid][0])
-        first.ReadImageInformation()  # one slice's header: the series' size is checked before it is read
-        w, h = first.GetSize()[:2]
-        check_voxels((w, h, len(series[uid]), first.GetNumberOfComponents()), "the DICOM series")
-        reader = sitk.ImageSeriesReader()
-        reader.SetFileNames(series[uid])
-        reader.MetaDataDictionaryArrayUpdateOn()
-        img = reader.Execute()
+        with native_stderr():  # GDCM's and VNL's own messages (the SVD of a NaN position): held, dropped on an error
+            ids = sitk.ImageSeriesReader.GetGDCMSeriesIDs(str(p))
+            series = {uid: list(sitk.ImageSeriesReader.GetGDCMSeriesFileNames(str(p), uid)) for uid in ids}
+            uid, notes = _pick_series(p, series)
+            check_series(series[uid])  # each slice's pixel data and geometry, before GDCM reads them
+            first = sitk.ImageFileReader()
+            first.SetFileName(series[uid][0])
+            first.ReadImageInformation()  # one slice's header: the series' size is checked before it is read
+            w, h = first.GetSize()[:2]
+            check_voxels((w, h, len(series[uid]), first.GetNumberOfComponents()), "the DICOM series")
+            reader = sitk.ImageSeriesReader()
+            reader.SetFileNames(series[uid])
+            reader.MetaDataDictionaryArrayUpdateOn()
+            img = reader.Execute()
     finally:
         sitk.ProcessObject.SetGlobalWarningDisplay(shown)
     if img.GetDimension() == 3 and img.GetSize()[2] == 1:
@@ -237,6 +284,7 @@ def _read_dicom_pydicom(p: Path, signed: bool) -> Volume:
             headers.setdefault(str(ds.get("SeriesInstanceUID", "")), []).append((q, ds))
     uid, notes = _pick_series(p, {u: [str(q) for q, _ in h] for u, h in headers.items()})
     rows = headers[uid]
+    check_series([str(q) for q, _ in rows])
     iop = np.asarray(rows[0][1].ImageOrientationPatient, dtype=float)
     normal = np.cross(iop[:3], iop[3:])
     rows.sort(key=lambda r: float(np.dot(normal, np.asarray(r[1].ImagePositionPatient, dtype=float))))
@@ -271,16 +319,53 @@ def read_itk_file(p: Path, *, spacing: Any = None, signed: bool = False, **_: An
         import SimpleITK as sitk
     except ImportError:
         raise InputError(f"reading {p.suffix or 'this file'} needs SimpleITK: {_MEDICAL_EXTRA}") from None
+    if p.suffix.lower() in (".mhd", ".mha"):
+        _check_metaimage_header(p)
     info = sitk.ImageFileReader()
     info.SetFileName(str(p))
-    info.ReadImageInformation()  # the header only: its size is checked before the voxels are read
-    check_voxels(tuple(info.GetSize()) + (info.GetNumberOfComponents(),))
-    img = info.Execute()
+    try:
+        with native_stderr() as said:  # MetaIO writes "data not read completely" to stderr itself
+            info.ReadImageInformation()  # the header only: its size is checked before the voxels are read
+            check_voxels(tuple(info.GetSize()) + (info.GetNumberOfComponents(),))
+            img = info.Execute()
+    except RuntimeError as exc:
+        reason = " ".join(said[0].split()) if said and said[0].strip() else str(exc).strip().splitlines()[-1]
+        raise InputError(f"SimpleITK cannot read it: {reason[:300]}") from None
     if img.GetDimension() == 2 or (img.GetDimension() == 3 and img.GetSize()[2] == 1):
         if p.suffix.lower() == ".dcm":
             raise InputError(f"one DICOM slice is not a 3-D volume: give the series' directory {p.parent}")
         raise InputError(f"a 2-D image of size {img.GetSize()[:2]} is not a 3-D volume")
     return volume_from_sitk(img, signed)
+
+
+#: MetaImage keys holding NDims values, or NDims x NDims (MetaIO reads that many whatever the line holds).
+_META_VECTORS = ("dimsize", "elementspacing", "elementsize", "offset", "position", "origin", "centerofrotation")
+_META_MATRICES = ("transformmatrix", "rotation", "orientation")
+
+
+def _check_metaimage_header(p: Path) -> None:
+    """A MetaImage header's NDims against the lengths of its vectors and matrices, before ITK reads it:
+    MetaIO reads NDims values from each such line whatever it holds (NDims = 255 over a 3-value DimSize
+    reads past its buffer and crashes the process)."""
+    with open(p, "rb") as fh:
+        lines = fh.read(1 << 16).decode("latin-1").splitlines()
+    fields = {}
+    for line in lines:
+        key, sep, value = line.partition("=")
+        if sep:
+            fields.setdefault(key.strip().lower(), value.split())
+        if key.strip().lower() == "elementdatafile":
+            break  # the header ends here (LOCAL data follow)
+    ndims = fields.get("ndims", [])
+    if len(ndims) != 1 or not ndims[0].isdigit() or not 1 <= int(ndims[0]) <= 4:
+        raise InputError(f"the MetaImage header's NDims is {' '.join(ndims) or 'missing'}: expected 1 to 4")
+    n = int(ndims[0])
+    for key, want in [(k, n) for k in _META_VECTORS] + [(k, n * n) for k in _META_MATRICES]:
+        if key in fields and len(fields[key]) != want:
+            raise InputError(f"the MetaImage header's {key} holds {len(fields[key])} values; NDims = {n} needs {want}")
+    if "dimsize" not in fields or not all(v.isdigit() and int(v) > 0 for v in fields["dimsize"]):
+        raise InputError(f"the MetaImage header's DimSize is {' '.join(fields.get('dimsize', [])) or 'missing'}: "
+                         "expected positive integers")
 
 
 # ------------------------------------------------------------------------------------------ surfaces
@@ -390,5 +475,31 @@ def read_freesurfer(p: Path, *, mode: str, force: bool, **_: Any) -> Density:
     file's surface (tkregister) RAS mm, as stored."""
     from nibabel.freesurfer import read_geometry
 
+    _check_freesurfer_counts(p)
     coords, faces = read_geometry(str(p))
     return surface(coords, faces, mode=mode, force=force)
+
+
+def _check_freesurfer_counts(p: Path) -> None:
+    """A FreeSurfer surface's vertex and face counts, before nibabel reads them: not negative, and the
+    coordinates and faces they declare within the file (nibabel reads a negative count as "all that
+    is left", a short file as fewer)."""
+    with open(p, "rb") as f:
+        head = f.read(1 << 16)
+    magic = int.from_bytes(head[:3], "big")
+    if magic == 16777214:  # triangles: two text lines, then >i4 counts, >f4 coordinates, >i4 faces
+        start = head.find(b"\n", head.find(b"\n", 3) + 1) + 1
+        if start <= 0 or len(head) < start + 8:
+            raise InputError("the FreeSurfer surface header is truncated")
+        nv, nf = (int.from_bytes(head[start + k:start + k + 4], "big", signed=True) for k in (0, 4))
+        need = start + 8 + 12 * nv + 12 * nf
+    elif magic in (16777215, 16777213):  # quads: 3-byte counts, >i2 (old) or >f4 coordinates, 3-byte indices
+        nv, nf = (int.from_bytes(head[k:k + 3], "big") for k in (3, 6))
+        need = 9 + (6 if magic == 16777215 else 12) * nv + 12 * nf
+    else:
+        return  # nibabel names the bad magic number itself
+    if nv < 0 or nf < 0:  # zero: the surface is empty, said by surface()
+        raise InputError(f"the FreeSurfer surface header declares {nv} vertices and {nf} faces")
+    if need > p.stat().st_size:
+        raise InputError(f"the FreeSurfer surface header declares {nv} vertices and {nf} faces, {need} bytes, "
+                         f"but the file holds {p.stat().st_size} (truncated or damaged)")

@@ -92,7 +92,8 @@ def checked_by_images(res: Any, a: Volume, b: Volume, infos: tuple[dict[str, Any
         return replace(res, verification={**check.as_dict(), **chosen}), []
     scored = sorted(((nmi_score(samples, b, *Rt), Rt) for Rt in alts), key=lambda s: -s[0][0])
     # where one field of view cuts the object (a slab), the part it saw gives starts the frames do not
-    cuts = sorted(((nmi_score(samples, b, *Rt), Rt) for Rt in cut_candidates(support(a), support(b))),
+    cut = cut_candidates(support(a), support(b))
+    cuts = sorted(((nmi_score(samples, b, *Rt), Rt) for Rt in cut),
                   key=lambda s: -s[0][0])
     starts_scored = ([((check.score, check.overlap), (res.rotation, res.translation))] + cuts[:CUT_STARTS]
                      + scored[: OVERLAP_STARTS - 1])
@@ -164,7 +165,7 @@ def _coarse(vol: Volume, max_voxels: int = OVERLAP_VOXELS) -> Volume:
                    affine=vol.affine @ np.diag([step, step, step, 1.0]), check_values=False)
 
 
-def support(vol: Volume) -> Volume:
+def support(vol: Volume, outline: bool = False) -> Volume:
     """A scan's support as a binary density: the voxels above its background level, holes filled.
 
     Parameters
@@ -172,6 +173,12 @@ def support(vol: Volume) -> Volume:
     vol : Volume
         A scan (with its background level and mask; a volume without a level keeps its positive voxels
         above 1% of its largest value, as :func:`invpose.objects3d.verify.image_samples` does).
+    outline : bool
+        A scanner image's support above its noise ceiling where that is below its background level:
+        the object's outline whatever its contrast (Otsu's split falls inside the tissue of a T2-like
+        scan). Default: above the background level (Otsu's split of tissue from air: its moments match
+        better between scans of other fields of view and bias; the scalp and neck of a noise-level
+        outline vary with them).
 
     Returns
     -------
@@ -195,7 +202,7 @@ def support(vol: Volume) -> Volume:
     grid = _coarse(vol, SUPPORT_VOXELS)
     data = np.asarray(grid.data)
     level = grid.background if grid.background is not None else FOREGROUND * float(data.max())
-    if grid.background is not None and vol.scan:
+    if outline and grid.background is not None and vol.scan:
         # the outline of the object, whatever its contrast: the noise ceiling where it is lower than the
         # model's level (Otsu's split falls inside the tissue of a T2-weighted scan)
         level = min(level, noise_level(subsample(data)))
@@ -231,13 +238,13 @@ def support_alignment(a: Volume, b: Volume, infos: tuple[dict[str, Any], dict[st
 
 
 def _support_moments(a: Volume, b: Volume, infos: tuple[dict[str, Any], dict[str, Any]], order: int,
-                     exact: bool) -> list[Any] | None:
+                     exact: bool, outline: bool = False) -> list[Any] | None:
     from ..moments.geometric import moments_about_centroid
     from ._moments_of import _from_central
 
     moms = []
     for vol, info in zip((a, b), infos):
-        s = support(vol)
+        s = support(vol, outline)
         if not s.data.any():
             return None
         Mc, c = moments_about_centroid(s, order, exact=exact)
@@ -254,9 +261,12 @@ def _covariance_frame(m: Any) -> np.ndarray:
 
 
 def _best_support_frame(ma: Any, mb: Any, frames: list[Pose3], samples: tuple[np.ndarray, np.ndarray], b: Volume,
-                        to_beat: float) -> tuple[np.ndarray, np.ndarray, float] | None:
+                        to_beat: float, poses: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray, float] | None:
     """The signed permutation of the supports' axes that the images score highest, where it beats
-    ``to_beat``: ``(R, t, sigma_deg)``, ``sigma_deg`` the supports' moment fit's uncertainty there.
+    ``to_beat`` and lies in another basin (more than :data:`DISTINCT_DEG` from each of ``poses``, the
+    rotations the moments gave): ``(R, t, sigma_deg)``, ``sigma_deg`` the supports' moment fit's
+    uncertainty there. Near a moment pose the axes are cruder than the moments (a bias field: 4-6 deg
+    where the moments are within 1 deg), so they are not taken there.
 
     A symmetric outline (an ellipsoidal head) leaves the supports' own moment fit to choose between
     twins by noise; the images choose instead. The axes are kept as they are: a refinement by the
@@ -264,7 +274,9 @@ def _best_support_frame(ma: Any, mb: Any, frames: list[Pose3], samples: tuple[np
     is noise)."""
     from .refine import MomentMismatch
 
-    scored = sorted(((nmi_score(samples, b, R, t)[0], R) for R, t in frames), key=lambda s: -s[0])
+    poses = [P for P in poses if np.all(np.isfinite(P))]
+    far = [(R, t) for R, t in frames if all(angle_between(R, P) > DISTINCT_DEG for P in poses)]
+    scored = sorted(((nmi_score(samples, b, R, t)[0], R) for R, t in far), key=lambda s: -s[0])
     if not scored or not scored[0][0] > to_beat:
         return None
     R = scored[0][1]
@@ -284,15 +296,18 @@ def _with_support_choice(res: Any, a: Volume, b: Volume, infos: tuple[dict[str, 
     try:
         moms = _support_moments(a, b, infos, order, exact)
         alt = None if moms is None else solve(*moms)
+        # the outlines (noise ceiling: whatever the contrast) give the axes the images score
+        lines = _support_moments(a, b, infos, order, exact, outline=True)
     except InputError:  # a support without extent
-        moms, alt = None, None
-    if moms is None:
+        moms, alt, lines = None, None, None
+    if lines is None:
         return res, []
-    ma, mb = moms
+    ma, mb = lines
     extra = frame_candidates(_covariance_frame(ma), ma.centroid, _covariance_frame(mb), mb.centroid, allow_reflection)
     s_int = nmi_score(samples, b, res.rotation, res.translation)[0]
-    framed = _best_support_frame(ma, mb, extra, samples, b, s_int)
-    if framed is not None:  # the images prefer a signed permutation of the supports' axes: refined from it
+    poses = [res.rotation] + ([] if alt is None else [alt.rotation])
+    framed = _best_support_frame(ma, mb, extra, samples, b, s_int, poses)
+    if framed is not None:  # the images prefer a signed permutation of the outlines' axes, far from both poses
         alt = replace(res if alt is None or not np.all(np.isfinite(alt.rotation)) else alt, rotation=framed[0],
                       translation=framed[1], uncertainty={**res.uncertainty, "rotation_deg": framed[2]},
                       method=f"{res.method}+support-axes")

@@ -553,8 +553,8 @@ def run_batch(
             advance(row)
             if len(new) % flush_every == 0:
                 write_table(rows + new, out, cols, meta)
-    if new or not out.exists():
-        write_table(rows + new, out, cols, meta)
+        if new or not out.exists():  # inside the bar: a failed write wipes it, the error is all of stderr
+            write_table(rows + new, out, cols, meta)
     failed = [(r["file"], r["error"]) for r in new if not r["ok"]]
     return BatchSummary(str(out), len(paths), len(new), len(paths) - len(todo), len(failed),
                         sum(bool(r["degenerate"]) for r in new), time.perf_counter() - t0, tuple(failed[:20]))
@@ -585,4 +585,7 @@ class _progress_bar:
 
     def __exit__(self, *exc: Any) -> None:
         if self.bar is not None:
+            if exc[0] is not None:  # an error follows: the bar is wiped (a terminal) or never printed (a file),
+                self.bar.live.transient = True  # so that the one-line error is all of stderr
+                self.bar.console.quiet = not self.bar.console.is_terminal
             self.bar.stop()
