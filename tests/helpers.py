@@ -59,3 +59,15 @@ def write_dicom_series(img: sitk.Image, folder: Path, uid: str = "1.2.826.0.1.36
             writer.Execute(s)
     finally:
         locale.setlocale(locale.LC_ALL, saved)
+
+
+def phantom(x: np.ndarray) -> np.ndarray:
+    """A cartoon head (world mm, centre near (39, 39, 39)): three smooth-edged ellipsoids of different
+    intensities, asymmetric (no mirror plane, distinct inertia axes). ``x``: (..., 3) -> (...)."""
+    parts = [((39.0, 39.0, 39.0), (26.0, 20.0, 16.0), 1.0), ((48.0, 34.0, 42.0), (9.0, 7.0, 11.0), 0.8),
+             ((30.0, 46.0, 33.0), (6.0, 10.0, 5.0), 0.5)]
+    out = np.zeros(x.shape[:-1])
+    for c, r, w in parts:
+        d = np.sqrt((((x - np.asarray(c)) / np.asarray(r)) ** 2).sum(-1))
+        out += w / (1.0 + np.exp((d - 1.0) / 0.06))
+    return out

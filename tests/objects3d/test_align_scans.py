@@ -23,7 +23,7 @@ from invpose.moments.spherical import invariant_norm, spherical_moment_set, tran
 from invpose.objects3d.invariants import compute_invariants
 from invpose.rotations import angle_between, random_rotoreflection
 
-from helpers import moved_mesh
+from helpers import moved_mesh, phantom
 
 
 def run(*args: str) -> subprocess.CompletedProcess:
@@ -32,18 +32,6 @@ def run(*args: str) -> subprocess.CompletedProcess:
 
 def _rician(x: np.ndarray, sigma: float, rng: np.random.Generator) -> np.ndarray:
     return np.hypot(x + rng.normal(0, sigma, x.shape), rng.normal(0, sigma, x.shape)).astype(np.float32)
-
-
-def phantom(x: np.ndarray) -> np.ndarray:
-    """A cartoon head (world mm, centre near (39, 39, 39)): three smooth-edged ellipsoids of different
-    intensities, asymmetric (no mirror plane, distinct inertia axes). ``x``: (..., 3) -> (...)."""
-    parts = [((39.0, 39.0, 39.0), (26.0, 20.0, 16.0), 1.0), ((48.0, 34.0, 42.0), (9.0, 7.0, 11.0), 0.8),
-             ((30.0, 46.0, 33.0), (6.0, 10.0, 5.0), 0.5)]
-    out = np.zeros(x.shape[:-1])
-    for c, r, w in parts:
-        d = np.sqrt((((x - np.asarray(c)) / np.asarray(r)) ** 2).sum(-1))
-        out += w / (1.0 + np.exp((d - 1.0) / 0.06))
-    return out
 
 
 def _grid(shape: tuple[int, int, int], affine: np.ndarray) -> np.ndarray:

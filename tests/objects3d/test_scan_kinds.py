@@ -1,4 +1,5 @@
-"""Each kind of scan pair the default must handle, on a cartoon head (three ellipsoids, Rician noise):
+"""Each kind of scan pair the default must handle, on a cartoon head (``helpers.phantom``: three ellipsoids,
+Rician noise):
 a background ring, an object that fills its field of view, a T2-like contrast, a bias field and
 1.5 x 1.5 x 4.5 mm voxels; moved by 40, 120 and 175 deg. The bounds are the measured errors with a
 margin (docs/objects3d.md); a pose further off must not leave with exit 0."""
@@ -15,19 +16,10 @@ from scipy.spatial.transform import Rotation
 import invpose
 from invpose.rotations import angle_between
 
+from helpers import phantom
+
 C = np.array([39.0, 39.0, 39.0])  # the phantom's centre, mm
 AXIS = np.array([1.0, 2.0, -0.5]) / np.linalg.norm([1.0, 2.0, -0.5])
-
-
-def phantom(x: np.ndarray) -> np.ndarray:
-    """The cartoon head of test_align_scans.py: ``x`` (..., 3) world mm -> density (...)."""
-    parts = [((39.0, 39.0, 39.0), (26.0, 20.0, 16.0), 1.0), ((48.0, 34.0, 42.0), (9.0, 7.0, 11.0), 0.8),
-             ((30.0, 46.0, 33.0), (6.0, 10.0, 5.0), 0.5)]
-    out = np.zeros(x.shape[:-1])
-    for c, r, w in parts:
-        d = np.sqrt((((x - np.asarray(c)) / np.asarray(r)) ** 2).sum(-1))
-        out += w / (1.0 + np.exp((d - 1.0) / 0.06))
-    return out
 
 
 def _grid(shape: tuple[int, ...], affine: np.ndarray) -> np.ndarray:
