@@ -52,6 +52,9 @@ def verifiable(da: Density, db: Density) -> bool:
 FULL_VIEW = 0.98
 #: Starts of the field-of-view iteration: the moment pose and the best-scoring frame permutations.
 OVERLAP_STARTS = 4
+#: The rotation uncertainty (deg) of a pose taken from the outlines' axes: their measured spread (a
+#: T2-like cartoon head at 120 deg: 0.7-9.7 deg over six noise draws, tests/objects3d/test_scan_kinds.py).
+AXES_DEG = 5.0
 #: Starts from the part a cut field of view saw (:func:`~invpose.objects3d._cut.cut_candidates`), best
 #: scoring first.
 CUT_STARTS = 3
@@ -260,39 +263,33 @@ def _covariance_frame(m: Any) -> np.ndarray:
     return V if np.linalg.det(V) > 0 else V * np.array([1.0, 1.0, -1.0])
 
 
-def _best_support_frame(ma: Any, mb: Any, frames: list[Pose3], samples: tuple[np.ndarray, np.ndarray], b: Volume,
-                        to_beat: float, poses: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray, float] | None:
-    """The signed permutation of the supports' axes that the images score highest, where it beats
-    ``to_beat`` and lies in another basin (more than :data:`DISTINCT_DEG` from each of ``poses``, the
-    rotations the moments gave): ``(R, t, sigma_deg)``, ``sigma_deg`` the supports' moment fit's
-    uncertainty there. Near a moment pose the axes are cruder than the moments (a bias field: 4-6 deg
-    where the moments are within 1 deg), so they are not taken there.
-
-    A symmetric outline (an ellipsoidal head) leaves the supports' own moment fit to choose between
-    twins by noise; the images choose instead. The axes are kept as they are: a refinement by the
-    supports' moments of orders 2 and 3 moved them no closer (the third order of a symmetric outline
-    is noise)."""
-    from .refine import MomentMismatch
-
+def _best_support_frame(frames: list[Pose3], samples: tuple[np.ndarray, np.ndarray], b: Volume, best: float,
+                        poses: list[np.ndarray]) -> Pose3 | None:
+    """The signed permutation of the outlines' axes that the images score highest, where it lies in
+    another basin than the moment poses (more than :data:`DISTINCT_DEG` from each of ``poses``) and
+    beats the best of them (score ``best``) clearly: by half of that pose's lead over the typical
+    permutation (the median). A symmetric outline (an ellipsoidal head) leaves the moment fits to choose
+    between twins by noise, and a contrast change turns the intensity frames; the axes are cruder than
+    the moments where those are right (a bias field: 4-6 deg off where the moments are within 1 deg),
+    so they win only by a margin."""
     poses = [P for P in poses if np.all(np.isfinite(P))]
-    far = [(R, t) for R, t in frames if all(angle_between(R, P) > DISTINCT_DEG for P in poses)]
-    scored = sorted(((nmi_score(samples, b, R, t)[0], R) for R, t in far), key=lambda s: -s[0])
-    if not scored or not scored[0][0] > to_beat:
+    scored = [(nmi_score(samples, b, R, t)[0], (R, t)) for R, t in frames]
+    if not scored:
         return None
-    R = scored[0][1]
-    order = min(ma.order, mb.order)
-    fit = MomentMismatch(ma.spherical, mb.spherical, {n: ma.scale(n) for n in range(order + 1)},
-                         {n: mb.scale(n) for n in range(order + 1)}, (2, 3))
-    return R, mb.centroid - R @ ma.centroid, float(fit.refine(R).sigma_deg)
+    typical = float(np.median([sc for sc, _ in scored]))
+    far = [(sc, Rt) for sc, Rt in scored if all(angle_between(Rt[0], P) > DISTINCT_DEG for P in poses)]
+    if not far:
+        return None
+    top, Rt = max(far, key=lambda s: s[0])
+    return Rt if top > best + 0.5 * max(best - typical, 0.0) else None
 
 
 def _with_support_choice(res: Any, a: Volume, b: Volume, infos: tuple[dict[str, Any], dict[str, Any]], solve: Any,
                          order: int, exact: bool, samples: tuple[np.ndarray, np.ndarray],
                          allow_reflection: bool) -> tuple[Any, list[Pose3]]:
-    """``res`` or the support alignment, whichever the images prefer (recorded in ``verification``), and
-    more candidates for the images to check: the one not chosen and the signed permutations of the
-    supports' principal axes (a symmetric outline leaves the supports' moment pose arbitrary, and a
-    change of contrast turns the intensity frames: the truth may be near neither pose)."""
+    """``res``, the support alignment or a signed permutation of the outlines' axes, whichever the images
+    prefer (recorded in ``verification``), and the others as more candidates for the images to check
+    (with the outlines' 24 axis permutations: the truth may be near neither moment pose)."""
     try:
         moms = _support_moments(a, b, infos, order, exact)
         alt = None if moms is None else solve(*moms)
@@ -300,28 +297,36 @@ def _with_support_choice(res: Any, a: Volume, b: Volume, infos: tuple[dict[str, 
         lines = _support_moments(a, b, infos, order, exact, outline=True)
     except InputError:  # a support without extent
         moms, alt, lines = None, None, None
-    if lines is None:
-        return res, []
-    ma, mb = lines
-    extra = frame_candidates(_covariance_frame(ma), ma.centroid, _covariance_frame(mb), mb.centroid, allow_reflection)
+    if alt is not None and not np.all(np.isfinite(alt.rotation)):
+        alt = None
+    extra: list[Pose3] = []
+    if lines is not None:
+        ma, mb = lines
+        extra = frame_candidates(_covariance_frame(ma), ma.centroid, _covariance_frame(mb), mb.centroid,
+                                 allow_reflection)
     s_int = nmi_score(samples, b, res.rotation, res.translation)[0]
-    poses = [res.rotation] + ([] if alt is None else [alt.rotation])
-    framed = _best_support_frame(ma, mb, extra, samples, b, s_int, poses)
-    if framed is not None:  # the images prefer a signed permutation of the outlines' axes, far from both poses
-        alt = replace(res if alt is None or not np.all(np.isfinite(alt.rotation)) else alt, rotation=framed[0],
-                      translation=framed[1], uncertainty={**res.uncertainty, "rotation_deg": framed[2]},
-                      method=f"{res.method}+support-axes")
-    if alt is None or not np.all(np.isfinite(alt.rotation)):
-        return res, extra
     # a symmetric support (a brain mask is nearly mirror symmetric) leaves its moment fit ambiguous: the
     # intensities decide here, and the verification after this decides whether the images confirm it
-    s_sup = nmi_score(samples, b, alt.rotation, alt.translation)[0]
+    s_sup = -np.inf if alt is None else nmi_score(samples, b, alt.rotation, alt.translation)[0]
+    framed = _best_support_frame(extra, samples, b, max(s_int, s_sup),
+                                 [res.rotation] + ([] if alt is None else [alt.rotation]))
+    others = [(res.rotation, res.translation)] + ([] if alt is None else [(alt.rotation, alt.translation)])
+    if framed is not None:  # the images prefer a signed permutation of the outlines' axes, far from both poses
+        choice = {"density": "support", "intensity_score": float(s_int), "support_score": float(s_sup),
+                  "axes_score": float(nmi_score(samples, b, *framed)[0])}
+        base = alt if alt is not None else res
+        unc = {**base.uncertainty, "rotation_deg": max(base.uncertainty.get("rotation_deg", 0.0), AXES_DEG)}
+        return replace(base, rotation=framed[0], translation=framed[1], inputs=res.inputs, verification=choice,
+                       uncertainty=unc, method=f"{base.method}+support-axes", degenerate=False,
+                       reason=""), others + extra
+    if alt is None:
+        return res, extra
     choice = {"density": "support" if s_sup > s_int else "intensity", "intensity_score": float(s_int),
               "support_score": float(s_sup)}
     if s_sup <= s_int:
-        return replace(res, verification=choice), [(alt.rotation, alt.translation)] + extra
+        return replace(res, verification=choice), others[1:] + extra
     return replace(alt, inputs=res.inputs, method=f"{alt.method}+support", verification=choice, degenerate=False,
-                   reason=""), [(res.rotation, res.translation)] + extra
+                   reason=""), others[:1] + extra
 
 
 def intensity_from_starts(res: Any, a: Volume, b: Volume, starts: list[tuple[np.ndarray, np.ndarray]],
