@@ -9,7 +9,8 @@ box; b cropped to 90/75/50% of its points by a half-space cut (a scanner that se
 
 Methods: invpose's default (``align(a, b)``: ``refine="icp"`` for point sets), ``refine="moments"`` (the
 default before), small_gicp GICP alone from the
-identity ("ICP alone"), and Open3D FPFH + RANSAC + point-to-plane ICP where open3d imports. Success:
+identity ("ICP alone"), and Open3D FPFH + RANSAC + point-to-plane ICP and FPFH + FGR (fast global
+registration) + point-to-plane ICP where open3d imports (the ``bench`` extra brings both peers). Success:
 rotation error <= 2 deg and the error at a's centroid <= 1% of the bounding-box diagonal; "exit 3"
 counts the degenerate answers (right for the ellipsoid, a failure to decide elsewhere).
 
@@ -105,7 +106,9 @@ def run_small_gicp(a, b, diag):
     return T[:3, :3], T[:3, 3], False, None
 
 
-def run_open3d(a, b, diag):
+def _open3d_features(a, b, diag):
+    """Open3D's inputs of a feature-based global registration: both clouds voxel-downsampled (voxel =
+    diagonal / 40) with normals and FPFH features."""
     import open3d as o3d
 
     voxel = diag / 40
@@ -117,18 +120,45 @@ def run_open3d(a, b, diag):
         f = reg.compute_fpfh_feature(pc, o3d.geometry.KDTreeSearchParamHybrid(radius=5 * voxel, max_nn=100))
         return pc, f
 
-    (pa, fa), (pb, fb) = prep(a), prep(b)
+    return (*prep(a), *prep(b), voxel)
+
+
+def _open3d_icp(a, b, voxel, T0):
+    """Open3D's point-to-plane ICP on the full clouds from ``T0`` (pairs within 0.4 voxel)."""
+    import open3d as o3d
+
+    reg = o3d.pipelines.registration
+    full_a = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(a))
+    full_b = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(b))
+    full_b.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=voxel, max_nn=30))
+    icp = reg.registration_icp(full_a, full_b, 0.4 * voxel, T0, reg.TransformationEstimationPointToPlane())
+    T = np.asarray(icp.transformation)
+    return T[:3, :3], T[:3, 3], False, None
+
+
+def run_open3d(a, b, diag):
+    """FPFH + RANSAC (100k iterations, confidence 0.999, pairs within 1.5 voxel) + point-to-plane ICP."""
+    import open3d as o3d
+
+    reg = o3d.pipelines.registration
+    pa, fa, pb, fb, voxel = _open3d_features(a, b, diag)
     ransac = reg.registration_ransac_based_on_feature_matching(
         pa, pb, fa, fb, True, 1.5 * voxel, reg.TransformationEstimationPointToPoint(False), 3,
         [reg.CorrespondenceCheckerBasedOnEdgeLength(0.9), reg.CorrespondenceCheckerBasedOnDistance(1.5 * voxel)],
         reg.RANSACConvergenceCriteria(100000, 0.999))
-    full_a = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(a))
-    full_b = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(b))
-    full_b.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=voxel, max_nn=30))
-    icp = reg.registration_icp(full_a, full_b, 0.4 * voxel, ransac.transformation,
-                               reg.TransformationEstimationPointToPlane())
-    T = np.asarray(icp.transformation)
-    return T[:3, :3], T[:3, 3], False, None
+    return _open3d_icp(a, b, voxel, ransac.transformation)
+
+
+def run_open3d_fgr(a, b, diag):
+    """FPFH + fast global registration (Zhou et al. 2016; pairs within 1.5 voxel, as RANSAC's, the
+    other options Open3D 0.20's defaults) + the same point-to-plane ICP."""
+    import open3d as o3d
+
+    reg = o3d.pipelines.registration
+    pa, fa, pb, fb, voxel = _open3d_features(a, b, diag)
+    fgr = reg.registration_fgr_based_on_feature_matching(
+        pa, pb, fa, fb, reg.FastGlobalRegistrationOption(maximum_correspondence_distance=1.5 * voxel))
+    return _open3d_icp(a, b, voxel, fgr.transformation)
 
 
 def methods(quick: bool):
@@ -143,6 +173,7 @@ def methods(quick: bool):
         try:
             import open3d  # noqa: F401
             out["Open3D FPFH+RANSAC+ICP"] = run_open3d
+            out["Open3D FGR+ICP"] = run_open3d_fgr
         except ImportError as exc:
             print(f"open3d not importable ({exc}): no Open3D column")
     return out

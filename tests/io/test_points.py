@@ -397,7 +397,7 @@ def test_unsupported_types_say_what_is_accepted_and_how_to_convert(obj):
         assert accepted in msg, msg
 
 
-@pytest.mark.skipif(o3d is None, reason="open3d is not installed (it is in no extra)")
+@pytest.mark.skipif(o3d is None, reason="open3d is not installed (a benchmark peer: the [bench] extra)")
 @pytest.mark.parametrize(("ascii_", "compressed"), [(True, False), (False, False), (False, True)])
 def test_pcd_written_by_open3d(ascii_, compressed, tmp_path):
     cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(CLOUD))
@@ -408,7 +408,7 @@ def test_pcd_written_by_open3d(ascii_, compressed, tmp_path):
     np.testing.assert_allclose(io.load(path).points, stored, rtol=1e-7, atol=1e-7)
 
 
-@pytest.mark.skipif(o3d is None, reason="open3d is not installed (it is in no extra)")
+@pytest.mark.skipif(o3d is None, reason="open3d is not installed (a benchmark peer: the [bench] extra)")
 def test_open3d_tensor_geometries_go_through_to_legacy():
     box = trimesh.creation.box(extents=(1.0, 2.0, 3.0))
     cloud = io.as_object(o3d.t.geometry.PointCloud.from_legacy(_open3d_cloud("open3d", CLOUD)))

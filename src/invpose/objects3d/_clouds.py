@@ -11,11 +11,12 @@ point sets when the finish is ICP (``docs/clouds.md`` has the measurements behin
    other the moment poses of half-space cuts of the whole one (:func:`_cut_candidates`). A view that
    sees part of the object has other principal axes and other moments; one of these is then near the
    truth where the moment pose of the whole is not.
-3. **Coarse scoring**: each candidate after a short ICP on 1000 points per side, scored by the trimmed
-   distance (:func:`~invpose.objects3d.icp.trimmed_distance`, the closest half of the distances, in
-   the direction that scores better: a partial view is explained by the whole, not the other way round).
-4. **Finish**: the best :data:`FINISHED` distinct candidates refined on 5000 points, the best of them
-   finished on all points.
+3. **Coarse scoring**: each candidate after 3 ICP steps on 1000 points per side, from the cloud with less
+   surface onto the other, scored by the trimmed distance (:func:`~invpose.objects3d.icp.trimmed_distance`,
+   the closest half of the distances); the best 8 basins get 5 more steps and are scored in the
+   direction that scores better (a partial view is explained by the whole, not the other way round).
+4. **Finish**: the best :data:`FINISHED` distinct candidates refined on 5000 points (an alternative
+   already clearly worse, :data:`CLEAR_LOSER`, is measured where it is), the best finished on all points.
 5. **Outcome**: the overlap of the two clouds at the pose (the fraction of each within a few median
    distances of the other), and the ambiguity: the fraction of points the best distinct alternative
    brings within :data:`AMBIGUITY_MEDIAN` median distances, over the pose's own. Above
@@ -40,14 +41,24 @@ from .verify import frame_candidates
 MIN_POINTS = 100
 #: Points of the coarse subsample on which the candidates are scored.
 COARSE = 1000
-#: ICP steps of each candidate on the coarse subsample.
-COARSE_STEPS = 8
+#: ICP steps of each candidate on the coarse subsample: every candidate gets the first
+#: :data:`COARSE_STEPS`, the best :data:`CONTINUED` of them (more than :data:`SAME_DEG` apart) the
+#: rest of :data:`COARSE_TOTAL` (on the benchmark's 60 pairs a right candidate was always among the
+#: best 7 after 3 steps, ``docs/clouds.md``).
+COARSE_STEPS = 3
+COARSE_TOTAL = 8
+CONTINUED = 8
+#: Candidates within this angle (degrees) after the first steps are in one basin: only the better goes on.
+SAME_DEG = 2.0
 #: Largest pair distance of the coarse ICP, as a fraction of the bounding-box diagonal.
 COARSE_REACH = 0.1
 #: Points of the medium subsample on which the best distinct candidates are refined and compared.
 MEDIUM = 5000
 #: Distinct candidates refined on the medium subsample (the best of them is finished on all points).
 FINISHED = 3
+#: An alternative whose coarse trimmed distance is above this multiple of the best's is not refined on
+#: the medium subsample (its ambiguity is measured at its coarse pose: far below :data:`AMBIGUOUS`).
+CLEAR_LOSER = 1.5
 #: ICP steps on the medium subsample and on all points.
 MEDIUM_STEPS = 20
 FINE_STEPS = 20
@@ -75,6 +86,8 @@ DENSITY_K = 8
 DENSITY_FACTOR = 2.5
 #: Outlier weighting is applied only when it removes at least this fraction of the points.
 MIN_OUTLIERS = 0.01
+#: Points of the quick look for outliers before all are weighted (:func:`_few_outliers`).
+PRECHECK = 2000
 
 
 def inlier_weights(points: np.ndarray) -> np.ndarray:
@@ -103,17 +116,43 @@ def inlier_weights(points: np.ndarray) -> np.ndarray:
     >>> float(w[:2000].mean()) > 0.99, float(w[2000:].mean()) < 0.2
     (True, True)
     """
-    from scipy.spatial import cKDTree
-
     k = min(DENSITY_K, len(points) - 1)
     if k < 1:
         return np.ones(len(points))
-    d, _ = cKDTree(points).query(points, k=k + 1, workers=threads(len(points)))
-    dk = d[:, k]
+    dk = _kth_distance(np.ascontiguousarray(points, dtype=float), k)
     level = float(np.median(dk))
     if not level > 0:  # repeated points: no density to compare
         return np.ones(len(points))
     return (dk <= DENSITY_FACTOR * level).astype(float)
+
+
+def _kth_distance(points: np.ndarray, k: int, at: np.ndarray | None = None) -> np.ndarray:
+    """The distance of each point (or of the points ``at``, of the cloud) to its k-th neighbour in the cloud
+    (itself the 0th): small_gicp's k-d tree where it is installed (the same distances, 20% faster at 20k
+    points), else ``cKDTree``."""
+    at = points if at is None else at
+    n = threads(len(at))
+    if backend() == "small_gicp":
+        import small_gicp
+
+        tree = small_gicp.KdTree(small_gicp.PointCloud(points), num_threads=n)
+        return np.sqrt(np.asarray(tree.batch_knn_search(at, k + 1, num_threads=n)[1])[:, k])
+    from scipy.spatial import cKDTree
+
+    return cKDTree(points).query(at, k=k + 1, workers=n)[0][:, k]
+
+
+def _few_outliers(points: np.ndarray) -> bool:
+    """True where a fixed random :data:`PRECHECK` of the points has under a quarter of :data:`MIN_OUTLIERS`
+    of outliers (:func:`inlier_weights`' rule): the whole cloud is then not weighted. Clean samplings
+    have none (0-0.005% on the benchmark's), a cloud with 1% has 20 expected in 2000."""
+    if len(points) <= 2 * PRECHECK:
+        return False
+    pts = np.ascontiguousarray(points, dtype=float)
+    at = pts[np.random.default_rng(0).choice(len(pts), PRECHECK, replace=False)]
+    dk = _kth_distance(pts, DENSITY_K, at)
+    level = float(np.median(dk))
+    return level > 0 and float(np.mean(dk > DENSITY_FACTOR * level)) < MIN_OUTLIERS / 4
 
 
 def robust_pair(da: Density, db: Density) -> tuple[Density, Density, dict[str, float]]:
@@ -147,7 +186,7 @@ def robust_pair(da: Density, db: Density) -> tuple[Density, Density, dict[str, f
 def _robust(d: Density) -> tuple[Density, float]:
     """A point set with its outliers weighted 0 (when there are at least :data:`MIN_OUTLIERS` of them),
     and the fraction removed; a mesh as it is."""
-    if not isinstance(d, PointSet):
+    if not isinstance(d, PointSet) or _few_outliers(d.points):
         return d, 0.0
     w = inlier_weights(d.points)
     removed = float(1.0 - w.mean())
@@ -243,14 +282,14 @@ def _candidates(res: Any, pa: np.ndarray, pb: np.ndarray) -> list[tuple[np.ndarr
     return out
 
 
-def _cut_candidates(a: Cloud, b: Cloud) -> list[tuple[np.ndarray, np.ndarray]]:
+def _cut_candidates(a: Cloud, b: Cloud, solve: Any) -> list[tuple[np.ndarray, np.ndarray]]:
     """Where b sees only part of a (its surface, the count times the squared sampling distance, is below
     :data:`PARTIAL` of a's): the moment alignment of a's half-space cuts keeping that fraction, along
     :data:`CUTS` directions of a's principal frame, onto b. A cut on the side the scanner saw
     has b's moments, so its moment pose is near the truth where the whole object's is not. The roles
-    swap where a is the partial one."""
+    swap where a is the partial one. ``solve(ma, mb)``: the closed-form moment alignment (no refinement;
+    :func:`~invpose.objects3d.align_moments` with ``refine=False``, passed in by the caller)."""
     from ._moments_of import object_moments
-    from .align import align_moments
 
     area_a, area_b = len(a) * a.spacing() ** 2, len(b) * b.spacing() ** 2
     if min(area_a, area_b) > PARTIAL * max(area_a, area_b):
@@ -266,7 +305,7 @@ def _cut_candidates(a: Cloud, b: Cloud) -> list[tuple[np.ndarray, np.ndarray]]:
         cut = whole.points[h <= np.quantile(h, keep)]
         if len(cut) < 20:
             continue
-        res = align_moments(object_moments(cut), mp, refine=False)
+        res = solve(object_moments(cut), mp)
         if res.degenerate:
             continue
         R, t = res.rotation, res.translation
@@ -276,33 +315,50 @@ def _cut_candidates(a: Cloud, b: Cloud) -> list[tuple[np.ndarray, np.ndarray]]:
 
 def _search(cands: list[tuple[np.ndarray, np.ndarray]], coarse: tuple[Cloud, Cloud], medium: tuple[Cloud, Cloud],
             diag: float, spacing: float) -> list[tuple[float, np.ndarray, bool, np.ndarray, np.ndarray]]:
-    """Steps 3-4 of the module docstring: every candidate through a short ICP on the coarse clouds, the
-    best :data:`FINISHED` distinct ones refined on the medium clouds; ``(trimmed distance, distances,
-    from_b, R, t)`` of those, best first."""
+    """Steps 3-4 of the module docstring: every candidate through a short ICP on the coarse clouds
+    (:data:`COARSE_STEPS`, the best :data:`CONTINUED` basins to :data:`COARSE_TOTAL`), the best
+    :data:`FINISHED` distinct ones refined on the medium clouds (clear losers, :data:`CLEAR_LOSER`, left at
+    their coarse pose); ``(trimmed distance, distances, from_b, R, t)`` of those, best first."""
     ca, cb = coarse
+    reach = COARSE_REACH * diag
+    # the first steps run from the side with less surface onto the other (a partial view onto the whole)
+    from_b = len(cb) * cb.spacing() ** 2 < len(ca) * ca.spacing() ** 2
+    first = []
+    for R, t in cands:  # scored in that direction only; both from the continued steps on
+        R1, t1, _ = _icp(ca, cb, R, t, reach, COARSE_STEPS, from_b)
+        first.append((_trimmed(_distances(R1, t1, ca, cb, from_b)), from_b, R1, t1))
+    first.sort(key=lambda c: c[0])
     scored = []
-    for R, t in cands:
-        _, from_b = _score(R, t, ca, cb)
-        R1, t1, _ = _icp(ca, cb, R, t, COARSE_REACH * diag, COARSE_STEPS, from_b)
+    for _, from_b, R, t in _distinct(first, SAME_DEG, CONTINUED):
+        R1, t1, _ = _icp(ca, cb, R, t, reach, COARSE_TOTAL - COARSE_STEPS, from_b)
         scored.append((*_score(R1, t1, ca, cb), R1, t1))
     scored.sort(key=lambda c: c[0])
-    kept: list[tuple[float, bool, np.ndarray, np.ndarray]] = []
-    for c in scored:
-        if all(angle_between(c[2], k[2]) > DISTINCT_DEG for k in kept):
-            kept.append(c)
-        if len(kept) == FINISHED:
-            break
+    kept = _distinct(scored, DISTINCT_DEG, FINISHED)
     ma, mb = medium
     out = []
-    for _, from_b, R, t in kept:
-        R2, t2, _ = _icp(ma, mb, R, t, _reach(_distances(R, t, ma, mb, from_b), spacing), MEDIUM_STEPS, from_b)
-        d = _distances(R2, t2, ma, mb, from_b)
-        out.append((_trimmed(d), d, from_b, R2, t2))
+    for i, (score, from_b, R, t) in enumerate(kept):
+        if i == 0 or score <= CLEAR_LOSER * kept[0][0]:
+            R, t, _ = _icp(ma, mb, R, t, _reach(_distances(R, t, ma, mb, from_b), spacing), MEDIUM_STEPS, from_b)
+        d = _distances(R, t, ma, mb, from_b)
+        out.append((_trimmed(d), d, from_b, R, t))
     return sorted(out, key=lambda c: c[0])
 
 
+def _distinct(scored: list[tuple[float, bool, np.ndarray, np.ndarray]], deg: float, n: int
+              ) -> list[tuple[float, bool, np.ndarray, np.ndarray]]:
+    """The first ``n`` of ``(score, from_b, R, t)`` (best first) that are more than ``deg`` degrees from
+    every one kept before them."""
+    kept: list[tuple[float, bool, np.ndarray, np.ndarray]] = []
+    for c in scored:
+        if all(angle_between(c[2], k[2]) > deg for k in kept):
+            kept.append(c)
+        if len(kept) == n:
+            break
+    return kept
+
+
 def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float], allow_reflection: bool,
-                  extra: list[tuple[np.ndarray, np.ndarray]] | None = None) -> Any:
+                  extra: list[tuple[np.ndarray, np.ndarray]] | None = None, *, solve: Any) -> Any:
     """The moment alignment ``res`` of two meshes or point sets, finished by ICP (module docstring).
 
     Parameters
@@ -317,6 +373,9 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
         Reflections are not searched by ICP: the moment pose's parity is kept.
     extra : list of (R, t), optional
         More candidate poses (the ``init=`` pose of :func:`invpose.align`).
+    solve : callable, keyword-only
+        ``solve(ma, mb) -> Alignment``: the closed-form moment alignment the half-space cuts of a partial
+        view are aligned by (the caller's :func:`~invpose.objects3d.align_moments`).
 
     Returns
     -------
@@ -330,7 +389,7 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     ma, mb = _subsample(fa, MEDIUM), _subsample(fb, MEDIUM)
     ca, cb = _subsample(ma, COARSE), _subsample(mb, COARSE)
     start = [(res.rotation, res.translation)] if np.all(np.isfinite(res.rotation)) else []
-    cands = _candidates(res, pa, pb) + list(extra or []) + _cut_candidates(ca, cb)
+    cands = _candidates(res, pa, pb) + list(extra or []) + _cut_candidates(ca, cb, solve)
     if allow_reflection and start and np.linalg.det(res.rotation) < 0:
         cands = start  # a rotoreflection from the moments: only its own basin is searched
     spacing = max(ma.spacing(), mb.spacing())

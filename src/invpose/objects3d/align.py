@@ -209,8 +209,9 @@ def align(
     if refine_method == "icp":
         from ._clouds import finish_by_icp
 
-        return with_init(finish_by_icp(res, da, db, removed, allow_reflection, [] if start is None else [start[0]]),
-                         start, grids)
+        fin = finish_by_icp(res, da, db, removed, allow_reflection, [] if start is None else [start[0]],
+                            solve=lambda ma_, mb_: align_moments(ma_, mb_, refine=False))
+        return with_init(fin, start, grids)
     if refine_method == "intensity" and start is not None:  # the init pose is one more start, the images choose
         res = intensity_from_starts(res, da, db,  # type: ignore[arg-type]
                                     [start[0], *([] if res.degenerate else [(res.rotation, res.translation)]), *starts],

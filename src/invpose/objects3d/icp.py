@@ -149,13 +149,14 @@ class Cloud:
     """
 
     def __init__(self, points: np.ndarray, engine: str | None = None) -> None:
-        from scipy.spatial import cKDTree
-
         self.points = np.ascontiguousarray(points, dtype=float)
         if len(self.points) < NEIGHBOURS:
             raise InputError(f"--refine icp needs at least {NEIGHBOURS} points per object, got {len(self.points)}")
         self.engine = engine or backend()
-        self.tree = cKDTree(self.points)
+        #: The diagonal of the bounding box.
+        self.extent = float(np.linalg.norm(np.ptp(self.points, axis=0)))
+        self._ckdtree: Any = None
+        self._tree: Any = None
         self._native: Any = None
         self._normals: np.ndarray | None = None
 
@@ -163,16 +164,42 @@ class Cloud:
         return len(self.points)
 
     @property
+    def tree(self) -> Any:
+        """A :class:`scipy.spatial.cKDTree` of the points, made on first use (the scipy engine, the normals)."""
+        if self._ckdtree is None:
+            from scipy.spatial import cKDTree
+
+            self._ckdtree = cKDTree(self.points)
+        return self._ckdtree
+
+    def _small_gicp(self) -> tuple[Any, Any]:
+        """small_gicp's point cloud and k-d tree (no covariances yet), made on first use."""
+        if self._tree is None:
+            import small_gicp
+
+            pc = small_gicp.PointCloud(self.points)
+            self._tree = (pc, small_gicp.KdTree(pc, num_threads=threads(len(self))))
+        return self._tree
+
+    @property
     def native(self) -> tuple[Any, Any]:
         """small_gicp's point cloud (with covariances) and k-d tree, made on first use."""
         if self._native is None:
             import small_gicp
 
-            pc = small_gicp.PointCloud(self.points)
-            tree = small_gicp.KdTree(pc, num_threads=threads(len(self)))
+            pc, tree = self._small_gicp()
             small_gicp.estimate_covariances(pc, tree, num_neighbors=NEIGHBOURS, num_threads=threads(len(self)))
             self._native = (pc, tree)
         return self._native
+
+    def nearest(self, x: np.ndarray) -> np.ndarray:
+        """The distance (m,) from each point of ``x`` (m, 3) to its nearest point of the cloud (small_gicp's
+        k-d tree where the cloud's engine is small_gicp: 5x faster than ``cKDTree.query`` at 1000 points)."""
+        if self.engine == "small_gicp":
+            _, sq = self._small_gicp()[1].batch_nearest_neighbor_search(np.ascontiguousarray(x, dtype=float),
+                                                                        num_threads=threads(len(x)))
+            return np.sqrt(np.asarray(sq, dtype=float))
+        return self.tree.query(x, workers=threads(len(x)))[0]
 
     @property
     def normals(self) -> np.ndarray:
@@ -186,6 +213,9 @@ class Cloud:
     def spacing(self) -> float:
         """The median distance from a point to its nearest neighbour (on at most 2000 of the points)."""
         pts = self.points[:: max(1, len(self.points) // 2000)]
+        if self.engine == "small_gicp":
+            sq = np.asarray(self._small_gicp()[1].batch_knn_search(pts, 2, num_threads=threads(len(pts)))[1])
+            return float(np.median(np.sqrt(sq[:, 1])))
         d, _ = self.tree.query(pts, k=2, workers=threads(len(pts)))
         return float(np.median(d[:, 1]))
 
@@ -241,7 +271,7 @@ def register(source: Cloud, target: Cloud, R: np.ndarray, t: np.ndarray, *, max_
     >>> bool(np.allclose(step.rotation, R, atol=1e-6))
     True
     """
-    extent = float(np.linalg.norm(np.ptp(target.points, axis=0)))
+    extent = target.extent
     tol = np.radians(tol_deg)
     if source.engine == "small_gicp" and target.engine == "small_gicp":
         import small_gicp
@@ -309,6 +339,6 @@ def trimmed_distance(source: np.ndarray, target: Cloud, keep: float = TRIM) -> t
     >>> score, d.shape
     (0.0, (100,))
     """
-    d, _ = target.tree.query(source, workers=threads(len(source)))
+    d = target.nearest(source)
     k = max(1, int(round(keep * len(d))))
     return float(np.partition(d, k - 1)[:k].mean()), d
