@@ -180,8 +180,11 @@ def transform_format(path: PathLike, format: str | None = None) -> str:
 
 
 def checked_output(path: PathLike, inputs: Iterable[PathLike], allowed: tuple[str, ...] | None) -> Path:
-    """The output path, refused if it is one of ``inputs``, has a suffix outside ``allowed`` (None: any)
-    or lies in a folder that does not exist."""
+    """The output path, refused if it is one of ``inputs``, has a suffix outside ``allowed`` (None: any),
+    or is not a path we may write (:func:`invpose._files.check_output`: a folder that does not exist, a
+    directory, FIFO or device)."""
+    from .._files import check_output
+
     out = Path(path)
     if allowed is not None and _suffix(out) not in allowed:
         raise InputError(f"cannot write {out.name}: the file name must end in {', '.join(allowed)}")
@@ -189,8 +192,7 @@ def checked_output(path: PathLike, inputs: Iterable[PathLike], allowed: tuple[st
         q = Path(p)
         if out.resolve() == q.resolve() or (out.exists() and q.exists() and os.path.samefile(out, q)):
             raise InputError(f"refusing to write over the input file {q}")
-    if not out.parent.is_dir():
-        raise InputError(f"cannot write {out}: the folder {out.parent} does not exist")
+    check_output(out)
     return out
 
 

@@ -310,8 +310,6 @@ ITK_SUFFIXES = (".tfm", ".txt")
 NIFTI_SUFFIXES = (".nii", ".nii.gz")
 #: The suffixes :func:`save_transform` takes (every format of :mod:`invpose.io._transforms`).
 TRANSFORM_SUFFIXES = (".tfm", ".txt", ".h5", ".mat", ".aff12.1d", ".1d", ".lta", ".x5")
-_check_output = checked_output
-_atomic = atomic
 
 
 def save_transform(
@@ -470,7 +468,7 @@ def write_nifti(path: PathLike, data: Any, affine: Any, *, inputs: Iterable[Path
     """
     import nibabel as nib
 
-    out = _check_output(path, inputs, NIFTI_SUFFIXES)
+    out = checked_output(path, inputs, NIFTI_SUFFIXES)
     arr = np.asarray(data)
     if arr.ndim != 3:
         raise InputError(f"a NIfTI volume must be 3-D, got shape {arr.shape}")
@@ -481,5 +479,5 @@ def write_nifti(path: PathLike, data: Any, affine: Any, *, inputs: Iterable[Path
     lin = aff[:3, :3] / np.linalg.norm(aff[:3, :3], axis=0)
     if np.allclose(lin.T @ lin, np.eye(3), atol=1e-6):
         img.set_qform(aff, code=2)
-    _atomic(out, lambda tmp: nib.save(img, tmp))
+    atomic(out, lambda tmp: nib.save(img, tmp))
     return out
