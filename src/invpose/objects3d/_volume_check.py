@@ -85,8 +85,10 @@ def checked_by_images(res: Any, a: Volume, b: Volume, infos: tuple[dict[str, Any
     """
     samples = image_samples(a)
     extra: list[Pose3] = []
+    sups = None  # the two supports, taken once: the support pose and the cut candidates both use them
     if a.scan and b.scan:  # scanner images: their contrast may differ
-        res, extra = _with_support_choice(res, a, b, infos, solve, order, exact, samples, allow_reflection)
+        sups = (support(a), support(b))
+        res, extra = _with_support_choice(res, a, b, sups, infos, solve, order, exact, samples, allow_reflection)
     pa, pb = res.pose_a, res.pose_b
     alts = frame_candidates(pa.rotation, pa.translation, pb.rotation, pb.translation, allow_reflection) + extra
     check = verify_alignment(a, b, res.rotation, res.translation, alts, samples)
@@ -95,7 +97,7 @@ def checked_by_images(res: Any, a: Volume, b: Volume, infos: tuple[dict[str, Any
         return replace(res, verification={**check.as_dict(), **chosen}), []
     scored = sorted(((nmi_score(samples, b, *Rt), Rt) for Rt in alts), key=lambda s: -s[0][0])
     # where one field of view cuts the object (a slab), the part it saw gives starts the frames do not
-    cut = cut_candidates(support(a), support(b))
+    cut = cut_candidates(*(sups or (support(a), support(b))))
     cuts = sorted(((nmi_score(samples, b, *Rt), Rt) for Rt in cut),
                   key=lambda s: -s[0][0])
     starts_scored = ([((check.score, check.overlap), (res.rotation, res.translation))] + cuts[:CUT_STARTS]
@@ -236,18 +238,18 @@ def support_alignment(a: Volume, b: Volume, infos: tuple[dict[str, Any], dict[st
     -------
     Alignment or None
     """
-    moms = _support_moments(a, b, infos, order, exact)
+    moms = _support_moments((support(a), support(b)), infos, order, exact)
     return None if moms is None else solve(*moms)
 
 
-def _support_moments(a: Volume, b: Volume, infos: tuple[dict[str, Any], dict[str, Any]], order: int,
-                     exact: bool, outline: bool = False) -> list[Any] | None:
+def _support_moments(sups: tuple[Volume, Volume], infos: tuple[dict[str, Any], dict[str, Any]], order: int,
+                     exact: bool) -> list[Any] | None:
+    """The moments of two supports (:func:`support`), or None where one is empty."""
     from ..moments.geometric import moments_about_centroid
     from ._moments_of import _from_central
 
     moms = []
-    for vol, info in zip((a, b), infos):
-        s = support(vol, outline)
+    for s, info in zip(sups, infos):
         if not s.data.any():
             return None
         Mc, c = moments_about_centroid(s, order, exact=exact)
@@ -264,8 +266,8 @@ def _covariance_frame(m: Any) -> np.ndarray:
 
 
 def _best_support_frame(frames: list[Pose3], samples: tuple[np.ndarray, np.ndarray], b: Volume, best: float,
-                        poses: list[np.ndarray]) -> Pose3 | None:
-    """The signed permutation of the outlines' axes that the images score highest, where it lies in
+                        poses: list[np.ndarray]) -> tuple[float, Pose3] | None:
+    """``(score, (R, t))``: the signed permutation of the outlines' axes that the images score highest, where it lies in
     another basin than the moment poses (more than :data:`DISTINCT_DEG` from each of ``poses``) and
     beats the best of them (score ``best``) clearly: by half of that pose's lead over the typical
     permutation (the median). A symmetric outline (an ellipsoidal head) leaves the moment fits to choose
@@ -281,20 +283,20 @@ def _best_support_frame(frames: list[Pose3], samples: tuple[np.ndarray, np.ndarr
     if not far:
         return None
     top, Rt = max(far, key=lambda s: s[0])
-    return Rt if top > best + 0.5 * max(best - typical, 0.0) else None
+    return (top, Rt) if top > best + 0.5 * max(best - typical, 0.0) else None
 
 
-def _with_support_choice(res: Any, a: Volume, b: Volume, infos: tuple[dict[str, Any], dict[str, Any]], solve: Any,
-                         order: int, exact: bool, samples: tuple[np.ndarray, np.ndarray],
-                         allow_reflection: bool) -> tuple[Any, list[Pose3]]:
+def _with_support_choice(res: Any, a: Volume, b: Volume, sups: tuple[Volume, Volume],
+                         infos: tuple[dict[str, Any], dict[str, Any]], solve: Any, order: int, exact: bool,
+                         samples: tuple[np.ndarray, np.ndarray], allow_reflection: bool) -> tuple[Any, list[Pose3]]:
     """``res``, the support alignment or a signed permutation of the outlines' axes, whichever the images
     prefer (recorded in ``verification``), and the others as more candidates for the images to check
     (with the outlines' 24 axis permutations: the truth may be near neither moment pose)."""
     try:
-        moms = _support_moments(a, b, infos, order, exact)
+        moms = _support_moments(sups, infos, order, exact)
         alt = None if moms is None else solve(*moms)
         # the outlines (noise ceiling: whatever the contrast) give the axes the images score
-        lines = _support_moments(a, b, infos, order, exact, outline=True)
+        lines = _support_moments((support(a, outline=True), support(b, outline=True)), infos, order, exact)
     except InputError:  # a support without extent
         moms, alt, lines = None, None, None
     if alt is not None and not np.all(np.isfinite(alt.rotation)):
@@ -312,11 +314,12 @@ def _with_support_choice(res: Any, a: Volume, b: Volume, infos: tuple[dict[str, 
                                  [res.rotation] + ([] if alt is None else [alt.rotation]))
     others = [(res.rotation, res.translation)] + ([] if alt is None else [(alt.rotation, alt.translation)])
     if framed is not None:  # the images prefer a signed permutation of the outlines' axes, far from both poses
+        s_axes, (R_axes, t_axes) = framed
         choice = {"density": "support", "intensity_score": float(s_int), "support_score": float(s_sup),
-                  "axes_score": float(nmi_score(samples, b, *framed)[0])}
+                  "axes_score": float(s_axes)}
         base = alt if alt is not None else res
         unc = {**base.uncertainty, "rotation_deg": max(base.uncertainty.get("rotation_deg", 0.0), AXES_DEG)}
-        return replace(base, rotation=framed[0], translation=framed[1], inputs=res.inputs, verification=choice,
+        return replace(base, rotation=R_axes, translation=t_axes, inputs=res.inputs, verification=choice,
                        uncertainty=unc, method=f"{base.method}+support-axes", degenerate=False,
                        reason=""), others + extra
     if alt is None:
