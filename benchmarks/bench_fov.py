@@ -16,7 +16,8 @@ ANTs (``antspyx``: ``ants.registration(type_of_transform="Rigid")``) where it is
 ``bench``). Printed: the rotation error (deg) and the error at the brain centre (mm), the exit code
 invpose's CLI would give (0 confident, 3 undetermined), and the wall time. Success: <= 2 deg and <= 2 mm.
 
-Run: ``python benchmarks/bench_fov.py [--folder DIR] [--no-ants]``.
+Run: ``python benchmarks/bench_fov.py [--folder DIR] [--no-ants] [--ants-python PY]`` (ANTs runs from a
+second Python, as in ``bench_registration.py``: it needs scipy < 1.16).
 """
 
 from __future__ import annotations
@@ -108,29 +109,12 @@ def run_invpose(pa: Path, pb: Path, refine: str) -> tuple[np.ndarray, np.ndarray
     return res.rotation, res.translation, 3 if res.degenerate else 0, time.perf_counter() - t0
 
 
-def run_ants(pa: Path, pb: Path) -> tuple[np.ndarray, np.ndarray, int, float]:
-    """ANTs rigid registration, b fixed and a moving: its transform maps b's points to a's (LPS)."""
-    import ants
-
-    t0 = time.perf_counter()
-    fixed, moving = ants.image_read(str(pb)), ants.image_read(str(pa))
-    reg = ants.registration(fixed, moving, type_of_transform="Rigid")
-    tx = ants.read_transform(reg["fwdtransforms"][0])
-    p = np.asarray(tx.parameters, float)
-    centre = np.asarray(tx.fixed_parameters, float)
-    A_lps = p[:9].reshape(3, 3)
-    offset = p[9:12] + centre - A_lps @ centre  # x_a_lps = A x_b_lps + offset
-    flip = np.diag([-1.0, -1.0, 1.0])  # LPS <-> RAS
-    M = flip @ A_lps @ flip  # x_a = M x_b + o (RAS)
-    o = flip @ offset
-    R = np.linalg.inv(M)  # x_b = R x_a + t
-    return R, -R @ o, 0, time.perf_counter() - t0
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--folder", type=Path, default=None, help="where the pairs are written (default: a temp dir)")
     ap.add_argument("--no-ants", action="store_true", help="leave ANTs out")
+    ap.add_argument("--ants-python", default=None,
+                    help="a Python with antspyx (default: $INVPOSE_ANTS_PYTHON or this one; see bench_registration.py)")
     args = ap.parse_args()
     folder = args.folder or Path(tempfile.mkdtemp(prefix="invpose_fov_"))
     folder.mkdir(parents=True, exist_ok=True)
@@ -138,12 +122,13 @@ def main() -> None:
     methods = {"invpose": lambda pa, pb: run_invpose(pa, pb, "moments"),
                "invpose --refine intensity": lambda pa, pb: run_invpose(pa, pb, "intensity")}
     if not args.no_ants:
-        try:
-            import ants  # noqa: F401
+        from bench_registration import ants_python, run_ants
 
-            methods["ANTs Rigid"] = run_ants
-        except ImportError:
-            print("ANTs (antspyx) is not installed: its column is left out (pip install antspyx)")
+        py = ants_python(args.ants_python)
+        if py is None:
+            print("ANTs (antspyx) not found: its column is left out (--ants-python PY, see bench_registration.py)")
+        else:
+            methods["ANTs Rigid"] = lambda pa, pb: run_ants(pa, pb, py, "Rigid")
     print("| pair | " + " | ".join(methods) + " |")
     print("|---|" + "---|" * len(methods))
     tally: dict[str, list[tuple[bool, int, float]]] = {m: [] for m in methods}

@@ -258,14 +258,16 @@ print(json.dumps({"R": R.tolist(), "t": t.tolist(), "sec": sec}))
 """
 
 
-def run_ants(case: Case, python: str, kind: str) -> tuple[np.ndarray, np.ndarray, int, float]:
-    out = subprocess.run([python, "-c", _ANTS, str(case.path_a), str(case.path_b), kind], capture_output=True,
+def run_ants(path_a: Path, path_b: Path, python: str, kind: str) -> tuple[np.ndarray, np.ndarray, int, float]:
+    """ANTs ``registration(type_of_transform=kind)`` run by ``python``: ``(R, t, 0, seconds)``, ``x_b = R x_a + t``."""
+    out = subprocess.run([python, "-c", _ANTS, str(path_a), str(path_b), kind], capture_output=True,
                          text=True, check=True, timeout=1800)
     r = json.loads(out.stdout.strip().splitlines()[-1])
     return np.array(r["R"]), np.array(r["t"]), 0, float(r["sec"])
 
 
-def _ants_python(arg: str | None) -> str | None:
+def ants_python(arg: str | None) -> str | None:
+    """A Python that imports antspyx: ``arg``, ``$INVPOSE_ANTS_PYTHON`` or this one; None if none does."""
     py = arg or os.environ.get("INVPOSE_ANTS_PYTHON")
     if py is None:
         try:
@@ -336,12 +338,12 @@ def main() -> None:
                "invpose --refine intensity": lambda c: run_invpose(c, "intensity")}
     if not args.no_sitk:
         methods["SimpleITK MI (moments init)"] = run_sitk
-    py = _ants_python(args.ants_python)
+    py = ants_python(args.ants_python)
     if py is None:
         print("ANTs (antspyx) not found: its columns are left out (--ants-python PY, see the docstring)")
     else:
-        methods["ANTs Rigid"] = lambda c: run_ants(c, py, "Rigid")
-        methods["ANTs QuickRigid"] = lambda c: run_ants(c, py, "QuickRigid")
+        methods["ANTs Rigid"] = lambda c: run_ants(c.path_a, c.path_b, py, "Rigid")
+        methods["ANTs QuickRigid"] = lambda c: run_ants(c.path_a, c.path_b, py, "QuickRigid")
     print(f"{len(cases)} pairs in {folder}; success: <= 2 deg and <= 2 mm at the object's centre\n")
     print("| pair | " + " | ".join(methods) + " |")
     print("|---|" + "---|" * len(methods))
