@@ -8,9 +8,9 @@ bounding-box diagonal on both sides; b decimated to 10%; 5% and 20% uniform outl
 box; b cropped to 90/75/50% of its points by a half-space cut (a scanner that sees one side).
 
 Methods: invpose's default (``align(a, b)``: ``refine="icp"`` for point sets), ``refine="moments"`` (the
-default before), small_gicp GICP alone from the
-identity ("ICP alone"), and Open3D FPFH + RANSAC + point-to-plane ICP and FPFH + FGR (fast global
-registration) + point-to-plane ICP where open3d imports (the ``bench`` extra brings both peers). Success:
+default before), ICP alone from the identity (small_gicp's GICP, and Open3D's point-to-plane ICP), and
+Open3D FPFH + RANSAC + point-to-plane ICP and FPFH + FGR (fast global registration) + point-to-plane ICP
+where open3d imports (the ``bench`` extra brings both peers). ``--methods`` runs a subset. Success:
 rotation error <= 2 deg and the error at a's centroid <= 1% of the bounding-box diagonal; "exit 3"
 counts the degenerate answers (right for the ellipsoid, a failure to decide elsewhere).
 
@@ -149,6 +149,21 @@ def run_open3d(a, b, diag):
     return _open3d_icp(a, b, voxel, ransac.transformation)
 
 
+def run_open3d_icp_alone(a, b, diag):
+    """Open3D's point-to-plane ICP from the identity, as small_gicp's "ICP alone": pairs within a tenth of
+    the diagonal, b's normals from 30 neighbours within diagonal / 20, at most 60 iterations."""
+    import open3d as o3d
+
+    reg = o3d.pipelines.registration
+    pa = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(a))
+    pb = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(b))
+    pb.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=diag / 20, max_nn=30))
+    icp = reg.registration_icp(pa, pb, diag / 10, np.eye(4), reg.TransformationEstimationPointToPlane(),
+                               reg.ICPConvergenceCriteria(max_iteration=60))
+    T = np.asarray(icp.transformation)
+    return T[:3, :3], T[:3, 3], False, None
+
+
 def run_open3d_fgr(a, b, diag):
     """FPFH + fast global registration (Zhou et al. 2016; pairs within 1.5 voxel, as RANSAC's, the
     other options Open3D 0.20's defaults) + the same point-to-plane ICP."""
@@ -174,6 +189,7 @@ def methods(quick: bool):
             import open3d  # noqa: F401
             out["Open3D FPFH+RANSAC+ICP"] = run_open3d
             out["Open3D FGR+ICP"] = run_open3d_fgr
+            out["ICP alone (Open3D)"] = run_open3d_icp_alone
         except ImportError as exc:
             print(f"open3d not importable ({exc}): no Open3D column")
     return out
@@ -238,12 +254,17 @@ def main(argv=None) -> None:
     ap.add_argument("--seeds", type=int, default=None)
     ap.add_argument("--points", type=int, default=20000)
     ap.add_argument("--backends", action="store_true", help="only the ICP libraries side by side")
+    ap.add_argument("--methods", default=None,
+                    help="comma-separated beginnings of the method labels to run (default: all), e.g. 'invpose d'")
     args = ap.parse_args(argv)
     if args.backends:
         backends(args.points)
         return
     seeds = args.seeds or (1 if args.quick else 2)
     runs = methods(args.quick)
+    if args.methods:
+        wanted = [w.strip().lower() for w in args.methods.split(",")]
+        runs = {k: v for k, v in runs.items() if any(k.lower().startswith(w) for w in wanted)}
     rows: dict[tuple[str, str], list] = defaultdict(list)
     for name, mesh in meshes(args.quick).items():
         for case in (ELLIPSOID_CASES if name == "ellipsoid" else CASES):

@@ -113,3 +113,34 @@ def test_default_finish_by_kind(rng):
     assert default_finish(PointSet(x[:99]), PointSet(x[:99])) == "moments"  # too few for local planes
     pts, w = datasets.sample_points(n=500)
     assert invpose.align(pts, pts + 1.0, weights=w).refine["method"] == "moments"
+
+
+def test_surface_area_of_a_view_against_the_whole(bunny):
+    """Cloud.area: two samplings of one surface agree within 5%; a half-space crop to 50% reads half."""
+    from invpose.objects3d.icp import Cloud
+
+    a, b = _samples(bunny, N, 1), _samples(bunny, N, 2)
+    h = b @ np.array([0.6, 0.0, 0.8])
+    half = b[h <= np.median(h)]
+    assert abs(Cloud(b).area() / Cloud(a).area() - 1.0) < 0.05
+    sub = Cloud(a[: len(half)])  # the same count: the estimate's bias depends on the density
+    assert abs(Cloud(half).area() / sub.area() - 0.5) < 0.05
+
+
+def test_noise_on_both_sides_is_detected_and_smoothed_alike(bunny):
+    """Noise of 1% of the diagonal on both clouds: their thickness is far above a clean sampling's, the
+    last ICP runs on both smoothed (refine["smoothed"]), and the pose is within 0.5 deg; a clean pair
+    is not smoothed."""
+    from invpose.objects3d import _clouds
+    from invpose.objects3d.icp import Cloud
+
+    rng = np.random.default_rng(3)
+    a, b0 = _samples(bunny, 3 * N, 1), _samples(bunny, 3 * N, 2)
+    diag = float(np.linalg.norm(np.ptp(a, axis=0)))
+    na, nb = a + rng.normal(scale=0.01 * diag, size=a.shape), b0 + rng.normal(scale=0.01 * diag, size=b0.shape)
+    assert Cloud(a).thickness() < 0.4 < _clouds.NOISY < 0.6 < Cloud(na).thickness()
+    R, t = _motion(100), np.array([0.1, 0.2, -0.1])
+    res = invpose.align(na, nb @ R.T + t)
+    assert res.refine["smoothed"] and not res.degenerate
+    assert angle_between(res.rotation, R) < 0.5
+    assert not invpose.align(a, b0 @ R.T + t).refine["smoothed"]

@@ -227,7 +227,10 @@ def points_local_moments(
     out = np.zeros((n1 * n1, n1))
     for c0 in range(0, len(points), 65536):
         x = points[c0 : c0 + 65536] - origin
-        pw = x[:, :, None] ** np.arange(n1)  # (n, 3, n1)
+        pw = np.empty((len(x), 3, n1))  # (n, 3, n1): powers by products (``**`` took 75% of the time)
+        pw[:, :, 0] = 1.0
+        for k in range(1, n1):
+            np.multiply(pw[:, :, k - 1], x, out=pw[:, :, k])
         px = pw[:, 0] if weights is None else pw[:, 0] * weights[c0 : c0 + 65536, None]
         pxy = (px[:, :, None] * pw[:, 1, None, :]).reshape(len(x), n1 * n1)
         out += pxy.T @ pw[:, 2]

@@ -34,7 +34,7 @@ import numpy as np
 
 from ..density import Density, Mesh, PointSet
 from ..rotations import angle_between
-from .icp import TRIM, Cloud, backend, cloud_points, register, threads, trimmed_distance
+from .icp import SAMPLES, TRIM, Cloud, backend, cloud_points, register, threads, trimmed_distance
 from .verify import frame_candidates
 
 #: ``refine="auto"`` finishes point sets of at least this many points by ICP.
@@ -48,6 +48,10 @@ COARSE = 1000
 COARSE_STEPS = 3
 COARSE_TOTAL = 8
 CONTINUED = 8
+#: Candidates screened at their start, without ICP steps: the best :data:`SCREENED` (more than
+#: :data:`SAME_DEG` apart) by the trimmed distance on the coarse clouds go on to the ICP steps. Measured on
+#: the benchmark's 60 pairs: 8 (and 5) gave the same successes, exits and ambiguities as all 25-51.
+SCREENED = 8
 #: Candidates within this angle (degrees) after the first steps are in one basin: only the better goes on.
 SAME_DEG = 2.0
 #: Largest pair distance of the coarse ICP, as a fraction of the bounding-box diagonal.
@@ -62,6 +66,14 @@ CLEAR_LOSER = 1.5
 #: ICP steps on the medium subsample and on all points.
 MEDIUM_STEPS = 20
 FINE_STEPS = 20
+#: Both clouds are noisy when their :meth:`~invpose.objects3d.icp.Cloud.thickness` exceeds this (clean
+#: samplings 0.07-0.36, noise of 0.5-1% of the diagonal 0.61-0.74, ``docs/clouds.md``).
+NOISY = 0.5
+#: Neighbours averaged in each point of two noisy clouds before the last ICP. The same smoothing of two
+#: samplings of one surface leaves them the same surface, thinner: on the benchmark's 12 noisy pairs
+#: the median error fell from 0.125 to 0.066 deg with 0.5% noise and from 0.33 to 0.19 deg with 1%
+#: (30 neighbours: 0.08 and 0.22).
+SMOOTHING = 60
 #: Candidates further apart than this (degrees) are distinct alternatives.
 DISTINCT_DEG = 10.0
 #: Pair distances of the finish: this multiple of the median distance at the coarse pose (and at
@@ -135,7 +147,7 @@ def _kth_distance(points: np.ndarray, k: int, at: np.ndarray | None = None) -> n
     if backend() == "small_gicp":
         import small_gicp
 
-        tree = small_gicp.KdTree(small_gicp.PointCloud(points), num_threads=n)
+        tree = small_gicp.KdTree(small_gicp.PointCloud(points), num_threads=threads(len(points)))
         return np.sqrt(np.asarray(tree.batch_knn_search(at, k + 1, num_threads=n)[1])[:, k])
     from scipy.spatial import cKDTree
 
@@ -282,21 +294,19 @@ def _candidates(res: Any, pa: np.ndarray, pb: np.ndarray) -> list[tuple[np.ndarr
     return out
 
 
-def _cut_candidates(a: Cloud, b: Cloud, solve: Any) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Where b sees only part of a (its surface, the count times the squared sampling distance, is below
-    :data:`PARTIAL` of a's): the moment alignment of a's half-space cuts keeping that fraction, along
-    :data:`CUTS` directions of a's principal frame, onto b. A cut on the side the scanner saw
-    has b's moments, so its moment pose is near the truth where the whole object's is not. The roles
-    swap where a is the partial one. ``solve(ma, mb)``: the closed-form moment alignment (no refinement;
-    :func:`~invpose.objects3d.align_moments` with ``refine=False``, passed in by the caller)."""
+def _cut_candidates(a: Cloud, b: Cloud, keep: float, swap: bool, solve: Any
+                    ) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Where b sees only part of a (its surface, :meth:`~invpose.objects3d.icp.Cloud.area` of all its
+    points, is ``keep`` of a's, below :data:`PARTIAL`; ``swap``: a is the partial one): the moment
+    alignment of a's half-space cuts keeping that fraction, along :data:`CUTS` directions of a's
+    principal frame, onto b. A cut on the side the scanner saw has b's moments, so its moment pose is
+    near the truth where the whole object's is not. ``solve(ma, mb)``: the closed-form moment alignment
+    (no refinement; :func:`~invpose.objects3d.align_moments` with ``refine=False``, passed in by the caller)."""
     from ._moments_of import object_moments
 
-    area_a, area_b = len(a) * a.spacing() ** 2, len(b) * b.spacing() ** 2
-    if min(area_a, area_b) > PARTIAL * max(area_a, area_b):
+    if keep > PARTIAL:
         return []
-    swap = area_a < area_b
     whole, part = (b, a) if swap else (a, b)
-    keep = min(area_a, area_b) / max(area_a, area_b)
     mp = object_moments(part.points)
     out = []
     dirs = np.array([d for d in itertools.product((-1.0, 0.0, 1.0), repeat=3) if any(d)]) @ _frame(whole.points)[0].T
@@ -314,15 +324,19 @@ def _cut_candidates(a: Cloud, b: Cloud, solve: Any) -> list[tuple[np.ndarray, np
 
 
 def _search(cands: list[tuple[np.ndarray, np.ndarray]], coarse: tuple[Cloud, Cloud], medium: tuple[Cloud, Cloud],
-            diag: float, spacing: float) -> list[tuple[float, np.ndarray, bool, np.ndarray, np.ndarray]]:
+            diag: float, spacing: float, from_b: bool) -> list[tuple[float, np.ndarray, bool, np.ndarray, np.ndarray]]:
     """Steps 3-4 of the module docstring: every candidate through a short ICP on the coarse clouds
     (:data:`COARSE_STEPS`, the best :data:`CONTINUED` basins to :data:`COARSE_TOTAL`), the best
     :data:`FINISHED` distinct ones refined on the medium clouds (clear losers, :data:`CLEAR_LOSER`, left at
-    their coarse pose); ``(trimmed distance, distances, from_b, R, t)`` of those, best first."""
+    their coarse pose); ``(trimmed distance, distances, from_b, R, t)`` of those, best first. The first
+    steps run from the side with less surface onto the other (``from_b``: b's; a partial view onto the
+    whole)."""
     ca, cb = coarse
     reach = COARSE_REACH * diag
-    # the first steps run from the side with less surface onto the other (a partial view onto the whole)
-    from_b = len(cb) * cb.spacing() ** 2 < len(ca) * ca.spacing() ** 2
+    if SCREENED and len(cands) > SCREENED:
+        zero = sorted(((_trimmed(_distances(R, t, ca, cb, from_b)), from_b, R, t) for R, t in cands),
+                      key=lambda c: c[0])
+        cands = [(R, t) for _, _, R, t in _distinct(zero, SAME_DEG, SCREENED)]
     first = []
     for R, t in cands:  # scored in that direction only; both from the continued steps on
         R1, t1, _ = _icp(ca, cb, R, t, reach, COARSE_STEPS, from_b)
@@ -383,17 +397,20 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     """
     warnings = [w for w in res.warnings if "may not be congruent" not in w and "almost as well" not in w]
     engine = backend()
-    pa, pb = cloud_points(da), cloud_points(db)  # a point set's outliers (weight 0) are left out
+    pa, pb = cloud_points(da, SAMPLES), cloud_points(db, SAMPLES)  # a point set's outliers (weight 0) are left out
     fa, fb = Cloud(pa, engine), Cloud(pb, engine)
     diag = float(np.linalg.norm(np.ptp(np.r_[fa.points, fb.points - fb.points.mean(0) + fa.points.mean(0)], axis=0)))
     ma, mb = _subsample(fa, MEDIUM), _subsample(fb, MEDIUM)
     ca, cb = _subsample(ma, COARSE), _subsample(mb, COARSE)
     start = [(res.rotation, res.translation)] if np.all(np.isfinite(res.rotation)) else []
-    cands = _candidates(res, pa, pb) + list(extra or []) + _cut_candidates(ca, cb, solve)
+    n = min(len(fa), len(fb))  # the surfaces compared at one density (the estimate's bias depends on it)
+    area_a, area_b = _subsample(fa, n).area(), _subsample(fb, n).area()
+    keep, swap = min(area_a, area_b) / max(area_a, area_b), area_a < area_b
+    cands = _candidates(res, pa, pb) + list(extra or []) + _cut_candidates(ca, cb, keep, swap, solve)
     if allow_reflection and start and np.linalg.det(res.rotation) < 0:
         cands = start  # a rotoreflection from the moments: only its own basin is searched
     spacing = max(ma.spacing(), mb.spacing())
-    medium = _search(cands, (ca, cb), (ma, mb), diag, spacing)
+    medium = _search(cands, (ca, cb), (ma, mb), diag, spacing, from_b=not swap)
     _, d_best, from_b, R, t = medium[0]
     tau = OVERLAP_MEDIAN * max(float(np.median(d_best)), spacing)
     near = AMBIGUITY_MEDIAN * max(float(np.median(d_best)), 1e-9 * diag)  # an exact copy: its own points
@@ -406,7 +423,9 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     overlap = {"a": float(np.mean((other if from_b else d_best) <= tau)),
                "b": float(np.mean((d_best if from_b else other) <= tau))}
     fine_spacing = max(fa.spacing(), fb.spacing())
-    R, t, engine = _icp(fa, fb, R, t, _reach(d_best, fine_spacing), FINE_STEPS, from_b)
+    noisy = min(fa.thickness(), fb.thickness()) > NOISY
+    fine = (fa.smoothed(SMOOTHING), fb.smoothed(SMOOTHING)) if noisy else (fa, fb)  # both noisy: smoothed alike
+    R, t, engine = _icp(*fine, R, t, _reach(d_best, fine_spacing), FINE_STEPS, from_b)
     best = _trimmed(_distances(R, t, fa, fb, from_b))
     before = _trimmed(_distances(*start[0], fa, fb, from_b)) if start else float("nan")
     moved = angle_between(start[0][0], R) if start else float("nan")
@@ -421,7 +440,7 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     info = {"method": "icp", "metric_before": before, "metric_after": best, "moved_deg": moved,
             "moved_mm": float(np.linalg.norm(t - start[0][1])) if start else None, "backend": engine,
             "moments": res.refine, "candidates": len(cands), "ambiguity": float(ambiguity), "overlap": overlap,
-            "outliers": dict(removed), "points": [len(fa), len(fb)]}
+            "outliers": dict(removed), "points": [len(fa), len(fb)], "smoothed": noisy}
     return replace(res, rotation=R, translation=t, reflection=bool(np.linalg.det(R) < 0),
                    method=res.method + "+icp", degenerate=bool(reason), reason=reason,
                    warnings=tuple(warnings), refine=info)

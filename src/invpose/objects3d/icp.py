@@ -26,12 +26,12 @@ References
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from .._accel import worker_count
 from ..density import Density, Mesh, PointSet, Volume
 from ..errors import InputError
 
@@ -45,10 +45,11 @@ SAMPLES = 20000
 #: Neighbours of the local plane (normals) and covariance fits: on the bunny with 0.5% noise GICP
 #: from 1.7 deg ends at 0.32 deg with 10, 0.13 deg with 20 (``docs/clouds.md``).
 NEIGHBOURS = 20
-#: Threads of small_gicp and of the k-d tree queries on large clouds (the machine's cores, at most 8;
-#: one on a machine of two cores or fewer, where a second thread measured slower: 55 against 105 ms
-#: for one GICP at 20k points on a shared 2-core machine).
-THREADS = min(8, os.cpu_count() or 1) if (os.cpu_count() or 1) > 2 else 1
+#: Threads of small_gicp and of the k-d tree queries on large clouds: the CPUs this process may run on,
+#: at most 8. Measured on a quiet 2-core machine (the bunny, 9 cases of ``benchmarks/bench_clouds.py``):
+#: ``align`` took a median of 0.29-0.34 s with two threads against 0.39-0.40 s with one (an earlier
+#: measurement that found one thread faster was taken with three other jobs on the two cores).
+THREADS = worker_count(8)
 #: Clouds smaller than this run on one thread (the threads' start costs more than they save).
 THREADED = 5000
 
@@ -56,6 +57,10 @@ THREADED = 5000
 def threads(n: int) -> int:
     """Threads for a cloud of ``n`` points (:data:`THREADS`, one below :data:`THREADED`)."""
     return THREADS if n >= THREADED else 1
+#: Points whose neighbours measure a cloud's sampling distance and surface (:meth:`Cloud.area`).
+PROBES = 2000
+#: The neighbour whose distance measures the surface a cloud samples (:meth:`Cloud.area`).
+AREA_K = 16
 #: Fraction of the closest distances that :func:`trimmed_distance` averages.
 TRIM = 0.5
 
@@ -159,6 +164,7 @@ class Cloud:
         self._tree: Any = None
         self._native: Any = None
         self._normals: np.ndarray | None = None
+        self._probed: tuple[np.ndarray, np.ndarray] | None = None
 
     def __len__(self) -> int:
         return len(self.points)
@@ -211,13 +217,51 @@ class Cloud:
         return self._normals
 
     def spacing(self) -> float:
-        """The median distance from a point to its nearest neighbour (on at most 2000 of the points)."""
-        pts = self.points[:: max(1, len(self.points) // 2000)]
+        """The median distance from a point to its nearest neighbour (on at most :data:`PROBES` of the points)."""
+        return float(np.median(self._probe()[0][:, 1]))
+
+    def area(self) -> float:
+        """The surface the points sample: ``n pi r^2 / k``, ``r`` the median distance to the
+        :data:`AREA_K`-th neighbour (on at most :data:`PROBES` of the points). Measured on the benchmark's
+        clouds (``docs/clouds.md``): two samplings of one surface agree to 1-3% (the nearest neighbour's
+        distance, squared, to 2-12%), a 90% crop reads 0.89-0.92 of the whole."""
+        return float(len(self) * np.pi * np.median(self._probe()[0][:, -1] ** 2) / AREA_K)
+
+    def thickness(self) -> float:
+        """How far the points are from lying on a surface: the median, over at most :data:`PROBES` points,
+        of ``sqrt(l_min / l_mid)`` of the covariance of the point and its :data:`AREA_K` nearest
+        neighbours. Measured on the benchmark's clouds of 20k points: 0.07-0.26 for clean samplings, up to
+        0.36 with 20% outliers, 0.57 for 2000 samples of the wrinkled pial surface; 0.61-0.63 with noise of
+        0.5% of the diagonal, 0.73-0.74 with 1%."""
+        idx = self._probe()[1]
+        nb = self.points[idx] - self.points[idx].mean(axis=1, keepdims=True)
+        lam = np.linalg.eigvalsh(np.einsum("nki,nkj->nij", nb, nb))
+        return float(np.median(np.sqrt(np.maximum(lam[:, 0], 0.0) / np.maximum(lam[:, 1], 1e-300))))
+
+    def _probe(self) -> tuple[np.ndarray, np.ndarray]:
+        """Distances and indices (m, k + 1) from a fixed random :data:`PROBES` of the points to their
+        :data:`AREA_K` + 1 nearest points (themselves first; made on first use)."""
+        if self._probed is None:
+            k = min(AREA_K, len(self) - 1)
+            pts = self.points
+            if len(pts) > PROBES:
+                pts = pts[np.sort(np.random.default_rng(0).choice(len(pts), PROBES, replace=False))]
+            idx, d = self.knn(pts, k + 1)
+            self._probed = (d, idx)
+        return self._probed
+
+    def knn(self, x: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """Indices (m, k) and distances (m, k) of the k nearest points of the cloud to each of ``x`` (m, 3)."""
+        x = np.ascontiguousarray(x, dtype=float)
         if self.engine == "small_gicp":
-            sq = np.asarray(self._small_gicp()[1].batch_knn_search(pts, 2, num_threads=threads(len(pts)))[1])
-            return float(np.median(np.sqrt(sq[:, 1])))
-        d, _ = self.tree.query(pts, k=2, workers=threads(len(pts)))
-        return float(np.median(d[:, 1]))
+            idx, sq = self._small_gicp()[1].batch_knn_search(x, k, num_threads=threads(len(x)))
+            return np.asarray(idx), np.sqrt(np.asarray(sq, dtype=float))
+        d, idx = self.tree.query(x, k=k, workers=threads(len(x)))
+        return idx.reshape(len(x), k), d.reshape(len(x), k)
+
+    def smoothed(self, k: int) -> Cloud:
+        """The cloud with each point replaced by the mean of its ``k`` nearest points (itself included)."""
+        return Cloud(self.points[self.knn(self.points, k)[0]].mean(axis=1), self.engine)
 
 
 @dataclass(frozen=True)
