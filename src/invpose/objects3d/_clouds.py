@@ -34,7 +34,7 @@ import numpy as np
 
 from ..density import Density, Mesh, PointSet
 from ..rotations import angle_between
-from .icp import SAMPLES, TRIM, Cloud, backend, cloud_points, register, threads, trimmed_distance
+from .icp import NEIGHBOURS, SAMPLES, TRIM, Cloud, backend, cloud_points, register, threads, trimmed_distance
 from .verify import frame_candidates
 
 #: ``refine="auto"`` finishes point sets of at least this many points by ICP.
@@ -65,7 +65,15 @@ FINISHED = 3
 CLEAR_LOSER = 1.5
 #: ICP steps on the medium subsample and on all points.
 MEDIUM_STEPS = 20
+#: ICP steps of the alternatives on the medium subsample (they only measure the ambiguity; 8 gave the
+#: benchmark's ambiguities to 0.01 and the same exits as 20).
+ALTERNATIVE_STEPS = 8
 FINE_STEPS = 20
+#: Neighbours of the covariances of the last ICP on all points: 10 on clean clouds (measured on the
+#: benchmark: median errors 0.0028 against 0.0034 deg resampled, 0.0028 against 0.0056 deg on the 75/50%
+#: crops, and 40% less time than 20); two noisy clouds are smoothed and keep the 20 of the other levels
+#: (10 gave 0.07 and 0.24 deg with 0.5 and 1% noise, against 0.066 and 0.19).
+FINE_NEIGHBOURS = 10
 #: Both clouds are noisy when their :meth:`~invpose.objects3d.icp.Cloud.thickness` exceeds this (clean
 #: samplings 0.07-0.36, noise of 0.5-1% of the diagonal 0.61-0.74, ``docs/clouds.md``).
 NOISY = 0.5
@@ -352,7 +360,8 @@ def _search(cands: list[tuple[np.ndarray, np.ndarray]], coarse: tuple[Cloud, Clo
     out = []
     for i, (score, from_b, R, t) in enumerate(kept):
         if i == 0 or score <= CLEAR_LOSER * kept[0][0]:
-            R, t, _ = _icp(ma, mb, R, t, _reach(_distances(R, t, ma, mb, from_b), spacing), MEDIUM_STEPS, from_b)
+            R, t, _ = _icp(ma, mb, R, t, _reach(_distances(R, t, ma, mb, from_b), spacing),
+                           MEDIUM_STEPS if i == 0 else ALTERNATIVE_STEPS, from_b)
         d = _distances(R, t, ma, mb, from_b)
         out.append((_trimmed(d), d, from_b, R, t))
     return sorted(out, key=lambda c: c[0])
@@ -398,7 +407,7 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     warnings = [w for w in res.warnings if "may not be congruent" not in w and "almost as well" not in w]
     engine = backend()
     pa, pb = cloud_points(da, SAMPLES), cloud_points(db, SAMPLES)  # a point set's outliers (weight 0) are left out
-    fa, fb = Cloud(pa, engine), Cloud(pb, engine)
+    fa, fb = Cloud(pa, engine, FINE_NEIGHBOURS), Cloud(pb, engine, FINE_NEIGHBOURS)
     diag = float(np.linalg.norm(np.ptp(np.r_[fa.points, fb.points - fb.points.mean(0) + fa.points.mean(0)], axis=0)))
     ma, mb = _subsample(fa, MEDIUM), _subsample(fb, MEDIUM)
     ca, cb = _subsample(ma, COARSE), _subsample(mb, COARSE)
@@ -423,8 +432,8 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     overlap = {"a": float(np.mean((other if from_b else d_best) <= tau)),
                "b": float(np.mean((d_best if from_b else other) <= tau))}
     fine_spacing = max(fa.spacing(), fb.spacing())
-    noisy = min(fa.thickness(), fb.thickness()) > NOISY
-    fine = (fa.smoothed(SMOOTHING), fb.smoothed(SMOOTHING)) if noisy else (fa, fb)  # both noisy: smoothed alike
+    noisy = min(fa.thickness(), fb.thickness()) > NOISY  # both noisy: both smoothed alike for the last ICP
+    fine = (fa.smoothed(SMOOTHING, NEIGHBOURS), fb.smoothed(SMOOTHING, NEIGHBOURS)) if noisy else (fa, fb)
     R, t, engine = _icp(*fine, R, t, _reach(d_best, fine_spacing), FINE_STEPS, from_b)
     best = _trimmed(_distances(R, t, fa, fb, from_b))
     before = _trimmed(_distances(*start[0], fa, fb, from_b)) if start else float("nan")

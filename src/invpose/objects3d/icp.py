@@ -144,6 +144,8 @@ class Cloud:
     points : ndarray of shape (n, 3)
     engine : {"small_gicp", "scipy"}, optional
         Default: :func:`backend`.
+    neighbours : int
+        Neighbours of the local covariances and normals (:data:`NEIGHBOURS`).
 
     Examples
     --------
@@ -153,11 +155,13 @@ class Cloud:
     (200, True)
     """
 
-    def __init__(self, points: np.ndarray, engine: str | None = None) -> None:
+    def __init__(self, points: np.ndarray, engine: str | None = None, neighbours: int = NEIGHBOURS) -> None:
         self.points = np.ascontiguousarray(points, dtype=float)
         if len(self.points) < NEIGHBOURS:
             raise InputError(f"--refine icp needs at least {NEIGHBOURS} points per object, got {len(self.points)}")
         self.engine = engine or backend()
+        #: Neighbours of the local covariances (GICP) and normals.
+        self.neighbours = neighbours
         #: The diagonal of the bounding box.
         self.extent = float(np.linalg.norm(np.ptp(self.points, axis=0)))
         self._ckdtree: Any = None
@@ -194,7 +198,7 @@ class Cloud:
             import small_gicp
 
             pc, tree = self._small_gicp()
-            small_gicp.estimate_covariances(pc, tree, num_neighbors=NEIGHBOURS, num_threads=threads(len(self)))
+            small_gicp.estimate_covariances(pc, tree, num_neighbors=self.neighbours, num_threads=threads(len(self)))
             self._native = (pc, tree)
         return self._native
 
@@ -211,7 +215,7 @@ class Cloud:
     def normals(self) -> np.ndarray:
         """Unit normals (n, 3) of the local planes (least-squares planes of the nearest neighbours)."""
         if self._normals is None:
-            _, idx = self.tree.query(self.points, k=NEIGHBOURS, workers=threads(len(self)))
+            _, idx = self.tree.query(self.points, k=self.neighbours, workers=threads(len(self)))
             nb = self.points[idx] - self.points[idx].mean(axis=1, keepdims=True)
             self._normals = np.linalg.eigh(np.einsum("nki,nkj->nij", nb, nb))[1][:, :, 0]
         return self._normals
@@ -259,9 +263,10 @@ class Cloud:
         d, idx = self.tree.query(x, k=k, workers=threads(len(x)))
         return idx.reshape(len(x), k), d.reshape(len(x), k)
 
-    def smoothed(self, k: int) -> Cloud:
-        """The cloud with each point replaced by the mean of its ``k`` nearest points (itself included)."""
-        return Cloud(self.points[self.knn(self.points, k)[0]].mean(axis=1), self.engine)
+    def smoothed(self, k: int, neighbours: int | None = None) -> Cloud:
+        """The cloud with each point replaced by the mean of its ``k`` nearest points (itself included), its
+        covariances from ``neighbours`` (default: this cloud's)."""
+        return Cloud(self.points[self.knn(self.points, k)[0]].mean(axis=1), self.engine, neighbours or self.neighbours)
 
 
 @dataclass(frozen=True)
