@@ -34,6 +34,7 @@ import numpy as np
 
 from ..density import Density, Mesh, PointSet
 from ..rotations import angle_between
+from ._icp_uncertainty import icp_uncertainty
 from .icp import NEIGHBOURS, SAMPLES, TRIM, Cloud, backend, cloud_points, register, threads, trimmed_distance
 from .verify import frame_candidates
 
@@ -68,7 +69,11 @@ MEDIUM_STEPS = 20
 #: ICP steps of the alternatives on the medium subsample (they only measure the ambiguity; 8 gave the
 #: benchmark's ambiguities to 0.01 and the same exits as 20).
 ALTERNATIVE_STEPS = 8
+#: ICP steps of the best candidate on the medium subsample of two noisy clouds (they are finished on
+#: both smoothed: 8 steps gave the benchmark's noisy pairs the same errors as 20, at 70 ms less).
+NOISY_MEDIUM_STEPS = 8
 FINE_STEPS = 20
+FINE_TOL_DEG = 1e-4
 #: Neighbours of the covariances of the last ICP on all points: 10 on clean clouds (measured on the
 #: benchmark: median errors 0.0028 against 0.0034 deg resampled, 0.0028 against 0.0056 deg on the 75/50%
 #: crops, and 40% less time than 20); two noisy clouds are smoothed and keep the 20 of the other levels
@@ -77,11 +82,13 @@ FINE_NEIGHBOURS = 10
 #: Both clouds are noisy when their :meth:`~invpose.objects3d.icp.Cloud.thickness` exceeds this (clean
 #: samplings 0.07-0.36, noise of 0.5-1% of the diagonal 0.61-0.74, ``docs/clouds.md``).
 NOISY = 0.5
-#: Neighbours averaged in each point of two noisy clouds before the last ICP. The same smoothing of two
-#: samplings of one surface leaves them the same surface, thinner: on the benchmark's 12 noisy pairs
-#: the median error fell from 0.125 to 0.066 deg with 0.5% noise and from 0.33 to 0.19 deg with 1%
-#: (30 neighbours: 0.08 and 0.22).
-SMOOTHING = 60
+#: Smoothing of two noisy clouds before the last ICP: each point replaced by the mean of its
+#: :data:`SMOOTHING` nearest, :data:`SMOOTHING_PASSES` times over the same neighbours. The same smoothing of
+#: two samplings of one surface leaves them the same surface, thinner. On the benchmark's 12 noisy pairs
+#: the median error fell from 0.125 to 0.077 deg with 0.5% noise and from 0.33 to 0.18 deg with 1%
+#: (60 neighbours once: 0.066 and 0.18 deg at 0.2 s more per pair; 20 twice: 0.091 and 0.20).
+SMOOTHING = 30
+SMOOTHING_PASSES = 2
 #: Candidates further apart than this (degrees) are distinct alternatives.
 DISTINCT_DEG = 10.0
 #: Pair distances of the finish: this multiple of the median distance at the coarse pose (and at
@@ -264,6 +271,16 @@ def _distances(R: np.ndarray, t: np.ndarray, a: Cloud, b: Cloud, from_b: bool) -
     return (trimmed_distance((b.points - t) @ R, a)[1] if from_b else trimmed_distance(a.points @ R.T + t, b)[1])
 
 
+def _trimmed_many(poses: list[tuple[np.ndarray, np.ndarray]], a: Cloud, b: Cloud, from_b: bool) -> list[float]:
+    """The trimmed distance of each pose (as :func:`_distances` then :func:`_trimmed`), the points of all
+    poses in one nearest-neighbour query (one call instead of one per pose: 3x faster for 51 poses of
+    1000 points)."""
+    src, target = (b, a) if from_b else (a, b)
+    moved = [(src.points - t) @ R if from_b else src.points @ R.T + t for R, t in poses]
+    d = target.nearest(np.concatenate(moved)).reshape(len(poses), len(src))
+    return [_trimmed(row) for row in d]
+
+
 def _trimmed(d: np.ndarray) -> float:
     k = max(1, int(round(TRIM * len(d))))
     return float(np.partition(d, k - 1)[:k].mean())
@@ -282,13 +299,13 @@ def _reach(d: np.ndarray, spacing: float) -> float:
     return max(REACH_MEDIAN * float(np.median(d)), REACH_SPACING * spacing)
 
 
-def _icp(a: Cloud, b: Cloud, R: np.ndarray, t: np.ndarray, reach: float, steps: int, from_b: bool
-         ) -> tuple[np.ndarray, np.ndarray, str]:
+def _icp(a: Cloud, b: Cloud, R: np.ndarray, t: np.ndarray, reach: float, steps: int, from_b: bool,
+         tol_deg: float = 1e-4) -> tuple[np.ndarray, np.ndarray, str]:
     """ICP of a onto b, run from b's points onto a's where b is the better-explained side."""
     if from_b:
-        s = register(b, a, R.T, -R.T @ t, max_distance=reach, iterations=steps)
+        s = register(b, a, R.T, -R.T @ t, max_distance=reach, iterations=steps, tol_deg=tol_deg)
         return s.rotation.T, -s.rotation.T @ s.translation, s.engine
-    s = register(a, b, R, t, max_distance=reach, iterations=steps)
+    s = register(a, b, R, t, max_distance=reach, iterations=steps, tol_deg=tol_deg)
     return s.rotation, s.translation, s.engine
 
 
@@ -332,7 +349,8 @@ def _cut_candidates(a: Cloud, b: Cloud, keep: float, swap: bool, solve: Any
 
 
 def _search(cands: list[tuple[np.ndarray, np.ndarray]], coarse: tuple[Cloud, Cloud], medium: tuple[Cloud, Cloud],
-            diag: float, spacing: float, from_b: bool) -> list[tuple[float, np.ndarray, bool, np.ndarray, np.ndarray]]:
+            diag: float, spacing: float, from_b: bool, steps: int = MEDIUM_STEPS
+            ) -> list[tuple[float, np.ndarray, bool, np.ndarray, np.ndarray]]:
     """Steps 3-4 of the module docstring: every candidate through a short ICP on the coarse clouds
     (:data:`COARSE_STEPS`, the best :data:`CONTINUED` basins to :data:`COARSE_TOTAL`), the best
     :data:`FINISHED` distinct ones refined on the medium clouds (clear losers, :data:`CLEAR_LOSER`, left at
@@ -342,7 +360,7 @@ def _search(cands: list[tuple[np.ndarray, np.ndarray]], coarse: tuple[Cloud, Clo
     ca, cb = coarse
     reach = COARSE_REACH * diag
     if SCREENED and len(cands) > SCREENED:
-        zero = sorted(((_trimmed(_distances(R, t, ca, cb, from_b)), from_b, R, t) for R, t in cands),
+        zero = sorted(zip(_trimmed_many(cands, ca, cb, from_b), [from_b] * len(cands), *zip(*cands)),
                       key=lambda c: c[0])
         cands = [(R, t) for _, _, R, t in _distinct(zero, SAME_DEG, SCREENED)]
     first = []
@@ -361,7 +379,7 @@ def _search(cands: list[tuple[np.ndarray, np.ndarray]], coarse: tuple[Cloud, Clo
     for i, (score, from_b, R, t) in enumerate(kept):
         if i == 0 or score <= CLEAR_LOSER * kept[0][0]:
             R, t, _ = _icp(ma, mb, R, t, _reach(_distances(R, t, ma, mb, from_b), spacing),
-                           MEDIUM_STEPS if i == 0 else ALTERNATIVE_STEPS, from_b)
+                           steps if i == 0 else ALTERNATIVE_STEPS, from_b)
         d = _distances(R, t, ma, mb, from_b)
         out.append((_trimmed(d), d, from_b, R, t))
     return sorted(out, key=lambda c: c[0])
@@ -409,6 +427,7 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     pa, pb = cloud_points(da, SAMPLES), cloud_points(db, SAMPLES)  # a point set's outliers (weight 0) are left out
     fa, fb = Cloud(pa, engine, FINE_NEIGHBOURS), Cloud(pb, engine, FINE_NEIGHBOURS)
     diag = float(np.linalg.norm(np.ptp(np.r_[fa.points, fb.points - fb.points.mean(0) + fa.points.mean(0)], axis=0)))
+    noisy = min(fa.thickness(), fb.thickness()) > NOISY  # both noisy: both smoothed alike for the last ICP
     ma, mb = _subsample(fa, MEDIUM), _subsample(fb, MEDIUM)
     ca, cb = _subsample(ma, COARSE), _subsample(mb, COARSE)
     start = [(res.rotation, res.translation)] if np.all(np.isfinite(res.rotation)) else []
@@ -419,7 +438,8 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     if allow_reflection and start and np.linalg.det(res.rotation) < 0:
         cands = start  # a rotoreflection from the moments: only its own basin is searched
     spacing = max(ma.spacing(), mb.spacing())
-    medium = _search(cands, (ca, cb), (ma, mb), diag, spacing, from_b=not swap)
+    medium = _search(cands, (ca, cb), (ma, mb), diag, spacing, from_b=not swap,
+                     steps=NOISY_MEDIUM_STEPS if noisy else MEDIUM_STEPS)
     _, d_best, from_b, R, t = medium[0]
     tau = OVERLAP_MEDIAN * max(float(np.median(d_best)), spacing)
     near = AMBIGUITY_MEDIAN * max(float(np.median(d_best)), 1e-9 * diag)  # an exact copy: its own points
@@ -432,11 +452,12 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     overlap = {"a": float(np.mean((other if from_b else d_best) <= tau)),
                "b": float(np.mean((d_best if from_b else other) <= tau))}
     fine_spacing = max(fa.spacing(), fb.spacing())
-    noisy = min(fa.thickness(), fb.thickness()) > NOISY  # both noisy: both smoothed alike for the last ICP
-    fine = (fa.smoothed(SMOOTHING, NEIGHBOURS), fb.smoothed(SMOOTHING, NEIGHBOURS)) if noisy else (fa, fb)
-    R, t, engine = _icp(*fine, R, t, _reach(d_best, fine_spacing), FINE_STEPS, from_b)
-    best = _trimmed(_distances(R, t, fa, fb, from_b))
-    before = _trimmed(_distances(*start[0], fa, fb, from_b)) if start else float("nan")
+    fine = tuple(c.smoothed(SMOOTHING, SMOOTHING_PASSES, NEIGHBOURS) for c in (fa, fb)) if noisy else (fa, fb)
+    reach = _reach(d_best, fine_spacing)
+    R, t, engine = _icp(*fine, R, t, reach, FINE_STEPS, from_b, FINE_TOL_DEG)
+    uncertainty = icp_uncertainty(fa.points, fb, R, t, reach)  # calibrated a onto b on the raw points
+    best = _trimmed(_distances(R, t, ma, mb, from_b))  # both on the medium subsample (the same points)
+    before = _trimmed(_distances(*start[0], ma, mb, from_b)) if start else float("nan")
     moved = angle_between(start[0][0], R) if start else float("nan")
     if min(overlap.values()) < 0.9:
         warnings.append(f"the clouds overlap on {overlap['a']:.0%} of a and {overlap['b']:.0%} of b at this pose: "
@@ -452,4 +473,4 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
             "outliers": dict(removed), "points": [len(fa), len(fb)], "smoothed": noisy}
     return replace(res, rotation=R, translation=t, reflection=bool(np.linalg.det(R) < 0),
                    method=res.method + "+icp", degenerate=bool(reason), reason=reason,
-                   warnings=tuple(warnings), refine=info)
+                   warnings=tuple(warnings), refine=info, uncertainty=uncertainty)

@@ -59,6 +59,8 @@ def threads(n: int) -> int:
     return THREADS if n >= THREADED else 1
 #: Points whose neighbours measure a cloud's sampling distance and surface (:meth:`Cloud.area`).
 PROBES = 2000
+#: Of the probed points, those whose neighbourhoods measure the thickness (:meth:`Cloud.thickness`).
+THICKNESS_PROBES = 500
 #: The neighbour whose distance measures the surface a cloud samples (:meth:`Cloud.area`).
 AREA_K = 16
 #: Fraction of the closest distances that :func:`trimmed_distance` averages.
@@ -232,12 +234,12 @@ class Cloud:
         return float(len(self) * np.pi * np.median(self._probe()[0][:, -1] ** 2) / AREA_K)
 
     def thickness(self) -> float:
-        """How far the points are from lying on a surface: the median, over at most :data:`PROBES` points,
+        """How far the points are from lying on a surface: the median, over :data:`THICKNESS_PROBES` points,
         of ``sqrt(l_min / l_mid)`` of the covariance of the point and its :data:`AREA_K` nearest
         neighbours. Measured on the benchmark's clouds of 20k points: 0.07-0.26 for clean samplings, up to
         0.36 with 20% outliers, 0.57 for 2000 samples of the wrinkled pial surface; 0.61-0.63 with noise of
         0.5% of the diagonal, 0.73-0.74 with 1%."""
-        idx = self._probe()[1]
+        idx = self._probe()[1][:: max(1, PROBES // THICKNESS_PROBES)]
         nb = self.points[idx] - self.points[idx].mean(axis=1, keepdims=True)
         lam = np.linalg.eigvalsh(np.einsum("nki,nkj->nij", nb, nb))
         return float(np.median(np.sqrt(np.maximum(lam[:, 0], 0.0) / np.maximum(lam[:, 1], 1e-300))))
@@ -263,10 +265,15 @@ class Cloud:
         d, idx = self.tree.query(x, k=k, workers=threads(len(x)))
         return idx.reshape(len(x), k), d.reshape(len(x), k)
 
-    def smoothed(self, k: int, neighbours: int | None = None) -> Cloud:
-        """The cloud with each point replaced by the mean of its ``k`` nearest points (itself included), its
-        covariances from ``neighbours`` (default: this cloud's)."""
-        return Cloud(self.points[self.knn(self.points, k)[0]].mean(axis=1), self.engine, neighbours or self.neighbours)
+    def smoothed(self, k: int, passes: int = 1, neighbours: int | None = None) -> Cloud:
+        """The cloud with each point replaced by the mean of its ``k`` nearest points (itself included),
+        ``passes`` times over the same neighbours (a wider kernel for one k-NN query), its covariances
+        from ``neighbours`` (default: this cloud's)."""
+        idx = self.knn(self.points, k)[0]
+        x = self.points
+        for _ in range(passes):
+            x = x[idx].mean(axis=1)
+        return Cloud(x, self.engine, neighbours or self.neighbours)
 
 
 @dataclass(frozen=True)
