@@ -325,8 +325,8 @@ def _cut_candidates(a: Cloud, b: Cloud, keep: float, swap: bool, solve: Any
     points, is ``keep`` of a's, below :data:`PARTIAL`; ``swap``: a is the partial one): the moment
     alignment of a's half-space cuts keeping that fraction, along :data:`CUTS` directions of a's
     principal frame, onto b. A cut on the side the scanner saw has b's moments, so its moment pose is
-    near the truth where the whole object's is not. ``solve(ma, mb)``: the closed-form moment alignment
-    (no refinement; :func:`~invpose.objects3d.align_moments` with ``refine=False``, passed in by the caller)."""
+    near the truth where the whole object's is not. ``solve(ma, mb) -> (R, t) or None``: the closed-form
+    moment pose (:func:`~invpose.objects3d.align.moment_pose`, passed in by the caller)."""
     from ._moments_of import object_moments
 
     if keep > PARTIAL:
@@ -340,10 +340,10 @@ def _cut_candidates(a: Cloud, b: Cloud, keep: float, swap: bool, solve: Any
         cut = whole.points[h <= np.quantile(h, keep)]
         if len(cut) < 20:
             continue
-        res = solve(object_moments(cut), mp)
-        if res.degenerate:
+        pose = solve(object_moments(cut), mp)
+        if pose is None:  # degenerate
             continue
-        R, t = res.rotation, res.translation
+        R, t = pose
         out.append((R.T, -R.T @ t) if swap else (R, t))
     return out
 
@@ -415,8 +415,8 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     extra : list of (R, t), optional
         More candidate poses (the ``init=`` pose of :func:`invpose.align`).
     solve : callable, keyword-only
-        ``solve(ma, mb) -> Alignment``: the closed-form moment alignment the half-space cuts of a partial
-        view are aligned by (the caller's :func:`~invpose.objects3d.align_moments`).
+        ``solve(ma, mb) -> (R, t) or None``: the closed-form moment pose the half-space cuts of a partial
+        view are aligned by (:func:`~invpose.objects3d.align.moment_pose`; None where degenerate).
 
     Returns
     -------

@@ -210,7 +210,7 @@ def align(
         from ._clouds import finish_by_icp
 
         fin = finish_by_icp(res, da, db, removed, allow_reflection, [] if start is None else [start[0]],
-                            solve=lambda ma_, mb_: align_moments(ma_, mb_, refine=False))
+                            solve=moment_pose)
         return with_init(fin, start, grids)
     if refine_method == "intensity" and start is not None:  # the init pose is one more start, the images choose
         res = intensity_from_starts(res, da, db,  # type: ignore[arg-type]
@@ -292,18 +292,7 @@ def align_moments(ma: ObjectMoments, mb: ObjectMoments, *, allow_reflection: boo
     """
     proper = not allow_reflection
     order = min(ma.order, mb.order)
-    chosen = choose_method([ma, mb]) if check_method(method) == "auto" else method
-    pa = pose_from_moments(ma, method=chosen, proper_only=proper)
-    pb = pose_from_moments(mb, method=chosen, proper_only=proper)
-    warnings: list[str] = [n for m in (ma, mb) for n in m.info.get("notes", [])]
-    if (pa.degenerate or pb.degenerate) and method == "auto":
-        for other in fallback_order(chosen):
-            qa = pose_from_moments(ma, method=other, proper_only=proper)
-            qb = pose_from_moments(mb, method=other, proper_only=proper)
-            if not (qa.degenerate or qb.degenerate):
-                warnings.append(f"{chosen} was degenerate ({(pa if pa.degenerate else pb).reason}); used {other}")
-                pa, pb, chosen = qa, qb, other
-                break
+    pa, pb, chosen, warnings = _closed_form(ma, mb, method, proper)
     ia = invariants_from_moments(ma, order, reflection_invariant=allow_reflection, scale_invariant=True)
     ib = invariants_from_moments(mb, order, reflection_invariant=allow_reflection, scale_invariant=True)
     inv_dist = distance_between(ia, ib)
@@ -380,6 +369,59 @@ def _isotropic_within_sampling(m: ObjectMoments) -> str:
         return ""
     return (f"the object is isotropic within its sampling noise (anisotropy {aniso:.2g} < {floor:.2g}, the level "
             "a voxelized ball of its size reaches): its rotation is undetermined")
+
+
+def _closed_form(ma: ObjectMoments, mb: ObjectMoments, method: Method, proper: bool
+                 ) -> tuple[Any, Any, str, list[str]]:
+    """Both objects' closed-form poses by ``method`` (``"auto"``: the first well-conditioned one, then the
+    others where it is degenerate), the method used, and the notes and fallback warnings."""
+    chosen = choose_method([ma, mb]) if check_method(method) == "auto" else method
+    pa = pose_from_moments(ma, method=chosen, proper_only=proper)
+    pb = pose_from_moments(mb, method=chosen, proper_only=proper)
+    warnings: list[str] = [n for m in (ma, mb) for n in m.info.get("notes", [])]
+    if (pa.degenerate or pb.degenerate) and method == "auto":
+        for other in fallback_order(chosen):
+            qa = pose_from_moments(ma, method=other, proper_only=proper)
+            qb = pose_from_moments(mb, method=other, proper_only=proper)
+            if not (qa.degenerate or qb.degenerate):
+                warnings.append(f"{chosen} was degenerate ({(pa if pa.degenerate else pb).reason}); used {other}")
+                pa, pb, chosen = qa, qb, other
+                break
+    return pa, pb, chosen, warnings
+
+
+def moment_pose(ma: ObjectMoments, mb: ObjectMoments) -> tuple[np.ndarray, np.ndarray] | None:
+    """The closed-form moment pose ``(R, t)`` of a proper rotation taking ``ma``'s object onto ``mb``'s,
+    or None where it is degenerate: :func:`align_moments` without the invariants, the refinement and the
+    checks (the candidates of a partial view's half-space cuts, ``objects3d._clouds``, need only the pose:
+    26 of them cost 40 ms through :func:`align_moments`, most of it the invariants).
+
+    Parameters
+    ----------
+    ma, mb : ObjectMoments
+
+    Returns
+    -------
+    (R, t) or None
+        ``R`` of shape (3, 3), ``t`` of shape (3,).
+
+    Examples
+    --------
+    >>> from invpose.datasets import sample_points
+    >>> from invpose.objects3d import object_moments
+    >>> from invpose.objects3d.align import moment_pose
+    >>> from invpose.rotations import angle_between, matrix_from_rotvec
+    >>> pts, _ = sample_points(n=500)
+    >>> R = matrix_from_rotvec([0.2, 0.4, -0.3])
+    >>> Re, te = moment_pose(object_moments(pts), object_moments(pts @ R.T + 1.0))
+    >>> round(angle_between(Re, R), 6), bool(np.allclose(te, Re @ -pts.mean(0) + R @ pts.mean(0) + 1.0))
+    (0.0, True)
+    """
+    pa, pb, _, _ = _closed_form(ma, mb, "auto", True)
+    if pa.degenerate or pb.degenerate:
+        return None
+    R = pb.rotation @ pa.rotation.T
+    return R, mb.centroid - R @ ma.centroid
 
 
 def _uncertainty_from(sigma_deg: float, radius_a: float, radius_b: float) -> dict[str, float]:
