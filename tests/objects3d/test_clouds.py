@@ -144,3 +144,23 @@ def test_noise_on_both_sides_is_detected_and_smoothed_alike(bunny):
     assert res.refine["smoothed"] and not res.degenerate
     assert angle_between(res.rotation, R) < 0.5
     assert not invpose.align(a, b0 @ R.T + t).refine["smoothed"]
+
+
+def test_rotoreflections_are_searched_where_allowed(bunny):
+    """allow_reflection=True: a mirrored scan of the bunny seeing 75% of it is recovered as the
+    rotoreflection (the mirrored cuts' candidates), the unmirrored one stays a rotation, and a
+    bilaterally symmetric object (the ellipsoid) exits 3 naming the mirror or a twin."""
+    M = np.diag([1.0, 1.0, -1.0])
+    a, b0 = _samples(bunny, N, 1), _samples(bunny, N, 2)
+    h = b0 @ np.array([0.6, 0.0, 0.8])
+    b0 = b0[h <= np.quantile(h, 0.75)]
+    R, t = _motion(120), np.array([0.2, -0.1, 0.05])
+    b = b0 @ R.T + t
+    mirrored = invpose.align(a @ M, b, allow_reflection=True)
+    assert not mirrored.degenerate and mirrored.reflection
+    assert np.linalg.norm(mirrored.rotation - R @ M) < np.radians(2.0)
+    proper = invpose.align(a, b, allow_reflection=True)
+    assert not proper.degenerate and not proper.reflection and angle_between(proper.rotation, R) < 2.0
+    e = _samples(_ellipsoid(), N, 3)
+    sym = invpose.align(e, _samples(_ellipsoid(), N, 4) @ R.T, allow_reflection=True)
+    assert sym.degenerate and "symmetric" in sym.reason

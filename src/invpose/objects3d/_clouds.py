@@ -107,6 +107,8 @@ PARTIAL = 0.92
 #: Half-space cuts whose moments give candidates for a partial view (directions: the 26 of a cube's
 #: faces, edges and corners in the whole object's principal frame, the first CUTS of them).
 CUTS = 26
+#: The identity and a mirror (the rotoreflection candidates of a partial view's cuts, ``allow_reflection``).
+MIRRORS = (np.eye(3), np.diag([1.0, 1.0, -1.0]))
 #: Neighbour whose distance measures the local density (:func:`inlier_weights`).
 DENSITY_K = 8
 #: A point whose k-th neighbour is further than this multiple of the median is an outlier.
@@ -309,24 +311,26 @@ def _icp(a: Cloud, b: Cloud, R: np.ndarray, t: np.ndarray, reach: float, steps: 
     return s.rotation, s.translation, s.engine
 
 
-def _candidates(res: Any, pa: np.ndarray, pb: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+def _candidates(res: Any, pa: np.ndarray, pb: np.ndarray, allow_reflection: bool = False
+                ) -> list[tuple[np.ndarray, np.ndarray]]:
     """The moment pose (where it is defined) and the 24 proper maps between the principal frames of the
-    inlier points."""
+    inlier points (48 with the rotoreflections where they are allowed)."""
     (Fa, ca), (Fb, cb) = _frame(pa), _frame(pb)
-    out = frame_candidates(Fa, ca, Fb, cb)
+    out = frame_candidates(Fa, ca, Fb, cb, allow_reflection=allow_reflection)
     if np.all(np.isfinite(res.rotation)):
         out.insert(0, (res.rotation, res.translation))
     return out
 
 
-def _cut_candidates(a: Cloud, b: Cloud, keep: float, swap: bool, solve: Any
+def _cut_candidates(a: Cloud, b: Cloud, keep: float, swap: bool, solve: Any, mirrored: bool = False
                     ) -> list[tuple[np.ndarray, np.ndarray]]:
     """Where b sees only part of a (its surface, :meth:`~invpose.objects3d.icp.Cloud.area` of all its
     points, is ``keep`` of a's, below :data:`PARTIAL`; ``swap``: a is the partial one): the moment
     alignment of a's half-space cuts keeping that fraction, along :data:`CUTS` directions of a's
     principal frame, onto b. A cut on the side the scanner saw has b's moments, so its moment pose is
     near the truth where the whole object's is not. ``solve(ma, mb) -> (R, t) or None``: the closed-form
-    moment pose (:func:`~invpose.objects3d.align.moment_pose`, passed in by the caller)."""
+    moment pose (:func:`~invpose.objects3d.align.moment_pose`, passed in by the caller). ``mirrored``:
+    also the rotoreflections, from the mirrored cuts."""
     from ._moments_of import object_moments
 
     if keep > PARTIAL:
@@ -340,11 +344,12 @@ def _cut_candidates(a: Cloud, b: Cloud, keep: float, swap: bool, solve: Any
         cut = whole.points[h <= np.quantile(h, keep)]
         if len(cut) < 20:
             continue
-        pose = solve(object_moments(cut), mp)
-        if pose is None:  # degenerate
-            continue
-        R, t = pose
-        out.append((R.T, -R.T @ t) if swap else (R, t))
+        for M in MIRRORS[: 2 if mirrored else 1]:  # a mirrored cut's pose R' gives the rotoreflection R' M
+            pose = solve(object_moments(cut @ M), mp)
+            if pose is None:  # degenerate
+                continue
+            R, t = pose[0] @ M, pose[1]
+            out.append((R.T, -R.T @ t) if swap else (R, t))
     return out
 
 
@@ -411,7 +416,8 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     removed : dict
         The outlier fractions :func:`robust_pair` removed.
     allow_reflection : bool
-        Reflections are not searched by ICP: the moment pose's parity is kept.
+        The rotoreflections are candidates too: the 24 between the principal frames and those of a
+        partial view's mirrored cuts.
     extra : list of (R, t), optional
         More candidate poses (the ``init=`` pose of :func:`invpose.align`).
     solve : callable, keyword-only
@@ -434,9 +440,8 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     n = min(len(fa), len(fb))  # the surfaces compared at one density (the estimate's bias depends on it)
     area_a, area_b = _subsample(fa, n).area(), _subsample(fb, n).area()
     keep, swap = min(area_a, area_b) / max(area_a, area_b), area_a < area_b
-    cands = _candidates(res, pa, pb) + list(extra or []) + _cut_candidates(ca, cb, keep, swap, solve)
-    if allow_reflection and start and np.linalg.det(res.rotation) < 0:
-        cands = start  # a rotoreflection from the moments: only its own basin is searched
+    cands = (_candidates(res, pa, pb, allow_reflection) + list(extra or [])
+             + _cut_candidates(ca, cb, keep, swap, solve, allow_reflection))
     spacing = max(ma.spacing(), mb.spacing())
     medium = _search(cands, (ca, cb), (ma, mb), diag, spacing, from_b=not swap,
                      steps=NOISY_MEDIUM_STEPS if noisy else MEDIUM_STEPS)
@@ -444,9 +449,10 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     tau = OVERLAP_MEDIAN * max(float(np.median(d_best)), spacing)
     near = AMBIGUITY_MEDIAN * max(float(np.median(d_best)), 1e-9 * diag)  # an exact copy: its own points
     inliers = float(np.mean(d_best <= near))
-    alts = [(float(np.mean(_distances(Ro, to, ma, mb, from_b) <= near)), angle_between(Ro, R))
-            for _, _, _, Ro, to in medium[1:] if angle_between(Ro, R) > DISTINCT_DEG]
-    alt_inliers, alt_deg = max(alts, default=(0.0, 0.0))
+    alts = [(float(np.mean(_distances(Ro, to, ma, mb, from_b) <= near)), angle_between(Ro, R),
+             bool(np.linalg.det(Ro) * np.linalg.det(R) < 0)) for _, _, _, Ro, to in medium[1:]
+            if angle_between(Ro, R) > DISTINCT_DEG]
+    alt_inliers, alt_deg, alt_mirrored = max(alts, default=(0.0, 0.0, False))
     ambiguity = alt_inliers / inliers if inliers > 0 else 1.0
     other = _distances(R, t, ma, mb, not from_b)
     overlap = {"a": float(np.mean((other if from_b else d_best) <= tau)),
@@ -464,9 +470,10 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
                         "a partial view, aligned on the shared part")
     reason = ""
     if ambiguity > AMBIGUOUS:
-        reason = (f"a pose {alt_deg:.0f} deg away fits the surfaces about as well ({alt_inliers:.0%} of the points "
-                  f"within {near:.3g} against {inliers:.0%}): a symmetric object, or a partial view that does not "
-                  "decide the pose")
+        what = "its mirror image" if alt_mirrored else f"a pose {alt_deg:.0f} deg away"
+        reason = (f"{what} fits the surfaces about as well ({alt_inliers:.0%} of the points within {near:.3g} "
+                  f"against {inliers:.0%}): a {'mirror-' if alt_mirrored else ''}symmetric object, or a partial "
+                  "view that does not decide the pose")
     info = {"method": "icp", "metric_before": before, "metric_after": best, "moved_deg": moved,
             "moved_mm": float(np.linalg.norm(t - start[0][1])) if start else None, "backend": engine,
             "moments": res.refine, "candidates": len(cands), "ambiguity": float(ambiguity), "overlap": overlap,
