@@ -164,3 +164,23 @@ def test_rotoreflections_are_searched_where_allowed(bunny):
     e = _samples(_ellipsoid(), N, 3)
     sym = invpose.align(e, _samples(_ellipsoid(), N, 4) @ R.T, allow_reflection=True)
     assert sym.degenerate and "symmetric" in sym.reason
+
+
+def test_an_init_pose_is_searched(bunny, monkeypatch):
+    """init= is one more ICP candidate (the screening never drops it): with the other candidates made wrong
+    (two 180 deg twins of the truth) the result is wrong or undetermined, and an init 10 deg off solves it."""
+    from invpose.objects3d import _clouds
+
+    a, b0 = _samples(bunny, N, 1), _samples(bunny, N, 2)
+    h = b0 @ np.array([0.0, 0.6, -0.8])
+    b0 = b0[h <= np.quantile(h, 0.75)]
+    R, t = _motion(150), np.array([0.1, 0.0, -0.2])
+    b = b0 @ R.T + t
+    twins = [(R @ _motion(180, axis=u), t) for u in ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0))]
+    monkeypatch.setattr(_clouds, "_candidates", lambda *args: list(twins))
+    monkeypatch.setattr(_clouds, "_cut_candidates", lambda *args: [])
+    monkeypatch.setattr(_clouds, "SCREENED", 1)
+    blind = invpose.align(a, b)
+    assert blind.degenerate or angle_between(blind.rotation, R) > 10.0
+    seeded = invpose.align(a, b, init=(_motion(10, axis=(1.0, 0.0, 0.0)) @ R, t))
+    assert not seeded.degenerate and angle_between(seeded.rotation, R) < 0.5

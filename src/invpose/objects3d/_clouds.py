@@ -354,20 +354,21 @@ def _cut_candidates(a: Cloud, b: Cloud, keep: float, swap: bool, solve: Any, mir
 
 
 def _search(cands: list[tuple[np.ndarray, np.ndarray]], coarse: tuple[Cloud, Cloud], medium: tuple[Cloud, Cloud],
-            diag: float, spacing: float, from_b: bool, steps: int = MEDIUM_STEPS
+            diag: float, spacing: float, from_b: bool, steps: int = MEDIUM_STEPS,
+            kept: list[tuple[np.ndarray, np.ndarray]] | None = None
             ) -> list[tuple[float, np.ndarray, bool, np.ndarray, np.ndarray]]:
     """Steps 3-4 of the module docstring: every candidate through a short ICP on the coarse clouds
     (:data:`COARSE_STEPS`, the best :data:`CONTINUED` basins to :data:`COARSE_TOTAL`), the best
     :data:`FINISHED` distinct ones refined on the medium clouds (clear losers, :data:`CLEAR_LOSER`, left at
     their coarse pose); ``(trimmed distance, distances, from_b, R, t)`` of those, best first. The first
     steps run from the side with less surface onto the other (``from_b``: b's; a partial view onto the
-    whole)."""
+    whole). The poses ``kept`` (an ``init=`` pose) pass the screening whatever their score."""
     ca, cb = coarse
     reach = COARSE_REACH * diag
     if SCREENED and len(cands) > SCREENED:
         zero = sorted(zip(_trimmed_many(cands, ca, cb, from_b), [from_b] * len(cands), *zip(*cands)),
                       key=lambda c: c[0])
-        cands = [(R, t) for _, _, R, t in _distinct(zero, SAME_DEG, SCREENED)]
+        cands = [(R, t) for _, _, R, t in _distinct(zero, SAME_DEG, SCREENED)] + list(kept or [])
     first = []
     for R, t in cands:  # scored in that direction only; both from the continued steps on
         R1, t1, _ = _icp(ca, cb, R, t, reach, COARSE_STEPS, from_b)
@@ -444,7 +445,7 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
              + _cut_candidates(ca, cb, keep, swap, solve, allow_reflection))
     spacing = max(ma.spacing(), mb.spacing())
     medium = _search(cands, (ca, cb), (ma, mb), diag, spacing, from_b=not swap,
-                     steps=NOISY_MEDIUM_STEPS if noisy else MEDIUM_STEPS)
+                     steps=NOISY_MEDIUM_STEPS if noisy else MEDIUM_STEPS, kept=extra)
     _, d_best, from_b, R, t = medium[0]
     tau = OVERLAP_MEDIAN * max(float(np.median(d_best)), spacing)
     near = AMBIGUITY_MEDIAN * max(float(np.median(d_best)), 1e-9 * diag)  # an exact copy: its own points
