@@ -42,13 +42,13 @@ from .verify import frame_candidates
 MIN_POINTS = 100
 #: Points of the coarse subsample on which the candidates are scored.
 COARSE = 1000
-#: ICP steps of each candidate on the coarse subsample: every candidate gets the first
+#: ICP steps of each screened candidate on the coarse subsample: every one gets the first
 #: :data:`COARSE_STEPS`, the best :data:`CONTINUED` of them (more than :data:`SAME_DEG` apart) the
-#: rest of :data:`COARSE_TOTAL` (on the benchmark's 60 pairs a right candidate was always among the
-#: best 7 after 3 steps, ``docs/clouds.md``).
+#: rest of :data:`COARSE_TOTAL` (on the benchmark's 60 pairs 4 basins gave the same results as 8;
+#: 3 + 3 steps lost two pairs to exit 3, ``docs/clouds.md``).
 COARSE_STEPS = 3
 COARSE_TOTAL = 8
-CONTINUED = 8
+CONTINUED = 4
 #: Candidates screened at their start, without ICP steps: the best :data:`SCREENED` (more than
 #: :data:`SAME_DEG` apart) by the trimmed distance on the coarse clouds go on to the ICP steps. Measured on
 #: the benchmark's 60 pairs: 8 (and 5) gave the same successes, exits and ambiguities as all 25-51.
@@ -59,19 +59,20 @@ SAME_DEG = 2.0
 COARSE_REACH = 0.1
 #: Points of the medium subsample on which the best distinct candidates are refined and compared.
 MEDIUM = 5000
-#: Distinct candidates refined on the medium subsample (the best of them is finished on all points).
-FINISHED = 3
+#: Distinct candidates refined on the medium subsample: the best (finished on all points) and the
+#: alternative whose inliers measure the ambiguity (a second alternative changed no result).
+FINISHED = 2
 #: An alternative whose coarse trimmed distance is above this multiple of the best's is not refined on
 #: the medium subsample (its ambiguity is measured at its coarse pose: far below :data:`AMBIGUOUS`).
 CLEAR_LOSER = 1.5
-#: ICP steps on the medium subsample and on all points.
-MEDIUM_STEPS = 20
+#: ICP steps of the best candidate on the medium subsample (10 gave the benchmark's results as 20: the
+#: last ICP on all points goes on from there).
+MEDIUM_STEPS = 10
 #: ICP steps of the alternatives on the medium subsample (they only measure the ambiguity; 8 gave the
 #: benchmark's ambiguities to 0.01 and the same exits as 20).
 ALTERNATIVE_STEPS = 8
-#: ICP steps of the best candidate on the medium subsample of two noisy clouds (they are finished on
-#: both smoothed: 8 steps gave the benchmark's noisy pairs the same errors as 20, at 70 ms less).
-NOISY_MEDIUM_STEPS = 8
+#: At most this many steps of the last ICP on all points, converged when a step turns by less than
+#: :data:`FINE_TOL_DEG` degrees.
 FINE_STEPS = 20
 FINE_TOL_DEG = 1e-4
 #: Neighbours of the covariances of the last ICP on all points: 10 on clean clouds (measured on the
@@ -354,8 +355,7 @@ def _cut_candidates(a: Cloud, b: Cloud, keep: float, swap: bool, solve: Any, mir
 
 
 def _search(cands: list[tuple[np.ndarray, np.ndarray]], coarse: tuple[Cloud, Cloud], medium: tuple[Cloud, Cloud],
-            diag: float, spacing: float, from_b: bool, steps: int = MEDIUM_STEPS,
-            kept: list[tuple[np.ndarray, np.ndarray]] | None = None
+            diag: float, spacing: float, from_b: bool, kept: list[tuple[np.ndarray, np.ndarray]] | None = None
             ) -> list[tuple[float, np.ndarray, bool, np.ndarray, np.ndarray]]:
     """Steps 3-4 of the module docstring: every candidate through a short ICP on the coarse clouds
     (:data:`COARSE_STEPS`, the best :data:`CONTINUED` basins to :data:`COARSE_TOTAL`), the best
@@ -385,7 +385,7 @@ def _search(cands: list[tuple[np.ndarray, np.ndarray]], coarse: tuple[Cloud, Clo
     for i, (score, from_b, R, t) in enumerate(kept):
         if i == 0 or score <= CLEAR_LOSER * kept[0][0]:
             R, t, _ = _icp(ma, mb, R, t, _reach(_distances(R, t, ma, mb, from_b), spacing),
-                           steps if i == 0 else ALTERNATIVE_STEPS, from_b)
+                           MEDIUM_STEPS if i == 0 else ALTERNATIVE_STEPS, from_b)
         d = _distances(R, t, ma, mb, from_b)
         out.append((_trimmed(d), d, from_b, R, t))
     return sorted(out, key=lambda c: c[0])
@@ -444,8 +444,7 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     cands = (_candidates(res, pa, pb, allow_reflection) + list(extra or [])
              + _cut_candidates(ca, cb, keep, swap, solve, allow_reflection))
     spacing = max(ma.spacing(), mb.spacing())
-    medium = _search(cands, (ca, cb), (ma, mb), diag, spacing, from_b=not swap,
-                     steps=NOISY_MEDIUM_STEPS if noisy else MEDIUM_STEPS, kept=extra)
+    medium = _search(cands, (ca, cb), (ma, mb), diag, spacing, from_b=not swap, kept=extra)
     _, d_best, from_b, R, t = medium[0]
     tau = OVERLAP_MEDIAN * max(float(np.median(d_best)), spacing)
     near = AMBIGUITY_MEDIAN * max(float(np.median(d_best)), 1e-9 * diag)  # an exact copy: its own points
