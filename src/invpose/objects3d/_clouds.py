@@ -71,9 +71,10 @@ MEDIUM_STEPS = 10
 #: ICP steps of the alternatives on the medium subsample (they only measure the ambiguity; 8 gave the
 #: benchmark's ambiguities to 0.01 and the same exits as 20).
 ALTERNATIVE_STEPS = 8
-#: At most this many steps of the last ICP on all points, converged when a step turns by less than
+#: At most this many steps of the last ICP on all points (10 gave the benchmark the results of 20),
+#: converged when a step turns by less than
 #: :data:`FINE_TOL_DEG` degrees.
-FINE_STEPS = 20
+FINE_STEPS = 10
 FINE_TOL_DEG = 1e-4
 #: Neighbours of the covariances of the last ICP on all points: 10 on clean clouds (measured on the
 #: benchmark: median errors 0.0028 against 0.0034 deg resampled, 0.0028 against 0.0056 deg on the 75/50%
