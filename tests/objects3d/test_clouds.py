@@ -38,7 +38,7 @@ def _ellipsoid():
     return e
 
 
-@pytest.mark.parametrize("keep", [0.75])
+@pytest.mark.parametrize("keep", [0.9, 0.75, 0.5])
 def test_a_cropped_view_is_recovered_and_its_overlap_reported(bunny, keep):
     """b sees 75% of the bunny (a half-space cut): the moments alone are far off (their principal frame
     is another one), the candidate search finds the pose within 2 deg and reports the overlap."""
@@ -53,8 +53,8 @@ def test_a_cropped_view_is_recovered_and_its_overlap_reported(bunny, keep):
     c = a.mean(axis=0)
     assert np.linalg.norm(res.rotation @ c + res.translation - (R @ c + t)) < 0.01 * np.linalg.norm(np.ptp(a, axis=0))
     assert abs(res.refine["overlap"]["a"] - keep) < 0.1 and res.refine["overlap"]["b"] > 0.95
-    assert any("partial view" in w for w in res.warnings)
-    assert angle_between(invpose.align(a, b, refine="moments").rotation, R) > 5.0
+    assert keep >= 0.9 or any("partial view" in w for w in res.warnings)  # at 90% it is borderline
+    assert angle_between(invpose.align(a, b, refine="moments").rotation, R) > (2.0 if keep == 0.9 else 5.0)
 
 
 def test_twenty_percent_outliers(bunny):
@@ -67,6 +67,18 @@ def test_twenty_percent_outliers(bunny):
     res = invpose.align(a, b0 @ R.T, refine="icp")
     assert angle_between(res.rotation, R) < 2.0 and not res.degenerate
     assert res.refine["outliers"]["b"] > 0.05 and res.refine["outliers"]["a"] == 0.0
+
+
+def test_five_percent_outliers_and_a_decimated_view(bunny):
+    """5% outliers in b (weighted out), and b decimated to a tenth of a's points: both within 0.2 deg."""
+    rng = np.random.default_rng(4)
+    a, b0 = _samples(bunny, N, 7), _samples(bunny, N, 8)
+    lo, hi = b0.min(axis=0), b0.max(axis=0)
+    R = _motion(95, (0.1, 1.0, 0.3))
+    res = invpose.align(a, np.r_[b0, lo + rng.random((N // 20, 3)) * (hi - lo)] @ R.T)
+    assert not res.degenerate and angle_between(res.rotation, R) < 0.2 and res.refine["outliers"]["b"] > 0.02
+    sparse = invpose.align(a, b0[:: 10] @ R.T)
+    assert not sparse.degenerate and angle_between(sparse.rotation, R) < 0.2
 
 
 def test_clean_resamplings_raise_no_congruence_warning(bunny):
