@@ -190,9 +190,23 @@ def test_an_init_pose_is_searched(bunny, monkeypatch):
     b = b0 @ R.T + t
     twins = [(R @ _motion(180, axis=u), t) for u in ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0))]
     monkeypatch.setattr(_clouds, "_candidates", lambda *args: list(twins))
-    monkeypatch.setattr(_clouds, "_cut_candidates", lambda *args: [])
+    monkeypatch.setattr(_clouds, "_cut_candidates", lambda *args: ([], []))
     monkeypatch.setattr(_clouds, "SCREENED", 1)
     blind = invpose.align(a, b)
     assert blind.degenerate or angle_between(blind.rotation, R) > 10.0
     seeded = invpose.align(a, b, init=(_motion(10, axis=(1.0, 0.0, 0.0)) @ R, t))
     assert not seeded.degenerate and angle_between(seeded.rotation, R) < 0.5
+
+
+def test_two_views_of_their_own_parts_are_warned_about(bunny):
+    """a sees the bunny's upper 70%, b its lower 70%: neither lies wholly on the other, which a warning
+    says (or the pose is undetermined); a view inside the whole raises no such warning."""
+    a0, b0 = _samples(bunny, N, 11), _samples(bunny, N, 12)
+    u = np.array([0.0, 0.6, -0.8])
+    a = a0[a0 @ u >= np.quantile(a0 @ u, 0.3)]
+    b = b0[b0 @ u <= np.quantile(b0 @ u, 0.7)]
+    R = _motion(60)
+    res = invpose.align(a, b @ R.T)
+    assert res.degenerate or any("neither cloud lies wholly" in w for w in res.warnings), res.warnings
+    inside = invpose.align(a0, b @ R.T)
+    assert not any("neither cloud" in w for w in inside.warnings)

@@ -26,6 +26,7 @@ point sets when the finish is ICP (``docs/clouds.md`` has the measurements behin
 
 from __future__ import annotations
 
+import functools
 import itertools
 from dataclasses import replace
 from typing import Any
@@ -99,8 +100,17 @@ REACH_MEDIAN = 3.0
 REACH_SPACING = 3.0
 #: A point is "in the overlap" within this multiple of the median distance at the final pose.
 OVERLAP_MEDIAN = 3.0
-#: The ambiguity compares the points within this multiple of the median distance at the best pose.
-AMBIGUITY_MEDIAN = 1.5
+#: The better-explained cloud has at least this fraction in the overlap on every right pose of the
+#: benchmark (0.99-1.00; a wrong 50% crop pose of a held-out rabbit seed: 0.92): below it a warning says
+#: neither lies on the other (not degenerate: two scans that each see their own part are a real case).
+EXPLAINED = 0.95
+#: The ambiguity compares the points within this multiple of the median distance at the best pose: 1.0
+#: (1.5 before the cuts' half-turns, :data:`TURNED`, which found on the rabbit's 50% crop, seed 1, an
+#: alternative a half-turn away bringing 63% of its points within 1.5 medians against the pose's 78%,
+#: 0.81; within 1.0 median 0.73, while a symmetric object's alternative fits as well at any distance: the
+#: ellipsoid's 0.98-1.02). The closer distance also lowers the ambiguity of some wrong poses (a 74 deg
+#: wrong pose of the pial 50% crop without the cut candidates: 0.83 at 1.5, 0.77 at 1.0).
+AMBIGUITY_MEDIAN = 1.0
 #: The pose is undetermined when the best distinct alternative brings more than this fraction of its
 #: points within that distance (calibrated in ``docs/clouds.md``).
 AMBIGUOUS = 0.8
@@ -109,6 +119,15 @@ PARTIAL = 0.92
 #: Half-space cuts whose moments give candidates for a partial view (directions: the 26 of a cube's
 #: faces, edges and corners in the whole object's principal frame, the first CUTS of them).
 CUTS = 26
+#: The axis signs of a cut's moment pose come from its third moments, which a cut whose halves look alike
+#: does not decide (the pial surface's 50% crop, seed 1: the moment pose of the cut nearest the scanner's
+#: side was a half-turn from the truth, and no candidate started within 30 deg of it). The best
+#: :data:`TURNED` cuts among the screened candidates have their three half-turns about the cut's principal
+#: axes screened too, and the best :data:`TURNS_KEPT` of those (distinct) go on beside the screened
+#: candidates: in their place they displaced the 8th, which was the right one on the bunny's 50% crop,
+#: seed 7. About 3-4 ms per partial pair; screening the turns of all 26 cuts cost 35 ms.
+TURNED = 4
+TURNS_KEPT = 2
 #: The identity and a mirror (the rotoreflection candidates of a partial view's cuts, ``allow_reflection``).
 MIRRORS = (np.eye(3), np.diag([1.0, 1.0, -1.0]))
 #: Neighbour whose distance measures the local density (:func:`inlier_weights`).
@@ -325,21 +344,23 @@ def _candidates(res: Any, pa: np.ndarray, pb: np.ndarray, allow_reflection: bool
 
 
 def _cut_candidates(a: Cloud, b: Cloud, keep: float, swap: bool, solve: Any, mirrored: bool = False
-                    ) -> list[tuple[np.ndarray, np.ndarray]]:
+                    ) -> tuple[list[tuple[np.ndarray, np.ndarray]], list[Any]]:
     """Where b sees only part of a (its surface, :meth:`~invpose.objects3d.icp.Cloud.area` of all its
     points, is ``keep`` of a's, below :data:`PARTIAL`; ``swap``: a is the partial one): the moment
     alignment of a's half-space cuts keeping that fraction, along :data:`CUTS` directions of a's
     principal frame, onto b. A cut on the side the scanner saw has b's moments, so its moment pose is
     near the truth where the whole object's is not. ``solve(ma, mb) -> (R, t) or None``: the closed-form
     moment pose (:func:`~invpose.objects3d.align.moment_pose`, passed in by the caller). ``mirrored``:
-    also the rotoreflections, from the mirrored cuts."""
+    also the rotoreflections, from the mirrored cuts. With the poses, for each a function giving its three
+    half-turns about the cut's principal axes (:func:`_turns`: the signs the third moments may not
+    decide, :data:`TURNED`)."""
     from ._moments_of import object_moments
 
     if keep > PARTIAL:
-        return []
+        return [], []
     whole, part = (b, a) if swap else (a, b)
     mp = object_moments(part.points)
-    out = []
+    out, turns = [], []
     dirs = np.array([d for d in itertools.product((-1.0, 0.0, 1.0), repeat=3) if any(d)]) @ _frame(whole.points)[0].T
     for u in dirs[: CUTS]:
         h = whole.points @ u
@@ -352,24 +373,49 @@ def _cut_candidates(a: Cloud, b: Cloud, keep: float, swap: bool, solve: Any, mir
                 continue
             R, t = pose[0] @ M, pose[1]
             out.append((R.T, -R.T @ t) if swap else (R, t))
+            turns.append(functools.partial(_turns, R, t, cut, swap))
+    return out, turns
+
+
+def _turns(R: np.ndarray, t: np.ndarray, cut: np.ndarray, swap: bool) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The moment pose ``(R, t)`` of a cut followed by the three half-turns about the cut's principal axes
+    (its centroid kept where the moments put it), inverted where ``swap``."""
+    F, c = _frame(cut)
+    out = []
+    for s in ((1.0, -1.0, -1.0), (-1.0, 1.0, -1.0), (-1.0, -1.0, 1.0)):
+        Rs = R @ (F * s) @ F.T
+        ts = R @ c + t - Rs @ c
+        out.append((Rs.T, -Rs.T @ ts) if swap else (Rs, ts))
     return out
 
 
 def _search(cands: list[tuple[np.ndarray, np.ndarray]], coarse: tuple[Cloud, Cloud], medium: tuple[Cloud, Cloud],
-            diag: float, spacing: float, from_b: bool, kept: list[tuple[np.ndarray, np.ndarray]] | None = None
-            ) -> list[tuple[float, np.ndarray, bool, np.ndarray, np.ndarray]]:
+            diag: float, spacing: float, from_b: bool, kept: list[tuple[np.ndarray, np.ndarray]] | None = None,
+            turns: dict[int, Any] | None = None) -> list[tuple[float, np.ndarray, bool, np.ndarray, np.ndarray]]:
     """Steps 3-4 of the module docstring: every candidate through a short ICP on the coarse clouds
     (:data:`COARSE_STEPS`, the best :data:`CONTINUED` basins to :data:`COARSE_TOTAL`), the best
     :data:`FINISHED` distinct ones refined on the medium clouds (clear losers, :data:`CLEAR_LOSER`, left at
     their coarse pose); ``(trimmed distance, distances, from_b, R, t)`` of those, best first. The first
     steps run from the side with less surface onto the other (``from_b``: b's; a partial view onto the
-    whole). The poses ``kept`` (an ``init=`` pose) pass the screening whatever their score."""
+    whole). The poses ``kept`` (an ``init=`` pose) pass the screening whatever their score. ``turns``:
+    functions giving more poses of some candidates (by index: a cut's half-turns), screened where the
+    candidate is among the best :data:`TURNED` of them that pass the screening, the best
+    :data:`TURNS_KEPT` of those going on beside them."""
     ca, cb = coarse
     reach = COARSE_REACH * diag
+    turns = turns or {}
     if SCREENED and len(cands) > SCREENED:
-        zero = sorted(zip(_trimmed_many(cands, ca, cb, from_b), [from_b] * len(cands), *zip(*cands)),
-                      key=lambda c: c[0])
-        cands = [(R, t) for _, _, R, t in _distinct(zero, SAME_DEG, SCREENED)] + list(kept or [])
+        zero = sorted(zip(_trimmed_many(cands, ca, cb, from_b), [from_b] * len(cands), *zip(*cands),
+                          range(len(cands))), key=lambda c: c[0])
+        best = _distinct(zero, SAME_DEG, SCREENED)
+        more = [p for c in [c for c in best if c[4] in turns][:TURNED] for p in turns[c[4]]()]
+        if more and TURNS_KEPT:  # the best turns go on beside the screened ones (they would displace the 8th)
+            turned = sorted(zip(_trimmed_many(more, ca, cb, from_b), [from_b] * len(more), *zip(*more),
+                                [-1] * len(more)), key=lambda c: c[0])
+            best += _distinct(best + turned, SAME_DEG, len(best) + TURNS_KEPT)[len(best):]
+        cands = [(c[2], c[3]) for c in best] + list(kept or [])
+    else:
+        cands = cands + [p for f in turns.values() for p in f()]
     first = []
     for R, t in cands:  # scored in that direction only; both from the continued steps on
         R1, t1, _ = _icp(ca, cb, R, t, reach, COARSE_STEPS, from_b)
@@ -442,10 +488,12 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     n = min(len(fa), len(fb))  # the surfaces compared at one density (the estimate's bias depends on it)
     area_a, area_b = _subsample(fa, n).area(), _subsample(fb, n).area()
     keep, swap = min(area_a, area_b) / max(area_a, area_b), area_a < area_b
-    cands = (_candidates(res, pa, pb, allow_reflection) + list(extra or [])
-             + _cut_candidates(ca, cb, keep, swap, solve, allow_reflection))
+    cuts, turned = _cut_candidates(ca, cb, keep, swap, solve, allow_reflection)
+    cands = _candidates(res, pa, pb, allow_reflection) + list(extra or [])
+    turns = {len(cands) + i: f for i, f in enumerate(turned)}
+    cands += cuts
     spacing = max(ma.spacing(), mb.spacing())
-    medium = _search(cands, (ca, cb), (ma, mb), diag, spacing, from_b=not swap, kept=extra)
+    medium = _search(cands, (ca, cb), (ma, mb), diag, spacing, from_b=not swap, kept=extra, turns=turns)
     _, d_best, from_b, R, t = medium[0]
     tau = OVERLAP_MEDIAN * max(float(np.median(d_best)), spacing)
     near = AMBIGUITY_MEDIAN * max(float(np.median(d_best)), 1e-9 * diag)  # an exact copy: its own points
@@ -466,7 +514,11 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     best = _trimmed(_distances(R, t, ma, mb, from_b))  # both on the medium subsample (the same points)
     before = _trimmed(_distances(*start[0], ma, mb, from_b)) if start else float("nan")
     moved = angle_between(start[0][0], R) if start else float("nan")
-    if min(overlap.values()) < 0.9:
+    if max(overlap.values()) < EXPLAINED:
+        warnings.append(f"neither cloud lies wholly on the other at this pose ({overlap['a']:.0%} of a and "
+                        f"{overlap['b']:.0%} of b within reach): where one is a part of the other the pose is "
+                        "suspect (a wrong basin); two views that each see their own part can be right")
+    elif min(overlap.values()) < 0.9:
         warnings.append(f"the clouds overlap on {overlap['a']:.0%} of a and {overlap['b']:.0%} of b at this pose: "
                         "a partial view, aligned on the shared part")
     reason = ""
