@@ -254,6 +254,8 @@ def main(argv=None) -> None:
     ap.add_argument("--seeds", type=int, default=None)
     ap.add_argument("--points", type=int, default=20000)
     ap.add_argument("--backends", action="store_true", help="only the ICP libraries side by side")
+    ap.add_argument("--first-seed", type=int, default=0, help="seeds from this one (2 on: held out from the defaults)")
+    ap.add_argument("--cases", default=None, help="comma-separated cases to run (default: all), e.g. 'crop 50%%'")
     ap.add_argument("--methods", default=None,
                     help="comma-separated beginnings of the method labels to run (default: all), e.g. 'invpose d'")
     args = ap.parse_args(argv)
@@ -268,9 +270,11 @@ def main(argv=None) -> None:
     rows: dict[tuple[str, str], list] = defaultdict(list)
     for name, mesh in meshes(args.quick).items():
         for case in (ELLIPSOID_CASES if name == "ellipsoid" else CASES):
+            if args.cases and case not in [c.strip() for c in args.cases.split(",")]:
+                continue
             group = "near-symmetric ellipsoid" if name == "ellipsoid" else (
                 "crop 75% / 50%" if case in ("crop 75%", "crop 50%") else case)
-            for seed in range(seeds):
+            for seed in range(args.first_seed, args.first_seed + seeds):
                 rng = np.random.default_rng([seed, CASES.index(case), len(name)])
                 a, b, R, t, diag = make_pair(mesh, case, args.points, rng)
                 c = a.mean(axis=0)

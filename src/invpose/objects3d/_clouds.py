@@ -45,14 +45,16 @@ MIN_POINTS = 100
 COARSE = 1000
 #: ICP steps of each screened candidate on the coarse subsample: every one gets the first
 #: :data:`COARSE_STEPS`, the best :data:`CONTINUED` of them (more than :data:`SAME_DEG` apart) the
-#: rest of :data:`COARSE_TOTAL` (on the benchmark's 60 pairs 4 basins gave the same results as 8;
-#: 3 + 3 steps lost two pairs to exit 3, ``docs/clouds.md``).
+#: rest of :data:`COARSE_TOTAL` (on the benchmark's 60 pairs 4 basins gave the same results as 8, and
+#: so did 3, but 3 turned one of 72 held-out 50% crops into a confident wrong pose; 3 + 3 steps lost two
+#: benchmark pairs to exit 3, ``docs/clouds.md``).
 COARSE_STEPS = 3
 COARSE_TOTAL = 8
 CONTINUED = 4
 #: Candidates screened at their start, without ICP steps: the best :data:`SCREENED` (more than
 #: :data:`SAME_DEG` apart) by the trimmed distance on the coarse clouds go on to the ICP steps. Measured on
-#: the benchmark's 60 pairs: 8 (and 5) gave the same successes, exits and ambiguities as all 25-51.
+#: the benchmark's 60 pairs: 8 (and 6, and 5) gave the same successes, exits and ambiguities as all 25-51;
+#: on 72 held-out 50% crops (seeds 2-25) 6 with 3 basins gave two more confident wrong poses than 8 with 4.
 SCREENED = 8
 #: Candidates within this angle (degrees) after the first steps are in one basin: only the better goes on.
 SAME_DEG = 2.0
@@ -73,10 +75,10 @@ MEDIUM_STEPS = 10
 #: benchmark's ambiguities to 0.01 and the same exits as 20).
 ALTERNATIVE_STEPS = 8
 #: At most this many steps of the last ICP on all points (10 gave the benchmark the results of 20),
-#: converged when a step turns by less than
-#: :data:`FINE_TOL_DEG` degrees.
+#: converged when a step turns by less than :data:`FINE_TOL_DEG` degrees (3e-4: the same errors as 1e-4
+#: to 1e-5 deg, a step less).
 FINE_STEPS = 10
-FINE_TOL_DEG = 1e-4
+FINE_TOL_DEG = 3e-4
 #: Neighbours of the covariances of the last ICP on all points: 10 on clean clouds (measured on the
 #: benchmark: median errors 0.0028 against 0.0034 deg resampled, 0.0028 against 0.0056 deg on the 75/50%
 #: crops, and 40% less time than 20); two noisy clouds are smoothed and keep the 20 of the other levels
