@@ -56,6 +56,9 @@ CONTINUED = 4
 #: the benchmark's 60 pairs: 8 (and 6, and 5) gave the same successes, exits and ambiguities as all 25-51;
 #: on 72 held-out 50% crops (seeds 2-25) 6 with 3 basins gave two more confident wrong poses than 8 with 4.
 SCREENED = 8
+#: Candidates screened where one cloud is a partial view of the other (the cut candidates and their
+#: turns: ranked where they stand, the right one is further down than on a full view, :data:`TURNED`).
+SCREENED_PARTIAL = 16
 #: Candidates within this angle (degrees) after the first steps are in one basin: only the better goes on.
 SAME_DEG = 2.0
 #: Largest pair distance of the coarse ICP, as a fraction of the bounding-box diagonal.
@@ -123,13 +126,16 @@ PARTIAL = 0.92
 CUTS = 26
 #: The axis signs of a cut's moment pose come from its third moments, which a cut whose halves look alike
 #: does not decide (the pial surface's 50% crop, seed 1: the moment pose of the cut nearest the scanner's
-#: side was a half-turn from the truth, and no candidate started within 30 deg of it). The best
-#: :data:`TURNED` cuts among the screened candidates have their three half-turns about the cut's principal
-#: axes screened too, and the best :data:`TURNS_KEPT` of those (distinct) go on beside the screened
-#: candidates: in their place they displaced the 8th, which was the right one on the bunny's 50% crop,
-#: seed 7. About 3-4 ms per partial pair; screening the turns of all 26 cuts cost 35 ms.
-TURNED = 4
-TURNS_KEPT = 2
+#: side was a half-turn from the truth, and no candidate started within 30 deg of it). The cuts among the
+#: best :data:`TURNED` screened candidates have their three half-turns about the cut's principal axes
+#: screened too, and the best :data:`TURNS_KEPT` of those (distinct) go on beside the screened candidates
+#: (in their place they displaced the 8th, which was the right one on a held-out 50% bunny crop).
+#: Measured on 72 held-out 50% crops (seeds 2-25, ``docs/clouds.md``): the turns of the best 4 cuts, 2
+#: kept, with 8 screened: 60 right, 11 exit 3, 1 wrong; all screened cuts' turns, 8 kept, with 16
+#: screened (:data:`SCREENED_PARTIAL`): 65 / 6 / 1, at 0.22 against 0.19 s a pair; no screening at all:
+#: 66 / 5 / 1 at 0.35 s.
+TURNED = 16
+TURNS_KEPT = 8
 #: The identity and a mirror (the rotoreflection candidates of a partial view's cuts, ``allow_reflection``).
 MIRRORS = (np.eye(3), np.diag([1.0, 1.0, -1.0]))
 #: Neighbour whose distance measures the local density (:func:`inlier_weights`).
@@ -406,10 +412,11 @@ def _search(cands: list[tuple[np.ndarray, np.ndarray]], coarse: tuple[Cloud, Clo
     ca, cb = coarse
     reach = COARSE_REACH * diag
     turns = turns or {}
-    if SCREENED and len(cands) > SCREENED:
+    limit = SCREENED_PARTIAL if turns else SCREENED  # a partial view's candidates rank worse where they stand
+    if limit and len(cands) > limit:
         zero = sorted(zip(_trimmed_many(cands, ca, cb, from_b), [from_b] * len(cands), *zip(*cands),
                           range(len(cands))), key=lambda c: c[0])
-        best = _distinct(zero, SAME_DEG, SCREENED)
+        best = _distinct(zero, SAME_DEG, limit)
         more = [p for c in [c for c in best if c[4] in turns][:TURNED] for p in turns[c[4]]()]
         if more and TURNS_KEPT:  # the best turns go on beside the screened ones (they would displace the 8th)
             turned = sorted(zip(_trimmed_many(more, ca, cb, from_b), [from_b] * len(more), *zip(*more),
