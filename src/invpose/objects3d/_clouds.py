@@ -200,20 +200,22 @@ def _kth_distance(points: np.ndarray, k: int, at: np.ndarray | None = None) -> n
     return cKDTree(points).query(at, k=k + 1, workers=n)[0][:, k]
 
 
-def _few_outliers(points: np.ndarray) -> bool:
+def _few_outliers(points: np.ndarray) -> tuple[bool, Cloud | None]:
     """True where a fixed random :data:`PRECHECK` of the points has under a quarter of :data:`MIN_OUTLIERS`
     of outliers (:func:`inlier_weights`' rule): the whole cloud is then not weighted. Clean samplings
-    have none (0-0.005% on the benchmark's), a cloud with 1% has 20 expected in 2000."""
+    have none (0-0.005% on the benchmark's), a cloud with 1% has 20 expected in 2000. With the answer, the
+    :class:`~invpose.objects3d.icp.Cloud` of all the points that the look made (its k-d tree serves the
+    finish again), None for a cloud too small to look at."""
     if len(points) <= 2 * PRECHECK:
-        return False
-    pts = np.ascontiguousarray(points, dtype=float)
-    at = pts[np.random.default_rng(0).choice(len(pts), PRECHECK, replace=False)]
-    dk = _kth_distance(pts, DENSITY_K, at)
+        return False, None
+    cloud = Cloud(points, backend(), FINE_NEIGHBOURS)
+    at = cloud.points[np.random.default_rng(0).choice(len(cloud), PRECHECK, replace=False)]
+    dk = cloud.knn(at, DENSITY_K + 1)[1][:, DENSITY_K]
     level = float(np.median(dk))
-    return level > 0 and float(np.mean(dk > DENSITY_FACTOR * level)) < MIN_OUTLIERS / 4
+    return level > 0 and float(np.mean(dk > DENSITY_FACTOR * level)) < MIN_OUTLIERS / 4, cloud
 
 
-def robust_pair(da: Density, db: Density) -> tuple[Density, Density, dict[str, float]]:
+def robust_pair(da: Density, db: Density) -> tuple[Density, Density, dict[str, float], dict[str, Cloud | None]]:
     """Both inputs with the outliers of a point set weighted 0 (:func:`inlier_weights`, where they are at
     least :data:`MIN_OUTLIERS` of its points), and the fraction removed from each.
 
@@ -226,6 +228,9 @@ def robust_pair(da: Density, db: Density) -> tuple[Density, Density, dict[str, f
     da, db : Mesh or PointSet
     removed : dict
         ``{"a": fraction, "b": fraction}``.
+    clouds : dict
+        ``{"a": Cloud or None, "b": ...}``: the prepared points of a point set left as it was (for
+        :func:`finish_by_icp`, which then builds no second k-d tree of them).
 
     Examples
     --------
@@ -233,25 +238,28 @@ def robust_pair(da: Density, db: Density) -> tuple[Density, Density, dict[str, f
     >>> from invpose.objects3d._clouds import robust_pair
     >>> rng = np.random.default_rng(0)
     >>> plane = PointSet(np.r_[np.c_[rng.random((2000, 2)), np.zeros(2000)], rng.random((200, 3)) * 4 - 2])
-    >>> _, b, removed = robust_pair(plane, plane)
+    >>> _, b, removed, _ = robust_pair(plane, plane)
     >>> removed["a"] > 0.05, float(b.weights.sum()) < 2100
     (True, True)
     """
-    (ra, out_a), (rb, out_b) = _robust(da), _robust(db)
-    return ra, rb, {"a": out_a, "b": out_b}
+    (ra, out_a, ca), (rb, out_b, cb) = _robust(da), _robust(db)
+    return ra, rb, {"a": out_a, "b": out_b}, {"a": ca, "b": cb}
 
 
-def _robust(d: Density) -> tuple[Density, float]:
+def _robust(d: Density) -> tuple[Density, float, Cloud | None]:
     """A point set with its outliers weighted 0 (when there are at least :data:`MIN_OUTLIERS` of them),
-    and the fraction removed; a mesh as it is."""
-    if not isinstance(d, PointSet) or _few_outliers(d.points):
-        return d, 0.0
+    the fraction removed, and the Cloud of its points where it is left as it was; a mesh as it is."""
+    if not isinstance(d, PointSet):
+        return d, 0.0, None
+    few, cloud = _few_outliers(d.points)
+    if few:
+        return d, 0.0, cloud
     w = inlier_weights(d.points)
     removed = float(1.0 - w.mean())
     if removed < MIN_OUTLIERS:
-        return d, 0.0
+        return d, 0.0, cloud
     weights = w if d.weights is None else w * d.weights
-    return PointSet(d.points, weights, signed=d.signed, units=d.units), removed
+    return PointSet(d.points, weights, signed=d.signed, units=d.units), removed, None
 
 
 def default_finish(da: Density, db: Density) -> str:
@@ -447,13 +455,25 @@ def _search(cands: list[tuple[np.ndarray, np.ndarray]], coarse: tuple[Cloud, Clo
     return sorted(out, key=lambda c: c[0])
 
 
+def _prepared(cloud: Cloud | None, points: np.ndarray, engine: str) -> Cloud:
+    """``cloud`` where it holds these very points on this engine (:func:`robust_pair`'s), else a new one."""
+    if cloud is not None and cloud.points is points and cloud.engine == engine:
+        return cloud
+    return Cloud(points, engine, FINE_NEIGHBOURS)
+
+
 def _distinct(scored: list[tuple[float, bool, np.ndarray, np.ndarray]], deg: float, n: int
               ) -> list[tuple[float, bool, np.ndarray, np.ndarray]]:
     """The first ``n`` of ``(score, from_b, R, t)`` (best first) that are more than ``deg`` degrees from
     every one kept before them."""
     kept: list[tuple[float, bool, np.ndarray, np.ndarray]] = []
-    for c in scored:
-        if all(angle_between(c[2], k[2]) > deg for k in kept):
+    mats, parity = np.empty((n, 3, 3)), np.empty(n)
+    cos = np.cos(np.radians(deg))
+    for c in scored:  # the angle of K^T R is above deg where (trace - 1) / 2 < cos(deg), or the parities differ
+        sign = np.sign(np.linalg.det(c[2]))
+        m = len(kept)
+        if m == 0 or np.all((parity[:m] != sign) | ((np.einsum("kij,ij->k", mats[:m], c[2]) - 1) / 2 < cos)):
+            mats[m], parity[m] = c[2], sign
             kept.append(c)
         if len(kept) == n:
             break
@@ -461,7 +481,8 @@ def _distinct(scored: list[tuple[float, bool, np.ndarray, np.ndarray]], deg: flo
 
 
 def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float], allow_reflection: bool,
-                  extra: list[tuple[np.ndarray, np.ndarray]] | None = None, *, solve: Any) -> Any:
+                  extra: list[tuple[np.ndarray, np.ndarray]] | None = None, *, solve: Any,
+                  prepared: dict[str, Cloud | None] | None = None) -> Any:
     """The moment alignment ``res`` of two meshes or point sets, finished by ICP (module docstring).
 
     Parameters
@@ -480,6 +501,8 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     solve : callable, keyword-only
         ``solve(ma, mb) -> (R, t) or None``: the closed-form moment pose the half-space cuts of a partial
         view are aligned by (:func:`~invpose.objects3d.align.moment_pose`; None where degenerate).
+    prepared : dict, keyword-only, optional
+        :func:`robust_pair`'s Clouds, used where they hold the very points the finish takes.
 
     Returns
     -------
@@ -488,7 +511,7 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     warnings = [w for w in res.warnings if "may not be congruent" not in w and "almost as well" not in w]
     engine = backend()
     pa, pb = cloud_points(da, SAMPLES), cloud_points(db, SAMPLES)  # a point set's outliers (weight 0) are left out
-    fa, fb = Cloud(pa, engine, FINE_NEIGHBOURS), Cloud(pb, engine, FINE_NEIGHBOURS)
+    fa, fb = (_prepared((prepared or {}).get(k), p, engine) for k, p in (("a", pa), ("b", pb)))
     diag = float(np.linalg.norm(np.ptp(np.r_[fa.points, fb.points - fb.points.mean(0) + fa.points.mean(0)], axis=0)))
     noisy = min(fa.thickness(), fb.thickness()) > NOISY  # both noisy: both smoothed alike for the last ICP
     ma, mb = _subsample(fa, MEDIUM), _subsample(fb, MEDIUM)

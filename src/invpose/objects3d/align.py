@@ -194,7 +194,7 @@ def align(
     if refine_method == "icp":  # scattered outliers weighted 0 before the moments (robust start)
         from ._clouds import robust_pair
 
-        da, db, removed = robust_pair(da, db)
+        da, db, removed, prepared = robust_pair(da, db)
     ma, mb = _moments(da, infos[0], order, opts.exact), _moments(db, infos[1], order, opts.exact)
     res = align_moments(ma, mb, allow_reflection=allow_reflection, refine=refine_method != "none",
                         method=method, refine_orders=refine_orders)
@@ -210,7 +210,7 @@ def align(
         from ._clouds import finish_by_icp
 
         fin = finish_by_icp(res, da, db, removed, allow_reflection, [] if start is None else [start[0]],
-                            solve=moment_pose)
+                            solve=moment_pose, prepared=prepared)
         return with_init(fin, start, grids)
     if refine_method == "intensity" and start is not None:  # the init pose is one more start, the images choose
         res = intensity_from_starts(res, da, db,  # type: ignore[arg-type]
