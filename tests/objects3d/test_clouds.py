@@ -111,6 +111,21 @@ def test_cli_exits_3_on_the_ellipsoid_with_json(tmp_path, capsys):
     assert out["refine"]["method"] == "icp" and "overlap" in out["refine"]
 
 
+def test_cli_text_reports_the_surface_check(bunny, tmp_path, capsys):
+    """The readable report of an ICP result names the surfaces' numbers (trimmed distance, overlap, the
+    surface ambiguity and its threshold) and labels the moment start's as such: a moment ambiguity near
+    1 next to exit 0 read as a contradiction."""
+    a, b = _samples(bunny, N, 13), _samples(bunny, N, 14) @ _motion(110).T
+    fa, fb = tmp_path / "a.xyz", tmp_path / "b.xyz"
+    np.savetxt(fa, a)
+    np.savetxt(fb, b)
+    rc = main(["align", str(fa), str(fb)])
+    text = capsys.readouterr().out
+    assert rc == 0 and "checked against the surfaces: trimmed distance" in text
+    assert "surface ambiguity" in text and "above 0.8 undetermined" in text
+    assert "moment start (before the ICP): conditioning" in text and "(residual of this fit" not in text
+
+
 def test_default_finish_by_kind(rng):
     """auto: icp for point sets without weights; moments for meshes, weighted points and volumes."""
     from invpose.density import PointSet

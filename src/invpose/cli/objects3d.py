@@ -235,11 +235,29 @@ def _alignment_text(res: Any) -> list[str]:
            f"inputs: {modes}",
            f"method: {res.method}   refine: {res.refine.get('method')}"
            + (f"   uncertainty: {unc['rotation_deg']:.2g} deg, {unc['translation']:.2g}" if shown else ""),
-           *_quality_lines(res),
-           f"invariant distance {res.invariant_distance:.3g} (0 for congruent copies)   "
-           f"moment residual {res.residual:.3g}",
+           *(_icp_lines(res) if res.refine.get("method") == "icp" else [
+               *_quality_lines(res),
+               f"invariant distance {res.invariant_distance:.3g} (0 for congruent copies)   "
+               f"moment residual {res.residual:.3g}"]),
            *_verification_lines(res.verification)]
     return out
+
+
+def _icp_lines(res: Any) -> list[str]:
+    """After the ICP finish: how the surfaces confirm the pose (its trimmed distance, the overlap, the
+    surface ambiguity and its threshold), then the moment start's numbers on one line, labelled as such."""
+    from ..objects3d._clouds import AMBIGUOUS
+
+    r = res.refine
+    ov = r.get("overlap", {})
+    return [f"checked against the surfaces: trimmed distance {r['metric_after']:.3g} at this pose "
+            f"({r['metric_before']:.3g} at the moment start), {ov.get('a', np.nan):.0%} of a and "
+            f"{ov.get('b', np.nan):.0%} of b in the overlap, {r.get('candidates', 0)} candidate poses"
+            + (", both clouds smoothed for the last ICP (noise)" if r.get("smoothed") else ""),
+            f"surface ambiguity {r['ambiguity']:.2g} (the best other pose's points within reach over this pose's: "
+            f"above {AMBIGUOUS:g} undetermined, e.g. a symmetric object)",
+            f"moment start (before the ICP): conditioning {res.conditioning:.3g}, ambiguity {res.ambiguity:.2g}, "
+            f"invariant distance {res.invariant_distance:.3g}, moved {r['moved_deg']:.2g} deg by the ICP"]
 
 
 def _verification_lines(v: dict[str, Any] | None) -> list[str]:
