@@ -36,7 +36,7 @@ from bench_clouds import CASES, make_pair, meshes  # noqa: E402
 import invpose  # noqa: E402
 from invpose.density import PointSet  # noqa: E402
 from invpose.objects3d import _icp_uncertainty as unc  # noqa: E402
-from invpose.objects3d._clouds import inlier_weights  # noqa: E402
+from invpose.objects3d._outliers import inlier_weights  # noqa: E402
 from invpose.objects3d.icp import Cloud, cloud_points  # noqa: E402
 from invpose.rotations import angle_between  # noqa: E402
 

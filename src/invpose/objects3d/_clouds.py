@@ -1,33 +1,30 @@
-"""``refine="icp"`` for meshes and point sets: robust start, candidate poses, ICP finish, honest outcome.
+"""``refine="icp"`` for meshes and point sets: the candidate search, the ICP finish, the honest outcome.
 
 :func:`finish_by_icp` is what :func:`invpose.align` does after the moment alignment of two surfaces or
 point sets when the finish is ICP (``docs/clouds.md`` has the measurements behind each number):
 
-1. **Outliers** (point sets, before the moments: :func:`robust_pair`): each point weighted by its local
-   density (:func:`inlier_weights`: the distance to its k-th neighbour against the median), so that
-   scattered outliers do not move the moment start, and left out of the ICP.
-2. **Candidates**: the moment pose, the 24 proper maps between the two principal frames
-   (:func:`~invpose.objects3d.verify.frame_candidates`), and where one cloud is a partial view of the
-   other the moment poses of half-space cuts of the whole one (:func:`_cut_candidates`). A view that
-   sees part of the object has other principal axes and other moments; one of these is then near the
-   truth where the moment pose of the whole is not.
-3. **Coarse scoring**: each candidate after 3 ICP steps on 1000 points per side, from the cloud with less
-   surface onto the other, scored by the trimmed distance (:func:`~invpose.objects3d.icp.trimmed_distance`,
-   the closest half of the distances); the best 8 basins get 5 more steps and are scored in the
-   direction that scores better (a partial view is explained by the whole, not the other way round).
-4. **Finish**: the best :data:`FINISHED` distinct candidates refined on 5000 points (an alternative
-   already clearly worse, :data:`CLEAR_LOSER`, is measured where it is), the best finished on all points.
+1. **Outliers** (point sets, before the moments: :func:`~invpose.objects3d._outliers.robust_pair`):
+   scattered outliers weighted 0, so that they move neither the moment start nor the ICP.
+2. **Candidates** (:mod:`invpose.objects3d._cloud_candidates`): the moment pose, the 24 proper maps
+   between the two principal frames, and where one cloud is a partial view of the other the moment
+   poses of half-space cuts of the whole one and their half-turns.
+3. **Screening and coarse scoring** (:func:`_search`): the candidates scored where they stand by the
+   trimmed distance (:func:`~invpose.objects3d.icp.trimmed_distance`, the closest half of the
+   distances) on 1000 points per side, the best :data:`SCREENED` (:data:`SCREENED_PARTIAL` on a partial
+   view) through 3 ICP steps, the best :data:`CONTINUED` basins through 5 more, scored in the direction
+   that scores better (a partial view is explained by the whole, not the other way round).
+4. **Finish**: the best and the best distinct alternative refined on 5000 points (an alternative
+   already clearly worse, :data:`CLEAR_LOSER`, is measured where it is), the best finished on all
+   points, on both clouds smoothed alike where both are noisy (:data:`NOISY`).
 5. **Outcome**: the overlap of the two clouds at the pose (the fraction of each within a few median
-   distances of the other), and the ambiguity: the fraction of points the best distinct alternative
-   brings within :data:`AMBIGUITY_MEDIAN` median distances, over the pose's own. Above
-   :data:`AMBIGUOUS` the pose is undetermined (a symmetric object, or a partial view that does not
-   decide), reported as degenerate.
+   distances of the other), the ambiguity (the fraction of points the best distinct alternative brings
+   within :data:`AMBIGUITY_MEDIAN` median distances, over the pose's own; above :data:`AMBIGUOUS` the
+   pose is undetermined: a symmetric object, or a partial view that does not decide, reported as
+   degenerate), and the calibrated uncertainty (:mod:`invpose.objects3d._icp_uncertainty`).
 """
 
 from __future__ import annotations
 
-import functools
-import itertools
 from dataclasses import replace
 from typing import Any
 
@@ -35,9 +32,9 @@ import numpy as np
 
 from ..density import Density, Mesh, PointSet
 from ..rotations import angle_between
+from ._cloud_candidates import _candidates, _cut_candidates
 from ._icp_uncertainty import icp_uncertainty
-from .icp import NEIGHBOURS, SAMPLES, TRIM, Cloud, backend, cloud_points, register, threads, trimmed_distance
-from .verify import frame_candidates
+from .icp import FINE_NEIGHBOURS, NEIGHBOURS, SAMPLES, TRIM, Cloud, backend, cloud_points, register, trimmed_distance
 
 #: ``refine="auto"`` finishes point sets of at least this many points by ICP.
 MIN_POINTS = 100
@@ -82,11 +79,6 @@ ALTERNATIVE_STEPS = 8
 #: to 1e-5 deg, a step less).
 FINE_STEPS = 10
 FINE_TOL_DEG = 3e-4
-#: Neighbours of the covariances of the last ICP on all points: 10 on clean clouds (measured on the
-#: benchmark: median errors 0.0028 against 0.0034 deg resampled, 0.0028 against 0.0056 deg on the 75/50%
-#: crops, and 40% less time than 20); two noisy clouds are smoothed and keep the 20 of the other levels
-#: (10 gave 0.07 and 0.24 deg with 0.5 and 1% noise, against 0.066 and 0.19).
-FINE_NEIGHBOURS = 10
 #: Both clouds are noisy when their :meth:`~invpose.objects3d.icp.Cloud.thickness` exceeds this (clean
 #: samplings 0.07-0.36, noise of 0.5-1% of the diagonal 0.61-0.74, ``docs/clouds.md``).
 NOISY = 0.5
@@ -97,6 +89,18 @@ NOISY = 0.5
 #: (60 neighbours once: 0.066 and 0.18 deg at 0.2 s more per pair; 20 twice: 0.091 and 0.20).
 SMOOTHING = 30
 SMOOTHING_PASSES = 2
+#: The axis signs of a cut's moment pose come from its third moments, which a cut whose halves look alike
+#: does not decide (the pial surface's 50% crop, seed 1: the moment pose of the cut nearest the scanner's
+#: side was a half-turn from the truth, and no candidate started within 30 deg of it). The cuts among the
+#: best :data:`TURNED` screened candidates have their three half-turns about the cut's principal axes
+#: screened too, and the best :data:`TURNS_KEPT` of those (distinct) go on beside the screened candidates
+#: (in their place they displaced the 8th, which was the right one on a held-out 50% bunny crop).
+#: Measured on 72 held-out 50% crops (seeds 2-25, ``docs/clouds.md``): the turns of the best 4 cuts, 2
+#: kept, with 8 screened: 60 right, 11 exit 3, 1 wrong; all screened cuts' turns, 8 kept, with 16
+#: screened (:data:`SCREENED_PARTIAL`): 65 / 6 / 1, at 0.22 against 0.19 s a pair; no screening at all:
+#: 66 / 5 / 1 at 0.35 s.
+TURNED = 16
+TURNS_KEPT = 8
 #: Candidates further apart than this (degrees) are distinct alternatives.
 DISTINCT_DEG = 10.0
 #: Pair distances of the finish: this multiple of the median distance at the coarse pose (and at
@@ -119,147 +123,6 @@ AMBIGUITY_MEDIAN = 1.0
 #: The pose is undetermined when the best distinct alternative brings more than this fraction of its
 #: points within that distance (calibrated in ``docs/clouds.md``).
 AMBIGUOUS = 0.8
-#: b is a partial view of a (or a of b) when its surface is below this fraction of the other's.
-PARTIAL = 0.92
-#: Half-space cuts whose moments give candidates for a partial view (directions: the 26 of a cube's
-#: faces, edges and corners in the whole object's principal frame, the first CUTS of them).
-CUTS = 26
-#: The axis signs of a cut's moment pose come from its third moments, which a cut whose halves look alike
-#: does not decide (the pial surface's 50% crop, seed 1: the moment pose of the cut nearest the scanner's
-#: side was a half-turn from the truth, and no candidate started within 30 deg of it). The cuts among the
-#: best :data:`TURNED` screened candidates have their three half-turns about the cut's principal axes
-#: screened too, and the best :data:`TURNS_KEPT` of those (distinct) go on beside the screened candidates
-#: (in their place they displaced the 8th, which was the right one on a held-out 50% bunny crop).
-#: Measured on 72 held-out 50% crops (seeds 2-25, ``docs/clouds.md``): the turns of the best 4 cuts, 2
-#: kept, with 8 screened: 60 right, 11 exit 3, 1 wrong; all screened cuts' turns, 8 kept, with 16
-#: screened (:data:`SCREENED_PARTIAL`): 65 / 6 / 1, at 0.22 against 0.19 s a pair; no screening at all:
-#: 66 / 5 / 1 at 0.35 s.
-TURNED = 16
-TURNS_KEPT = 8
-#: The identity and a mirror (the rotoreflection candidates of a partial view's cuts, ``allow_reflection``).
-MIRRORS = (np.eye(3), np.diag([1.0, 1.0, -1.0]))
-#: Neighbour whose distance measures the local density (:func:`inlier_weights`).
-DENSITY_K = 8
-#: A point whose k-th neighbour is further than this multiple of the median is an outlier.
-DENSITY_FACTOR = 2.5
-#: Outlier weighting is applied only when it removes at least this fraction of the points.
-MIN_OUTLIERS = 0.01
-#: Points of the quick look for outliers before all are weighted (:func:`_few_outliers`).
-PRECHECK = 2000
-
-
-def inlier_weights(points: np.ndarray) -> np.ndarray:
-    """0 for the points of low local density (scattered outliers), 1 for the others.
-
-    The distance of each point to its :data:`DENSITY_K`-th neighbour, against
-    :data:`DENSITY_FACTOR` times its median over all points: samples of a surface lie at about the
-    same distance from each other, scattered outliers much further (a volume's density of points, not
-    a surface's).
-
-    Parameters
-    ----------
-    points : ndarray of shape (n, 3)
-
-    Returns
-    -------
-    ndarray of shape (n,)
-        0.0 or 1.0.
-
-    Examples
-    --------
-    >>> from invpose.objects3d._clouds import inlier_weights
-    >>> rng = np.random.default_rng(0)
-    >>> plane = np.c_[rng.random((2000, 2)), np.zeros(2000)]
-    >>> w = inlier_weights(np.r_[plane, rng.random((200, 3)) * 4 - 2])
-    >>> float(w[:2000].mean()) > 0.99, float(w[2000:].mean()) < 0.2
-    (True, True)
-    """
-    k = min(DENSITY_K, len(points) - 1)
-    if k < 1:
-        return np.ones(len(points))
-    dk = _kth_distance(np.ascontiguousarray(points, dtype=float), k)
-    level = float(np.median(dk))
-    if not level > 0:  # repeated points: no density to compare
-        return np.ones(len(points))
-    return (dk <= DENSITY_FACTOR * level).astype(float)
-
-
-def _kth_distance(points: np.ndarray, k: int, at: np.ndarray | None = None) -> np.ndarray:
-    """The distance of each point (or of the points ``at``, of the cloud) to its k-th neighbour in the cloud
-    (itself the 0th): small_gicp's k-d tree where it is installed (the same distances, 20% faster at 20k
-    points), else ``cKDTree``."""
-    at = points if at is None else at
-    n = threads(len(at))
-    if backend() == "small_gicp":
-        import small_gicp
-
-        tree = small_gicp.KdTree(small_gicp.PointCloud(points), num_threads=threads(len(points)))
-        return np.sqrt(np.asarray(tree.batch_knn_search(at, k + 1, num_threads=n)[1])[:, k])
-    from scipy.spatial import cKDTree
-
-    return cKDTree(points).query(at, k=k + 1, workers=n)[0][:, k]
-
-
-def _few_outliers(points: np.ndarray) -> tuple[bool, Cloud | None]:
-    """True where a fixed random :data:`PRECHECK` of the points has under a quarter of :data:`MIN_OUTLIERS`
-    of outliers (:func:`inlier_weights`' rule): the whole cloud is then not weighted. Clean samplings
-    have none (0-0.005% on the benchmark's), a cloud with 1% has 20 expected in 2000. With the answer, the
-    :class:`~invpose.objects3d.icp.Cloud` of all the points that the look made (its k-d tree serves the
-    finish again), None for a cloud too small to look at."""
-    if len(points) <= 2 * PRECHECK:
-        return False, None
-    cloud = Cloud(points, backend(), FINE_NEIGHBOURS)
-    at = cloud.points[np.random.default_rng(0).choice(len(cloud), PRECHECK, replace=False)]
-    dk = cloud.knn(at, DENSITY_K + 1)[1][:, DENSITY_K]
-    level = float(np.median(dk))
-    return level > 0 and float(np.mean(dk > DENSITY_FACTOR * level)) < MIN_OUTLIERS / 4, cloud
-
-
-def robust_pair(da: Density, db: Density) -> tuple[Density, Density, dict[str, float], dict[str, Cloud | None]]:
-    """Both inputs with the outliers of a point set weighted 0 (:func:`inlier_weights`, where they are at
-    least :data:`MIN_OUTLIERS` of its points), and the fraction removed from each.
-
-    Parameters
-    ----------
-    da, db : Mesh or PointSet
-
-    Returns
-    -------
-    da, db : Mesh or PointSet
-    removed : dict
-        ``{"a": fraction, "b": fraction}``.
-    clouds : dict
-        ``{"a": Cloud or None, "b": ...}``: the prepared points of a point set left as it was (for
-        :func:`finish_by_icp`, which then builds no second k-d tree of them).
-
-    Examples
-    --------
-    >>> from invpose.density import PointSet
-    >>> from invpose.objects3d._clouds import robust_pair
-    >>> rng = np.random.default_rng(0)
-    >>> plane = PointSet(np.r_[np.c_[rng.random((2000, 2)), np.zeros(2000)], rng.random((200, 3)) * 4 - 2])
-    >>> _, b, removed, _ = robust_pair(plane, plane)
-    >>> removed["a"] > 0.05, float(b.weights.sum()) < 2100
-    (True, True)
-    """
-    (ra, out_a, ca), (rb, out_b, cb) = _robust(da), _robust(db)
-    return ra, rb, {"a": out_a, "b": out_b}, {"a": ca, "b": cb}
-
-
-def _robust(d: Density) -> tuple[Density, float, Cloud | None]:
-    """A point set with its outliers weighted 0 (when there are at least :data:`MIN_OUTLIERS` of them),
-    the fraction removed, and the Cloud of its points where it is left as it was; a mesh as it is."""
-    if not isinstance(d, PointSet):
-        return d, 0.0, None
-    few, cloud = _few_outliers(d.points)
-    if few:
-        return d, 0.0, cloud
-    w = inlier_weights(d.points)
-    removed = float(1.0 - w.mean())
-    if removed < MIN_OUTLIERS:
-        return d, 0.0, cloud
-    weights = w if d.weights is None else w * d.weights
-    return PointSet(d.points, weights, signed=d.signed, units=d.units), removed, None
 
 
 def default_finish(da: Density, db: Density) -> str:
@@ -287,15 +150,6 @@ def default_finish(da: Density, db: Density) -> str:
     kinds = [(isinstance(d, PointSet) and d.weights is None, isinstance(d, Mesh) or (
         isinstance(d, PointSet) and len(d.points) >= MIN_POINTS)) for d in (da, db)]
     return "icp" if any(scan for scan, _ in kinds) and all(cloud for _, cloud in kinds) else "moments"
-
-
-def _frame(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Principal axes (columns, right-handed) and centroid of points."""
-    c = x.mean(axis=0)
-    F = np.linalg.eigh(np.cov((x - c).T))[1]
-    if np.linalg.det(F) < 0:
-        F[:, 2] *= -1
-    return F, c
 
 
 def _score(Ra: np.ndarray, ta: np.ndarray, a: Cloud, b: Cloud) -> tuple[float, bool]:
@@ -346,63 +200,6 @@ def _icp(a: Cloud, b: Cloud, R: np.ndarray, t: np.ndarray, reach: float, steps: 
         return s.rotation.T, -s.rotation.T @ s.translation, s.engine
     s = register(a, b, R, t, max_distance=reach, iterations=steps, tol_deg=tol_deg)
     return s.rotation, s.translation, s.engine
-
-
-def _candidates(res: Any, pa: np.ndarray, pb: np.ndarray, allow_reflection: bool = False
-                ) -> list[tuple[np.ndarray, np.ndarray]]:
-    """The moment pose (where it is defined) and the 24 proper maps between the principal frames of the
-    inlier points (48 with the rotoreflections where they are allowed)."""
-    (Fa, ca), (Fb, cb) = _frame(pa), _frame(pb)
-    out = frame_candidates(Fa, ca, Fb, cb, allow_reflection=allow_reflection)
-    if np.all(np.isfinite(res.rotation)):
-        out.insert(0, (res.rotation, res.translation))
-    return out
-
-
-def _cut_candidates(a: Cloud, b: Cloud, keep: float, swap: bool, solve: Any, mirrored: bool = False
-                    ) -> tuple[list[tuple[np.ndarray, np.ndarray]], list[Any]]:
-    """Where b sees only part of a (its surface, :meth:`~invpose.objects3d.icp.Cloud.area` of all its
-    points, is ``keep`` of a's, below :data:`PARTIAL`; ``swap``: a is the partial one): the moment
-    alignment of a's half-space cuts keeping that fraction, along :data:`CUTS` directions of a's
-    principal frame, onto b. A cut on the side the scanner saw has b's moments, so its moment pose is
-    near the truth where the whole object's is not. ``solve(ma, mb) -> (R, t) or None``: the closed-form
-    moment pose (:func:`~invpose.objects3d.align.moment_pose`, passed in by the caller). ``mirrored``:
-    also the rotoreflections, from the mirrored cuts. With the poses, for each a function giving its three
-    half-turns about the cut's principal axes (:func:`_turns`: the signs the third moments may not
-    decide, :data:`TURNED`)."""
-    from ._moments_of import object_moments
-
-    if keep > PARTIAL:
-        return [], []
-    whole, part = (b, a) if swap else (a, b)
-    mp = object_moments(part.points)
-    out, turns = [], []
-    dirs = np.array([d for d in itertools.product((-1.0, 0.0, 1.0), repeat=3) if any(d)]) @ _frame(whole.points)[0].T
-    for u in dirs[: CUTS]:
-        h = whole.points @ u
-        cut = whole.points[h <= np.quantile(h, keep)]
-        if len(cut) < 20:
-            continue
-        for M in MIRRORS[: 2 if mirrored else 1]:  # a mirrored cut's pose R' gives the rotoreflection R' M
-            pose = solve(object_moments(cut @ M), mp)
-            if pose is None:  # degenerate
-                continue
-            R, t = pose[0] @ M, pose[1]
-            out.append((R.T, -R.T @ t) if swap else (R, t))
-            turns.append(functools.partial(_turns, R, t, cut, swap))
-    return out, turns
-
-
-def _turns(R: np.ndarray, t: np.ndarray, cut: np.ndarray, swap: bool) -> list[tuple[np.ndarray, np.ndarray]]:
-    """The moment pose ``(R, t)`` of a cut followed by the three half-turns about the cut's principal axes
-    (its centroid kept where the moments put it), inverted where ``swap``."""
-    F, c = _frame(cut)
-    out = []
-    for s in ((1.0, -1.0, -1.0), (-1.0, 1.0, -1.0), (-1.0, -1.0, 1.0)):
-        Rs = R @ (F * s) @ F.T
-        ts = R @ c + t - Rs @ c
-        out.append((Rs.T, -Rs.T @ ts) if swap else (Rs, ts))
-    return out
 
 
 def _search(cands: list[tuple[np.ndarray, np.ndarray]], coarse: tuple[Cloud, Cloud], medium: tuple[Cloud, Cloud],

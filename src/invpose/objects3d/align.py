@@ -192,7 +192,7 @@ def align(
     if refine_method == "icp" and (isinstance(da, Volume) or isinstance(db, Volume)):
         raise InputError("--refine icp needs meshes or point sets; volumes are finished by --refine intensity")
     if refine_method == "icp":  # scattered outliers weighted 0 before the moments (robust start)
-        from ._clouds import robust_pair
+        from ._outliers import robust_pair
 
         da, db, removed, prepared = robust_pair(da, db)
     ma, mb = _moments(da, infos[0], order, opts.exact), _moments(db, infos[1], order, opts.exact)

@@ -45,6 +45,11 @@ SAMPLES = 20000
 #: Neighbours of the local plane (normals) and covariance fits: on the bunny with 0.5% noise GICP
 #: from 1.7 deg ends at 0.32 deg with 10, 0.13 deg with 20 (``docs/clouds.md``).
 NEIGHBOURS = 20
+#: Neighbours of the covariances of the last ICP on all points: 10 on clean clouds (measured on the
+#: benchmark: median errors 0.0028 against 0.0034 deg resampled, 0.0028 against 0.0056 deg on the 75/50%
+#: crops, and 40% less time than 20); two noisy clouds are smoothed and keep the 20 of the other levels
+#: (10 gave 0.07 and 0.24 deg with 0.5 and 1% noise, against 0.066 and 0.19).
+FINE_NEIGHBOURS = 10
 #: Threads of small_gicp and of the k-d tree queries on large clouds: the CPUs this process may run on,
 #: at most 8. Measured on a quiet 2-core machine (the bunny, 9 cases of ``benchmarks/bench_clouds.py``):
 #: ``align`` took a median of 0.29-0.34 s with two threads against 0.39-0.40 s with one (an earlier
