@@ -120,6 +120,10 @@ EXPLAINED = 0.95
 #: ellipsoid's 0.98-1.02). The closer distance also lowers the ambiguity of some wrong poses (a 74 deg
 #: wrong pose of the pial 50% crop without the cut candidates: 0.83 at 1.5, 0.77 at 1.0).
 AMBIGUITY_MEDIAN = 1.0
+#: Where the best distinct alternative brings more than this multiple of the chosen pose's points within
+#: that distance, it is taken instead (the trimmed distance, half the points, chose a pose that explains
+#: fewer of them; measured: two decimated held-out rabbits read 1.5-1.6 and exited 3).
+SWAP = 1.2
 #: The pose is undetermined when the best distinct alternative brings more than this fraction of its
 #: points within that distance (calibrated in ``docs/clouds.md``).
 AMBIGUOUS = 0.8
@@ -252,6 +256,20 @@ def _search(cands: list[tuple[np.ndarray, np.ndarray]], coarse: tuple[Cloud, Clo
     return sorted(out, key=lambda c: c[0])
 
 
+def _ambiguity(medium: list[tuple[float, np.ndarray, bool, np.ndarray, np.ndarray]], ma: Cloud, mb: Cloud,
+               diag: float) -> tuple[float, float, float, int | None]:
+    """The ambiguity of the first of ``medium`` (``(score, distances, from_b, R, t)``): the most points a
+    distinct other one brings within :data:`AMBIGUITY_MEDIAN` median distances of the first's, over the
+    first's own; with that distance, the first's inlier fraction and the index of that other (None)."""
+    _, d_best, from_b, R, _ = medium[0]
+    near = AMBIGUITY_MEDIAN * max(float(np.median(d_best)), 1e-9 * diag)  # an exact copy: its own points
+    inliers = float(np.mean(d_best <= near))
+    alts = [(float(np.mean(_distances(Ro, to, ma, mb, from_b) <= near)), i)
+            for i, (_, _, _, Ro, to) in enumerate(medium) if i and angle_between(Ro, R) > DISTINCT_DEG]
+    alt_inliers, alt = max(alts, default=(0.0, None))
+    return (alt_inliers / inliers if inliers > 0 else 1.0), near, inliers, alt
+
+
 def _prepared(cloud: Cloud | None, points: np.ndarray, engine: str) -> Cloud:
     """``cloud`` where it holds these very points on this engine (:func:`robust_pair`'s), else a new one."""
     if cloud is not None and cloud.points is points and cloud.engine == engine:
@@ -323,15 +341,15 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     cands += cuts
     spacing = max(ma.spacing(), mb.spacing())
     medium = _search(cands, (ca, cb), (ma, mb), diag, spacing, from_b=not swap, kept=extra, turns=turns)
+    ambiguity, near, inliers, alt = _ambiguity(medium, ma, mb, diag)
+    if ambiguity > SWAP and alt is not None:  # the alternative explains clearly more points: it is the pose
+        medium = [medium[alt]] + [c for i, c in enumerate(medium) if i != alt]
+        ambiguity, near, inliers, alt = _ambiguity(medium, ma, mb, diag)
     _, d_best, from_b, R, t = medium[0]
     tau = OVERLAP_MEDIAN * max(float(np.median(d_best)), spacing)
-    near = AMBIGUITY_MEDIAN * max(float(np.median(d_best)), 1e-9 * diag)  # an exact copy: its own points
-    inliers = float(np.mean(d_best <= near))
-    alts = [(float(np.mean(_distances(Ro, to, ma, mb, from_b) <= near)), angle_between(Ro, R),
-             bool(np.linalg.det(Ro) * np.linalg.det(R) < 0)) for _, _, _, Ro, to in medium[1:]
-            if angle_between(Ro, R) > DISTINCT_DEG]
-    alt_inliers, alt_deg, alt_mirrored = max(alts, default=(0.0, 0.0, False))
-    ambiguity = alt_inliers / inliers if inliers > 0 else 1.0
+    alt_inliers = ambiguity * inliers
+    alt_deg = angle_between(medium[alt][3], R) if alt is not None else 0.0
+    alt_mirrored = alt is not None and bool(np.linalg.det(medium[alt][3]) * np.linalg.det(R) < 0)
     other = _distances(R, t, ma, mb, not from_b)
     overlap = {"a": float(np.mean((other if from_b else d_best) <= tau)),
                "b": float(np.mean((d_best if from_b else other) <= tau))}
