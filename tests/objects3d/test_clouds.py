@@ -225,3 +225,21 @@ def test_two_views_of_their_own_parts_are_warned_about(bunny):
     assert res.degenerate or any("neither cloud lies wholly" in w for w in res.warnings), res.warnings
     inside = invpose.align(a0, b @ R.T)
     assert not any("neither cloud" in w for w in inside.warnings)
+
+
+def test_an_alternative_that_explains_more_points_is_taken(bunny):
+    """_ambiguity: with a wrong pose first and the truth as the alternative the ratio is above SWAP (the
+    finish then takes the alternative); with the truth first it is far below AMBIGUOUS."""
+    from invpose.objects3d import _clouds
+    from invpose.objects3d.icp import Cloud
+
+    a, b0 = _samples(bunny, 3000, 15), _samples(bunny, 3000, 16)
+    R, t = _motion(70), np.array([0.05, 0.0, 0.1])
+    ma, mb = Cloud(a), Cloud(b0 @ R.T + t)
+    wrong = (R @ _motion(25, axis=(0.0, 0.0, 1.0)), t)
+    entries = [(0.0, _clouds._distances(*p, ma, mb, False), False, *p) for p in (wrong, (R, t))]
+    diag = float(np.linalg.norm(np.ptp(a, axis=0)))
+    amb_wrong, _, _, alt = _clouds._ambiguity(entries, ma, mb, diag)
+    assert amb_wrong > _clouds.SWAP and alt == 1
+    amb_right, _, _, _ = _clouds._ambiguity(entries[::-1], ma, mb, diag)
+    assert amb_right < 0.5 < _clouds.AMBIGUOUS
