@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..density import Density, PointSet
-from .icp import FINE_NEIGHBOURS, Cloud, backend, threads
+from .icp import FINE_NEIGHBOURS, NEIGHBOURS, Cloud, backend
 
 #: Neighbour whose distance measures the local density (:func:`inlier_weights`).
 DENSITY_K = 8
@@ -23,7 +23,7 @@ MIN_OUTLIERS = 0.01
 PRECHECK = 2000
 
 
-def inlier_weights(points: np.ndarray) -> np.ndarray:
+def inlier_weights(points: np.ndarray, cloud: Cloud | None = None) -> np.ndarray:
     """0 for the points of low local density (scattered outliers), 1 for the others.
 
     The distance of each point to its :data:`DENSITY_K`-th neighbour, against
@@ -34,6 +34,9 @@ def inlier_weights(points: np.ndarray) -> np.ndarray:
     Parameters
     ----------
     points : ndarray of shape (n, 3)
+    cloud : Cloud, optional
+        The :class:`~invpose.objects3d.icp.Cloud` of these points where one is made already (its k-d
+        tree is used, not built again).
 
     Returns
     -------
@@ -52,27 +55,19 @@ def inlier_weights(points: np.ndarray) -> np.ndarray:
     k = min(DENSITY_K, len(points) - 1)
     if k < 1:
         return np.ones(len(points))
-    dk = _kth_distance(np.ascontiguousarray(points, dtype=float), k)
+    pts = np.ascontiguousarray(points, dtype=float)
+    if cloud is None and len(pts) >= NEIGHBOURS:  # a Cloud's k-d tree: small_gicp's where it is installed
+        cloud = Cloud(pts)
+    if cloud is not None:
+        dk = cloud.knn(pts, k + 1)[1][:, k]
+    else:  # too few points for a Cloud
+        from scipy.spatial import cKDTree
+
+        dk = cKDTree(pts).query(pts, k=k + 1)[0][:, k]
     level = float(np.median(dk))
     if not level > 0:  # repeated points: no density to compare
         return np.ones(len(points))
     return (dk <= DENSITY_FACTOR * level).astype(float)
-
-
-def _kth_distance(points: np.ndarray, k: int, at: np.ndarray | None = None) -> np.ndarray:
-    """The distance of each point (or of the points ``at``, of the cloud) to its k-th neighbour in the cloud
-    (itself the 0th): small_gicp's k-d tree where it is installed (the same distances, 20% faster at 20k
-    points), else ``cKDTree``."""
-    at = points if at is None else at
-    n = threads(len(at))
-    if backend() == "small_gicp":
-        import small_gicp
-
-        tree = small_gicp.KdTree(small_gicp.PointCloud(points), num_threads=threads(len(points)))
-        return np.sqrt(np.asarray(tree.batch_knn_search(at, k + 1, num_threads=n)[1])[:, k])
-    from scipy.spatial import cKDTree
-
-    return cKDTree(points).query(at, k=k + 1, workers=n)[0][:, k]
 
 
 def _few_outliers(points: np.ndarray) -> tuple[bool, Cloud | None]:
@@ -129,7 +124,7 @@ def _robust(d: Density) -> tuple[Density, float, Cloud | None]:
     few, cloud = _few_outliers(d.points)
     if few:
         return d, 0.0, cloud
-    w = inlier_weights(d.points)
+    w = inlier_weights(d.points, cloud)
     removed = float(1.0 - w.mean())
     if removed < MIN_OUTLIERS:
         return d, 0.0, cloud

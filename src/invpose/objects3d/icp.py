@@ -58,10 +58,6 @@ THREADS = worker_count(8)
 #: Clouds smaller than this run on one thread (the threads' start costs more than they save).
 THREADED = 5000
 
-
-def threads(n: int) -> int:
-    """Threads for a cloud of ``n`` points (:data:`THREADS`, one below :data:`THREADED`)."""
-    return THREADS if n >= THREADED else 1
 #: Points whose neighbours measure a cloud's sampling distance and surface (:meth:`Cloud.area`).
 PROBES = 2000
 #: Of the probed points, those whose neighbourhoods measure the thickness (:meth:`Cloud.thickness`).
@@ -70,6 +66,11 @@ THICKNESS_PROBES = 500
 AREA_K = 16
 #: Fraction of the closest distances that :func:`trimmed_distance` averages.
 TRIM = 0.5
+
+
+def threads(n: int) -> int:
+    """Threads for a cloud of ``n`` points (:data:`THREADS`, one below :data:`THREADED`)."""
+    return THREADS if n >= THREADED else 1
 
 
 def backend() -> str:
