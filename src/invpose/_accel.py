@@ -8,8 +8,11 @@ not start numba (~1.5 s) for a call that it would speed up by less (:func:`set_o
 from __future__ import annotations
 
 import os
+from collections.abc import Iterator
 from concurrent.futures import ThreadPoolExecutor
+from contextlib import contextmanager
 from functools import cache
+from typing import Any
 
 
 #: Seconds numba costs a process on its first use: its import (~0.5 s) and its code generator's set-up
@@ -46,3 +49,35 @@ def worker_count(cap: int | None = None) -> int:
 def worker_pool(prefix: str, cap: int | None = None) -> ThreadPoolExecutor:
     """One pool of :func:`worker_count` ``(cap)`` threads per ``prefix`` (created on first use)."""
     return ThreadPoolExecutor(max_workers=worker_count(cap), thread_name_prefix=prefix)
+
+
+
+@cache
+def _blas_controller() -> Any:
+    """threadpoolctl's view of the BLAS libraries loaded (numpy's and scipy's OpenBLAS), made once: a
+    :func:`threadpoolctl.threadpool_limits` call scans every loaded library again (1-4 ms a call,
+    measured beside small_gicp and open3d), a limit through the controller costs 0.01 ms."""
+    import scipy.linalg  # noqa: F401  (loads scipy's own OpenBLAS, to be seen by the controller)
+    from threadpoolctl import ThreadpoolController
+
+    return ThreadpoolController()
+
+
+@contextmanager
+def blas_threads(limit: int | None) -> Iterator[None]:
+    """The BLAS libraries (OpenBLAS, MKL) on at most ``limit`` threads inside the block (None: as they are).
+
+    The point-set path of :func:`invpose.align` runs on one BLAS thread: it interleaves numpy products
+    (the moments' ``(25, n) @ (n, 5)`` is threaded by OpenBLAS) with small_gicp's OpenMP loops, and an
+    OpenBLAS thread spins for about 0.1 s after each threaded product (its ``THREAD_TIMEOUT``), on a core
+    the OpenMP threads need. Measured on the 2-core machine (bunny, rabbit and pial pairs of
+    ``benchmarks/bench_clouds.py``): ``align`` took 158-206 ms a pair with numpy's two OpenBLAS threads
+    and 104-148 ms with one, the products themselves no slower. The BLAS libraries are those loaded at
+    the first call (numpy's and scipy's; one loaded later is left as it is), the limit is lifted on
+    leaving the block.
+    """
+    if limit is None:
+        yield
+        return
+    with _blas_controller().limit(limits=limit, user_api="blas"):
+        yield
