@@ -193,38 +193,47 @@ def align(
     if refine_method == "icp" and (isinstance(da, Volume) or isinstance(db, Volume)):
         raise InputError("--refine icp needs meshes or point sets; volumes are finished by --refine intensity")
     with blas_threads(1 if refine_method == "icp" else None):  # beside small_gicp's threads (_accel)
-        if refine_method == "icp":  # scattered outliers weighted 0 before the moments (robust start)
-            from ._outliers import robust_pair
+        return _solve(da, db, infos, opts, refine_method, start, grids, allow_reflection=allow_reflection,
+                      method=method, order=order, refine_orders=refine_orders)
 
-            da, db, removed, prepared = robust_pair(da, db)
-        ma, mb = _moments(da, infos[0], order, opts.exact), _moments(db, infos[1], order, opts.exact)
-        res = align_moments(ma, mb, allow_reflection=allow_reflection, refine=refine_method != "none",
-                            method=method, refine_orders=refine_orders)
-        starts: list[tuple[np.ndarray, np.ndarray]] = []
-        if verifiable(da, db) and not res.degenerate:
-            def solve(ma_: ObjectMoments, mb_: ObjectMoments) -> Alignment:
-                return align_moments(ma_, mb_, allow_reflection=allow_reflection, refine=refine_method != "none",
-                                     method=method, refine_orders=refine_orders)
 
-            res, starts = checked_by_images(res, da, db, infos, solve, order=order, exact=opts.exact,  # type: ignore[arg-type]
-                                            allow_reflection=allow_reflection)
-        if refine_method == "icp":
-            from ._clouds import finish_by_icp
+def _solve(da: Density, db: Density, infos: tuple[dict[str, Any], dict[str, Any]], opts: MeasureOptions,
+           refine_method: str, start: Any, grids: Any, *, allow_reflection: bool, method: Method, order: int,
+           refine_orders: tuple[int, ...]) -> Alignment:
+    """:func:`align` once its inputs are densities and its finish is chosen: the moments, the closed form,
+    the check by the images (volumes) and the finish."""
+    if refine_method == "icp":  # scattered outliers weighted 0 before the moments (robust start)
+        from ._outliers import robust_pair
 
-            fin = finish_by_icp(res, da, db, removed, allow_reflection, [] if start is None else [start[0]],
-                                solve=moment_pose, prepared=prepared)
-            return with_init(fin, start, grids)
-        if refine_method == "intensity" and start is not None:  # the init pose is one more start, the images choose
-            res = intensity_from_starts(res, da, db,  # type: ignore[arg-type]
-                                        [start[0], *([] if res.degenerate else [(res.rotation, res.translation)]), *starts],
-                                        lambda r: _finish_by_intensity(r, da, db, ma), allow_reflection)  # type: ignore[arg-type]
-        elif refine_method == "intensity" and not res.degenerate:
-            res = _finish_by_intensity(res, da, db, ma)  # type: ignore[arg-type]
-        elif refine_method == "intensity" and starts:
-            # the moments and the images left the pose open: the intensity finish from the best starts decides
-            res = intensity_from_starts(res, da, db, starts,  # type: ignore[arg-type]
-                                        lambda r: _finish_by_intensity(r, da, db, ma), allow_reflection)  # type: ignore[arg-type]
-        return with_init(res, start, grids)
+        da, db, removed, prepared = robust_pair(da, db)
+    ma, mb = _moments(da, infos[0], order, opts.exact), _moments(db, infos[1], order, opts.exact)
+    res = align_moments(ma, mb, allow_reflection=allow_reflection, refine=refine_method != "none",
+                        method=method, refine_orders=refine_orders)
+    starts: list[tuple[np.ndarray, np.ndarray]] = []
+    if verifiable(da, db) and not res.degenerate:
+        def solve(ma_: ObjectMoments, mb_: ObjectMoments) -> Alignment:
+            return align_moments(ma_, mb_, allow_reflection=allow_reflection, refine=refine_method != "none",
+                                 method=method, refine_orders=refine_orders)
+
+        res, starts = checked_by_images(res, da, db, infos, solve, order=order, exact=opts.exact,  # type: ignore[arg-type]
+                                        allow_reflection=allow_reflection)
+    if refine_method == "icp":
+        from ._clouds import finish_by_icp
+
+        fin = finish_by_icp(res, da, db, removed, allow_reflection, [] if start is None else [start[0]],
+                            solve=moment_pose, prepared=prepared)
+        return with_init(fin, start, grids)
+    if refine_method == "intensity" and start is not None:  # the init pose is one more start, the images choose
+        res = intensity_from_starts(res, da, db,  # type: ignore[arg-type]
+                                    [start[0], *([] if res.degenerate else [(res.rotation, res.translation)]), *starts],
+                                    lambda r: _finish_by_intensity(r, da, db, ma), allow_reflection)  # type: ignore[arg-type]
+    elif refine_method == "intensity" and not res.degenerate:
+        res = _finish_by_intensity(res, da, db, ma)  # type: ignore[arg-type]
+    elif refine_method == "intensity" and starts:
+        # the moments and the images left the pose open: the intensity finish from the best starts decides
+        res = intensity_from_starts(res, da, db, starts,  # type: ignore[arg-type]
+                                    lambda r: _finish_by_intensity(r, da, db, ma), allow_reflection)  # type: ignore[arg-type]
+    return with_init(res, start, grids)
 
 
 #: Calibration of the intensity finish's uncertainty: rotation ``K_ROT * voxel / radius`` (radians),
