@@ -22,6 +22,9 @@ PARTIAL = 0.92
 #: Half-space cuts whose moments give candidates for a partial view (directions: the 26 of a cube's
 #: faces, edges and corners in the whole object's principal frame, the first CUTS of them).
 CUTS = 26
+#: Moment order of the cuts' poses: the closed forms use orders 2 and 3 (order 4 gave the same poses to
+#: the last digit on the benchmark's crops, at 2 ms more for 26 cuts).
+CUT_ORDER = 3
 #: The identity and a mirror (the rotoreflection candidates of a partial view's cuts, ``allow_reflection``).
 MIRRORS = (np.eye(3), np.diag([1.0, 1.0, -1.0]))
 
@@ -62,7 +65,7 @@ def _cut_candidates(a: Cloud, b: Cloud, keep: float, swap: bool, solve: Any, mir
     if keep > PARTIAL:
         return [], []
     whole, part = (b, a) if swap else (a, b)
-    mp = object_moments(part.points)
+    mp = object_moments(part.points, CUT_ORDER)
     out, turns = [], []
     dirs = np.array([d for d in itertools.product((-1.0, 0.0, 1.0), repeat=3) if any(d)]) @ _frame(whole.points)[0].T
     for u in dirs[: CUTS]:
@@ -71,7 +74,7 @@ def _cut_candidates(a: Cloud, b: Cloud, keep: float, swap: bool, solve: Any, mir
         if len(cut) < 20:
             continue
         for M in MIRRORS[: 2 if mirrored else 1]:  # a mirrored cut's pose R' gives the rotoreflection R' M
-            pose = solve(object_moments(cut @ M), mp)
+            pose = solve(object_moments(cut @ M, CUT_ORDER), mp)
             if pose is None:  # degenerate
                 continue
             R, t = pose[0] @ M, pose[1]

@@ -234,11 +234,9 @@ def _search(cands: list[tuple[np.ndarray, np.ndarray]], coarse: tuple[Cloud, Clo
         cands = [(c[2], c[3]) for c in best] + list(kept or [])
     else:
         cands = cands + [p for f in turns.values() for p in f()]
-    first = []
-    for R, t in cands:  # scored in that direction only; both from the continued steps on
-        R1, t1, _ = _icp(ca, cb, R, t, reach, COARSE_STEPS, from_b)
-        first.append((_trimmed(_distances(R1, t1, ca, cb, from_b)), from_b, R1, t1))
-    first.sort(key=lambda c: c[0])
+    stepped = [_icp(ca, cb, R, t, reach, COARSE_STEPS, from_b)[:2] for R, t in cands]
+    first = sorted(zip(_trimmed_many(stepped, ca, cb, from_b), [from_b] * len(stepped), *zip(*stepped)),
+                   key=lambda c: c[0])  # scored in that direction only; both from the continued steps on
     scored = []
     for _, from_b, R, t in _distinct(first, SAME_DEG, CONTINUED):
         R1, t1, _ = _icp(ca, cb, R, t, reach, COARSE_TOTAL - COARSE_STEPS, from_b)
@@ -327,7 +325,9 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     engine = backend()
     pa, pb = cloud_points(da, SAMPLES), cloud_points(db, SAMPLES)  # a point set's outliers (weight 0) are left out
     fa, fb = (_prepared((prepared or {}).get(k), p, engine) for k, p in (("a", pa), ("b", pb)))
-    diag = float(np.linalg.norm(np.ptp(np.r_[fa.points, fb.points - fb.points.mean(0) + fa.points.mean(0)], axis=0)))
+    shift = fa.points.mean(0) - fb.points.mean(0)  # the bounding box of both, b's centroid on a's
+    diag = float(np.linalg.norm(np.maximum(fa.points.max(0), fb.points.max(0) + shift)
+                                - np.minimum(fa.points.min(0), fb.points.min(0) + shift)))
     noisy = min(fa.thickness(), fb.thickness()) > NOISY  # both noisy: both smoothed alike for the last ICP
     ma, mb = _subsample(fa, MEDIUM), _subsample(fb, MEDIUM)
     ca, cb = _subsample(ma, COARSE), _subsample(mb, COARSE)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..density import Density, PointSet
-from .icp import FINE_NEIGHBOURS, NEIGHBOURS, Cloud, backend
+from .icp import FINE_NEIGHBOURS, NEIGHBOURS, PROBES, Cloud, backend
 
 #: Neighbour whose distance measures the local density (:func:`inlier_weights`).
 DENSITY_K = 8
@@ -19,9 +19,6 @@ DENSITY_K = 8
 DENSITY_FACTOR = 2.5
 #: Outlier weighting is applied only when it removes at least this fraction of the points.
 MIN_OUTLIERS = 0.01
-#: Points of the quick look for outliers before all are weighted (:func:`_few_outliers`).
-PRECHECK = 2000
-
 
 def inlier_weights(points: np.ndarray, cloud: Cloud | None = None) -> np.ndarray:
     """0 for the points of low local density (scattered outliers), 1 for the others.
@@ -71,16 +68,16 @@ def inlier_weights(points: np.ndarray, cloud: Cloud | None = None) -> np.ndarray
 
 
 def _few_outliers(points: np.ndarray) -> tuple[bool, Cloud | None]:
-    """True where a fixed random :data:`PRECHECK` of the points has under a quarter of :data:`MIN_OUTLIERS`
-    of outliers (:func:`inlier_weights`' rule): the whole cloud is then not weighted. Clean samplings
-    have none (0-0.005% on the benchmark's), a cloud with 1% has 20 expected in 2000. With the answer, the
-    :class:`~invpose.objects3d.icp.Cloud` of all the points that the look made (its k-d tree serves the
-    finish again), None for a cloud too small to look at."""
-    if len(points) <= 2 * PRECHECK:
+    """True where the :data:`~invpose.objects3d.icp.PROBES` probed points of the cloud
+    (:meth:`~invpose.objects3d.icp.Cloud.probe`, a fixed random choice) have under a quarter of
+    :data:`MIN_OUTLIERS` of outliers (:func:`inlier_weights`' rule): the whole cloud is then not weighted.
+    Clean samplings have none (0-0.005% on the benchmark's), a cloud with 1% has 20 expected in 2000.
+    With the answer, the :class:`~invpose.objects3d.icp.Cloud` of all the points that the look made (its
+    k-d tree and its probes serve the finish again), None for a cloud too small to look at."""
+    if len(points) <= 2 * PROBES:
         return False, None
     cloud = Cloud(points, backend(), FINE_NEIGHBOURS)
-    at = cloud.points[np.random.default_rng(0).choice(len(cloud), PRECHECK, replace=False)]
-    dk = cloud.knn(at, DENSITY_K + 1)[1][:, DENSITY_K]
+    dk = cloud.probe()[0][:, DENSITY_K]  # the probes' query, shared with the finish's surface measures
     level = float(np.median(dk))
     return level > 0 and float(np.mean(dk > DENSITY_FACTOR * level)) < MIN_OUTLIERS / 4, cloud
 

@@ -236,14 +236,14 @@ class Cloud:
 
     def spacing(self) -> float:
         """The median distance from a point to its nearest neighbour (on at most :data:`PROBES` of the points)."""
-        return float(np.median(self._probe(2)[0][:, 1]))
+        return float(np.median(self.probe(2)[0][:, 1]))
 
     def area(self) -> float:
         """The surface the points sample: ``n pi r^2 / k``, ``r`` the median distance to the
         :data:`AREA_K`-th neighbour (on at most :data:`PROBES` of the points). Measured on the benchmark's
         clouds (``docs/clouds.md``): two samplings of one surface agree to 1-3% (the nearest neighbour's
         distance, squared, to 2-12%), a 90% crop reads 0.89-0.92 of the whole."""
-        return float(len(self) * np.pi * np.median(self._probe()[0][:, AREA_K] ** 2) / AREA_K)
+        return float(len(self) * np.pi * np.median(self.probe()[0][:, AREA_K] ** 2) / AREA_K)
 
     def thickness(self) -> float:
         """How far the points are from lying on a surface: the median, over :data:`THICKNESS_PROBES` points,
@@ -251,15 +251,16 @@ class Cloud:
         neighbours. Measured on the benchmark's clouds of 20k points: 0.07-0.26 for clean samplings, up to
         0.36 with 20% outliers, 0.57 for 2000 samples of the wrinkled pial surface; 0.61-0.63 with noise of
         0.5% of the diagonal, 0.73-0.74 with 1%."""
-        idx = self._probe()[1][:: max(1, PROBES // THICKNESS_PROBES), : AREA_K + 1]
+        idx = self.probe()[1][:: max(1, PROBES // THICKNESS_PROBES), : AREA_K + 1]
         nb = self.points[idx] - self.points[idx].mean(axis=1, keepdims=True)
         lam = np.linalg.eigvalsh(np.einsum("nki,nkj->nij", nb, nb))
         return float(np.median(np.sqrt(np.maximum(lam[:, 0], 0.0) / np.maximum(lam[:, 1], 1e-300))))
 
-    def _probe(self, k: int = AREA_K + 1) -> tuple[np.ndarray, np.ndarray]:
+    def probe(self, k: int = AREA_K + 1) -> tuple[np.ndarray, np.ndarray]:
         """Distances and indices (m, k) from a fixed random :data:`PROBES` of the points to their ``k``
         nearest points (themselves first; made on first use, again only for a larger ``k``: the sampling
-        distance alone needs 2)."""
+        distance alone needs 2). The sampling distance, the surface, the thickness and the outlier look
+        (:func:`~invpose.objects3d._outliers.inlier_weights`' quick look) share one query."""
         k = min(k, len(self))
         if self._probed is None or self._probed[0].shape[1] < k:
             pts = self.points
