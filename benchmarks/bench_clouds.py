@@ -322,6 +322,11 @@ def print_table(rows, labels) -> None:
         summary("bench_clouds: invpose default, right or exit 3 on the ellipsoid", f"{right}/{len(ours)}",
                 f"Open3D FPFH+RANSAC+ICP {sum(ok for ok, *_ in peer)}/{len(peer)}" if peer else "-", "-",
                 "above Open3D's successes", met(peer is None or right > sum(ok for ok, *_ in peer)))
+        if peer:  # the time target: under half of Open3D's median wall time, in the same run
+            ours_t, peer_t = statistics.median(w for *_, w in ours), statistics.median(w for *_, w in peer)
+            summary("bench_clouds: median wall time, invpose default", f"{ours_t:.3f} s",
+                    f"Open3D FPFH+RANSAC+ICP {peer_t:.3f} s", f"{ours_t / peer_t:.2f}", "< 0.5",
+                    met(ours_t < 0.5 * peer_t))
 
 
 def _cell(r) -> str:

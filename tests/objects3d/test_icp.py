@@ -103,3 +103,49 @@ def test_cli_refine_icp_on_volumes_is_bad_input(tmp_path, capsys):
     assert main(["align", str(f), str(f), "--refine", "icp"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "meshes or point sets" in err[0]
+
+
+def _paced(monkeypatch, one: float, many: float) -> tuple[int, int, int, int]:
+    """The Pacer's choice where a call takes ``one`` s on one thread and ``many`` s on two (a fake clock)."""
+    clock = {"t": 0.0}
+    monkeypatch.setattr(icp, "THREADS", 2)
+    monkeypatch.setattr(icp.time, "perf_counter", lambda: clock["t"])
+
+    def call(n):
+        clock["t"] += one if n == 1 else many
+        return n
+
+    with icp.Pacer() as pace:
+        used = [pace.run(call) for _ in range(4)]
+        inside = icp.threads(1000)
+    return used[0], used[1], used[3], inside
+
+
+def test_pacer_takes_two_threads_where_they_pay(monkeypatch):
+    first, second, later, inside = _paced(monkeypatch, one=1.0, many=0.55)
+    assert (first, second, later, inside) == (1, 2, 2, 2)
+    assert icp.threads(1000) == 1  # the choice ends with the block
+    assert icp.threads(icp.THREADED) == 2
+
+
+def test_pacer_stays_on_one_thread_where_two_wait_for_each_other(monkeypatch):
+    first, second, later, inside = _paced(monkeypatch, one=1.0, many=3.0)  # a loaded machine
+    assert (first, second, later, inside) == (1, 2, 1, 1)
+
+
+def test_pacer_keeps_one_thread_on_a_one_core_machine(monkeypatch):
+    monkeypatch.setattr(icp, "THREADS", 1)
+    with icp.Pacer() as pace:
+        assert [pace.run(lambda n: n) for _ in range(3)] == [1, 1, 1]
+
+
+def test_smoothing_is_the_mean_of_the_neighbours(rng):
+    x = rng.normal(size=(3000, 3))
+    x /= np.linalg.norm(x, axis=1, keepdims=True)
+    c = icp.Cloud(x + rng.normal(scale=0.01, size=x.shape))
+    idx = c.knn(c.points, 12)[0]
+    ref = c.points[idx].mean(axis=1)
+    ref = ref[idx].mean(axis=1)  # twice over the same neighbours
+    out = c.smoothed(12, 2)
+    assert np.abs(out.points - ref).max() < 1e-12
+    assert np.abs(c.smoothed(12, 1).points - c.points[idx].mean(axis=1)).max() < 1e-12

@@ -34,18 +34,22 @@ from ..density import Density, Mesh, PointSet
 from ..rotations import angle_between
 from ._cloud_candidates import _candidates, _cut_candidates
 from ._icp_uncertainty import icp_uncertainty
-from .icp import FINE_NEIGHBOURS, NEIGHBOURS, SAMPLES, TRIM, Cloud, backend, cloud_points, register, trimmed_distance
+from .icp import (FINE_NEIGHBOURS, NEIGHBOURS, SAMPLES, TRIM, Cloud, Pacer, backend, cloud_points, register,
+                  trimmed_distance)
 
 #: ``refine="auto"`` finishes point sets of at least this many points by ICP.
 MIN_POINTS = 100
-#: Points of the coarse subsample on which the candidates are scored.
+#: Points of the coarse subsample on which the candidates are scored (800: on 72 held-out 50% crops
+#: 63 right and 9 exit 3 against 65 and 6, ``docs/clouds.md``).
 COARSE = 1000
 #: ICP steps of each screened candidate on the coarse subsample: every one gets the first
 #: :data:`COARSE_STEPS`, the best :data:`CONTINUED` of them (more than :data:`SAME_DEG` apart) the
 #: rest of :data:`COARSE_TOTAL` (on the benchmark's 60 pairs 4 basins gave the same results as 8, and
 #: so did 3, but 3 turned one of 72 held-out 50% crops into a confident wrong pose; 3 + 3 steps lost two
-#: benchmark pairs to exit 3, ``docs/clouds.md``).
-COARSE_STEPS = 3
+#: benchmark pairs to exit 3). 2 + 6 steps: the benchmark's results and the 200 other held-out pairs'
+#: as 3 + 5, on the 72 held-out 50% crops 67 right, 5 exit 3, none wrong against 65 / 6 / 1; 1 + 7: 63 /
+#: 7 / 2 (``docs/clouds.md``).
+COARSE_STEPS = 2
 COARSE_TOTAL = 8
 CONTINUED = 4
 #: Candidates screened at their start, without ICP steps: the best :data:`SCREENED` (more than
@@ -197,18 +201,19 @@ def _reach(d: np.ndarray, spacing: float) -> float:
 
 
 def _icp(a: Cloud, b: Cloud, R: np.ndarray, t: np.ndarray, reach: float, steps: int, from_b: bool,
-         tol_deg: float = 1e-4) -> tuple[np.ndarray, np.ndarray, str]:
+         tol_deg: float = 1e-4, threads: int | None = None) -> tuple[np.ndarray, np.ndarray, str]:
     """ICP of a onto b, run from b's points onto a's where b is the better-explained side."""
     if from_b:
-        s = register(b, a, R.T, -R.T @ t, max_distance=reach, iterations=steps, tol_deg=tol_deg)
+        s = register(b, a, R.T, -R.T @ t, max_distance=reach, iterations=steps, tol_deg=tol_deg, num_threads=threads)
         return s.rotation.T, -s.rotation.T @ s.translation, s.engine
-    s = register(a, b, R, t, max_distance=reach, iterations=steps, tol_deg=tol_deg)
+    s = register(a, b, R, t, max_distance=reach, iterations=steps, tol_deg=tol_deg, num_threads=threads)
     return s.rotation, s.translation, s.engine
 
 
 def _search(cands: list[tuple[np.ndarray, np.ndarray]], coarse: tuple[Cloud, Cloud], medium: tuple[Cloud, Cloud],
             diag: float, spacing: float, from_b: bool, kept: list[tuple[np.ndarray, np.ndarray]] | None = None,
-            turns: dict[int, Any] | None = None) -> list[tuple[float, np.ndarray, bool, np.ndarray, np.ndarray]]:
+            turns: dict[int, Any] | None = None, pace: Pacer | None = None
+            ) -> list[tuple[float, np.ndarray, bool, np.ndarray, np.ndarray]]:
     """Steps 3-4 of the module docstring: every candidate through a short ICP on the coarse clouds
     (:data:`COARSE_STEPS`, the best :data:`CONTINUED` basins to :data:`COARSE_TOTAL`), the best
     :data:`FINISHED` distinct ones refined on the medium clouds (clear losers, :data:`CLEAR_LOSER`, left at
@@ -217,8 +222,10 @@ def _search(cands: list[tuple[np.ndarray, np.ndarray]], coarse: tuple[Cloud, Clo
     whole). The poses ``kept`` (an ``init=`` pose) pass the screening whatever their score. ``turns``:
     functions giving more poses of some candidates (by index: a cut's half-turns), screened where the
     candidate is among the best :data:`TURNED` of them that pass the screening, the best
-    :data:`TURNS_KEPT` of those going on beside them."""
+    :data:`TURNS_KEPT` of those going on beside them. ``pace``: the :class:`~invpose.objects3d.icp.Pacer`
+    whose block the search runs in (it times the first steps for the small clouds' threads)."""
     ca, cb = coarse
+    pace = pace or Pacer()
     reach = COARSE_REACH * diag
     turns = turns or {}
     limit = SCREENED_PARTIAL if turns else SCREENED  # a partial view's candidates rank worse where they stand
@@ -234,7 +241,9 @@ def _search(cands: list[tuple[np.ndarray, np.ndarray]], coarse: tuple[Cloud, Clo
         cands = [(c[2], c[3]) for c in best] + list(kept or [])
     else:
         cands = cands + [p for f in turns.values() for p in f()]
-    stepped = [_icp(ca, cb, R, t, reach, COARSE_STEPS, from_b)[:2] for R, t in cands]
+    ca.prepare(), cb.prepare()  # their planes made before the Pacer times the first steps
+    stepped = [pace.run(lambda n, R=R, t=t: _icp(ca, cb, R, t, reach, COARSE_STEPS, from_b, threads=n)[:2])
+               for R, t in cands]
     first = sorted(zip(_trimmed_many(stepped, ca, cb, from_b), [from_b] * len(stepped), *zip(*stepped)),
                    key=lambda c: c[0])  # scored in that direction only; both from the continued steps on
     scored = []
@@ -340,7 +349,8 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     turns = {len(cands) + i: f for i, f in enumerate(turned)}
     cands += cuts
     spacing = max(ma.spacing(), mb.spacing())
-    medium = _search(cands, (ca, cb), (ma, mb), diag, spacing, from_b=not swap, kept=extra, turns=turns)
+    with Pacer() as pace:  # the coarse clouds' threads, timed on the first candidates' steps
+        medium = _search(cands, (ca, cb), (ma, mb), diag, spacing, from_b=not swap, kept=extra, turns=turns, pace=pace)
     ambiguity, near, inliers, alt = _ambiguity(medium, ma, mb, diag)
     if ambiguity > SWAP and alt is not None:  # the alternative explains clearly more points: it is the pose
         medium = [medium[alt]] + [c for i, c in enumerate(medium) if i != alt]

@@ -26,6 +26,8 @@ References
 
 from __future__ import annotations
 
+import time
+from contextvars import ContextVar
 from dataclasses import dataclass
 from typing import Any
 
@@ -55,8 +57,10 @@ FINE_NEIGHBOURS = 10
 #: ``align`` took a median of 0.29-0.34 s with two threads against 0.39-0.40 s with one (an earlier
 #: measurement that found one thread faster was taken with three other jobs on the two cores).
 THREADS = worker_count(8)
-#: Clouds smaller than this run on one thread (the threads' start costs more than they save).
+#: Clouds smaller than this run on one thread, unless a :class:`Pacer` measures that more pay.
 THREADED = 5000
+#: A :class:`Pacer` takes more threads where they take under this fraction of one thread's time.
+PAYS = 0.8
 
 #: Points whose neighbours measure a cloud's sampling distance and surface (:meth:`Cloud.area`).
 PROBES = 2000
@@ -68,9 +72,14 @@ AREA_K = 16
 TRIM = 0.5
 
 
+#: The threads of small clouds: one, or what the :class:`Pacer` of the running block chose.
+_SMALL: ContextVar[int] = ContextVar("small_cloud_threads", default=1)
+
+
 def threads(n: int) -> int:
-    """Threads for a cloud of ``n`` points (:data:`THREADS`, one below :data:`THREADED`)."""
-    return THREADS if n >= THREADED else 1
+    """Threads for a cloud of ``n`` points (:data:`THREADS`; below :data:`THREADED` one, or what a
+    :class:`Pacer` measured to pay)."""
+    return THREADS if n >= THREADED else _SMALL.get()
 
 
 def backend() -> str:
@@ -216,6 +225,15 @@ class Cloud:
             self._native = (pc, tree)
         return self._native
 
+    def prepare(self) -> Cloud:
+        """The k-d tree and the local planes :func:`register` uses, made now (small_gicp's covariances, or
+        the scipy loop's normals) rather than inside the first call (which a :class:`Pacer` times)."""
+        if self.engine == "small_gicp":
+            self.native  # noqa: B018
+        else:
+            self.normals  # noqa: B018
+        return self
+
     def nearest(self, x: np.ndarray) -> np.ndarray:
         """The distance (m,) from each point of ``x`` (m, 3) to its nearest point of the cloud (small_gicp's
         k-d tree where the cloud's engine is small_gicp: 5x faster than ``cKDTree.query`` at 1000 points)."""
@@ -283,11 +301,67 @@ class Cloud:
         """The cloud with each point replaced by the mean of its ``k`` nearest points (itself included),
         ``passes`` times over the same neighbours (a wider kernel for one k-NN query), its covariances
         from ``neighbours`` (default: this cloud's)."""
+        from scipy.sparse import csr_matrix
+
         idx = self.knn(self.points, k)[0]
-        x = self.points
+        n, k = idx.shape
+        mean = csr_matrix((np.full(n * k, 1.0 / k), idx.ravel(), np.arange(0, n * k + 1, k)), shape=(n, len(self)))
+        x = self.points  # the means as one sparse product per pass (gathering (n, k, 3) took 4x as long)
         for _ in range(passes):
-            x = x[idx].mean(axis=1)
+            x = mean @ x
         return Cloud(x, self.engine, neighbours or self.neighbours)
+
+
+class Pacer:
+    """Threads for the small clouds (below :data:`THREADED` points) inside a ``with`` block, chosen by
+    timing like calls: the first on one thread, the second on :data:`THREADS`, then whichever took less
+    (more threads only where they take under :data:`PAYS` of one thread's time) for every small cloud's
+    call of the block (:func:`threads`).
+
+    Below :data:`THREADED` points a parallel region lasts a fraction of a millisecond, and OpenMP's
+    threads wait for each other at its end: on an idle machine two threads halve the time of the first
+    ICP steps of the candidates (1000 points), but where other processes hold the cores a thread waits a
+    time slice for its partner: measured beside two busy processes on the 2-core machine, some pairs took
+    4x as long. The timing tells the two apart on the spot, in each call of :func:`invpose.align`.
+
+    Examples
+    --------
+    >>> from invpose.objects3d.icp import Pacer, threads
+    >>> with Pacer() as pace:
+    ...     pace.run(lambda n: n), threads(100)
+    (1, 1)
+    """
+
+    def __init__(self) -> None:
+        self._took: dict[int, float] = {}
+        self._token: Any = None
+
+    def __enter__(self) -> Pacer:
+        self._token = _SMALL.set(1)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        _SMALL.reset(self._token)
+
+    def threads(self) -> int:
+        """The threads of the next timed call."""
+        if THREADS == 1 or 1 not in self._took:
+            return 1
+        if THREADS not in self._took:
+            return THREADS
+        return THREADS if self._took[THREADS] < PAYS * self._took[1] else 1
+
+    def run(self, f: Any) -> Any:
+        """``f(threads)``, timed while the choice is open; once it is made, the block's small clouds take it."""
+        n = self.threads()
+        if n in self._took or THREADS == 1:
+            return f(n)
+        t0 = time.perf_counter()
+        out = f(n)
+        self._took[n] = time.perf_counter() - t0
+        if len(self._took) == 2:
+            _SMALL.set(self.threads())
+        return out
 
 
 @dataclass(frozen=True)
@@ -310,7 +384,7 @@ class IcpStep:
 
 
 def register(source: Cloud, target: Cloud, R: np.ndarray, t: np.ndarray, *, max_distance: float,
-             iterations: int = 30, tol_deg: float = 1e-4) -> IcpStep:
+             iterations: int = 30, tol_deg: float = 1e-4, num_threads: int | None = None) -> IcpStep:
     """ICP from ``(R, t)``: ``target ~ R source + t`` (pairs further apart than ``max_distance`` ignored).
 
     Parameters
@@ -326,6 +400,9 @@ def register(source: Cloud, target: Cloud, R: np.ndarray, t: np.ndarray, *, max_
     tol_deg : float
         Converged when a step turns by less (degrees; the shift tolerance is that angle at the
         target's extent).
+    num_threads : int, optional
+        Threads of small_gicp (default: :func:`threads` of the larger cloud; a :class:`Pacer` chooses
+        them for a run of calls on small clouds).
 
     Returns
     -------
@@ -351,7 +428,7 @@ def register(source: Cloud, target: Cloud, R: np.ndarray, t: np.ndarray, *, max_
         T0[:3, :3], T0[:3, 3] = R, t
         out = small_gicp.align(tgt, src, tree, init_T_target_source=T0, registration_type="GICP",
                                max_correspondence_distance=float(max_distance),
-                               num_threads=threads(max(len(source), len(target))),
+                               num_threads=num_threads or threads(max(len(source), len(target))),
                                max_iterations=int(iterations), rotation_epsilon=tol,
                                translation_epsilon=tol * extent)
         T = np.asarray(out.T_target_source)
