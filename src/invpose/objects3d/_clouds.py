@@ -83,6 +83,10 @@ ALTERNATIVE_STEPS = 8
 #: to 1e-5 deg, a step less).
 FINE_STEPS = 10
 FINE_TOL_DEG = 3e-4
+#: The same on two noisy clouds, smoothed (:data:`NOISY`): their poses are good to 0.05-0.3 deg and GICP
+#: steps on in ever smaller moves, all :data:`FINE_STEPS` of them at 3e-4. 3e-3: the benchmark's noisy
+#: median errors 0.0773 and 0.185 deg against 0.0772 and 0.184, every held-out result the same.
+NOISY_TOL_DEG = 3e-3
 #: Both clouds are noisy when their :meth:`~invpose.objects3d.icp.Cloud.thickness` exceeds this (clean
 #: samplings 0.07-0.36, noise of 0.5-1% of the diagonal 0.61-0.74, ``docs/clouds.md``).
 NOISY = 0.5
@@ -366,7 +370,7 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     fine_spacing = max(fa.spacing(), fb.spacing())
     fine = tuple(c.smoothed(SMOOTHING, SMOOTHING_PASSES, NEIGHBOURS) for c in (fa, fb)) if noisy else (fa, fb)
     reach = _reach(d_best, fine_spacing)
-    R, t, engine = _icp(*fine, R, t, reach, FINE_STEPS, from_b, FINE_TOL_DEG)
+    R, t, engine = _icp(*fine, R, t, reach, FINE_STEPS, from_b, NOISY_TOL_DEG if noisy else FINE_TOL_DEG)
     uncertainty = icp_uncertainty(fa.points, fb, R, t, reach)  # calibrated a onto b on the raw points
     best = _trimmed(_distances(R, t, ma, mb, from_b))  # both on the medium subsample (the same points)
     before = _trimmed(_distances(*start[0], ma, mb, from_b)) if start else float("nan")
