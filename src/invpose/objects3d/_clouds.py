@@ -353,8 +353,16 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     turns = {len(cands) + i: f for i, f in enumerate(turned)}
     cands += cuts
     spacing = max(ma.spacing(), mb.spacing())
-    with Pacer() as pace:  # the coarse clouds' threads, timed on the first candidates' steps
+    with Pacer() as pace:  # the threads, timed on the first candidates' steps (module docstring of icp)
         medium = _search(cands, (ca, cb), (ma, mb), diag, spacing, from_b=not swap, kept=extra, turns=turns, pace=pace)
+        return _finish(res, medium, fa, fb, ma, mb, noisy, diag, spacing, start, warnings, removed, len(cands))
+
+
+def _finish(res: Any, medium: list[tuple[float, np.ndarray, bool, np.ndarray, np.ndarray]], fa: Cloud, fb: Cloud,
+            ma: Cloud, mb: Cloud, noisy: bool, diag: float, spacing: float, start: list[tuple[np.ndarray, np.ndarray]],
+            warnings: list[str], removed: dict[str, float], candidates: int) -> Any:
+    """Step 5 of the module docstring after the search's ``medium`` (best first): the ambiguity, the
+    overlap, the last ICP on all points, the uncertainty, the warnings and the outcome."""
     ambiguity, near, inliers, alt = _ambiguity(medium, ma, mb, diag)
     if ambiguity > SWAP and alt is not None:  # the alternative explains clearly more points: it is the pose
         medium = [medium[alt]] + [c for i, c in enumerate(medium) if i != alt]
@@ -390,7 +398,7 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
                   "view that does not decide the pose")
     info = {"method": "icp", "metric_before": before, "metric_after": best, "moved_deg": moved,
             "moved_mm": float(np.linalg.norm(t - start[0][1])) if start else None, "backend": engine,
-            "moments": res.refine, "candidates": len(cands), "ambiguity": float(ambiguity), "overlap": overlap,
+            "moments": res.refine, "candidates": candidates, "ambiguity": float(ambiguity), "overlap": overlap,
             "outliers": dict(removed), "points": [len(fa), len(fb)], "smoothed": noisy}
     return replace(res, rotation=R, translation=t, reflection=bool(np.linalg.det(R) < 0),
                    method=res.method + "+icp", degenerate=bool(reason), reason=reason,

@@ -72,14 +72,18 @@ AREA_K = 16
 TRIM = 0.5
 
 
-#: The threads of small clouds: one, or what the :class:`Pacer` of the running block chose.
-_SMALL: ContextVar[int] = ContextVar("small_cloud_threads", default=1)
+#: What the :class:`Pacer` of the running block chose (None: no choice yet, or no block).
+_PACED: ContextVar[int | None] = ContextVar("paced_threads", default=None)
 
 
 def threads(n: int) -> int:
-    """Threads for a cloud of ``n`` points (:data:`THREADS`; below :data:`THREADED` one, or what a
-    :class:`Pacer` measured to pay)."""
-    return THREADS if n >= THREADED else _SMALL.get()
+    """Threads for a cloud of ``n`` points: inside a :class:`Pacer`'s block, once it chose, what it
+    measured to pay (one for every cloud where two threads did not pay on the small ones: other
+    processes hold the cores); else :data:`THREADS`, one below :data:`THREADED` points."""
+    paced = _PACED.get()
+    if paced is None:
+        return THREADS if n >= THREADED else 1
+    return paced
 
 
 def backend() -> str:
@@ -319,10 +323,13 @@ class Pacer:
     call of the block (:func:`threads`).
 
     Below :data:`THREADED` points a parallel region lasts a fraction of a millisecond, and OpenMP's
-    threads wait for each other at its end: on an idle machine two threads halve the time of the first
-    ICP steps of the candidates (1000 points), but where other processes hold the cores a thread waits a
-    time slice for its partner: measured beside two busy processes on the 2-core machine, some pairs took
-    4x as long. The timing tells the two apart on the spot, in each call of :func:`invpose.align`.
+    threads wait for each other at its end: on an idle machine two threads take 0.39-0.66 of one thread's
+    time for the first ICP steps of the candidates (1000 points, 24 pairs of the benchmark), but where
+    other processes hold the cores a thread waits a time slice for its partner: beside one busy process
+    0.4-35x, beside two mostly 6-49x, and some pairs took 4x as long as on one thread. The timing tells
+    the two apart on the spot, in each call of :func:`invpose.align`. Where two threads do not pay, the
+    block's large clouds run on one thread too (beside two busy processes: 7.2 s for 18 pairs against
+    8.0 s with only the small clouds paced; the same on an idle machine).
 
     Examples
     --------
@@ -337,11 +344,11 @@ class Pacer:
         self._token: Any = None
 
     def __enter__(self) -> Pacer:
-        self._token = _SMALL.set(1)
+        self._token = _PACED.set(None)
         return self
 
     def __exit__(self, *exc: object) -> None:
-        _SMALL.reset(self._token)
+        _PACED.reset(self._token)
 
     def threads(self) -> int:
         """The threads of the next timed call."""
@@ -360,7 +367,7 @@ class Pacer:
         out = f(n)
         self._took[n] = time.perf_counter() - t0
         if len(self._took) == 2:
-            _SMALL.set(self.threads())
+            _PACED.set(self.threads())
         return out
 
 
