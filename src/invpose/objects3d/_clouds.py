@@ -78,6 +78,10 @@ MEDIUM_STEPS = 10
 #: ICP steps of the alternatives on the medium subsample (they only measure the ambiguity; 8 gave the
 #: benchmark's ambiguities to 0.01 and the same exits as 20).
 ALTERNATIVE_STEPS = 8
+#: The medium steps converge when a step turns by less than this (degrees): the last ICP on all points
+#: takes the precision from there. 3e-3 against 1e-4: the same results on the benchmark and on the 272
+#: held-out pairs (errors to the digit, ambiguities within 0.01), 2% less time.
+MEDIUM_TOL_DEG = 3e-3
 #: At most this many steps of the last ICP on all points (10 gave the benchmark the results of 20),
 #: converged when a step turns by less than :data:`FINE_TOL_DEG` degrees (3e-4: the same errors as 1e-4
 #: to 1e-5 deg, a step less).
@@ -261,7 +265,7 @@ def _search(cands: list[tuple[np.ndarray, np.ndarray]], coarse: tuple[Cloud, Clo
     for i, (score, from_b, R, t) in enumerate(kept):
         if i == 0 or score <= CLEAR_LOSER * kept[0][0]:
             R, t, _ = _icp(ma, mb, R, t, _reach(_distances(R, t, ma, mb, from_b), spacing),
-                           MEDIUM_STEPS if i == 0 else ALTERNATIVE_STEPS, from_b)
+                           MEDIUM_STEPS if i == 0 else ALTERNATIVE_STEPS, from_b, MEDIUM_TOL_DEG)
         d = _distances(R, t, ma, mb, from_b)
         out.append((_trimmed(d), d, from_b, R, t))
     return sorted(out, key=lambda c: c[0])
