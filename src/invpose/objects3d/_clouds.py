@@ -11,7 +11,8 @@ point sets when the finish is ICP (``docs/clouds.md`` has the measurements behin
 3. **Screening and coarse scoring** (:func:`_search`): the candidates scored where they stand by the
    trimmed distance (:func:`~invpose.objects3d.icp.trimmed_distance`, the closest half of the
    distances) on 1000 points per side, the best :data:`SCREENED` (:data:`SCREENED_PARTIAL` on a partial
-   view) through 3 ICP steps, the best :data:`CONTINUED` basins through 5 more, scored in the direction
+   view) through :data:`COARSE_STEPS` ICP steps (on the threads a :class:`~invpose.objects3d.icp.Pacer`
+   times), the best :data:`CONTINUED` basins through the rest of :data:`COARSE_TOTAL`, scored in the direction
    that scores better (a partial view is explained by the whole, not the other way round).
 4. **Finish**: the best and the best distinct alternative refined on 5000 points (an alternative
    already clearly worse, :data:`CLEAR_LOSER`, is measured where it is), the best finished on all
