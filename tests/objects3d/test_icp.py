@@ -11,6 +11,7 @@ import trimesh
 import invpose
 from invpose import datasets
 from invpose.errors import InputError
+from invpose.objects3d import _icp_threads as thr
 from invpose.objects3d import icp
 from invpose.rotations import angle_between, random_rotoreflection
 
@@ -108,35 +109,35 @@ def test_cli_refine_icp_on_volumes_is_bad_input(tmp_path, capsys):
 def _paced(monkeypatch, one: float, many: float) -> tuple[int, int, int, tuple[int, int]]:
     """The Pacer's choice where a call takes ``one`` s on one thread and ``many`` s on two (a fake clock)."""
     clock = {"t": 0.0}
-    monkeypatch.setattr(icp, "THREADS", 2)
-    monkeypatch.setattr(icp.time, "perf_counter", lambda: clock["t"])
+    monkeypatch.setattr(thr, "THREADS", 2)
+    monkeypatch.setattr(thr.time, "perf_counter", lambda: clock["t"])
 
     def call(n):
         clock["t"] += one if n == 1 else many
         return n
 
-    with icp.Pacer() as pace:
+    with thr.Pacer() as pace:
         used = [pace.run(call) for _ in range(4)]
-        inside = (icp.threads(1000), icp.threads(icp.THREADED))
+        inside = (thr.threads(1000), thr.threads(thr.THREADED))
     return used[0], used[1], used[3], inside
 
 
 def test_pacer_takes_two_threads_where_they_pay(monkeypatch):
     first, second, later, inside = _paced(monkeypatch, one=1.0, many=0.55)
     assert (first, second, later, inside) == (1, 2, 2, (2, 2))
-    assert icp.threads(1000) == 1  # the choice ends with the block
-    assert icp.threads(icp.THREADED) == 2
+    assert thr.threads(1000) == 1  # the choice ends with the block
+    assert thr.threads(thr.THREADED) == 2
 
 
 def test_pacer_stays_on_one_thread_where_two_wait_for_each_other(monkeypatch):
     first, second, later, inside = _paced(monkeypatch, one=1.0, many=3.0)  # a loaded machine
     assert (first, second, later, inside) == (1, 2, 1, (1, 1))  # large clouds too
-    assert icp.threads(icp.THREADED) == 2  # outside the block as before
+    assert thr.threads(thr.THREADED) == 2  # outside the block as before
 
 
 def test_pacer_keeps_one_thread_on_a_one_core_machine(monkeypatch):
-    monkeypatch.setattr(icp, "THREADS", 1)
-    with icp.Pacer() as pace:
+    monkeypatch.setattr(thr, "THREADS", 1)
+    with thr.Pacer() as pace:
         assert [pace.run(lambda n: n) for _ in range(3)] == [1, 1, 1]
 
 

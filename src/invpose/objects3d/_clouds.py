@@ -11,7 +11,7 @@ point sets when the finish is ICP (``docs/clouds.md`` has the measurements behin
 3. **Screening and coarse scoring** (:func:`_search`): the candidates scored where they stand by the
    trimmed distance (:func:`~invpose.objects3d.icp.trimmed_distance`, the closest half of the
    distances) on 1000 points per side, the best :data:`SCREENED` (:data:`SCREENED_PARTIAL` on a partial
-   view) through :data:`COARSE_STEPS` ICP steps (on the threads a :class:`~invpose.objects3d.icp.Pacer`
+   view) through :data:`COARSE_STEPS` ICP steps (on the threads a :class:`~invpose.objects3d._icp_threads.Pacer`
    times), the best :data:`CONTINUED` basins through the rest of :data:`COARSE_TOTAL`, scored in the direction
    that scores better (a partial view is explained by the whole, not the other way round).
 4. **Finish**: the best and the best distinct alternative refined on 5000 points (an alternative
@@ -35,8 +35,8 @@ from ..density import Density, Mesh, PointSet
 from ..rotations import angle_between
 from ._cloud_candidates import _candidates, _cut_candidates
 from ._icp_uncertainty import icp_uncertainty
-from .icp import (FINE_NEIGHBOURS, NEIGHBOURS, SAMPLES, TRIM, Cloud, Pacer, backend, cloud_points, register,
-                  trimmed_distance)
+from ._icp_threads import Pacer
+from .icp import FINE_NEIGHBOURS, NEIGHBOURS, SAMPLES, TRIM, Cloud, backend, cloud_points, register, trimmed_distance
 
 #: ``refine="auto"`` finishes point sets of at least this many points by ICP.
 MIN_POINTS = 100
@@ -231,7 +231,7 @@ def _search(cands: list[tuple[np.ndarray, np.ndarray]], coarse: tuple[Cloud, Clo
     whole). The poses ``kept`` (an ``init=`` pose) pass the screening whatever their score. ``turns``:
     functions giving more poses of some candidates (by index: a cut's half-turns), screened where the
     candidate is among the best :data:`TURNED` of them that pass the screening, the best
-    :data:`TURNS_KEPT` of those going on beside them. ``pace``: the :class:`~invpose.objects3d.icp.Pacer`
+    :data:`TURNS_KEPT` of those going on beside them. ``pace``: the :class:`~invpose.objects3d._icp_threads.Pacer`
     whose block the search runs in (it times the first steps for the small clouds' threads)."""
     ca, cb = coarse
     pace = pace or Pacer()
@@ -358,7 +358,7 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     turns = {len(cands) + i: f for i, f in enumerate(turned)}
     cands += cuts
     spacing = max(ma.spacing(), mb.spacing())
-    with Pacer() as pace:  # the threads, timed on the first candidates' steps (module docstring of icp)
+    with Pacer() as pace:  # the threads, timed on the first candidates' steps (_icp_threads)
         medium = _search(cands, (ca, cb), (ma, mb), diag, spacing, from_b=not swap, kept=extra, turns=turns, pace=pace)
         return _finish(res, medium, fa, fb, ma, mb, noisy, diag, spacing, start, warnings, removed, len(cands))
 
