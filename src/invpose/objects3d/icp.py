@@ -46,11 +46,15 @@ SAMPLES = 20000
 #: Neighbours of the local plane (normals) and covariance fits: on the bunny with 0.5% noise GICP
 #: from 1.7 deg ends at 0.32 deg with 10, 0.13 deg with 20 (``docs/clouds.md``).
 NEIGHBOURS = 20
-#: Neighbours of the covariances of the last ICP on all points: 10 on clean clouds (measured on the
-#: benchmark: median errors 0.0028 against 0.0034 deg resampled, 0.0028 against 0.0056 deg on the 75/50%
-#: crops, and 40% less time than 20); two noisy clouds are smoothed and keep the 20 of the other levels
-#: (10 gave 0.07 and 0.24 deg with 0.5 and 1% noise, against 0.066 and 0.19).
-FINE_NEIGHBOURS = 10
+#: Neighbours of the covariances of the last ICP on all points: 7 on clean clouds (``docs/clouds.md``).
+#: Benchmark median errors with 20 / 10 / 7 / 6 / 5 / 4: 0.0034 (resampled) / 0.0062 / 0.0049 / 0.0037 /
+#: 0.0031 / 0.048 deg (4 collapses, and turned 2 held-out 50% crops wrong); 7 against 10 on the 200 other
+#: held-out pairs 0.0040 against 0.0054 deg, the same successes; on 18 line-scanner pairs
+#: (``benchmarks/neighbours_scan_lines.py``) 0.0029 against 0.0027 deg, no difference beyond the pairs'
+#: spread. 7 keeps a distance from 4.
+#: Two noisy clouds are smoothed and keep the 20 of the other levels (10 gave 0.07 and 0.24 deg with 0.5
+#: and 1% noise, against 0.066 and 0.19).
+FINE_NEIGHBOURS = 7
 #: Points whose neighbours measure a cloud's sampling distance and surface (:meth:`Cloud.area`).
 PROBES = 2000
 #: Of the probed points, those whose neighbourhoods measure the thickness (:meth:`Cloud.thickness`).
