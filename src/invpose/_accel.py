@@ -51,7 +51,6 @@ def worker_pool(prefix: str, cap: int | None = None) -> ThreadPoolExecutor:
     return ThreadPoolExecutor(max_workers=worker_count(cap), thread_name_prefix=prefix)
 
 
-
 @cache
 def _blas_controller() -> Any:
     """threadpoolctl's view of the BLAS libraries loaded (numpy's and scipy's OpenBLAS), made once: a

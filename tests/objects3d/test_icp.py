@@ -151,3 +151,17 @@ def test_smoothing_is_the_mean_of_the_neighbours(rng):
     out = c.smoothed(12, 2)
     assert np.abs(out.points - ref).max() < 1e-12
     assert np.abs(c.smoothed(12, 1).points - c.points[idx].mean(axis=1)).max() < 1e-12
+
+
+def test_pacer_outside_a_block_leaves_the_threads_alone(monkeypatch):
+    clock = {"t": 0.0}
+    monkeypatch.setattr(thr, "THREADS", 2)
+    monkeypatch.setattr(thr.time, "perf_counter", lambda: clock["t"])
+
+    def call(n):
+        clock["t"] += 1.0 if n == 1 else 0.5
+        return n
+
+    pace = thr.Pacer()  # not entered: its choice is its own, no cloud of the caller takes it
+    assert [pace.run(call) for _ in range(3)] == [1, 2, 2]
+    assert thr.threads(1000) == 1 and thr.threads(thr.THREADED) == 2

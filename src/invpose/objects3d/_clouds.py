@@ -221,7 +221,7 @@ def _icp(a: Cloud, b: Cloud, R: np.ndarray, t: np.ndarray, reach: float, steps: 
 
 def _search(cands: list[tuple[np.ndarray, np.ndarray]], coarse: tuple[Cloud, Cloud], medium: tuple[Cloud, Cloud],
             diag: float, spacing: float, from_b: bool, kept: list[tuple[np.ndarray, np.ndarray]] | None = None,
-            turns: dict[int, Any] | None = None, pace: Pacer | None = None
+            turns: dict[int, Any] | None = None, *, pace: Pacer
             ) -> list[tuple[float, np.ndarray, bool, np.ndarray, np.ndarray]]:
     """Steps 3-4 of the module docstring: every candidate through a short ICP on the coarse clouds
     (:data:`COARSE_STEPS`, the best :data:`CONTINUED` basins to :data:`COARSE_TOTAL`), the best
@@ -234,7 +234,6 @@ def _search(cands: list[tuple[np.ndarray, np.ndarray]], coarse: tuple[Cloud, Clo
     :data:`TURNS_KEPT` of those going on beside them. ``pace``: the :class:`~invpose.objects3d._icp_threads.Pacer`
     whose block the search runs in (it times the first steps for the small clouds' threads)."""
     ca, cb = coarse
-    pace = pace or Pacer()
     reach = COARSE_REACH * diag
     turns = turns or {}
     limit = SCREENED_PARTIAL if turns else SCREENED  # a partial view's candidates rank worse where they stand

@@ -92,6 +92,6 @@ class Pacer:
         t0 = time.perf_counter()
         out = f(n)
         self._took[n] = time.perf_counter() - t0
-        if len(self._took) == 2:
+        if len(self._took) == 2 and self._token is not None:  # inside the block: its clouds take the choice
             _PACED.set(self.threads())
         return out

@@ -33,10 +33,9 @@ import numpy as np
 
 from ..density import Density, Mesh, PointSet, Volume
 from ..errors import InputError
-from ._icp_threads import Pacer, threads
+from ._icp_threads import threads
 
-__all__ = ["EXTRA", "SAMPLES", "Cloud", "IcpStep", "Pacer", "backend", "cloud_points", "register", "threads",
-           "trimmed_distance"]
+__all__ = ["EXTRA", "SAMPLES", "Cloud", "IcpStep", "backend", "cloud_points", "register", "trimmed_distance"]
 
 #: The extra that brings the ICP library.
 EXTRA = "points"
@@ -210,7 +209,8 @@ class Cloud:
 
     def prepare(self) -> Cloud:
         """The k-d tree and the local planes :func:`register` uses, made now (small_gicp's covariances, or
-        the scipy loop's normals) rather than inside the first call (which a :class:`Pacer` times)."""
+        the scipy loop's normals) rather than inside the first call (which a
+        :class:`~invpose.objects3d._icp_threads.Pacer` times)."""
         if self.engine == "small_gicp":
             self.native  # noqa: B018
         else:
@@ -332,8 +332,9 @@ def register(source: Cloud, target: Cloud, R: np.ndarray, t: np.ndarray, *, max_
         Converged when a step turns by less (degrees; the shift tolerance is that angle at the
         target's extent).
     num_threads : int, optional
-        Threads of small_gicp (default: :func:`threads` of the larger cloud; a :class:`Pacer` chooses
-        them for a run of calls on small clouds).
+        Threads of small_gicp (default: :func:`~invpose.objects3d._icp_threads.threads` of the larger
+        cloud; a :class:`~invpose.objects3d._icp_threads.Pacer` chooses them for a run of calls on small
+        clouds).
 
     Returns
     -------
