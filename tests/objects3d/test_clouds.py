@@ -89,6 +89,8 @@ def test_clean_resamplings_raise_no_congruence_warning(bunny):
     assert not any("congruent" in w for w in res.warnings), res.warnings
     assert not res.degenerate and angle_between(res.rotation, R) < 0.5
     assert min(res.refine["overlap"].values()) > 0.95 and res.refine["ambiguity"] < 0.8
+    # the top-level ambiguity is the surface one that decided the outcome, the moment start's kept apart
+    assert res.ambiguity == res.refine["ambiguity"] and "moments_ambiguity" in res.refine
 
 
 def test_a_symmetric_ellipsoid_is_undetermined():
@@ -109,6 +111,7 @@ def test_cli_exits_3_on_the_ellipsoid_with_json(tmp_path, capsys):
     out = json.loads(capsys.readouterr().out)
     assert rc == 3 and out["degenerate"] is True and out["reason"]
     assert out["refine"]["method"] == "icp" and "overlap" in out["refine"]
+    assert out["ambiguity"] == out["refine"]["ambiguity"] > 0.8  # the number that made it exit 3
 
 
 def test_cli_text_reports_the_surface_check(bunny, tmp_path, capsys):

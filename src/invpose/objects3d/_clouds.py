@@ -402,8 +402,9 @@ def _finish(res: Any, medium: list[tuple[float, np.ndarray, bool, np.ndarray, np
                   "view that does not decide the pose")
     info = {"method": "icp", "metric_before": before, "metric_after": best, "moved_deg": moved,
             "moved_mm": float(np.linalg.norm(t - start[0][1])) if start else None, "backend": engine,
-            "moments": res.refine, "candidates": candidates, "ambiguity": float(ambiguity), "overlap": overlap,
+            "moments": res.refine, "candidates": candidates, "ambiguity": float(ambiguity),
+            "moments_ambiguity": float(res.ambiguity), "overlap": overlap,
             "outliers": dict(removed), "points": [len(fa), len(fb)], "smoothed": noisy}
-    return replace(res, rotation=R, translation=t, reflection=bool(np.linalg.det(R) < 0),
+    return replace(res, rotation=R, translation=t, reflection=bool(np.linalg.det(R) < 0), ambiguity=float(ambiguity),
                    method=res.method + "+icp", degenerate=bool(reason), reason=reason,
                    warnings=tuple(warnings), refine=info, uncertainty=uncertainty)

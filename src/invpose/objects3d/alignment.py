@@ -42,7 +42,11 @@ class Alignment:
     warnings : tuple of str
     pose_a, pose_b : Pose
     ambiguity : float
-        Residual of the chosen alignment over that of the best distinct alternative.
+        How close the best distinct alternative comes, 0 (unique) to 1 (as good): the moment residual of
+        the chosen alignment over that alternative's (above 0.8 with congruent objects: degenerate); after
+        the ICP finish of surfaces and point sets, the surface ambiguity that decides the outcome instead
+        (the alternative's points within reach over the pose's, ``refine["ambiguity"]``; the moment
+        start's is then ``refine["moments_ambiguity"]``).
     inputs : tuple of dict
         Per input: ``mode``, ``background`` (``level``, ``kept_fraction``, ``method``) or None, ``mask``.
     refine : dict
