@@ -256,7 +256,8 @@ def _icp_lines(res: Any) -> list[str]:
             + (", both clouds smoothed for the last ICP (noise)" if r.get("smoothed") else ""),
             f"surface ambiguity {r['ambiguity']:.2g} (the best other pose's points within reach over this pose's: "
             f"above {AMBIGUOUS:g} undetermined, e.g. a symmetric object)",
-            f"moment start (before the ICP): conditioning {res.conditioning:.3g}, ambiguity {r['moments_ambiguity']:.2g}, "
+            f"moment start (before the ICP): conditioning {res.conditioning:.3g}, "
+            f"ambiguity {r['moments_ambiguity']:.2g}, "
             f"invariant distance {res.invariant_distance:.3g}, moved {r['moved_deg']:.2g} deg by the ICP"]
 
 

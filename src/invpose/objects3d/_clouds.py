@@ -26,7 +26,7 @@ point sets when the finish is ICP (``docs/clouds.md`` has the measurements behin
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -142,6 +142,45 @@ SWAP = 1.2
 AMBIGUOUS = 0.8
 
 
+@dataclass(frozen=True)
+class Levels:
+    """The two clouds at the finish's three densities (a's first), and their scales.
+
+    Attributes
+    ----------
+    full : tuple of two Cloud
+        All the points the finish uses (:data:`~invpose.objects3d.icp.SAMPLES`), covariances from
+        :data:`~invpose.objects3d.icp.FINE_NEIGHBOURS`: the last ICP.
+    medium : tuple of two Cloud
+        :data:`MEDIUM` of them: the best candidates refined, the ambiguity and the overlap.
+    coarse : tuple of two Cloud
+        :data:`COARSE` of the medium ones: the screening and the first ICP steps.
+    diag : float
+        The bounding-box diagonal of both clouds, b's centroid on a's.
+    spacing : float
+        The larger of the medium clouds' sampling distances.
+    noisy : bool
+        Both clouds noisy (:data:`NOISY`): smoothed alike for the last ICP.
+    """
+
+    full: tuple[Cloud, Cloud]
+    medium: tuple[Cloud, Cloud]
+    coarse: tuple[Cloud, Cloud]
+    diag: float
+    spacing: float
+    noisy: bool
+
+    @classmethod
+    def of(cls, fa: Cloud, fb: Cloud) -> Levels:
+        """The levels of two prepared clouds (the subsamples a fixed random choice)."""
+        shift = fa.points.mean(0) - fb.points.mean(0)
+        diag = float(np.linalg.norm(np.maximum(fa.points.max(0), fb.points.max(0) + shift)
+                                    - np.minimum(fa.points.min(0), fb.points.min(0) + shift)))
+        ma, mb = _subsample(fa, MEDIUM), _subsample(fb, MEDIUM)
+        return cls((fa, fb), (ma, mb), (_subsample(ma, COARSE), _subsample(mb, COARSE)), diag,
+                   max(ma.spacing(), mb.spacing()), min(fa.thickness(), fb.thickness()) > NOISY)
+
+
 def default_finish(da: Density, db: Density) -> str:
     """``refine="auto"``: ``"icp"`` for a point set without weights (a scan or a sampled surface) against
     a point set or a mesh, ``"moments"`` otherwise (volumes, meshes, weighted point sets: densities;
@@ -219,10 +258,9 @@ def _icp(a: Cloud, b: Cloud, R: np.ndarray, t: np.ndarray, reach: float, steps: 
     return s.rotation, s.translation, s.engine
 
 
-def _search(cands: list[tuple[np.ndarray, np.ndarray]], coarse: tuple[Cloud, Cloud], medium: tuple[Cloud, Cloud],
-            diag: float, spacing: float, from_b: bool, kept: list[tuple[np.ndarray, np.ndarray]] | None = None,
-            turns: dict[int, Any] | None = None, *, pace: Pacer
-            ) -> list[tuple[float, np.ndarray, bool, np.ndarray, np.ndarray]]:
+def _search(cands: list[tuple[np.ndarray, np.ndarray]], levels: Levels, from_b: bool,
+            kept: list[tuple[np.ndarray, np.ndarray]] | None = None, turns: dict[int, Any] | None = None, *,
+            pace: Pacer) -> list[tuple[float, np.ndarray, bool, np.ndarray, np.ndarray]]:
     """Steps 3-4 of the module docstring: every candidate through a short ICP on the coarse clouds
     (:data:`COARSE_STEPS`, the best :data:`CONTINUED` basins to :data:`COARSE_TOTAL`), the best
     :data:`FINISHED` distinct ones refined on the medium clouds (clear losers, :data:`CLEAR_LOSER`, left at
@@ -233,8 +271,8 @@ def _search(cands: list[tuple[np.ndarray, np.ndarray]], coarse: tuple[Cloud, Clo
     candidate is among the best :data:`TURNED` of them that pass the screening, the best
     :data:`TURNS_KEPT` of those going on beside them. ``pace``: the :class:`~invpose.objects3d._icp_threads.Pacer`
     whose block the search runs in (it times the first steps for the small clouds' threads)."""
-    ca, cb = coarse
-    reach = COARSE_REACH * diag
+    ca, cb = levels.coarse
+    reach = COARSE_REACH * levels.diag
     turns = turns or {}
     limit = SCREENED_PARTIAL if turns else SCREENED  # a partial view's candidates rank worse where they stand
     if limit and len(cands) > limit:
@@ -260,11 +298,11 @@ def _search(cands: list[tuple[np.ndarray, np.ndarray]], coarse: tuple[Cloud, Clo
         scored.append((*_score(R1, t1, ca, cb), R1, t1))
     scored.sort(key=lambda c: c[0])
     kept = _distinct(scored, DISTINCT_DEG, FINISHED)
-    ma, mb = medium
+    ma, mb = levels.medium
     out = []
     for i, (score, from_b, R, t) in enumerate(kept):
         if i == 0 or score <= CLEAR_LOSER * kept[0][0]:
-            R, t, _ = _icp(ma, mb, R, t, _reach(_distances(R, t, ma, mb, from_b), spacing),
+            R, t, _ = _icp(ma, mb, R, t, _reach(_distances(R, t, ma, mb, from_b), levels.spacing),
                            MEDIUM_STEPS if i == 0 else ALTERNATIVE_STEPS, from_b, MEDIUM_TOL_DEG)
         d = _distances(R, t, ma, mb, from_b)
         out.append((_trimmed(d), d, from_b, R, t))
@@ -342,37 +380,32 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     engine = backend()
     pa, pb = cloud_points(da, SAMPLES), cloud_points(db, SAMPLES)  # a point set's outliers (weight 0) are left out
     fa, fb = (_prepared((prepared or {}).get(k), p, engine) for k, p in (("a", pa), ("b", pb)))
-    shift = fa.points.mean(0) - fb.points.mean(0)  # the bounding box of both, b's centroid on a's
-    diag = float(np.linalg.norm(np.maximum(fa.points.max(0), fb.points.max(0) + shift)
-                                - np.minimum(fa.points.min(0), fb.points.min(0) + shift)))
-    noisy = min(fa.thickness(), fb.thickness()) > NOISY  # both noisy: both smoothed alike for the last ICP
-    ma, mb = _subsample(fa, MEDIUM), _subsample(fb, MEDIUM)
-    ca, cb = _subsample(ma, COARSE), _subsample(mb, COARSE)
+    levels = Levels.of(fa, fb)
     start = [(res.rotation, res.translation)] if np.all(np.isfinite(res.rotation)) else []
     n = min(len(fa), len(fb))  # the surfaces compared at one density (the estimate's bias depends on it)
     area_a, area_b = _subsample(fa, n).area(), _subsample(fb, n).area()
     keep, swap = min(area_a, area_b) / max(area_a, area_b), area_a < area_b
-    cuts, turned = _cut_candidates(ca, cb, keep, swap, solve, allow_reflection)
+    cuts, turned = _cut_candidates(*levels.coarse, keep, swap, solve, allow_reflection)
     cands = _candidates(res, pa, pb, allow_reflection) + list(extra or [])
     turns = {len(cands) + i: f for i, f in enumerate(turned)}
     cands += cuts
-    spacing = max(ma.spacing(), mb.spacing())
     with Pacer() as pace:  # the threads, timed on the first candidates' steps (_icp_threads)
-        medium = _search(cands, (ca, cb), (ma, mb), diag, spacing, from_b=not swap, kept=extra, turns=turns, pace=pace)
-        return _finish(res, medium, fa, fb, ma, mb, noisy, diag, spacing, start, warnings, removed, len(cands))
+        medium = _search(cands, levels, from_b=not swap, kept=extra, turns=turns, pace=pace)
+        return _finish(res, medium, levels, start, warnings, removed, len(cands))
 
 
-def _finish(res: Any, medium: list[tuple[float, np.ndarray, bool, np.ndarray, np.ndarray]], fa: Cloud, fb: Cloud,
-            ma: Cloud, mb: Cloud, noisy: bool, diag: float, spacing: float, start: list[tuple[np.ndarray, np.ndarray]],
-            warnings: list[str], removed: dict[str, float], candidates: int) -> Any:
+def _finish(res: Any, medium: list[tuple[float, np.ndarray, bool, np.ndarray, np.ndarray]], levels: Levels,
+            start: list[tuple[np.ndarray, np.ndarray]], warnings: list[str], removed: dict[str, float],
+            candidates: int) -> Any:
     """Step 5 of the module docstring after the search's ``medium`` (best first): the ambiguity, the
     overlap, the last ICP on all points, the uncertainty, the warnings and the outcome."""
+    (fa, fb), (ma, mb), diag, noisy = levels.full, levels.medium, levels.diag, levels.noisy
     ambiguity, near, inliers, alt = _ambiguity(medium, ma, mb, diag)
     if ambiguity > SWAP and alt is not None:  # the alternative explains clearly more points: it is the pose
         medium = [medium[alt]] + [c for i, c in enumerate(medium) if i != alt]
         ambiguity, near, inliers, alt = _ambiguity(medium, ma, mb, diag)
     _, d_best, from_b, R, t = medium[0]
-    tau = OVERLAP_MEDIAN * max(float(np.median(d_best)), spacing)
+    tau = OVERLAP_MEDIAN * max(float(np.median(d_best)), levels.spacing)
     alt_inliers = ambiguity * inliers
     alt_deg = angle_between(medium[alt][3], R) if alt is not None else 0.0
     alt_mirrored = alt is not None and bool(np.linalg.det(medium[alt][3]) * np.linalg.det(R) < 0)
