@@ -14,6 +14,8 @@ from contextlib import contextmanager
 from functools import cache
 from typing import Any
 
+import numpy as np
+
 
 #: Seconds numba costs a process on its first use: its import (~0.5 s) and its code generator's set-up
 #: when the first cached kernel loads (~0.8-1.0 s), measured on the 2-core development machine.
@@ -80,3 +82,20 @@ def blas_threads(limit: int | None) -> Iterator[None]:
         return
     with _blas_controller().limit(limits=limit, user_api="blas"):
         yield
+
+
+def column_bounds(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The smallest and largest value (d,) of each column of ``x`` (n, d), a column at a time.
+
+    numpy's ``x.min(axis=0)`` on a C-ordered (20000, 3) array runs its inner loop over the 3 columns:
+    0.47 ms against 0.02 ms for the three column reductions (numpy 2.4, this machine); the point-cloud
+    path takes a dozen such reductions per :func:`invpose.align`.
+    """
+    cols = [x[:, j] for j in range(x.shape[1])]
+    return np.array([c.min() for c in cols]), np.array([c.max() for c in cols])
+
+
+def column_mean(x: np.ndarray) -> np.ndarray:
+    """The mean (d,) of each column of ``x`` (n, d), a column at a time (:func:`column_bounds`: 0.22 ms for
+    ``x.mean(axis=0)`` of (20000, 3) against 0.02 ms)."""
+    return np.array([x[:, j].mean() for j in range(x.shape[1])])

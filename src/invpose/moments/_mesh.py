@@ -26,6 +26,7 @@ from math import factorial
 import numpy as np
 
 from .. import _kernels
+from .._accel import column_mean
 from ._volume import _row_parts, _run_parts
 
 #: faces per chunk: the recurrence array (number of monomials x chunk) should stay in cache
@@ -222,7 +223,7 @@ def points_local_moments(
     moments : ndarray of shape (order + 1,) * 3
     origin : ndarray of shape (3,)
     """
-    origin = points.mean(axis=0)
+    origin = column_mean(points)
     n1 = order + 1
     out = np.zeros((n1 * n1, n1))
     for c0 in range(0, len(points), 65536):

@@ -31,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from .._accel import column_bounds, column_mean
 from ..density import Density, Mesh, PointSet
 from ..rotations import angle_between
 from ._cloud_candidates import _candidates, _cut_candidates
@@ -173,9 +174,9 @@ class Levels:
     @classmethod
     def of(cls, fa: Cloud, fb: Cloud) -> Levels:
         """The levels of two prepared clouds (the subsamples a fixed random choice)."""
-        shift = fa.points.mean(0) - fb.points.mean(0)
-        diag = float(np.linalg.norm(np.maximum(fa.points.max(0), fb.points.max(0) + shift)
-                                    - np.minimum(fa.points.min(0), fb.points.min(0) + shift)))
+        shift = column_mean(fa.points) - column_mean(fb.points)
+        (lo_a, hi_a), (lo_b, hi_b) = column_bounds(fa.points), column_bounds(fb.points)
+        diag = float(np.linalg.norm(np.maximum(hi_a, hi_b + shift) - np.minimum(lo_a, lo_b + shift)))
         ma, mb = _subsample(fa, MEDIUM), _subsample(fb, MEDIUM)
         return cls((fa, fb), (ma, mb), (_subsample(ma, COARSE), _subsample(mb, COARSE)), diag,
                    max(ma.spacing(), mb.spacing()), min(fa.thickness(), fb.thickness()) > NOISY)
@@ -237,10 +238,7 @@ def _trimmed(d: np.ndarray) -> float:
 
 def _subsample(c: Cloud, n: int) -> Cloud:
     """A fixed random ``n`` of a cloud's points (the cloud itself where it has no more)."""
-    if len(c) <= n:
-        return c
-    rng = np.random.default_rng(0)
-    return Cloud(c.points[np.sort(rng.choice(len(c), n, replace=False))], c.engine)
+    return c if len(c) <= n else Cloud(c.sample(n), c.engine, ordered=True)
 
 
 def _reach(d: np.ndarray, spacing: float) -> float:
@@ -325,9 +323,9 @@ def _ambiguity(medium: list[tuple[float, np.ndarray, bool, np.ndarray, np.ndarra
 
 def _prepared(cloud: Cloud | None, points: np.ndarray, engine: str) -> Cloud:
     """``cloud`` where it holds these very points on this engine (:func:`robust_pair`'s), else a new one."""
-    if cloud is not None and cloud.points is points and cloud.engine == engine:
+    if cloud is not None and cloud.given is points and cloud.engine == engine:
         return cloud
-    return Cloud(points, engine, FINE_NEIGHBOURS)
+    return Cloud(points, engine, FINE_NEIGHBOURS, ordered=True)
 
 
 def _distinct(scored: list[tuple[float, bool, np.ndarray, np.ndarray]], deg: float, n: int
@@ -416,7 +414,7 @@ def _finish(res: Any, medium: list[tuple[float, np.ndarray, bool, np.ndarray, np
     fine = tuple(c.smoothed(SMOOTHING, SMOOTHING_PASSES, NEIGHBOURS) for c in (fa, fb)) if noisy else (fa, fb)
     reach = _reach(d_best, fine_spacing)
     R, t, engine = _icp(*fine, R, t, reach, FINE_STEPS, from_b, NOISY_TOL_DEG if noisy else FINE_TOL_DEG)
-    uncertainty = icp_uncertainty(fa.points, fb, R, t, reach)  # calibrated a onto b on the raw points
+    uncertainty = icp_uncertainty(fa.given, fb, R, t, reach)  # calibrated a onto b on the raw points
     best = _trimmed(_distances(R, t, ma, mb, from_b))  # both on the medium subsample (the same points)
     before = _trimmed(_distances(*start[0], ma, mb, from_b)) if start else float("nan")
     moved = angle_between(start[0][0], R) if start else float("nan")

@@ -22,6 +22,7 @@ import itertools
 
 import numpy as np
 
+from .._accel import column_mean
 from ..density import Volume
 
 __all__ = ["cut_candidates"]
@@ -71,8 +72,9 @@ def _directions(n: int) -> np.ndarray:
 
 def _moments(pts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Centroid (3,), covariance eigenvalues (3,) ascending and eigenvectors (3, 3) of points (N, 3)."""
-    c = pts.mean(0)
-    w, V = np.linalg.eigh(np.cov((pts - c).T))
+    c = column_mean(pts)
+    d = pts - c
+    w, V = np.linalg.eigh(d.T @ d / (len(pts) - 1))  # np.cov's, 5x faster
     return c, np.maximum(w, 1e-12), V
 
 

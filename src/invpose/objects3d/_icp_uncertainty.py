@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._accel import column_mean
 from .icp import Cloud
 
 __all__ = ["icp_uncertainty"]
@@ -95,7 +96,7 @@ def raw_covariance(source: np.ndarray, target: Cloud, R: np.ndarray, t: np.ndarr
     low, normals = _smallest_eigen(scatter)
     r = -np.einsum("mi,mi->m", normals, nb[:, 0])  # n . (p - q), q the nearest target point
     s = 1.4826 * float(np.median(np.abs(r - np.median(r))))
-    J = np.hstack([np.cross(p - p.mean(axis=0), normals), normals])  # (m, 6)
+    J = np.hstack([np.cross(p - column_mean(p), normals), normals])  # (m, 6)
     cov = s**2 * np.linalg.pinv(J.T @ J) * (len(src) / n)  # the subset's covariance, scaled to all n points
     trace = np.einsum("mii->m", scatter)
     variation = float(np.median(np.maximum(low, 0.0) / np.where(trace > 0, trace, 1.0)))

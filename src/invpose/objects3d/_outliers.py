@@ -76,7 +76,7 @@ def _few_outliers(points: np.ndarray) -> tuple[bool, Cloud | None]:
     k-d tree and its probes serve the finish again), None for a cloud too small to look at."""
     if len(points) <= 2 * PROBES:
         return False, None
-    cloud = Cloud(points, backend(), FINE_NEIGHBOURS)
+    cloud = Cloud(points, backend(), FINE_NEIGHBOURS, ordered=True)
     dk = cloud.probe()[0][:, DENSITY_K]  # the probes' query, shared with the finish's surface measures
     level = float(np.median(dk))
     return level > 0 and float(np.mean(dk > DENSITY_FACTOR * level)) < MIN_OUTLIERS / 4, cloud

@@ -31,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from .._accel import column_bounds
 from ..density import Density, Mesh, PointSet, Volume
 from ..errors import InputError
 from ._icp_threads import threads
@@ -62,6 +63,42 @@ THICKNESS_PROBES = 500
 AREA_K = 16
 #: Fraction of the closest distances that :func:`trimmed_distance` averages.
 TRIM = 0.5
+
+
+#: Each axis' 5 bits spread to every third bit (x's Morton code on a 32^3 grid; y's and z's shifted by 1, 2).
+_SPREAD = np.array([sum(((i >> b) & 1) << (3 * b) for b in range(5)) for i in range(32)], dtype=np.uint16)
+
+
+def spatial_order(points: np.ndarray) -> np.ndarray:
+    """The permutation (n,) that puts points in Morton (Z-curve) order on a 32^3 grid of their box.
+
+    Points near each other in space then lie near each other in memory, so a k-d tree's queries for
+    them in turn hit the same nodes: small_gicp's 7-NN queries of a cloud's own 20k points (the bunny)
+    take 0.8 of their time in a random order, its nearest-neighbour queries 0.7; a finer grid (up to
+    2^10 a side) gained nothing more. The 15-bit codes are sorted by numpy's radix sort (0.04 ms).
+
+    Parameters
+    ----------
+    points : ndarray of shape (n, 3)
+
+    Returns
+    -------
+    ndarray of shape (n,)
+
+    Examples
+    --------
+    >>> from invpose.objects3d.icp import spatial_order
+    >>> x = np.array([[1.0, 1, 1], [0, 0, 0], [1, 0, 0], [0, 1, 0]])
+    >>> spatial_order(x).tolist()
+    [1, 2, 3, 0]
+    """
+    if len(points) == 0:
+        return np.zeros(0, dtype=np.intp)
+    lo, hi = column_bounds(points)
+    span = float(np.max(hi - lo))
+    q = np.minimum(((points - lo) * (32 / max(span, 1e-300))).astype(np.intp), 31)
+    code = _SPREAD[q[:, 0]] | (_SPREAD[q[:, 1]] << 1) | (_SPREAD[q[:, 2]] << 2)
+    return np.argsort(code, kind="stable")
 
 
 def backend() -> str:
@@ -145,6 +182,10 @@ class Cloud:
         Default: :func:`backend`.
     neighbours : int
         Neighbours of the local covariances and normals (:data:`NEIGHBOURS`).
+    ordered : bool, keyword-only
+        Keep the points in Morton order (:func:`spatial_order`: the k-d tree's queries of them 20-30%
+        faster). ``given`` keeps them as given, and the fixed random choices (:meth:`sample`, the probes)
+        are made in that order, so an ordered cloud gives the same subsamples as an unordered one.
 
     Examples
     --------
@@ -154,10 +195,14 @@ class Cloud:
     (200, True)
     """
 
-    def __init__(self, points: np.ndarray, engine: str | None = None, neighbours: int = NEIGHBOURS) -> None:
-        self.points = np.ascontiguousarray(points, dtype=float)
-        if len(self.points) < NEIGHBOURS:
-            raise InputError(f"--refine icp needs at least {NEIGHBOURS} points per object, got {len(self.points)}")
+    def __init__(self, points: np.ndarray, engine: str | None = None, neighbours: int = NEIGHBOURS, *,
+                 ordered: bool = False) -> None:
+        given = np.ascontiguousarray(points, dtype=float)
+        if len(given) < NEIGHBOURS:
+            raise InputError(f"--refine icp needs at least {NEIGHBOURS} points per object, got {len(given)}")
+        #: The points as given; :attr:`points` holds them in Morton order where ``ordered``.
+        self.given = given
+        self.points = given[spatial_order(given)] if ordered else given
         self.engine = engine or backend()
         #: Neighbours of the local covariances (GICP) and normals.
         self.neighbours = neighbours
@@ -175,7 +220,8 @@ class Cloud:
     def extent(self) -> float:
         """The diagonal of the bounding box (made on first use)."""
         if self._extent is None:
-            self._extent = float(np.linalg.norm(np.ptp(self.points, axis=0)))
+            lo, hi = column_bounds(self.points)
+            self._extent = float(np.linalg.norm(hi - lo))
         return self._extent
 
     @property
@@ -264,12 +310,16 @@ class Cloud:
         (:func:`~invpose.objects3d._outliers.inlier_weights`' quick look) share one query."""
         k = min(k, len(self))
         if self._probed is None or self._probed[0].shape[1] < k:
-            pts = self.points
-            if len(pts) > PROBES:
-                pts = pts[np.sort(np.random.default_rng(0).choice(len(pts), PROBES, replace=False))]
-            idx, d = self.knn(pts, k)
+            idx, d = self.knn(self.sample(PROBES), k)
             self._probed = (d, idx)
         return self._probed
+
+    def sample(self, n: int) -> np.ndarray:
+        """A fixed random ``n`` (m, 3) of the points (all where there are no more), chosen and kept in the
+        order they were given in (:attr:`given`)."""
+        if len(self) <= n:
+            return self.given
+        return self.given[np.sort(np.random.default_rng(0).choice(len(self), n, replace=False))]
 
     def knn(self, x: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
         """Indices (m, k) and distances (m, k) of the k nearest points of the cloud to each of ``x`` (m, 3)."""
