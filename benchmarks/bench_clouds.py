@@ -5,7 +5,9 @@ pial surface (nilearn ships it) and a near-symmetric ellipsoid (semi-axes 1, 0.7
 bump of 2%), each sampled twice independently (20k surface points per side), b moved by a random
 rotation of 35-175 deg and a shift (``x_b = R x_a + t``). Cases: resampled; noise 0.5% and 1% of the
 bounding-box diagonal on both sides; b decimated to 10%; 5% and 20% uniform outliers in b's bounding
-box; b cropped to 90/75/50% of its points by a half-space cut (a scanner that sees one side).
+box; b cropped to 90/75/50% of its points by a half-space cut (a scanner that sees one side); "scan
+noise" 0.5% and 1% on b alone (a noisy scan against clean samples of the model: not among issue 20's
+cases, added after; the other pairs are drawn as before).
 
 Methods: invpose's default (``align(a, b)``: ``refine="icp"`` for point sets), ``refine="moments"`` (the
 default before), ICP alone from the identity (small_gicp's GICP, and Open3D's point-to-plane ICP), and
@@ -41,7 +43,7 @@ from invpose.rotations import angle_between  # noqa: E402
 
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "meshes"
 CASES = ("resampled", "noise 0.5%", "noise 1%", "decimated 10%", "outliers 5%", "outliers 20%",
-         "crop 90%", "crop 75%", "crop 50%")
+         "crop 90%", "crop 75%", "crop 50%", "scan noise 0.5%", "scan noise 1%")
 ELLIPSOID_CASES = ("resampled", "noise 0.5%", "crop 90%")
 
 
@@ -74,6 +76,8 @@ def make_pair(mesh: trimesh.Trimesh, case: str, n: int, rng: np.random.Generator
     if case.startswith("noise"):
         s = float(case.split()[1].rstrip("%")) / 100 * diag
         a, b = a + rng.normal(scale=s, size=a.shape), b + rng.normal(scale=s, size=b.shape)
+    elif case.startswith("scan noise"):  # a noisy scan (b) against clean samples of the model (a)
+        b = b + rng.normal(scale=float(case.split()[2].rstrip("%")) / 100 * diag, size=b.shape)
     elif case.startswith("decimated"):
         b = b[rng.choice(len(b), len(b) // 10, replace=False)]
     elif case.startswith("crop"):

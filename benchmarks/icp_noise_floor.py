@@ -11,9 +11,12 @@ covariance), and its inverse's rotation block is the bound. Two bounds per case:
 - **both sides**: the variance of one point-to-plane residual between two raw noisy clouds
   (``s2 = 2 sigma^2``), what an ICP on the raw points works against.
 
+The "scan noise" cases (noise on b alone, a clean samples of the model) are set against the one-side
+bound.
+
 Beside them, the error of Procrustes with *known* correspondences (one sampling, independent noise on
 its two copies: information ICP never has, the tangential components included), and invpose's default
-(``align(a, b)``) on the benchmark's own 12 noisy pairs (bunny, rabbit, pial; seeds 0 and 1). The bounds
+(``align(a, b)``) on the benchmark's own 24 noisy pairs (bunny, rabbit, pial; seeds 0 and 1). The bounds
 are medians of ``|theta|`` over draws of the bound's Gaussian (the benchmark reports median errors).
 
 Run: ``python benchmarks/icp_noise_floor.py`` (about 10 s here).
@@ -42,7 +45,8 @@ import invpose  # noqa: E402
 from invpose.rotations import angle_between  # noqa: E402
 
 POINTS = 20000
-NOISE = (0.5, 1.0)
+#: bench_clouds' noisy cases: noise on both sides, and on the scan (b) alone against clean samples (a).
+CASES_NOISY = ("noise 0.5%", "noise 1%", "scan noise 0.5%", "scan noise 1%")
 SEEDS = (0, 1)
 TARGET_DEG = 0.05
 
@@ -77,13 +81,13 @@ def procrustes_deg(mesh: trimesh.Trimesh, pct: float, rng: np.random.Generator, 
 def main() -> None:
     shapes = {k: v for k, v in meshes(False).items() if k != "ellipsoid"}
     rng = np.random.default_rng(0)
-    print(f"{'case':10s} {'mesh':7s} {'one side':>9s} {'both':>7s} {'known pairs':>12s} {'invpose':>22s}")
-    for pct in NOISE:
-        case = f"noise {pct:g}%"
-        ours, both = [], []
+    print(f"{'case':16s} {'mesh':7s} {'one side':>9s} {'both':>7s} {'known pairs':>12s} {'invpose':>16s}")
+    for case in CASES_NOISY:
+        pct, sides = float(case.split()[-1].rstrip("%")), 1 if case.startswith("scan") else 2
+        ours, bounds = [], []
         for name, mesh in shapes.items():
             lo, hi = bound_deg(mesh, pct, 1, rng), bound_deg(mesh, pct, 2, rng)
-            known = procrustes_deg(mesh, pct, rng)
+            known = procrustes_deg(mesh, pct, rng) if sides == 2 else float("nan")
             errs = []
             for seed in SEEDS:
                 rng_pair = np.random.default_rng([seed, CASES.index(case), len(name)])  # bench_clouds' own pairs
@@ -91,15 +95,15 @@ def main() -> None:
                 res = invpose.align(a, b)
                 errs.append(float("nan") if res.degenerate else angle_between(res.rotation, R))
             ours += errs
-            both += [hi] * len(errs)
-            print(f"{case:10s} {name:7s} {lo:9.4f} {hi:7.4f} {known:12.4f} {'  '.join(f'{e:.4f}' for e in errs):>22s}")
-        med, bound = float(np.median(ours)), float(np.median(both))
-        print(f"{case}: invpose median {med:.4f} deg, {med / bound:.2f}x the both-sides bound ({bound:.4f} deg)")
+            bounds += [hi if sides == 2 else lo] * len(errs)
+            print(f"{case:16s} {name:7s} {lo:9.4f} {hi:7.4f} {known:12.4f} {'  '.join(f'{e:.4f}' for e in errs):>16s}")
+        med, bound = float(np.median(ours)), float(np.median(bounds))
+        which = "raw points both sides" if sides == 2 else "one side noisy"
+        print(f"{case}: invpose median {med:.4f} deg, {med / bound:.2f}x the bound of {which} ({bound:.4f} deg)")
         status = met(med <= TARGET_DEG) + ("; the goal is below the bound" if bound > TARGET_DEG else "")
         summary(f"ICP on two clouds, {case}: median rotation error", f"{med:.3f} deg",
-                f"Cramer-Rao bound, raw points both sides {bound:.3f} deg", f"{med / bound:.2f}",
-                f"{TARGET_DEG} deg per case (issue 20)", status)
-
+                f"Cramer-Rao bound, {which} {bound:.3f} deg", f"{med / bound:.2f}",
+                f"{TARGET_DEG} deg per case (issue 20)" if sides == 2 else "-", status if sides == 2 else "-")
 
 if __name__ == "__main__":
     main()

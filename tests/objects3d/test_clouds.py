@@ -246,3 +246,23 @@ def test_an_alternative_that_explains_more_points_is_taken(bunny):
     assert amb_wrong > _clouds.SWAP and alt == 1
     amb_right, _, _, _ = _clouds._ambiguity(entries[::-1], ma, mb, diag)
     assert amb_right < 0.5 < _clouds.AMBIGUOUS
+
+
+def test_a_noisy_scan_against_a_clean_surface_is_smoothed_alone(bunny, monkeypatch):
+    """A scan with 1% noise against clean samples of the model: the scan alone is smoothed for the last
+    ICP (refine["smoothed"] == ["b"]), which brings the pose closer than the raw GICP (measured on 18 pairs:
+    median 0.37 -> 0.098 deg); a sparse noisy cloud (under ALONE_MIN points) is left raw."""
+    from invpose.objects3d import _clouds
+
+    rng = np.random.default_rng(5)
+    a, b = _samples(bunny, 3 * N, 3), _samples(bunny, 3 * N, 4)
+    diag = float(np.linalg.norm(np.ptp(a, axis=0)))
+    b = b + rng.normal(scale=0.01 * diag, size=b.shape)
+    R, t = _motion(70), np.array([0.05, -0.1, 0.2])
+    res = invpose.align(a, b @ R.T + t)
+    assert res.refine["smoothed"] == ["b"] and not res.degenerate
+    monkeypatch.setattr(_clouds, "ALONE_MIN", 10**9)
+    raw = invpose.align(a, b @ R.T + t)
+    assert raw.refine["smoothed"] == []
+    err, err_raw = angle_between(res.rotation, R), angle_between(raw.rotation, R)
+    assert err < 0.2 and err < 0.6 * err_raw, (err, err_raw)

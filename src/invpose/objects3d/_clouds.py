@@ -16,7 +16,8 @@ point sets when the finish is ICP (``docs/clouds.md`` has the measurements behin
    that scores better (a partial view is explained by the whole, not the other way round).
 4. **Finish**: the best and the best distinct alternative refined on 5000 points (an alternative
    already clearly worse, :data:`CLEAR_LOSER`, is measured where it is), the best finished on all
-   points, on both clouds smoothed alike where both are noisy (:data:`NOISY`).
+   points, on both clouds smoothed alike where both are noisy (:data:`NOISY`), on the noisy one smoothed
+   alone where the other is clean (:data:`ALONE_PASSES`).
 5. **Outcome**: the overlap of the two clouds at the pose (the fraction of each within a few median
    distances of the other), the ambiguity (the fraction of points the best distinct alternative brings
    within :data:`AMBIGUITY_MEDIAN` median distances, over the pose's own; above :data:`AMBIGUOUS` the
@@ -103,6 +104,21 @@ NOISY = 0.5
 #: (60 neighbours once: 0.066 and 0.18 deg at 0.2 s more per pair; 20 twice: 0.091 and 0.20).
 SMOOTHING = 30
 SMOOTHING_PASSES = 2
+#: A noisy cloud against a clean one (a scan against a model's surface) is smoothed alone, once: its
+#: shrinkage has no match on the other side, so a second pass adds more bias than it removes noise. On 18
+#: pairs (bunny, rabbit, pial; clean samples against samples with 0.5 or 1% noise, 20k points a side,
+#: ``docs/clouds.md``) the median error fell from 0.19 to 0.041 deg at 0.5% noise and from 0.37 to 0.098
+#: deg at 1% (two passes: 0.075 and 0.11; the clean side's covariances from 20 neighbours instead of 7:
+#: 0.052 and 0.074; 45 or 60 neighbours instead of :data:`SMOOTHING`'s 30: 0.052-0.089 and 0.11). On the
+#: benchmark's 12 such pairs ("scan noise") 0.22 -> 0.073 deg and 0.33 -> 0.23 (60 neighbours: 0.096 and
+#: 0.14, 15: 0.072 and 0.37, 100: 0.19 and 0.27).
+ALONE_PASSES = 1
+#: ... only where it has at least this many points: 30 neighbours are a wide kernel on a sparse cloud,
+#: whose thickness is the surface's own curvature (clean pial samples read 0.57 at 2000 points, 0.47 at
+#: 5000, 0.40 at 10000, 0.25 at 20000). Smoothed alone, the benchmark's pial decimated to 2000 points went
+#: from 0.014 to 1.9-4.2 deg; noisy scans of 5000 points from 0.21 to 0.25 deg at 0.5% noise (the pial up
+#: to 1.3 deg) though from 0.83 to 0.33 at 1%.
+ALONE_MIN = 10000
 #: The axis signs of a cut's moment pose come from its third moments, which a cut whose halves look alike
 #: does not decide (the pial surface's 50% crop, seed 1: the moment pose of the cut nearest the scanner's
 #: side was a half-turn from the truth, and no candidate started within 30 deg of it). The cuts among the
@@ -160,8 +176,8 @@ class Levels:
         The bounding-box diagonal of both clouds, b's centroid on a's.
     spacing : float
         The larger of the medium clouds' sampling distances.
-    noisy : bool
-        Both clouds noisy (:data:`NOISY`): smoothed alike for the last ICP.
+    noisy : tuple of two bool
+        Each cloud noisy (:data:`NOISY`): smoothed for the last ICP (:func:`_fine_clouds`).
     """
 
     full: tuple[Cloud, Cloud]
@@ -169,7 +185,7 @@ class Levels:
     coarse: tuple[Cloud, Cloud]
     diag: float
     spacing: float
-    noisy: bool
+    noisy: tuple[bool, bool]
 
     @classmethod
     def of(cls, fa: Cloud, fb: Cloud) -> Levels:
@@ -179,7 +195,7 @@ class Levels:
         diag = float(np.linalg.norm(np.maximum(hi_a, hi_b + shift) - np.minimum(lo_a, lo_b + shift)))
         ma, mb = _subsample(fa, MEDIUM), _subsample(fb, MEDIUM)
         return cls((fa, fb), (ma, mb), (_subsample(ma, COARSE), _subsample(mb, COARSE)), diag,
-                   max(ma.spacing(), mb.spacing()), min(fa.thickness(), fb.thickness()) > NOISY)
+                   max(ma.spacing(), mb.spacing()), (fa.thickness() > NOISY, fb.thickness() > NOISY))
 
 
 def default_finish(da: Density, db: Density) -> str:
@@ -392,6 +408,16 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
         return _finish(res, medium, levels, start, warnings, removed, len(cands))
 
 
+def _fine_clouds(fa: Cloud, fb: Cloud, noisy: tuple[bool, bool]) -> tuple[Cloud, Cloud]:
+    """The clouds of the last ICP: both smoothed alike where both are noisy (:data:`SMOOTHING_PASSES`), a
+    noisy one of at least :data:`ALONE_MIN` points alone where the other is clean (:data:`ALONE_PASSES`)."""
+    if all(noisy):
+        return tuple(c.smoothed(SMOOTHING, SMOOTHING_PASSES, NEIGHBOURS) for c in (fa, fb))  # type: ignore[return-value]
+    fine = [c.smoothed(SMOOTHING, ALONE_PASSES, NEIGHBOURS) if n and len(c) >= ALONE_MIN else c
+            for c, n in zip((fa, fb), noisy)]
+    return fine[0], fine[1]
+
+
 def _finish(res: Any, medium: list[tuple[float, np.ndarray, bool, np.ndarray, np.ndarray]], levels: Levels,
             start: list[tuple[np.ndarray, np.ndarray]], warnings: list[str], removed: dict[str, float],
             candidates: int) -> Any:
@@ -411,9 +437,9 @@ def _finish(res: Any, medium: list[tuple[float, np.ndarray, bool, np.ndarray, np
     overlap = {"a": float(np.mean((other if from_b else d_best) <= tau)),
                "b": float(np.mean((d_best if from_b else other) <= tau))}
     fine_spacing = max(fa.spacing(), fb.spacing())
-    fine = tuple(c.smoothed(SMOOTHING, SMOOTHING_PASSES, NEIGHBOURS) for c in (fa, fb)) if noisy else (fa, fb)
+    fine = _fine_clouds(fa, fb, noisy)
     reach = _reach(d_best, fine_spacing)
-    R, t, engine = _icp(*fine, R, t, reach, FINE_STEPS, from_b, NOISY_TOL_DEG if noisy else FINE_TOL_DEG)
+    R, t, engine = _icp(*fine, R, t, reach, FINE_STEPS, from_b, NOISY_TOL_DEG if any(noisy) else FINE_TOL_DEG)
     uncertainty = icp_uncertainty(fa.given, fb, R, t, reach)  # calibrated a onto b on the raw points
     best = _trimmed(_distances(R, t, ma, mb, from_b))  # both on the medium subsample (the same points)
     before = _trimmed(_distances(*start[0], ma, mb, from_b)) if start else float("nan")
@@ -434,8 +460,8 @@ def _finish(res: Any, medium: list[tuple[float, np.ndarray, bool, np.ndarray, np
     info = {"method": "icp", "metric_before": before, "metric_after": best, "moved_deg": moved,
             "moved_mm": float(np.linalg.norm(t - start[0][1])) if start else None, "backend": engine,
             "moments": res.refine, "candidates": candidates, "ambiguity": float(ambiguity),
-            "moments_ambiguity": float(res.ambiguity), "overlap": overlap,
-            "outliers": dict(removed), "points": [len(fa), len(fb)], "smoothed": noisy}
+            "moments_ambiguity": float(res.ambiguity), "overlap": overlap, "outliers": dict(removed),
+            "points": [len(fa), len(fb)], "smoothed": [k for k, c, f in zip("ab", (fa, fb), fine) if f is not c]}
     return replace(res, rotation=R, translation=t, reflection=bool(np.linalg.det(R) < 0), ambiguity=float(ambiguity),
                    method=res.method + "+icp", degenerate=bool(reason), reason=reason,
                    warnings=tuple(warnings), refine=info, uncertainty=uncertainty)
