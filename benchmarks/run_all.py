@@ -38,6 +38,8 @@ BENCHMARKS: dict[str, tuple[str, list[str], list[str], str]] = {
     "calib_peers": ("bench_calib_peers.py", [], ["--skip-stacked"], "self-calibration vs PoseLib"),
     "outofcore": ("bench_outofcore.py", [], [], "out-of-core moments (dask)"),
     "import": ("bench_import.py", [], ["--runs", "5"], "start-up: import invpose and invpose --help vs import numpy"),
+    "clouds": ("bench_clouds.py", [], ["--quick"], "point clouds vs Open3D FPFH+RANSAC+ICP, FGR, ICP alone"),
+    "noise_floor": ("icp_noise_floor.py", [], [], "the ICP finish on noisy clouds vs the Cramer-Rao bound"),
 }
 
 
