@@ -266,3 +266,17 @@ def test_a_noisy_scan_against_a_clean_surface_is_smoothed_alone(bunny, monkeypat
     assert raw.refine["smoothed"] == []
     err, err_raw = angle_between(res.rotation, R), angle_between(raw.rotation, R)
     assert err < 0.2 and err < 0.6 * err_raw, (err, err_raw)
+
+
+def test_two_different_objects_do_not_match(bunny):
+    """The bunny against an ellipsoid, both scaled to a unit diagonal: at the best pose the closest half of
+    the points lie several sampling distances apart (a right pose: about 1), so the answer is degenerate
+    and says the surfaces do not match; the bunny against another sampling of itself reads about 1."""
+    def unit(x):
+        return (x - x.mean(0)) / np.linalg.norm(np.ptp(x, axis=0))
+
+    a, other, e = unit(_samples(bunny, N, 21)), unit(_samples(bunny, N, 23)), unit(_samples(_ellipsoid(), N, 22))
+    res = invpose.align(a, e @ _motion(40).T)
+    assert res.degenerate and "do not match" in res.reason and res.refine["spacings"] > 2.0
+    same = invpose.align(a, other @ _motion(40).T)
+    assert not same.degenerate and 0.5 < same.refine["spacings"] < 1.5

@@ -198,6 +198,16 @@ class Levels:
                    max(ma.spacing(), mb.spacing()), (fa.thickness() > NOISY, fb.thickness() > NOISY))
 
 
+#: The pose is not a match where the trimmed distance at the end (:func:`_trimmed` on the medium clouds)
+#: exceeds this many sampling distances (the larger cloud spacing of the two: :meth:`Cloud.spacing`).
+#: Measured (``docs/clouds.md``): every right pose of the benchmark's 66 reads 0.39-1.26 (noise and
+#: outliers included: both the distances and the spacing grow with the noise; 1.09-1.14 with 2-5% noise),
+#: two views that each see 70% of the bunny or the rabbit 1.49-1.51; two different objects (the bunny,
+#: rabbit, pial and ellipsoid against each other, 12 pairs) 2.9-6.9, wrong poses of two views that share
+#: 10-40% of the object 2.2-3.9 (but the rabbit's 180 deg flips of such views 1.51: not caught).
+MISMATCH = 2.0
+
+
 def default_finish(da: Density, db: Density) -> str:
     """``refine="auto"``: ``"icp"`` for a point set without weights (a scan or a sampled surface) against
     a point set or a mesh, ``"moments"`` otherwise (volumes, meshes, weighted point sets: densities;
@@ -452,7 +462,12 @@ def _finish(res: Any, medium: list[tuple[float, np.ndarray, bool, np.ndarray, np
         warnings.append(f"the clouds overlap on {overlap['a']:.0%} of a and {overlap['b']:.0%} of b at this pose: "
                         "a partial view, aligned on the shared part")
     reason = ""
-    if ambiguity > AMBIGUOUS:
+    spacings = best / max(fine_spacing, 1e-12 * diag)  # repeated points: no spacing
+    if spacings > MISMATCH:
+        reason = (f"the surfaces do not match at the best pose found: the closest half of the points lie {best:.3g} "
+                  f"from the other cloud on average, {spacings:.1f} sampling distances (a right pose: about 1): "
+                  "different objects, or views that share less than half their surface")
+    elif ambiguity > AMBIGUOUS:
         what = "its mirror image" if alt_mirrored else f"a pose {alt_deg:.0f} deg away"
         reason = (f"{what} fits the surfaces about as well ({alt_inliers:.0%} of the points within {near:.3g} "
                   f"against {inliers:.0%}): a {'mirror-' if alt_mirrored else ''}symmetric object, or a partial "
@@ -461,6 +476,7 @@ def _finish(res: Any, medium: list[tuple[float, np.ndarray, bool, np.ndarray, np
             "moved_mm": float(np.linalg.norm(t - start[0][1])) if start else None, "backend": engine,
             "moments": res.refine, "candidates": candidates, "ambiguity": float(ambiguity),
             "moments_ambiguity": float(res.ambiguity), "overlap": overlap, "outliers": dict(removed),
+            "spacings": float(spacings),
             "points": [len(fa), len(fb)], "smoothed": [k for k, c, f in zip("ab", (fa, fb), fine) if f is not c]}
     return replace(res, rotation=R, translation=t, reflection=bool(np.linalg.det(R) < 0), ambiguity=float(ambiguity),
                    method=res.method + "+icp", degenerate=bool(reason), reason=reason,
