@@ -130,7 +130,8 @@ def test_cli_text_reports_the_surface_check(bunny, tmp_path, capsys):
 
 
 def test_default_finish_by_kind(rng):
-    """auto: icp for point sets without weights; moments for meshes, weighted points and volumes."""
+    """auto: icp for point sets without weights; the moments then ICP for two meshes; moments for weighted
+    points and volumes."""
     from invpose.density import PointSet
     from invpose.objects3d._clouds import default_finish
 
@@ -138,7 +139,7 @@ def test_default_finish_by_kind(rng):
     x = rng.random((100, 3))
     assert default_finish(PointSet(x), PointSet(x)) == "icp"
     assert default_finish(PointSet(x), mesh) == "icp"
-    assert default_finish(mesh, mesh) == "moments"
+    assert default_finish(mesh, mesh) == "moments+icp"
     assert default_finish(PointSet(x, np.ones(100)), PointSet(x, np.ones(100))) == "moments"
     assert default_finish(PointSet(x[:99]), PointSet(x[:99])) == "moments"  # too few for local planes
     pts, w = datasets.sample_points(n=500)
@@ -280,3 +281,25 @@ def test_two_different_objects_do_not_match(bunny):
     assert res.degenerate and "do not match" in res.reason and res.refine["spacings"] > 2.0
     same = invpose.align(a, other @ _motion(40).T)
     assert not same.degenerate and 0.5 < same.refine["spacings"] < 1.5
+
+
+@pytest.mark.parametrize("keep", [0.9, 0.75])
+def test_a_part_of_a_mesh_against_the_whole_mesh(bunny, keep):
+    """Two meshes that are no copies (b the faces of the bunny on one side of a plane): the moments alone
+    are 26-30 deg off (exit 0 before the ICP finish took over for such pairs); the default finishes by ICP
+    on the surfaces. An exact copy keeps the exact moments."""
+    u = np.array([0.3, 0.5, -0.8]) / np.linalg.norm([0.3, 0.5, -0.8])
+    h = bunny.triangles_center @ u
+    part = bunny.submesh([np.nonzero(h <= np.quantile(h, keep))[0]], append=True)
+    R = _motion(75)
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R, [0.1, 0.2, 0.3]
+    part.apply_transform(T)
+    moments = invpose.align(bunny, part, refine="moments")
+    res = invpose.align(bunny, part)
+    assert angle_between(moments.rotation, R) > 10.0
+    assert res.refine["method"] == "icp" and not res.degenerate and angle_between(res.rotation, R) < 0.05
+    copy = bunny.copy()
+    copy.apply_transform(T)
+    exact = invpose.align(bunny, copy)
+    assert exact.refine["method"] != "icp" and angle_between(exact.rotation, R) < 1e-8

@@ -46,7 +46,8 @@ def register(sub: Any) -> None:
     from ..objects3d._methods import METHODS, method_help  # the one table of closed forms
     p.add_argument("--method", choices=("auto", *METHODS), default="auto", help=method_help())
     p.add_argument("--refine", choices=("auto", "moments", "intensity", "icp", "none"), default=None,
-                   help="finish: auto (default: icp for point sets without weights, else moments), moments "
+                   help="finish: auto (default: icp for point sets without weights; for two meshes icp unless they are "
+                        "copies or the surfaces confirm no pose; else moments), moments "
                         "(least squares over spherical moments), intensity (rigid Mattes mutual information with "
                         "SimpleITK from the moment pose; volumes; extra [medical]), icp (meshes and point sets: "
                         "candidate poses checked by ICP and the trimmed surface distance; small_gicp from the extra "

@@ -198,6 +198,14 @@ class Levels:
                    max(ma.spacing(), mb.spacing()), (fa.thickness() > NOISY, fb.thickness() > NOISY))
 
 
+#: Two meshes whose invariant distance (``Alignment.invariant_distance``) is at most this are copies: the
+#: moment answer is exact (1e-11 deg; or rightly degenerate, a symmetric copy) and kept. Measured: an
+#: exact copy 4e-15, a copy through float32 vertices (STL) 2e-7 to 3e-7; a remeshed copy 0.0014 at half
+#: the faces, 0.0048 at a tenth; a cropped part 0.18-0.42. Above it the ICP finish takes over
+#: (``docs/clouds.md``: the moments were 9-30 deg off on crops to 97-75%, 0.04-3.1 deg on remeshed
+#: copies; the ICP 0.002-0.005 and 0.003-0.6), unless the surfaces confirm none of its poses (degenerate:
+#: no match, or ambiguous): two different shapes keep the moments' best fit, with a warning.
+MESH_EXACT = 1e-5
 #: The pose is not a match where the trimmed distance at the end (:func:`_trimmed` on the medium clouds)
 #: exceeds this many sampling distances (the larger cloud spacing of the two: :meth:`Cloud.spacing`).
 #: Measured (``docs/clouds.md``): every right pose of the benchmark's 66 reads 0.39-1.26 (noise and
@@ -210,7 +218,9 @@ MISMATCH = 2.0
 
 def default_finish(da: Density, db: Density) -> str:
     """``refine="auto"``: ``"icp"`` for a point set without weights (a scan or a sampled surface) against
-    a point set or a mesh, ``"moments"`` otherwise (volumes, meshes, weighted point sets: densities;
+    a point set or a mesh; ``"moments+icp"`` for two meshes (finished by ICP on their surfaces, a part of
+    the mesh or a remeshed copy, except where the two are copies, :data:`MESH_EXACT`, or the surfaces
+    confirm no pose: then the moments); ``"moments"`` otherwise (volumes, weighted point sets: densities;
     point sets of fewer than :data:`MIN_POINTS` points: too few for local planes).
 
     Parameters
@@ -230,6 +240,8 @@ def default_finish(da: Density, db: Density) -> str:
     >>> default_finish(PointSet(x), PointSet(x)), default_finish(PointSet(x, w), PointSet(x, w))
     ('icp', 'moments')
     """
+    if isinstance(da, Mesh) and isinstance(db, Mesh):
+        return "moments+icp"
     kinds = [(isinstance(d, PointSet) and d.weights is None, isinstance(d, Mesh) or (
         isinstance(d, PointSet) and len(d.points) >= MIN_POINTS)) for d in (da, db)]
     return "icp" if any(scan for scan, _ in kinds) and all(cloud for _, cloud in kinds) else "moments"

@@ -121,7 +121,9 @@ def align(
         Accepted for one release as a no-op alias of the default (``allow_reflection=False``).
     refine : {"auto", "moments", "intensity", "icp", "none"} or bool
         ``"auto"`` (default): ``"icp"`` where a point set without weights (a scan, a sampled surface)
-        meets a point set or a mesh, ``"moments"`` otherwise (``docs/clouds.md`` says why).
+        meets a point set or a mesh; for two meshes the moments, finished by ICP unless the two are
+        copies (exact moments) or their surfaces confirm no ICP pose (two different shapes: the moments'
+        best fit, with a warning); ``"moments"`` otherwise (``docs/clouds.md`` says why).
         ``True`` is ``"moments"``, ``False`` is ``"none"``; ``"intensity"`` needs two volumes and
         SimpleITK (extra ``[medical]``); ``"icp"`` needs meshes or point sets: candidate poses checked
         by ICP and the trimmed surface distance, the best finished (:mod:`~invpose.objects3d._clouds`;
@@ -192,7 +194,7 @@ def align(
         raise InputError("--refine intensity needs two volumes; meshes and point sets are aligned by their moments")
     if refine_method == "icp" and (isinstance(da, Volume) or isinstance(db, Volume)):
         raise InputError("--refine icp needs meshes or point sets; volumes are finished by --refine intensity")
-    with blas_threads(1 if refine_method == "icp" else None):  # beside small_gicp's threads (_accel)
+    with blas_threads(1 if refine_method in ("icp", "moments+icp") else None):  # beside small_gicp's (_accel)
         return _solve(da, db, infos, opts, refine_method, start, grids, allow_reflection=allow_reflection,
                       method=method, order=order, refine_orders=refine_orders)
 
@@ -202,6 +204,8 @@ def _solve(da: Density, db: Density, infos: tuple[dict[str, Any], dict[str, Any]
            refine_orders: tuple[int, ...]) -> Alignment:
     """:func:`align` once its inputs are densities and its finish is chosen: the moments, the closed form,
     the check by the images (volumes) and the finish."""
+    removed: dict[str, float] = {"a": 0.0, "b": 0.0}
+    prepared: dict[str, Any] = {}
     if refine_method == "icp":  # scattered outliers weighted 0 before the moments (robust start)
         from ._outliers import robust_pair
 
@@ -217,11 +221,13 @@ def _solve(da: Density, db: Density, infos: tuple[dict[str, Any], dict[str, Any]
 
         res, starts = checked_by_images(res, da, db, infos, solve, order=order, exact=opts.exact,  # type: ignore[arg-type]
                                         allow_reflection=allow_reflection)
-    if refine_method == "icp":
-        from ._clouds import finish_by_icp
+    if refine_method == "moments+icp":  # two meshes: copies keep the exact moments (_clouds.MESH_EXACT)
+        from ._clouds import MESH_EXACT
 
-        fin = finish_by_icp(res, da, db, removed, allow_reflection, [] if start is None else [start[0]],
-                            solve=moment_pose, prepared=prepared)
+        refine_method = "moments" if res.invariant_distance <= MESH_EXACT else refine_method
+    if refine_method in ("icp", "moments+icp"):
+        fin = _finish_surfaces(res, da, db, removed, prepared, start, allow_reflection,
+                               keep_moments=refine_method == "moments+icp")
         return with_init(fin, start, grids)
     if refine_method == "intensity" and start is not None:  # the init pose is one more start, the images choose
         res = intensity_from_starts(res, da, db,  # type: ignore[arg-type]
@@ -234,6 +240,25 @@ def _solve(da: Density, db: Density, infos: tuple[dict[str, Any], dict[str, Any]
         res = intensity_from_starts(res, da, db, starts,  # type: ignore[arg-type]
                                     lambda r: _finish_by_intensity(r, da, db, ma), allow_reflection)  # type: ignore[arg-type]
     return with_init(res, start, grids)
+
+
+def _finish_surfaces(res: Alignment, da: Density, db: Density, removed: dict[str, float], prepared: dict[str, Any],
+                     start: Any, allow_reflection: bool, *, keep_moments: bool) -> Alignment:
+    """The ICP finish of two meshes or point sets (:func:`~invpose.objects3d._clouds.finish_by_icp`). With
+    ``keep_moments`` (two meshes that are no copies) an ICP pose that the surfaces do not confirm
+    (degenerate: ambiguous, or no match) gives way to the moment alignment, with a warning: two different
+    shapes get the moments' best fit, as before the ICP finish (what shape analysis asks for), and a
+    symmetric pair the moments' own verdict."""
+    from dataclasses import replace
+
+    from ._clouds import finish_by_icp
+
+    fin = finish_by_icp(res, da, db, removed, allow_reflection, [] if start is None else [start[0]],
+                        solve=moment_pose, prepared=prepared)
+    if keep_moments and fin.degenerate:
+        return replace(res, warnings=(*res.warnings, f"the surfaces confirm no pose ({fin.reason}): the moment "
+                                      "alignment is kept, a best fit where the two are different shapes"))
+    return fin
 
 
 #: Calibration of the intensity finish's uncertainty: rotation ``K_ROT * voxel / radius`` (radians),
