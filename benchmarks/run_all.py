@@ -40,6 +40,7 @@ BENCHMARKS: dict[str, tuple[str, list[str], list[str], str]] = {
     "import": ("bench_import.py", [], ["--runs", "5"], "start-up: import invpose and invpose --help vs import numpy"),
     "clouds": ("bench_clouds.py", [], ["--quick"], "point clouds vs Open3D FPFH+RANSAC+ICP, FGR, ICP alone"),
     "noise_floor": ("icp_noise_floor.py", [], [], "the ICP finish on noisy clouds vs the Cramer-Rao bound"),
+    "scan_combos": ("bench_scan_combos.py", [], ["--seeds", "1"], "a partial noisy scan with outliers vs the mesh"),
     "mesh_pairs": ("bench_mesh_pairs.py", [], ["--seeds", "1"], "meshes that are no copies: moments vs the default"),
 }
 

@@ -250,9 +250,9 @@ def test_an_alternative_that_explains_more_points_is_taken(bunny):
 
 
 def test_a_noisy_scan_against_a_clean_surface_is_smoothed_alone(bunny, monkeypatch):
-    """A scan with 1% noise against clean samples of the model: the scan alone is smoothed for the last
-    ICP (refine["smoothed"] == ["b"]), which brings the pose closer than the raw GICP (measured on 18 pairs:
-    median 0.37 -> 0.098 deg); a sparse noisy cloud (under ALONE_MIN points) is left raw."""
+    """A scan with 1% noise against clean samples of the model: the scan alone is smoothed, before the
+    search (refine["smoothed"] == ["b"]), which brings the pose closer than the raw GICP (the benchmark's
+    such pairs: median 0.33 -> 0.18 deg); with ALONE_MIN out of reach it is left raw."""
     from invpose.objects3d import _clouds
 
     rng = np.random.default_rng(5)

@@ -16,8 +16,8 @@ point sets when the finish is ICP (``docs/clouds.md`` has the measurements behin
    that scores better (a partial view is explained by the whole, not the other way round).
 4. **Finish**: the best and the best distinct alternative refined on 5000 points (an alternative
    already clearly worse, :data:`CLEAR_LOSER`, is measured where it is), the best finished on all
-   points, on both clouds smoothed alike where both are noisy (:data:`NOISY`), on the noisy one smoothed
-   alone where the other is clean (:data:`ALONE_PASSES`).
+   points, on both clouds smoothed alike where both are noisy (:data:`NOISY`). A noisy cloud against a
+   clean one is smoothed before the search (:data:`ALONE_PASSES`, :class:`Levels`).
 5. **Outcome**: the overlap of the two clouds at the pose (the fraction of each within a few median
    distances of the other), the ambiguity (the fraction of points the best distinct alternative brings
    within :data:`AMBIGUITY_MEDIAN` median distances, over the pose's own; above :data:`AMBIGUOUS` the
@@ -104,14 +104,17 @@ NOISY = 0.5
 #: (60 neighbours once: 0.066 and 0.18 deg at 0.2 s more per pair; 20 twice: 0.091 and 0.20).
 SMOOTHING = 30
 SMOOTHING_PASSES = 2
-#: A noisy cloud against a clean one (a scan against a model's surface) is smoothed alone, once: its
-#: shrinkage has no match on the other side, so a second pass adds more bias than it removes noise. On 18
-#: pairs (bunny, rabbit, pial; clean samples against samples with 0.5 or 1% noise, 20k points a side,
-#: ``docs/clouds.md``) the median error fell from 0.19 to 0.041 deg at 0.5% noise and from 0.37 to 0.098
-#: deg at 1% (two passes: 0.075 and 0.11; the clean side's covariances from 20 neighbours instead of 7:
-#: 0.052 and 0.074; 45 or 60 neighbours instead of :data:`SMOOTHING`'s 30: 0.052-0.089 and 0.11). On the
-#: benchmark's 12 such pairs ("scan noise") 0.22 -> 0.073 deg and 0.33 -> 0.23 (60 neighbours: 0.096 and
-#: 0.14, 15: 0.072 and 0.37, 100: 0.19 and 0.27).
+#: A noisy cloud against a clean one (a scan against a model's surface) is smoothed alone, once, before
+#: the search (:class:`Levels`): its shrinkage has no match on the other side, so a second pass adds more
+#: bias than it removes noise. Smoothed for the last ICP only (measured first), on 18 pairs (bunny, rabbit,
+#: pial; clean samples against samples with 0.5 or 1% noise, 20k points a side, ``docs/clouds.md``) the
+#: median error fell from 0.19 to 0.041 deg at 0.5% noise and from 0.37 to 0.098 deg at 1% (two passes:
+#: 0.075 and 0.11; the clean side's covariances from 20 neighbours: 0.052 and 0.074; 45 or 60 neighbours
+#: instead of :data:`SMOOTHING`'s 30: 0.052-0.089 and 0.11); on the benchmark's 12 "scan noise" pairs
+#: 0.22 -> 0.073 and 0.33 -> 0.23 deg. Smoothed before the search as well: 0.060 and 0.18 there, 60 held-out
+#: such pairs 0.072 and 0.17 deg (0.080 and 0.16 smoothed for the last ICP only), and on 54 scans cut,
+#: noisy and with outliers at once (``benchmarks/bench_scan_combos.py``'s cases) no wrong pose against two
+#: (45 and 9.6 deg with exit 0: wrong basins of the search on the raw scan).
 ALONE_PASSES = 1
 #: ... only where it has at least this many points: 30 neighbours are a wide kernel on a sparse cloud,
 #: whose thickness is the surface's own curvature (clean pial samples read 0.57 at 2000 points, 0.47 at
@@ -167,7 +170,8 @@ class Levels:
     ----------
     full : tuple of two Cloud
         All the points the finish uses (:data:`~invpose.objects3d.icp.SAMPLES`), covariances from
-        :data:`~invpose.objects3d.icp.FINE_NEIGHBOURS`: the last ICP.
+        :data:`~invpose.objects3d.icp.FINE_NEIGHBOURS`: the last ICP. A noisy cloud against a clean one
+        smoothed (:data:`ALONE_PASSES`), for the search and the last ICP alike.
     medium : tuple of two Cloud
         :data:`MEDIUM` of them: the best candidates refined, the ambiguity and the overlap.
     coarse : tuple of two Cloud
@@ -176,8 +180,12 @@ class Levels:
         The bounding-box diagonal of both clouds, b's centroid on a's.
     spacing : float
         The larger of the medium clouds' sampling distances.
-    noisy : tuple of two bool
-        Each cloud noisy (:data:`NOISY`): smoothed for the last ICP (:func:`_fine_clouds`).
+    noisy : bool
+        Both clouds noisy (:data:`NOISY`): smoothed alike for the last ICP.
+    raw : tuple of two Cloud
+        The full clouds as given (the uncertainty is calibrated on them).
+    smoothed : tuple of str
+        The clouds smoothed in ``full`` (``("b",)``: a noisy scan b against a clean a).
     """
 
     full: tuple[Cloud, Cloud]
@@ -185,17 +193,25 @@ class Levels:
     coarse: tuple[Cloud, Cloud]
     diag: float
     spacing: float
-    noisy: tuple[bool, bool]
+    noisy: bool
+    raw: tuple[Cloud, Cloud]
+    smoothed: tuple[str, ...]
 
     @classmethod
     def of(cls, fa: Cloud, fb: Cloud) -> Levels:
-        """The levels of two prepared clouds (the subsamples a fixed random choice)."""
+        """The levels of two prepared clouds (the subsamples a fixed random choice), a noisy one of at
+        least :data:`ALONE_MIN` points against a clean one smoothed first."""
+        raw, noisy = (fa, fb), (fa.thickness() > NOISY, fb.thickness() > NOISY)
+        if sum(noisy) == 1:
+            fa, fb = (c.smoothed(SMOOTHING, ALONE_PASSES, FINE_NEIGHBOURS) if n and len(c) >= ALONE_MIN else c
+                      for c, n in zip(raw, noisy))
         shift = column_mean(fa.points) - column_mean(fb.points)
         (lo_a, hi_a), (lo_b, hi_b) = column_bounds(fa.points), column_bounds(fb.points)
         diag = float(np.linalg.norm(np.maximum(hi_a, hi_b + shift) - np.minimum(lo_a, lo_b + shift)))
         ma, mb = _subsample(fa, MEDIUM), _subsample(fb, MEDIUM)
         return cls((fa, fb), (ma, mb), (_subsample(ma, COARSE), _subsample(mb, COARSE)), diag,
-                   max(ma.spacing(), mb.spacing()), (fa.thickness() > NOISY, fb.thickness() > NOISY))
+                   max(ma.spacing(), mb.spacing()), all(noisy), raw,
+                   tuple(k for k, c, f in zip("ab", raw, (fa, fb)) if f is not c))
 
 
 #: Two meshes whose invariant distance (``Alignment.invariant_distance``) is at most this are copies: the
@@ -417,6 +433,7 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     pa, pb = cloud_points(da, SAMPLES), cloud_points(db, SAMPLES)  # a point set's outliers (weight 0) are left out
     fa, fb = (_prepared((prepared or {}).get(k), p, engine) for k, p in (("a", pa), ("b", pb)))
     levels = Levels.of(fa, fb)
+    fa, fb = levels.full  # a noisy scan against a clean surface: smoothed (Levels.of)
     start = [(res.rotation, res.translation)] if np.all(np.isfinite(res.rotation)) else []
     n = min(len(fa), len(fb))  # the surfaces compared at one density (the estimate's bias depends on it)
     area_a, area_b = _subsample(fa, n).area(), _subsample(fb, n).area()
@@ -428,16 +445,6 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     with Pacer() as pace:  # the threads, timed on the first candidates' steps (_icp_threads)
         medium = _search(cands, levels, from_b=not swap, kept=extra, turns=turns, pace=pace)
         return _finish(res, medium, levels, start, warnings, removed, len(cands))
-
-
-def _fine_clouds(fa: Cloud, fb: Cloud, noisy: tuple[bool, bool]) -> tuple[Cloud, Cloud]:
-    """The clouds of the last ICP: both smoothed alike where both are noisy (:data:`SMOOTHING_PASSES`), a
-    noisy one of at least :data:`ALONE_MIN` points alone where the other is clean (:data:`ALONE_PASSES`)."""
-    if all(noisy):
-        return tuple(c.smoothed(SMOOTHING, SMOOTHING_PASSES, NEIGHBOURS) for c in (fa, fb))  # type: ignore[return-value]
-    fine = [c.smoothed(SMOOTHING, ALONE_PASSES, NEIGHBOURS) if n and len(c) >= ALONE_MIN else c
-            for c, n in zip((fa, fb), noisy)]
-    return fine[0], fine[1]
 
 
 def _finish(res: Any, medium: list[tuple[float, np.ndarray, bool, np.ndarray, np.ndarray]], levels: Levels,
@@ -459,10 +466,11 @@ def _finish(res: Any, medium: list[tuple[float, np.ndarray, bool, np.ndarray, np
     overlap = {"a": float(np.mean((other if from_b else d_best) <= tau)),
                "b": float(np.mean((d_best if from_b else other) <= tau))}
     fine_spacing = max(fa.spacing(), fb.spacing())
-    fine = _fine_clouds(fa, fb, noisy)
+    fine = tuple(c.smoothed(SMOOTHING, SMOOTHING_PASSES, NEIGHBOURS) for c in (fa, fb)) if noisy else (fa, fb)
     reach = _reach(d_best, fine_spacing)
-    R, t, engine = _icp(*fine, R, t, reach, FINE_STEPS, from_b, NOISY_TOL_DEG if any(noisy) else FINE_TOL_DEG)
-    uncertainty = icp_uncertainty(fa.given, fb, R, t, reach)  # calibrated a onto b on the raw points
+    tol = NOISY_TOL_DEG if noisy or levels.smoothed else FINE_TOL_DEG
+    R, t, engine = _icp(*fine, R, t, reach, FINE_STEPS, from_b, tol)
+    uncertainty = icp_uncertainty(levels.raw[0].given, levels.raw[1], R, t, reach)  # calibrated a onto b, raw points
     best = _trimmed(_distances(R, t, ma, mb, from_b))  # both on the medium subsample (the same points)
     before = _trimmed(_distances(*start[0], ma, mb, from_b)) if start else float("nan")
     moved = angle_between(start[0][0], R) if start else float("nan")
@@ -489,7 +497,7 @@ def _finish(res: Any, medium: list[tuple[float, np.ndarray, bool, np.ndarray, np
             "moments": res.refine, "candidates": candidates, "ambiguity": float(ambiguity),
             "moments_ambiguity": float(res.ambiguity), "overlap": overlap, "outliers": dict(removed),
             "spacings": float(spacings),
-            "points": [len(fa), len(fb)], "smoothed": [k for k, c, f in zip("ab", (fa, fb), fine) if f is not c]}
+            "points": [len(fa), len(fb)], "smoothed": ["a", "b"] if noisy else list(levels.smoothed)}
     return replace(res, rotation=R, translation=t, reflection=bool(np.linalg.det(R) < 0), ambiguity=float(ambiguity),
                    method=res.method + "+icp", degenerate=bool(reason), reason=reason,
                    warnings=tuple(warnings), refine=info, uncertainty=uncertainty)
