@@ -162,14 +162,14 @@ def test_noise_on_both_sides_is_detected_and_smoothed_alike(bunny):
     """Noise of 1% of the diagonal on both clouds: their thickness is far above a clean sampling's, the
     last ICP runs on both smoothed (refine["smoothed"]), and the pose is within 0.5 deg; a clean pair
     is not smoothed."""
-    from invpose.objects3d import _clouds
+    from invpose.objects3d import _cloud_levels
     from invpose.objects3d.icp import Cloud
 
     rng = np.random.default_rng(3)
     a, b0 = _samples(bunny, 3 * N, 1), _samples(bunny, 3 * N, 2)
     diag = float(np.linalg.norm(np.ptp(a, axis=0)))
     na, nb = a + rng.normal(scale=0.01 * diag, size=a.shape), b0 + rng.normal(scale=0.01 * diag, size=b0.shape)
-    assert Cloud(a).thickness() < 0.4 < _clouds.NOISY < 0.6 < Cloud(na).thickness()
+    assert Cloud(a).thickness() < 0.4 < _cloud_levels.NOISY < 0.6 < Cloud(na).thickness()
     R, t = _motion(100), np.array([0.1, 0.2, -0.1])
     res = invpose.align(na, nb @ R.T + t)
     assert res.refine["smoothed"] and not res.degenerate
@@ -253,7 +253,7 @@ def test_a_noisy_scan_against_a_clean_surface_is_smoothed_alone(bunny, monkeypat
     """A scan with 1% noise against clean samples of the model: the scan alone is smoothed, before the
     search (refine["smoothed"] == ["b"]), which brings the pose closer than the raw GICP (the benchmark's
     such pairs: median 0.33 -> 0.18 deg); with ALONE_MIN out of reach it is left raw."""
-    from invpose.objects3d import _clouds
+    from invpose.objects3d import _cloud_levels
 
     rng = np.random.default_rng(5)
     a, b = _samples(bunny, 3 * N, 3), _samples(bunny, 3 * N, 4)
@@ -262,7 +262,7 @@ def test_a_noisy_scan_against_a_clean_surface_is_smoothed_alone(bunny, monkeypat
     R, t = _motion(70), np.array([0.05, -0.1, 0.2])
     res = invpose.align(a, b @ R.T + t)
     assert res.refine["smoothed"] == ["b"] and not res.degenerate
-    monkeypatch.setattr(_clouds, "ALONE_MIN", 10**9)
+    monkeypatch.setattr(_cloud_levels, "ALONE_MIN", 10**9)
     raw = invpose.align(a, b @ R.T + t)
     assert raw.refine["smoothed"] == []
     err, err_raw = angle_between(res.rotation, R), angle_between(raw.rotation, R)

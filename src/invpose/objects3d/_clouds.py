@@ -16,8 +16,9 @@ point sets when the finish is ICP (``docs/clouds.md`` has the measurements behin
    that scores better (a partial view is explained by the whole, not the other way round).
 4. **Finish**: the best and the best distinct alternative refined on 5000 points (an alternative
    already clearly worse, :data:`CLEAR_LOSER`, is measured where it is), the best finished on all
-   points, on both clouds smoothed alike where both are noisy (:data:`NOISY`). A noisy cloud against a
-   clean one is smoothed before the search (:data:`ALONE_PASSES`, :class:`Levels`).
+   points, on both clouds smoothed alike where both are noisy. A noisy cloud against a clean one is
+   smoothed before the search (:class:`~invpose.objects3d._cloud_levels.Levels`: the three densities
+   and the noise).
 5. **Outcome**: the overlap of the two clouds at the pose (the fraction of each within a few median
    distances of the other), the ambiguity (the fraction of points the best distinct alternative brings
    within :data:`AMBIGUITY_MEDIAN` median distances, over the pose's own; above :data:`AMBIGUOUS` the
@@ -27,24 +28,21 @@ point sets when the finish is ICP (``docs/clouds.md`` has the measurements behin
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
-from .._accel import column_bounds, column_mean
 from ..density import Density, Mesh, PointSet
 from ..rotations import angle_between
 from ._cloud_candidates import _candidates, _cut_candidates
+from ._cloud_levels import SMOOTHING, SMOOTHING_PASSES, Levels, subsample
 from ._icp_uncertainty import icp_uncertainty
 from ._icp_threads import Pacer
 from .icp import FINE_NEIGHBOURS, NEIGHBOURS, SAMPLES, TRIM, Cloud, backend, cloud_points, register, trimmed_distance
 
 #: ``refine="auto"`` finishes point sets of at least this many points by ICP.
 MIN_POINTS = 100
-#: Points of the coarse subsample on which the candidates are scored (800: on 72 held-out 50% crops
-#: 63 right and 9 exit 3 against 65 and 6, ``docs/clouds.md``).
-COARSE = 1000
 #: ICP steps of each screened candidate on the coarse subsample: every one gets the first
 #: :data:`COARSE_STEPS`, the best :data:`CONTINUED` of them (more than :data:`SAME_DEG` apart) the
 #: rest of :data:`COARSE_TOTAL` (on the benchmark's 60 pairs 4 basins gave the same results as 8, and
@@ -67,8 +65,6 @@ SCREENED_PARTIAL = 16
 SAME_DEG = 2.0
 #: Largest pair distance of the coarse ICP, as a fraction of the bounding-box diagonal.
 COARSE_REACH = 0.1
-#: Points of the medium subsample on which the best distinct candidates are refined and compared.
-MEDIUM = 5000
 #: Distinct candidates refined on the medium subsample: the best (finished on all points) and the
 #: alternative whose inliers measure the ambiguity (a second alternative changed no result).
 FINISHED = 2
@@ -90,38 +86,11 @@ MEDIUM_TOL_DEG = 3e-3
 #: to 1e-5 deg, a step less).
 FINE_STEPS = 10
 FINE_TOL_DEG = 3e-4
-#: The same on two noisy clouds, smoothed (:data:`NOISY`): their poses are good to 0.05-0.3 deg and GICP
-#: steps on in ever smaller moves, all :data:`FINE_STEPS` of them at 3e-4. 3e-3: the benchmark's noisy
-#: median errors 0.0773 and 0.185 deg against 0.0772 and 0.184, every held-out result the same.
+#: The same on smoothed noisy clouds (:data:`~invpose.objects3d._cloud_levels.NOISY`): their poses are good
+#: to 0.05-0.3 deg and GICP steps on in ever smaller moves, all :data:`FINE_STEPS` of them at 3e-4. 3e-3:
+#: the benchmark's noisy median errors 0.0773 and 0.185 deg against 0.0772 and 0.184, every held-out
+#: result the same.
 NOISY_TOL_DEG = 3e-3
-#: Both clouds are noisy when their :meth:`~invpose.objects3d.icp.Cloud.thickness` exceeds this (clean
-#: samplings 0.07-0.36, noise of 0.5-1% of the diagonal 0.61-0.74, ``docs/clouds.md``).
-NOISY = 0.5
-#: Smoothing of two noisy clouds before the last ICP: each point replaced by the mean of its
-#: :data:`SMOOTHING` nearest, :data:`SMOOTHING_PASSES` times over the same neighbours. The same smoothing of
-#: two samplings of one surface leaves them the same surface, thinner. On the benchmark's 12 noisy pairs
-#: the median error fell from 0.125 to 0.077 deg with 0.5% noise and from 0.33 to 0.18 deg with 1%
-#: (60 neighbours once: 0.066 and 0.18 deg at 0.2 s more per pair; 20 twice: 0.091 and 0.20).
-SMOOTHING = 30
-SMOOTHING_PASSES = 2
-#: A noisy cloud against a clean one (a scan against a model's surface) is smoothed alone, once, before
-#: the search (:class:`Levels`): its shrinkage has no match on the other side, so a second pass adds more
-#: bias than it removes noise. Smoothed for the last ICP only (measured first), on 18 pairs (bunny, rabbit,
-#: pial; clean samples against samples with 0.5 or 1% noise, 20k points a side, ``docs/clouds.md``) the
-#: median error fell from 0.19 to 0.041 deg at 0.5% noise and from 0.37 to 0.098 deg at 1% (two passes:
-#: 0.075 and 0.11; the clean side's covariances from 20 neighbours: 0.052 and 0.074; 45 or 60 neighbours
-#: instead of :data:`SMOOTHING`'s 30: 0.052-0.089 and 0.11); on the benchmark's 12 "scan noise" pairs
-#: 0.22 -> 0.073 and 0.33 -> 0.23 deg. Smoothed before the search as well: 0.060 and 0.18 there, 60 held-out
-#: such pairs 0.072 and 0.17 deg (0.080 and 0.16 smoothed for the last ICP only), and on 54 scans cut,
-#: noisy and with outliers at once (``benchmarks/bench_scan_combos.py``'s cases) no wrong pose against two
-#: (45 and 9.6 deg with exit 0: wrong basins of the search on the raw scan).
-ALONE_PASSES = 1
-#: ... only where it has at least this many points: 30 neighbours are a wide kernel on a sparse cloud,
-#: whose thickness is the surface's own curvature (clean pial samples read 0.57 at 2000 points, 0.47 at
-#: 5000, 0.40 at 10000, 0.25 at 20000). Smoothed alone, the benchmark's pial decimated to 2000 points went
-#: from 0.014 to 1.9-4.2 deg; noisy scans of 5000 points from 0.21 to 0.25 deg at 0.5% noise (the pial up
-#: to 1.3 deg) though from 0.83 to 0.33 at 1%.
-ALONE_MIN = 10000
 #: The axis signs of a cut's moment pose come from its third moments, which a cut whose halves look alike
 #: does not decide (the pial surface's 50% crop, seed 1: the moment pose of the cut nearest the scanner's
 #: side was a half-turn from the truth, and no candidate started within 30 deg of it). The cuts among the
@@ -160,58 +129,6 @@ SWAP = 1.2
 #: The pose is undetermined when the best distinct alternative brings more than this fraction of its
 #: points within that distance (calibrated in ``docs/clouds.md``).
 AMBIGUOUS = 0.8
-
-
-@dataclass(frozen=True)
-class Levels:
-    """The two clouds at the finish's three densities (a's first), and their scales.
-
-    Attributes
-    ----------
-    full : tuple of two Cloud
-        All the points the finish uses (:data:`~invpose.objects3d.icp.SAMPLES`), covariances from
-        :data:`~invpose.objects3d.icp.FINE_NEIGHBOURS`: the last ICP. A noisy cloud against a clean one
-        smoothed (:data:`ALONE_PASSES`), for the search and the last ICP alike.
-    medium : tuple of two Cloud
-        :data:`MEDIUM` of them: the best candidates refined, the ambiguity and the overlap.
-    coarse : tuple of two Cloud
-        :data:`COARSE` of the medium ones: the screening and the first ICP steps.
-    diag : float
-        The bounding-box diagonal of both clouds, b's centroid on a's.
-    spacing : float
-        The larger of the medium clouds' sampling distances.
-    noisy : bool
-        Both clouds noisy (:data:`NOISY`): smoothed alike for the last ICP.
-    raw : tuple of two Cloud
-        The full clouds as given (the uncertainty is calibrated on them).
-    smoothed : tuple of str
-        The clouds smoothed in ``full`` (``("b",)``: a noisy scan b against a clean a).
-    """
-
-    full: tuple[Cloud, Cloud]
-    medium: tuple[Cloud, Cloud]
-    coarse: tuple[Cloud, Cloud]
-    diag: float
-    spacing: float
-    noisy: bool
-    raw: tuple[Cloud, Cloud]
-    smoothed: tuple[str, ...]
-
-    @classmethod
-    def of(cls, fa: Cloud, fb: Cloud) -> Levels:
-        """The levels of two prepared clouds (the subsamples a fixed random choice), a noisy one of at
-        least :data:`ALONE_MIN` points against a clean one smoothed first."""
-        raw, noisy = (fa, fb), (fa.thickness() > NOISY, fb.thickness() > NOISY)
-        if sum(noisy) == 1:
-            fa, fb = (c.smoothed(SMOOTHING, ALONE_PASSES, FINE_NEIGHBOURS) if n and len(c) >= ALONE_MIN else c
-                      for c, n in zip(raw, noisy))
-        shift = column_mean(fa.points) - column_mean(fb.points)
-        (lo_a, hi_a), (lo_b, hi_b) = column_bounds(fa.points), column_bounds(fb.points)
-        diag = float(np.linalg.norm(np.maximum(hi_a, hi_b + shift) - np.minimum(lo_a, lo_b + shift)))
-        ma, mb = _subsample(fa, MEDIUM), _subsample(fb, MEDIUM)
-        return cls((fa, fb), (ma, mb), (_subsample(ma, COARSE), _subsample(mb, COARSE)), diag,
-                   max(ma.spacing(), mb.spacing()), all(noisy), raw,
-                   tuple(k for k, c, f in zip("ab", raw, (fa, fb)) if f is not c))
 
 
 #: Two meshes whose invariant distance (``Alignment.invariant_distance``) is at most this are copies: the
@@ -288,11 +205,6 @@ def _trimmed_many(poses: list[tuple[np.ndarray, np.ndarray]], a: Cloud, b: Cloud
 def _trimmed(d: np.ndarray) -> float:
     k = max(1, int(round(TRIM * len(d))))
     return float(np.partition(d, k - 1)[:k].mean())
-
-
-def _subsample(c: Cloud, n: int) -> Cloud:
-    """A fixed random ``n`` of a cloud's points (the cloud itself where it has no more)."""
-    return c if len(c) <= n else Cloud(c.sample(n), c.engine, ordered=True)
 
 
 def _reach(d: np.ndarray, spacing: float) -> float:
@@ -436,7 +348,7 @@ def finish_by_icp(res: Any, da: Density, db: Density, removed: dict[str, float],
     fa, fb = levels.full  # a noisy scan against a clean surface: smoothed (Levels.of)
     start = [(res.rotation, res.translation)] if np.all(np.isfinite(res.rotation)) else []
     n = min(len(fa), len(fb))  # the surfaces compared at one density (the estimate's bias depends on it)
-    area_a, area_b = _subsample(fa, n).area(), _subsample(fb, n).area()
+    area_a, area_b = subsample(fa, n).area(), subsample(fb, n).area()
     keep, swap = min(area_a, area_b) / max(area_a, area_b), area_a < area_b
     cuts, turned = _cut_candidates(*levels.coarse, keep, swap, solve, allow_reflection)
     cands = _candidates(res, pa, pb, allow_reflection) + list(extra or [])
