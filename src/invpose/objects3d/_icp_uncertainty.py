@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._accel import column_mean
+from .._accel import column_mean, smallest_eigen
 from .icp import Cloud
 
 __all__ = ["icp_uncertainty"]
@@ -93,7 +93,7 @@ def raw_covariance(source: np.ndarray, target: Cloud, R: np.ndarray, t: np.ndarr
     nb = target.points[idx] - p[:, None]  # (m, k, 3), about the matched point (well conditioned)
     mu = nb.mean(axis=1)
     scatter = np.matmul(nb.transpose(0, 2, 1), nb) - nb.shape[1] * mu[:, :, None] * mu[:, None, :]
-    low, normals = _smallest_eigen(scatter)
+    low, normals = smallest_eigen(scatter)
     r = -np.einsum("mi,mi->m", normals, nb[:, 0])  # n . (p - q), q the nearest target point
     s = 1.4826 * float(np.median(np.abs(r - np.median(r))))
     J = np.hstack([np.cross(p - column_mean(p), normals), normals])  # (m, 6)
@@ -101,24 +101,6 @@ def raw_covariance(source: np.ndarray, target: Cloud, R: np.ndarray, t: np.ndarr
     trace = np.einsum("mii->m", scatter)
     variation = float(np.median(np.maximum(low, 0.0) / np.where(trace > 0, trace, 1.0)))
     return cov, variation
-
-
-def _smallest_eigen(S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The smallest eigenvalue (m,) and a unit eigenvector (m, 3) of each symmetric 3x3 matrix of ``S``
-    (m, 3, 3), in closed form (the trigonometric solution of the characteristic cubic, then the largest
-    cross product of two rows of ``S - l I``): the same to 1e-15 as :func:`numpy.linalg.eigh`, 2.5x faster."""
-    d0, d1, d2, e01, e02, e12 = S[:, 0, 0], S[:, 1, 1], S[:, 2, 2], S[:, 0, 1], S[:, 0, 2], S[:, 1, 2]
-    q = (d0 + d1 + d2) / 3
-    p = np.sqrt(((d0 - q) ** 2 + (d1 - q) ** 2 + (d2 - q) ** 2 + 2 * (e01**2 + e02**2 + e12**2)) / 6)
-    ps = np.where(p > 0, p, 1.0)
-    b0, b1, b2, b01, b02, b12 = (d0 - q) / ps, (d1 - q) / ps, (d2 - q) / ps, e01 / ps, e02 / ps, e12 / ps
-    det = b0 * (b1 * b2 - b12**2) - b01 * (b01 * b2 - b12 * b02) + b02 * (b01 * b12 - b1 * b02)
-    low = q + 2 * p * np.cos(np.arccos(np.clip(det / 2, -1.0, 1.0)) / 3 + 2 * np.pi / 3)
-    M = S - low[:, None, None] * np.eye(3)
-    c = np.stack([np.cross(M[:, 0], M[:, 1]), np.cross(M[:, 0], M[:, 2]), np.cross(M[:, 1], M[:, 2])], axis=1)
-    best = c[np.arange(len(c)), np.argmax(np.einsum("mci,mci->mc", c, c), axis=1)]
-    size = np.linalg.norm(best, axis=1, keepdims=True)
-    return low, np.where(size > 0, best / np.where(size > 0, size, 1.0), [0.0, 0.0, 1.0])
 
 
 def icp_uncertainty(source: np.ndarray, target: Cloud, R: np.ndarray, t: np.ndarray, reach: float

@@ -6,7 +6,7 @@ from there to the floor of the points themselves (hundredths of a degree). The r
 `small_gicp <https://github.com/koide3/small_gicp>`_ (generalized ICP, Segal et al. 2009: point
 covariances on both sides, multi-threaded; the extra ``[points]``). Without it, a point-to-plane loop
 on :class:`scipy.spatial.cKDTree` (Chen and Medioni 1992) does the same job: measured on the bunny
-at 20k points it takes 1.7-1.9x small_gicp's time (``docs/clouds.md``), inside the 2x that the project
+at 20k points it takes 1.6-1.8x small_gicp's time (``docs/clouds.md``), inside the 2x that the project
 allows a fallback, so a missing extra costs speed, not the finish (``Alignment.refine["backend"]``
 says which ran).
 
@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from .._accel import column_bounds
+from .._accel import column_bounds, neighbourhood_scatter, smallest_eigen
 from ..density import Density, Mesh, PointSet, Volume
 from ..errors import InputError
 from ._icp_threads import threads
@@ -277,8 +277,7 @@ class Cloud:
         """Unit normals (n, 3) of the local planes (least-squares planes of the nearest neighbours)."""
         if self._normals is None:
             _, idx = self.tree.query(self.points, k=self.neighbours, workers=threads(len(self)))
-            nb = self.points[idx] - self.points[idx].mean(axis=1, keepdims=True)
-            self._normals = np.linalg.eigh(np.einsum("nki,nkj->nij", nb, nb))[1][:, :, 0]
+            self._normals = smallest_eigen(neighbourhood_scatter(self.points, idx))[1]  # axis in closed form
         return self._normals
 
     def spacing(self) -> float:
