@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from .._accel import column_mean
+from ._cut import _moments
 from .icp import Cloud
 from .verify import frame_candidates
 
@@ -32,9 +32,7 @@ MIRRORS = (np.eye(3), np.diag([1.0, 1.0, -1.0]))
 
 def _frame(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Principal axes (columns, right-handed) and centroid of points."""
-    c = column_mean(x)
-    d = x - c
-    F = np.linalg.eigh(d.T @ d)[1]  # the scatter's axes (np.cov's, 5x faster)
+    c, _, F = _moments(x)  # the covariance's axes
     if np.linalg.det(F) < 0:
         F[:, 2] *= -1
     return F, c

@@ -79,8 +79,6 @@ class Levels:
         Both clouds noisy (:data:`NOISY`): smoothed alike for the last ICP.
     raw : tuple of two Cloud
         The full clouds as given (the uncertainty is calibrated on them).
-    smoothed : tuple of str
-        The clouds smoothed in ``full`` (``("b",)``: a noisy scan b against a clean a).
     """
 
     full: tuple[Cloud, Cloud]
@@ -90,7 +88,6 @@ class Levels:
     spacing: float
     noisy: bool
     raw: tuple[Cloud, Cloud]
-    smoothed: tuple[str, ...]
 
     @classmethod
     def of(cls, fa: Cloud, fb: Cloud) -> Levels:
@@ -105,8 +102,12 @@ class Levels:
         diag = float(np.linalg.norm(np.maximum(hi_a, hi_b + shift) - np.minimum(lo_a, lo_b + shift)))
         ma, mb = subsample(fa, MEDIUM), subsample(fb, MEDIUM)
         return cls((fa, fb), (ma, mb), (subsample(ma, COARSE), subsample(mb, COARSE)), diag,
-                   max(ma.spacing(), mb.spacing()), all(noisy), raw,
-                   tuple(k for k, c, f in zip("ab", raw, (fa, fb)) if f is not c))
+                   max(ma.spacing(), mb.spacing()), all(noisy), raw)
+
+    @property
+    def smoothed(self) -> tuple[str, ...]:
+        """The clouds smoothed in :attr:`full` (``("b",)``: a noisy scan b against a clean a)."""
+        return tuple(k for k, c, f in zip("ab", self.raw, self.full) if f is not c)
 
 
 def subsample(c: Cloud, n: int) -> Cloud:

@@ -298,8 +298,7 @@ class Cloud:
         0.36 with 20% outliers, 0.57 for 2000 samples of the wrinkled pial surface; 0.61-0.63 with noise of
         0.5% of the diagonal, 0.73-0.74 with 1%."""
         idx = self.probe()[1][:: max(1, PROBES // THICKNESS_PROBES), : AREA_K + 1]
-        nb = self.points[idx] - self.points[idx].mean(axis=1, keepdims=True)
-        lam = np.linalg.eigvalsh(np.einsum("nki,nkj->nij", nb, nb))
+        lam = np.linalg.eigvalsh(neighbourhood_scatter(self.points, idx))
         return float(np.median(np.sqrt(np.maximum(lam[:, 0], 0.0) / np.maximum(lam[:, 1], 1e-300))))
 
     def probe(self, k: int = AREA_K + 1) -> tuple[np.ndarray, np.ndarray]:
