@@ -254,7 +254,7 @@ def _icp_lines(res: Any) -> list[str]:
     return [f"checked against the surfaces: trimmed distance {r['metric_after']:.3g} at this pose "
             f"({r['metric_before']:.3g} at the moment start), {ov.get('a', np.nan):.0%} of a and "
             f"{ov.get('b', np.nan):.0%} of b in the overlap, {r.get('candidates', 0)} candidate poses"
-            + (f", {' and '.join(r['smoothed'])} smoothed for the last ICP (noise)" if r.get("smoothed") else ""),
+            + (f", {' and '.join(r['smoothed'])} smoothed against noise" if r.get("smoothed") else ""),
             f"surface ambiguity {r['ambiguity']:.2g} (the best other pose's points within reach over this pose's: "
             f"above {AMBIGUOUS:g} undetermined, e.g. a symmetric object)",
             f"moment start (before the ICP): conditioning {res.conditioning:.3g}, "
